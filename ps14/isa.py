@@ -1,0 +1,275 @@
+"""The ps.1.4 instruction set: the one table that every stage reads.
+
+The parser uses it to recognise opcodes and modifiers, the validator for phases, slots, operand
+counts and pairing, the bytecode encoder and decoder for token codes and operand counts, the engines
+for each instruction's semantics, and ``ps14 ops`` for its listing. Nothing here is listed twice.
+
+Semantics are written once over "values of the number model": each arithmetic body receives the
+model (an object with the primitive operations ``lift``, ``mul``, ``add``, ``comp``, ``gt_half``,
+``ge_zero``, ``where``), its source values after selectors and source modifiers (arrays whose last
+axis is the four components), and an :class:`OpEnv`. It returns the exact, unrounded result; the
+model's ``finish`` step applies the instruction modifiers and the engine's ``write_dest`` the mask.
+
+References
+----------
+spec/ps14.md sections 3-6 and 10 (opcode tokens, slots, phases, modifiers).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+Kind = Literal["arith", "tex", "def", "phase", "nop"]
+RegFile = Literal["r", "c", "t", "v"]
+
+#: Register files of ps.1.4 (spec/ps14.md section 2): count, read ports per instruction, and the
+#: D3DSPR register type code used in bytecode tokens (TEMP 0, INPUT 1, CONST 2, TEXTURE 3).
+REGISTER_FILES: dict[str, RegisterFile] = {}
+
+
+@dataclass(frozen=True)
+class RegisterFile:
+    """One register file: its letter, size, read-port limit, bytecode type and description."""
+
+    letter: RegFile
+    count: int
+    read_ports: int
+    token_type: int
+    name: str
+    writable: bool
+
+
+for _rf in (
+    RegisterFile("r", 6, 3, 0, "temporary", True),
+    RegisterFile("v", 2, 2, 1, "colour input", False),
+    RegisterFile("c", 8, 2, 2, "constant", False),
+    RegisterFile("t", 6, 1, 3, "texture coordinate", False),
+):
+    REGISTER_FILES[_rf.letter] = _rf
+
+REGISTER_TYPE_BY_TOKEN: dict[int, RegFile] = {rf.token_type: rf.letter for rf in REGISTER_FILES.values()}
+
+
+@dataclass(frozen=True)
+class SourceModifier:
+    """A source-register modifier: its canonical name, D3DSPSM token code and text spelling."""
+
+    name: str
+    token: int
+    prefix: str  # "-" or "1-" or ""
+    suffix: str  # "_bias", "_bx2", "_x2", "_dz", "_dw" or ""
+    texture_only: bool = False
+
+
+#: D3DSPSM codes (spec/ps14.md section 5.1). `_db` and `_da` are spelling aliases of DZ and DW.
+SOURCE_MODIFIERS: dict[str, SourceModifier] = {
+    m.name: m
+    for m in (
+        SourceModifier("none", 0, "", ""),
+        SourceModifier("neg", 1, "-", ""),
+        SourceModifier("bias", 2, "", "_bias"),
+        SourceModifier("biasneg", 3, "-", "_bias"),
+        SourceModifier("bx2", 4, "", "_bx2"),
+        SourceModifier("bx2neg", 5, "-", "_bx2"),
+        SourceModifier("comp", 6, "1-", ""),
+        SourceModifier("x2", 7, "", "_x2"),
+        SourceModifier("x2neg", 8, "-", "_x2"),
+        SourceModifier("dz", 9, "", "_dz", texture_only=True),
+        SourceModifier("dw", 10, "", "_dw", texture_only=True),
+    )
+}
+SOURCE_MODIFIER_BY_TOKEN: dict[int, SourceModifier] = {m.token: m for m in SOURCE_MODIFIERS.values()}
+#: Text suffix -> base modifier name (before a leading "-" is folded in).
+SOURCE_SUFFIXES: dict[str, str] = {
+    "bias": "bias", "bx2": "bx2", "x2": "x2", "dz": "dz", "db": "dz", "dw": "dw", "da": "dw",
+}
+#: Modifier name -> its negated form, for a leading "-".
+NEGATED: dict[str, str] = {"none": "neg", "bias": "biasneg", "bx2": "bx2neg", "x2": "x2neg"}
+
+#: Instruction (destination) modifiers: text suffix -> shift (log2 of the scale). spec 5.5.
+SHIFT_SUFFIXES: dict[str, int] = {"x2": 1, "x4": 2, "x8": 3, "d2": -1, "d4": -2, "d8": -3}
+SHIFT_TEXT: dict[int, str] = {v: k for k, v in SHIFT_SUFFIXES.items()}
+
+#: Component letters: both sets, x=r=0 ... w=a=3 (spec 5.2, 5.4).
+COMPONENT_LETTERS: dict[str, int] = {"x": 0, "y": 1, "z": 2, "w": 3, "r": 0, "g": 1, "b": 2, "a": 3}
+XYZW = "xyzw"
+IDENTITY: tuple[int, int, int, int] = (0, 1, 2, 3)
+#: The texld/texcrd source selectors: .xyz maps to x,y,z,z and .xyw to x,y,w,w (spec 5.2).
+SEL_XYZ: tuple[int, int, int, int] = (0, 1, 2, 2)
+SEL_XYW: tuple[int, int, int, int] = (0, 1, 3, 3)
+
+
+@dataclass(frozen=True)
+class OpEnv:
+    """What an arithmetic body may need beyond its sources.
+
+    Attributes
+    ----------
+    bump:
+        For ``bem``: the bump-environment matrix of the destination's stage in the model's
+        representation, as four values (M00, M01, M10, M11).
+    """
+
+    bump: tuple[Any, Any, Any, Any] | None = None
+
+
+Semantic = Callable[[Any, Sequence[Any], OpEnv], Any]
+
+
+@dataclass(frozen=True)
+class OpInfo:
+    """One ps.1.4 instruction.
+
+    Attributes
+    ----------
+    name: the mnemonic.
+    token: the D3DSIO opcode (bits 0-15 of the instruction token).
+    kind: ``arith``, ``tex`` (texture-address), ``def``, ``phase`` or ``nop``.
+    n_src: number of source operands.
+    has_dest: whether the first operand is a destination.
+    slots: arithmetic slots consumed (bem 2, nop 0); texture instructions use one texture slot.
+    phases: the phases the instruction may appear in (1, 2; a shader without a marker is phase 2).
+    can_coissue: whether it may be one half of a co-issued pair.
+    semantic: the arithmetic body (``None`` for the texture ops, which the machine runs itself).
+    summary: one line for ``ps14 ops`` and the docs.
+    """
+
+    name: str
+    token: int
+    kind: Kind
+    n_src: int
+    has_dest: bool
+    slots: int
+    phases: frozenset[int]
+    can_coissue: bool
+    summary: str
+    semantic: Semantic | None = field(default=None, compare=False)
+
+
+OPCODES: dict[str, OpInfo] = {}
+OPCODE_BY_TOKEN: dict[int, OpInfo] = {}
+
+BOTH = frozenset({1, 2})
+PHASE2 = frozenset({2})
+PHASE1 = frozenset({1})
+
+
+def _register(info: OpInfo) -> OpInfo:
+    OPCODES[info.name] = info
+    OPCODE_BY_TOKEN[info.token] = info
+    return info
+
+
+def op(
+    name: str, token: int, n_src: int, summary: str, *, slots: int = 1,
+    phases: frozenset[int] = BOTH, can_coissue: bool = True,
+) -> Callable[[Semantic], Semantic]:
+    """Register an arithmetic instruction next to its body."""
+
+    def deco(fn: Semantic) -> Semantic:
+        _register(OpInfo(name, token, "arith", n_src, True, slots, phases, can_coissue, summary, fn))
+        return fn
+
+    return deco
+
+
+def _splat(m: Any, scalar: Any) -> Any:
+    """Replicate a per-pixel scalar result to all four components."""
+    return np.repeat(np.asarray(scalar)[..., None], 4, axis=-1)
+
+
+@op("mov", 0x01, 1, "d = s0")
+def _mov(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    return m.lift(s[0])
+
+
+@op("add", 0x02, 2, "d = s0 + s1")
+def _add(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    return m.add(m.lift(s[0]), m.lift(s[1]))
+
+
+@op("sub", 0x03, 2, "d = s0 - s1")
+def _sub(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    return m.sub(m.lift(s[0]), m.lift(s[1]))
+
+
+@op("mad", 0x04, 3, "d = s0 * s1 + s2")
+def _mad(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    return m.add(m.mul(s[0], s[1]), m.lift(s[2]))
+
+
+@op("mul", 0x05, 2, "d = s0 * s1")
+def _mul(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    return m.mul(s[0], s[1])
+
+
+@op("dp3", 0x08, 2, "d = s0.x*s1.x + s0.y*s1.y + s0.z*s1.z, replicated")
+def _dp3(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    a, b = s
+    acc = m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
+    return _splat(m, acc)
+
+
+@op("dp4", 0x09, 2, "d = s0 . s1 over four components, replicated (not co-issued)", can_coissue=False)
+def _dp4(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    a, b = s
+    acc = m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
+    return _splat(m, m.add(acc, m.mul(a[..., 3], b[..., 3])))
+
+
+@op("lrp", 0x12, 3, "d = s0*s1 + (1 - s0)*s2")
+def _lrp(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    a, b, c = s
+    return m.add(m.mul(a, b), m.mul(m.comp(a), c))
+
+
+@op("cnd", 0x50, 3, "d.c = s0.c > 0.5 ? s1.c : s2.c (per component in 1.4)")
+def _cnd(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    return m.where(m.gt_half(s[0]), m.lift(s[1]), m.lift(s[2]))
+
+
+@op("cmp", 0x58, 3, "d.c = s0.c >= 0 ? s1.c : s2.c")
+def _cmp(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    return m.where(m.ge_zero(s[0]), m.lift(s[1]), m.lift(s[2]))
+
+
+@op("bem", 0x59, 2, "d.r = s0.r + M00*s1.r + M10*s1.g; d.g = s0.g + M01*s1.r + M11*s1.g (phase 1, .rg)",
+    slots=2, phases=PHASE1, can_coissue=False)
+def _bem(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
+    a, b = s
+    assert env.bump is not None, "bem needs the bump matrix of its stage"
+    m00, m01, m10, m11 = env.bump
+    r = m.add(m.add(m.lift(a[..., 0]), m.mul(m00, b[..., 0])), m.mul(m10, b[..., 1]))
+    g = m.add(m.add(m.lift(a[..., 1]), m.mul(m01, b[..., 0])), m.mul(m11, b[..., 1]))
+    zero = m.lift(a[..., 2]) * 0
+    return np.stack([r, g, zero, zero], axis=-1)
+
+
+for _info in (
+    OpInfo("texcrd", 0x40, "tex", 1, True, 0, BOTH, False, "d.rgb = coordinates of t# (no [0,1] clamp)"),
+    OpInfo("texkill", 0x41, "tex", 0, True, 0, PHASE2, False, "discard the pixel if any of x, y, z < 0"),
+    OpInfo("texld", 0x42, "tex", 1, True, 0, BOTH, False,
+           "d = sample(stage of d, coordinates from t# or phase-1 r#)"),
+    OpInfo("texdepth", 0x57, "tex", 0, True, 0, PHASE2, False, "depth = r5.r / r5.g (1.0 if r5.g = 0); r5 only"),
+    OpInfo("nop", 0x00, "nop", 0, False, 0, BOTH, False, "no operation; 0 slots"),
+    OpInfo("def", 0x51, "def", 0, True, 0, BOTH, False, "def c#, f0, f1, f2, f3: a shader-local constant"),
+    OpInfo("phase", 0xFFFD, "phase", 0, False, 0, BOTH, False, "the phase marker between phase 1 and phase 2"),
+):
+    _register(_info)
+
+#: Bytecode framing tokens (spec 10).
+VERSION_TOKEN = 0xFFFF0104
+END_TOKEN = 0x0000FFFF
+COMMENT_OPCODE = 0xFFFE
+COISSUE_BIT = 0x40000000
+#: Per phase: texture-instruction slots and arithmetic slots (spec 1.6).
+TEX_SLOTS_PER_PHASE = 6
+ARITH_SLOTS_PER_PHASE = 8
+#: At most this many `_dz` reads per shader (spec 5.3).
+MAX_DZ = 2
+#: Across a co-issued pair at most this many distinct registers of one file may be read (spec 2).
+COISSUE_READ_PORTS = 3

@@ -1,0 +1,190 @@
+"""The parsed program: frozen, typed dataclasses that carry their source positions.
+
+The parser (``ps14.parse``) and the bytecode decoder (``ps14.bytecode``) both produce a
+:class:`Program`; the validator reads it; :func:`format_program` prints the canonical text.
+Positions are 1-based line and column; decoded programs carry the position of the canonical text
+they print as.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ps14 import isa
+
+
+@dataclass(frozen=True)
+class Pos:
+    """A source span on one line: 1-based ``line``, ``col`` and exclusive ``end_col``."""
+
+    line: int
+    col: int
+    end_col: int
+
+    @staticmethod
+    def none() -> Pos:
+        return Pos(0, 0, 0)
+
+
+@dataclass(frozen=True)
+class Register:
+    """A register reference such as ``r0`` or ``c7``: its file letter and index."""
+
+    file: isa.RegFile
+    index: int
+    pos: Pos = field(default_factory=Pos.none, compare=False)
+
+    def __str__(self) -> str:
+        return f"{self.file}{self.index}"
+
+
+@dataclass(frozen=True)
+class Source:
+    """A source operand: register, source modifier (an ``isa.SOURCE_MODIFIERS`` name) and the
+    swizzle as four component indices (identity ``(0, 1, 2, 3)`` when no selector is written)."""
+
+    reg: Register
+    modifier: str = "none"
+    swizzle: tuple[int, int, int, int] = isa.IDENTITY
+    pos: Pos = field(default_factory=Pos.none, compare=False)
+    #: position of the selector text, when one was written (for diagnostics)
+    selector_pos: Pos | None = field(default=None, compare=False)
+
+    def __str__(self) -> str:
+        mod = isa.SOURCE_MODIFIERS[self.modifier]
+        return f"{mod.prefix}{self.reg}{mod.suffix}{format_swizzle(self.swizzle)}"
+
+
+@dataclass(frozen=True)
+class Dest:
+    """A destination: register and write mask as a sorted string over ``xyzw``."""
+
+    reg: Register
+    mask: str = "xyzw"
+    pos: Pos = field(default_factory=Pos.none, compare=False)
+    mask_pos: Pos | None = field(default=None, compare=False)
+
+    def __str__(self) -> str:
+        return f"{self.reg}" + ("" if self.mask == "xyzw" else "." + self.mask)
+
+    @property
+    def components(self) -> tuple[int, ...]:
+        return tuple(isa.XYZW.index(c) for c in self.mask)
+
+
+@dataclass(frozen=True)
+class Instruction:
+    """An instruction: opcode, instruction modifiers, operands and co-issue flag."""
+
+    opcode: str
+    dest: Dest | None = None
+    sources: tuple[Source, ...] = ()
+    shift: int = 0
+    saturate: bool = False
+    coissue: bool = False
+    pos: Pos = field(default_factory=Pos.none, compare=False)
+    #: the whole source line's text (for diagnostics and traces)
+    text: str = field(default="", compare=False)
+
+    @property
+    def info(self) -> isa.OpInfo:
+        return isa.OPCODES[self.opcode]
+
+    def __str__(self) -> str:
+        name = self.opcode + (f"_{isa.SHIFT_TEXT[self.shift]}" if self.shift else "") + (
+            "_sat" if self.saturate else "")
+        ops = ([str(self.dest)] if self.dest is not None else []) + [str(s) for s in self.sources]
+        head = ("+" if self.coissue else "") + name
+        return head + (" " + ", ".join(ops) if ops else "")
+
+
+@dataclass(frozen=True)
+class Define:
+    """``def c#, f0, f1, f2, f3``: the four floats exactly as written (float32 bits in bytecode)."""
+
+    reg: Register
+    values: tuple[float, float, float, float]
+    pos: Pos = field(default_factory=Pos.none, compare=False)
+    text: str = field(default="", compare=False)
+    mask: str = "xyzw"
+
+    def __str__(self) -> str:
+        return f"def {self.reg}, " + ", ".join(_format_float(v) for v in self.values)
+
+
+@dataclass(frozen=True)
+class PhaseMarker:
+    """The ``phase`` marker."""
+
+    pos: Pos = field(default_factory=Pos.none, compare=False)
+    text: str = field(default="", compare=False)
+
+    def __str__(self) -> str:
+        return "phase"
+
+
+Statement = Instruction | Define | PhaseMarker
+
+
+@dataclass(frozen=True)
+class Version:
+    """The version line: major and minor numbers and the spelling used (``ps.1.4`` or ``ps_1_4``)."""
+
+    major: int
+    minor: int
+    pos: Pos = field(default_factory=Pos.none, compare=False)
+    spelling: str = field(default="ps.1.4", compare=False)
+
+
+@dataclass(frozen=True)
+class Program:
+    """A parsed (not necessarily valid) program.
+
+    ``versions`` holds every version line met (a valid program has exactly one, first).
+    """
+
+    statements: tuple[Statement, ...]
+    versions: tuple[Version, ...] = ()
+    source: str = field(default="", compare=False)
+    filename: str = field(default="<string>", compare=False)
+
+    @property
+    def version(self) -> Version | None:
+        return self.versions[0] if self.versions else None
+
+    @property
+    def instructions(self) -> tuple[Instruction, ...]:
+        return tuple(s for s in self.statements if isinstance(s, Instruction))
+
+    @property
+    def defines(self) -> tuple[Define, ...]:
+        return tuple(s for s in self.statements if isinstance(s, Define))
+
+
+def format_swizzle(sw: tuple[int, int, int, int]) -> str:
+    """Canonical selector text: ``""`` for identity, ``.x`` for a replicate, else the letters with
+    trailing repeats dropped (``.xyz`` for (0, 1, 2, 2), ``.xyw`` for (0, 1, 3, 3))."""
+    if sw == isa.IDENTITY:
+        return ""
+    letters = [isa.XYZW[i] for i in sw]
+    while len(letters) > 1 and letters[-1] == letters[-2]:
+        letters.pop()
+    return "." + "".join(letters)
+
+
+def _format_float(v: float) -> str:
+    """Shortest text that reads back as the same float32 value."""
+    import numpy as np
+
+    f = np.float32(v)
+    text = np.format_float_positional(f, trim="-", unique=True)
+    if "e" in text or len(text) > 14:
+        text = np.format_float_scientific(f, trim="-", unique=True)
+    return text
+
+
+def format_program(program: Program) -> str:
+    """The canonical assembly text of a program: one statement a line, ``ps.1.4`` first."""
+    lines = ["ps.1.4"]
+    lines += [str(s) for s in program.statements]
+    return "\n".join(lines) + "\n"
