@@ -1,0 +1,116 @@
+"""The assembled shader: :class:`Shader`, :func:`assemble`, :func:`disassemble`.
+
+A :class:`Shader` wraps a parsed :class:`~ps14.tree.Program`, normally one that passed validation.
+It converts to and from D3D9 bytecode and prints as canonical assembly text.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ps14.diagnostics import Diagnostic, ShaderError
+from ps14.options import DEFAULT_OPTIONS, LanguageOptions
+from ps14.parse import parse
+from ps14.tree import Program, format_program
+
+
+@dataclass(frozen=True)
+class Shader:
+    """A ps.1.4 program ready to encode or run.
+
+    Attributes
+    ----------
+    program: the parsed statements with their positions.
+    diagnostics: validation problems, when it was assembled with ``validate=False`` (else empty).
+    """
+
+    program: Program
+    diagnostics: tuple[Diagnostic, ...] = field(default=(), compare=False)
+
+    @property
+    def valid(self) -> bool:
+        return not self.diagnostics
+
+    @property
+    def filename(self) -> str:
+        return self.program.filename
+
+    def to_bytecode(self) -> bytes:
+        """The D3D9 token stream as little-endian DWORDs, as Microsoft's assembler writes it."""
+        from ps14 import bytecode
+
+        return bytecode.to_bytes(bytecode.encode(self.program))
+
+    def to_tokens(self) -> list[int]:
+        from ps14 import bytecode
+
+        return bytecode.encode(self.program)
+
+    @classmethod
+    def from_bytecode(cls, data: bytes | str | Sequence[int], validate: bool = True,
+                      filename: str = "<bytecode>") -> Shader:
+        """Decode bytes, hex text or DWORDs; validate the result unless ``validate=False``."""
+        from ps14 import bytecode
+
+        program = bytecode.decode(data, filename=filename)
+        return _finish(program, validate, DEFAULT_OPTIONS)
+
+    def __str__(self) -> str:
+        return format_program(self.program)
+
+
+def _finish(program: Program, validate: bool, options: LanguageOptions) -> Shader:
+    from ps14.validate import validate_program
+
+    diags = validate_program(program, options)
+    if validate and diags:
+        raise ShaderError(diags)
+    return Shader(program, tuple(diags))
+
+
+def assemble(text: str, filename: str | None = None, validate: bool = True,
+             options: LanguageOptions = DEFAULT_OPTIONS) -> Shader:
+    """Parse and validate a ps.1.4 listing.
+
+    Parameters
+    ----------
+    text: the listing.
+    filename: the name used in diagnostics (``<string>`` if omitted).
+    validate: with ``False``, a program that parses but breaks validation rules is still returned
+        (with its diagnostics attached), as Microsoft's assembler encodes it with validation skipped.
+    options: language choices, see ``ps14.options``.
+
+    Raises
+    ------
+    ShaderError: carrying every diagnostic.
+    """
+    return _finish(parse(text, filename or "<string>", options), validate, options)
+
+
+def load_shader(path: str | Path, validate: bool = True) -> Shader:
+    """Read a listing (``.psh`` text) or bytecode (binary, or hex text) from a file."""
+    from ps14 import bytecode
+    from ps14.diagnostics import InputError
+
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as err:
+        raise InputError(f"{p}: cannot read: {err.strerror or err}") from None
+    if bytecode.looks_like_bytecode(data):
+        program = bytecode.decode(data, filename=str(p))
+        return _finish(program, validate, DEFAULT_OPTIONS)
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(f"{p}: neither a ps.1.4 listing (not UTF-8 text) nor D3D9 bytecode") from None
+    return assemble(text, str(p), validate)
+
+
+def disassemble(data: bytes | str | Sequence[int]) -> str:
+    """Bytecode (bytes, hex text or DWORDs) -> canonical assembly text that ``ps14 check`` accepts."""
+    from ps14 import bytecode
+
+    return format_program(bytecode.decode(data))

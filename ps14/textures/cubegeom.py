@@ -1,0 +1,143 @@
+"""Cube-map geometry by Direct3D 9 rules: face selection, the (sc, tc, ma) table, texel directions
+and exact texel solid angles. The one place these conventions live; samplers, image layouts and
+diffuse-map builders all read it.
+
+Conventions
+-----------
+Faces are numbered as ``D3DCUBEMAP_FACES``: 0 +X, 1 -X, 2 +Y, 3 -Y, 4 +Z, 5 -Z. On a face, ``s``
+runs left to right and ``t`` top to bottom, both in [0, 1]; row 0 of a face image is ``t`` near 0.
+Texel ``i`` of a face of size ``n`` has its centre at ``(i + 0.5) / n``.
+
+References
+----------
+spec/ps14.md section 9.3 (the face table, from the D3D9 face diagram and ARB_texture_cube_map);
+spec/cubemaps.md sections 0, 1.1, 1.4 (tie rules of each implementation) and 8.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+FACE_NAMES: tuple[str, ...] = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
+
+TieRule = Literal["zyx", "xyz", "swiftshader"]
+ZeroSign = Literal["positive", "signbit"]
+
+#: Tie rule when two components have equal magnitude (D3D9 states none, spec 9.3 UNCONFIRMED).
+#: ``"zyx"`` (default): Z wins over Y over X, as D3D10/11 (D3D11.3 section 7.18.7) and llvmpipe.
+#: ``"xyz"``: X over Y over Z (Mesa softpipe, CubeMapGen, cmft). ``"swiftshader"``: SwiftShader's
+#: cyclic rule (x=y -> Y, y=z -> Z, x=z -> X; x=y=z -> +X whatever the signs).
+DEFAULT_TIE: TieRule = "zyx"
+#: Which face -0.0 selects on its axis. ``"positive"`` (default): ``>= 0`` picks the positive face
+#: (softpipe, SwiftShader, CubeMapGen); ``"signbit"``: the sign bit picks (llvmpipe).
+DEFAULT_ZERO_SIGN: ZeroSign = "positive"
+
+# For each face: the major axis direction, and the world directions of +s (sc) and +t (tc).
+_AXIS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64)
+_U = np.array([[0, 0, -1], [0, 0, 1], [1, 0, 0], [1, 0, 0], [1, 0, 0], [-1, 0, 0]], dtype=np.float64)
+_V = np.array([[0, -1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1], [0, -1, 0], [0, -1, 0]], dtype=np.float64)
+
+
+def select_face(
+    v: NDArray[np.floating], tie: TieRule = DEFAULT_TIE, zero_sign: ZeroSign = DEFAULT_ZERO_SIGN,
+) -> tuple[NDArray[np.int64], NDArray[np.float64], NDArray[np.float64]]:
+    """Choose the face and the face coordinates of lookup vectors.
+
+    Parameters
+    ----------
+    v: (..., 3) lookup vectors, any length (they need not be normalised).
+    tie: the rule for equal magnitudes, see :data:`DEFAULT_TIE`.
+    zero_sign: which face a signed zero selects, see :data:`DEFAULT_ZERO_SIGN`.
+
+    Returns
+    -------
+    face: (...) int64 face numbers 0-5.
+    s, t: (...) float64 face coordinates in [0, 1]: ``s = (sc/|ma| + 1)/2``, ``t = (tc/|ma| + 1)/2``.
+        The zero vector gives the centre of the face its signs select (face +Z under the defaults),
+        ``s = t = 0.5``, never NaN.
+    """
+    v = np.asarray(v, dtype=np.float64)
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    ax, ay, az = np.abs(x), np.abs(y), np.abs(z)
+    if tie == "zyx":
+        zmaj = (az >= ax) & (az >= ay)
+        ymaj = ~zmaj & (ay >= ax)
+        xmaj = ~zmaj & ~ymaj
+    elif tie == "xyz":
+        xmaj = (ax >= ay) & (ax >= az)
+        ymaj = ~xmaj & (ay >= az)
+        zmaj = ~xmaj & ~ymaj
+    elif tie == "swiftshader":
+        xmaj = (ax > ay) & (ax >= az)
+        ymaj = (ay > az) & (ay >= ax)
+        zmaj = (az > ax) & (az >= ay)
+        none = ~(xmaj | ymaj | zmaj)
+        xmaj = xmaj | none
+        ymaj = ymaj & ~xmaj
+        zmaj = zmaj & ~xmaj & ~ymaj
+    else:
+        raise ValueError(f"unknown cube tie rule {tie!r}; use 'zyx', 'xyz' or 'swiftshader'")
+
+    def negative(c: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return np.signbit(c) if zero_sign == "signbit" else c < 0
+
+    face = np.where(xmaj, np.where(negative(x), 1, 0),
+                    np.where(ymaj, np.where(negative(y), 3, 2), np.where(negative(z), 5, 4))).astype(np.int64)
+    if tie == "swiftshader":
+        # SwiftShader's x=y=z case has no major axis and lands on face bits 000 = +X.
+        face = np.where(none, 0, face)
+    ma = np.where(xmaj, ax, np.where(ymaj, ay, az))
+    u = _U[face]
+    w = _V[face]
+    sc = np.einsum("...i,...i->...", v, u)
+    tc = np.einsum("...i,...i->...", v, w)
+    safe = np.where(ma > 0, ma, 1.0)
+    s = np.where(ma > 0, (sc / safe + 1.0) * 0.5, 0.5)
+    t = np.where(ma > 0, (tc / safe + 1.0) * 0.5, 0.5)
+    return face, s, t
+
+
+def face_direction(face: NDArray[np.integer] | int, s: NDArray[np.floating] | float,
+                   t: NDArray[np.floating] | float) -> NDArray[np.float64]:
+    """Unnormalised direction of face coordinates: ``axis + sc*U + tc*V`` with ``sc = 2s - 1``."""
+    f = np.asarray(face)
+    sc = 2.0 * np.asarray(s, dtype=np.float64) - 1.0
+    tc = 2.0 * np.asarray(t, dtype=np.float64) - 1.0
+    return _AXIS[f] + sc[..., None] * _U[f] + tc[..., None] * _V[f]
+
+
+def texel_centres(n: int) -> NDArray[np.float64]:
+    """(n,) texel-centre face coordinates ``(i + 0.5) / n``."""
+    return (np.arange(n, dtype=np.float64) + 0.5) / n
+
+
+def texel_directions(n: int, normalise: bool = True) -> NDArray[np.float64]:
+    """(6, n, n, 3) directions of the texel centres; ``[f, row, col]`` is t index ``row``, s index ``col``."""
+    c = texel_centres(n)
+    s = np.broadcast_to(c[None, None, :], (6, n, n))
+    t = np.broadcast_to(c[None, :, None], (6, n, n))
+    f = np.broadcast_to(np.arange(6)[:, None, None], (6, n, n))
+    d = face_direction(f, s, t)
+    if normalise:
+        d = d / np.linalg.norm(d, axis=-1, keepdims=True)
+    return d
+
+
+def _area(x: NDArray[np.float64], y: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.arctan2(x * y, np.sqrt(x * x + y * y + 1.0))
+
+
+def texel_solid_angles(n: int) -> NDArray[np.float64]:
+    """(6, n, n) exact solid angle of every texel, in steradians; they sum to 4 pi.
+
+    Uses the area element ``A(x, y) = atan2(xy, sqrt(x^2 + y^2 + 1))`` over the texel's corners
+    (spec/cubemaps.md section 0).
+    """
+    edges = 2.0 * np.arange(n + 1, dtype=np.float64) / n - 1.0
+    x0, x1 = edges[None, :-1], edges[None, 1:]
+    y0, y1 = edges[:-1, None], edges[1:, None]
+    omega = _area(x0, y0) - _area(x0, y1) - _area(x1, y0) + _area(x1, y1)
+    return np.broadcast_to(np.abs(omega), (6, n, n)).copy()
