@@ -1,0 +1,148 @@
+"""The number-model interface every engine and sampler calls.
+
+A number model decides how values are represented in registers and how every step computes:
+input conversion (texture coordinates, colours, constants, texels, the bump matrix), source
+modifiers, the primitive operations that the opcode table's bodies are written in, the destination
+step (shift, rounding, clamp), the phase marker, and the output conversion. An engine never writes
+``>> 12`` or ``np.clip(x, -8, 8)`` itself; it calls the model.
+
+Representations
+---------------
+Fixed-point models hold register components as int64 numpy arrays of integers ``q`` (value
+``q / 2**frac_bits``). Float models hold float32 or float64 arrays of the values themselves.
+The op core works in a model-defined "exact" scale (for r200, products in units of 2**-24), which
+``finish`` turns back into register values.
+
+Every open numeric choice is a dataclass field of the concrete model, with its default and its
+anchor in the class docstring; derive a custom model with :func:`dataclasses.replace`.
+
+References
+----------
+spec/numeric-model.md part A and section 12; spec/ps14.md sections 4-7.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[Any]
+ModelKind = Literal["fixed", "float"]
+
+
+@dataclass(frozen=True)
+class NumberModel:
+    """Base of all number models; concrete models override the methods below.
+
+    Attributes
+    ----------
+    name: the profile name (``r200``, ``swiftshader``, ``float32``, ``ideal`` or a user's own).
+    kind: ``fixed`` (integer registers) or ``float``.
+    phase_alpha: what the phase marker does to r#.a: ``zero`` (D3D "alpha ... do not persist";
+        swrast sets it to 0) or ``keep`` (SwiftShader, Nine, DXVK treat phase as a no-op).
+    """
+
+    name: str = "base"
+    kind: ModelKind = "float"
+    phase_alpha: Literal["zero", "keep"] = "zero"
+
+    # -- representation -------------------------------------------------------------------------
+    @property
+    def dtype(self) -> np.dtype[Any]:
+        raise NotImplementedError
+
+    def zeros(self, shape: tuple[int, ...]) -> Array:
+        """Registers not yet written read 0 (swrast ``init_machine``, gallium; validation forbids
+        such reads anyway)."""
+        return np.zeros(shape, dtype=self.dtype)
+
+    def to_float(self, x: Array) -> NDArray[np.float64]:
+        """Register values as float64 numbers (for ``Result.registers`` and traces)."""
+        raise NotImplementedError
+
+    # -- inputs ---------------------------------------------------------------------------------
+    def texcoord(self, t: NDArray[np.float64]) -> Array:
+        """texcrd: interpolated coordinates (after selector and divide) -> register values."""
+        raise NotImplementedError
+
+    def color(self, v: NDArray[np.float64]) -> Array:
+        """v0/v1: interpolated colours (any float) -> register values (saturated to [0, 1])."""
+        raise NotImplementedError
+
+    def constant(self, c: NDArray[np.float64]) -> Array:
+        """c#: runtime or ``def`` constants -> register values (clamped to [-1, 1])."""
+        raise NotImplementedError
+
+    def bump(self, m: NDArray[np.float64]) -> Array:
+        """bem's matrix (M00, M01, M10, M11) of a stage -> values that ``mul`` accepts."""
+        raise NotImplementedError
+
+    def coord(self, x: Array) -> NDArray[np.float64]:
+        """A register used as texture coordinate in phase 2 -> float64 coordinates."""
+        raise NotImplementedError
+
+    def from_unit_float(self, x: NDArray[np.float64]) -> Array:
+        """A float texel value (float texture formats, filtered in float) -> register values."""
+        raise NotImplementedError
+
+    # -- arithmetic primitives (what ps14.isa's bodies are written in) ---------------------------
+    def source(self, x: Array, modifier: str) -> Array:
+        """Apply a source modifier (an ``isa.SOURCE_MODIFIERS`` name) to register values."""
+        raise NotImplementedError
+
+    def lift(self, a: Array) -> Array:
+        """A source value in the op core's exact scale."""
+        raise NotImplementedError
+
+    def mul(self, a: Array, b: Array) -> Array:
+        """Product of two source values, in the exact scale."""
+        raise NotImplementedError
+
+    def add(self, x: Array, y: Array) -> Array:
+        raise NotImplementedError
+
+    def sub(self, x: Array, y: Array) -> Array:
+        raise NotImplementedError
+
+    def comp(self, a: Array) -> Array:
+        """``1 - a`` in source scale (lrp's blend complement)."""
+        raise NotImplementedError
+
+    def gt_half(self, a: Array) -> NDArray[np.bool_]:
+        raise NotImplementedError
+
+    def ge_zero(self, a: Array) -> NDArray[np.bool_]:
+        raise NotImplementedError
+
+    def where(self, cond: NDArray[np.bool_], x: Array, y: Array) -> Array:
+        return np.where(cond, x, y)
+
+    def override(self, opcode: str) -> Any:
+        """A model's own body for an opcode where its anchor computes it differently, else None."""
+        return None
+
+    # -- destination, phase, output -------------------------------------------------------------
+    def finish(self, e: Array, shift: int, saturate: bool) -> Array:
+        """The exact op result -> register values: instruction shift, rounding, saturate or range clamp."""
+        raise NotImplementedError
+
+    def at_phase(self, alpha: Array) -> Array:
+        """What r#.a holds after the phase marker."""
+        return alpha if self.phase_alpha == "keep" else np.zeros_like(alpha)
+
+    def negative(self, x: Array) -> NDArray[np.bool_]:
+        """texkill's test on register values: strictly below zero."""
+        return np.asarray(x < 0)
+
+    def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
+        """r0 after the last instruction -> (colour as float in [0, 1], A8R8G8B8 bytes in r, g, b, a)."""
+        raise NotImplementedError
+
+    # -- texture filtering parameters (read by ps14.textures.sampler) ----------------------------
+    @property
+    def filter_kind(self) -> Literal["fixed", "swiftshader", "float"]:
+        """How the sampler filters for this model."""
+        return "float" if self.kind == "float" else "fixed"

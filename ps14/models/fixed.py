@@ -1,0 +1,247 @@
+"""The ``r200`` model: s3.12 fixed point, exact integer arithmetic, one rounding per instruction.
+
+References
+----------
+spec/numeric-model.md section 12.1 (every step below), sections 1 (R200 facts), 3 (D3D rules), 8.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ps14.models.base import Array, NumberModel
+
+I64 = np.int64
+
+
+def round_shift(x: Array, k: int, mode: str) -> Array:
+    """Divide integers by ``2**k`` with the given rounding (``k >= 0``).
+
+    ``half_up``: ``(x + 2**(k-1)) >> k``, round half toward +inf (numeric-model.md 12.1 ``rshr``).
+    ``trunc``: ``x >> k``, toward -inf (what an arithmetic shift does).
+    ``half_even``: round half to even.
+    """
+    x = np.asarray(x, dtype=I64)
+    if k <= 0:
+        return x << (-k)
+    if mode == "trunc":
+        return x >> k
+    half = I64(1) << (k - 1)
+    if mode == "half_up":
+        return (x + half) >> k
+    if mode == "half_even":
+        q = (x + half) >> k
+        tie = (x & ((I64(1) << k) - 1)) == half
+        return np.where(tie & ((q & 1) == 1), q - 1, q)
+    raise ValueError(f"unknown rounding mode {mode!r}; use 'half_up', 'trunc' or 'half_even'")
+
+
+def rne(x: NDArray[np.floating]) -> NDArray[np.int64]:
+    """Float -> integer, round to nearest even (D3D10 float -> fixed conversion)."""
+    return np.rint(x).astype(I64)
+
+
+def expand_unorm8(v: Array, mode: str = "round", frac_bits: int = 12) -> Array:
+    """8-bit UNORM ``v`` (0-255) -> fixed ``q``.
+
+    ``round``: ``q = (2**(frac_bits+1) v + 255) div 510`` = round(v * 4096 / 255); exact ties cannot
+    occur, and the output rule of :class:`R200` inverts it for all 256 values.
+    ``replicate``: ``(v * 257) >> 4`` (SwiftShader), 1 LSB lower than ``round`` for half the values.
+    """
+    v = np.asarray(v, dtype=I64)
+    if mode == "round":
+        return ((v << (frac_bits + 1)) + 255) // 510
+    if mode == "replicate":
+        return (v * 257) >> (16 - frac_bits)
+    raise ValueError(f"unknown texel expansion {mode!r}; use 'round' or 'replicate'")
+
+
+@dataclass(frozen=True)
+class R200(NumberModel):
+    """s3.12 fixed point as on the ATI Radeon 8500 (R200): the default model.
+
+    A register component is an integer ``q`` with value ``q / 4096``, held in [-32768, 32767]
+    ([-8, 8 - 2**-12]). Nothing overflows: intermediates are int64 (a dp4 of four s3.12 products of
+    modified sources needs about 37 bits).
+
+    Attributes (each an open choice; default, then anchor and alternatives)
+    -----------------------------------------------------------------------
+    frac_bits: 12. R200 register format "12 bits fractional precision (plus 1 sign bit, 3 range
+        bits)" (xf86-video-ati, numeric-model.md 1.1); SwiftShader also uses 0x1000 = 1.0.
+    rounding: ``half_up``: one round-to-nearest per instruction after the output scale (D3D:
+        "Multiplication should be supported with a round-to-nearest precision"; the tie rule is a
+        choice, numeric-model.md 12.1). Alternatives ``trunc`` and ``half_even``.
+    texel_expand: ``round`` = round(v*4096/255) (D3D UNORM = v/255 plus round-to-nearest;
+        numeric-model.md 8 shows it round-trips with the output rule). Alternative ``replicate``:
+        SwiftShader's (v*257)>>4.
+    constants: ``signed8``: clamp to [-1, 1], then ``sign(c) * expand8(round(|c| * 255))`` (R200
+        constants are 8-bit, numeric-model.md 1.2; the sign handling is an inference).
+        ``biased8``: ``2 * expand8(round((c+1)/2 * 255)) - 4096`` (how xf86-video-ati and Wine's
+        set_bumpmat encode signed values in [0, 1] constants). ``exact12``: RNE(c * 4096).
+    bump_range: 8.0: the bem matrix is quantised like constants but clamped to [-8, 8) instead of
+        [-1, 1] (numeric-model.md 12.1, an inference).
+    color_bits: 8: v0/v1 are saturated, quantised to UNORM8 (round(x*255)), then expanded (R200
+        colour interpolators are "8 bit only", numeric-model.md 1.1). ``None`` keeps full precision.
+    texcrd_clamp: ``saturate``: q = clampS(RNE(t*4096)) (D3D10 float->fixed saturates; SwiftShader).
+        ``wrap``: two's-complement wrap into 16 bits, one reading of the "special clamp" of the first
+        1.4 hardware (texcrd docs; R200 CLAMP_WRAP, UNCONFIRMED).
+    clamp_sources: False: source modifiers are exact (no clamp), as Mesa swrast; True clamps to the
+        register range after the modifier (SwiftShader-like).
+    dependent_scale: 4096: a phase-1 register used as a phase-2 coordinate is q / 4096 exactly
+        (R200 routes registers into the texcoord path, numeric-model.md 1.4; not SwiftShader's 4094).
+    output_rounding: ``round``: r0 is clamped to [0, 1] after the last instruction (fglrx "does clamp
+        the last instructions to 0_1"), then UNORM8 = (255 q + 2048) >> 12 (D3D10 float->UNORM:
+        +0.5 and truncate). Alternative ``trunc``: (255 q) >> 12.
+    subtexel_bits: 8: bilinear weights ``floor(frac(u*W - 0.5) * 2**F)`` (D3D11's 8 sub-texel bits;
+        D3D10 has 6; the R200 figure is unknown, numeric-model.md 8).
+    phase_alpha: ``zero`` (see :class:`NumberModel`).
+    """
+
+    name: str = "r200"
+    kind: Literal["fixed", "float"] = "fixed"
+    frac_bits: int = 12
+    rounding: Literal["half_up", "trunc", "half_even"] = "half_up"
+    texel_expand: Literal["round", "replicate"] = "round"
+    constants: Literal["signed8", "biased8", "exact12"] = "signed8"
+    bump_range: float = 8.0
+    color_bits: int | None = 8
+    texcrd_clamp: Literal["saturate", "wrap"] = "saturate"
+    clamp_sources: bool = False
+    dependent_scale: int = 4096
+    output_rounding: Literal["round", "trunc"] = "round"
+    subtexel_bits: int = 8
+
+    # -- representation -------------------------------------------------------------------------
+    @property
+    def one(self) -> int:
+        return 1 << self.frac_bits
+
+    @property
+    def qmin(self) -> int:
+        return -(1 << (self.frac_bits + 3))
+
+    @property
+    def qmax(self) -> int:
+        return (1 << (self.frac_bits + 3)) - 1
+
+    @property
+    def dtype(self) -> np.dtype[Any]:
+        return np.dtype(I64)
+
+    def clamp_s(self, q: Array) -> Array:
+        """The storage clamp to [-8, 8 - 2**-12] (R200 CLAMP_8_8)."""
+        return np.clip(q, self.qmin, self.qmax)
+
+    def to_float(self, x: Array) -> NDArray[np.float64]:
+        return np.asarray(x, dtype=np.float64) / self.one
+
+    # -- inputs ---------------------------------------------------------------------------------
+    def expand8(self, v: Array) -> Array:
+        return expand_unorm8(v, self.texel_expand, self.frac_bits)
+
+    def texcoord(self, t: NDArray[np.float64]) -> Array:
+        scaled = np.asarray(t, dtype=np.float64) * self.one
+        if self.texcrd_clamp == "wrap":
+            span = 1 << (self.frac_bits + 4)
+            q = rne(np.nan_to_num(scaled, nan=0.0, posinf=0.0, neginf=0.0) % span)
+            return np.where(q > self.qmax, q - span, q)
+        # NaN reads as 0 and infinities saturate, so no input can make the fixed path undefined.
+        scaled = np.nan_to_num(scaled, nan=0.0, posinf=self.qmax, neginf=self.qmin)
+        return self.clamp_s(rne(np.clip(scaled, self.qmin, self.qmax)))
+
+    def color(self, v: NDArray[np.float64]) -> Array:
+        x = np.clip(np.nan_to_num(np.asarray(v, dtype=np.float64), nan=0.0), 0.0, 1.0)
+        if self.color_bits is None:
+            return rne(x * self.one)
+        levels = (1 << self.color_bits) - 1
+        u8 = np.floor(x * levels + 0.5).astype(I64)
+        return self.expand8(u8) if self.color_bits == 8 else rne(u8 * (self.one / levels))
+
+    def _quantise_signed(self, c: NDArray[np.float64], limit: float) -> Array:
+        c = np.clip(np.nan_to_num(np.asarray(c, dtype=np.float64), nan=0.0), -limit, limit)
+        if self.constants == "exact12":
+            return self.clamp_s(rne(c * self.one))
+        if self.constants == "biased8":
+            # Only [-1, 1] is representable this way; larger bump entries saturate there.
+            u8 = np.floor((np.clip(c, -1, 1) + 1.0) * 0.5 * 255 + 0.5).astype(I64)
+            return 2 * self.expand8(u8) - self.one
+        # signed8: magnitude through the 8-bit constant path, the integer part kept for |c| > 1.
+        mag = np.abs(c)
+        whole = np.floor(mag)
+        frac8 = np.floor((mag - whole) * 255 + 0.5).astype(I64)
+        q = whole.astype(I64) * self.one + self.expand8(frac8)
+        return self.clamp_s(np.where(c < 0, -q, q))
+
+    def constant(self, c: NDArray[np.float64]) -> Array:
+        return self._quantise_signed(c, 1.0)
+
+    def bump(self, m: NDArray[np.float64]) -> Array:
+        return self._quantise_signed(m, self.bump_range)
+
+    def coord(self, x: Array) -> NDArray[np.float64]:
+        return np.asarray(x, dtype=np.float64) / self.dependent_scale
+
+    def from_unit_float(self, x: NDArray[np.float64]) -> Array:
+        return self.texcoord(x)
+
+    # -- arithmetic -----------------------------------------------------------------------------
+    def source(self, x: Array, modifier: str) -> Array:
+        one, half = self.one, self.one >> 1
+        if modifier in ("none", "dz", "dw"):
+            return x
+        if modifier == "neg":
+            r = -x
+        elif modifier == "comp":
+            r = one - x
+        elif modifier == "bias":
+            r = x - half
+        elif modifier == "biasneg":
+            r = half - x
+        elif modifier == "bx2":
+            r = 2 * (x - half)
+        elif modifier == "bx2neg":
+            r = -2 * (x - half)
+        elif modifier == "x2":
+            r = 2 * x
+        elif modifier == "x2neg":
+            r = -2 * x
+        else:
+            raise ValueError(f"unknown source modifier {modifier!r}")
+        return self.clamp_s(r) if self.clamp_sources else r
+
+    def lift(self, a: Array) -> Array:
+        return np.asarray(a, dtype=I64) << self.frac_bits
+
+    def mul(self, a: Array, b: Array) -> Array:
+        return np.asarray(a, dtype=I64) * b
+
+    def add(self, x: Array, y: Array) -> Array:
+        return x + y
+
+    def sub(self, x: Array, y: Array) -> Array:
+        return x - y
+
+    def comp(self, a: Array) -> Array:
+        return self.one - a
+
+    def gt_half(self, a: Array) -> NDArray[np.bool_]:
+        return np.asarray(a > (self.one >> 1))
+
+    def ge_zero(self, a: Array) -> NDArray[np.bool_]:
+        return np.asarray(a >= 0)
+
+    def finish(self, e: Array, shift: int, saturate: bool) -> Array:
+        q = round_shift(e, self.frac_bits - shift, self.rounding)
+        if saturate:
+            return np.clip(q, 0, self.one)
+        return self.clamp_s(q)
+
+    def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
+        q = np.clip(r0, 0, self.one)
+        add = (self.one >> 1) if self.output_rounding == "round" else 0
+        u8 = ((255 * q + add) >> self.frac_bits).astype(np.uint8)
+        return q.astype(np.float64) / self.one, u8

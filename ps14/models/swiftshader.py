@@ -1,0 +1,166 @@
+"""The ``swiftshader`` model: SwiftShader's legacy ps_1_x fixed-point pipeline, bit for bit.
+
+Every step below is what numeric-model.md section 4 reads out of google/swiftshader's
+``PixelPipeline.cpp``, ``SamplerCore.cpp`` and ``PixelProcessor.cpp`` (commit 103a69bd6c82), as
+summarised in section 12.3. ps14 claims "bit-exact to the documented model", not to a SwiftShader
+binary.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ps14.isa import OpEnv
+from ps14.models.base import Array
+from ps14.models.fixed import R200, expand_unorm8
+
+I64 = np.int64
+S16_MIN, S16_MAX = -0x8000, 0x7FFF
+
+
+def sat16(x: Array) -> Array:
+    """Signed 16-bit saturation (``paddsw``/``psubsw``)."""
+    return np.clip(x, S16_MIN, S16_MAX)
+
+
+def wrap16(x: Array) -> Array:
+    """Plain 16-bit wrap-around (what a 16-bit negate of -0x8000 gives)."""
+    return ((np.asarray(x, dtype=I64) + 0x8000) & 0xFFFF) - 0x8000
+
+
+@dataclass(frozen=True)
+class SwiftShader(R200):
+    """SwiftShader's Short4 pipeline: 0x1000 = 1.0, saturating 16-bit adds at every step.
+
+    Attributes (anchors: numeric-model.md section 4, subsections in brackets)
+    ----------
+    constants: ``iround(4095 * clamp(c, -1, 1))`` with ``iround(x) = floor(x + 0.5)``, so 1.0 is
+        0x0FFF [4.1]. Bump matrix ``iround(4095 * m)``, no clamp but 16-bit [4.1].
+    colours: ``RoundShort4(v * 0x1000)``: RNE and saturation [4.1]; v# are saturated first (D3D).
+    texels: ``(v * 257) >> 4`` [4.6]; signed components ``>> 3`` of the 16-bit replicated value.
+    mul: ``MulHigh(a, b)`` (``floor(a*b / 2**16)``) then four saturating doublings [4.3].
+    lrp: ``SubSat(b, c)``, ``MulHigh`` with a, four doublings, ``AddSat(+c)`` [4.3].
+    bem: ``MulHigh(src1.x, M00) << 4`` + ``MulHigh(src1.y, M10) << 4``, then ``+ src0.x`` [4.3].
+    shift: ``_xN`` by saturating doublings, ``_dN`` by arithmetic shift (floor); ``_sat`` to
+        [0, 0x1000] [4.4].
+    texcrd: ``RoundShort4(clamp(t * 0x1000, -0x8000, 0x7FFF))`` [4.5].
+    dependent reads: coordinate = ``float32(q) * float32(1 / 0x0FFE)`` [4.5].
+    phase: nothing happens at the marker (alpha kept) [4.4].
+    output: r0 clamped to [0, 0x0FFF], shifted to 16-bit unorm; with ``exact_color_rounding``
+        (the D3D build's effective default) 8-bit = ``(x - (x >> 8) + 0x80) >> 8``, else ``x >> 8``
+        [4.7].
+    """
+
+    name: str = "swiftshader"
+    kind: Literal["fixed", "float"] = "fixed"
+    phase_alpha: Literal["zero", "keep"] = "keep"
+    texel_expand: Literal["round", "replicate"] = "replicate"
+    exact_color_rounding: bool = True
+
+    @property
+    def filter_kind(self) -> Literal["fixed", "swiftshader", "float"]:
+        return "swiftshader"
+
+    # -- inputs ---------------------------------------------------------------------------------
+    def texcoord(self, t: NDArray[np.float64]) -> Array:
+        uw = np.asarray(t, dtype=np.float32) * np.float32(0x1000)
+        uw = np.nan_to_num(uw, nan=0.0, posinf=S16_MAX, neginf=S16_MIN)
+        return np.rint(np.clip(uw, S16_MIN, S16_MAX)).astype(I64)
+
+    def color(self, v: NDArray[np.float64]) -> Array:
+        x = np.clip(np.nan_to_num(np.asarray(v, dtype=np.float32), nan=0.0), 0.0, 1.0)
+        return sat16(np.rint(x * np.float32(0x1000)).astype(I64))
+
+    def constant(self, c: NDArray[np.float64]) -> Array:
+        x = np.clip(np.nan_to_num(np.asarray(c, dtype=np.float32), nan=0.0), -1.0, 1.0)
+        return np.floor(np.float32(4095) * x + np.float32(0.5)).astype(I64)
+
+    def bump(self, m: NDArray[np.float64]) -> Array:
+        x = np.nan_to_num(np.asarray(m, dtype=np.float32), nan=0.0)
+        return sat16(np.floor(np.float32(4095) * np.clip(x, -8, 8) + np.float32(0.5)).astype(I64))
+
+    def expand8(self, v: Array) -> Array:
+        return expand_unorm8(v, "replicate", 12)
+
+    def coord(self, x: Array) -> NDArray[np.float64]:
+        return (np.asarray(x, dtype=np.float32) * np.float32(1.0 / 0x0FFE)).astype(np.float64)
+
+    # -- arithmetic -----------------------------------------------------------------------------
+    def source(self, x: Array, modifier: str) -> Array:
+        if modifier in ("none", "dz", "dw"):
+            return x
+        if modifier == "neg":
+            return wrap16(-x)
+        if modifier == "bias":
+            return sat16(x - 0x0800)
+        if modifier == "biasneg":
+            return sat16(0x0800 - x)
+        if modifier == "comp":
+            return sat16(0x1000 - x)
+        if modifier == "x2":
+            return sat16(2 * x)
+        if modifier == "x2neg":
+            return wrap16(-sat16(2 * x))
+        if modifier == "bx2":
+            d = sat16(x - 0x0800)
+            return sat16(2 * d)
+        if modifier == "bx2neg":
+            d = sat16(0x0800 - x)
+            return sat16(2 * d)
+        raise ValueError(f"unknown source modifier {modifier!r}")
+
+    def lift(self, a: Array) -> Array:
+        return np.asarray(a, dtype=I64)
+
+    def mul(self, a: Array, b: Array) -> Array:
+        # MulHigh, then four AddSat doublings; saturating each doubling equals saturating x16.
+        return sat16((np.asarray(a, dtype=I64) * b >> 16) * 16)
+
+    def add(self, x: Array, y: Array) -> Array:
+        return sat16(x + y)
+
+    def sub(self, x: Array, y: Array) -> Array:
+        return sat16(x - y)
+
+    def comp(self, a: Array) -> Array:
+        return sat16(0x1000 - a)
+
+    def override(self, opcode: str) -> Any:
+        return {"lrp": _sw_lrp, "bem": _sw_bem}.get(opcode)
+
+    def finish(self, e: Array, shift: int, saturate: bool) -> Array:
+        d = sat16(e << shift) if shift > 0 else (e >> -shift)
+        if saturate:
+            d = np.clip(d, 0, 0x1000)
+        return d
+
+    def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
+        x16 = np.clip(r0, 0, 0x0FFF) << 4
+        if self.exact_color_rounding:
+            u8 = (x16 - (x16 >> 8) + 0x80) >> 8
+        else:
+            u8 = x16 >> 8
+        return x16.astype(np.float64) / 0xFFFF, np.clip(u8, 0, 255).astype(np.uint8)
+
+
+def _sw_lrp(m: SwiftShader, s: list[Array], env: OpEnv) -> Array:
+    a, b, c = s
+    return m.add(m.mul(m.sub(b, c), a), c)
+
+
+def _sw_bem(m: SwiftShader, s: list[Array], env: OpEnv) -> Array:
+    a, b = s
+    assert env.bump is not None
+    m00, m01, m10, m11 = env.bump
+
+    def term(x: Array, k: Array) -> Array:
+        return sat16((np.asarray(x, dtype=I64) * k >> 16) << 4)
+
+    r = m.add(m.add(term(b[..., 0], m00), term(b[..., 1], m10)), a[..., 0])
+    g = m.add(m.add(term(b[..., 0], m01), term(b[..., 1], m11)), a[..., 1])
+    z = np.zeros_like(r)
+    return np.stack([r, g, z, z], axis=-1)
