@@ -1,1 +1,34 @@
-"""ps14: an emulator for Direct3D pixel shader 1.4."""
+"""ps14: an emulator for Direct3D pixel shader 1.4 (``ps.1.4``).
+
+It assembles, validates and executes ps.1.4 listings per pixel against software texture samplers,
+in number models that reproduce the R200-era fixed-point pipeline (``r200``, ``swiftshader``) and in
+float models for comparison (``float32``, ``ideal``).
+
+>>> import ps14
+>>> ps14.run_pixel("ps.1.4\\nmov r0, v0", v0=(0.5, 0.25, 1.0, 1.0)).rgba8
+(128, 64, 255, 255)
+"""
+
+from __future__ import annotations
+
+from ps14.diagnostics import Diagnostic, InputError, PS14Error, ShaderError
+from ps14.machine import PixelResult, Result, run, run_pixel
+from ps14.models import MODELS, NumberModel, get_model
+from ps14.options import LanguageOptions
+from ps14.shader import Shader, assemble, disassemble, load_shader
+
+__version__ = "0.1.0"
+
+
+def validate(text: str, filename: str = "<string>") -> list[Diagnostic]:
+    """Every problem of a listing (syntax and validation), as diagnostics; empty when valid."""
+    from ps14.validate import validate as _validate
+
+    return _validate(text, filename)
+
+
+__all__ = [
+    "Diagnostic", "InputError", "PS14Error", "ShaderError", "PixelResult", "Result", "run", "run_pixel",
+    "MODELS", "NumberModel", "get_model", "LanguageOptions", "Shader", "assemble", "disassemble",
+    "load_shader", "validate", "__version__",
+]

@@ -1,0 +1,171 @@
+"""The steps both engines share: machine state, reading a source, computing an arithmetic
+instruction, writing a destination, and forming texture coordinates.
+
+Selectors and source modifiers are applied in :func:`read_source` only; instruction modifiers
+in the model's ``finish`` called from :func:`arith_value` only; write masks in :func:`write_dest`
+only. The engines differ in how they walk pixels and steps, never in what a step computes.
+
+Arrays here have a pixel shape ``P`` in front of the component axis: ``()`` for one pixel in the
+reference engine, ``(n,)`` or ``(h, w)`` for a tile in the vectorised engine.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ps14 import isa
+from ps14.diagnostics import ShaderError
+from ps14.models.base import Array, NumberModel
+from ps14.tree import Dest, Instruction, Source
+
+#: Components an input register gets when fewer are supplied: x, y, z = 0 and w = 1, as the
+#: vertex pipeline fills missing texture coordinates (spec 12.11, texcoord docs [M-texcoord]);
+#: colours take the same rule (alpha 1).
+INPUT_DEFAULT = (0.0, 0.0, 0.0, 1.0)
+#: Coordinates handed to a sampler are finite: NaN reads as 0 and infinities as +-2**20, a value
+#: far outside every texture yet exact in float64 addressing maths.
+COORD_LIMIT = float(2 ** 20)
+
+
+@dataclass
+class MachineState:
+    """Registers of one pixel (pixel shape ``()``) or of a tile of pixels.
+
+    Attributes
+    ----------
+    r: (6, *P, 4) temporaries in the model's representation.
+    t: (6, *P, 4) float64 texture coordinates (float32 interpolants, widened).
+    v: (2, *P, 4) colour inputs in the model's representation.
+    c: (8, 4) constants in the model's representation.
+    killed: (*P) bool, set by texkill.
+    depth: (*P) float64 in [0, 1], set by texdepth (else None).
+    """
+
+    r: Array
+    t: NDArray[np.float64]
+    v: Array
+    c: Array
+    killed: NDArray[np.bool_]
+    depth: NDArray[np.float64] | None = None
+    bump: dict[int, tuple[Any, Any, Any, Any]] = field(default_factory=dict)
+
+    def file(self, letter: str) -> Array:
+        return {"r": self.r, "t": self.t, "v": self.v, "c": self.c}[letter]
+
+
+def read_source(model: NumberModel, state: MachineState, src: Source) -> Array:
+    """An arithmetic source: register, then selector, then source modifier (spec 5.6 step 1)."""
+    x = state.file(src.reg.file)[src.reg.index]
+    if src.swizzle != isa.IDENTITY:
+        x = x[..., list(src.swizzle)]
+    return model.source(x, src.modifier)
+
+
+def arith_value(model: NumberModel, instr: Instruction, state: MachineState) -> Array:
+    """The value an arithmetic instruction writes (before the mask): op, then shift, round, clamp."""
+    body = model.override(instr.opcode) or instr.info.semantic
+    assert body is not None, f"{instr.opcode} has no arithmetic body"
+    srcs = [read_source(model, state, s) for s in instr.sources]
+    env = isa.OpEnv(bump=state.bump.get(instr.dest.reg.index) if instr.dest is not None else None)
+    return model.finish(body(model, srcs, env), instr.shift, instr.saturate)
+
+
+def write_dest(target: Array, dest: Dest, value: Array) -> None:
+    """Write ``value`` into one register (``target`` is that register's (*P, 4) array) through the mask."""
+    comps = list(dest.components)
+    if len(comps) == 4:
+        target[...] = value
+    else:
+        target[..., comps] = np.broadcast_to(value, target.shape)[..., comps]
+
+
+def _divide(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.float64]:
+    """x/d with the documented zero rule: ``x' = 1.0`` when the divisor is 0 (spec 5.3 [M19])."""
+    safe = np.where(den == 0, 1.0, den)
+    return np.where(den == 0, 1.0, num / safe)
+
+
+def texture_coords(model: NumberModel, state: MachineState, src: Source) -> NDArray[np.float64]:
+    """The (*P, 3) float64 coordinates a texld/texcrd source gives: selector, then _dz/_dw divide.
+
+    ``t#`` sources are the float interpolants; ``r#`` sources (phase 2 texld) go through the
+    model's ``coord`` conversion. ``.xyw`` selects x, y, w; ``_dw`` divides x and y by w and
+    ``_dz`` by z (the third coordinate is then 1, as the divide makes it).
+    """
+    raw = state.file(src.reg.file)[src.reg.index]
+    x = raw.astype(np.float64) if src.reg.file == "t" else model.coord(raw)
+    third = 3 if src.swizzle == isa.SEL_XYW else 2
+    xyz = np.stack([x[..., 0], x[..., 1], x[..., third]], axis=-1)
+    if src.modifier in ("dz", "dw"):
+        d = x[..., 2] if src.modifier == "dz" else x[..., 3]
+        xyz = np.stack([_divide(xyz[..., 0], d), _divide(xyz[..., 1], d), np.ones_like(d)], axis=-1)
+    return np.clip(np.nan_to_num(xyz, nan=0.0, posinf=COORD_LIMIT, neginf=-COORD_LIMIT),
+                   -COORD_LIMIT, COORD_LIMIT)
+
+
+def texcrd_value(model: NumberModel, state: MachineState, src: Source) -> Array:
+    """texcrd's (*P, 4) register value: the coordinates converted by the model; w is 0 (unset)."""
+    xyz = texture_coords(model, state, src)
+    q = model.texcoord(xyz)
+    return np.concatenate([q, np.zeros_like(q[..., :1])], axis=-1)
+
+
+def kill_mask(model: NumberModel, state: MachineState, reg_file: str, index: int) -> NDArray[np.bool_]:
+    """texkill: any of x, y, z strictly below zero (w ignored, spec 4)."""
+    x = state.file(reg_file)[index][..., :3]
+    neg = (x < 0) if reg_file == "t" else model.negative(x)
+    return np.asarray(neg).any(axis=-1)
+
+
+def depth_value(model: NumberModel, r5: Array) -> NDArray[np.float64]:
+    """texdepth: r5.r / r5.g, 1.0 where r5.g is 0, clamped to [0, 1] (spec 4, 12.10, 12.12)."""
+    x = model.to_float(r5)
+    g = x[..., 1]
+    d = np.where(g == 0, 1.0, x[..., 0] / np.where(g == 0, 1.0, g))
+    return np.clip(np.nan_to_num(d, nan=1.0), 0.0, 1.0)
+
+
+def input_array(name: str, value: Any) -> NDArray[np.float64]:
+    """One input register's array (..., 4): components 1-4 given, the rest from :data:`INPUT_DEFAULT`."""
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ShaderError(f"input {name}: expected an array of numbers with 1 to 4 components, got "
+                          f"{type(value).__name__}") from None
+    if a.ndim == 0 or a.shape[-1] not in (1, 2, 3, 4):
+        raise ShaderError(f"input {name}: the last axis holds the components and must have length 1 to 4; "
+                          f"got shape {a.shape}")
+    k = a.shape[-1]
+    out = np.empty(a.shape[:-1] + (4,), dtype=np.float64)
+    out[...] = INPUT_DEFAULT
+    out[..., :k] = a
+    return out
+
+
+def constant_table(model: NumberModel, constants: Mapping[Any, Any] | None,
+                   defines: Mapping[int, tuple[float, float, float, float]]) -> Array:
+    """(8, 4) constants in model representation: runtime values, each overridden by a ``def``."""
+    table = np.zeros((8, 4), dtype=np.float64)
+    for key, value in (constants or {}).items():
+        idx = _const_index(key)
+        vec = input_array(f"c{idx}", value)
+        if vec.shape != (4,):
+            raise ShaderError(f"constant c{idx}: give one to four numbers (a constant is the same for every "
+                              f"pixel), not an array of shape {np.shape(value)}")
+        table[idx] = vec
+    for idx, vals in defines.items():
+        table[idx] = vals
+    return model.constant(table)
+
+
+def _const_index(key: Any) -> int:
+    text = str(key).lower()
+    text = text[1:] if text.startswith("c") else text
+    if not text.isdigit() or not 0 <= int(text) < 8:
+        raise ShaderError(f"constant {key!r}: ps.1.4 has constants c0-c7")
+    return int(text)

@@ -1,0 +1,153 @@
+"""The reference engine: a deliberately plain per-pixel interpreter, the oracle for tests and the
+source of traces.
+
+It walks the program the way spec/ps14.md section 0 describes it, one pixel at a time: texture
+instructions, arithmetic slots (a co-issued pair reads the registers as they were before it), the
+phase boundary. The only thing it does for several pixels together is texld on an image, where a
+2x2 quad of pixels is sampled as one call so that texture derivatives exist, as on hardware.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ps14.engines.common import (
+    MachineState,
+    arith_value,
+    depth_value,
+    kill_mask,
+    texcrd_value,
+    texture_coords,
+    write_dest,
+)
+from ps14.machine import Job
+from ps14.program import ArithStep, PhaseStep, TexStep
+from ps14.tree import Instruction
+
+
+@dataclass
+class TraceRow:
+    """One instruction's effect on one pixel: what it wrote, in the model's numbers and as floats."""
+
+    instr: Instruction | None
+    label: str
+    line: int
+    register: str | None
+    mask: str
+    raw: NDArray[Any] | None
+    value: NDArray[np.float64] | None
+
+
+@dataclass
+class PixelTrace:
+    """The rows of one pixel, in execution order, and its final state."""
+
+    rows: list[TraceRow] = field(default_factory=list)
+    killed: bool = False
+    depth: float | None = None
+
+
+def _quads(shape: tuple[int, ...], quads: bool) -> list[list[tuple[int, ...]]]:
+    """Groups of pixel indices run together: 2x2 quads of an even-sided image, else single pixels."""
+    if len(shape) == 0:
+        return [[()]]
+    if quads:
+        h, w = shape
+        return [[(y, x), (y, x + 1), (y + 1, x), (y + 1, x + 1)] for y in range(0, h, 2) for x in range(0, w, 2)]
+    return [[idx] for idx in np.ndindex(*shape)]
+
+
+def _pixel_state(job: Job, idx: tuple[int, ...]) -> MachineState:
+    model = job.model
+    t = np.zeros((6, 4), dtype=np.float64)
+    v = np.zeros((2, 4), dtype=np.float64)
+    for name, arr in job.inputs.items():
+        (t if name[0] == "t" else v)[int(name[1])] = arr[idx]
+    r = model.zeros((6, 4))
+    for i, value in job.initial.items():
+        r[i] = value
+    return MachineState(r=r, t=t, v=model.color(v), c=job.constants,
+                        killed=np.zeros((), dtype=bool), depth=None, bump=job.bump)
+
+
+def _record(trace: PixelTrace | None, job: Job, ins: Instruction, state: MachineState) -> None:
+    if trace is None:
+        return
+    reg = ins.dest.reg if ins.dest is not None else None
+    if reg is not None and reg.file == "r" and ins.opcode not in ("texkill", "texdepth"):
+        raw = state.r[reg.index].copy()
+        trace.rows.append(TraceRow(ins, str(ins), ins.pos.line, str(reg), ins.dest.mask if ins.dest else "",
+                                   raw, job.model.to_float(raw)))
+    else:
+        trace.rows.append(TraceRow(ins, str(ins), ins.pos.line, None, "", None, None))
+
+
+def run_group(job: Job, pixels: list[tuple[int, ...]],
+              traces: dict[tuple[int, ...], PixelTrace] | None = None) -> list[MachineState]:
+    """Run the program on a group of pixels (one, or a 2x2 quad) and return their final states."""
+    model = job.model
+    states = [_pixel_state(job, idx) for idx in pixels]
+    tr = [traces.get(idx) if traces is not None else None for idx in pixels]
+    for step in job.plan.steps:
+        if isinstance(step, TexStep) and step.op == "texld":
+            ins = step.instr
+            assert ins.dest is not None
+            stage = ins.dest.reg.index
+            tex, sampler_state = job.textures[stage]
+            from ps14.textures.sampler import sample
+
+            coords = np.stack([texture_coords(model, s, ins.sources[0]) for s in states])
+            if len(pixels) == 4 and job.quads:
+                coords = coords.reshape(2, 2, 3)
+            texels = sample(tex, coords, model, sampler_state).reshape(len(pixels), 4)
+            for s, texel, t in zip(states, texels, tr, strict=True):
+                write_dest(s.r[stage], ins.dest, texel)
+                _record(t, job, ins, s)
+            continue
+        for s, t in zip(states, tr, strict=True):
+            if isinstance(step, PhaseStep):
+                # The phase marker: r#.rgb persist, r#.a becomes what the model says.
+                s.r[:, 3] = model.at_phase(s.r[:, 3])
+                if t is not None:
+                    t.rows.append(TraceRow(None, "phase", step.marker.pos.line, None, "", None, None))
+            elif isinstance(step, TexStep):
+                ins = step.instr
+                assert ins.dest is not None
+                if step.op == "texcrd":
+                    write_dest(s.r[ins.dest.reg.index], ins.dest, texcrd_value(model, s, ins.sources[0]))
+                elif step.op == "texkill":
+                    s.killed = s.killed | kill_mask(model, s, ins.dest.reg.file, ins.dest.reg.index)
+                elif step.op == "texdepth":
+                    s.depth = depth_value(model, s.r[5])
+                _record(t, job, ins, s)
+            elif isinstance(step, ArithStep):
+                results = [arith_value(model, ins, s) for ins in step.instrs]
+                for ins, value in zip(step.instrs, results, strict=True):
+                    assert ins.dest is not None
+                    write_dest(s.r[ins.dest.reg.index], ins.dest, value)
+                for ins in step.instrs:
+                    _record(t, job, ins, s)
+    for s, t in zip(states, tr, strict=True):
+        if t is not None:
+            t.killed = bool(s.killed)
+            t.depth = None if s.depth is None else float(s.depth)
+    return states
+
+
+def execute(job: Job) -> tuple[Any, NDArray[np.bool_], NDArray[np.float64] | None]:
+    """Run a job pixel by pixel; returns (registers (6, *shape, 4), killed, depth or None)."""
+    shape = job.shape
+    r = job.model.zeros((6, *shape, 4))
+    killed = np.zeros(shape, dtype=bool)
+    depth = np.ones(shape, dtype=np.float64) if job.plan.uses_texdepth else None
+    for group in _quads(shape, job.quads):
+        for idx, s in zip(group, run_group(job, group), strict=True):
+            r[(slice(None), *idx)] = s.r
+            killed[idx] = s.killed
+            if depth is not None and s.depth is not None:
+                depth[idx] = s.depth
+    return r, killed, depth

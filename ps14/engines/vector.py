@@ -1,0 +1,113 @@
+"""The vectorised engine: every step over a tile of pixels at once, with numpy.
+
+Images run in tiles of whole rows (an even number, so 2x2 quads stay whole and texture
+derivatives are the same as in one piece); batches in chunks. No per-pixel Python loop.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ps14.engines.common import (
+    MachineState,
+    arith_value,
+    depth_value,
+    kill_mask,
+    texcrd_value,
+    texture_coords,
+    write_dest,
+)
+from ps14.machine import Job
+from ps14.program import ArithStep, PhaseStep, TexStep
+
+
+def _tiles(shape: tuple[int, ...], tile: int) -> list[tuple[slice, ...]]:
+    if len(shape) == 0:
+        return [()]
+    if len(shape) == 2:
+        h, w = shape
+        rows = max(2, (max(1, tile // max(w, 1))) & ~1)
+        return [(slice(y, min(y + rows, h)), slice(None)) for y in range(0, h, rows)]
+    n = int(np.prod(shape))
+    return [(slice(i, min(i + tile, n)),) for i in range(0, n, tile)]
+
+
+def run_steps(job: Job, state: MachineState) -> None:
+    """Execute the plan's steps on one tile's state, in place."""
+    model = job.model
+    for step in job.plan.steps:
+        if isinstance(step, ArithStep):
+            # A co-issued pair reads the registers as they were before the pair.
+            values = [arith_value(model, ins, state) for ins in step.instrs]
+            for ins, value in zip(step.instrs, values, strict=True):
+                assert ins.dest is not None
+                write_dest(state.r[ins.dest.reg.index], ins.dest, value)
+        elif isinstance(step, TexStep):
+            ins = step.instr
+            assert ins.dest is not None
+            if step.op == "texld":
+                stage = ins.dest.reg.index
+                coords = texture_coords(model, state, ins.sources[0])
+                if not job.quads:
+                    coords = coords.reshape(-1, 3)
+                tex, sampler_state = job.textures[stage]
+                from ps14.textures.sampler import sample
+
+                value = sample(tex, coords, model, sampler_state).reshape(state.r.shape[1:])
+                write_dest(state.r[stage], ins.dest, value)
+            elif step.op == "texcrd":
+                write_dest(state.r[ins.dest.reg.index], ins.dest, texcrd_value(model, state, ins.sources[0]))
+            elif step.op == "texkill":
+                state.killed |= kill_mask(model, state, ins.dest.reg.file, ins.dest.reg.index)
+            elif step.op == "texdepth":
+                state.depth = depth_value(model, state.r[5])
+        elif isinstance(step, PhaseStep):
+            state.r[..., 3] = model.at_phase(state.r[..., 3])
+
+
+def new_state(job: Job, index: tuple[slice, ...] | tuple[Any, ...], flat: bool) -> MachineState:
+    """The machine state of one tile (or one pixel, for the reference engine)."""
+    model = job.model
+
+    def pick(a: NDArray[np.float64]) -> NDArray[np.float64]:
+        return a.reshape(-1, 4)[index] if flat else a[index]
+
+    sample_input = next(iter(job.inputs.values()), None)
+    if sample_input is not None:
+        pshape = pick(sample_input).shape[:-1]
+    else:
+        pshape = np.empty(job.shape)[index].shape if not flat else np.empty(int(np.prod(job.shape)))[index].shape
+    t = np.zeros((6, *pshape, 4), dtype=np.float64)
+    v = np.zeros((2, *pshape, 4), dtype=np.float64)
+    for name, arr in job.inputs.items():
+        (t if name[0] == "t" else v)[int(name[1])] = pick(arr)
+    r = model.zeros((6, *pshape, 4))
+    for i, value in job.initial.items():
+        r[i] = value
+    return MachineState(
+        r=r, t=t, v=model.color(v), c=job.constants,
+        killed=np.zeros(pshape, dtype=bool), depth=None, bump=job.bump,
+    )
+
+
+def execute(job: Job, tile: int = 1 << 16) -> tuple[Any, NDArray[np.bool_], NDArray[np.float64] | None]:
+    """Run a job; returns (registers (6, *shape, 4), killed (*shape), depth (*shape) or None)."""
+    shape = job.shape
+    flat = len(shape) not in (0, 2)
+    r = job.model.zeros((6, *shape, 4))
+    killed = np.zeros(shape, dtype=bool)
+    depth = np.ones(shape, dtype=np.float64) if job.plan.uses_texdepth else None
+    r_view = r.reshape(6, -1, 4) if flat else r
+    k_view = killed.reshape(-1) if flat else killed
+    d_view = depth.reshape(-1) if (flat and depth is not None) else depth
+    for idx in _tiles(shape, tile):
+        state = new_state(job, idx, flat)
+        run_steps(job, state)
+        r_view[(slice(None), *idx)] = state.r
+        k_view[idx] = state.killed
+        if d_view is not None and state.depth is not None:
+            d_view[idx] = state.depth
+    return r, killed, depth

@@ -1,0 +1,263 @@
+"""Running a listing: :func:`run` over many pixels, :func:`run_pixel` for one, and their results.
+
+This module turns what a user passes (a listing, named input arrays, constants, textures, bump
+matrices, a profile name) into a prepared :class:`Job` that either engine executes, and wraps
+what comes back in a :class:`Result` that is the same whichever engine produced it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ps14.diagnostics import PS14Error, ShaderError
+from ps14.engines.common import constant_table, input_array
+from ps14.models import NumberModel, get_model
+from ps14.program import Plan, plan
+from ps14.shader import Shader
+
+EngineName = Literal["numpy", "reference"]
+ENGINES: tuple[str, ...] = ("numpy", "reference")
+INPUT_NAMES = ("t0", "t1", "t2", "t3", "t4", "t5", "v0", "v1")
+#: Pixels per tile of the vectorised engine: about 100 MB of working arrays at most; the tile size
+#: never changes a result (tiles are whole rows of 2x2 quads).
+DEFAULT_TILE = 1 << 16
+
+
+@dataclass(frozen=True)
+class Job:
+    """Everything an engine needs, validated and converted.
+
+    Attributes
+    ----------
+    plan: the program.
+    model: the number model.
+    shape: the pixel shape: ``()`` one pixel, ``(n,)`` a batch, ``(h, w)`` an image.
+    inputs: ``{"t0": (*shape, 4) float64, ...}`` for the inputs the program reads; texture
+        coordinates already rounded to float32 (the interpolators' precision).
+    constants: (8, 4) in model representation, ``def`` applied.
+    bump: ``{stage: (M00, M01, M10, M11)}`` in model representation, for bem's stages.
+    textures: ``{stage: (texture, sampler_state)}`` for each stage texld samples.
+    quads: whether 2x2 pixel quads give texture derivatives (image shape with even sides).
+    """
+
+    plan: Plan
+    model: NumberModel
+    shape: tuple[int, ...]
+    inputs: dict[str, NDArray[np.float64]]
+    constants: Any
+    bump: dict[int, tuple[Any, Any, Any, Any]]
+    textures: dict[int, tuple[Any, Any]]
+    quads: bool
+    initial: dict[int, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Result:
+    """What a run produced; identical in layout whichever engine ran it.
+
+    Attributes
+    ----------
+    color: (*shape, 4) float64 in [0, 1]: r0 after the model's output conversion, before any 8-bit
+        framebuffer rounding (what a float render target receives). Killed pixels are 0.
+    rgba8: (*shape, 4) uint8: the A8R8G8B8 framebuffer value in r, g, b, a order. Killed pixels are 0.
+    killed: (*shape) bool: texkill discarded the pixel.
+    depth: (*shape) float64 in [0, 1] from texdepth, or None when the program has no texdepth.
+    registers: ``{"r0": (*shape, 4) float64, ...}``: final temporaries as numbers.
+    raw: ``{"r0": ...}``: final temporaries in the model's representation (int64 q for fixed models),
+        for bit-for-bit comparisons.
+    profile: the model's name.
+    engine: the engine that ran.
+    """
+
+    color: NDArray[np.float64]
+    rgba8: NDArray[np.uint8]
+    killed: NDArray[np.bool_]
+    depth: NDArray[np.float64] | None
+    registers: dict[str, NDArray[np.float64]]
+    raw: dict[str, NDArray[Any]]
+    profile: str
+    engine: str
+
+    def same_bits(self, other: Result) -> bool:
+        """True when both runs agree bit for bit in every output and register."""
+        def eq(a: Any, b: Any) -> bool:
+            if a is None or b is None:
+                return a is None and b is None
+            a, b = np.asarray(a), np.asarray(b)
+            if a.dtype.kind == "f":
+                return a.shape == b.shape and bool(np.array_equal(a.view(np.uint8), b.view(np.uint8)))
+            return bool(np.array_equal(a, b))
+
+        return (eq(self.color, other.color) and eq(self.rgba8, other.rgba8) and eq(self.killed, other.killed)
+                and eq(self.depth, other.depth) and all(eq(self.raw[k], other.raw[k]) for k in self.raw))
+
+
+@dataclass(frozen=True)
+class PixelResult:
+    """One pixel's result: the same fields as :class:`Result` without the pixel axes."""
+
+    color: tuple[float, float, float, float]
+    rgba8: tuple[int, int, int, int]
+    killed: bool
+    depth: float | None
+    registers: dict[str, tuple[float, float, float, float]]
+    raw: dict[str, tuple[Any, ...]] = field(default_factory=dict)
+
+
+def _bump_matrix(stage: Any, value: Any) -> NDArray[np.float64]:
+    m = np.asarray(value, dtype=np.float64)
+    if m.shape == (2, 2):
+        # D3DTSS_BUMPENVMAT00, 01, 10, 11 as a 2x2 matrix [[M00, M01], [M10, M11]].
+        m = m.reshape(4)
+    if m.shape != (4,) or not np.all(np.isfinite(m)):
+        raise ShaderError(f"bump matrix of stage {stage}: give four finite numbers (M00, M01, M10, M11) or a "
+                          f"2x2 matrix, not {value!r}")
+    return m
+
+
+def _stage_index(key: Any, what: str) -> int:
+    text = str(key).lower().lstrip("s")
+    if not text.isdigit() or not 0 <= int(text) < 6:
+        raise ShaderError(f"{what} {key!r}: ps.1.4 has texture stages 0-5")
+    return int(text)
+
+
+def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, constants: Mapping[Any, Any] | None,
+            textures: Mapping[Any, Any] | None, bump: Mapping[Any, Any] | None,
+            profile: str | NumberModel, initial: Mapping[str, Any] | None = None) -> Job:
+    """Validate and convert a run request; every problem is a :class:`ShaderError` naming it."""
+    p = program if isinstance(program, Plan) else plan(program)
+    model = get_model(profile)
+    given = {str(k).lower(): v for k, v in (inputs or {}).items()}
+    unknown = sorted(set(given) - set(INPUT_NAMES))
+    if unknown:
+        raise ShaderError(f"unknown input {', '.join(unknown)}; inputs are t0-t5 and v0-v1")
+    missing = sorted(p.inputs - set(given))
+    if missing:
+        raise ShaderError(f"the program reads {', '.join(missing)} but no value was given for it")
+    arrays = {name: input_array(name, given[name]) for name in sorted(p.inputs)}
+    try:
+        shape = np.broadcast_shapes(*(a.shape[:-1] for a in arrays.values())) if arrays else ()
+    except ValueError:
+        shapes = ", ".join(f"{k}: {a.shape}" for k, a in arrays.items())
+        raise ShaderError(f"input shapes do not broadcast to one pixel shape ({shapes})") from None
+    for name, a in arrays.items():
+        a = np.broadcast_to(a, shape + (4,))
+        if name.startswith("t"):
+            # Texture coordinates are float32 interpolants on every implementation.
+            a = a.astype(np.float32).astype(np.float64)
+        arrays[name] = a
+    consts = constant_table(model, constants, p.defines)
+    bound: dict[int, tuple[Any, Any]] = {}
+    for key, value in (textures or {}).items():
+        stage = _stage_index(key, "texture stage")
+        tex, state = value if isinstance(value, tuple) else (value, getattr(value, "sampler", None))
+        bound[stage] = (tex, state)
+    absent = sorted(p.stages - set(bound))
+    if absent:
+        raise ShaderError(f"the program samples texture stage {', '.join(map(str, absent))} (texld r#) but no "
+                          "texture is bound there; pass textures={stage: texture}")
+    mats = {_stage_index(k, "bump matrix stage"): _bump_matrix(k, v) for k, v in (bump or {}).items()}
+    bump_q = {s: tuple(model.bump(mats.get(s, np.zeros(4)))) for s in p.bem_stages}
+    quads = len(shape) == 2 and shape[0] % 2 == 0 and shape[1] % 2 == 0
+    start: dict[int, Any] = {}
+    for key, value in (initial or {}).items():
+        name = str(key).lower()
+        if len(name) != 2 or name[0] != "r" or not name[1].isdigit() or int(name[1]) > 5:
+            raise ShaderError(f"initial register {key!r}: only temporaries r0-r5 can be preset")
+        vec = input_array(name, value)
+        if vec.shape != (4,):
+            raise ShaderError(f"initial register {name}: give one to four numbers")
+        # Converted like texcrd data: the nearest register value (s3.12 saturated in fixed models).
+        start[int(name[1])] = model.texcoord(vec[None])[0]
+    return Job(p, model, tuple(shape), arrays, consts, bump_q, bound, quads, start)  # type: ignore[arg-type]
+
+
+def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
+        constants: Mapping[Any, Any] | None = None, textures: Mapping[Any, Any] | None = None,
+        bump: Mapping[Any, Any] | None = None, profile: str | NumberModel = "r200",
+        engine: EngineName = "numpy", tile: int = DEFAULT_TILE,
+        initial: Mapping[str, Any] | None = None) -> Result:
+    """Run a ps.1.4 listing over many pixels.
+
+    Parameters
+    ----------
+    program: listing text, a :class:`~ps14.Shader`, or a plan.
+    inputs: ``{"t0": array (..., k), ...}`` with k = 1-4 components (missing ones default to
+        x, y, z = 0, w = 1). All inputs broadcast to one pixel shape: ``()``, ``(n,)`` or ``(h, w)``;
+        an ``(h, w)`` image with even sides gives textures their 2x2-quad derivatives.
+    constants: ``{"c0": (x, y, z, w), ...}`` runtime constants (a ``def`` overrides them).
+    textures: ``{stage: texture}`` or ``{stage: (texture, sampler_state)}`` for the stages sampled.
+    bump: ``{stage: (M00, M01, M10, M11)}`` bump-environment matrices for bem.
+    profile: number model name (``r200``, ``swiftshader``, ``float32``, ``ideal``) or a model.
+    engine: ``numpy`` (vectorised, default) or ``reference`` (per pixel, slow, the oracle).
+    tile: pixels per tile of the vectorised engine (never changes the result).
+    initial: ``{"r1": (x, y, z, w)}``: start temporaries with these values instead of 0, a testing
+        and teaching aid (e.g. sentinels that show which components an instruction leaves alone);
+        validation still requires the program to write what it reads.
+
+    Raises
+    ------
+    ShaderError: invalid program, missing or malformed inputs, unbound texture stages.
+    """
+    job = prepare(program, inputs, constants, textures, bump, profile, initial)
+    if engine == "numpy":
+        from ps14.engines import vector
+
+        out = vector.execute(job, tile=tile)
+    elif engine == "reference":
+        from ps14.engines import reference
+
+        out = reference.execute(job)
+    else:
+        raise PS14Error(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+    return finish_result(job, out, engine)
+
+
+def finish_result(job: Job, out: Any, engine: str) -> Result:
+    """Registers, kill mask and depth from an engine -> :class:`Result` (output conversion here)."""
+    r, killed, depth = out
+    color, rgba8 = job.model.output(r[0])
+    color = np.where(killed[..., None], 0.0, color)
+    rgba8 = np.where(killed[..., None], 0, rgba8).astype(np.uint8)
+    regs = {f"r{i}": job.model.to_float(r[i]) for i in range(6)}
+    raw = {f"r{i}": np.asarray(r[i]) for i in range(6)}
+    return Result(color, rgba8, killed, depth, regs, raw, job.model.name, engine)
+
+
+def run_pixel(program: str | Shader | Plan, profile: str | NumberModel = "r200",
+              textures: Mapping[Any, Any] | None = None, bump: Mapping[Any, Any] | None = None,
+              engine: EngineName = "reference", **registers: Any) -> PixelResult:
+    """Run a listing on one pixel, registers given by name.
+
+    Example
+    -------
+    >>> ps14.run_pixel("ps.1.4\\nmov r0, v0", v0=(0.5, 0.25, 1, 1)).rgba8
+    (128, 64, 255, 255)
+
+    ``t0=(x, y, z, w)``, ``v0=(r, g, b, a)`` set inputs, ``c1=(...)`` constants and ``r2=(...)``
+    initial temporaries (see :func:`run`).
+    """
+    inputs = {k: v for k, v in registers.items() if k.lower() in INPUT_NAMES}
+    consts = {k: v for k, v in registers.items() if k.lower().startswith("c")}
+    temps = {k: v for k, v in registers.items() if k.lower().startswith("r")}
+    other = sorted(set(registers) - set(inputs) - set(consts) - set(temps))
+    if other:
+        raise ShaderError(f"unknown register {', '.join(other)}; give t0-t5, v0-v1, c0-c7 or r0-r5 (initial)")
+    res = run(program, inputs, consts, textures, bump, profile, engine, initial=temps)
+    if res.color.shape != (4,):
+        raise ShaderError(f"run_pixel takes one value per register; the inputs have pixel shape "
+                          f"{res.color.shape[:-1]}: use ps14.run for batches")
+
+    def tup(a: Any) -> tuple[Any, ...]:
+        return tuple(x.item() for x in np.asarray(a).reshape(4))
+
+    return PixelResult(
+        tup(res.color), tup(res.rgba8), bool(res.killed), None if res.depth is None else float(res.depth),
+        {k: tup(v) for k, v in res.registers.items()}, {k: tup(v) for k, v in res.raw.items()},
+    )

@@ -1,0 +1,141 @@
+"""What the machine runs: a validated shader resolved into steps.
+
+:class:`Plan` groups co-issued pairs into one step (both halves read the registers as they were
+before the pair), marks the phase boundary as a step of its own, folds the ``def`` constants (the
+last ``def`` of a register wins, spec 1.4) and records what the program reads: texture stages,
+coordinate sets, colours and constants. Engines read a plan and never the text.
+
+References
+----------
+spec/ps14.md sections 1.4, 1.5, 3, 6.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+from ps14.diagnostics import ShaderError
+from ps14.shader import Shader, assemble
+from ps14.tree import Instruction, PhaseMarker
+
+
+@dataclass(frozen=True)
+class TexStep:
+    """A texture-address instruction: texld, texcrd, texkill or texdepth."""
+
+    instr: Instruction
+    phase: int
+
+    @property
+    def op(self) -> str:
+        return self.instr.opcode
+
+
+@dataclass(frozen=True)
+class ArithStep:
+    """One arithmetic slot: a single instruction, or a co-issued pair."""
+
+    instrs: tuple[Instruction, ...]
+    phase: int
+
+
+@dataclass(frozen=True)
+class PhaseStep:
+    """The phase marker: r#.a does not persist (what it becomes is the model's choice)."""
+
+    marker: PhaseMarker
+
+
+Step = TexStep | ArithStep | PhaseStep
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A shader ready to execute.
+
+    Attributes
+    ----------
+    shader: the validated shader.
+    steps: texture steps, arithmetic slots and the phase step, in order.
+    defines: ``{c#: (x, y, z, w)}`` after folding (floats exactly as written; the model clamps and
+        quantises them like runtime constants).
+    """
+
+    shader: Shader
+    steps: tuple[Step, ...]
+    defines: dict[int, tuple[float, float, float, float]]
+
+    @cached_property
+    def instructions(self) -> tuple[Instruction, ...]:
+        return self.shader.program.instructions
+
+    @cached_property
+    def stages(self) -> frozenset[int]:
+        """Texture stages that texld samples (the destination register number, spec 4)."""
+        return frozenset(s.instr.dest.reg.index for s in self.steps
+                         if isinstance(s, TexStep) and s.op == "texld" and s.instr.dest is not None)
+
+    @cached_property
+    def bem_stages(self) -> frozenset[int]:
+        return frozenset(i.dest.reg.index for i in self.instructions if i.opcode == "bem" and i.dest)
+
+    @cached_property
+    def inputs(self) -> frozenset[str]:
+        """Input registers the program reads: ``t#`` and ``v#`` names."""
+        names: set[str] = set()
+        for i in self.instructions:
+            regs = [s.reg for s in i.sources]
+            if i.opcode == "texkill" and i.dest is not None:
+                regs.append(i.dest.reg)
+            names.update(str(r) for r in regs if r.file in "tv")
+        return frozenset(names)
+
+    @cached_property
+    def constants(self) -> frozenset[int]:
+        """Constant registers read and not defined by ``def`` (runtime constants)."""
+        read = {s.reg.index for i in self.instructions for s in i.sources if s.reg.file == "c"}
+        return frozenset(read - set(self.defines))
+
+    @cached_property
+    def uses_texkill(self) -> bool:
+        return any(i.opcode == "texkill" for i in self.instructions)
+
+    @cached_property
+    def uses_texdepth(self) -> bool:
+        return any(i.opcode == "texdepth" for i in self.instructions)
+
+    @cached_property
+    def has_phase(self) -> bool:
+        return any(isinstance(s, PhaseStep) for s in self.steps)
+
+
+def plan(program: str | Shader) -> Plan:
+    """Resolve a listing (text or :class:`Shader`) into a :class:`Plan`.
+
+    Raises
+    ------
+    ShaderError: if the program does not pass validation (an engine trusts a validated program).
+    """
+    shader = assemble(program) if isinstance(program, str) else program
+    if not shader.valid:
+        raise ShaderError(list(shader.diagnostics))
+    steps: list[Step] = []
+    defines: dict[int, tuple[float, float, float, float]] = {}
+    phase = 1 if any(isinstance(s, PhaseMarker) for s in shader.program.statements) else 2
+    for stmt in shader.program.statements:
+        if isinstance(stmt, PhaseMarker):
+            steps.append(PhaseStep(stmt))
+            phase = 2
+        elif isinstance(stmt, Instruction):
+            info = stmt.info
+            if info.kind == "tex":
+                steps.append(TexStep(stmt, phase))
+            elif info.kind == "arith":
+                if stmt.coissue and steps and isinstance(steps[-1], ArithStep):
+                    steps[-1] = ArithStep(steps[-1].instrs + (stmt,), phase)
+                else:
+                    steps.append(ArithStep((stmt,), phase))
+        else:
+            defines[stmt.reg.index] = stmt.values
+    return Plan(shader, tuple(steps), defines)
