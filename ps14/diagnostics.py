@@ -41,8 +41,11 @@ class Diagnostic:
 
     def render(self) -> str:
         """``file:line:col: error CODE: message``, then the source line and a caret under the token."""
+        if self.line <= 0:
+            where = "" if self.filename.startswith("<") else f"{self.filename}: "
+            return f"{where}{self.severity} {self.code}: {self.message}"
         head = f"{self.filename}:{self.line}:{self.col}: {self.severity} {self.code}: {self.message}"
-        if not self.source_line or self.line <= 0:
+        if not self.source_line:
             return head
         text = self.source_line.rstrip("\n").expandtabs(1)
         width = max(1, self.end_col - self.col) if self.end_col > self.col else 1
@@ -58,7 +61,8 @@ class ShaderError(PS14Error):
 
     def __init__(self, diagnostics: list[Diagnostic] | Diagnostic | str):
         if isinstance(diagnostics, str):
-            diagnostics = [Diagnostic("E000", diagnostics)]
+            # A run-time problem (inputs, textures, bytecode framing) that has no source position.
+            diagnostics = [Diagnostic("R000", diagnostics)]
         elif isinstance(diagnostics, Diagnostic):
             diagnostics = [diagnostics]
         self.diagnostics: list[Diagnostic] = list(diagnostics)

@@ -1,0 +1,26 @@
+# The two quick-start commands: `make demo` (the main job) and `make test` (what CI runs).
+# Each creates .venv and installs ps14 with what it needs on first use.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed-stamp
+
+.PHONY: demo test lint bench
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q -e '.[test,charts,compiled]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/ps14 demo
+
+lint: $(STAMP)
+	$(BIN)/ruff check ps14 tests benchmarks
+	$(BIN)/mypy
+
+test: lint
+	$(BIN)/pytest
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/run_all.py
