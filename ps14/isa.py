@@ -245,7 +245,13 @@ def _bem(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     m00, m01, m10, m11 = env.bump
     r = m.add(m.add(m.lift(a[..., 0]), m.mul(m00, b[..., 0])), m.mul(m10, b[..., 1]))
     g = m.add(m.add(m.lift(a[..., 1]), m.mul(m01, b[..., 0])), m.mul(m11, b[..., 1]))
-    zero = m.lift(a[..., 2]) * 0
+    return rg_result(r, g)
+
+
+def rg_result(r: Any, g: Any) -> Any:
+    """(r, g, 0, 0) from two per-pixel values that may differ in broadcast shape (c# vs r#)."""
+    r, g = np.broadcast_arrays(r, g)
+    zero = np.zeros_like(r)
     return np.stack([r, g, zero, zero], axis=-1)
 
 

@@ -14,7 +14,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ps14.isa import OpEnv
+from ps14.isa import OpEnv, rg_result
 from ps14.models.base import Array
 from ps14.models.fixed import R200, expand_unorm8
 
@@ -162,5 +162,4 @@ def _sw_bem(m: SwiftShader, s: list[Array], env: OpEnv) -> Array:
 
     r = m.add(m.add(term(b[..., 0], m00), term(b[..., 1], m10)), a[..., 0])
     g = m.add(m.add(term(b[..., 0], m01), term(b[..., 1], m11)), a[..., 1])
-    z = np.zeros_like(r)
-    return np.stack([r, g, z, z], axis=-1)
+    return rg_result(r, g)

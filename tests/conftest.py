@@ -1,0 +1,18 @@
+"""Test-wide settings: hypothesis profiles and the location of ../shared."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from hypothesis import HealthCheck, settings
+
+# The default run stays well under CI's budget; PS14_HYPOTHESIS=thorough explores much more.
+settings.register_profile("default", max_examples=60, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+settings.register_profile("thorough", max_examples=2000, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+settings.load_profile(os.environ.get("PS14_HYPOTHESIS", "default"))
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = Path(os.environ.get("PS14_SHARED", ROOT.parent / "shared"))
