@@ -1,0 +1,286 @@
+"""Image files to and from numpy arrays: PNG, TGA, BMP, JPEG, OpenEXR, Radiance HDR and DDS.
+
+Everything except DDS goes through OpenImageIO; uncompressed DDS (with cube maps, volumes and mip
+chains) goes through :mod:`ps14.textures.dds`, and OpenImageIO reads block-compressed 2-D DDS.
+
+Array conventions
+-----------------
+Pixels are ``(H, W, C)``: row 0 is the top of the image, column 0 the left, ``C`` is 1-4 channels
+in the file's order (normally R, G, B, A; grey files have one channel). 8-bit files give uint8
+(0-255); half, float and RGBE files give float32 in the file's own units (linear radiance for HDR
+and EXR); 16-bit integer files (16-bit PNG) give float32 scaled to [0, 1].
+
+Every problem with a file is an :class:`~ps14.diagnostics.InputError` whose message starts with
+the path: ``"<path>: <reason>"``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import OpenImageIO as oiio
+from numpy.typing import NDArray
+
+from ps14.diagnostics import InputError
+from ps14.textures import dds
+
+#: Extensions :func:`read_image` accepts, lower case with the dot.
+READ_EXTENSIONS: tuple[str, ...] = (".png", ".tga", ".bmp", ".jpg", ".jpeg", ".exr", ".hdr", ".dds")
+#: Extensions :func:`write_image` accepts.
+WRITE_EXTENSIONS: tuple[str, ...] = (".png", ".tga", ".bmp", ".jpg", ".jpeg", ".exr", ".hdr", ".dds")
+_EIGHT_BIT = (".png", ".tga", ".bmp", ".jpg", ".jpeg")
+
+
+@dataclass(frozen=True)
+class Image:
+    """A decoded 2-D image.
+
+    Attributes
+    ----------
+    pixels: (H, W, C) uint8 (8-bit files, values 0-255) or float32 (float and HDR files, linear
+        values; 16-bit integer files scaled to [0, 1]). Row 0 is the top row.
+    channel_names: one name per channel, e.g. ``("R", "G", "B")``, as the file names them
+        (OpenImageIO calls grey channels ``"Y"``; DDS gives the D3DFMT channel letters).
+    path: the file it came from.
+    is_float: True for float32 pixels.
+    """
+
+    pixels: NDArray[Any]
+    channel_names: tuple[str, ...]
+    path: str
+    is_float: bool
+
+    @property
+    def height(self) -> int:
+        """Rows."""
+        return int(self.pixels.shape[0])
+
+    @property
+    def width(self) -> int:
+        """Columns."""
+        return int(self.pixels.shape[1])
+
+    @property
+    def channels(self) -> int:
+        """Channel count C."""
+        return int(self.pixels.shape[2])
+
+
+def _ext(path: str) -> str:
+    return os.path.splitext(path)[1].lower()
+
+
+def _check_readable(name: str) -> None:
+    if not os.path.exists(name):
+        raise InputError(f"{name}: no such file")
+    if os.path.isdir(name):
+        raise InputError(f"{name}: is a folder, not an image file")
+    ext = _ext(name)
+    if ext not in READ_EXTENSIONS:
+        raise InputError(f"{name}: unsupported image type {ext or '(no extension)'!r}; "
+                         f"supported: {' '.join(READ_EXTENSIONS)}")
+
+
+def _oiio_error(inp: object | None = None) -> str:
+    """OpenImageIO's message for the last failure, first line only (the rest repeats it)."""
+    text = ""
+    if inp is not None:
+        text = str(inp.geterror())  # type: ignore[attr-defined]
+    text = text or str(oiio.geterror())
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    return lines[0] if lines else "unknown decode error"
+
+
+def _read_oiio(name: str) -> Image:
+    # Keep alpha as stored: texture texels are not premultiplied, and OpenImageIO would otherwise
+    # premultiply PNG/TGA colour by alpha on reading.
+    config = oiio.ImageSpec()
+    config.attribute("oiio:UnassociatedAlpha", 1)
+    inp = oiio.ImageInput.open(name, config)
+    if inp is None:
+        raise InputError(f"{name}: cannot decode ({_oiio_error()})")
+    try:
+        spec = inp.spec()
+        nch = int(spec.nchannels)
+        if not 1 <= nch <= 4:
+            raise InputError(f"{name}: has {nch} channels; images must have 1 to 4")
+        base = spec.format.basetype
+        is_float = base != oiio.UINT8
+        pixels = inp.read_image(0, 0, 0, nch, "float" if is_float else "uint8")
+        # Truncated JPEGs still return (garbage-filled) pixels, so the error flag is what counts.
+        if pixels is None or inp.has_error:
+            raise InputError(f"{name}: cannot decode, the file is damaged or truncated ({_oiio_error(inp)})")
+        names = tuple(str(c) for c in spec.channelnames)
+    finally:
+        inp.close()
+    arr = np.asarray(pixels)
+    if arr.ndim == 2:
+        arr = arr[:, :, None]
+    if arr.ndim != 3:
+        raise InputError(f"{name}: not a 2-D image (pixel array of shape {arr.shape})")
+    arr = np.ascontiguousarray(arr, dtype=np.float32 if is_float else np.uint8)
+    return Image(arr, names, name, is_float)
+
+
+def read_image(path: str | os.PathLike[str]) -> Image:
+    """Read a 2-D image file.
+
+    Parameters
+    ----------
+    path: a ``.png .tga .bmp .jpg .jpeg .exr .hdr .dds`` file. For DDS, level 0 of a 2-D texture
+        (raw texel values of its D3DFMT format; read :func:`ps14.textures.dds.read_dds` for mips,
+        or :func:`ps14.textures.layouts.read_cube` for cube maps).
+
+    Returns
+    -------
+    :class:`Image` with (H, W, C) pixels, see the module docstring for dtypes and ranges.
+
+    Raises
+    ------
+    InputError: ``"<path>: <reason>"`` for a missing file, an unsupported extension, a file that
+        does not decode (damaged or truncated), more than 4 channels, or a DDS cube/volume.
+    """
+    name = os.fspath(path)
+    _check_readable(name)
+    if _ext(name) == ".dds":
+        try:
+            data = dds.read_dds(name)
+        except dds.CompressedDdsError:
+            # Block-compressed 2-D DDS: OpenImageIO decodes DXTn/BCn to 8-bit RGBA.
+            return _read_oiio(name)
+        if data.kind != "2d":
+            raise InputError(f"{name}: is a DDS {data.kind} texture, not a 2-D image; read it with "
+                             f"layouts.read_cube (cube) or dds.read_dds")
+        level = data.levels[0]
+        return Image(np.ascontiguousarray(level), data.info.channels, name, data.info.is_float)
+    return _read_oiio(name)
+
+
+@contextlib.contextmanager
+def atomic_output(path: str) -> Iterator[str]:
+    """Yield a temporary file name beside ``path`` (same extension); rename it to ``path`` on success.
+
+    If the body raises, the temporary file is deleted and ``path`` is left as it was, so a failed
+    write never leaves a partial image. The extension is kept so that OpenImageIO picks the same
+    writer for the temporary file.
+    """
+    folder = os.path.dirname(os.path.abspath(path))
+    stem = os.path.basename(path)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=_ext(path), dir=folder)
+    except OSError as err:
+        raise InputError(f"{path}: cannot write ({err.strerror or err})") from None
+    os.close(fd)
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _as_hwc(name: str, pixels: NDArray[Any]) -> NDArray[Any]:
+    arr = np.asarray(pixels)
+    if arr.ndim == 2:
+        arr = arr[:, :, None]
+    if arr.ndim != 3 or arr.shape[0] == 0 or arr.shape[1] == 0:
+        raise InputError(f"{name}: pixels must be (H, W) or (H, W, C), got shape {arr.shape}")
+    if not 1 <= arr.shape[2] <= 4:
+        raise InputError(f"{name}: {arr.shape[2]} channels; image files take 1 to 4")
+    return arr
+
+
+def to_uint8(pixels: NDArray[Any]) -> NDArray[np.uint8]:
+    """8-bit pixels: uint8 unchanged; floats clamped to [0, 1] and rounded to ``round(255 v)``.
+
+    NaN becomes 0. Other integer types are clipped to 0-255.
+    """
+    arr = np.asarray(pixels)
+    if arr.dtype == np.uint8:
+        return arr
+    if arr.dtype.kind == "f":
+        v = np.nan_to_num(arr.astype(np.float64), nan=0.0)
+        return np.rint(np.clip(v, 0.0, 1.0) * 255.0).astype(np.uint8)
+    return np.clip(arr, 0, 255).astype(np.uint8)
+
+
+def write_image(path: str | os.PathLike[str], pixels: NDArray[Any], *, half: bool | None = None,
+                quality: int = 95, dds_format: str | None = None) -> None:
+    """Write an (H, W) or (H, W, C) array to an image file, atomically.
+
+    Parameters
+    ----------
+    path: destination; the extension picks the format:
+        ``.png .tga .bmp .jpg .jpeg``: 8-bit (uint8 as is; floats clamped to [0, 1] and rounded,
+        see :func:`to_uint8`); ``.png`` also writes uint16 as 16-bit.
+        ``.exr``: float32, or half when ``half`` is True (default: half only for float16 input).
+        ``.hdr``: Radiance RGBE, exactly 3 channels, floats (about 1 % relative precision).
+        ``.dds``: a 2-D uncompressed DDS of ``dds_format`` (default from dtype and channel count,
+        :func:`ps14.textures.dds.default_format`); values are raw texel values of that format.
+    pixels: (H, W) or (H, W, C) with C in 1-4.
+    half: EXR only: store half floats.
+    quality: JPEG quality 1-100.
+    dds_format: DDS only: a key of :data:`ps14.textures.dds.FORMATS`.
+
+    Raises
+    ------
+    InputError: ``"<path>: <reason>"`` for an unsupported extension, a bad shape or channel count,
+        an unwritable folder, or a writer failure. Nothing is left at ``path`` on failure (an
+        existing file is kept unchanged).
+    """
+    name = os.fspath(path)
+    ext = _ext(name)
+    if ext not in WRITE_EXTENSIONS:
+        raise InputError(f"{name}: cannot write image type {ext or '(no extension)'!r}; "
+                         f"supported: {' '.join(WRITE_EXTENSIONS)}")
+    arr = _as_hwc(name, pixels)
+    if ext == ".dds":
+        fmt = dds_format
+        if fmt is None:
+            try:
+                fmt = dds.default_format(arr.dtype, arr.shape[2])
+            except ValueError as err:
+                raise InputError(f"{name}: {err}") from None
+        dds.write_dds(name, dds.DdsData("2d", fmt, [arr]))
+        return
+    h, w, c = arr.shape
+    if ext in _EIGHT_BIT:
+        if ext == ".png" and arr.dtype == np.uint16:
+            data: NDArray[Any] = arr
+            typ = "uint16"
+        else:
+            data = to_uint8(arr)
+            typ = "uint8"
+        if ext in (".jpg", ".jpeg") and c not in (1, 3):
+            raise InputError(f"{name}: JPEG takes 1 or 3 channels, got {c}")
+    elif ext == ".hdr":
+        if c != 3:
+            raise InputError(f"{name}: Radiance HDR takes exactly 3 channels (RGB), got {c}")
+        data = arr.astype(np.float32)
+        typ = "float"
+    else:  # .exr
+        use_half = (arr.dtype == np.float16) if half is None else half
+        data = arr.astype(np.float16 if use_half else np.float32)
+        typ = "half" if use_half else "float"
+    spec = oiio.ImageSpec(w, h, c, typ)
+    # The pixels are straight (unassociated) alpha; without this the writers would divide by alpha.
+    spec.attribute("oiio:UnassociatedAlpha", 1)
+    if ext in (".jpg", ".jpeg"):
+        spec.attribute("Compression", f"jpeg:{int(quality)}")
+    with atomic_output(name) as tmp:
+        out = oiio.ImageOutput.create(tmp)
+        if out is None:
+            raise InputError(f"{name}: cannot write ({_oiio_error()})")
+        ok = out.open(tmp, spec)
+        ok = ok and out.write_image(np.ascontiguousarray(data))
+        reason = "" if ok else _oiio_error(out)
+        ok = out.close() and ok
+        if not ok:
+            raise InputError(f"{name}: cannot write ({reason or _oiio_error(out)})")
