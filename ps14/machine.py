@@ -175,7 +175,7 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
             raise ShaderError(f"initial register {name}: give one to four numbers")
         # Converted like texcrd data: the nearest register value (s3.12 saturated in fixed models).
         start[int(name[1])] = model.texcoord(vec[None])[0]
-    return Job(p, model, tuple(shape), arrays, consts, bump_q, bound, quads, start)  # type: ignore[arg-type]
+    return Job(p, model, tuple(shape), arrays, consts, bump_q, bound, quads, start)
 
 
 def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,

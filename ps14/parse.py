@@ -18,7 +18,18 @@ from lark import Lark, Token, Tree, UnexpectedCharacters, UnexpectedInput, Unexp
 from ps14 import isa
 from ps14.diagnostics import DiagnosticSink, ShaderError
 from ps14.options import DEFAULT_OPTIONS, LanguageOptions
-from ps14.tree import Define, Dest, Instruction, PhaseMarker, Pos, Program, Register, Source, Statement, Version
+from ps14.tree import (
+    Define,
+    Dest,
+    Instruction,
+    PhaseMarker,
+    Pos,
+    Program,
+    Register,
+    Source,
+    Statement,
+    Version,
+)
 
 #: lark terminal names in words, for "expected ..." messages.
 TERMINAL_WORDS = {
@@ -133,6 +144,7 @@ class _LineReader:
                 prefix, start = "neg", neg
             else:
                 (ident,) = kids
+                assert isinstance(ident, Token)
                 start = ident
         assert isinstance(ident, Token) and isinstance(start, Token)
         name, *suffixes = str(ident).split("_")
@@ -195,7 +207,7 @@ class _LineReader:
             kids.pop(0)
         head = kids.pop(0)
         assert isinstance(head, Token)
-        operands: list[Tree] = list(kids[0].children) if kids else []  # type: ignore[union-attr]
+        operands: list[Tree] = list(kids[0].children) if kids and isinstance(kids[0], Tree) else []  # type: ignore[misc]
         name, *mods = str(head).lower().split("_")
         info = isa.OPCODES.get(name)
         head_pos = self.pos(head)

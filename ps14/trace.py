@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from ps14.diagnostics import PS14Error
 from ps14.engines import reference
 from ps14.machine import INPUT_NAMES, prepare
 from ps14.models import NumberModel, get_model
@@ -104,18 +105,19 @@ def trace(program: str | Shader | Plan, profiles: Sequence[str | NumberModel] = 
         job = prepare(p, given, consts, textures, bump, model, temps)
         if pixel is not None:
             if len(job.shape) != 2:
-                raise ValueError("pixel=(x, y) needs image-shaped inputs (h, w, k)")
+                raise PS14Error("pixel=(x, y) needs image-shaped inputs (h, w, k)")
             x, y = pixel
             h, w = job.shape
             if not (0 <= x < w and 0 <= y < h):
-                raise ValueError(f"pixel ({x}, {y}) is outside the {w}x{h} image")
+                raise PS14Error(f"pixel ({x}, {y}) is outside the {w}x{h} image")
             target: tuple[int, ...] = (y, x)
-            group = ([(y & ~1, x & ~1), (y & ~1, (x & ~1) + 1), ((y & ~1) + 1, x & ~1), ((y & ~1) + 1, (x & ~1) + 1)]
-                     if job.quads else [target])
+            y0, x0 = y & ~1, x & ~1  # the 2x2 quad holding the pixel, as the engines group them
+            group: list[tuple[int, ...]] = ([(y0, x0), (y0, x0 + 1), (y0 + 1, x0), (y0 + 1, x0 + 1)]
+                                            if job.quads else [target])
         else:
             if job.shape != ():
-                raise ValueError("trace takes one pixel: give single values, or image inputs with pixel=(x, y)")
-            target, group = (), [()]
+                raise PS14Error("trace takes one pixel: give single values, or image inputs with pixel=(x, y)")
+            target, group = (), [()]  # one pixel
         pt = reference.PixelTrace()
         states = reference.run_group(job, group, {target: pt})
         final = states[group.index(target)]

@@ -64,7 +64,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def example_help(sub: argparse._SubParsersAction, name: str, summary: str, examples: str,
                  description: str = "") -> argparse.ArgumentParser:
     """Add a subcommand parser whose ``--help`` ends with its examples."""
-    return sub.add_parser(  # type: ignore[no-any-return]
+    return sub.add_parser(
         name, help=summary, description=description or summary,
         epilog="examples:\n" + examples, formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -60,8 +60,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     status = 0
     for name in args.files:
-        code, lines = check_file(Path(name))
+        file_status, lines = check_file(Path(name))
         for line in lines:
-            print(line, file=sys.stderr if code == 2 else sys.stdout)
-        status = max(status, code)
+            print(line, file=sys.stderr if file_status == 2 else sys.stdout)
+        status = max(status, file_status)
     return status

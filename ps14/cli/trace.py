@@ -28,5 +28,5 @@ def run(args: argparse.Namespace) -> int:
     shader = load_shader(args.program)
     profiles = [s.strip() for s in args.profiles.split(",") if s.strip()]
     regs = register_values(args)
-    print(trace(shader, profiles=profiles, **regs).table())
+    print(trace(shader, profiles=profiles, **regs).table())  # type: ignore[arg-type]
     return 0

@@ -119,7 +119,7 @@ def kill_mask(model: NumberModel, state: MachineState, reg_file: str, index: int
     """texkill: any of x, y, z strictly below zero (w ignored, spec 4)."""
     x = state.file(reg_file)[index][..., :3]
     neg = (x < 0) if reg_file == "t" else model.negative(x)
-    return np.asarray(neg).any(axis=-1)
+    return np.asarray(np.asarray(neg).any(axis=-1))
 
 
 def depth_value(model: NumberModel, r5: Array) -> NDArray[np.float64]:

@@ -146,7 +146,7 @@ def execute(job: Job) -> tuple[Any, NDArray[np.bool_], NDArray[np.float64] | Non
     depth = np.ones(shape, dtype=np.float64) if job.plan.uses_texdepth else None
     for group in _quads(shape, job.quads):
         for idx, s in zip(group, run_group(job, group), strict=True):
-            r[(slice(None), *idx)] = s.r
+            r[(slice(None), *idx)] = s.r  # type: ignore[index]
             killed[idx] = s.killed
             if depth is not None and s.depth is not None:
                 depth[idx] = s.depth

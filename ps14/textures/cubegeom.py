@@ -81,7 +81,7 @@ def select_face(
     else:
         raise ValueError(f"unknown cube tie rule {tie!r}; use 'zyx', 'xyz' or 'swiftshader'")
 
-    def negative(c: NDArray[np.float64]) -> NDArray[np.bool_]:
+    def negative(c: NDArray[np.floating]) -> NDArray[np.bool_]:
         return np.signbit(c) if zero_sign == "signbit" else c < 0
 
     face = np.where(xmaj, np.where(negative(x), 1, 0),
