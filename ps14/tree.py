@@ -109,7 +109,8 @@ class Define:
     mask: str = "xyzw"
 
     def __str__(self) -> str:
-        return f"def {self.reg}, " + ", ".join(_format_float(v) for v in self.values)
+        mask = "" if self.mask == "xyzw" else "." + self.mask  # only invalid listings have one
+        return f"def {self.reg}{mask}, " + ", ".join(_format_float(v) for v in self.values)
 
 
 @dataclass(frozen=True)

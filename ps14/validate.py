@@ -1,0 +1,840 @@
+"""Every ps.1.4 rule a parsed :class:`~ps14.tree.Program` must follow, reported all at once.
+
+The validator makes four passes over the statements, each reading the opcode table in
+``ps14.isa`` for counts, phases, slots, read ports and pairing:
+
+1. **structure** (:func:`_structure`): the version line, ``def`` placement and destination, phase
+   markers, the phase of every instruction, and the co-issue groups (an instruction, or a pair
+   joined by ``+``);
+2. **operands** (:func:`_operands`): register ranges and files, destinations, source modifiers and
+   selectors, the closed list of texld/texcrd forms, ``bem``, read ports, co-issue masks;
+3. **slots** (:func:`_slots`): texture and arithmetic slots per phase, texture-before-arithmetic
+   order, repeated texture destinations;
+4. **read before write** (:func:`_dataflow`): per-component tracking of r0-r5 across the phase
+   marker, texcrd's undefined components, co-issued pairs, texdepth's retirement of r5, and r0 as
+   the output.
+
+A later pass skips operands an earlier pass already rejected (an ``r6`` is reported once, as a
+range error, not again as an unwritten register), so each problem gives one diagnostic.
+:data:`CODES` describes every code; ``ps14 check --codes`` prints it.
+
+References
+----------
+spec/ps14.md sections 1-6 and 8 (the rules), 12 (the open questions, decided in ``ps14.options``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from ps14 import isa
+from ps14.diagnostics import Diagnostic, DiagnosticSink, ShaderError
+from ps14.options import DEFAULT_OPTIONS, LanguageOptions
+from ps14.parse import parse
+from ps14.tree import Define, Dest, Instruction, PhaseMarker, Pos, Program, Register, Source
+
+#: Every diagnostic code ps14 gives for a listing, with the rule it enforces (``ps14 check --codes``).
+CODES: dict[str, str] = {
+    # -- syntax (ps14.parse) ---------------------------------------------------------------------
+    "P100": "a line that is not ps.1.4 syntax (unexpected character or token), or a preprocessor directive",
+    "P101": "a /* block comment */ without its closing */",
+    "P102": "an unknown instruction name",
+    "P103": "phase and nop take no modifiers and no operands",
+    "P104": "phase and nop cannot be co-issued with '+'",
+    "P105": "an instruction with the wrong number of operands",
+    "P106": "a number where an instruction takes a register",
+    "P107": "a bad instruction modifier: unknown, repeated, two shifts, or _sat before the shift",
+    "P108": "def with a modifier or a '+'",
+    "P109": "def not written as 'def c#, x, y, z, w' with four numbers",
+    "P110": "a name that is not a register of the files r#, c#, t#, v#",
+    "P111": "a number other than 1 before '-' (only the invert modifier '1-' exists)",
+    "P112": "an unknown source modifier suffix (the suffixes are _bias _bx2 _x2 _dz/_db _dw/_da)",
+    "P113": "invert '1-' combined with another source modifier",
+    "P114": "negate '-' combined with a modifier other than _bias, _bx2 or _x2",
+    "P115": "a source modifier on a destination register",
+    "P120": "a selector or write mask with letters outside xyzw/rgba or more than four",
+    "P121": "a selector or write mask mixing the xyzw and rgba letter sets",
+    "P122": "a write mask whose components are repeated or out of x, y, z, w order",
+    # -- structure ---------------------------------------------------------------------------------
+    "V201": "the listing has no version line; it must start with ps.1.4 (or ps_1_4)",
+    "V202": "the version is not ps.1.4 (another pixel-shader version, or a vertex-shader version)",
+    "V203": "more than one version line",
+    "V204": "the version line is not the first statement",
+    "V205": "def after an instruction or the phase marker; defs come right after the version",
+    "V206": "def writes a register other than a constant c#",
+    "V207": "def with a write mask; def writes all four components",
+    "V208": "a second phase marker; ps.1.4 has two phases, so one marker at most",
+    "V209": "a phase marker with no instruction before it (options.empty_phase1 = False only)",
+    # -- registers ---------------------------------------------------------------------------------
+    "V210": "a register index outside r0-r5, c0-c7, t0-t5, v0-v1",
+    "V211": "a destination that is not a temporary r# (texkill may also name a t#)",
+    "V212": "a texture-coordinate register t# as an arithmetic source (only texld, texcrd, texkill read t#)",
+    "V213": "a colour register v# in phase 1 (v0 and v1 exist only in phase 2)",
+    "V214": "an instruction reads more distinct registers of one file than it has ports (r 3, c 2, t 1, v 2)",
+    "V215": "a co-issued pair reads more than 3 distinct registers of one file",
+    # -- phases, order and slots -----------------------------------------------------------------------
+    "V220": "an instruction outside its phase (texkill and texdepth phase 2 only, bem phase 1 only)",
+    "V221": "a texture instruction after an arithmetic instruction of the same phase",
+    "V222": "more than 6 texture instructions in a phase",
+    "V223": "more than 8 arithmetic slots in a phase (bem 2, a co-issued pair 1, nop 0)",
+    # -- co-issue ----------------------------------------------------------------------------------------
+    "V230": "a '+' instruction that does not follow a lone arithmetic instruction of the same phase",
+    "V231": "a co-issued instruction that never pairs (texture instructions, bem, dp4)",
+    "V232": "a co-issued pair whose write masks break options.coissue_masks (default: .a in one half, "
+            "a subset of .rgb in the other)",
+    # -- modifiers and selectors ---------------------------------------------------------------------------
+    "V240": "a source modifier on a constant c# (ps.1.4 allows none)",
+    "V241": "an instruction modifier (_x2 ... _sat) on a texture instruction",
+    "V242": "a source modifier other than _dz/_dw on a texld or texcrd source",
+    "V243": "_dz/_db or _dw/_da on an arithmetic source (texld and texcrd only)",
+    "V244": "an arithmetic source selector other than none or a replicate .r .g .b .a",
+    "V245": "a selector on a constant c# (options.constant_selectors = False only)",
+    # -- texture instructions ----------------------------------------------------------------------------
+    "V250": "a texld source that is not t# or r#, or a texcrd source that is not t#",
+    "V251": "a texld with an r# source in phase 1 (dependent reads are phase 2 only)",
+    "V252": "a texld/texcrd source not in the closed list of forms (spec 1.3, texld and texcrd rows of 4)",
+    "V253": "a write mask on texld, texkill or texdepth (they name a whole register)",
+    "V254": "a texcrd write mask other than .rgb (.xyz), or .rg (.xy) with t(n)_dw.xyw",
+    "V255": "a t(n) read with .xyz in one place and .xyw in another (no selector counts as .xyz)",
+    "V256": "_dz/_db used more than twice in the shader",
+    "V258": "an r# written by two texture instructions in one phase (options.repeated_texture_dest = False)",
+    "V259": "texdepth names a register other than r5",
+    # -- bem -------------------------------------------------------------------------------------------------
+    "V260": "more than one bem in the shader",
+    "V261": "a bem write mask other than .rg (.xy)",
+    "V262": "a bem source of the wrong file (src0 r# or c#, src1 r#)",
+    # -- read before write ---------------------------------------------------------------------------
+    "V270": "a read of a component of r# that no earlier instruction wrote (the second half of a co-issued "
+            "pair does not see the first half's writes)",
+    "V271": "a read of r#.a in phase 2 that was written only in phase 1 (alpha is lost at the phase marker)",
+    "V272": "a read of a component texcrd left undefined (w always; z with .rg, _dw.xyw)",
+    "V273": "a phase-2 texld r# source whose x, y, z were not all written in phase 1, or were overwritten "
+            "by a texture instruction of phase 2",
+    "V274": "a use of r5 after texdepth (texdepth retires r5)",
+    "V275": "r0 is never written; the value of r0 at the end of the shader is the pixel colour",
+    "V276": "texkill reads an r# written by a texld of the same phase (options.texkill_after_texld = False)",
+    # -- malformed programs (only from bytecode or programs built by hand) -----------------------------------
+    "V290": "an instruction whose operands do not match the opcode table (count or destination)",
+}
+
+_COMP = "rgba"
+_TEX_LD, _TEX_CRD, _TEX_KILL, _TEX_DEPTH = "texld", "texcrd", "texkill", "texdepth"
+
+#: The closed list of texld/texcrd source forms (spec 1.3 and the texld/texcrd rows of section 4):
+#: (opcode, source file, source modifier, selector) -> the destination mask the form writes.
+#: A written ``.xyzw`` selector is the identity and so reads as the bare ``t(n)``/``r(n)`` form.
+_TEXTURE_FORMS: dict[tuple[str, str, str, tuple[int, int, int, int]], str] = {
+    (_TEX_LD, "t", "none", isa.IDENTITY): "xyzw",
+    (_TEX_LD, "t", "none", isa.SEL_XYZ): "xyzw",
+    (_TEX_LD, "t", "none", isa.SEL_XYW): "xyzw",
+    (_TEX_LD, "t", "dw", isa.SEL_XYW): "xyzw",
+    (_TEX_LD, "r", "none", isa.IDENTITY): "xyzw",
+    (_TEX_LD, "r", "none", isa.SEL_XYZ): "xyzw",
+    (_TEX_LD, "r", "dz", isa.IDENTITY): "xyzw",
+    (_TEX_LD, "r", "dz", isa.SEL_XYZ): "xyzw",
+    (_TEX_CRD, "t", "none", isa.IDENTITY): "xyz",
+    (_TEX_CRD, "t", "none", isa.SEL_XYZ): "xyz",
+    (_TEX_CRD, "t", "none", isa.SEL_XYW): "xyz",
+    (_TEX_CRD, "t", "dw", isa.SEL_XYW): "xy",
+}
+_FORM_TEXT = {
+    _TEX_LD: "texld r(m), t(n) | t(n).xyz | t(n).xyw | t(n)_dw.xyw, and in phase 2 "
+             "r(n) | r(n).xyz | r(n)_dz | r(n)_dz.xyz",
+    _TEX_CRD: "texcrd r(m).rgb, t(n) | t(n).xyz | t(n).xyw, and texcrd r(m).rg, t(n)_dw.xyw",
+}
+#: Source files each texture instruction with a source accepts (spec section 3).
+_TEXTURE_SOURCE_FILES = {_TEX_LD: ("t", "r"), _TEX_CRD: ("t",)}
+
+
+# ---------------------------------------------------------------------------------------------------
+# helpers
+
+
+@dataclass(frozen=True)
+class _Issue:
+    """One issue: a lone instruction, or a co-issued pair, and the phase it belongs to (1 or 2)."""
+
+    instrs: tuple[Instruction, ...]
+    phase: int
+
+    @property
+    def first(self) -> Instruction:
+        return self.instrs[0]
+
+
+@dataclass
+class _Layout:
+    """What the structure pass learns: the issues in order, phase markers, whether a marker exists."""
+
+    issues: list[_Issue]
+    has_phase: bool
+    #: index into ``issues`` of the first issue after the (first) phase marker, if there is one
+    marker_index: int | None
+
+
+def _in_range(reg: Register) -> bool:
+    rf = isa.REGISTER_FILES.get(reg.file)
+    return rf is not None and 0 <= reg.index < rf.count
+
+
+def _comps(indices: Iterable[int]) -> str:
+    return "".join(_COMP[i] for i in sorted(set(indices)))
+
+
+def _modifier_pos(src: Source) -> Pos:
+    """The register with its modifier prefix and suffix, without the selector."""
+    end = src.selector_pos.col if src.selector_pos is not None else src.pos.end_col
+    return Pos(src.pos.line, src.pos.col, end)
+
+
+def _mask_pos(dest: Dest) -> Pos:
+    return dest.mask_pos if dest.mask_pos is not None else dest.pos
+
+
+def _phase_name(phase: int, has_phase: bool) -> str:
+    if not has_phase:
+        return "this shader (all phase 2: it has no phase marker)"
+    return f"phase {phase}"
+
+
+def _written(sink: DiagnosticSink, pos: Pos | None, fallback: object) -> str:
+    """The text at ``pos`` as the listing spells it (``fallback`` for decoded programs)."""
+    if pos is not None and 0 < pos.line <= len(sink.lines) and pos.end_col > pos.col > 0:
+        return sink.lines[pos.line - 1][pos.col - 1:pos.end_col - 1]
+    return str(fallback)
+
+
+def _is_replicate(sw: tuple[int, int, int, int]) -> bool:
+    return len(set(sw)) == 1
+
+
+def _well_formed(ins: Instruction) -> bool:
+    """Whether an instruction fits the opcode table and the tree's value ranges.
+
+    The parser only builds such instructions; a bytecode decoder or a hand-built program may not,
+    and the later passes rely on it (known opcode, operand count, files, modifiers, components).
+    """
+    info = isa.OPCODES.get(ins.opcode)
+    if info is None or len(ins.sources) != info.n_src or ins.shift not in (0, *isa.SHIFT_TEXT):
+        return False
+    if (ins.dest is not None) != (info.has_dest and info.kind != "nop"):
+        return False
+    regs = [s.reg for s in ins.sources] + ([ins.dest.reg] if ins.dest is not None else [])
+    return (all(r.file in isa.REGISTER_FILES for r in regs)
+            and all(s.modifier in isa.SOURCE_MODIFIERS and len(s.swizzle) == 4
+                    and all(c in range(4) for c in s.swizzle) for s in ins.sources)
+            and (ins.dest is None or (bool(ins.dest.mask) and set(ins.dest.mask) <= set(isa.XYZW))))
+
+
+# ---------------------------------------------------------------------------------------------------
+# pass 1: structure
+
+
+def _structure(program: Program, sink: DiagnosticSink, options: LanguageOptions) -> _Layout:
+    """Version line, defs, phase markers, phase numbers and co-issue grouping (spec 1.1, 1.4, 1.5, 6)."""
+    versions = program.versions
+    statements = program.statements
+    first_line = min((s.pos.line for s in statements if s.pos.line > 0), default=0)
+    if not versions:
+        at = statements[0].pos if statements else Pos(1, 1, 1)
+        sink.add("V201", "the listing has no version line; write 'ps.1.4' (or 'ps_1_4') as its first "
+                 "statement", at)
+    for k, v in enumerate(versions):
+        if k > 0:
+            sink.add("V203", f"a second version line ('{v.spelling}'); a listing has exactly one, 'ps.1.4', "
+                     "first", v.pos)
+            continue
+        if v.major < 0:
+            sink.add("V202", f"'{v.spelling}' is a vertex-shader version; this is a pixel shader 1.4 "
+                     "assembler: write 'ps.1.4' (or 'ps_1_4')", v.pos)
+        elif (v.major, v.minor) != (1, 4):
+            sink.add("V202", f"'{v.spelling}' is pixel shader {v.major}.{v.minor}; only ps.1.4 (ps_1_4) is "
+                     "accepted", v.pos)
+        if 0 < first_line < v.pos.line:
+            sink.add("V204", "the version line must come first; a statement precedes it on line "
+                     f"{first_line}", v.pos)
+
+    has_phase = any(isinstance(s, PhaseMarker) for s in statements)
+    phase = 1 if has_phase else 2
+    issues: list[_Issue] = []
+    marker_index: int | None = None
+    seen_instruction = False  # any instruction or phase marker so far (defs must precede them)
+    seen_marker: PhaseMarker | None = None
+    prev: Instruction | None = None  # the statement just before, when it is an instruction
+    for stmt in statements:
+        if isinstance(stmt, Define):
+            _define(stmt, seen_instruction, sink)
+            prev = None
+            continue
+        if isinstance(stmt, PhaseMarker):
+            if seen_marker is not None:
+                sink.add("V208", f"a second phase marker (the first is on line {seen_marker.pos.line}); "
+                         "ps.1.4 has two phases, so at most one 'phase'", stmt.pos)
+            else:
+                if not options.empty_phase1 and not issues:
+                    sink.add("V209", "phase 1 is empty; put at least one instruction before 'phase', or "
+                             "leave the marker out (a shader without it is all phase 2)", stmt.pos)
+                seen_marker = stmt
+                phase = 2
+                marker_index = len(issues)
+            seen_instruction = True
+            prev = None
+            continue
+        seen_instruction = True
+        if not _well_formed(stmt):
+            sink.add("V290", f"this '{stmt.opcode}' does not match the opcode table (operand count, "
+                     "destination, register files, modifiers or components); re-encode it", stmt.pos)
+            prev = None
+            continue
+        if stmt.coissue and _coissue_ok(stmt, prev, issues, sink):
+            assert prev is not None
+            issues[-1] = _Issue((prev, stmt), phase)
+        else:
+            issues.append(_Issue((stmt,), phase))
+        prev = stmt
+    return _Layout(issues, has_phase, marker_index)
+
+
+def _define(d: Define, late: bool, sink: DiagnosticSink) -> None:
+    """``def c#, x, y, z, w`` before any instruction, constant destination, full mask (spec 1.4)."""
+    indent = len(d.text) - len(d.text.lstrip())
+    head = Pos(d.pos.line, indent + 1, indent + 4) if d.text else d.pos
+    if late:
+        sink.add("V205", "def must come before every instruction and the phase marker; move it up to just "
+                 "after the version line", head)
+    if d.reg.file != "c":
+        sink.add("V206", f"def writes constants only; '{d.reg}' is not a constant register, use one of "
+                 f"c0-c{isa.REGISTER_FILES['c'].count - 1}", d.reg.pos)
+    elif not _in_range(d.reg):
+        _range(d.reg, sink)
+    if d.mask != "xyzw":
+        # Define carries no mask position: find the '.mask' that follows the register in the line
+        start = d.reg.pos.end_col
+        end = start
+        while end - 1 < len(d.text) and (d.text[end - 1] == "." or d.text[end - 1].isalpha()):
+            end += 1
+        at = Pos(d.pos.line, start, end) if end > start else d.reg.pos
+        sink.add("V207", f"def writes all four components of {d.reg}; remove the write mask '.{d.mask}'", at)
+
+
+def _coissue_ok(ins: Instruction, prev: Instruction | None, issues: list[_Issue],
+                sink: DiagnosticSink) -> bool:
+    """Report why a ``+`` instruction cannot pair; True when it forms a pair with ``prev`` (spec 6)."""
+    ok = True
+    if not ins.info.can_coissue:
+        what = "a texture instruction" if ins.info.kind == "tex" else "never co-issued"
+        sink.add("V231", f"{ins.opcode} cannot be co-issued ({what}); only arithmetic instructions other "
+                 "than bem and dp4 pair: remove the '+'", ins.pos)
+        ok = False
+    if prev is None:
+        sink.add("V230", "'+' joins an instruction to the arithmetic instruction just before it, and there "
+                 "is none here (start of a phase, or after a def); remove the '+'", ins.pos)
+        return False
+    if prev.coissue and issues and len(issues[-1].instrs) == 2:
+        sink.add("V230", f"'+' pairs two instructions, and line {prev.pos.line} is already the second half "
+                 "of a pair; remove the '+'", ins.pos)
+        return False
+    if prev.coissue or prev.info.kind != "arith":
+        kind = "a texture instruction" if prev.info.kind == "tex" else prev.opcode
+        sink.add("V230", f"'+' must follow a lone arithmetic instruction, not {kind} (line {prev.pos.line}); "
+                 "remove the '+'", ins.pos)
+        return False
+    if not prev.info.can_coissue:
+        sink.add("V231", f"{prev.opcode} cannot be co-issued (it uses both the vector and the alpha pipe); "
+                 f"the '+' on line {ins.pos.line} cannot pair with it", prev.pos)
+        return False
+    return ok
+
+
+# ---------------------------------------------------------------------------------------------------
+# pass 2: operands
+
+
+def _range(reg: Register, sink: DiagnosticSink) -> bool:
+    """Report an out-of-range register; True when it is in range."""
+    if _in_range(reg):
+        return True
+    rf = isa.REGISTER_FILES[reg.file]
+    sink.add("V210", f"{reg}: no such {rf.name} register; {rf.letter}0-{rf.letter}{rf.count - 1} exist in "
+             "ps.1.4", reg.pos)
+    return False
+
+
+def _operands(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions) -> None:
+    """Registers, destinations, modifiers, selectors, texture forms, bem, read ports, pair masks."""
+    t_family: dict[int, tuple[str, Pos]] = {}  # t(n) -> (".xyz" or ".xyw", where first read)
+    dz_count = 0
+    bem_at: Instruction | None = None
+    for issue in layout.issues:
+        for ins in issue.instrs:
+            info = ins.info
+            if info.kind == "tex":
+                dz_count = _texture_operands(ins, issue.phase, layout.has_phase, t_family, dz_count, sink)
+            elif info.kind == "arith":
+                _arith_operands(ins, issue.phase, sink, options)
+                if ins.opcode == "bem":
+                    if bem_at is not None:
+                        sink.add("V260", f"a second bem (the first is on line {bem_at.pos.line}); a ps.1.4 "
+                                 "shader may use bem once", ins.pos)
+                    else:
+                        bem_at = ins
+            if info.kind != "nop" and ins.opcode not in (_TEX_KILL, _TEX_DEPTH):
+                _read_ports(ins.sources, {f: rf.read_ports for f, rf in isa.REGISTER_FILES.items()}, "V214",
+                            f"{ins.opcode} reads", sink)
+            if issue.phase not in info.phases:
+                allowed = " and ".join(f"phase {p}" for p in sorted(info.phases))
+                where = _phase_name(issue.phase, layout.has_phase)
+                sink.add("V220", f"{ins.opcode} is not allowed in {where}; it may appear only in {allowed}"
+                         + (" (before the phase marker)" if info.phases == isa.PHASE1 else
+                            " (after the phase marker, or in a shader without one)"), ins.pos)
+        if len(issue.instrs) == 2:
+            _pair_masks(issue.instrs[0], issue.instrs[1], sink, options)
+            both = issue.instrs[0].sources + issue.instrs[1].sources
+            _read_ports(both, {f: isa.COISSUE_READ_PORTS for f in isa.REGISTER_FILES}, "V215",
+                        "this co-issued pair reads", sink, skip=len(issue.instrs[0].sources))
+
+
+def _dest_is_temp(dest: Dest, sink: DiagnosticSink, what: str) -> bool:
+    if not _range(dest.reg, sink):
+        return False
+    if dest.reg.file != "r":
+        rf = isa.REGISTER_FILES[dest.reg.file]
+        sink.add("V211", f"{dest.reg} cannot be written: {rf.name} registers are read-only; {what} writes a "
+                 f"temporary register r0-r{isa.REGISTER_FILES['r'].count - 1}", dest.reg.pos)
+        return False
+    return True
+
+
+def _arith_operands(ins: Instruction, phase: int, sink: DiagnosticSink, options: LanguageOptions) -> None:
+    """Arithmetic and bem operands (spec 2, 3, 5.1, 5.2 and the bem row of section 4)."""
+    assert ins.dest is not None
+    dest_ok = _dest_is_temp(ins.dest, sink, "an arithmetic instruction")
+    if ins.opcode == "bem":
+        if dest_ok and ins.dest.mask != "xy":
+            sink.add("V261", f"bem writes exactly .rg; write '{ins.dest.reg}.rg' instead of "
+                     f"'{_written(sink, ins.dest.pos, ins.dest)}'",
+                     _mask_pos(ins.dest))
+        for k, (src, files) in enumerate(zip(ins.sources, (("r", "c"), ("r",)), strict=True)):
+            if _in_range(src.reg) and src.reg.file not in files:
+                allowed = " or ".join(f"{f}#" for f in files)
+                sink.add("V262", f"bem source {k} cannot be {src.reg}; it must be {allowed}", src.reg.pos)
+    for src in ins.sources:
+        reg = src.reg
+        if not _range(reg, sink):
+            continue
+        mod = isa.SOURCE_MODIFIERS.get(src.modifier)
+        if reg.file == "t":
+            sink.add("V212", f"{reg}: arithmetic instructions cannot read texture-coordinate registers; copy "
+                     f"it to a temporary first, e.g. 'texcrd r0.rgb, {reg}'", reg.pos)
+        elif reg.file == "v" and phase == 1:
+            sink.add("V213", f"{reg}: colour registers exist only in phase 2; read {reg} after the phase "
+                     "marker", reg.pos)
+        if mod is not None and mod.texture_only:
+            sink.add("V243", f"{mod.suffix} is a texture-coordinate divide for texld/texcrd only; arithmetic "
+                     "sources take -, 1-, _bias, _bx2, _x2", _modifier_pos(src))
+        elif reg.file == "c" and src.modifier != "none":
+            sink.add("V240", f"'{_without_selector(src)}': ps.1.4 allows no source modifier on a constant; "
+                     f"put the modified value in the def, or mov {reg} to a temporary first",
+                     _modifier_pos(src))
+        if src.swizzle != isa.IDENTITY:
+            at = src.selector_pos or src.pos
+            if not _is_replicate(src.swizzle):
+                sink.add("V244", f"'{_written(sink, src.pos, src)}': ps.1.4 arithmetic sources take no "
+                         "selector or one replicate .r .g .b .a (.x .y .z .w); arbitrary swizzles are ps.2.0 "
+                         "and later", at)
+            elif reg.file == "c" and not options.constant_selectors:
+                sink.add("V245", f"'{_written(sink, src.pos, src)}': a selector on a constant is not "
+                         "allowed with constant_selectors=False; def the replicated value instead", at)
+
+
+def _texture_operands(ins: Instruction, phase: int, has_phase: bool, t_family: dict[int, tuple[str, Pos]],
+                      dz_count: int, sink: DiagnosticSink) -> int:
+    """texld, texcrd, texkill, texdepth operands (spec 1.3, 3, 4, 5.2-5.4); returns the _dz count."""
+    assert ins.dest is not None
+    if ins.shift or ins.saturate:
+        sink.add("V241", f"texture instructions take no instruction modifier; write '{ins.opcode}' without "
+                 "_x2 _x4 _x8 _d2 _d4 _d8 _sat", ins.pos)
+    dest = ins.dest
+    if ins.opcode == _TEX_KILL:
+        if _range(dest.reg, sink) and dest.reg.file not in ("r", "t"):
+            sink.add("V211", f"texkill cannot test {dest.reg}; it tests a texture-coordinate register t# "
+                     "or a temporary r#", dest.reg.pos)
+        if dest.mask != "xyzw":
+            sink.add("V253", f"texkill takes no write mask (it always tests x, y, z); write '{dest.reg}'",
+                     _mask_pos(dest))
+        return dz_count
+    if ins.opcode == _TEX_DEPTH:
+        if _range(dest.reg, sink) and (dest.reg.file, dest.reg.index) != ("r", 5):
+            sink.add("V259", f"texdepth works on r5 only (depth = r5.r / r5.g); write 'texdepth r5', not "
+                     f"'{dest.reg}'", dest.reg.pos)
+        if dest.mask != "xyzw":
+            sink.add("V253", "texdepth takes no write mask; write 'texdepth r5'", _mask_pos(dest))
+        return dz_count
+    dest_ok = _dest_is_temp(dest, sink, ins.opcode)
+    (src,) = ins.sources
+    want: str | None = None  # the mask the source's form writes, once the form is known
+    if _range(src.reg, sink):
+        if src.reg.file not in _TEXTURE_SOURCE_FILES[ins.opcode]:
+            sink.add("V250", f"{ins.opcode} cannot read {src.reg}; its source is "
+                     + ("a texture-coordinate register t# or, in phase 2, a temporary r#"
+                        if ins.opcode == _TEX_LD else "a texture-coordinate register t#"), src.reg.pos)
+        elif src.modifier not in ("none", "dz", "dw"):
+            sink.add("V242", f"'{_written(sink, src.pos, src)}': {ins.opcode} takes no source modifier "
+                     f"except _dz (_db) and _dw (_da); the allowed forms are {_FORM_TEXT[ins.opcode]}",
+                     _modifier_pos(src))
+        else:
+            want = _TEXTURE_FORMS.get((ins.opcode, src.reg.file, src.modifier, src.swizzle))
+            if src.modifier == "dz":
+                dz_count += 1
+                if dz_count > isa.MAX_DZ:
+                    sink.add("V256", f"_dz is used {dz_count} times; a shader may use it at most "
+                             f"{isa.MAX_DZ} times", _modifier_pos(src))
+            if want is None:
+                hint = ""
+                if src.modifier == "dz" and src.reg.file == "t":
+                    hint = "_dz needs an r# source (texld r(m), r(n)_dz); "
+                elif src.modifier == "dw" and src.reg.file == "r":
+                    hint = "_dw needs a t# source with .xyw (t(n)_dw.xyw); "
+                elif src.modifier == "dw":
+                    hint = "_dw is written t(n)_dw.xyw; "
+                sink.add("V252", f"'{_written(sink, src.pos, src)}' is not a {ins.opcode} source form; "
+                         f"{hint}the allowed forms are {_FORM_TEXT[ins.opcode]}", src.pos)
+            elif src.reg.file == "r" and phase == 1:
+                sink.add("V251", "texld reads a temporary register only in phase 2 (a dependent read); in "
+                         "phase 1 its source is a t#, or move this texld after the phase marker", src.reg.pos)
+            if want is not None and src.reg.file == "t":
+                family = "xyw" if src.swizzle == isa.SEL_XYW else "xyz"
+                first = t_family.setdefault(src.reg.index, (family, src.pos))
+                if first[0] != family:
+                    sink.add("V255", f"{src.reg} is read with .{family} here but with .{first[0]} on line "
+                             f"{first[1].line}; every texld/texcrd read of one t(n) uses the same selector "
+                             "(.xyw may be mixed with _dw.xyw; no selector counts as .xyz)",
+                             src.selector_pos or src.pos)
+    if not dest_ok:
+        return dz_count
+    if ins.opcode == _TEX_LD:
+        if dest.mask != "xyzw":
+            sink.add("V253", f"texld writes all four components and takes no write mask; write '{dest.reg}'",
+                     _mask_pos(dest))
+    elif want is not None and dest.mask != want:
+        spell = ".rgb (.xyz)" if want == "xyz" else ".rg (.xy)"
+        sink.add("V254", f"with source '{_written(sink, src.pos, src)}' texcrd writes {spell}: write "
+                 f"'{dest.reg}.{_mask_letters(want)}'", _mask_pos(dest))
+    elif want is None and dest.mask not in ("xyz", "xy"):
+        sink.add("V254", "texcrd writes .rgb (.xyz), or .rg (.xy) with t(n)_dw.xyw; no other mask",
+                 _mask_pos(dest))
+    return dz_count
+
+
+def _without_selector(src: Source) -> str:
+    mod = isa.SOURCE_MODIFIERS[src.modifier]
+    return f"{mod.prefix}{src.reg}{mod.suffix}"
+
+
+def _mask_letters(mask: str) -> str:
+    return "".join(_COMP[isa.XYZW.index(c)] for c in mask)
+
+
+def _read_ports(sources: tuple[Source, ...], limits: dict[str, int], code: str, what: str,
+                sink: DiagnosticSink, skip: int = 0) -> None:
+    """Distinct registers per file against ``limits``; reports at the first source over the limit.
+
+    ``skip`` sources at the start are counted but never reported on (for a pair: the first half,
+    which its own per-instruction check already covered).
+    """
+    seen: dict[str, list[int]] = {}
+    reported: set[str] = set()
+    for k, src in enumerate(sources):
+        reg = src.reg
+        if not _in_range(reg):
+            continue
+        regs = seen.setdefault(reg.file, [])
+        if reg.index not in regs:
+            regs.append(reg.index)
+        if len(regs) > limits[reg.file] and reg.file not in reported and k >= skip:
+            reported.add(reg.file)
+            rf = isa.REGISTER_FILES[reg.file]
+            names = ", ".join(f"{reg.file}{i}" for i in regs)
+            sink.add(code, f"{what} {len(regs)} different {rf.name} registers ({names}); at most "
+                     f"{limits[reg.file]} may be read" + (" per instruction" if code == "V214" else
+                                                          " across a co-issued pair"), reg.pos)
+
+
+def _pair_masks(a: Instruction, b: Instruction, sink: DiagnosticSink, options: LanguageOptions) -> None:
+    """The write-mask rule of a co-issued pair (spec 6; the choice is ``options.coissue_masks``)."""
+    assert a.dest is not None and b.dest is not None
+    ma, mb = set(a.dest.mask), set(b.dest.mask)
+    if options.coissue_masks == "rgb+a":
+        ok = (ma == {"w"} and mb <= set("xyz")) or (mb == {"w"} and ma <= set("xyz"))
+        if not ok:
+            sink.add("V232", "a co-issued pair writes .a in one half and only colour components (a subset "
+                     f"of .rgb) in the other; here .{_mask_letters(a.dest.mask)} and "
+                     f".{_mask_letters(b.dest.mask)}", _mask_pos(b.dest))
+    elif options.coissue_masks == "disjoint":
+        # each component lane computes one half's result, whichever registers the halves write
+        common = "".join(c for c in isa.XYZW if c in ma & mb)
+        if common:
+            sink.add("V232", f"both halves of this co-issued pair write .{_mask_letters(common)}; with "
+                     "coissue_masks='disjoint' their masks must not overlap", _mask_pos(b.dest))
+
+
+# ---------------------------------------------------------------------------------------------------
+# pass 3: slots and order
+
+
+def _arith_slots(issue: _Issue) -> int:
+    """Arithmetic slots of an issue: a co-issued pair takes one (spec 1.6; only 1-slot ops pair)."""
+    return 1 if len(issue.instrs) == 2 else issue.first.info.slots
+
+
+def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions) -> None:
+    """Per phase: 6 texture + 8 arithmetic slots, texture before arithmetic (spec 1.5, 1.6)."""
+    tex_total: dict[int, int] = {}
+    arith_total: dict[int, int] = {}
+    for issue in layout.issues:
+        info = issue.first.info
+        if info.kind == "tex":
+            tex_total[issue.phase] = tex_total.get(issue.phase, 0) + 1
+        elif info.kind == "arith":
+            arith_total[issue.phase] = arith_total.get(issue.phase, 0) + _arith_slots(issue)
+    tex_n: dict[int, int] = {}
+    arith_n: dict[int, int] = {}
+    reported: set[tuple[str, int]] = set()
+    tex_dests: dict[tuple[int, int], Instruction] = {}
+    for issue in layout.issues:
+        ins, p = issue.first, issue.phase
+        where = _phase_name(p, layout.has_phase)
+        if ins.info.kind == "tex":
+            tex_n[p] = tex_n.get(p, 0) + 1
+            if arith_n.get(p, 0) and ("order", p) not in reported:
+                reported.add(("order", p))
+                sink.add("V221", f"{ins.opcode} follows an arithmetic instruction in {where}; each phase "
+                         "runs its texture instructions first, then its arithmetic: move it up", ins.pos)
+            if tex_n[p] > isa.TEX_SLOTS_PER_PHASE and ("tex", p) not in reported:
+                reported.add(("tex", p))
+                sink.add("V222", f"{where} has {tex_total[p]} texture instructions; at most "
+                         f"{isa.TEX_SLOTS_PER_PHASE} fit in a phase", ins.pos)
+            if (ins.opcode in (_TEX_LD, _TEX_CRD) and not options.repeated_texture_dest
+                    and ins.dest is not None and ins.dest.reg.file == "r" and _in_range(ins.dest.reg)):
+                key = (p, ins.dest.reg.index)
+                if key in tex_dests:
+                    sink.add("V258", f"{ins.dest.reg} already took a texture result on line "
+                             f"{tex_dests[key].pos.line}, in {where}; each r# takes one texture result per "
+                             "phase (r# names the texture stage): use another register", ins.dest.reg.pos)
+                else:
+                    tex_dests[key] = ins
+        elif ins.info.kind == "arith":
+            arith_n[p] = arith_n.get(p, 0) + _arith_slots(issue)
+            if arith_n[p] > isa.ARITH_SLOTS_PER_PHASE and ("arith", p) not in reported:
+                reported.add(("arith", p))
+                sink.add("V223", f"{where} uses {arith_total[p]} arithmetic slots; at most "
+                         f"{isa.ARITH_SLOTS_PER_PHASE} fit in a phase (bem takes 2, a co-issued pair 1)",
+                         ins.pos)
+
+
+# ---------------------------------------------------------------------------------------------------
+# pass 4: read before write
+
+#: Why a component of a temporary holds no value: the code reported when it is read.
+_NEVER, _PHASE, _TEXCRD = "V270", "V271", "V272"
+
+
+class _Temps:
+    """Per-component state of r0-r5: ``None`` = written, else the code a read reports."""
+
+    def __init__(self) -> None:
+        n = isa.REGISTER_FILES["r"].count
+        self.state: list[list[str | None]] = [[_NEVER] * 4 for _ in range(n)]
+
+    def missing(self, index: int, comps: Iterable[int]) -> dict[str, list[int]]:
+        out: dict[str, list[int]] = {}
+        for c in comps:
+            why = self.state[index][c]
+            if why is not None:
+                out.setdefault(why, []).append(c)
+        return out
+
+    def written(self, index: int) -> set[int]:
+        return {c for c in range(4) if self.state[index][c] is None}
+
+
+def _components_read(ins: Instruction, src: Source) -> tuple[int, ...]:
+    """The components of ``src``'s register that ``ins`` reads, after the selector (spec 4, 5.2)."""
+    sw = src.swizzle
+    if ins.info.kind == "tex":
+        return sw[:3]  # "texld and texcrd never read more than the first three components"
+    if ins.opcode == "dp3":
+        return sw[:3]
+    if ins.opcode == "dp4":
+        return sw
+    if ins.opcode == "bem":
+        return sw[:2]  # bem reads .r and .g of both sources
+    assert ins.dest is not None
+    return tuple(sw[c] for c in ins.dest.components)  # per-component ops read what they write
+
+
+def _dataflow(layout: _Layout, program: Program, sink: DiagnosticSink, options: LanguageOptions) -> None:
+    """Read-before-write per component (spec 2, 2.1, 4 and rule 8.4), and r0 as the output."""
+    temps = _Temps()
+    phase1: list[set[int]] | None = None  # what each r# held at the phase marker
+    tex_written: set[int] = set()  # r# written by a texture instruction in the current phase
+    texld_written: set[int] = set()
+    retired: Instruction | None = None  # the texdepth that retired r5
+    r0_written = False
+    for k, issue in enumerate(layout.issues):
+        if k == layout.marker_index:
+            phase1 = [temps.written(i) for i in range(len(temps.state))]
+            for row in temps.state:
+                if row[3] is None:
+                    row[3] = _PHASE  # "the alpha component of temporary registers do not persist"
+            tex_written.clear()
+            texld_written.clear()
+        first_writes: set[tuple[int, int]] = set()
+        writes: list[tuple[Instruction, int, str]] = []
+        for half, ins in enumerate(issue.instrs):
+            reads = _reads(ins)
+            for reg, comps, src in reads:
+                if retired is not None and reg.index == 5:
+                    sink.add("V274", f"r5 is unavailable after texdepth on line {retired.pos.line}; use "
+                             "another temporary", reg.pos)
+                    continue
+                if ins.opcode == _TEX_LD:
+                    assert src is not None
+                    _texld_coords(src, comps, phase1, tex_written, layout.has_phase, sink)
+                    continue
+                if ins.opcode == _TEX_KILL and not options.texkill_after_texld and reg.index in texld_written:
+                    sink.add("V276", f"texkill reads {reg}, written by a texld of this phase; with "
+                             "texkill_after_texld=False texkill tests a t# or a phase-1 result", reg.pos)
+                at = src.pos if src is not None else reg.pos
+                for code, missing in temps.missing(reg.index, comps).items():
+                    sink.add(code, _unwritten_message(code, reg, missing, half == 1 and any(
+                        (reg.index, c) in first_writes for c in missing)), at)
+            dest = ins.dest
+            if dest is not None and ins.opcode not in (_TEX_KILL, _TEX_DEPTH) and dest.reg.file == "r" \
+                    and _in_range(dest.reg):
+                if retired is not None and dest.reg.index == 5:
+                    sink.add("V274", f"r5 cannot be written after texdepth on line {retired.pos.line}; use "
+                             "another temporary", dest.reg.pos)
+                    continue
+                writes.append((ins, dest.reg.index, dest.mask))
+                first_writes |= {(dest.reg.index, c) for c in dest.components}
+            if ins.opcode == _TEX_DEPTH and dest is not None and dest.reg.file == "r" and dest.reg.index == 5:
+                retired = retired or ins
+        # both halves of a pair read before either writes (spec 6: "issued simultaneously")
+        for ins, index, mask in writes:
+            lanes = [isa.XYZW.index(c) for c in mask]
+            if ins.opcode == _TEX_LD:
+                lanes = [0, 1, 2, 3]
+                texld_written.add(index)
+            if ins.opcode == _TEX_CRD:
+                lanes = [c for c in lanes if c < 3]  # texcrd never writes w
+                tex_written.add(index)
+                for c in (2, 3):
+                    if c not in lanes:
+                        temps.state[index][c] = _TEXCRD
+            if ins.opcode == _TEX_LD:
+                tex_written.add(index)
+            for c in lanes:
+                temps.state[index][c] = None
+            r0_written = r0_written or index == 0
+    if not r0_written:
+        last = program.statements[-1].pos if program.statements else (
+            program.version.pos if program.version else Pos(1, 1, 1))
+        sink.add("V275", "r0 is never written; the value of r0 at the end of the shader is the pixel "
+                 "colour, so write it (e.g. 'mov r0, ...' or 'texld r0, t0')", last)
+
+
+def _reads(ins: Instruction) -> list[tuple[Register, tuple[int, ...], Source | None]]:
+    """The in-range temporaries ``ins`` reads: (register, components, the source operand if any)."""
+    out: list[tuple[Register, tuple[int, ...], Source | None]] = []
+    if ins.opcode in (_TEX_KILL, _TEX_DEPTH):
+        assert ins.dest is not None
+        reg = ins.dest.reg
+        if reg.file == "r" and _in_range(reg):
+            # texkill tests x, y, z; texdepth divides r5.r by r5.g
+            out.append((reg, (0, 1, 2) if ins.opcode == _TEX_KILL else (0, 1), None))
+        return out
+    for src in ins.sources:
+        if src.reg.file == "r" and _in_range(src.reg):
+            if ins.opcode == _TEX_LD and (_TEX_LD, "r", src.modifier, src.swizzle) not in _TEXTURE_FORMS:
+                continue  # not a valid form: already reported
+            out.append((src.reg, _components_read(ins, src), src))
+    return out
+
+
+def _texld_coords(src: Source, comps: tuple[int, ...], phase1: list[set[int]] | None, tex_written: set[int],
+                  has_phase: bool, sink: DiagnosticSink) -> None:
+    """A phase-2 texld r# source reads x, y, z computed in phase 1 (spec 3, texld row)."""
+    reg = src.reg
+    if not has_phase:
+        sink.add("V273", f"texld {reg} reads coordinates computed in phase 1, and this shader has no phase "
+                 "marker; compute them before a 'phase' line", src.pos)
+        return
+    if phase1 is None:
+        return  # a phase-1 texld from r#: already reported as V251
+    missing = set(comps) - phase1[reg.index]
+    if missing:
+        sink.add("V273", f"texld {reg} needs {reg}.{_comps(missing)} written in phase 1; write all of "
+                 f"{reg}.rgb before the phase marker", src.pos)
+    elif reg.index in tex_written:
+        sink.add("V273", f"{reg} was overwritten by a texture instruction of phase 2; a texld coordinate "
+                 "register must hold its phase-1 value: sample from it before overwriting it", src.pos)
+
+
+def _unwritten_message(code: str, reg: Register, comps: list[int], first_half_writes: bool) -> str:
+    name = f"{reg}.{_comps(comps)}"
+    if code == _PHASE:
+        return (f"{name} was written in phase 1, but the alpha of temporary registers is lost at the phase "
+                f"marker; write {reg}.a again in phase 2 before reading it")
+    if code == _TEXCRD:
+        return (f"{name} is undefined: texcrd writes only .rgb (and .rg with _dw.xyw, losing .b); write "
+                f"{name} with an arithmetic instruction before reading it")
+    tail = (" (the first half of this co-issued pair writes it, but both halves read their sources before "
+            "either writes)" if first_half_writes else "")
+    return (f"{name} is read before it is written{tail}; every component an instruction reads must be "
+            "written by an earlier instruction")
+
+
+# ---------------------------------------------------------------------------------------------------
+# entry points
+
+
+def validate_program(program: Program, options: LanguageOptions = DEFAULT_OPTIONS) -> list[Diagnostic]:
+    """Check a parsed program against every ps.1.4 rule.
+
+    Parameters
+    ----------
+    program: the parsed (or decoded) program.
+    options: the choices for the UNCONFIRMED rules (``ps14.options``).
+
+    Returns
+    -------
+    list[Diagnostic]: every problem found, sorted by line, column and code; empty for a valid
+    program. Never raises for a bad program.
+
+    References
+    ----------
+    spec/ps14.md section 8 (rules 1-10), with sections 1-6.
+    """
+    sink = DiagnosticSink(program.source, program.filename)
+    layout = _structure(program, sink, options)
+    _operands(layout, sink, options)
+    _slots(layout, sink, options)
+    _dataflow(layout, program, sink, options)
+    return sink.sorted()
+
+
+def validate(text: str, filename: str = "<string>",
+             options: LanguageOptions = DEFAULT_OPTIONS) -> list[Diagnostic]:
+    """Parse and validate a listing: syntax errors if it does not parse, else validation problems.
+
+    Returns
+    -------
+    list[Diagnostic]: sorted; empty for a valid listing. Never raises for bad text.
+    """
+    try:
+        program = parse(text, filename, options)
+    except ShaderError as err:
+        return list(err.diagnostics)
+    return validate_program(program, options)
