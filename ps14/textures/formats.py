@@ -1,0 +1,207 @@
+"""Texel formats: D3DFMT channels -> RGBA with the D3D9 missing-channel defaults, and unit values.
+
+A texture's levels are stored *decoded to RGBA but not normalised*: every channel keeps the raw
+integer of its format at its own bit width (0-31 for the R of R5G6B5, -128..127 for the U of V8U8),
+float formats keep float32. Channels the format lacks are filled with the D3D default, written as
+the raw value that means it (1.0 = ``2**n - 1`` for UNORM, ``2**(n-1) - 1`` for SNORM, ``1.0f``),
+and flagged in :attr:`TexelFormat.present` so a sampler that treats defaults specially (SwiftShader
+writes 0x1000 for a missing alpha, not its 0x0FFF for 255) can do so.
+
+Keeping bit widths (instead of replicating 5 bits to 8) makes every format's value exactly the D3D
+definition: UNORM ``v / (2**n - 1)``, SNORM ``v / (2**(n-1) - 1)`` with the most negative code
+clamped to -1 (D3D9/D3D10 SNORM rule), and lets the fixed-point bilinear filter stay one exact
+integer sum with one rounding (the divisor is per channel).
+
+Channel conventions of the *source* arrays (what :func:`to_rgba` takes) are those of
+:mod:`ps14.textures.dds`: ``R,G,B[,A]``, ``L``, ``L,A``, ``A``, ``U,V``, ``U,V,W,Q``, ``R[,G]``.
+
+References
+----------
+spec/ps14.md 9.1 (missing components: R5G6B5/R8G8B8/L8 -> A = 1; V8U8/V16U16/G16R16/G16R16F/
+G32R32F -> B = A = 1; A8 -> RGB = 0; R16F/R32F -> G = B = A = 1); numeric-model.md 8 (UNORM = v/255).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ps14.diagnostics import InputError
+from ps14.textures import dds
+
+TexelKind = Literal["unorm", "snorm", "float"]
+
+
+@dataclass(frozen=True)
+class TexelFormat:
+    """How one D3DFMT format decodes to RGBA.
+
+    Attributes
+    ----------
+    name: D3DFMT name without prefix, e.g. ``"R5G6B5"``.
+    kind: ``unorm`` (value ``v / (2**n - 1)``), ``snorm`` (``max(v, -(2**(n-1)-1)) / (2**(n-1)-1)``)
+        or ``float``.
+    bits: bit width of each decoded R, G, B, A channel (default-filled channels get the storage
+        dtype's width: 8 for uint8/int8, 16 for uint16/int16); 32 for float formats.
+    present: whether each RGBA channel comes from the format (False: a D3D default).
+    source: the channel names of the source arrays, in order (``("L", "A")`` for A8L8).
+    dtype: storage dtype of decoded levels (uint8 / uint16 / int8 / int16 / float32).
+    float_bits: 16 for half formats (values are rounded through float16 on input), 32 for float,
+        0 for integer formats.
+    """
+
+    name: str
+    kind: TexelKind
+    bits: tuple[int, int, int, int]
+    present: tuple[bool, bool, bool, bool]
+    source: tuple[str, ...]
+    dtype: np.dtype[Any]
+    float_bits: int = 0
+
+    @property
+    def divisors(self) -> tuple[int, int, int, int]:
+        """The raw value of 1.0 per RGBA channel: ``2**n - 1`` (UNORM), ``2**(n-1) - 1`` (SNORM), 1."""
+        if self.kind == "float":
+            return (1, 1, 1, 1)
+        if self.kind == "snorm":
+            return tuple((1 << (b - 1)) - 1 for b in self.bits)  # type: ignore[return-value]
+        return tuple((1 << b) - 1 for b in self.bits)  # type: ignore[return-value]
+
+    @property
+    def is_float(self) -> bool:
+        return self.kind == "float"
+
+    @property
+    def signed(self) -> bool:
+        return self.kind == "snorm"
+
+
+def _build(info: dds.FormatInfo) -> TexelFormat:
+    src = info.channels
+    widths = info.bit_widths
+    kind: TexelKind = "float" if info.is_float else ("snorm" if info.signed else "unorm")
+    # Default-filled channels get the storage width (8 for uint8/int8 storage, 16, or 32 for floats).
+    wide = 32 if info.is_float else 8 * info.dtype.itemsize
+    bits = [wide] * 4
+    present = [False] * 4
+    # Where each source channel lands in RGBA.
+    targets: dict[str, tuple[int, ...]] = {"R": (0,), "G": (1,), "B": (2,), "A": (3,), "U": (0,), "V": (1,),
+                                           "W": (2,), "Q": (3,), "L": (0, 1, 2)}
+    for name, width in zip(src, widths, strict=True):
+        for c in targets[name]:
+            bits[c] = width
+            present[c] = True
+    return TexelFormat(info.name, kind, (bits[0], bits[1], bits[2], bits[3]),
+                       (present[0], present[1], present[2], present[3]), src, info.dtype,
+                       info.float_bits)
+
+
+#: Every format the samplers decode, by D3DFMT name (the uncompressed formats of :mod:`dds`).
+FORMATS: dict[str, TexelFormat] = {name: _build(info) for name, info in dds.FORMATS.items()}
+
+
+def get_format(name: str) -> TexelFormat:
+    """The :class:`TexelFormat` of a D3DFMT name (``D3DFMT_`` prefix and case ignored)."""
+    key = name.upper().removeprefix("D3DFMT_")
+    try:
+        return FORMATS[key]
+    except KeyError:
+        raise InputError(f"unknown texture format {name!r}; supported: {', '.join(FORMATS)}") from None
+
+
+def infer_format(dtype: np.dtype[Any], channels: int) -> str:
+    """The natural format of source arrays: uint8 1/2/3/4 -> L8/A8L8/X8R8G8B8/A8R8G8B8, int8 2/4 ->
+    V8U8/Q8W8V8U8, uint16 1/2 -> L16/G16R16, int16 2 -> V16U16, float16 1/2/4 -> R16F/G16R16F/
+    A16B16G16R16F, other floats 1/2/4 -> R32F/G32R32F/A32B32G32R32F."""
+    try:
+        return dds.default_format(np.dtype(dtype), channels)
+    except ValueError as err:
+        raise InputError(f"cannot infer a texture format for {channels}-channel {np.dtype(dtype)} data "
+                         f"({err}); pass format=...") from None
+
+
+def to_rgba(fmt: TexelFormat, data: NDArray[Any], what: str = "texture") -> NDArray[Any]:
+    """Source channel arrays -> decoded RGBA levels with the missing channels filled.
+
+    Parameters
+    ----------
+    fmt: the format.
+    data: (..., C) raw channel values in ``fmt.source`` order (C = ``len(fmt.source)``; a lone
+        channel may also come without the last axis when the caller says so): integers within each
+        channel's raw range for integer formats, floats for float formats.
+    what: names the input in error messages.
+
+    Returns
+    -------
+    (..., 4) array of ``fmt.dtype``: R, G, B, A raw values (float32 for float formats).
+
+    Raises
+    ------
+    InputError: wrong channel count, float data for an integer format (or the reverse), values
+        outside a channel's raw range, NaN-free requirement not applicable (floats may be anything).
+    """
+    a = np.asarray(data)
+    n = len(fmt.source)
+    if a.shape[-1:] != (n,):
+        raise InputError(f"{what}: format {fmt.name} has {n} channel(s) ({','.join(fmt.source)}), "
+                         f"got an array of shape {a.shape}")
+    lead = a.shape[:-1]
+    out = np.empty((*lead, 4), dtype=fmt.dtype)
+    if fmt.is_float:
+        if a.dtype.kind != "f":
+            raise InputError(f"{what}: format {fmt.name} takes float data, got {a.dtype}")
+        vals: NDArray[Any] = a.astype(np.float16 if fmt.float_bits == 16 else np.float32).astype(np.float32)
+        one: float | int = 1.0
+    else:
+        if a.dtype.kind not in "iub":
+            raise InputError(f"{what}: format {fmt.name} takes raw integer channel values "
+                             f"(e.g. 0-255 uint8), got {a.dtype}; quantise first, e.g. "
+                             f"np.round(x * 255).astype(np.uint8)")
+        info = dds.FORMATS[fmt.name]
+        v64 = a.astype(np.int64)
+        for c, (lo, hi) in enumerate(zip(info.min_values, info.max_values, strict=True)):
+            if v64.size and (v64[..., c].min() < lo or v64[..., c].max() > hi):
+                raise InputError(f"{what}: channel {fmt.source[c]} of {fmt.name} must be in [{lo}, {hi}] "
+                                 f"(raw {info.bit_widths[c]}-bit values), got "
+                                 f"[{v64[..., c].min()}, {v64[..., c].max()}]")
+        vals = v64
+        one = 0
+    divs = fmt.divisors
+    names = fmt.source
+    filled = [False] * 4
+    for i, name in enumerate(names):
+        if name == "L":
+            for c in (0, 1, 2):
+                out[..., c] = vals[..., i]
+                filled[c] = True
+        else:
+            c = "RGBA".index(name) if name in "RGBA" else "UVWQ".index(name)
+            out[..., c] = vals[..., i]
+            filled[c] = True
+    for c in range(4):
+        if not filled[c]:
+            # A8 -> RGB = 0; every other missing channel reads 1 (spec 9.1).
+            default_one = not (names == ("A",) and c < 3)
+            out[..., c] = (one if fmt.is_float else divs[c]) if default_one else 0
+    return out
+
+
+def unit_values(fmt: TexelFormat, rgba: NDArray[Any]) -> NDArray[np.float64]:
+    """Decoded RGBA raw values -> the D3D values they mean, float64.
+
+    UNORM ``v / (2**n - 1)``; SNORM ``max(v, -(2**(n-1) - 1)) / (2**(n-1) - 1)`` (so -128 of an
+    8-bit channel is -1, D3D10 SNORM rule); floats unchanged.
+    """
+    x = np.asarray(rgba, dtype=np.float64)
+    if fmt.is_float:
+        return x
+    d = np.array(fmt.divisors, dtype=np.float64)
+    if fmt.signed:
+        x = np.maximum(x, -d)
+    return x / d
+
+
+__all__ = ["TexelFormat", "TexelKind", "FORMATS", "get_format", "infer_format", "to_rgba", "unit_values"]

@@ -1,0 +1,829 @@
+"""Software texture sampling by D3D9 rules, exact per number model.
+
+:func:`sample` is the one entry point both engines call: the per-pixel reference engine per quad,
+the vectorised engine per tile. Every step is elementwise per pixel (the only coupling between
+pixels is the documented quad LOD rule), so results are identical bits whatever the batch size.
+
+Pipeline
+--------
+1. Geometry. 2-D: (u, v) = coords[..., :2]; volume: (u, v, w); cube: ``cubegeom.select_face``
+   with the state's tie rule and zero sign gives (face, s, t), and the face is then an independent
+   2-D texture clamped at its edges (D3D9 has no seamless cube filtering, spec/cubemaps.md 1.3).
+2. LOD (:func:`compute_lod`). When ``coords`` has image layout (h, w, 3) with h and w even, each
+   2x2 quad of pixels (2i..2i+1, 2j..2j+1) shares one LOD computed from coarse derivatives:
+   d/dx = top-right - top-left, d/dy = bottom-left - top-left (as SwiftShader's quad sampler and
+   D3D's coarse derivatives). Otherwise (flat batches, odd sizes) the LOD is ``0 + lod_bias``.
+
+   * r200 and float models: ``LOD = log2(max(|du/dx| W, |dv/dx| H, |du/dy| W, |dv/dy| H
+     [, |dw/dx| D, |dw/dy| D])) + lod_bias`` in float64 with level-0 sizes.
+   * swiftshader: ``SamplerCore::computeLod``: float32 ``L2 = max((du/dx W)^2 + (dv/dx H)^2,
+     (du/dy W)^2 + (dv/dy H)^2)``, then its bit-trick ``log2(sqrt(L2)) = (float(bits(L2)) -
+     0x3F800000) * 2^-24``, plus bias; cube maps subtract 0.15 ("hack to satisfy WHQL").
+   * Cube maps: all four pixels of a quad are projected onto the face the quad's top-left pixel
+     selects (sc/|ma|, tc/|ma| in that face's frame), so a face change inside a quad does not make
+     the derivative jump (SwiftShader "project coordinates onto one face for consistent LOD").
+3. Filter choice: the magnification filter where LOD <= 0 (unclamped), the minification filter
+   where LOD > 0. Mip level: ``none`` -> level 0; the LOD is clamped to [max_mip_level, levels-1];
+   ``point`` -> floor(LOD + 0.5) (swiftshader: round half even, its ``RoundInt``); ``linear`` ->
+   levels floor(LOD) and floor(LOD)+1 (clamped) blended with the fraction.
+4. Taps (r200, float): texel-space ``s = u n - 0.5`` per axis; point: index ``floor(u n)``;
+   linear: ``i0 = floor(s)``, ``i1 = i0 + 1``, weight fraction ``frac(s)``. Each tap index is
+   addressed per axis: wrap ``i mod n``; mirror (period 2n) ``m = i mod 2n, m < n ? m : 2n-1-m``;
+   clamp ``clip(i, 0, n-1)``; mirroronce ``clip(i >= 0 ? i : -1-i, 0, n-1)``; border: indices
+   outside [0, n) read the border colour. Coordinates are limited to |s| <= 2**31 (NaN -> -2**31) so
+   no input gives an undefined index.
+5. Combine, per ``model.filter_kind``:
+
+   * ``fixed`` (r200), integer formats: with F = ``model.subtexel_bits`` the per-axis weight
+     fraction is ``f = floor(frac(s) 2^F)`` and weights ``(2^F - f, f)`` for taps (i0, i1). The exact
+     integer ``S = sum(prod(w) v)`` over the 2^d taps (v the raw channel value, SNORM codes clamped to
+     -(2^(n-1)-1)) has denominator ``D 2^(dF)`` with D the channel's 1.0 (255, 31, 63, 127, ...).
+     Point: ``S = v``, denominator D. Trilinear: with B = ``getattr(model, "lod_bits", 8)`` the LOD
+     fraction is ``g = floor(frac 2^B)`` and ``S = S0 (2^B - g) + S1 g`` (denominator times 2^B).
+     One rounding at the end: ``q = floor(S 2^frac_bits / den + 1/2)`` (round half up, exact
+     integers). For 8-bit UNORM point sampling this is ``model.expand8(v)`` of the default
+     ``texel_expand="round"``. Float formats: filtered in float64 (weights ``1 - frac``, ``frac``),
+     blended in float64, then ``model.from_unit_float``.
+   * ``float`` (float32, ideal): texel values ``v / D`` (SNORM clamped to -1) or the float value,
+     in the model dtype; weights ``1 - frac`` and ``frac`` in the model dtype; lerp along u, then v,
+     then w, in that order; trilinear ``a (1 - g) + b g`` in the model dtype.
+   * ``swiftshader``: numeric-model.md 4.6 as ``SamplerCore.cpp`` (sampleQuad2D, sample3D,
+     address, offsetSample, sampleFilter) computes it, see :func:`_sw_axis` and :class:`_SwiftShader`:
+     coordinates to 0.16 unsigned by truncation; clamp ``int(clamp(u, 0, 65535/65536) 65536)``; wrap
+     and border ``int32(u 65536) & 0xFFFF`` (out-of-range and NaN give int32 0x80000000 -> 0);
+     mirror ``c ^ ((c << 15) >> 31)``; mirroronce ``sat16(int(|u 65536|) - 0x8000) + 0x8000``.
+     Linear taps ``a0 = a - 0x8000 // n``, ``a1 = a + 0x8000 // n`` (wrap: modulo 2^16; other modes:
+     unsigned saturation), index ``(a n) >> 16``, weight of the a1 tap ``f0 = (a0 n) & 0xFFFF``, of
+     the a0 tap ``f1 = 0xFFFF - f0``; tap weights ``MulHigh`` products (``(x y) >> 16``, unsigned,
+     truncating; 3-D: ``MulHigh(MulHigh(fu, fv), fw)``); texels widened to 16 bits (8-bit: v 257;
+     signed 8-bit: the byte replicated into a signed short; R5G6B5: ``v << (16 - n)``); filtered
+     value ``sum(MulHigh(t, w)) mod 2^16``. Signed channels use weights ``w >> 1`` with signed
+     MulHigh and a final saturating doubling. 16-bit UNORM 2-D channels use SwiftShader's lerp form
+     ``c0 - MulHigh(c0, f0) + MulHigh(c1, f0)``. Trilinear: ``MulHigh(c, ~t) + MulHigh(cc, t)`` with
+     ``t = int(frac(LOD) 65536)`` (signed: ``t >> 1``, ``0x7FFF - (t >> 1)``, then doubled). Border:
+     a pixel whose border-mode coordinate has ``not |u - 0.5| < 0.5`` (float32) reads the border
+     colour ``floor(c 65535 + 0.5)`` (signed: ``>> 1``) after filtering. To s3.12: unsigned
+     ``c >> 4`` (so point = ``(v 257) >> 4``), signed ``c >> 3``, R5G6B5 ``MulHigh(c, 0x10000000 //
+     (D << (16 - n)))``; channels the format lacks read 0x1000 (A8's RGB: 0). Float formats: the
+     float filter in float32, then ``RoundShort4(c 0x1000)`` (round half even, int16 saturation).
+
+References
+----------
+spec/ps14.md 9.1-9.3; spec/numeric-model.md 4.6, 8, 12.1 (texel rules); spec/cubemaps.md 1;
+D3D11.3 7.18.8 (texel-space ``u n - 0.5``, point ``floor(u n)``); google/swiftshader
+``src/Shader/SamplerCore.cpp``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ps14.diagnostics import InputError
+from ps14.models.base import NumberModel
+from ps14.textures import cubegeom
+from ps14.textures.formats import TexelFormat
+from ps14.textures.texture import SamplerState, Texture
+
+I64 = np.int64
+F64 = np.float64
+_LIM = float(2 ** 31)  # texel-space coordinates are limited to this magnitude (NaN -> -_LIM)
+#: Default trilinear LOD-fraction bits of fixed models (D3D11_MIP_LOD_FRACTIONAL_BIT_COUNT = 8).
+DEFAULT_LOD_BITS = 8
+
+
+# ---------------------------------------------------------------------------------------------
+# public entry point
+# ---------------------------------------------------------------------------------------------
+
+def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
+           state: SamplerState | None = None) -> NDArray[Any]:
+    """Sample a texture at texture coordinates, in a number model's register representation.
+
+    Parameters
+    ----------
+    texture: the texture.
+    coords: (..., 3) float coordinates (2-D textures use x, y and ignore z; (..., 2) is accepted for
+        them); image layout (h, w, 3) with even h and w turns on the quad LOD rule, see the module
+        docstring.
+    model: the number model; ``model.filter_kind`` selects the filtering arithmetic.
+    state: the sampler state; default ``texture.sampler``.
+
+    Returns
+    -------
+    (..., 4) RGBA: int64 ``q`` (value ``q / 2**frac_bits``) for fixed models, the model dtype
+    (float32 / float64) for float models.
+    """
+    st = texture.sampler if state is None else state
+    c = np.asarray(coords, dtype=F64)
+    dims = 2 if texture.kind == "2d" else 3
+    if c.ndim < 1 or c.shape[-1] < dims or c.shape[-1] > 3:
+        raise InputError(f"texture coordinates must have shape (..., 3), got {c.shape}")
+    lead = c.shape[:-1]
+    flat = c.reshape(-1, c.shape[-1])
+    kind = model.filter_kind
+    pipe: _Pipeline
+    if kind == "swiftshader":
+        pipe = _SwiftShader(texture, model, st)
+    elif kind == "fixed":
+        pipe = _Fixed(texture, model, st)
+    elif kind == "float":
+        pipe = _Float(texture, model, st)
+    else:
+        raise InputError(f"model {model.name!r} has unknown filter_kind {kind!r}")
+    if flat.shape[0] == 0:
+        return np.zeros((*lead, 4), dtype=pipe.out_dtype)
+
+    if texture.kind == "cube":
+        face, s, t = cubegeom.select_face(flat[:, :3], st.cube_tie, st.cube_zero_sign)
+        uvw: list[NDArray[F64]] = [s, t]
+        faces: NDArray[I64] | None = face
+    else:
+        uvw = [flat[:, i] for i in range(dims)]
+        faces = None
+
+    # The LOD only matters when it can change the level or the filter.
+    if (st.mip_filter == "none" or len(texture.levels) == 1) and st.min_filter == st.mag_filter:
+        lod: NDArray[F64] | float = 0.0
+    else:
+        lod = compute_lod(texture, c, st, swiftshader=(kind == "swiftshader"))
+    out = _run(pipe, texture, st, uvw, faces, lod)
+    return out.reshape(*lead, 4)
+
+
+# ---------------------------------------------------------------------------------------------
+# LOD
+# ---------------------------------------------------------------------------------------------
+
+def is_quad_layout(coords: NDArray[Any]) -> bool:
+    """True when ``coords`` is an image (h, w, 3) with even h, w > 0: the quad LOD rule applies."""
+    return coords.ndim == 3 and coords.shape[0] > 0 and coords.shape[1] > 0 and \
+        coords.shape[0] % 2 == 0 and coords.shape[1] % 2 == 0
+
+
+def _face_frame(face: NDArray[I64]) -> tuple[NDArray[F64], NDArray[F64], NDArray[F64]]:
+    """Major axis, +s and +t world directions of faces (read from cubegeom.face_direction)."""
+    centre = cubegeom.face_direction(face, np.full(face.shape, 0.5), np.full(face.shape, 0.5))
+    right = cubegeom.face_direction(face, np.ones(face.shape), np.full(face.shape, 0.5)) - centre
+    down = cubegeom.face_direction(face, np.full(face.shape, 0.5), np.ones(face.shape)) - centre
+    return centre, right, down
+
+
+def compute_lod(texture: Texture, coords: NDArray[F64], state: SamplerState,
+                swiftshader: bool = False) -> NDArray[F64] | float:
+    """The LOD of every pixel (flattened), or a scalar for flat batches (``lod_bias``).
+
+    See the module docstring for the formulas. Returns float64 LODs, biased, not yet clamped.
+    Non-finite results (NaN coordinates) read as 0 + bias; a zero derivative gives -inf (mag).
+    """
+    if not is_quad_layout(coords):
+        return float(state.lod_bias)
+    h, w = coords.shape[:2]
+    tl = coords[0::2, 0::2]
+    tr = coords[0::2, 1::2]
+    bl = coords[1::2, 0::2]
+    n0 = texture.levels[0].shape
+    if texture.kind == "cube":
+        face, _, _ = cubegeom.select_face(tl[..., :3], state.cube_tie, state.cube_zero_sign)
+        axis, right, down = _face_frame(face)
+
+        def proj(p: NDArray[F64]) -> NDArray[F64]:
+            ma = np.abs(np.einsum("...i,...i->...", p[..., :3], axis))
+            ma = np.where(ma > 0, ma, 1.0)
+            sc = np.einsum("...i,...i->...", p[..., :3], right) / ma
+            tc = np.einsum("...i,...i->...", p[..., :3], down) / ma
+            return np.stack([(sc + 1) * 0.5, (tc + 1) * 0.5], axis=-1)
+
+        tl, tr, bl = proj(tl), proj(tr), proj(bl)
+        sizes = [n0[2], n0[1]]
+    elif texture.kind == "volume":
+        sizes = [n0[2], n0[1], n0[0]]
+    else:
+        sizes = [n0[1], n0[0]]
+    d = len(sizes)
+    scale = np.array(sizes, dtype=F64)
+    ddx = (tr[..., :d] - tl[..., :d]) * scale
+    ddy = (bl[..., :d] - tl[..., :d]) * scale
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if swiftshader:
+            f32 = np.float32
+            ddx32, ddy32 = ddx.astype(f32), ddy.astype(f32)
+            l2 = np.maximum(np.sum(ddx32 * ddx32, axis=-1, dtype=f32),
+                            np.sum(ddy32 * ddy32, axis=-1, dtype=f32))
+            bits = np.ascontiguousarray(l2.astype(f32)).view(np.int32)
+            lod32 = (bits.astype(f32) - f32(0x3F800000)) * f32(2.0 ** -24)
+            lod32 = lod32 + f32(state.lod_bias)
+            if texture.kind == "cube":
+                lod32 = lod32 + f32(-0.15)
+            lod = lod32.astype(F64)
+        else:
+            rho = np.maximum(np.max(np.abs(ddx), axis=-1), np.max(np.abs(ddy), axis=-1))
+            lod = np.log2(rho) + state.lod_bias
+    lod = np.where(np.isnan(lod), state.lod_bias, lod)
+    full = np.broadcast_to(lod[:, None, :, None], (h // 2, 2, w // 2, 2))
+    return full.reshape(-1)
+
+
+# ---------------------------------------------------------------------------------------------
+# addressing (shared by the r200 and float pipelines)
+# ---------------------------------------------------------------------------------------------
+
+def address(i: NDArray[I64], n: int, mode: str) -> tuple[NDArray[I64], NDArray[np.bool_] | None]:
+    """Tap indices -> in-range indices per D3D9 address mode, and the border mask (or None).
+
+    ``wrap``: i mod n; ``mirror``: period 2n, reflected; ``clamp``: [0, n-1]; ``mirroronce``:
+    ``|i + 1/2| - 1/2`` then clamp; ``border``: outside taps flagged (their index is clamped so the
+    gather stays valid; the caller substitutes the border colour).
+    """
+    if mode == "wrap":
+        return (i & (n - 1)) if n & (n - 1) == 0 else i % n, None
+    if mode == "clamp":
+        return np.clip(i, 0, n - 1), None
+    if mode == "mirror":
+        m = i % (2 * n)
+        return np.where(m < n, m, 2 * n - 1 - m), None
+    if mode == "mirroronce":
+        return np.clip(np.where(i >= 0, i, -1 - i), 0, n - 1), None
+    if mode == "border":
+        outside = (i < 0) | (i >= n)
+        return np.clip(i, 0, n - 1), outside
+    raise InputError(f"unknown address mode {mode!r}")
+
+
+def _texel_space(x: NDArray[F64], n: int, offset: float) -> NDArray[F64]:
+    """``x n - offset`` limited to [-2**31, 2**31] (NaN -> -2**31)."""
+    s = x * n - offset if offset else x * n
+    return np.fmin(np.fmax(s, -_LIM), _LIM)
+
+
+class _Axis:
+    """Taps along one axis of one level: indices (1 or 2 taps), border masks, fraction."""
+
+    __slots__ = ("idx", "border", "frac")
+
+    def __init__(self, x: NDArray[F64], n: int, mode: str, linear: bool):
+        if linear:
+            s = _texel_space(x, n, 0.5)
+            f = np.floor(s)
+            i0 = f.astype(I64)
+            self.frac: NDArray[F64] | None = s - f
+            taps = [address(i0, n, mode), address(i0 + 1, n, mode)]
+        else:
+            i = np.floor(_texel_space(x, n, 0.0)).astype(I64)
+            self.frac = None
+            taps = [address(i, n, mode)]
+        self.idx = [t[0] for t in taps]
+        self.border = [t[1] for t in taps]
+
+
+# ---------------------------------------------------------------------------------------------
+# plan: which level(s) and filter each pixel uses
+# ---------------------------------------------------------------------------------------------
+
+def _run(pipe: _Pipeline, tex: Texture, st: SamplerState, uvw: list[NDArray[F64]],
+         faces: NDArray[I64] | None, lod: NDArray[F64] | float) -> NDArray[Any]:
+    n_levels = len(tex.levels)
+    lo, hi = min(st.max_mip_level, n_levels - 1), n_levels - 1
+    p = uvw[0].shape[0]
+    min_lin, mag_lin = st.min_filter == "linear", st.mag_filter == "linear"
+    scalar = np.isscalar(lod)
+    lod_arr = np.asarray(lod, dtype=F64)
+    # Filter choice from the unclamped LOD: mag where LOD <= 0.
+    linear = np.where(lod_arr > 0, min_lin, mag_lin)
+    clamped = np.clip(lod_arr, lo, hi)
+    if st.mip_filter == "none":
+        l0 = np.zeros_like(clamped, dtype=I64)
+        l1, g = None, None
+    elif st.mip_filter == "point":
+        l0 = (np.rint(clamped) if pipe.round_even_mip else np.floor(clamped + 0.5)).astype(I64)
+        l1, g = None, None
+    else:
+        fl = np.floor(clamped)
+        l0 = fl.astype(I64)
+        l1 = np.minimum(l0 + 1, hi)
+        g = clamped - fl
+    if scalar:
+        # One plan for the whole batch: no subsetting.
+        lin = bool(linear)
+        raw = _levels(pipe, tex, uvw, faces, int(l0), None if l1 is None else int(l1),
+                      None if g is None else float(g), lin)
+        return pipe.finish(raw, lin, uvw)
+    out = np.empty((p, 4), dtype=pipe.out_dtype)
+    for lin in (False, True):
+        sel = np.flatnonzero(linear == lin)
+        if sel.size == 0:
+            continue
+        whole = sel.size == p
+        su = uvw if whole else [x[sel] for x in uvw]
+        sf = faces if (whole or faces is None) else faces[sel]
+        s0 = l0 if whole else l0[sel]
+        s1 = None if l1 is None else (l1 if whole else l1[sel])
+        sg = None if g is None else (g if whole else g[sel])
+        r = pipe.finish(_levels(pipe, tex, su, sf, s0, s1, sg, lin), lin, su)
+        if whole:
+            return r
+        out[sel] = r
+    return out
+
+
+def _levels(pipe: _Pipeline, tex: Texture, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
+            l0: NDArray[I64] | int, l1: NDArray[I64] | int | None, g: NDArray[F64] | float | None,
+            linear: bool) -> Any:
+    """Sample the level(s) of every pixel and blend two levels for mip-linear pixels."""
+    a = _at_levels(pipe, tex, uvw, faces, l0, linear)
+    if l1 is None or g is None:
+        return a
+    b = _at_levels(pipe, tex, uvw, faces, l1, linear)
+    return pipe.blend(a, b, np.asarray(g, dtype=F64), linear)
+
+
+def _at_levels(pipe: _Pipeline, tex: Texture, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
+               lvl: NDArray[I64] | int, linear: bool) -> Any:
+    """The unfinished filter result at a per-pixel level (grouped by level, elementwise inside)."""
+    if np.isscalar(lvl) or np.ndim(lvl) == 0:
+        return pipe.level(int(lvl), uvw, faces, linear)
+    lv = np.asarray(lvl)
+    first = int(lv[0])
+    if np.all(lv == first):
+        return pipe.level(first, uvw, faces, linear)
+    out: Any = None
+    for level in np.unique(lv):
+        sel = np.flatnonzero(lv == level)
+        r = pipe.level(int(level), [x[sel] for x in uvw], None if faces is None else faces[sel], linear)
+        if out is None:
+            out = np.empty((lv.shape[0], *r.shape[1:]), dtype=r.dtype)
+        out[sel] = r
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# pipelines
+# ---------------------------------------------------------------------------------------------
+
+class _Pipeline:
+    """The per-model arithmetic: the raw result of one level, the mip blend, the conversion."""
+
+    out_dtype: np.dtype[Any]
+    round_even_mip = False
+
+    def __init__(self, tex: Texture, model: NumberModel, st: SamplerState):
+        self.tex, self.model, self.st = tex, model, st
+        self.fmt: TexelFormat = tex.info
+        self.dims = 2 if tex.kind in ("2d", "cube") else 3
+        self.modes: list[str]
+        if tex.kind == "cube":
+            self.modes = ["clamp", "clamp"]
+        else:
+            self.modes = [str(m) for m in (st.address_u, st.address_v, st.address_w)][: self.dims]
+
+    def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
+        raise NotImplementedError
+
+    def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
+        raise NotImplementedError
+
+    def finish(self, r: Any, linear: bool, uvw: list[NDArray[F64]]) -> NDArray[Any]:
+        """The blended raw result -> register values (``uvw``: the pixels' coordinates)."""
+        raise NotImplementedError
+
+    # helpers ---------------------------------------------------------------------------------
+    def sizes(self, lvl: int) -> list[int]:
+        """(n_u, n_v[, n_w]) of a level."""
+        shp = self.tex.levels[lvl].shape
+        if self.tex.kind == "volume":
+            return [shp[2], shp[1], shp[0]]
+        return [shp[-2], shp[-3]]
+
+    def flat_index(self, lvl: int, idx: list[NDArray[I64]], faces: NDArray[I64] | None) -> NDArray[I64]:
+        """Row-major texel index into the level array (faces of a cube level are consecutive)."""
+        n = self.sizes(lvl)
+        flat = idx[1] * n[0] + idx[0]
+        if self.dims == 3:
+            flat = flat + idx[2] * (n[0] * n[1])
+        if faces is not None:
+            flat = flat + faces * (n[0] * n[1])
+        return flat
+
+    def cached(self, key: str, lvl: int, make: Any) -> NDArray[Any]:
+        """A sampler-ready copy of a level, flattened to (texels, 4), cached on the texture."""
+        k = (key, lvl)
+        arr = self.tex._cache.get(k)
+        if arr is None:
+            arr = np.ascontiguousarray(make(self.tex.levels[lvl].reshape(-1, 4)))
+            self.tex._cache[k] = arr
+        return arr
+
+    def taps(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool
+             ) -> tuple[list[NDArray[I64]], list[NDArray[np.bool_] | None], list[NDArray[F64]]]:
+        """Flat indices and border masks of the 2^d (linear) or 1 (point) taps, x fastest, and the
+        per-axis fractions."""
+        n = self.sizes(lvl)
+        axes = [_Axis(uvw[a], n[a], self.modes[a], linear) for a in range(self.dims)]
+        ntap = 2 if linear else 1
+        combos = [(i, j) for j in range(ntap) for i in range(ntap)] if self.dims == 2 else \
+            [(i, j, k) for k in range(ntap) for j in range(ntap) for i in range(ntap)]
+        idxs, borders = [], []
+        for combo in combos:
+            idxs.append(self.flat_index(lvl, [axes[a].idx[combo[a]] for a in range(self.dims)], faces))
+            mask: NDArray[np.bool_] | None = None
+            for a in range(self.dims):
+                m = axes[a].border[combo[a]]
+                if m is not None:
+                    mask = m if mask is None else (mask | m)
+            borders.append(mask)
+        fracs = [ax.frac for ax in axes if ax.frac is not None]
+        return idxs, borders, fracs
+
+
+def gather(table: NDArray[Any], idx: NDArray[I64]) -> NDArray[Any]:
+    """Rows ``table[idx]`` of a contiguous (texels, 4) table, fast for 4-, 8- and 16-byte rows.
+
+    Fancy indexing of (M, 4) arrays copies element by element; viewing each row as one uint32,
+    uint64 or complex128 lets ``take`` move whole rows (10x faster for RGBA8).
+    """
+    row = table.dtype.itemsize * 4
+    view = {4: np.uint32, 8: np.uint64, 16: np.complex128}.get(row)
+    if view is None:
+        return table[idx]
+    rows: NDArray[Any] = table.view(view).reshape(-1)
+    return rows.take(idx).view(table.dtype).reshape(-1, 4)
+
+
+def _lerp_reduce(vals: list[NDArray[Any]], weights: list[tuple[Any, Any]]) -> NDArray[Any]:
+    """Reduce 2^d taps (x fastest) pairwise with per-axis weights (w0, w1): u first, then v, w."""
+    for w0, w1 in weights:
+        vals = [vals[2 * i] * w0 + vals[2 * i + 1] * w1 for i in range(len(vals) // 2)]
+    return vals[0]
+
+
+class _Fixed(_Pipeline):
+    """r200: exact integer weighted sums, one rounding (float formats: float64, from_unit_float)."""
+
+    def __init__(self, tex: Texture, model: NumberModel, st: SamplerState):
+        super().__init__(tex, model, st)
+        self.out_dtype = np.dtype(I64)
+        self.frac_bits = int(getattr(model, "frac_bits", 12))
+        self.F = int(getattr(model, "subtexel_bits", 8))
+        self.B = int(getattr(model, "lod_bits", DEFAULT_LOD_BITS))
+        self.D = np.array(self.fmt.divisors, dtype=I64)
+        if self.fmt.is_float:
+            self.border = np.array(st.border_color, dtype=F64)
+        else:
+            bc = np.round(np.array(st.border_color, dtype=F64) * self.D)
+            self.border = np.clip(bc, -self.D if self.fmt.signed else 0, self.D).astype(I64)
+
+    def _texels(self, lvl: int) -> NDArray[Any]:
+        """Sampler-ready raw texels: 8-bit formats stay 8-bit (fast row gathers), wider ones int32;
+        SNORM's most negative code is clamped to -(2^(n-1)-1) (= -1.0)."""
+        fmt = self.fmt
+        if fmt.is_float:
+            return self.cached("f64", lvl, lambda a: a.astype(F64))
+        if fmt.signed:
+            return self.cached("raw", lvl, lambda a: np.maximum(a, -self.D).astype(a.dtype))
+        if fmt.dtype.itemsize == 1:
+            return self.tex.levels[lvl].reshape(-1, 4)
+        return self.cached("i32", lvl, lambda a: a.astype(np.int32))
+
+    def _point_lut(self) -> NDArray[I64] | None:
+        """q of every 8-bit UNORM code when all channels share the divisor 255 (else None)."""
+        if self.fmt.kind != "unorm" or self.fmt.dtype.itemsize != 1 or not np.all(self.D == self.D[0]):
+            return None
+        key = ("lut", self.frac_bits, int(self.D[0]))
+        lut = self.tex._cache.get(key)
+        if lut is None:
+            lut = round_ratio(np.arange(256, dtype=I64), self.D[:1], 0, self.frac_bits)
+            self.tex._cache[key] = lut
+        return lut
+
+    def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
+        texels = self._texels(lvl)
+        idxs, borders, fracs = self.taps(lvl, uvw, faces, linear)
+        if not linear:
+            v = gather(texels, idxs[0])
+            if borders[0] is not None:
+                v = np.where(borders[0][:, None], self.border.astype(v.dtype), v)
+            return v
+        if self.fmt.is_float:
+            vals = [self._tap(texels, i, b) for i, b in zip(idxs, borders, strict=True)]
+            return _lerp_reduce(vals, [((1.0 - f)[:, None], f[:, None]) for f in fracs])
+        # S = sum over taps of (product of axis weights) * v, exact. int32 when it cannot overflow.
+        one = 1 << self.F
+        wide = int(np.max(self.D)) << (self.dims * self.F) >= 2 ** 31
+        it = I64 if wide else np.int32
+        axis_w: list[tuple[NDArray[Any], NDArray[Any]]] = []
+        for f in fracs:
+            fi = np.floor(f * one).astype(it)
+            axis_w.append((one - fi, fi))
+        acc: NDArray[Any] | None = None
+        for t, (idx, bmask) in enumerate(zip(idxs, borders, strict=True)):
+            w: NDArray[Any] | None = None
+            for a in range(self.dims):
+                wa = axis_w[a][(t >> a) & 1]
+                w = wa if w is None else w * wa
+            assert w is not None
+            v = self._tap(texels, idx, bmask).astype(it)
+            v *= w[:, None]
+            if acc is None:
+                acc = v
+            else:
+                acc += v
+        return acc
+
+    def _tap(self, texels: NDArray[Any], idx: NDArray[I64], bmask: NDArray[np.bool_] | None) -> NDArray[Any]:
+        v = gather(texels, idx)
+        if bmask is not None:
+            border = self.border if self.fmt.is_float else self.border.astype(v.dtype)
+            v = np.where(bmask[:, None], border, v)
+        return v
+
+    def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
+        if self.fmt.is_float:
+            gg = np.asarray(g, dtype=F64)[..., None]
+            return a * (1.0 - gg) + b * gg
+        one = 1 << self.B
+        gi = np.floor(np.asarray(g, dtype=F64) * one).astype(I64)[..., None]
+        return a.astype(I64) * (one - gi) + b.astype(I64) * gi
+
+    def finish(self, r: Any, linear: bool, uvw: list[NDArray[F64]]) -> NDArray[Any]:
+        if self.fmt.is_float:
+            return np.asarray(self.model.from_unit_float(np.asarray(r, dtype=F64)), dtype=I64)
+        # Denominator: D * 2^k, k = d*F for linear taps, plus B after a trilinear blend.
+        blended = self.st.mip_filter == "linear"
+        k = (self.dims * self.F if linear else 0) + (self.B if blended else 0)
+        if k == 0:
+            lut = self._point_lut()
+            if lut is not None:
+                return lut.take(np.asarray(r).astype(np.intp))
+        return round_ratio(np.asarray(r, dtype=I64), self.D, k, self.frac_bits)
+
+
+def round_ratio(s: NDArray[I64], d: NDArray[I64], k: int, frac_bits: int) -> NDArray[I64]:
+    """``floor(s * 2**frac_bits / (d * 2**k) + 1/2)`` exactly, in integers (round half up).
+
+    ``d`` is the per-channel (last axis) divisor. Written as ``(2 s 2^a + d 2^b) // (2 d 2^b)`` with the
+    common powers of two cancelled, so intermediates stay small.
+    """
+    a = frac_bits - k
+    if a >= 0:
+        num = (s << (a + 1)) + d
+        den = 2 * d
+    else:
+        num = 2 * s + (d << (-a))
+        den = d << (1 - a)
+    if np.all(d == d.flat[0]):
+        return num // int(den.flat[0])
+    return num // den
+
+
+class _Float(_Pipeline):
+    """float32 / ideal: values and weights in the model dtype."""
+
+    def __init__(self, tex: Texture, model: NumberModel, st: SamplerState):
+        super().__init__(tex, model, st)
+        self.out_dtype = np.dtype(model.dtype)
+        dt = self.out_dtype
+        fmt = self.fmt
+        if fmt.is_float:
+            self.border = np.array(st.border_color, dtype=dt)
+        else:
+            d = np.array(fmt.divisors, dtype=F64)
+            bc = np.clip(np.round(np.array(st.border_color, dtype=F64) * d), -d if fmt.signed else 0, d)
+            self.border = (bc / d).astype(dt)
+
+    def _texels(self, lvl: int) -> NDArray[Any]:
+        from ps14.textures.formats import unit_values
+
+        dt = self.out_dtype
+        return self.cached(f"unit-{dt}", lvl, lambda a: unit_values(self.fmt, a).astype(dt))
+
+    def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
+        texels = self._texels(lvl)
+        idxs, borders, fracs = self.taps(lvl, uvw, faces, linear)
+        vals = []
+        for idx, bmask in zip(idxs, borders, strict=True):
+            v = gather(texels, idx)
+            if bmask is not None:
+                v = np.where(bmask[:, None], self.border, v)
+            vals.append(v)
+        if not linear:
+            return vals[0]
+        dt = self.out_dtype.type
+        ws = []
+        for f in fracs:
+            f1 = f.astype(self.out_dtype)
+            ws.append(((dt(1) - f1)[:, None], f1[:, None]))
+        return _lerp_reduce(vals, ws)
+
+    def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
+        dt = self.out_dtype.type
+        gg = np.asarray(g).astype(self.out_dtype)[..., None]
+        return a * (dt(1) - gg) + b * gg
+
+    def finish(self, r: Any, linear: bool, uvw: list[NDArray[F64]]) -> NDArray[Any]:
+        return np.asarray(r, dtype=self.out_dtype)
+
+
+# -- SwiftShader -------------------------------------------------------------------------------
+
+def _i32(x: NDArray[F64]) -> NDArray[I64]:
+    """float -> int32 by truncation as ``cvttps2dq``: out of range and NaN give 0x80000000."""
+    ok = np.abs(x) < 2.0 ** 31
+    return np.where(ok, np.trunc(np.where(ok, x, 0.0)), -(2.0 ** 31)).astype(I64)
+
+
+def sw_address(u: NDArray[F64], mode: str) -> NDArray[I64]:
+    """``SamplerCore::address``: float32 coordinates -> 0.16 unsigned (int64 in [0, 0xFFFF])."""
+    with np.errstate(over="ignore", invalid="ignore"):  # huge values become inf, as a float32 would
+        u32 = u.astype(np.float32).astype(F64)  # exact: scaling by 65536 below is exact in float32
+    if mode == "clamp":
+        c = np.minimum(np.maximum(u32, 0.0), 65535.0 / 65536.0)
+        return np.nan_to_num(c * 65536.0, nan=0.0).astype(I64)  # Max/Min: NaN -> 0 (maxps order)
+    if mode == "mirror":
+        conv = _i32(u32 * 65536.0)
+        bit = (conv >> 16) & 1  # (convert << 15) >> 31 broadcasts bit 16
+        return (conv ^ (-bit)) & 0xFFFF
+    if mode == "mirroronce":
+        conv = _i32(np.abs(u32 * 65536.0))
+        conv = ((conv - 0x8000 + 2 ** 31) % 2 ** 32) - 2 ** 31  # int32 wrap of the subtraction
+        return (np.clip(conv, -0x8000, 0x7FFF) + 0x8000) & 0xFFFF
+    return _i32(u32 * 65536.0) & 0xFFFF  # wrap and border
+
+
+def _sw_axis(a: NDArray[I64], n: int, wrap: bool, linear: bool
+             ) -> tuple[list[NDArray[I64]], NDArray[I64] | None]:
+    """Tap indices along one axis and the weight ``f0`` of the second tap (``offsetSample``)."""
+    if not linear:
+        return [(a * n) >> 16], None
+    half = 0x8000 // n
+    if wrap:
+        a0, a1 = (a - half) & 0xFFFF, (a + half) & 0xFFFF
+    else:
+        a0, a1 = np.maximum(a - half, 0), np.minimum(a + half, 0xFFFF)
+    f0 = (a0 * n) & 0xFFFF
+    return [(a0 * n) >> 16, (a1 * n) >> 16], f0
+
+
+def _replicate_bits(v: NDArray[I64], n: int) -> NDArray[I64]:
+    """Widen an n-bit UNORM value to 8 bits by repeating its bits (what a format conversion to
+    A8R8G8B8 does)."""
+    out = np.zeros_like(v)
+    have = 0
+    while have < 8:
+        out = (out << n) | v
+        have += n
+    return out >> (have - 8)
+
+
+class _SwiftShader(_Pipeline):
+    """SwiftShader's Short4 sampler (numeric-model.md 4.6), see the module docstring."""
+
+    round_even_mip = True
+
+    def __init__(self, tex: Texture, model: NumberModel, st: SamplerState):
+        super().__init__(tex, model, st)
+        self.out_dtype = np.dtype(I64)
+        fmt = self.fmt
+        self.float_path = fmt.is_float
+        if self.float_path:
+            self.inner = _Float(tex, _F32, st)
+            return
+        b = np.array(fmt.bits)
+        # Channel classes: 's' signed, 'h' 16-bit unorm, 'p' packed R5G6B5 field, 'u' 8-bit unorm.
+        if fmt.signed:
+            self.cls = "s"
+        elif max(fmt.bits) > 8:
+            self.cls = "h"
+        elif fmt.name == "R5G6B5":
+            self.cls = "p"
+        else:
+            self.cls = "u"
+        self.bits = b
+        bc = np.floor(np.array(st.border_color, dtype=F64) * 65535 + 0.5).astype(I64)
+        self.border16 = (bc >> 1) if self.cls == "s" else bc
+
+    def _texels16(self, lvl: int) -> NDArray[I64]:
+        fmt, cls = self.fmt, self.cls
+
+        def widen(a: NDArray[Any]) -> NDArray[I64]:
+            v = a.astype(I64)
+            if cls == "s":
+                if max(fmt.bits) > 8:
+                    return v
+                return v * 256 + (v & 0xFF)  # the byte in both halves of a signed short
+            if cls == "h":
+                return v
+            if cls == "p":
+                return v << (16 - self.bits)
+            narrow = self.bits < 8
+            if np.any(narrow):
+                v = v.copy()
+                for c in np.flatnonzero(narrow):
+                    v[:, c] = _replicate_bits(v[:, c], int(self.bits[c]))
+            return v * 257
+
+        return self.cached("sw16", lvl, widen)
+
+    def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
+        if self.float_path:
+            return self.inner.level(lvl, uvw, faces, linear)
+        texels = self._texels16(lvl)
+        n = self.sizes(lvl)
+        per_axis = []
+        for ax in range(self.dims):
+            addr = sw_address(uvw[ax], self.modes[ax])
+            per_axis.append(_sw_axis(addr, n[ax], self.modes[ax] == "wrap", linear))
+        if not linear:
+            c = gather(texels, self.flat_index(lvl, [p[0][0] for p in per_axis], faces))
+        else:
+            ntap = 2
+            combos = [(i, j) for j in range(ntap) for i in range(ntap)] if self.dims == 2 else \
+                [(i, j, k) for k in range(ntap) for j in range(ntap) for i in range(ntap)]
+            f0s = [p[1] for p in per_axis]
+            assert all(f is not None for f in f0s)
+            if self.cls == "h" and self.dims == 2:
+                # 16-bit unsigned components: c0 - MulHigh(c0, f0u) + MulHigh(c1, f0u), then along v.
+                t = [gather(texels, self.flat_index(lvl, [per_axis[a][0][cb[a]] for a in range(2)], faces))
+                     for cb in combos]
+                fu = f0s[0][:, None]  # type: ignore[index]
+                fv = f0s[1][:, None]  # type: ignore[index]
+                r0 = (t[0] - ((t[0] * fu) >> 16) + ((t[1] * fu) >> 16)) & 0xFFFF
+                r1 = (t[2] - ((t[2] * fu) >> 16) + ((t[3] * fu) >> 16)) & 0xFFFF
+                c = (r0 - ((r0 * fv) >> 16) + ((r1 * fv) >> 16)) & 0xFFFF
+            else:
+                acc: NDArray[I64] | None = None
+                for cb in combos:
+                    # Tap at offset 0 on an axis gets f1 = 0xFFFF - f0, at offset 1 gets f0.
+                    w: NDArray[I64] | None = None
+                    for a in range(self.dims):
+                        f0 = f0s[a]
+                        assert f0 is not None
+                        fa: NDArray[I64] = f0 if cb[a] == 1 else 0xFFFF - f0
+                        w = fa if w is None else (w * fa) >> 16
+                    assert w is not None
+                    if self.cls == "s":
+                        w = w >> 1
+                    v = gather(texels, self.flat_index(lvl, [per_axis[a][0][cb[a]] for a in range(self.dims)],
+                                                       faces))
+                    term = (v * w[:, None]) >> 16  # MulHigh: floor for signed, truncation for unsigned
+                    acc = term if acc is None else acc + term
+                assert acc is not None
+                c = acc
+                if self.cls == "s":
+                    c = np.clip(2 * (((c + 0x8000) & 0xFFFF) - 0x8000), -0x8000, 0x7FFF)
+                else:
+                    c = c & 0xFFFF
+        return c
+
+    def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
+        if self.float_path:
+            return self.inner.blend(a, b, g, linear)
+        t = (np.floor(np.asarray(g, dtype=F64) * 65536.0).astype(I64) & 0xFFFF)[..., None]
+        if self.cls == "s":
+            ts = t >> 1
+            c = ((a * (0x7FFF - ts)) >> 16) + ((b * ts) >> 16)
+            return ((2 * c + 0x8000) & 0xFFFF) - 0x8000  # c += c (wrapping)
+        return (((a * (0xFFFF - t)) >> 16) + ((b * t) >> 16)) & 0xFFFF
+
+    def finish(self, r: Any, linear: bool, uvw: list[NDArray[F64]]) -> NDArray[Any]:
+        if self.float_path:
+            x = np.asarray(r, dtype=np.float32) * np.float32(0x1000)
+            x = np.nan_to_num(x, nan=0.0, posinf=0x7FFF, neginf=-0x8000)
+            q = np.clip(np.rint(x), -0x8000, 0x7FFF).astype(I64)
+        else:
+            c = np.asarray(r, dtype=I64)
+            bmask = self._border_mask(uvw)
+            if bmask is not None:
+                c = np.where(bmask[:, None], self.border16, c)
+            if self.cls == "s":
+                q = c >> 3
+            elif self.cls == "p":
+                k = np.array([0x10000000 // (((1 << int(b)) - 1) << (16 - int(b))) for b in self.bits],
+                             dtype=I64)
+                q = (c * k) >> 16
+            else:
+                q = c >> 4
+        fmt = self.fmt
+        for ch in range(4):
+            if not fmt.present[ch]:
+                q[:, ch] = 0 if (fmt.source == ("A",) and ch < 3) else 0x1000
+        return q
+
+    def _border_mask(self, coords: list[NDArray[F64]]) -> NDArray[np.bool_] | None:
+        """Pixels whose border-mode coordinate is outside (0, 1): ``not |u - 0.5| < 0.5``."""
+        mask = None
+        for ax in range(self.dims):
+            if self.modes[ax] == "border":
+                with np.errstate(over="ignore", invalid="ignore"):
+                    x = coords[ax].astype(np.float32)
+                    out = ~(np.abs(x - np.float32(0.5)) < np.float32(0.5))
+                mask = out if mask is None else (mask | out)
+        return mask
+
+
+_F32: NumberModel
+from ps14.models.float import FLOAT32 as _F32  # noqa: E402  (float32 filter of SwiftShader's float path)
+
+__all__ = ["sample", "compute_lod", "address", "sw_address", "round_ratio", "is_quad_layout",
+           "DEFAULT_LOD_BITS"]
