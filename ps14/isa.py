@@ -136,6 +136,10 @@ class OpInfo:
     can_coissue: whether it may be one half of a co-issued pair.
     semantic: the arithmetic body (``None`` for the texture ops, which the machine runs itself).
     summary: one line for ``ps14 ops`` and the docs.
+    reads: the source components a non-componentwise op reads (dp3 xyz, dp4 xyzw, bem rg); ``None``
+        for componentwise ops, which read (through the selector) just the components they write.
+        A componentwise body works on any number of components; the others return the full
+        four-vector or one value replicated to every written component.
     """
 
     name: str
@@ -148,6 +152,7 @@ class OpInfo:
     can_coissue: bool
     summary: str
     semantic: Semantic | None = field(default=None, compare=False)
+    reads: tuple[int, ...] | None = None
 
 
 OPCODES: dict[str, OpInfo] = {}
@@ -166,20 +171,20 @@ def _register(info: OpInfo) -> OpInfo:
 
 def op(
     name: str, token: int, n_src: int, summary: str, *, slots: int = 1,
-    phases: frozenset[int] = BOTH, can_coissue: bool = True,
+    phases: frozenset[int] = BOTH, can_coissue: bool = True, reads: tuple[int, ...] | None = None,
 ) -> Callable[[Semantic], Semantic]:
     """Register an arithmetic instruction next to its body."""
 
     def deco(fn: Semantic) -> Semantic:
-        _register(OpInfo(name, token, "arith", n_src, True, slots, phases, can_coissue, summary, fn))
+        _register(OpInfo(name, token, "arith", n_src, True, slots, phases, can_coissue, summary, fn, reads))
         return fn
 
     return deco
 
 
 def _splat(m: Any, scalar: Any) -> Any:
-    """Replicate a per-pixel scalar result to all four components."""
-    return np.repeat(np.asarray(scalar)[..., None], 4, axis=-1)
+    """A per-pixel scalar result, replicated to every written component when it is written."""
+    return np.asarray(scalar)[..., None]
 
 
 @op("mov", 0x01, 1, "d = s0")
@@ -207,14 +212,15 @@ def _mul(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return m.mul(s[0], s[1])
 
 
-@op("dp3", 0x08, 2, "d = s0.x*s1.x + s0.y*s1.y + s0.z*s1.z, replicated")
+@op("dp3", 0x08, 2, "d = s0.x*s1.x + s0.y*s1.y + s0.z*s1.z, replicated", reads=(0, 1, 2))
 def _dp3(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     a, b = s
     acc = m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
     return _splat(m, acc)
 
 
-@op("dp4", 0x09, 2, "d = s0 . s1 over four components, replicated (not co-issued)", can_coissue=False)
+@op("dp4", 0x09, 2, "d = s0 . s1 over four components, replicated (not co-issued)", can_coissue=False,
+    reads=(0, 1, 2, 3))
 def _dp4(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     a, b = s
     acc = m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
@@ -238,7 +244,7 @@ def _cmp(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
 
 
 @op("bem", 0x59, 2, "d.r = s0.r + M00*s1.r + M10*s1.g; d.g = s0.g + M01*s1.r + M11*s1.g (phase 1, .rg)",
-    slots=2, phases=PHASE1, can_coissue=False)
+    slots=2, phases=PHASE1, can_coissue=False, reads=(0, 1))
 def _bem(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     a, b = s
     assert env.bump is not None, "bem needs the bump matrix of its stage"
@@ -249,10 +255,9 @@ def _bem(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
 
 
 def rg_result(r: Any, g: Any) -> Any:
-    """(r, g, 0, 0) from two per-pixel values that may differ in broadcast shape (c# vs r#)."""
+    """(r, g) from two per-pixel values that may differ in broadcast shape (c# vs r#)."""
     r, g = np.broadcast_arrays(r, g)
-    zero = np.zeros_like(r)
-    return np.stack([r, g, zero, zero], axis=-1)
+    return np.stack([r, g], axis=-1)
 
 
 for _info in (

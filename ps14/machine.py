@@ -23,9 +23,10 @@ from ps14.shader import Shader
 EngineName = Literal["numpy", "reference"]
 ENGINES: tuple[str, ...] = ("numpy", "reference")
 INPUT_NAMES = ("t0", "t1", "t2", "t3", "t4", "t5", "v0", "v1")
-#: Pixels per tile of the vectorised engine: about 100 MB of working arrays at most; the tile size
-#: never changes a result (tiles are whole rows of 2x2 quads).
-DEFAULT_TILE = 1 << 16
+#: Pixels per tile of the vectorised engine: small enough that a tile's registers stay in the CPU
+#: caches (measured fastest on the 2-core CI machine); the tile size never changes a result
+#: (tiles are whole rows of 2x2 quads).
+DEFAULT_TILE = 1 << 13
 
 
 @dataclass(frozen=True)
@@ -37,8 +38,8 @@ class Job:
     plan: the program.
     model: the number model.
     shape: the pixel shape: ``()`` one pixel, ``(n,)`` a batch, ``(h, w)`` an image.
-    inputs: ``{"t0": (*shape, 4) float64, ...}`` for the inputs the program reads; texture
-        coordinates already rounded to float32 (the interpolators' precision).
+    inputs: ``{"t0": (*shape, 4) float64, ...}`` for the inputs the program reads (broadcast views;
+        engines round texture coordinates to float32, the interpolators' precision).
     constants: (8, 4) in model representation, ``def`` applied.
     bump: ``{stage: (M00, M01, M10, M11)}`` in model representation, for bem's stages.
     textures: ``{stage: (texture, sampler_state)}`` for each stage texld samples.
@@ -67,21 +68,28 @@ class Result:
     rgba8: (*shape, 4) uint8: the A8R8G8B8 framebuffer value in r, g, b, a order. Killed pixels are 0.
     killed: (*shape) bool: texkill discarded the pixel.
     depth: (*shape) float64 in [0, 1] from texdepth, or None when the program has no texdepth.
-    registers: ``{"r0": (*shape, 4) float64, ...}``: final temporaries as numbers.
     raw: ``{"r0": ...}``: final temporaries in the model's representation (int64 q for fixed models),
         for bit-for-bit comparisons.
-    profile: the model's name.
+    model: the number model that ran.
     engine: the engine that ran.
+    registers: (property) ``{"r0": (*shape, 4) float64, ...}``: final temporaries as numbers.
     """
 
     color: NDArray[np.float64]
     rgba8: NDArray[np.uint8]
     killed: NDArray[np.bool_]
     depth: NDArray[np.float64] | None
-    registers: dict[str, NDArray[np.float64]]
     raw: dict[str, NDArray[Any]]
-    profile: str
+    model: NumberModel
     engine: str
+
+    @property
+    def profile(self) -> str:
+        return self.model.name
+
+    @property
+    def registers(self) -> dict[str, NDArray[np.float64]]:
+        return {k: self.model.to_float(v) for k, v in self.raw.items()}
 
     def same_bits(self, other: Result) -> bool:
         """True when both runs agree bit for bit in every output and register."""
@@ -147,11 +155,8 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
         shapes = ", ".join(f"{k}: {a.shape}" for k, a in arrays.items())
         raise ShaderError(f"input shapes do not broadcast to one pixel shape ({shapes})") from None
     for name, a in arrays.items():
-        a = np.broadcast_to(a, shape + (4,))
-        if name.startswith("t"):
-            # Texture coordinates are float32 interpolants on every implementation.
-            a = a.astype(np.float32).astype(np.float64)
-        arrays[name] = a
+        # A view: the engines take each tile from it (and round t# to float32 there).
+        arrays[name] = np.broadcast_to(a, shape + (4,))
     consts = constant_table(model, constants, p.defines)
     bound: dict[int, tuple[Any, Any]] = {}
     for key, value in (textures or {}).items():
@@ -220,14 +225,12 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
 
 
 def finish_result(job: Job, out: Any, engine: str) -> Result:
-    """Registers, kill mask and depth from an engine -> :class:`Result` (output conversion here)."""
-    r, killed, depth = out
-    color, rgba8 = job.model.output(r[0])
-    color = np.where(killed[..., None], 0.0, color)
-    rgba8 = np.where(killed[..., None], 0, rgba8).astype(np.uint8)
-    regs = {f"r{i}": job.model.to_float(r[i]) for i in range(6)}
-    raw = {f"r{i}": np.asarray(r[i]) for i in range(6)}
-    return Result(color, rgba8, killed, depth, regs, raw, job.model.name, engine)
+    """An engine's output -> :class:`Result`; killed pixels read 0 (the framebuffer keeps its value)."""
+    if out.killed.any():
+        out.color[out.killed] = 0.0
+        out.rgba8[out.killed] = 0
+    raw = {f"r{i}": out.r[i] for i in range(6)}
+    return Result(out.color, out.rgba8, out.killed, out.depth, raw, job.model, engine)
 
 
 def run_pixel(program: str | Shader | Plan, profile: str | NumberModel = "r200",

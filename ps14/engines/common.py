@@ -39,49 +39,122 @@ class MachineState:
     Attributes
     ----------
     r: (6, *P, 4) temporaries in the model's representation.
-    t: (6, *P, 4) float64 texture coordinates (float32 interpolants, widened).
-    v: (2, *P, 4) colour inputs in the model's representation.
+    t: six (*P, 4) float64 texture coordinate arrays (float32 interpolants, widened); None where
+        the program does not read that set.
+    v: two (*P, 4) colour inputs in the model's representation (None where not read).
     c: (8, 4) constants in the model's representation.
     killed: (*P) bool, set by texkill.
     depth: (*P) float64 in [0, 1], set by texdepth (else None).
     """
 
     r: Array
-    t: NDArray[np.float64]
-    v: Array
+    t: list[Any]
+    v: list[Any]
     c: Array
     killed: NDArray[np.bool_]
     depth: NDArray[np.float64] | None = None
     bump: dict[int, tuple[Any, Any, Any, Any]] = field(default_factory=dict)
 
-    def file(self, letter: str) -> Array:
-        return {"r": self.r, "t": self.t, "v": self.v, "c": self.c}[letter]
+    def file(self, letter: str) -> Any:
+        if letter == "r":
+            return self.r
+        return {"t": self.t, "v": self.v, "c": self.c}[letter]
 
 
-def read_source(model: NumberModel, state: MachineState, src: Source) -> Array:
-    """An arithmetic source: register, then selector, then source modifier (spec 5.6 step 1)."""
+def _lanes(x: Array, comps: list[int]) -> Array:
+    """``x[..., comps]``, as a view where the components are one run or all the same."""
+    first = comps[0]
+    if comps == list(range(first, first + len(comps))):
+        return x[..., first:first + len(comps)]
+    if all(c == first for c in comps):
+        # A replicate: a broadcast view of one component, no copy.
+        return np.broadcast_to(x[..., first:first + 1], x.shape[:-1] + (len(comps),))
+    return x[..., comps]
+
+
+@dataclass
+class EngineOutput:
+    """What an engine hands back: final temporaries, outputs, kill mask and depth, per pixel.
+
+    Attributes
+    ----------
+    r: (6, *P, 4) final temporaries in the model's representation.
+    color: (*P, 4) float64 and rgba8: (*P, 4) uint8, r0 after the model's output conversion.
+    killed: (*P) bool. depth: (*P) float64, or None without texdepth (1.0 where not written).
+    """
+
+    r: Array
+    color: NDArray[np.float64]
+    rgba8: NDArray[np.uint8]
+    killed: NDArray[np.bool_]
+    depth: NDArray[np.float64] | None
+
+    @staticmethod
+    def empty(job: Any) -> EngineOutput:
+        shape = job.shape
+        return EngineOutput(job.model.zeros((6, *shape, 4)), np.zeros(shape + (4,)),
+                            np.zeros(shape + (4,), dtype=np.uint8), np.zeros(shape, dtype=bool),
+                            np.ones(shape, dtype=np.float64) if job.plan.uses_texdepth else None)
+
+    def flat_views(self) -> EngineOutput:
+        """The same arrays seen with one pixel axis (for batches of any shape)."""
+        return EngineOutput(self.r.reshape(6, -1, 4), self.color.reshape(-1, 4), self.rgba8.reshape(-1, 4),
+                            self.killed.reshape(-1), None if self.depth is None else self.depth.reshape(-1))
+
+    def store(self, idx: tuple[Any, ...], state: MachineState, model: NumberModel) -> None:
+        """Write one tile's (or pixel's) final state at ``idx``."""
+        self.r[(slice(None), *idx)] = state.r
+        color, rgba8 = model.output(state.r[0])
+        self.color[idx] = color
+        self.rgba8[idx] = rgba8
+        self.killed[idx] = state.killed
+        if self.depth is not None and state.depth is not None:
+            self.depth[idx] = state.depth
+
+
+def read_source(model: NumberModel, state: MachineState, src: Source,
+                comps: tuple[int, ...] = (0, 1, 2, 3)) -> Array:
+    """An arithmetic source: register, then selector, then source modifier (spec 5.6 step 1).
+
+    Only the components ``comps`` of the result are formed (those the instruction will use);
+    modifiers are per component, so this never changes a value.
+    """
     x = state.file(src.reg.file)[src.reg.index]
-    if src.swizzle != isa.IDENTITY:
-        x = x[..., list(src.swizzle)]
-    return model.source(x, src.modifier)
+    return model.source(_lanes(x, [src.swizzle[c] for c in comps]), src.modifier)
 
 
 def arith_value(model: NumberModel, instr: Instruction, state: MachineState) -> Array:
-    """The value an arithmetic instruction writes (before the mask): op, then shift, round, clamp."""
-    body = model.override(instr.opcode) or instr.info.semantic
+    """What an arithmetic instruction writes, for its masked components: op, shift, rounding, clamp.
+
+    Returns an array whose last axis is the written components (or 1, replicated to them).
+    """
+    assert instr.dest is not None
+    info = instr.info
+    body = model.override(instr.opcode) or info.semantic
     assert body is not None, f"{instr.opcode} has no arithmetic body"
-    srcs = [read_source(model, state, s) for s in instr.sources]
-    env = isa.OpEnv(bump=state.bump.get(instr.dest.reg.index) if instr.dest is not None else None)
-    return model.finish(body(model, srcs, env), instr.shift, instr.saturate)
+    comps = instr.dest.components
+    srcs = [read_source(model, state, s, info.reads or comps) for s in instr.sources]
+    env = isa.OpEnv(bump=state.bump.get(instr.dest.reg.index))
+    value = body(model, srcs, env)
+    if info.reads is not None and np.shape(value)[-1] != 1:
+        value = value[..., [info.reads.index(c) for c in comps]]
+    return model.finish(value, instr.shift, instr.saturate)
 
 
 def write_dest(target: Array, dest: Dest, value: Array) -> None:
-    """Write ``value`` into one register (``target`` is that register's (*P, 4) array) through the mask."""
+    """Write ``value`` into a register's (*P, 4) array through the mask.
+
+    ``value``'s last axis holds the masked components, or 1 (replicated), or all four (a texture
+    result, of which the masked ones are taken).
+    """
     comps = list(dest.components)
-    if len(comps) == 4:
-        target[...] = value
+    if len(comps) < 4 and np.shape(value)[-1] == 4:
+        value = value[..., comps]
+    first = comps[0]
+    if comps == list(range(first, first + len(comps))):
+        target[..., first:first + len(comps)] = value
     else:
-        target[..., comps] = np.broadcast_to(value, target.shape)[..., comps]
+        target[..., comps] = np.broadcast_to(value, target.shape[:-1] + (len(comps),))
 
 
 def _divide(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -141,6 +214,8 @@ def input_array(name: str, value: Any) -> NDArray[np.float64]:
         raise ShaderError(f"input {name}: the last axis holds the components and must have length 1 to 4; "
                           f"got shape {a.shape}")
     k = a.shape[-1]
+    if k == 4:
+        return a
     out = np.empty(a.shape[:-1] + (4,), dtype=np.float64)
     out[...] = INPUT_DEFAULT
     out[..., :k] = a

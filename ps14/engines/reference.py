@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.engines.common import (
+    EngineOutput,
     MachineState,
     arith_value,
     depth_value,
@@ -63,14 +64,17 @@ def _quads(shape: tuple[int, ...], quads: bool) -> list[list[tuple[int, ...]]]:
 
 def _pixel_state(job: Job, idx: tuple[int, ...]) -> MachineState:
     model = job.model
-    t = np.zeros((6, 4), dtype=np.float64)
-    v = np.zeros((2, 4), dtype=np.float64)
+    t: list[Any] = [None] * 6
+    v: list[Any] = [None] * 2
     for name, arr in job.inputs.items():
-        (t if name[0] == "t" else v)[int(name[1])] = arr[idx]
+        if name[0] == "t":
+            t[int(name[1])] = np.asarray(arr[idx], dtype=np.float32).astype(np.float64)
+        else:
+            v[int(name[1])] = model.color(arr[idx])
     r = model.zeros((6, 4))
     for i, value in job.initial.items():
         r[i] = value
-    return MachineState(r=r, t=t, v=model.color(v), c=job.constants,
+    return MachineState(r=r, t=t, v=v, c=job.constants,
                         killed=np.zeros((), dtype=bool), depth=None, bump=job.bump)
 
 
@@ -138,16 +142,10 @@ def run_group(job: Job, pixels: list[tuple[int, ...]],
     return states
 
 
-def execute(job: Job) -> tuple[Any, NDArray[np.bool_], NDArray[np.float64] | None]:
-    """Run a job pixel by pixel; returns (registers (6, *shape, 4), killed, depth or None)."""
-    shape = job.shape
-    r = job.model.zeros((6, *shape, 4))
-    killed = np.zeros(shape, dtype=bool)
-    depth = np.ones(shape, dtype=np.float64) if job.plan.uses_texdepth else None
-    for group in _quads(shape, job.quads):
+def execute(job: Job) -> EngineOutput:
+    """Run a job pixel by pixel (texld of an even-sided image by 2x2 quads)."""
+    out = EngineOutput.empty(job)
+    for group in _quads(job.shape, job.quads):
         for idx, s in zip(group, run_group(job, group), strict=True):
-            r[(slice(None), *idx)] = s.r  # type: ignore[index]
-            killed[idx] = s.killed
-            if depth is not None and s.depth is not None:
-                depth[idx] = s.depth
-    return r, killed, depth
+            out.store(idx, s, job.model)
+    return out

@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.engines.common import (
+    EngineOutput,
     MachineState,
     arith_value,
     depth_value,
@@ -69,45 +70,39 @@ def run_steps(job: Job, state: MachineState) -> None:
 
 
 def new_state(job: Job, index: tuple[slice, ...] | tuple[Any, ...], flat: bool) -> MachineState:
-    """The machine state of one tile (or one pixel, for the reference engine)."""
+    """The machine state of one tile."""
     model = job.model
 
     def pick(a: NDArray[np.float64]) -> NDArray[np.float64]:
         return a.reshape(-1, 4)[index] if flat else a[index]
 
-    sample_input = next(iter(job.inputs.values()), None)
-    if sample_input is not None:
-        pshape = pick(sample_input).shape[:-1]
-    else:
-        pshape = np.empty(job.shape)[index].shape if not flat else np.empty(int(np.prod(job.shape)))[index].shape
-    t = np.zeros((6, *pshape, 4), dtype=np.float64)
-    v = np.zeros((2, *pshape, 4), dtype=np.float64)
+    sizes = np.empty(job.shape, dtype=np.bool_)
+    pshape = (sizes.reshape(-1) if flat else sizes)[index].shape
+    t: list[Any] = [None] * 6
+    v: list[Any] = [None] * 2
     for name, arr in job.inputs.items():
-        (t if name[0] == "t" else v)[int(name[1])] = pick(arr)
+        if name[0] == "t":
+            # Texture coordinates are float32 interpolants on every implementation.
+            t[int(name[1])] = np.broadcast_to(pick(arr), pshape + (4,)).astype(np.float32).astype(np.float64)
+        else:
+            v[int(name[1])] = model.color(np.broadcast_to(pick(arr), pshape + (4,)))
     r = model.zeros((6, *pshape, 4))
     for i, value in job.initial.items():
         r[i] = value
     return MachineState(
-        r=r, t=t, v=model.color(v), c=job.constants,
+        r=r, t=t, v=v, c=job.constants,
         killed=np.zeros(pshape, dtype=bool), depth=None, bump=job.bump,
     )
 
 
-def execute(job: Job, tile: int = 1 << 16) -> tuple[Any, NDArray[np.bool_], NDArray[np.float64] | None]:
-    """Run a job; returns (registers (6, *shape, 4), killed (*shape), depth (*shape) or None)."""
+def execute(job: Job, tile: int = 1 << 13) -> EngineOutput:
+    """Run a job tile by tile; the output conversion runs per tile too (it stays in cache)."""
     shape = job.shape
     flat = len(shape) not in (0, 2)
-    r = job.model.zeros((6, *shape, 4))
-    killed = np.zeros(shape, dtype=bool)
-    depth = np.ones(shape, dtype=np.float64) if job.plan.uses_texdepth else None
-    r_view = r.reshape(6, -1, 4) if flat else r
-    k_view = killed.reshape(-1) if flat else killed
-    d_view = depth.reshape(-1) if (flat and depth is not None) else depth
+    out = EngineOutput.empty(job)
+    views = out.flat_views() if flat else out
     for idx in _tiles(shape, tile):
         state = new_state(job, idx, flat)
         run_steps(job, state)
-        r_view[(slice(None), *idx)] = state.r
-        k_view[idx] = state.killed
-        if d_view is not None and state.depth is not None:
-            d_view[idx] = state.depth
-    return r, killed, depth
+        views.store(idx, state, job.model)
+    return out
