@@ -11,11 +11,26 @@ float models for comparison (``float32``, ``ideal``).
 
 from __future__ import annotations
 
+from ps14 import scenes
+from ps14.cubemaps.api import diffuse_cube, diffuse_cube_from_probe, reflection_cube
+from ps14.cubemaps.lights import DirectionalLight, PointLight
 from ps14.diagnostics import Diagnostic, InputError, PS14Error, ShaderError
 from ps14.machine import PixelResult, Result, run, run_pixel
 from ps14.models import MODELS, NumberModel, get_model
 from ps14.options import LanguageOptions
 from ps14.shader import Shader, assemble, disassemble, load_shader
+from ps14.textures import (
+    SamplerState,
+    Texture,
+    load_cube,
+    load_texture,
+    save_cube,
+    save_texture,
+    texture_2d,
+    texture_cube,
+    texture_volume,
+)
+from ps14.trace import Trace, trace
 
 __version__ = "0.1.0"
 
@@ -30,5 +45,7 @@ def validate(text: str, filename: str = "<string>") -> list[Diagnostic]:
 __all__ = [
     "Diagnostic", "InputError", "PS14Error", "ShaderError", "PixelResult", "Result", "run", "run_pixel",
     "MODELS", "NumberModel", "get_model", "LanguageOptions", "Shader", "assemble", "disassemble",
-    "load_shader", "validate", "__version__",
+    "load_shader", "validate", "__version__", "SamplerState", "Texture", "load_cube", "load_texture", "save_cube",
+    "save_texture", "texture_2d", "texture_cube", "texture_volume", "Trace", "trace", "diffuse_cube",
+    "diffuse_cube_from_probe", "reflection_cube", "DirectionalLight", "PointLight", "scenes",
 ]

@@ -207,7 +207,7 @@ class _LineReader:
             kids.pop(0)
         head = kids.pop(0)
         assert isinstance(head, Token)
-        operands: list[Tree] = list(kids[0].children) if kids and isinstance(kids[0], Tree) else []  # type: ignore[misc]
+        operands: list[Tree] = list(kids[0].children) if kids and isinstance(kids[0], Tree) else []
         name, *mods = str(head).lower().split("_")
         info = isa.OPCODES.get(name)
         head_pos = self.pos(head)
