@@ -664,12 +664,8 @@ def _components_read(ins: Instruction, src: Source) -> tuple[int, ...]:
     sw = src.swizzle
     if ins.info.kind == "tex":
         return sw[:3]  # "texld and texcrd never read more than the first three components"
-    if ins.opcode == "dp3":
-        return sw[:3]
-    if ins.opcode == "dp4":
-        return sw
-    if ins.opcode == "bem":
-        return sw[:2]  # bem reads .r and .g of both sources
+    if ins.info.reads is not None:  # dp3 xyz, dp4 xyzw, bem rg: from the opcode table
+        return tuple(sw[c] for c in ins.info.reads)
     assert ins.dest is not None
     return tuple(sw[c] for c in ins.dest.components)  # per-component ops read what they write
 
