@@ -97,7 +97,11 @@ class R200(NumberModel):
         the last instructions to 0_1"), then UNORM8 = (255 q + 2048) >> 12 (D3D10 float->UNORM:
         +0.5 and truncate). Alternative ``trunc``: (255 q) >> 12.
     subtexel_bits: 8: bilinear weights ``floor(frac(u*W - 0.5) * 2**F)`` (D3D11's 8 sub-texel bits;
-        D3D10 has 6; the R200 figure is unknown, numeric-model.md 8).
+        D3D10 has 6; the R200 figure is unknown, numeric-model.md 8). Bilinear results are
+        ``round(S * 4096 / (255 * 2**(2F)))`` from the raw 8-bit texels whatever ``texel_expand`` says;
+        ``texel_expand`` governs point sampling and colours.
+    lod_bits: 8: fraction bits of the LOD that blends two mip levels (D3D11_MIP_LOD_FRACTIONAL_BIT_COUNT
+        = 8; ATI's R3xx used 5 for trilinear, numeric-model.md 8; the R200 figure is unknown).
     phase_alpha: ``zero`` (see :class:`NumberModel`).
     """
 
@@ -114,6 +118,7 @@ class R200(NumberModel):
     dependent_scale: int = 4096
     output_rounding: Literal["round", "trunc"] = "round"
     subtexel_bits: int = 8
+    lod_bits: int = 8
 
     # -- representation -------------------------------------------------------------------------
     @property
