@@ -1,0 +1,121 @@
+"""Engine speed: listings at 1024x1024 in each number model, vectorised against reference.
+
+Run:  .venv/bin/python benchmarks/bench_engines.py [--size 1024] [--repeat 3]
+
+Prints a markdown table (ms per frame, Mpixel/s, the reference engine's rate measured on a small
+patch, their ratio, and peak memory of one frame measured in a child process) with the command line
+at the top, for BENCHMARKS.md. All numbers in one table come from one run on one machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import ps14  # noqa: E402
+from ps14.textures.texture import texture_2d, texture_cube  # noqa: E402
+
+CHAPTER = (ROOT / "programs" / "diffuse_cube_mapping.psh").read_text()
+
+
+def phase1_only(text: str) -> str:
+    """The chapter's phase 1 (one point 2D read, four texcrd, eight arithmetic) and a minimal phase 2."""
+    head = text.split("\nphase\n")[0]
+    return head + "\nphase\nmov r0.rgb, r2\n+mov r0.a, c0.a\n"
+
+
+ARITH = """ps.1.4
+def c0, 0.5, 0.25, 1, 1
+texcrd r1.rgb, t0
+texcrd r2.rgb, t1
+mul r3.rgb, r1, r2
++mov r3.a, c0.b
+mad r4.rgb, r1_bx2, r2, r3
+dp3 r5, r4, r1
+lrp r3.rgb, r5, r4, r1
+phase
+mad r0.rgb, r3, v0, r1
++mov r0.a, c0.a
+"""
+
+
+def scene_inputs(size: int) -> dict[str, np.ndarray]:
+    """Smooth synthetic inputs: uv in t0, an orthonormal frame in t1-t3, an eye vector in t4."""
+    y, x = np.mgrid[0:size, 0:size] / size
+    uv = np.stack([x, y, np.zeros_like(x), np.ones_like(x)], -1)
+    ang = 2 * np.pi * x
+    t1 = np.stack([np.cos(ang), np.zeros_like(x), -np.sin(ang), np.zeros_like(x)], -1)
+    t2 = np.stack([np.zeros_like(x), np.ones_like(x), np.zeros_like(x), np.zeros_like(x)], -1)
+    t3 = np.stack([np.sin(ang), np.zeros_like(x), np.cos(ang), np.zeros_like(x)], -1)
+    e = np.stack([x - 0.5, y - 0.5, -np.ones_like(x), np.zeros_like(x)], -1)
+    e[..., :3] /= np.linalg.norm(e[..., :3], axis=-1, keepdims=True)
+    return {"t0": uv, "t1": t1, "t2": t2, "t3": t3, "t4": e, "v0": uv}
+
+
+def textures(linear: bool) -> dict[int, object]:
+    rng = np.random.default_rng(1)
+    f = "linear" if linear else "point"
+    normal = texture_2d(rng.integers(0, 256, (256, 256, 4), dtype=np.uint8), filter="point")
+    base = texture_2d(rng.integers(0, 256, (256, 256, 4), dtype=np.uint8), filter=f)
+    cube = rng.integers(0, 256, (6, 32, 32, 4), dtype=np.uint8)
+    return {0: normal, 2: texture_cube(cube, filter=f), 3: base, 4: texture_cube(cube[::-1].copy(), filter=f)}
+
+
+def timed(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def peak_mb(listing: str, profile: str, size: int) -> float:
+    """Peak resident memory of a child process that renders one frame (MB)."""
+    code = (f"import sys; sys.path.insert(0, {str(ROOT)!r}); sys.path.insert(0, {str(ROOT / 'benchmarks')!r});"
+            "import bench_engines as b, ps14, resource;"
+            f"ps14.run({listing!r}, b.scene_inputs({size}), textures=b.textures(True), profile={profile!r});"
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return int(out.stdout.strip()) / 1024
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--size", type=int, default=1024)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--ref-pixels", type=int, default=64, help="side of the patch the reference engine runs")
+    args = ap.parse_args()
+    size, n = args.size, args.size * args.size
+    print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
+          f"numpy {np.__version__}\n")
+    print("| listing | profile | numpy ms/frame | Mpixel/s | reference Mpixel/s | ratio | peak MB |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    listings = {"chapter (bilinear)": (CHAPTER, True), "chapter phase 1": (phase1_only(CHAPTER), False),
+                "arithmetic only": (ARITH, False)}
+    inputs = scene_inputs(size)
+    small = scene_inputs(args.ref_pixels)
+    for name, (text, linear) in listings.items():
+        tex = textures(linear)
+        for profile in ps14.MODELS:
+            t = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile), args.repeat)  # noqa: B023
+            ref = timed(lambda: ps14.run(text, small, textures=tex, profile=profile,  # noqa: B023
+                                         engine="reference"), 1)
+            ref_rate = args.ref_pixels ** 2 / ref / 1e6
+            mem = peak_mb(text, profile, size) if name == "chapter (bilinear)" else float("nan")
+            print(f"| {name} | {profile} | {t * 1e3:.0f} | {n / t / 1e6:.1f} | {ref_rate:.4f} | "
+                  f"{(n / t / 1e6) / ref_rate:.0f} | {mem:.0f} |")
+
+
+if __name__ == "__main__":
+    main()
