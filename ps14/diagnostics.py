@@ -8,7 +8,9 @@ argument and the reason. Both are ``PS14Error``, which the CLI prints without a 
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 from ps14.tree import Pos
 
@@ -71,6 +73,14 @@ class ShaderError(PS14Error):
 
 class InputError(PS14Error):
     """Bad non-shader input: an image, a data file, an argument; the message names it and says why."""
+
+
+def read_bytes(path: str | os.PathLike[str]) -> bytes:
+    """A file's bytes, or an :class:`InputError` naming the file and the reason."""
+    try:
+        return Path(path).read_bytes()
+    except OSError as err:
+        raise InputError(f"{path}: cannot read: {err.strerror or err}") from None
 
 
 class DiagnosticSink:

@@ -92,13 +92,10 @@ def assemble(text: str, filename: str | None = None, validate: bool = True,
 def load_shader(path: str | Path, validate: bool = True) -> Shader:
     """Read a listing (``.psh`` text) or bytecode (binary, or hex text) from a file."""
     from ps14 import bytecode
-    from ps14.diagnostics import InputError
+    from ps14.diagnostics import InputError, read_bytes
 
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as err:
-        raise InputError(f"{p}: cannot read: {err.strerror or err}") from None
+    data = read_bytes(p)
     if bytecode.looks_like_bytecode(data):
         program = bytecode.decode(data, filename=str(p))
         return _finish(program, validate, DEFAULT_OPTIONS)

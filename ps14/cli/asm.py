@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ps14 import bytecode
 from ps14.cli import example_help
-from ps14.diagnostics import InputError
+from ps14.diagnostics import InputError, read_bytes
 from ps14.parse import parse
 from ps14.tree import Program
 
@@ -43,10 +43,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 def read_listing(path: str) -> str:
     """The text of a listing, or an :class:`InputError` naming the file and the reason."""
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as err:
-        raise InputError(f"{p}: cannot read: {err.strerror or err}") from None
+    data = read_bytes(p)
     if bytecode.looks_like_bytecode(data):
         raise InputError(f"{p}: this is already bytecode; 'ps14 disasm {p}' prints its listing")
     try:

@@ -25,13 +25,13 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 def check_file(path: Path) -> tuple[int, list[str]]:
     """(status, printed lines) for one file: 0 valid, 1 invalid, 2 unreadable."""
     from ps14 import bytecode
-    from ps14.diagnostics import ShaderError
+    from ps14.diagnostics import InputError, ShaderError, read_bytes
     from ps14.validate import validate, validate_program
 
     try:
-        data = path.read_bytes()
-    except OSError as err:
-        return 2, [f"ps14: {path}: cannot read: {err.strerror or err}"]
+        data = read_bytes(path)
+    except InputError as err:
+        return 2, [f"ps14: {err}"]
     if bytecode.looks_like_bytecode(data):
         try:
             diags = validate_program(bytecode.decode(data, filename=str(path)))
