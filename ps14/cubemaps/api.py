@@ -110,7 +110,12 @@ def _probe_faces(probe: Any, size: int | None) -> NDArray[np.float64]:
             raise InputError(f"probe: expected a file, an (H, W, C) map or (6, N, N, C) faces, got shape {arr.shape}")
     raw = np.asarray(faces)
     f = raw[..., :3].astype(np.float64)
-    return f / 255.0 if raw.dtype == np.uint8 else f
+    if raw.dtype == np.uint8:
+        return f / 255.0
+    if raw.dtype.kind in "iu":
+        raise InputError("probe: give linear radiance as float values (an 8-bit or float image or cube); "
+                         f"packed integer texels of dtype {raw.dtype} are not radiance")
+    return f
 
 
 def diffuse_cube_from_probe(probe: Any, size: int = 32, method: str = "sh9", exposure: float = 1.0,

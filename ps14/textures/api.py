@@ -82,12 +82,13 @@ def load_cube(path: PathLike | Sequence[PathLike], layout: Any = "auto", size: i
 
 
 def texture_pixels(tex: Texture, level: int = 0) -> NDArray[Any]:
-    """A texture level as image pixels: uint8 RGBA for 8-bit unsigned formats, float32 otherwise."""
+    """A texture level as image pixels: uint8 RGBA for 8-bit UNORM formats, float32 values otherwise
+    (narrower UNORM fields such as R5G6B5's are divided by their own 2**n - 1)."""
     from ps14.textures.formats import unit_values
 
     raw = np.asarray(tex.levels[level])
-    if raw.dtype == np.uint8 and not tex.info.signed:
-        return raw
+    if raw.dtype == np.uint8 and not tex.info.signed and all(d == 255 for d in tex.info.divisors):
+        return raw  # 8-bit UNORM channels are image bytes as they are
     return np.asarray(unit_values(tex.info, raw), dtype=np.float32)
 
 
