@@ -95,7 +95,20 @@ def reflection_cube(lights: Light | Iterable[Light] = (), size: int = 32, expone
 
 
 def _probe_faces(probe: Any, size: int | None) -> NDArray[np.float64]:
-    """A probe given as a path, a lat-long array or cube faces -> (6, N, N, 3) float faces."""
+    """A probe given as a path, a lat-long array or cube faces -> (6, N, N, 3) float faces.
+
+    Non-finite radiance is an error naming the probe; negative radiance (lossy EXR storage leaves
+    tiny negative values) reads as 0.
+    """
+    name = str(probe) if isinstance(probe, (str, os.PathLike)) else "probe"
+    faces = _probe_values(probe, size)
+    bad = int(np.count_nonzero(~np.isfinite(faces)))
+    if bad:
+        raise InputError(f"{name}: {bad} texel channel(s) are NaN or infinite; a light probe holds finite radiance")
+    return np.clip(faces, 0.0, None)
+
+
+def _probe_values(probe: Any, size: int | None) -> NDArray[np.float64]:
     from ps14.textures import layouts
 
     if isinstance(probe, (str, os.PathLike)):
@@ -136,8 +149,6 @@ def diffuse_cube_from_probe(probe: Any, size: int = 32, method: str = "sh9", exp
     """
     check_size(size)
     fn = probe_method(method)
-    faces = _probe_faces(probe, input_size)
-    # Lossy EXR storage leaves tiny negative radiances; they mean 0.
-    out = fn(np.clip(faces, 0.0, None), size=size, **options)
+    out = fn(_probe_faces(probe, input_size), size=size, **options)
     tex, clip = _texture(np.asarray(out), format, exposure, filter)
     return (tex, clip) if report else tex
