@@ -6,7 +6,11 @@ model and point / linear filtering, and prints a markdown table (best of ``--rep
 last line estimates the chapter shader's texture work in r200: three bilinear lookups (two 32x32
 cube maps, one 256x256 2-D map) and one point 2-D lookup.
 
-Usage: ``python benchmarks/bench_sampling.py [--size 1024] [--repeat 3]``
+With ``--tile N`` the frame is sampled in tiles of whole even rows of about N pixels (one
+``sample()`` call per tile, quad layout kept), as the vectorised engine calls it (N = 8192);
+per-call overhead and cache effects then show.
+
+Usage: ``python benchmarks/bench_sampling.py [--size 1024] [--repeat 3] [--tile 8192]``
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ps14.models import MODELS, get_model
+from ps14.models import MODELS, NumberModel, get_model
 from ps14.textures.sampler import sample
 from ps14.textures.texture import Texture, texture_2d, texture_cube
 
@@ -39,6 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=1024, help="frame edge in pixels (default 1024)")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs per cell, best kept (default 3)")
+    ap.add_argument("--tile", type=int, default=0, help="pixels per sample() call (default: whole frame)")
     args = ap.parse_args(argv)
     rng = np.random.default_rng(0)
     n = args.size
@@ -52,7 +57,9 @@ def main(argv: list[str] | None = None) -> int:
     dirs = np.stack([np.sin(phi) * np.cos(theta), np.cos(phi), np.sin(phi) * np.sin(theta)], -1)
 
     print(f"Command: `{shlex.join([sys.executable.rsplit('/', 1)[-1], *sys.argv])}`  ")
-    print(f"Frame {n}x{n}; 2-D texture 256x256 A8R8G8B8; cube 32x32 X8R8G8B8; ms per Mpixel, "
+    rows = max(2, (args.tile // n) & ~1) if args.tile else n
+    tiling = f"tiles of {rows} rows" if rows < n else "one call"
+    print(f"Frame {n}x{n} ({tiling}); 2-D texture 256x256 A8R8G8B8; cube 32x32 X8R8G8B8; ms per Mpixel, "
           f"best of {args.repeat}.\n")
     print("| model | 2-D point | 2-D linear | cube point | cube linear |")
     print("|---|---:|---:|---:|---:|")
@@ -63,7 +70,13 @@ def main(argv: list[str] | None = None) -> int:
         for kind, tex, co in (("2d", tex2d, coords2d), ("cube", cube, dirs)):
             for filt in ("point", "linear"):
                 t: Texture = tex.with_sampler(filter=filt)
-                sec = best_of(lambda t=t, co=co, model=model: sample(t, co, model), args.repeat)
+                tiles = [co[r:r + rows] for r in range(0, n, rows)]
+
+                def run(t: Texture = t, tiles: list[np.ndarray] = tiles, model: NumberModel = model) -> None:
+                    for c in tiles:
+                        sample(t, c, model)
+
+                sec = best_of(run, args.repeat)
                 cells[(name, kind, filt)] = sec
                 row.append(f"{sec / mpix * 1000:.1f}")
         print(f"| {name} | " + " | ".join(row) + " |")

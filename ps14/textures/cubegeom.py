@@ -60,7 +60,9 @@ def select_face(
         ``s = t = 0.5``, never NaN.
     """
     v = np.asarray(v, dtype=np.float64)
-    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    lead = v.shape[:-1]
+    v = v.reshape(-1, 3)  # work on 1-D planes (in-place ops and masks need real arrays)
+    x, y, z = v[:, 0], v[:, 1], v[:, 2]
     ax, ay, az = np.abs(x), np.abs(y), np.abs(z)
     if tie == "zyx":
         zmaj = (az >= ax) & (az >= ay)
@@ -81,23 +83,50 @@ def select_face(
     else:
         raise ValueError(f"unknown cube tie rule {tie!r}; use 'zyx', 'xyz' or 'swiftshader'")
 
-    def negative(c: NDArray[np.floating]) -> NDArray[np.bool_]:
-        return np.signbit(c) if zero_sign == "signbit" else c < 0
-
-    face = np.where(xmaj, np.where(negative(x), 1, 0),
-                    np.where(ymaj, np.where(negative(y), 3, 2), np.where(negative(z), 5, 4))).astype(np.int64)
+    # The signed major component m: its magnitude is ma, its sign picks the face of the axis.
+    m = np.where(xmaj, x, np.where(ymaj, y, z))
+    ma = np.abs(m)
+    neg = np.signbit(m) if zero_sign == "signbit" else m < 0
+    # Face numbers 2 * axis + negative, built in uint8 from the boolean masks (cheap byte ops).
+    face8 = neg.view(np.uint8) | (ymaj.view(np.uint8) << 1) | (zmaj.view(np.uint8) << 2)
     if tie == "swiftshader":
         # SwiftShader's x=y=z case has no major axis and lands on face bits 000 = +X.
-        face = np.where(none, 0, face)
-    ma = np.where(xmaj, ax, np.where(ymaj, ay, az))
-    u = _U[face]
-    w = _V[face]
-    sc = np.einsum("...i,...i->...", v, u)
-    tc = np.einsum("...i,...i->...", v, w)
-    safe = np.where(ma > 0, ma, 1.0)
-    s = np.where(ma > 0, (sc / safe + 1.0) * 0.5, 0.5)
-    t = np.where(ma > 0, (tc / safe + 1.0) * 0.5, 0.5)
-    return face, s, t
+        face8[none] = 0
+    # sc = v . _U[face] and tc = v . _V[face] have one non-zero term: +-z on the X faces, else +-x;
+    # +-z on the Y faces, else +-y. That term alone equals the dot product whenever the other two
+    # components are finite (they only add signed zeros, and sc = +-0 both give s = 0.5 below);
+    # rows with an inf or NaN component (where 0 * inf = NaN matters) are redone by the dot product.
+    sc = np.where(xmaj, z, x)
+    np.negative(sc, out=sc, where=(xmaj & ~neg) | (zmaj & neg))  # faces +X and -Z: sc = -z, -x
+    tc = np.where(ymaj, z, y)
+    np.negative(tc, out=tc, where=~(ymaj & ~neg))  # every face but +Y: tc = -y or -z
+    if tie == "swiftshader":
+        # The no-major-axis case reads face +X's frame (sc = -z, tc = -y) whatever the sign of x.
+        np.negative(sc, out=sc, where=none & neg)
+    pos = ma > 0
+    all_pos = bool(pos.all())
+    safe = ma if all_pos else np.where(pos, ma, 1.0)
+    s = np.divide(sc, safe, out=sc)
+    t = np.divide(tc, safe, out=tc)
+    s += 1.0
+    s *= 0.5
+    t += 1.0
+    t *= 0.5
+    if not all_pos:
+        s[~pos] = 0.5
+        t[~pos] = 0.5
+    face = face8.astype(np.int64)
+    total = ax + ay
+    total += az
+    bad = ~np.isfinite(total)  # also flags finite rows whose sum overflows: harmless, redone exactly
+    if bad.any():
+        vb, fb, mb = v[bad], face[bad], ma[bad]
+        sb = np.einsum("...i,...i->...", vb, _U[fb])
+        tb = np.einsum("...i,...i->...", vb, _V[fb])
+        safe_b = np.where(mb > 0, mb, 1.0)
+        s[bad] = np.where(mb > 0, (sb / safe_b + 1.0) * 0.5, 0.5)
+        t[bad] = np.where(mb > 0, (tb / safe_b + 1.0) * 0.5, 0.5)
+    return face.reshape(lead), s.reshape(lead), t.reshape(lead)
 
 
 def face_direction(face: NDArray[np.integer] | int, s: NDArray[np.floating] | float,

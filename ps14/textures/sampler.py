@@ -259,20 +259,41 @@ def _texel_space(x: NDArray[F64], n: int, offset: float) -> NDArray[F64]:
 
 
 class _Axis:
-    """Taps along one axis of one level: indices (1 or 2 taps), border masks, fraction."""
+    """Taps along one axis of one level: indices (1 or 2 taps), border masks, fraction.
 
-    __slots__ = ("idx", "border", "frac")
+    With ``sub_bits`` F (fixed-point filtering) the fraction is delivered as the integer weight
+    ``wfrac = floor(frac(s) 2^F)`` instead of ``frac``: both it and ``i0 = floor(s)`` come from one
+    ``t = floor(s 2^F)`` (``i0 = t >> F``, ``wfrac = t & (2^F - 1)``). ``s 2^F`` is computed as
+    ``x (n 2^F) - 2^(F-1)`` clamped to ``2^(31+F)``: scaling by a power of two commutes with every
+    rounding here, so this is bit-identical to scaling the clamped ``x n - 0.5``.
+    """
 
-    def __init__(self, x: NDArray[F64], n: int, mode: str, linear: bool):
-        if linear:
+    __slots__ = ("idx", "border", "frac", "wfrac")
+
+    def __init__(self, x: NDArray[F64], n: int, mode: str, linear: bool, sub_bits: int | None = None):
+        self.frac: NDArray[F64] | None = None
+        self.wfrac: NDArray[I64] | None = None
+        if linear and sub_bits is not None:
+            one = 1 << sub_bits
+            lim = _LIM * one
+            s = np.multiply(x, float(n * one))
+            s -= float(one // 2) if sub_bits else 0.5
+            np.fmax(s, -lim, out=s)
+            np.fmin(s, lim, out=s)
+            np.floor(s, out=s)
+            t = s.astype(I64)
+            self.wfrac = t & (one - 1)
+            i0 = t >> sub_bits
+            taps = [address(i0, n, mode), address(i0 + 1, n, mode)]
+        elif linear:
             s = _texel_space(x, n, 0.5)
             f = np.floor(s)
             i0 = f.astype(I64)
-            self.frac: NDArray[F64] | None = s - f
+            self.frac = s - f
             taps = [address(i0, n, mode), address(i0 + 1, n, mode)]
         else:
-            i = np.floor(_texel_space(x, n, 0.0)).astype(I64)
-            self.frac = None
+            s = _texel_space(x, n, 0.0)
+            i = np.floor(s, out=s).astype(I64)
             taps = [address(i, n, mode)]
         self.idx = [t[0] for t in taps]
         self.border = [t[1] for t in taps]
@@ -349,13 +370,18 @@ def _at_levels(pipe: _Pipeline, tex: Texture, uvw: list[NDArray[F64]], faces: ND
     if np.all(lv == first):
         return pipe.level(first, uvw, faces, linear)
     out: Any = None
+    finished = False
     for level in np.unique(lv):
         sel = np.flatnonzero(lv == level)
         r = pipe.level(int(level), [x[sel] for x in uvw], None if faces is None else faces[sel], linear)
+        if isinstance(r, _Deferred):
+            # Groups are assembled as arrays: finished values unless a mip blend follows.
+            finished = pipe.st.mip_filter != "linear"
+            r = r.final() if finished else r.dense()
         if out is None:
             out = np.empty((lv.shape[0], *r.shape[1:]), dtype=r.dtype)
         out[sel] = r
-    return out
+    return _Final(out) if finished else out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -415,25 +441,42 @@ class _Pipeline:
             self.tex._cache[k] = arr
         return arr
 
-    def taps(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool
-             ) -> tuple[list[NDArray[I64]], list[NDArray[np.bool_] | None], list[NDArray[F64]]]:
+    def taps(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool,
+             sub_bits: int | None = None,
+             ) -> tuple[list[NDArray[I64]], list[NDArray[np.bool_] | None], list[Any]]:
         """Flat indices and border masks of the 2^d (linear) or 1 (point) taps, x fastest, and the
-        per-axis fractions."""
+        per-axis fractions (with ``sub_bits``: the integer weights, see :class:`_Axis`)."""
         n = self.sizes(lvl)
-        axes = [_Axis(uvw[a], n[a], self.modes[a], linear) for a in range(self.dims)]
+        axes = [_Axis(uvw[a], n[a], self.modes[a], linear, sub_bits) for a in range(self.dims)]
         ntap = 2 if linear else 1
-        combos = [(i, j) for j in range(ntap) for i in range(ntap)] if self.dims == 2 else \
-            [(i, j, k) for k in range(ntap) for j in range(ntap) for i in range(ntap)]
-        idxs, borders = [], []
-        for combo in combos:
-            idxs.append(self.flat_index(lvl, [axes[a].idx[combo[a]] for a in range(self.dims)], faces))
+        # Row-major flat index, built axis by axis from the outermost so that the partial sums
+        # (row offsets, plus the face offset of cube maps) are shared by the taps that use them.
+        strides = [1, n[0], n[0] * n[1]]
+        base: list[tuple[tuple[int, ...], NDArray[I64] | None]] = [((), None)]
+        if faces is not None:
+            base = [((), faces * (n[0] * n[1]))]
+        for a in reversed(range(self.dims)):
+            nxt: list[tuple[tuple[int, ...], NDArray[I64] | None]] = []
+            for combo, off in base:
+                for k in range(ntap):
+                    term = axes[a].idx[k] if strides[a] == 1 else axes[a].idx[k] * strides[a]
+                    nxt.append(((k, *combo), term if off is None else off + term))
+            base = nxt
+        # x fastest: sort the combos (i, j[, k]) by (k, j, i).
+        base.sort(key=lambda item: item[0][::-1])
+        idxs: list[NDArray[I64]] = []
+        borders: list[NDArray[np.bool_] | None] = []
+        for combo, flat in base:
+            assert flat is not None
+            idxs.append(flat)
             mask: NDArray[np.bool_] | None = None
             for a in range(self.dims):
                 m = axes[a].border[combo[a]]
                 if m is not None:
                     mask = m if mask is None else (mask | m)
             borders.append(mask)
-        fracs = [ax.frac for ax in axes if ax.frac is not None]
+        fracs = [ax.frac if ax.wfrac is None else ax.wfrac for ax in axes if ax.frac is not None or
+                 ax.wfrac is not None]
         return idxs, borders, fracs
 
 
@@ -497,24 +540,44 @@ class _Fixed(_Pipeline):
             self.tex._cache[key] = lut
         return lut
 
+    def _point_table(self, lvl: int) -> NDArray[I64]:
+        """The finished q of every texel of a level, plus the border colour as the last row: point
+        sampling without a mip blend is then one row gather (q depends on the texel alone)."""
+        key = ("qtab", self.frac_bits, lvl, tuple(int(b) for b in self.border))
+        tab = self.tex._cache.get(key)
+        if tab is None:
+            raw = np.concatenate([self._texels(lvl).astype(I64), self.border[None, :]])
+            tab = np.ascontiguousarray(round_ratio(raw, self.D, 0, self.frac_bits))
+            self.tex._cache[key] = tab
+        return tab
+
+    def _lanes_ok(self) -> bool:
+        """Whether the 2-D bilinear sum fits the packed-lane arithmetic of :class:`_Lanes`: raw
+        unsigned channels <= 255 and 2^F <= 256, so a row lerp ``v0 (2^F - f) + v1 f`` fits 16 bits
+        and the full sum (< 2^24) fits 32 bits."""
+        return self.dims == 2 and self.fmt.dtype == np.uint8 and self.F <= 8
+
     def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
-        texels = self._texels(lvl)
-        idxs, borders, fracs = self.taps(lvl, uvw, faces, linear)
-        if not linear:
-            v = gather(texels, idxs[0])
-            if borders[0] is not None:
-                v = np.where(borders[0][:, None], self.border.astype(v.dtype), v)
-            return v
         if self.fmt.is_float:
-            vals = [self._tap(texels, i, b) for i, b in zip(idxs, borders, strict=True)]
-            return _lerp_reduce(vals, [((1.0 - f)[:, None], f[:, None]) for f in fracs])
+            return self._level_float(lvl, uvw, faces, linear)
+        if not linear:
+            idxs, borders, _ = self.taps(lvl, uvw, faces, False)
+            if self.st.mip_filter != "linear":
+                tab = self._point_table(lvl)
+                idx = idxs[0] if borders[0] is None else np.where(borders[0], len(tab) - 1, idxs[0])
+                return _Final(tab.take(idx, axis=0))
+            return self._tap(self._texels(lvl), idxs[0], borders[0])
+        idxs, borders, fracs = self.taps(lvl, uvw, faces, True, sub_bits=self.F)
+        if self._lanes_ok():
+            return self._level_lanes(lvl, idxs, borders, fracs)
         # S = sum over taps of (product of axis weights) * v, exact. int32 when it cannot overflow.
+        texels = self._texels(lvl)
         one = 1 << self.F
         wide = int(np.max(self.D)) << (self.dims * self.F) >= 2 ** 31
         it = I64 if wide else np.int32
         axis_w: list[tuple[NDArray[Any], NDArray[Any]]] = []
         for f in fracs:
-            fi = np.floor(f * one).astype(it)
+            fi = f.astype(it)
             axis_w.append((one - fi, fi))
         acc: NDArray[Any] | None = None
         for t, (idx, bmask) in enumerate(zip(idxs, borders, strict=True)):
@@ -523,13 +586,60 @@ class _Fixed(_Pipeline):
                 wa = axis_w[a][(t >> a) & 1]
                 w = wa if w is None else w * wa
             assert w is not None
-            v = self._tap(texels, idx, bmask).astype(it)
+            v: NDArray[Any] = self._tap(texels, idx, bmask).astype(it)
             v *= w[:, None]
             if acc is None:
                 acc = v
             else:
                 acc += v
         return acc
+
+    def _level_float(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
+        """Float formats: float64 taps and weights ``1 - frac``, ``frac``."""
+        texels = self._texels(lvl)
+        idxs, borders, fracs = self.taps(lvl, uvw, faces, linear)
+        if not linear:
+            return self._tap(texels, idxs[0], borders[0])
+        vals = [self._tap(texels, i, b) for i, b in zip(idxs, borders, strict=True)]
+        return _lerp_reduce(vals, [((1.0 - f)[:, None], f[:, None]) for f in fracs])
+
+    def _level_lanes(self, lvl: int, idxs: list[NDArray[I64]], borders: list[NDArray[np.bool_] | None],
+                     wfracs: list[NDArray[I64]]) -> _Lanes:
+        """The exact 2-D bilinear sum of 8-bit texels, four channels at a time in uint64 lanes.
+
+        Texels are cached as uint64 with channel c in bits 16c..16c+15. Along u the lerp
+        ``T0 (2^F - fu) + T1 fu`` stays below 2^16 per lane; the lanes are then split into two words
+        of two 32-bit lanes (channels 0, 2 and 1, 3) for the lerp along v. The sum is the same exact
+        integer as the per-channel ``sum(prod(w) v)`` (integer addition is associative).
+        """
+        tab = self.cached("lanes", lvl, _spread16)
+        taps = []
+        for idx, bmask in zip(idxs, borders, strict=True):
+            t = tab.take(idx)
+            if bmask is not None:
+                np.copyto(t, _spread16(self.border[None, :])[0], where=bmask)
+            taps.append(t)
+        one = 1 << self.F
+        fu, fv = (w.view(np.uint64) for w in wfracs)  # non-negative int64 -> uint64, same bits
+        rows: list[tuple[NDArray[np.uint64], NDArray[np.uint64]]] = []
+        wu0 = one - fu
+        for t0, t1 in ((taps[0], taps[1]), (taps[2], taps[3])):
+            t0 *= wu0
+            t1 *= fu
+            t0 += t1
+            odd: NDArray[np.uint64] = t0 >> np.uint64(16)
+            odd &= _LANE32
+            t0 &= _LANE32
+            rows.append((t0, odd))
+        wv0 = one - fv
+        (e0, o0), (e1, o1) = rows
+        e0 *= wv0
+        e1 *= fv
+        e0 += e1
+        o0 *= wv0
+        o1 *= fv
+        o0 += o1
+        return _Lanes(e0, o0, self.D, self.dims * self.F, self.frac_bits)
 
     def _tap(self, texels: NDArray[Any], idx: NDArray[I64], bmask: NDArray[np.bool_] | None) -> NDArray[Any]:
         v = gather(texels, idx)
@@ -539,6 +649,7 @@ class _Fixed(_Pipeline):
         return v
 
     def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
+        a, b = _dense(a), _dense(b)
         if self.fmt.is_float:
             gg = np.asarray(g, dtype=F64)[..., None]
             return a * (1.0 - gg) + b * gg
@@ -547,6 +658,8 @@ class _Fixed(_Pipeline):
         return a.astype(I64) * (one - gi) + b.astype(I64) * gi
 
     def finish(self, r: Any, linear: bool, uvw: list[NDArray[F64]]) -> NDArray[Any]:
+        if isinstance(r, _Deferred):
+            return r.final()
         if self.fmt.is_float:
             return np.asarray(self.model.from_unit_float(np.asarray(r, dtype=F64)), dtype=I64)
         # Denominator: D * 2^k, k = d*F for linear taps, plus B after a trilinear blend.
@@ -557,6 +670,102 @@ class _Fixed(_Pipeline):
             if lut is not None:
                 return lut.take(np.asarray(r).astype(np.intp))
         return round_ratio(np.asarray(r, dtype=I64), self.D, k, self.frac_bits)
+
+
+_LANE32 = np.uint64(0x0000FFFF0000FFFF)
+_LOW32 = np.uint64(0xFFFFFFFF)
+
+
+def _spread16(a: NDArray[Any]) -> NDArray[np.uint64]:
+    """(M, 4) channel values < 2^16 -> (M,) uint64 with channel c in bits 16c..16c+15."""
+    v = np.asarray(a).astype(np.uint64)
+    return v[:, 0] | (v[:, 1] << np.uint64(16)) | (v[:, 2] << np.uint64(32)) | (v[:, 3] << np.uint64(48))
+
+
+class _Deferred:
+    """A level result kept in a cheaper form than (P, 4) until it is needed: ``dense()`` gives the
+    raw sum a mip blend takes, ``final()`` the finished register values."""
+
+    def dense(self) -> NDArray[I64]:
+        raise NotImplementedError
+
+    def final(self) -> NDArray[I64]:
+        raise NotImplementedError
+
+
+class _Final(_Deferred):
+    """Already finished values (point sampling through a per-texel q table)."""
+
+    def __init__(self, q: NDArray[I64]):
+        self.q = q
+
+    def dense(self) -> NDArray[I64]:
+        raise AssertionError("finished values cannot be blended")  # only made without a mip blend
+
+    def final(self) -> NDArray[I64]:
+        return self.q
+
+
+class _Lanes(_Deferred):
+    """Exact bilinear sums S of four channels in two uint64 words of two 32-bit lanes each:
+    ``even`` holds channels 0 (bits 0-31) and 2 (bits 32-63), ``odd`` channels 1 and 3. S has
+    denominator ``D 2^k``; ``final`` rounds it as :func:`round_ratio`, lane by lane."""
+
+    def __init__(self, even: NDArray[np.uint64], odd: NDArray[np.uint64], d: NDArray[I64], k: int,
+                 frac_bits: int):
+        self.even, self.odd, self.d, self.k, self.frac_bits = even, odd, d, k, frac_bits
+
+    def _lane(self, c: int) -> NDArray[np.uint64]:
+        word = self.even if c % 2 == 0 else self.odd
+        return word & _LOW32 if c < 2 else word >> np.uint64(32)
+
+    def dense(self) -> NDArray[I64]:
+        out = np.empty((self.even.shape[0], 4), dtype=I64)
+        for c in range(4):
+            out[:, c] = self._lane(c)
+        return out
+
+    def final(self) -> NDArray[I64]:
+        out = np.empty((self.even.shape[0], 4), dtype=I64)
+        view = out.view(np.uint64)
+        for c in range(4):
+            d = int(self.d[c])
+            # round_ratio's numerator (mul x + add) and denominator, then floor division by an
+            # exact multiply-shift (needs numerators < 2^31; otherwise divide outright).
+            a = self.frac_bits - self.k
+            mul, add, den = (1 << (a + 1), d, 2 * d) if a >= 0 else (2, d << (-a), d << (1 - a))
+            x = self._lane(c)
+            magic = _magic(mul * (d << self.k) + add, den)
+            if magic is None:
+                view[:, c] = (x * np.uint64(mul) + np.uint64(add)) // np.uint64(den)
+                continue
+            m, sh = magic
+            x *= np.uint64(mul * m)
+            x += np.uint64(add * m)
+            np.right_shift(x, np.uint64(sh), out=view[:, c])
+        return out
+
+
+def _magic(num_max: int, den: int) -> tuple[int, int] | None:
+    """(m, sh) with ``floor(n / den) = (n m) >> sh`` for all 0 <= n <= num_max, products < 2^64.
+
+    Granlund-Montgomery: with N = bits(num_max), l = ceil(log2 den), sh = N + l and
+    m = ceil(2^sh / den): n m / 2^sh = n/den + n e/(den 2^sh) with 0 <= e < den, and the error
+    term is below 2^N den / (den 2^(N+l)) = 2^-l <= 1/den, too small to reach the next integer.
+    """
+    n_bits = int(num_max).bit_length()
+    if n_bits > 31:
+        return None
+    sh = n_bits + (den - 1).bit_length()
+    m = -(-(1 << sh) // den)
+    if num_max * m >= 1 << 64:
+        return None
+    return m, sh
+
+
+def _dense(r: Any) -> Any:
+    """A level result as an array (deferred forms expanded)."""
+    return r.dense() if isinstance(r, _Deferred) else r
 
 
 def round_ratio(s: NDArray[I64], d: NDArray[I64], k: int, frac_bits: int) -> NDArray[I64]:
