@@ -1,32 +1,113 @@
-"""``ps14 trace``: the per-instruction table of one pixel, in several number models side by side."""
+"""``ps14 trace``: the per-instruction table of one pixel, in several number models side by side.
+
+Two ways to give the pixel: register values (``--t0 x,y,z,w ...``), or a pixel of a frame of the
+built-in scene (``--scene sphere --pixel X,Y``) with the same inputs and textures ``ps14 run``
+uses. ``--html FILE`` writes a page of the frame where clicking a pixel shows its trace
+(:mod:`ps14.html_trace`).
+"""
 
 from __future__ import annotations
 
 import argparse
 
 from ps14.cli import example_help
-from ps14.cli.values import add_register_options, register_values
+from ps14.cli.bindings import add_binding_options
+from ps14.cli.values import REGISTERS, add_register_options, register_values
 
 EXAMPLES = """  ps14 trace programs/diffuse_cube_mapping.psh --scene sphere --pixel 40,30
+  ps14 trace programs/diffuse_cube_mapping.psh --scene torus --size 96x96 --html torus_trace.html
   ps14 trace my.psh --t0 0.5,0.25,1,1 --v0 1,0,0,1 --c1 0.5,0.5,0.5,1 --profiles r200,swiftshader,ideal
 """
 
+#: Frame size of ``--scene`` traces: small, so that ``--html`` can trace every pixel.
+DEFAULT_SIZE = "64x64"
+
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    from ps14.scenes.objects import OBJECT_KINDS
+
     p = example_help(sub, "trace", "print every instruction's result for one pixel, per number model", EXAMPLES)
     p.add_argument("program", metavar="FILE", help="a ps.1.4 listing or bytecode file")
     p.add_argument("--profiles", default="r200,ideal",
                    help="comma-separated number models, the first is the baseline (default r200,ideal)")
+    p.add_argument("--scene", choices=OBJECT_KINDS, default=None,
+                   help="trace a pixel of a frame of this object (default sphere with --pixel or --html)")
+    p.add_argument("--pixel", metavar="X,Y", help="the pixel of the scene's frame to trace")
+    p.add_argument("--size", metavar="WxH", help=f"frame size of the scene (default {DEFAULT_SIZE})")
+    p.add_argument("--html", metavar="FILE",
+                   help="write one self-contained HTML page of the frame; clicking a pixel shows its trace")
+    add_binding_options(p, constants=False)
     add_register_options(p)
     return p
 
 
 def run(args: argparse.Namespace) -> int:
+    from ps14.cli.bindings import bind_textures, parse_files, parse_pixel, parse_samplers, parse_size
+    from ps14.diagnostics import InputError
+    from ps14.program import plan
     from ps14.shader import load_shader
     from ps14.trace import trace
 
-    shader = load_shader(args.program)
     profiles = [s.strip() for s in args.profiles.split(",") if s.strip()]
+    if not profiles:
+        raise InputError("--profiles: give at least one number model, e.g. r200,ideal")
     regs = register_values(args)
-    print(trace(shader, profiles=profiles, **regs).table())  # type: ignore[arg-type]
+    framed = bool(args.scene or args.pixel or args.html or args.size)
+    if not framed:
+        if args.tex or args.cube or args.sampler:
+            raise InputError("--tex, --cube and --sampler apply to scene traces (--scene/--pixel/--html)")
+        shader = load_shader(args.program)
+        print(trace(shader, profiles=profiles, **regs).table())  # type: ignore[arg-type]
+        return 0
+
+    # A pixel of a scene frame: the scene gives t0-t5 and v0-v1; constants and initial temporaries
+    # may still be set by name.
+    clash = sorted(k for k in regs if k[0] in "tv")
+    if clash:
+        raise InputError(f"--{clash[0]}: the scene gives the inputs t0-t5 and v0-v1; drop it or drop --scene")
+    if not args.pixel and not args.html:
+        raise InputError("a scene trace needs --pixel X,Y (or --html FILE for a page of every pixel)")
+    width, height = parse_size(args.size or DEFAULT_SIZE)
+    pixel = parse_pixel(args.pixel) if args.pixel else None
+    if pixel is not None and not (pixel[0] < width and pixel[1] < height):
+        raise InputError(f"--pixel {args.pixel}: outside the {width}x{height} frame (x 0-{width - 1}, "
+                         f"y 0-{height - 1})")
+    tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
+    samplers = parse_samplers(args.sampler)
+    for name in profiles:
+        from ps14.models import get_model
+
+        get_model(name)  # an unknown model fails here, before any work
+    from ps14.scenes import ChapterScene, scene_inputs
+
+    shader = load_shader(args.program)
+    p = plan(shader)
+    scene = ChapterScene(args.scene or "sphere", width, height)
+    inputs = scene_inputs(scene)
+    textures = bind_textures(shader.program.source, p.stages, scene, tex, cube, samplers)
+    consts = {k: v for k, v in regs.items() if k[0] == "c"}
+    temps = {k: v for k, v in regs.items() if k[0] == "r"}
+    if pixel is not None:
+        where = "on the object" if inputs.mask[pixel[1], pixel[0]] else "off the object (the frame shows background)"
+        print(f"{args.program}: pixel ({pixel[0]}, {pixel[1]}) of the {scene.kind} {width}x{height} frame, {where}")
+        named = {**consts, **temps}
+        print(trace(p, profiles=profiles, textures=textures, inputs=dict(inputs), pixel=pixel,
+                    **named).table())  # type: ignore[arg-type]
+    if args.html:
+        if temps:
+            raise InputError(f"--{sorted(temps)[0]}: initial temporaries are for --pixel traces, not --html pages")
+        from ps14.html_trace import build_html, pixel_budget, trace_pixels, traced_pixels, write_html
+        from ps14.render import render
+
+        frame = render(p, scene, profiles[0], textures=textures, inputs=inputs, constants=consts)
+        pixels = traced_pixels(width, height, pixel_budget(p, len(profiles)))
+        traces = trace_pixels(p, dict(inputs), pixels, profiles, textures, consts)
+        page = build_html(frame.rgba8, traces, f"{args.program} on the {scene.kind}, {width}x{height}",
+                          f"models {', '.join(profiles)} (the image is {profiles[0]}); "
+                          f"{len(pixels)} of {width * height} pixels traced", frame.shaded)
+        write_html(args.html, page)
+        print(f"wrote {args.html} ({len(page.text) / 1e6:.2f} MB, {page.traced} pixels traced)")
     return 0
+
+
+__all__ = ["DEFAULT_SIZE", "REGISTERS", "add_parser", "run"]

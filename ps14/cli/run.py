@@ -1,0 +1,120 @@
+"""``ps14 run``: run any listing over a frame of the built-in scene (or an inputs file) and save it.
+
+The scene provides every input register (t0-t5, v0, v1, :func:`ps14.scenes.scene_inputs`); the
+listing's ``; Stages:`` header picks the built-in texture of each sampled stage
+(:mod:`ps14.cli.bindings`), which ``--tex`` / ``--cube`` replace. Outputs: the 8-bit RGBA frame
+(``-o``), the float colour (``--float``), and the depth (``--depth``) and kill mask (``--kill``) of
+programs with texdepth / texkill, named beside ``-o`` when not given.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+from ps14.cli import example_help
+from ps14.cli.bindings import add_binding_options
+
+EXAMPLES = """  ps14 run programs/diffuse_cube_mapping.psh
+  ps14 run programs/diffuse_cube_mapping.psh --scene torus --size 640x480 --profile swiftshader -o torus.png
+  ps14 run my.psh --tex 0=bricks.png --cube 1=sky.dds --sampler 0=filter:point,address:clamp --const c1=1,0,0,1
+  ps14 run programs/depth_sprite.psh -o sprite.png --depth sprite_depth.exr
+  ps14 run my.psh --inputs registers.npz --float out.exr
+"""
+
+#: What each output accepts (checked before rendering, so a bad name never costs a render).
+EIGHT_BIT = (".png", ".tga", ".bmp")
+FLOAT = (".exr",)
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    from ps14.models import MODELS
+    from ps14.scenes.objects import OBJECT_KINDS
+
+    p = example_help(sub, "run", "run a listing over a frame of the built-in scene and save the image", EXAMPLES)
+    p.add_argument("program", metavar="FILE", help="a ps.1.4 listing or bytecode file")
+    p.add_argument("--scene", choices=OBJECT_KINDS, default=None,
+                   help="the object whose per-pixel inputs t0-t5, v0, v1 the listing reads (default sphere)")
+    p.add_argument("--inputs", metavar="FILE", help="input registers from an .npz or .exr file instead of the scene")
+    p.add_argument("--size", metavar="WxH", help="frame size of the scene (default 256x256)")
+    p.add_argument("--profile", default="r200", choices=list(MODELS), help="number model (default r200)")
+    p.add_argument("--engine", default="numpy", choices=("numpy", "reference"),
+                   help="numpy (vectorised, default) or reference (per pixel, slow)")
+    add_binding_options(p)
+    p.add_argument("-o", "--out", metavar="FILE",
+                   help="8-bit RGBA image (.png, .tga, .bmp; default out/run/PROGRAM.png); the scene's "
+                        "background shows off the object and where texkill discarded a pixel")
+    p.add_argument("--float", metavar="FILE", help="float RGBA colour before 8-bit rounding (.exr)")
+    p.add_argument("--depth", metavar="FILE",
+                   help="texdepth output (.png 8-bit or .exr float; 1.0 where nothing was drawn); "
+                        "default beside -o as NAME_depth.png for programs with texdepth")
+    p.add_argument("--kill", metavar="FILE",
+                   help="texkill mask (.png, 255 = discarded); default beside -o as NAME_kill.png for "
+                        "programs with texkill")
+    return p
+
+
+def _check_ext(path: str, allowed: tuple[str, ...], option: str) -> None:
+    from ps14.diagnostics import InputError
+
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in allowed:
+        raise InputError(f"{option} {path}: the file type must be {' or '.join(allowed)}, not {ext or '(none)'!r}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from ps14.cli.bindings import (
+        bind_textures,
+        parse_constants,
+        parse_files,
+        parse_samplers,
+        parse_size,
+        stage_summary,
+    )
+    from ps14.diagnostics import InputError
+    from ps14.program import plan
+    from ps14.render import outputs_of, render_inputs, write_outputs
+    from ps14.scenes import ChapterScene, load_inputs
+    from ps14.shader import load_shader
+
+    # Every option is checked before anything runs: a bad value costs no render and writes nothing.
+    if args.inputs and (args.scene or args.size):
+        raise InputError("--inputs gives the registers and their size; drop --scene and --size")
+    width, height = parse_size(args.size) if args.size else (256, 256)
+    tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
+    samplers = parse_samplers(args.sampler)
+    constants = parse_constants(args.const)
+    stem = os.path.splitext(os.path.basename(args.program))[0]
+    out = args.out or os.path.join("out", "run", f"{stem}.png")
+    _check_ext(out, EIGHT_BIT, "-o")
+    if args.float:
+        _check_ext(args.float, FLOAT, "--float")
+    if args.depth:
+        _check_ext(args.depth, (".png", ".exr"), "--depth")
+    if args.kill:
+        _check_ext(args.kill, EIGHT_BIT, "--kill")
+    for path in list(tex.values()) + list(cube.values()) + ([args.inputs] if args.inputs else []):
+        if not os.path.exists(path):
+            raise InputError(f"{path}: no such file")
+
+    shader = load_shader(args.program)
+    p = plan(shader)
+    paths = outputs_of(p, out, args.float, args.depth, args.kill)
+    scene = ChapterScene(args.scene or "sphere", width, height)
+    regs = load_inputs(args.inputs) if args.inputs else None
+    source = shader.program.source
+    textures = bind_textures(source, p.stages, scene, tex, cube, samplers)
+    t = time.perf_counter()
+    frame = render_inputs(p, scene, args.profile, args.engine, textures=textures, inputs=regs, constants=constants)
+    seconds = time.perf_counter() - t
+    written = write_outputs(frame, paths)
+    h, w = frame.rgba8.shape[:2]
+    where = f"inputs {args.inputs}" if args.inputs else f"scene {scene.kind}"
+    print(f"{args.program}: {w}x{h} {where}, profile {args.profile}, engine {args.engine}, {seconds:.2f} s; "
+          f"{stage_summary(source, sorted(p.stages), tex, cube)}")
+    if frame.result.killed.any():
+        print(f"  texkill discarded {int(frame.result.killed[frame.shaded | frame.result.killed].sum())} pixels")
+    for kind, path in written:
+        print(f"  wrote {path} ({kind})")
+    return 0

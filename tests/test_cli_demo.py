@@ -1,0 +1,78 @@
+"""``ps14 demo``: the files it writes, what it prints, its term frames, and its failures (one line,
+exit 2, nothing written)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ps14.cli import main
+from ps14.render import chapter_listing, light_textures, render_terms
+from ps14.scenes import ChapterScene, scene_inputs
+from ps14.textures.io import read_image
+
+from .conftest import SHARED
+
+FILES = {"final.png", "diffuse.png", "specular.png", "ideal.png", "difference_x16.png", "diffuse_cube.png",
+         "reflection_cube.png", "summary.txt"}
+
+
+def test_demo_writes_every_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "demo"
+    assert main(["demo", "--size", "48x32", "-o", str(out)]) == 0
+    assert {p.name for p in out.iterdir()} == FILES
+    for name in FILES - {"summary.txt", "diffuse_cube.png", "reflection_cube.png"}:
+        assert read_image(out / name).pixels.shape == (32, 48, 4), name
+    # Horizontal crosses of the 32-texel maps: 4 x 3 faces.
+    assert read_image(out / "diffuse_cube.png").pixels.shape[:2] == (96, 128)
+    printed = capsys.readouterr().out
+    for step in ("map build", "render final (r200)", "render diffuse", "render specular", "render final (ideal)",
+                 "write final.png", "total"):
+        assert step in printed, step
+    assert "mean" in printed and "99th percentile" in printed and "max" in printed
+    summary = (out / "summary.txt").read_text()
+    assert "x 16" in summary and "r200" in summary and "timings" in summary
+
+
+def test_demo_torus_other_profile(tmp_path: Path) -> None:
+    assert main(["demo", "--object", "torus", "--size", "24x24", "--profile", "swiftshader", "--amplify", "8",
+                 "-o", str(tmp_path)]) == 0
+    assert "difference_x8.png" in {p.name for p in tmp_path.iterdir()}
+
+
+def test_terms_add_up_to_the_frame() -> None:
+    scene = ChapterScene("sphere", 32, 32)
+    regs = scene_inputs(scene)
+    frames = render_terms(chapter_listing()[0], scene, "r200", textures=light_textures(scene), inputs=regs)
+    m = regs.mask
+    final = frames["final"].rgba8[m][:, :3].astype(int)
+    parts = frames["diffuse"].rgba8[m][:, :3].astype(int) + frames["specular"].rgba8[m][:, :3].astype(int)
+    unsaturated = final < 255
+    # Each term rounds once where the frame rounds the sum once: at most one step apart each.
+    assert np.abs(final - parts)[unsaturated].max() <= 2
+    assert frames["specular"].rgba8[m][:, :3].max() > 0 and frames["diffuse"].rgba8[m][:, :3].max() > 0
+
+
+@pytest.mark.skipif(not (SHARED / "data" / "probes" / "courtyard.exr").exists(), reason="probes not present")
+def test_demo_with_probe(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    probe = SHARED / "data" / "probes" / "courtyard.exr"
+    assert main(["demo", "--size", "16x16", "--probe", str(probe), "-o", str(tmp_path)]) == 0
+    assert {p.name for p in tmp_path.iterdir()} == FILES
+    assert "probe" in (tmp_path / "summary.txt").read_text()
+
+
+@pytest.mark.parametrize("extra, words", [
+    (["--size", "big"], ["--size"]),
+    (["--probe", "nowhere.exr"], ["nowhere.exr"]),
+    (["--amplify", "0"], ["--amplify"]),
+])
+def test_demo_failures_write_nothing(extra: list[str], words: list[str], tmp_path: Path,
+                                     capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "demo"
+    assert main(["demo", "-o", str(out), *extra]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert all(w in err for w in words), err
+    assert not out.exists()
