@@ -177,6 +177,10 @@ def atomic_output(path: str) -> Iterator[str]:
     except OSError as err:
         raise InputError(f"{path}: cannot write ({err.strerror or err})") from None
     os.close(fd)
+    # mkstemp creates the file 0600; give the result the permissions a plain open() would.
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
     try:
         yield tmp
         os.replace(tmp, path)
