@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
 from ps14.diagnostics import InputError, PS14Error, ShaderError
 
 #: Subcommand modules, in the order ``ps14 --help`` lists them.
-COMMANDS: tuple[str, ...] = ("check", "asm", "disasm", "ops", "trace", "cubemap", "texture", "demo", "run")
+COMMANDS: tuple[str, ...] = ("check", "asm", "disasm", "ops", "trace", "cubemap", "texture", "demo", "run", "study")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -59,6 +60,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("ps14: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader (e.g. `| head`) went away: stop quietly, as command-line tools do.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
 
 
 def example_help(sub: argparse._SubParsersAction, name: str, summary: str, examples: str,
