@@ -72,13 +72,26 @@ def _lanes(x: Array, comps: list[int]) -> Array:
     return x[..., comps]
 
 
+def storage_dtype(model: NumberModel) -> np.dtype[Any]:
+    """The narrowest exact dtype for final registers: int16 when a fixed model's clamp fits it.
+
+    Working registers are int64 (wide intermediates); results are stored narrow because a frame's
+    six registers in int64 cost more in memory traffic than the whole arithmetic of a listing.
+    """
+    lo, hi = getattr(model, "qmin", None), getattr(model, "qmax", None)
+    if model.kind == "fixed" and lo is not None and hi is not None and -32768 <= lo and hi <= 32767:
+        return np.dtype(np.int16)
+    return model.dtype
+
+
 @dataclass
 class EngineOutput:
     """What an engine hands back: final temporaries, outputs, kill mask and depth, per pixel.
 
     Attributes
     ----------
-    r: (6, *P, 4) final temporaries in the model's representation.
+    r: (6, *P, 4) final temporaries in the model's representation, stored in
+        :func:`storage_dtype` (int16 codes for the s3.12 models).
     color: (*P, 4) float64 and rgba8: (*P, 4) uint8, r0 after the model's output conversion.
     killed: (*P) bool. depth: (*P) float64, or None without texdepth (1.0 where not written).
     """
@@ -92,7 +105,7 @@ class EngineOutput:
     @staticmethod
     def empty(job: Any) -> EngineOutput:
         shape = job.shape
-        return EngineOutput(job.model.zeros((6, *shape, 4)), np.zeros(shape + (4,)),
+        return EngineOutput(np.zeros((6, *shape, 4), dtype=storage_dtype(job.model)), np.zeros(shape + (4,)),
                             np.zeros(shape + (4,), dtype=np.uint8), np.zeros(shape, dtype=bool),
                             np.ones(shape, dtype=np.float64) if job.plan.uses_texdepth else None)
 
