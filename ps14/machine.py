@@ -7,9 +7,11 @@ what comes back in a :class:`Result` that is the same whichever engine produced 
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any, Literal
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -20,8 +22,16 @@ from ps14.models import NumberModel, get_model
 from ps14.program import Plan, plan
 from ps14.shader import Shader
 
-EngineName = Literal["numpy", "reference"]
-ENGINES: tuple[str, ...] = ("numpy", "reference")
+if TYPE_CHECKING:
+    from ps14.analysis import Analysis
+
+EngineName = Literal["auto", "numpy", "reference", "compiled"]
+#: Engines by name; ``auto`` picks the fastest available (see :func:`choose_engine`).
+ENGINES: tuple[str, ...] = ("numpy", "reference", "compiled", "auto")
+DEFAULT_ENGINE: EngineName = "auto"
+#: ``auto`` compiles a program only for jobs of at least this many pixels (or when its kernels are
+#: already compiled in this process): below it, numba's compile time exceeds what it saves.
+AUTO_COMPILE_PIXELS = 1 << 16
 INPUT_NAMES = ("t0", "t1", "t2", "t3", "t4", "t5", "v0", "v1")
 #: Pixels per tile of the vectorised engine: small enough that a tile's registers stay in the CPU
 #: caches (measured fastest on the 2-core CI machine); the tile size never changes a result
@@ -55,6 +65,14 @@ class Job:
     textures: dict[int, tuple[Any, Any]]
     quads: bool
     initial: dict[int, Any] = field(default_factory=dict)
+    skip_dead: bool = False
+
+    @cached_property
+    def analysis(self) -> Analysis:
+        """The program's liveness for this model (what ``skip_dead`` engines skip)."""
+        from ps14.analysis import analyse
+
+        return analyse(self.plan, self.model)
 
 
 @dataclass(frozen=True)
@@ -68,8 +86,8 @@ class Result:
     rgba8: (*shape, 4) uint8: the A8R8G8B8 framebuffer value in r, g, b, a order. Killed pixels are 0.
     killed: (*shape) bool: texkill discarded the pixel.
     depth: (*shape) float64 in [0, 1] from texdepth, or None when the program has no texdepth.
-    raw: ``{"r0": ...}``: final temporaries in the model's representation (int64 q for fixed models),
-        for bit-for-bit comparisons.
+    raw: ``{"r0": ...}``: final temporaries in the model's representation (integer codes q, int16,
+        for the s3.12 models; float32/float64 values for float models), for bit-for-bit comparisons.
     model: the number model that ran.
     engine: the engine that ran.
     registers: (property) ``{"r0": (*shape, 4) float64, ...}``: final temporaries as numbers.
@@ -186,8 +204,8 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
 def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         constants: Mapping[Any, Any] | None = None, textures: Mapping[Any, Any] | None = None,
         bump: Mapping[Any, Any] | None = None, profile: str | NumberModel = "r200",
-        engine: EngineName = "numpy", tile: int = DEFAULT_TILE,
-        initial: Mapping[str, Any] | None = None) -> Result:
+        engine: EngineName = DEFAULT_ENGINE, tile: int = DEFAULT_TILE,
+        initial: Mapping[str, Any] | None = None, skip_dead: bool = False) -> Result:
     """Run a ps.1.4 listing over many pixels.
 
     Parameters
@@ -200,28 +218,68 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     textures: ``{stage: texture}`` or ``{stage: (texture, sampler_state)}`` for the stages sampled.
     bump: ``{stage: (M00, M01, M10, M11)}`` bump-environment matrices for bem.
     profile: number model name (``r200``, ``swiftshader``, ``float32``, ``ideal``) or a model.
-    engine: ``numpy`` (vectorised, default) or ``reference`` (per pixel, slow, the oracle).
+    engine: ``auto`` (default: ``compiled`` for large jobs when numba is installed, else ``numpy``),
+        ``numpy`` (vectorised), ``compiled`` (numba kernels, multi-threaded; falls back to numpy with
+        a warning when numba is missing) or ``reference`` (per pixel, slow, the oracle). Every engine
+        gives the same bits; ``Result.engine`` names the one that ran.
     tile: pixels per tile of the vectorised engine (never changes the result).
     initial: ``{"r1": (x, y, z, w)}``: start temporaries with these values instead of 0, a testing
         and teaching aid (e.g. sentinels that show which components an instruction leaves alone);
         validation still requires the program to write what it reads.
+    skip_dead: let the numpy and compiled engines skip dead instructions, components and texture
+        stages (:mod:`ps14.analysis`). ``color``, ``rgba8``, ``killed``, ``depth`` and ``raw["r0"]``
+        are unchanged; ``raw`` of r1-r5 is then unspecified. The reference engine ignores it.
 
     Raises
     ------
     ShaderError: invalid program, missing or malformed inputs, unbound texture stages.
     """
     job = prepare(program, inputs, constants, textures, bump, profile, initial)
-    if engine == "numpy":
+    if skip_dead:
+        job = replace(job, skip_dead=True)
+    name = choose_engine(engine, job)
+    if name == "numpy":
         from ps14.engines import vector
 
         out = vector.execute(job, tile=tile)
-    elif engine == "reference":
+    elif name == "reference":
         from ps14.engines import reference
 
         out = reference.execute(job)
     else:
+        from ps14.engines.compiled import execute as run_compiled
+
+        out = run_compiled(job, tile=tile)
+    return finish_result(job, out, name)
+
+
+def choose_engine(engine: str, job: Job | None = None) -> str:
+    """The engine that runs: ``auto`` -> ``compiled`` when numba imports and the job is large
+    (:data:`AUTO_COMPILE_PIXELS`) or already compiled, else ``numpy``; ``compiled`` without numba ->
+    ``numpy`` (warned once per process)."""
+    if engine not in ENGINES:
         raise PS14Error(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
-    return finish_result(job, out, engine)
+    if engine in ("numpy", "reference"):
+        return engine
+    from ps14.engines.compiled import available, is_compiled
+
+    if not available():
+        _warn_no_numba()
+        return "numpy"
+    if engine == "compiled" or job is None:
+        return "compiled"
+    big = int(np.prod(job.shape)) >= AUTO_COMPILE_PIXELS
+    return "compiled" if big or is_compiled(job) else "numpy"
+
+
+_warned: list[bool] = []
+
+
+def _warn_no_numba() -> None:
+    if not _warned:
+        _warned.append(True)
+        warnings.warn("numba is not installed: ps14 runs the numpy engine (pip install 'ps14[compiled]' for "
+                      "the compiled one)", RuntimeWarning, stacklevel=3)
 
 
 def finish_result(job: Job, out: Any, engine: str) -> Result:

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ps14.analysis import Analysis
 from ps14.engines.common import (
     EngineOutput,
     MachineState,
@@ -22,7 +23,7 @@ from ps14.engines.common import (
     write_dest,
 )
 from ps14.machine import Job
-from ps14.program import ArithStep, PhaseStep, TexStep
+from ps14.program import ArithStep, PhaseStep, Step, TexStep
 
 
 def _tiles(shape: tuple[int, ...], tile: int) -> list[tuple[slice, ...]]:
@@ -37,36 +38,50 @@ def _tiles(shape: tuple[int, ...], tile: int) -> list[tuple[slice, ...]]:
 
 
 def run_steps(job: Job, state: MachineState) -> None:
-    """Execute the plan's steps on one tile's state, in place."""
-    model = job.model
-    for step in job.plan.steps:
-        if isinstance(step, ArithStep):
-            # A co-issued pair reads the registers as they were before the pair.
-            values = [arith_value(model, ins, state) for ins in step.instrs]
-            for ins, value in zip(step.instrs, values, strict=True):
-                assert ins.dest is not None
-                write_dest(state.r[ins.dest.reg.index], ins.dest, value)
-        elif isinstance(step, TexStep):
-            ins = step.instr
-            assert ins.dest is not None
-            if step.op == "texld":
-                stage = ins.dest.reg.index
-                coords = texture_coords(model, state, ins.sources[0])
-                if not job.quads:
-                    coords = coords.reshape(-1, 3)
-                tex, sampler_state = job.textures[stage]
-                from ps14.textures.sampler import sample
+    """Execute the plan's steps on one tile's state, in place.
 
-                value = sample(tex, coords, model, sampler_state).reshape(state.r.shape[1:])
-                write_dest(state.r[stage], ins.dest, value)
-            elif step.op == "texcrd":
-                write_dest(state.r[ins.dest.reg.index], ins.dest, texcrd_value(model, state, ins.sources[0]))
-            elif step.op == "texkill":
-                state.killed |= kill_mask(model, state, ins.dest.reg.file, ins.dest.reg.index)
-            elif step.op == "texdepth":
-                state.depth = depth_value(model, state.r[5])
-        elif isinstance(step, PhaseStep):
-            state.r[..., 3] = model.at_phase(state.r[..., 3])
+    With ``job.skip_dead`` the program's liveness (:mod:`ps14.analysis`) drops dead instructions,
+    narrows write masks to the live components and skips texld of stages whose result is never
+    read; colour, kill, depth and r0 stay bit for bit the same, r1-r5 are then not guaranteed.
+    """
+    live = job.analysis if job.skip_dead else None
+    for step in job.plan.steps:
+        run_step(job, state, step, live)
+
+
+def run_step(job: Job, state: MachineState, step: Step, live: Analysis | None = None) -> None:
+    """Execute one step on a tile's state, in place (``live``: skip what it marks dead)."""
+    model = job.model
+    if isinstance(step, ArithStep):
+        instrs = step.instrs if live is None else tuple(r for r in map(live.reduced, step.instrs) if r is not None)
+        # A co-issued pair reads the registers as they were before the pair.
+        values = [arith_value(model, ins, state) for ins in instrs]
+        for ins, value in zip(instrs, values, strict=True):
+            assert ins.dest is not None
+            write_dest(state.r[ins.dest.reg.index], ins.dest, value)
+    elif isinstance(step, TexStep):
+        ins = step.instr
+        assert ins.dest is not None
+        if live is not None and step.op in ("texld", "texcrd") and live.dead(ins):
+            return
+        if step.op == "texld":
+            stage = ins.dest.reg.index
+            coords = texture_coords(model, state, ins.sources[0])
+            if not job.quads:
+                coords = coords.reshape(-1, 3)
+            tex, sampler_state = job.textures[stage]
+            from ps14.textures.sampler import sample
+
+            value = sample(tex, coords, model, sampler_state).reshape(state.r.shape[1:])
+            write_dest(state.r[stage], ins.dest, value)
+        elif step.op == "texcrd":
+            write_dest(state.r[ins.dest.reg.index], ins.dest, texcrd_value(model, state, ins.sources[0]))
+        elif step.op == "texkill":
+            state.killed |= kill_mask(model, state, ins.dest.reg.file, ins.dest.reg.index)
+        elif step.op == "texdepth":
+            state.depth = depth_value(model, state.r[5])
+    elif isinstance(step, PhaseStep):
+        state.r[..., 3] = model.at_phase(state.r[..., 3])
 
 
 def new_state(job: Job, index: tuple[slice, ...] | tuple[Any, ...], flat: bool) -> MachineState:

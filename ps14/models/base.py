@@ -23,6 +23,7 @@ spec/numeric-model.md part A and section 12; spec/ps14.md sections 4-7.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -31,6 +32,35 @@ from numpy.typing import NDArray
 
 Array = NDArray[Any]
 ModelKind = Literal["fixed", "float"]
+#: A shared primitive and the constant trailing arguments a model binds it with (see
+#: :meth:`NumberModel.kernel_call`).
+KernelCall = tuple[Callable[..., Any], tuple[Any, ...]]
+
+
+# -- elementwise helpers of the shared primitives ----------------------------------------------
+# The models' arithmetic primitives are module-level functions written with operators, ``if`` on
+# constant arguments and the two helpers below, so that the same function body runs on numpy
+# arrays (the numpy and reference engines) and, compiled by numba with these two names bound to
+# scalar twins of identical results (ps14.engines.compiled), on one pixel's scalars.
+
+def clip(x: Any, lo: Any, hi: Any) -> Any:
+    """``np.clip``: NaN stays NaN and ``-0.0`` stays ``-0.0`` when it is in range (numpy 2)."""
+    return np.clip(x, lo, hi)
+
+
+def select(cond: Any, a: Any, b: Any) -> Any:
+    """``np.where``: ``a`` where ``cond`` holds, else ``b``."""
+    return np.where(cond, a, b)
+
+
+def source_code(modifier: str) -> int:
+    """A source modifier name -> its D3DSPSM token code (what the shared ``source`` functions take)."""
+    from ps14.isa import SOURCE_MODIFIERS
+
+    try:
+        return SOURCE_MODIFIERS[modifier].token
+    except KeyError:
+        raise ValueError(f"unknown source modifier {modifier!r}") from None
 
 
 @dataclass(frozen=True)
@@ -118,7 +148,19 @@ class NumberModel:
         raise NotImplementedError
 
     def where(self, cond: NDArray[np.bool_], x: Array, y: Array) -> Array:
-        return np.where(cond, x, y)
+        return select(cond, x, y)
+
+    def kernel_call(self, name: str, *static: Any) -> KernelCall:
+        """The shared primitive behind method ``name`` and the constants it is called with.
+
+        ``fn(*values, *extra)`` computes what the method computes, for arrays and (compiled) for
+        scalars: ``source`` takes the modifier name and ``finish`` the shift and saturate flag as
+        ``static``. The methods themselves call through here, so the numpy and the compiled engines
+        cannot disagree about which function or which constants a step uses.
+        """
+        if name == "where":
+            return select, ()
+        raise NotImplementedError(f"{type(self).__name__} has no shared primitive {name!r}")
 
     def override(self, opcode: str) -> Any:
         """A model's own body for an opcode where its anchor computes it differently, else None."""

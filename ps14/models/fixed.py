@@ -13,9 +13,12 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ps14.models.base import Array, NumberModel
+from ps14.models.base import Array, KernelCall, NumberModel, clip, select, source_code
 
 I64 = np.int64
+
+
+ROUNDING_CODES: dict[str, int] = {"half_up": 0, "trunc": 1, "half_even": 2}
 
 
 def round_shift(x: Array, k: int, mode: str) -> Array:
@@ -25,19 +28,88 @@ def round_shift(x: Array, k: int, mode: str) -> Array:
     ``trunc``: ``x >> k``, toward -inf (what an arithmetic shift does).
     ``half_even``: round half to even.
     """
-    x = np.asarray(x, dtype=I64)
+    if mode not in ROUNDING_CODES:
+        raise ValueError(f"unknown rounding mode {mode!r}; use 'half_up', 'trunc' or 'half_even'")
+    return rshift_round(np.asarray(x, dtype=I64), k, ROUNDING_CODES[mode])
+
+
+# -- shared primitives (arrays here, one pixel's int64 scalars in the compiled engine) ------------
+
+def rshift_round(x: Any, k: int, mode: int) -> Any:
+    """:func:`round_shift` on int64 values with the mode as its :data:`ROUNDING_CODES` code."""
     if k <= 0:
         return x << (-k)
-    if mode == "trunc":
+    if mode == 1:
         return x >> k
-    half = I64(1) << (k - 1)
-    if mode == "half_up":
-        return (x + half) >> k
-    if mode == "half_even":
-        q = (x + half) >> k
-        tie = (x & ((I64(1) << k) - 1)) == half
-        return np.where(tie & ((q & 1) == 1), q - 1, q)
-    raise ValueError(f"unknown rounding mode {mode!r}; use 'half_up', 'trunc' or 'half_even'")
+    half = 1 << (k - 1)
+    q = (x + half) >> k
+    if mode == 0:
+        return q
+    tie = (x & ((1 << k) - 1)) == half
+    return select(tie & ((q & 1) == 1), q - 1, q)
+
+
+def fx_source(x: Any, mod: int, one: int, clamp: bool, qmin: int, qmax: int) -> Any:
+    """R200 source modifiers (``mod`` a D3DSPSM code): exact, optionally clamped to the range."""
+    half = one >> 1
+    if mod == 1:
+        r = -x
+    elif mod == 6:
+        r = one - x
+    elif mod == 2:
+        r = x - half
+    elif mod == 3:
+        r = half - x
+    elif mod == 4:
+        r = 2 * (x - half)
+    elif mod == 5:
+        r = -2 * (x - half)
+    elif mod == 7:
+        r = 2 * x
+    elif mod == 8:
+        r = -2 * x
+    else:  # none, _dz, _dw: the register value itself
+        return x
+    if clamp:
+        return clip(r, qmin, qmax)
+    return r
+
+
+def fx_lift(a: Any, frac_bits: int) -> Any:
+    return a << frac_bits
+
+
+def fx_mul(a: Any, b: Any) -> Any:
+    return a * b
+
+
+def fx_add(x: Any, y: Any) -> Any:
+    return x + y
+
+
+def fx_sub(x: Any, y: Any) -> Any:
+    return x - y
+
+
+def fx_comp(a: Any, one: int) -> Any:
+    return one - a
+
+
+def fx_gt_half(a: Any, one: int) -> Any:
+    return a > (one >> 1)
+
+
+def fx_ge_zero(a: Any) -> Any:
+    return a >= 0
+
+
+def fx_finish(e: Any, shift: int, saturate: bool, frac_bits: int, mode: int, one: int, qmin: int,
+              qmax: int) -> Any:
+    """Instruction shift with one rounding, then ``_sat`` to [0, 1] or the storage clamp."""
+    q = rshift_round(e, frac_bits - shift, mode)
+    if saturate:
+        return clip(q, 0, one)
+    return clip(q, qmin, qmax)
 
 
 def rne(x: NDArray[np.floating]) -> NDArray[np.int64]:
@@ -193,57 +265,57 @@ class R200(NumberModel):
     def from_unit_float(self, x: NDArray[np.float64]) -> Array:
         return self.texcoord(x)
 
-    # -- arithmetic -----------------------------------------------------------------------------
+    # -- arithmetic (each method calls its shared primitive through kernel_call) ---------------
+    def kernel_call(self, name: str, *static: Any) -> KernelCall:
+        one = self.one
+        if name == "source":
+            return fx_source, (source_code(static[0]), one, self.clamp_sources, self.qmin, self.qmax)
+        if name == "finish":
+            shift, saturate = static
+            return fx_finish, (int(shift), bool(saturate), self.frac_bits, ROUNDING_CODES[self.rounding], one,
+                               self.qmin, self.qmax)
+        table: dict[str, KernelCall] = {
+            "lift": (fx_lift, (self.frac_bits,)), "mul": (fx_mul, ()), "add": (fx_add, ()),
+            "sub": (fx_sub, ()), "comp": (fx_comp, (one,)), "gt_half": (fx_gt_half, (one,)),
+            "ge_zero": (fx_ge_zero, ()),
+        }
+        return table[name] if name in table else super().kernel_call(name, *static)
+
     def source(self, x: Array, modifier: str) -> Array:
-        one, half = self.one, self.one >> 1
-        if modifier in ("none", "dz", "dw"):
-            return x
-        if modifier == "neg":
-            r = -x
-        elif modifier == "comp":
-            r = one - x
-        elif modifier == "bias":
-            r = x - half
-        elif modifier == "biasneg":
-            r = half - x
-        elif modifier == "bx2":
-            r = 2 * (x - half)
-        elif modifier == "bx2neg":
-            r = -2 * (x - half)
-        elif modifier == "x2":
-            r = 2 * x
-        elif modifier == "x2neg":
-            r = -2 * x
-        else:
-            raise ValueError(f"unknown source modifier {modifier!r}")
-        return self.clamp_s(r) if self.clamp_sources else r
+        fn, extra = self.kernel_call("source", modifier)
+        return fn(x, *extra)
 
     def lift(self, a: Array) -> Array:
-        return np.asarray(a, dtype=I64) << self.frac_bits
+        fn, extra = self.kernel_call("lift")
+        return fn(np.asarray(a, dtype=I64), *extra)
 
     def mul(self, a: Array, b: Array) -> Array:
-        return np.asarray(a, dtype=I64) * b
+        fn, extra = self.kernel_call("mul")
+        return fn(np.asarray(a, dtype=I64), b, *extra)
 
     def add(self, x: Array, y: Array) -> Array:
-        return x + y
+        fn, extra = self.kernel_call("add")
+        return fn(x, y, *extra)
 
     def sub(self, x: Array, y: Array) -> Array:
-        return x - y
+        fn, extra = self.kernel_call("sub")
+        return fn(x, y, *extra)
 
     def comp(self, a: Array) -> Array:
-        return self.one - a
+        fn, extra = self.kernel_call("comp")
+        return fn(a, *extra)
 
     def gt_half(self, a: Array) -> NDArray[np.bool_]:
-        return np.asarray(a > (self.one >> 1))
+        fn, extra = self.kernel_call("gt_half")
+        return np.asarray(fn(a, *extra))
 
     def ge_zero(self, a: Array) -> NDArray[np.bool_]:
-        return np.asarray(a >= 0)
+        fn, extra = self.kernel_call("ge_zero")
+        return np.asarray(fn(a, *extra))
 
     def finish(self, e: Array, shift: int, saturate: bool) -> Array:
-        q = round_shift(e, self.frac_bits - shift, self.rounding)
-        if saturate:
-            return np.clip(q, 0, self.one)
-        return self.clamp_s(q)
+        fn, extra = self.kernel_call("finish", shift, saturate)
+        return fn(np.asarray(e, dtype=I64), *extra)
 
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
         q = np.clip(r0, 0, self.one)

@@ -13,7 +13,69 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ps14.models.base import Array, NumberModel
+from ps14.models.base import Array, KernelCall, NumberModel, clip, source_code
+
+# -- shared primitives (arrays here, one pixel's float scalars in the compiled engine) -------------
+# Every constant arrives typed in the model's precision (``one``, ``half``, ``two``, bounds), so a
+# float32 kernel never widens to float64 and rounds once per operation, as numpy does.
+
+def fl_source(x: Any, mod: int, one: Any, half: Any, two: Any) -> Any:
+    if mod == 1:
+        return -x
+    if mod == 6:
+        return one - x
+    if mod == 2:
+        return x - half
+    if mod == 3:
+        return -(x - half)
+    if mod == 4:
+        return two * (x - half)
+    if mod == 5:
+        return -(two * (x - half))
+    if mod == 7:
+        return two * x
+    if mod == 8:
+        return -(two * x)
+    return x  # none, _dz, _dw
+
+
+def fl_lift(a: Any) -> Any:
+    return a
+
+
+def fl_mul(a: Any, b: Any) -> Any:
+    return a * b
+
+
+def fl_add(x: Any, y: Any) -> Any:
+    return x + y
+
+
+def fl_sub(x: Any, y: Any) -> Any:
+    return x - y
+
+
+def fl_comp(a: Any, one: Any) -> Any:
+    return one - a
+
+
+def fl_gt_half(a: Any) -> Any:
+    return a > 0.5
+
+
+def fl_ge_zero(a: Any) -> Any:
+    return a >= 0
+
+
+def fl_finish(e: Any, scaled: bool, scale: Any, saturate: bool, zero: Any, one: Any, clamped: bool,
+              lo: Any, hi: Any) -> Any:
+    """Instruction scale (one rounding), then ``_sat`` to [0, 1] or the range clamp (if any)."""
+    d = e * scale if scaled else e
+    if saturate:
+        return clip(d, zero, one)
+    if clamped:
+        return clip(d, lo, hi)
+    return d
 
 
 @dataclass(frozen=True)
@@ -74,56 +136,56 @@ class FloatModel(NumberModel):
     def from_unit_float(self, x: NDArray[np.float64]) -> Array:
         return self._f(x)
 
+    def kernel_call(self, name: str, *static: Any) -> KernelCall:
+        f = self.dtype.type
+        if name == "source":
+            return fl_source, (source_code(static[0]), f(1.0), f(0.5), f(2.0))
+        if name == "finish":
+            shift, saturate = static
+            rc = self.range_clamp
+            return fl_finish, (bool(shift), f(2.0 ** shift), bool(saturate), f(0), f(1), rc is not None,
+                               f(-rc if rc is not None else 0), f(rc if rc is not None else 0))
+        table: dict[str, KernelCall] = {
+            "lift": (fl_lift, ()), "mul": (fl_mul, ()), "add": (fl_add, ()), "sub": (fl_sub, ()),
+            "comp": (fl_comp, (f(1.0),)), "gt_half": (fl_gt_half, ()), "ge_zero": (fl_ge_zero, ()),
+        }
+        return table[name] if name in table else super().kernel_call(name, *static)
+
     def source(self, x: Array, modifier: str) -> Array:
-        one, half, two = self._f(1.0), self._f(0.5), self._f(2.0)
-        if modifier in ("none", "dz", "dw"):
-            return x
-        if modifier == "neg":
-            return -x
-        if modifier == "comp":
-            return one - x
-        if modifier == "bias":
-            return x - half
-        if modifier == "biasneg":
-            return -(x - half)
-        if modifier == "bx2":
-            return two * (x - half)
-        if modifier == "bx2neg":
-            return -(two * (x - half))
-        if modifier == "x2":
-            return two * x
-        if modifier == "x2neg":
-            return -(two * x)
-        raise ValueError(f"unknown source modifier {modifier!r}")
+        fn, extra = self.kernel_call("source", modifier)
+        return fn(x, *extra)
 
     def lift(self, a: Array) -> Array:
-        return self._f(a)
+        fn, extra = self.kernel_call("lift")
+        return fn(self._f(a), *extra)
 
     def mul(self, a: Array, b: Array) -> Array:
-        return self._f(a) * self._f(b)
+        fn, extra = self.kernel_call("mul")
+        return fn(self._f(a), self._f(b), *extra)
 
     def add(self, x: Array, y: Array) -> Array:
-        return x + y
+        fn, extra = self.kernel_call("add")
+        return fn(x, y, *extra)
 
     def sub(self, x: Array, y: Array) -> Array:
-        return x - y
+        fn, extra = self.kernel_call("sub")
+        return fn(x, y, *extra)
 
     def comp(self, a: Array) -> Array:
-        return self._f(1.0) - a
+        fn, extra = self.kernel_call("comp")
+        return fn(a, *extra)
 
     def gt_half(self, a: Array) -> NDArray[np.bool_]:
-        return np.asarray(a > 0.5)
+        fn, extra = self.kernel_call("gt_half")
+        return np.asarray(fn(a, *extra))
 
     def ge_zero(self, a: Array) -> NDArray[np.bool_]:
-        return np.asarray(a >= 0)
+        fn, extra = self.kernel_call("ge_zero")
+        return np.asarray(fn(a, *extra))
 
     def finish(self, e: Array, shift: int, saturate: bool) -> Array:
-        d = self._f(e) * self._f(2.0 ** shift) if shift else self._f(e)
-        if saturate:
-            return np.clip(d, 0, 1).astype(self.dtype)
-        if self.range_clamp is not None:
-            return np.clip(d, -self.range_clamp, self.range_clamp).astype(self.dtype)
-        return d
+        fn, extra = self.kernel_call("finish", shift, saturate)
+        return np.asarray(fn(self._f(e), *extra), dtype=self.dtype)
 
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
         # NaN (from inf - inf in an unclamped model) reads as 0 at the framebuffer.

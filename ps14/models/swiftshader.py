@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.isa import OpEnv, rg_result
-from ps14.models.base import Array
+from ps14.models.base import Array, KernelCall, clip, source_code
 from ps14.models.fixed import R200, expand_unorm8
 
 I64 = np.int64
@@ -24,12 +24,68 @@ S16_MIN, S16_MAX = -0x8000, 0x7FFF
 
 def sat16(x: Array) -> Array:
     """Signed 16-bit saturation (``paddsw``/``psubsw``)."""
-    return np.clip(x, S16_MIN, S16_MAX)
+    return clip(x, S16_MIN, S16_MAX)
 
 
 def wrap16(x: Array) -> Array:
     """Plain 16-bit wrap-around (what a 16-bit negate of -0x8000 gives)."""
-    return ((np.asarray(x, dtype=I64) + 0x8000) & 0xFFFF) - 0x8000
+    return ((x + 0x8000) & 0xFFFF) - 0x8000
+
+
+# -- shared primitives (arrays here, one pixel's int64 scalars in the compiled engine) ------------
+
+def sw_source(x: Any, mod: int) -> Any:
+    """SwiftShader's source modifiers (``mod`` a D3DSPSM code), 16-bit saturating or wrapping."""
+    if mod == 1:
+        return wrap16(-x)
+    if mod == 2:
+        return sat16(x - 0x0800)
+    if mod == 3:
+        return sat16(0x0800 - x)
+    if mod == 6:
+        return sat16(0x1000 - x)
+    if mod == 7:
+        return sat16(2 * x)
+    if mod == 8:
+        return wrap16(-sat16(2 * x))
+    if mod == 4:
+        return sat16(2 * sat16(x - 0x0800))
+    if mod == 5:
+        return sat16(2 * sat16(0x0800 - x))
+    return x  # none, _dz, _dw
+
+
+def sw_lift(a: Any) -> Any:
+    return a
+
+
+def sw_mul(a: Any, b: Any) -> Any:
+    # MulHigh, then four AddSat doublings; saturating each doubling equals saturating x16.
+    return sat16((a * b >> 16) * 16)
+
+
+def sw_add(x: Any, y: Any) -> Any:
+    return sat16(x + y)
+
+
+def sw_sub(x: Any, y: Any) -> Any:
+    return sat16(x - y)
+
+
+def sw_comp(a: Any) -> Any:
+    return sat16(0x1000 - a)
+
+
+def sw_bem_term(x: Any, k: Any) -> Any:
+    """One bem product: ``MulHigh(x, M) << 4``, saturated."""
+    return sat16((x * k >> 16) << 4)
+
+
+def sw_finish(e: Any, shift: int, saturate: bool) -> Any:
+    d = sat16(e << shift) if shift > 0 else (e >> -shift)
+    if saturate:
+        return clip(d, 0, 0x1000)
+    return d
 
 
 @dataclass(frozen=True)
@@ -89,54 +145,31 @@ class SwiftShader(R200):
     def coord(self, x: Array) -> NDArray[np.float64]:
         return (np.asarray(x, dtype=np.float32) * np.float32(1.0 / 0x0FFE)).astype(np.float64)
 
-    # -- arithmetic -----------------------------------------------------------------------------
-    def source(self, x: Array, modifier: str) -> Array:
-        if modifier in ("none", "dz", "dw"):
-            return x
-        if modifier == "neg":
-            return wrap16(-x)
-        if modifier == "bias":
-            return sat16(x - 0x0800)
-        if modifier == "biasneg":
-            return sat16(0x0800 - x)
-        if modifier == "comp":
-            return sat16(0x1000 - x)
-        if modifier == "x2":
-            return sat16(2 * x)
-        if modifier == "x2neg":
-            return wrap16(-sat16(2 * x))
-        if modifier == "bx2":
-            d = sat16(x - 0x0800)
-            return sat16(2 * d)
-        if modifier == "bx2neg":
-            d = sat16(0x0800 - x)
-            return sat16(2 * d)
-        raise ValueError(f"unknown source modifier {modifier!r}")
+    # -- arithmetic (each method calls its shared primitive through kernel_call) ---------------
+    def kernel_call(self, name: str, *static: Any) -> KernelCall:
+        if name == "source":
+            return sw_source, (source_code(static[0]),)
+        if name == "finish":
+            return sw_finish, (int(static[0]), bool(static[1]))
+        table: dict[str, KernelCall] = {
+            "lift": (sw_lift, ()), "mul": (sw_mul, ()), "add": (sw_add, ()), "sub": (sw_sub, ()),
+            "comp": (sw_comp, ()), "bem_term": (sw_bem_term, ()),
+        }
+        return table[name] if name in table else super().kernel_call(name, *static)
 
     def lift(self, a: Array) -> Array:
         return np.asarray(a, dtype=I64)
 
-    def mul(self, a: Array, b: Array) -> Array:
-        # MulHigh, then four AddSat doublings; saturating each doubling equals saturating x16.
-        return sat16((np.asarray(a, dtype=I64) * b >> 16) * 16)
+    def source(self, x: Array, modifier: str) -> Array:
+        fn, extra = self.kernel_call("source", modifier)
+        return fn(np.asarray(x, dtype=I64), *extra)
 
-    def add(self, x: Array, y: Array) -> Array:
-        return sat16(x + y)
-
-    def sub(self, x: Array, y: Array) -> Array:
-        return sat16(x - y)
-
-    def comp(self, a: Array) -> Array:
-        return sat16(0x1000 - a)
+    def bem_term(self, x: Array, k: Array) -> Array:
+        fn, extra = self.kernel_call("bem_term")
+        return fn(np.asarray(x, dtype=I64), k, *extra)
 
     def override(self, opcode: str) -> Any:
         return {"lrp": _sw_lrp, "bem": _sw_bem}.get(opcode)
-
-    def finish(self, e: Array, shift: int, saturate: bool) -> Array:
-        d = sat16(e << shift) if shift > 0 else (e >> -shift)
-        if saturate:
-            d = np.clip(d, 0, 0x1000)
-        return d
 
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
         x16 = np.clip(r0, 0, 0x0FFF) << 4
@@ -157,9 +190,6 @@ def _sw_bem(m: SwiftShader, s: list[Array], env: OpEnv) -> Array:
     assert env.bump is not None
     m00, m01, m10, m11 = env.bump
 
-    def term(x: Array, k: Array) -> Array:
-        return sat16((np.asarray(x, dtype=I64) * k >> 16) << 4)
-
-    r = m.add(m.add(term(b[..., 0], m00), term(b[..., 1], m10)), a[..., 0])
-    g = m.add(m.add(term(b[..., 0], m01), term(b[..., 1], m11)), a[..., 1])
+    r = m.add(m.add(m.bem_term(b[..., 0], m00), m.bem_term(b[..., 1], m10)), a[..., 0])
+    g = m.add(m.add(m.bem_term(b[..., 0], m01), m.bem_term(b[..., 1], m11)), a[..., 1])
     return rg_result(r, g)

@@ -1,0 +1,72 @@
+"""Compiled engine speed: the chapter listing at 1024x1024 with bilinear filtering, numpy vs compiled.
+
+Run:  .venv/bin/python benchmarks/bench_compiled.py [--size 1024] [--repeat 3]
+
+Textures as benchmarks/bench_engines.py: 256x256 2-D maps (the normal map point-sampled, the base
+map bilinear) and 32x32 cube maps (bilinear). Prints a markdown table (ms per frame of each engine,
+their ratio, the one-off compile time of the compiled engine in this process and whether both
+engines agreed bit for bit) with the command line at the top. The compile column is near zero when
+numba's disk cache already holds the kernels.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import bench_engines as be  # noqa: E402
+
+import ps14  # noqa: E402
+
+
+def timed(fn: Callable[[], object], repeat: int) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--size", type=int, default=1024)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    import numba
+
+    print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
+          f"numpy {np.__version__}, numba {numba.__version__} ({numba.get_num_threads()} threads)\n")
+    print("| listing | profile | numpy ms/frame | compiled ms/frame | speed-up | compile s | same bits |")
+    print("|---|---|---:|---:|---:|---:|---|")
+    inputs = be.scene_inputs(args.size)
+    listings = {"chapter (bilinear)": (be.CHAPTER, True), "arithmetic only": (be.ARITH, False)}
+    for name, (text, linear) in listings.items():
+        tex = be.textures(linear)
+        for profile in ps14.MODELS:
+            t0 = time.perf_counter()
+            first = ps14.run(text, inputs, textures=tex, profile=profile, engine="compiled")
+            compile_s = time.perf_counter() - t0
+            fast = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
+                                          engine="compiled"), args.repeat)
+            compile_s = max(0.0, compile_s - fast)
+            slow_res = ps14.run(text, inputs, textures=tex, profile=profile, engine="numpy")
+            slow = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
+                                          engine="numpy"), args.repeat)
+            print(f"| {name} | {profile} | {slow * 1e3:.0f} | {fast * 1e3:.0f} | {slow / fast:.1f} | "
+                  f"{compile_s:.1f} | {'yes' if first.same_bits(slow_res) else 'NO'} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
