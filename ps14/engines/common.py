@@ -27,9 +27,19 @@ from ps14.tree import Dest, Instruction, Source
 #: vertex pipeline fills missing texture coordinates (spec 12.11, texcoord docs [M-texcoord]);
 #: colours take the same rule (alpha 1).
 INPUT_DEFAULT = (0.0, 0.0, 0.0, 1.0)
-#: Coordinates handed to a sampler are finite: NaN reads as 0 and infinities as +-2**20, a value
-#: far outside every texture yet exact in float64 addressing maths.
+#: Texture coordinates are finite everywhere past the input: a NaN interpolant reads as 0 and
+#: anything beyond +-2**20 (infinities included) as +-2**20, a value far outside every texture
+#: yet exact in float64 addressing maths. Float models' registers used as coordinates get the
+#: same treatment.
 COORD_LIMIT = float(2 ** 20)
+
+
+def texcoord_input(a: NDArray[Any]) -> NDArray[np.float64]:
+    """Interpolated texture coordinates as the machine holds them: float32 precision (the
+    interpolators' on every implementation), widened to float64, made finite (:data:`COORD_LIMIT`)."""
+    x = np.asarray(a, dtype=np.float32).astype(np.float64)
+    np.nan_to_num(x, copy=False, nan=0.0, posinf=COORD_LIMIT, neginf=-COORD_LIMIT)
+    return np.clip(x, -COORD_LIMIT, COORD_LIMIT, out=x)
 
 
 @dataclass
@@ -157,11 +167,11 @@ def arith_value(model: NumberModel, instr: Instruction, state: MachineState) -> 
 def write_dest(target: Array, dest: Dest, value: Array) -> None:
     """Write ``value`` into a register's (*P, 4) array through the mask.
 
-    ``value``'s last axis holds the masked components, or 1 (replicated), or all four (a texture
-    result, of which the masked ones are taken).
+    ``value``'s last axis holds the masked components, or 1 (replicated), or components 0..k-1
+    of which the masked ones are taken (a texture result: texld's four, texcrd's x, y, z).
     """
     comps = list(dest.components)
-    if len(comps) < 4 and np.shape(value)[-1] == 4:
+    if np.shape(value)[-1] not in (len(comps), 1):
         value = value[..., comps]
     first = comps[0]
     if comps == list(range(first, first + len(comps))):
@@ -184,21 +194,27 @@ def texture_coords(model: NumberModel, state: MachineState, src: Source) -> NDAr
     ``_dz`` by z (the third coordinate is then 1, as the divide makes it).
     """
     raw = state.file(src.reg.file)[src.reg.index]
-    x = raw.astype(np.float64) if src.reg.file == "t" else model.coord(raw)
-    third = 3 if src.swizzle == isa.SEL_XYW else 2
-    xyz = np.stack([x[..., 0], x[..., 1], x[..., third]], axis=-1)
+    # t# inputs are finite already (texcoord_input); so are fixed-point registers, always small.
+    finite = src.reg.file == "t" or model.kind == "fixed"
+    x = raw if src.reg.file == "t" else model.coord(raw)
     if src.modifier in ("dz", "dw"):
         d = x[..., 2] if src.modifier == "dz" else x[..., 3]
-        xyz = np.stack([_divide(xyz[..., 0], d), _divide(xyz[..., 1], d), np.ones_like(d)], axis=-1)
+        xyz = np.stack([_divide(x[..., 0], d), _divide(x[..., 1], d), np.ones_like(d)], axis=-1)
+        finite = finite and model.kind == "fixed"  # x/d of finite floats can overflow
+    elif src.swizzle == isa.SEL_XYW:
+        xyz = x[..., [0, 1, 3]]
+    else:
+        xyz = x[..., :3]  # a view: callers only read coordinates
+    if finite:
+        return xyz
     return np.clip(np.nan_to_num(xyz, nan=0.0, posinf=COORD_LIMIT, neginf=-COORD_LIMIT),
                    -COORD_LIMIT, COORD_LIMIT)
 
 
 def texcrd_value(model: NumberModel, state: MachineState, src: Source) -> Array:
-    """texcrd's (*P, 4) register value: the coordinates converted by the model; w is 0 (unset)."""
-    xyz = texture_coords(model, state, src)
-    q = model.texcoord(xyz)
-    return np.concatenate([q, np.zeros_like(q[..., :1])], axis=-1)
+    """texcrd's (*P, 3) x, y, z register values: the coordinates converted by the model (texcrd
+    never writes w, which stays unset)."""
+    return model.texcoord(texture_coords(model, state, src))
 
 
 def kill_mask(model: NumberModel, state: MachineState, reg_file: str, index: int) -> NDArray[np.bool_]:

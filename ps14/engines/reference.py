@@ -21,6 +21,7 @@ from ps14.engines.common import (
     arith_value,
     depth_value,
     kill_mask,
+    texcoord_input,
     texcrd_value,
     texture_coords,
     write_dest,
@@ -68,7 +69,7 @@ def _pixel_state(job: Job, idx: tuple[int, ...]) -> MachineState:
     v: list[Any] = [None] * 2
     for name, arr in job.inputs.items():
         if name[0] == "t":
-            t[int(name[1])] = np.asarray(arr[idx], dtype=np.float32).astype(np.float64)
+            t[int(name[1])] = texcoord_input(arr[idx])
         else:
             v[int(name[1])] = model.color(arr[idx])
     r = model.zeros((6, 4))

@@ -18,6 +18,7 @@ from ps14.engines.common import (
     arith_value,
     depth_value,
     kill_mask,
+    texcoord_input,
     texcrd_value,
     texture_coords,
     write_dest,
@@ -98,7 +99,7 @@ def new_state(job: Job, index: tuple[slice, ...] | tuple[Any, ...], flat: bool) 
     for name, arr in job.inputs.items():
         if name[0] == "t":
             # Texture coordinates are float32 interpolants on every implementation.
-            t[int(name[1])] = np.broadcast_to(pick(arr), pshape + (4,)).astype(np.float32).astype(np.float64)
+            t[int(name[1])] = texcoord_input(np.broadcast_to(pick(arr), pshape + (4,)))
         else:
             v[int(name[1])] = model.color(np.broadcast_to(pick(arr), pshape + (4,)))
     r = model.zeros((6, *pshape, 4))

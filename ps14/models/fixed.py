@@ -226,9 +226,11 @@ class R200(NumberModel):
             span = 1 << (self.frac_bits + 4)
             q = rne(np.nan_to_num(scaled, nan=0.0, posinf=0.0, neginf=0.0) % span)
             return np.where(q > self.qmax, q - span, q)
-        # NaN reads as 0 and infinities saturate, so no input can make the fixed path undefined.
-        scaled = np.nan_to_num(scaled, nan=0.0, posinf=self.qmax, neginf=self.qmin)
-        return self.clamp_s(rne(np.clip(scaled, self.qmin, self.qmax)))
+        # Saturate (infinities too); NaN reads as 0, so no input makes the fixed path undefined.
+        np.clip(scaled, self.qmin, self.qmax, out=scaled)
+        if np.isnan(scaled).any():
+            scaled = np.nan_to_num(scaled, nan=0.0)
+        return rne(scaled)
 
     def color(self, v: NDArray[np.float64]) -> Array:
         x = np.clip(np.nan_to_num(np.asarray(v, dtype=np.float64), nan=0.0), 0.0, 1.0)
