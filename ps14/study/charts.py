@@ -1,0 +1,241 @@
+"""Charts of the study (matplotlib, Agg backend), each written as PNG and SVG.
+
+- ``pareto``: colour error against cost per frame, one point per method, the Pareto front marked.
+- ``face_size``: diffuse and specular error against cube face size (the chapter's "32x32 is enough").
+- ``lights_cost``: cost and error against the number of lights, cube map against multipass, crossover.
+- ``sweep_<name>``: one chart per stability sweep, thresholds dashed, boundaries marked.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ps14.study.runner import CostPoint, MethodResult
+    from ps14.study.sweeps import SweepResult
+
+MODEL_MARKERS = {"r200": "o", "swiftshader": "s", "float32": "^", "ideal": "D"}
+MODEL_STYLES = {"r200": "-", "swiftshader": "--", "float32": "-.", "ideal": ":"}
+SOURCE_COLOURS = {"float": "tab:blue", "hardware": "tab:orange", "sh9": "tab:green", "sh25": "tab:red",
+                  "brute": "tab:purple"}
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only: never open a window, works without a display
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig: Any, out: Path, name: str) -> None:
+    fig.savefig(out / f"{name}.png", dpi=110, bbox_inches="tight")
+    fig.savefig(out / f"{name}.svg", bbox_inches="tight")
+    _plt().close(fig)
+
+
+#: The error each scene's Pareto panel ranks by: the final colour for the lights scene; the diffuse term
+#: for the probe scene, whose colour error is the same clipped sun in the 8-bit reflection map for every
+#: method (the reflection map is the probe itself).
+PARETO_TERM = {"lights": "color", "probe": "diffuse"}
+
+
+def pareto_chart(out: Path, methods: Sequence[MethodResult]) -> None:
+    """Error p99 (:data:`PARETO_TERM`) against (diffuse-map build + frame) time, per scene, front labelled."""
+    from matplotlib.lines import Line2D
+
+    from ps14.study.runner import pareto_front
+
+    plt = _plt()
+    scenes = [s for s in ("lights", "probe") if any(m.scene == s for m in methods)]
+    fig, axes = plt.subplots(1, len(scenes), figsize=(7.5 * len(scenes), 6.2), squeeze=False)
+    for ax, scene in zip(axes[0], scenes, strict=True):
+        ms = [m for m in methods if m.scene == scene]
+        term = PARETO_TERM[scene]
+        for m in ms:
+            colour = SOURCE_COLOURS.get(m.source, "grey")
+            face = colour if m.filter == "linear" else "none"
+            if m.engine != "numpy":
+                ax.scatter(m.total_s * 1e3, m.errors[term].p99, marker="x", color="black", s=40, zorder=3)
+                continue
+            ax.scatter(m.total_s * 1e3, m.errors[term].p99, marker=MODEL_MARKERS.get(m.model, "o"),
+                       facecolors=face, edgecolors=colour, s=28, alpha=0.75, linewidths=0.9)
+        numpy_ms = [m for m in ms if m.engine == "numpy"]
+        times = [m.total_s * 1e3 for m in numpy_ms]
+        errs = [m.errors[term].p99 for m in numpy_ms]
+        front = pareto_front(times, errs)
+        fx = [times[i] for i in front]
+        fy = [errs[i] for i in front]
+        ax.step(fx + [max(times) * 1.5], fy + [fy[-1]], where="post", color="black", lw=1.4, zorder=4)
+        ax.scatter(fx, fy, s=90, facecolors="none", edgecolors="black", linewidths=1.6, zorder=5)
+        for k, i in enumerate(front):
+            m = numpy_ms[i]
+            ax.annotate(f"{m.model} {m.source} {m.size} {m.filter}", (times[i], errs[i]), fontsize=7,
+                        xytext=(6, 4 + 7 * (k % 2)), textcoords="offset points", zorder=6)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("time per frame: diffuse-map build + render (ms, log)")
+        what = "final colour" if term == "color" else "diffuse term"
+        ax.set_ylabel(f"{what} error, 99th percentile (8-bit steps, log)")
+        frame = ms[0].pixels
+        ax.set_title(f"{scene} scene ({frame} object pixels): error against cost")
+        ax.grid(True, which="both", alpha=0.3)
+    handles = [Line2D([], [], ls="", marker="o", color=c, label=f"source {s}") for s, c in SOURCE_COLOURS.items()]
+    handles += [Line2D([], [], ls="", marker=mk, color="grey", mfc="none", label=f"model {n}")
+                for n, mk in MODEL_MARKERS.items()]
+    handles += [Line2D([], [], ls="", marker="o", color="grey", label="filled: linear, hollow: point"),
+                Line2D([], [], ls="", marker="x", color="black", label="reference engine (rate x frame)"),
+                Line2D([], [], color="black", lw=1.4, marker="o", mfc="none", label="Pareto front")]
+    fig.legend(handles=handles, loc="lower center", ncol=6, fontsize=8, frameon=False, bbox_to_anchor=(0.5, -0.06))
+    _save(fig, out, "pareto")
+
+
+def face_size_chart(out: Path, methods: Sequence[MethodResult], model: str = "r200") -> None:
+    """Diffuse p99, diffuse max and specular p99 against face size, per source and filter (one model)."""
+    plt = _plt()
+    panels = [("diffuse", "p99", "diffuse term, 99th percentile"), ("diffuse", "max", "diffuse term, maximum"),
+              ("specular", "p99", "specular term (lights scene), 99th percentile")]
+    fig, axes = plt.subplots(1, 3, figsize=(17, 5.2))
+    ms = [m for m in methods if m.model == model and m.engine == "numpy"]
+    sizes = sorted({m.size for m in ms})
+    for ax, (term, stat, title) in zip(axes, panels, strict=True):
+        for scene in ("lights", "probe"):
+            if term == "specular" and scene == "probe":
+                continue  # the probe's reflection map is the probe itself, whatever the diffuse face size
+            for source in sorted({m.source for m in ms if m.scene == scene}):
+                for filt, ls in (("linear", "-"), ("point", "--")):
+                    pts = sorted((m.size, getattr(m.errors[term], stat)) for m in ms
+                                 if (m.scene, m.source, m.filter) == (scene, source, filt))
+                    if not pts:
+                        continue
+                    ax.plot([p[0] for p in pts], [p[1] for p in pts], ls, marker="o", ms=3.5,
+                            color=SOURCE_COLOURS.get(source, "grey"), alpha=0.9 if scene == "lights" else 0.6,
+                            lw=1.6 if scene == "lights" else 1.0, label=f"{scene}: {source}, {filt}")
+        ax.axvline(32, color="black", lw=1, ls=":")
+        ax.text(32, 0.98, " 32x32 (chapter)", transform=ax.get_xaxis_transform(), fontsize=8, va="top")
+        ax.axhline(1.0, color="grey", lw=1, ls=":")
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("log")
+        ax.set_xticks(sizes, [str(s) for s in sizes])
+        ax.set_xlabel("cube face size (texels per edge, log2)")
+        ax.set_ylabel("error (8-bit steps, log)")
+        ax.set_title(f"{title} [{model}]", fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=2, loc="upper right")
+    _save(fig, out, "face_size")
+
+
+def lights_cost_chart(out: Path, cost: Sequence[CostPoint], cross: float | None) -> None:
+    """Cost per frame and diffuse error against the number of lights: cube map against multipass."""
+    plt = _plt()
+    n = [p.lights for p in cost]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(13, 5))
+    a1.plot(n, [p.cube_s * 1e3 for p in cost], "o-", color="tab:orange", label="cube map: build 32x32 map + 1 render")
+    a1.plot(n, [p.cube_build_s * 1e3 for p in cost], ":", color="tab:orange", label="  of which map build")
+    measured = [p for p in cost if p.passes_measured == p.lights]
+    extra = [p for p in cost if p.passes_measured != p.lights]
+    a1.plot([p.lights for p in measured], [p.multipass_s * 1e3 for p in measured], "s-", color="tab:blue",
+            label="multipass: N dot3 passes + 8-bit blend")
+    if extra:
+        last = measured[-1:] + extra
+        a1.plot([p.lights for p in last], [p.multipass_s * 1e3 for p in last], "s--", color="tab:blue", mfc="none",
+                label="multipass, extrapolated from the passes run")
+    if cross is not None:
+        a1.axvline(cross, color="black", ls="--", lw=1)
+        a1.text(cross, 0.97, f"  crossover at N = {cross:.2g}", transform=a1.get_xaxis_transform(), fontsize=9,
+                va="top")
+    a1.set_xscale("log")
+    a1.set_yscale("log")
+    a1.set_xlabel("number of lights N (log)")
+    a1.set_ylabel("time per frame (ms, log)")
+    a1.set_title("cost against the number of lights (r200, numpy engine)")
+    a1.grid(True, which="both", alpha=0.3)
+    a1.legend(fontsize=8, loc="lower right")
+    a2.plot(n, [p.cube_p99 for p in cost], "o-", color="tab:orange", label="cube map (8-bit accumulated)")
+    a2.plot(n, [p.multipass_p99 for p in cost], "s-", color="tab:blue", label="multipass (8-bit framebuffer)")
+    a2.set_xscale("log")
+    a2.set_xlabel("number of lights N (log), total light colour fixed")
+    a2.set_ylabel("diffuse error, 99th percentile (8-bit steps)")
+    a2.set_title("accuracy: dim lights vanish in 8-bit per-light passes")
+    a2.grid(True, which="both", alpha=0.3)
+    a2.legend(fontsize=8)
+    _save(fig, out, "lights_cost")
+
+
+def _split(series: str, name: str) -> tuple[str, str]:
+    """(panel, line) names of a sweep series: the last word picks the panel for multi-word series."""
+    words = series.split()
+    if len(words) == 1:
+        return "", series
+    return words[-1], " ".join(words[:-1])
+
+
+SEAM_SHOWN = ("r200", "swiftshader")
+
+
+def sweep_chart(out: Path, res: SweepResult) -> None:
+    """One chart for one sweep: a panel per series group, thresholds dashed, boundaries marked."""
+    plt = _plt()
+    series = dict(res.series)
+    if res.name == "cube_seam":  # float32 and ideal coincide with r200 here; keep the chart legible
+        series = {k: v for k, v in series.items() if k.split()[0] in SEAM_SHOWN}
+    panels: dict[str, list[str]] = {}
+    for s in series:
+        panels.setdefault(_split(s, res.name)[0], []).append(s)
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.8 * len(panels), 4.8), squeeze=False)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, (panel, names) in zip(axes[0], panels.items(), strict=True):
+        for k, s in enumerate(names):
+            line = _split(s, res.name)[1]
+            model = line.split()[0]
+            colour = colours[k % len(colours)]
+            xs = [x for x, y in zip(res.values, series[s], strict=True) if not math.isnan(y)]
+            ys = [y for y in series[s] if not math.isnan(y)]
+            ax.plot(xs, ys, MODEL_STYLES.get(model, "-"), marker=".", color=colour, label=line, lw=1.4)
+            th = res.thresholds.get(s)
+            key = s.replace(" ", ":") if res.name != "eye_scale" else s
+            bvals = [res.boundaries.get(key)] if res.name != "eye_scale" else [
+                res.boundaries.get(f"{s}:high"), res.boundaries.get(f"{s}:low")]
+            if th is not None and res.name not in ("sh_ringing", "cube_seam"):
+                ax.axhline(th, color=colour, lw=0.8, ls=(0, (4, 4)), alpha=0.7)
+            for b in bvals:
+                if b is not None and th is not None and res.name != "cube_seam":
+                    ax.plot([b], [-th if res.name == "sh_ringing" else th], marker="v", ms=9, color=colour,
+                            mec="black", zorder=5)
+        if res.name == "cube_seam":
+            ax.axhline(res.thresholds[names[0]], color="black", lw=0.9, ls="--", label="threshold")
+            ax.axvline(0, color="grey", lw=0.8)
+        if res.name == "sh_ringing" and panel == "min":
+            ax.axhline(0, color="black", lw=0.9, ls="--", label="zero (negative lobes below)")
+        if res.log_x:
+            ax.set_xscale("log")
+        if res.name not in ("sh_ringing", "cube_seam", "flat_texel"):
+            ax.set_yscale("log")
+        ax.set_xlabel(res.parameter)
+        ylabel = res.metric
+        if res.name == "sh_ringing":
+            ylabel = ("map minimum / brute-force peak" if panel == "min"
+                      else "max |SH - brute force| / brute-force peak")
+        ax.set_ylabel(ylabel)
+        ax.set_title(f"{res.name}" + (f": {panel}" if panel else ""), fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{res.name}: dashed = threshold per series, triangle = measured boundary", fontsize=10, y=1.01)
+    _save(fig, out, f"sweep_{res.name}")
+
+
+def write_all(out: Path, methods: Sequence[MethodResult], cost: Sequence[CostPoint],
+              sweeps: dict[str, SweepResult], cross: float | None) -> None:
+    """Every chart of the study into ``out``."""
+    pareto_chart(out, methods)
+    face_size_chart(out, methods)
+    lights_cost_chart(out, cost, cross)
+    for res in sweeps.values():
+        sweep_chart(out, res)
+
+
+__all__ = ["face_size_chart", "lights_cost_chart", "pareto_chart", "sweep_chart", "write_all"]
