@@ -283,12 +283,13 @@ def render_terms(listing: str | Shader | Plan, scene: ChapterScene, profile: str
 
 def render_inputs(listing: str | Shader | Plan, scene: ChapterScene, profile: str = "r200",
                   engine: EngineName = "numpy", *, textures: Mapping[int, Any] | None = None,
-                  inputs: Mapping[str, Any] | None = None, constants: Mapping[str, Any] | None = None) -> Frame:
+                  inputs: Mapping[str, Any] | None = None, constants: Mapping[str, Any] | None = None,
+                  bump: Mapping[int, Any] | None = None) -> Frame:
     """:func:`render` on the scene, or with ``inputs`` (e.g. from :func:`ps14.scenes.load_inputs`)
     run as given: no background, every pixel shaded unless killed."""
     if inputs is None:
-        return render(listing, scene, profile, engine, textures=textures, constants=constants)
-    result = run(listing, inputs, constants, textures, None, profile, engine)
+        return render(listing, scene, profile, engine, textures=textures, constants=constants, bump=bump)
+    result = run(listing, inputs, constants, textures, bump, profile, engine)
     return composite(result)
 
 

@@ -85,6 +85,18 @@ def parse_constants(items: Iterable[str] | None) -> dict[str, tuple[float, ...]]
     return out
 
 
+def parse_bump(items: Iterable[str] | None) -> dict[int, tuple[float, ...]]:
+    """Repeated ``--bump STAGE=M00,M01,M10,M11`` -> ``{stage: matrix}`` (bem's D3DTSS_BUMPENVMATxx)."""
+    out: dict[int, tuple[float, ...]] = {}
+    for item in items or ():
+        key, value = split_assignment(item, "--bump", "STAGE=M00,M01,M10,M11 such as 1=0.5,0,0,0.5")
+        vec = parse_vector(value, f"--bump {item}")
+        if len(vec) != 4:
+            raise InputError(f"--bump {item}: give the four matrix entries M00,M01,M10,M11")
+        out[parse_stage(key, f"--bump {item}")] = vec
+    return out
+
+
 def parse_samplers(items: Iterable[str] | None) -> dict[int, str]:
     """Repeated ``--sampler STAGE=SETTINGS`` -> ``{stage: settings}``, each checked by parsing it once."""
     from ps14.textures.texture import SamplerState
@@ -118,6 +130,8 @@ def add_binding_options(p: argparse.ArgumentParser, constants: bool = True) -> N
                    help="bind a cube map file (DDS cube, cross, strip, lat-long, ...) to a stage; repeatable")
     p.add_argument("--sampler", action="append", metavar="STAGE=SETTINGS",
                    help="sampler state of a stage, e.g. 0=filter:point,address:clamp,mip:none; repeatable")
+    p.add_argument("--bump", action="append", metavar="STAGE=M00,M01,M10,M11",
+                   help="bump-environment matrix of a stage, for bem (default all 0); repeatable")
     if constants:
         p.add_argument("--const", action="append", metavar="cN=R,G,B,A",
                        help="a runtime constant (a def in the listing overrides it); repeatable")

@@ -66,6 +66,7 @@ def _check_ext(path: str, allowed: tuple[str, ...], option: str) -> None:
 def run(args: argparse.Namespace) -> int:
     from ps14.cli.bindings import (
         bind_textures,
+        parse_bump,
         parse_constants,
         parse_files,
         parse_samplers,
@@ -85,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
     tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
     samplers = parse_samplers(args.sampler)
     constants = parse_constants(args.const)
+    bump = parse_bump(args.bump)
     stem = os.path.splitext(os.path.basename(args.program))[0]
     out = args.out or os.path.join("out", "run", f"{stem}.png")
     _check_ext(out, EIGHT_BIT, "-o")
@@ -106,7 +108,8 @@ def run(args: argparse.Namespace) -> int:
     source = shader.program.source
     textures = bind_textures(source, p.stages, scene, tex, cube, samplers)
     t = time.perf_counter()
-    frame = render_inputs(p, scene, args.profile, args.engine, textures=textures, inputs=regs, constants=constants)
+    frame = render_inputs(p, scene, args.profile, args.engine, textures=textures, inputs=regs, constants=constants,
+                          bump=bump)
     seconds = time.perf_counter() - t
     written = write_outputs(frame, paths)
     h, w = frame.rgba8.shape[:2]

@@ -42,7 +42,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ps14.cli.bindings import bind_textures, parse_files, parse_pixel, parse_samplers, parse_size
+    from ps14.cli.bindings import bind_textures, parse_bump, parse_files, parse_pixel, parse_samplers, parse_size
     from ps14.diagnostics import InputError
     from ps14.program import plan
     from ps14.shader import load_shader
@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
         if args.tex or args.cube or args.sampler:
             raise InputError("--tex, --cube and --sampler apply to scene traces (--scene/--pixel/--html)")
         shader = load_shader(args.program)
-        print(trace(shader, profiles=profiles, **regs).table())  # type: ignore[arg-type]
+        print(trace(shader, profiles=profiles, bump=parse_bump(args.bump), **regs).table())  # type: ignore[arg-type]
         return 0
 
     # A pixel of a scene frame: the scene gives t0-t5 and v0-v1; constants and initial temporaries
@@ -74,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
                          f"y 0-{height - 1})")
     tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
     samplers = parse_samplers(args.sampler)
+    bump = parse_bump(args.bump)
     for name in profiles:
         from ps14.models import get_model
 
@@ -91,8 +92,8 @@ def run(args: argparse.Namespace) -> int:
         where = "on the object" if inputs.mask[pixel[1], pixel[0]] else "off the object (the frame shows background)"
         print(f"{args.program}: pixel ({pixel[0]}, {pixel[1]}) of the {scene.kind} {width}x{height} frame, {where}")
         named = {**consts, **temps}
-        print(trace(p, profiles=profiles, textures=textures, inputs=dict(inputs), pixel=pixel,
-                    **named).table())  # type: ignore[arg-type]
+        print(trace(p, profiles=profiles, textures=textures, bump=bump, inputs=dict(inputs), pixel=pixel,
+                    **named).table())
     if args.html:
         if temps:
             raise InputError(f"--{sorted(temps)[0]}: initial temporaries are for --pixel traces, not --html pages")
