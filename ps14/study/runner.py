@@ -237,13 +237,25 @@ def probe_diffuse(source: str, env: F64, size: int) -> NDArray[np.uint8]:
     return to_unorm8(faces)[0]
 
 
+def probe_path(name: str = PROBE_NAME) -> Path:
+    """A probe by name: the copy shipped in ``ps14/data`` (courtyard), else the project's shared
+    probes folder (``$PS14_SHARED/data/probes`` or ``../shared`` beside the checkout)."""
+    import os
+    from importlib import resources
+
+    shipped = Path(str(resources.files("ps14").joinpath("data", f"{name}.exr")))
+    if shipped.exists():
+        return shipped
+    shared = Path(os.environ.get("PS14_SHARED", Path(__file__).resolve().parents[3] / "shared"))
+    return shared / "data" / "probes" / f"{name}.exr"
+
+
 def load_probe(name: str = PROBE_NAME, face: int = PROBE_FACE) -> F64:
     """The study's probe as (6, face, face, 3) float64 radiance, scaled to :data:`PROBE_PEAK`."""
     from ps14.scenes.chapter import _reduced_environment
     from ps14.textures import layouts
 
-    path = Path(__file__).resolve().parents[3] / "shared" / "data" / "probes" / f"{name}.exr"
-    faces, _ = layouts.read_cube(str(path), "auto", face)
+    faces, _ = layouts.read_cube(str(probe_path(name)), "auto", face)
     env = np.clip(np.asarray(faces, dtype=np.float64)[..., :3], 0.0, None)  # lossy EXR: tiny negatives
     peak = float(diffuse_from_probe_brute(_reduced_environment(env), 8).max())
     return env * (PROBE_PEAK / peak)
