@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ps14.data import chapter_listing
 from ps14.machine import EngineName, Result, run
 from ps14.program import Plan
 from ps14.scenes import ChapterScene, ground_truth, scene_inputs
@@ -63,42 +64,6 @@ PROBE_REFLECTION_SIZE = 128
 #: irradiance map needs no finer input), and the diffuse map's peak after the probe's exposure.
 PROBE_DIFFUSE_INPUT = 64
 PROBE_PEAK = 0.85
-#: Where the chapter listing ships (a source checkout); :data:`CHAPTER_TEXT` is the fallback of an
-#: installed package, which has no programs/ folder.
-CHAPTER_LISTING = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "programs",
-                               "diffuse_cube_mapping.psh")
-CHAPTER_TEXT = """ps.1.4
-def c0, 1,1,1,1
-texld r0, t0
-texcrd r1.xyz, t4
-texcrd r4.xyz, t1
-texcrd r2.xyz, t2
-texcrd r3.xyz, t3
-dp3 r4.x, r4, r0_bx2
-dp3 r4.y, r2, r0_bx2
-dp3 r4.z, r3, r0_bx2
-dp3_x2 r3.xyz, r4, r1
-mul r3.xyz, r4, r3
-dp3 r2.xyz, r4, r4
-mad r2.xyz, -r1, r2, r3
-phase
-texld r2, r2
-texld r3, t0
-texld r4, r4
-mul r1.rgb, r3.a, r2
-mad r0.rgb, r3, r4, r1
-+mov r0.a, c0.a
-"""
-
-
-def chapter_listing() -> tuple[str, str]:
-    """``(text, filename)`` of the chapter's listing: programs/diffuse_cube_mapping.psh, else the
-    embedded copy of its instructions."""
-    try:
-        with open(CHAPTER_LISTING, encoding="utf-8") as fh:
-            return fh.read(), CHAPTER_LISTING
-    except OSError:
-        return CHAPTER_TEXT, "<diffuse_cube_mapping>"
 
 
 Progress = Callable[[str, float], None]
@@ -555,9 +520,9 @@ def write_demo(frames: DemoFrames, folder: str | os.PathLike[str], progress: Pro
 
 
 __all__ = [
-    "CHAPTER_LISTING", "CHAPTER_TEXT", "DEMO_AMPLIFY", "DEMO_SIZE", "DIFFUSE_STAGE", "OUTPUT_KINDS", "PROBE_PEAK",
+    "DEMO_AMPLIFY", "DEMO_SIZE", "DIFFUSE_STAGE", "OUTPUT_KINDS", "PROBE_PEAK",
     "REFLECTION_STAGE", "TERMS", "DemoFrames", "ErrorStats", "Frame", "ProbeLighting", "amplified_difference",
-    "black_cube", "chapter_listing", "chapter_maps", "composite", "demo", "error_vs_truth", "light_textures",
+    "black_cube", "chapter_maps", "composite", "demo", "error_vs_truth", "light_textures",
     "load_probe", "outputs_of", "probe_textures", "render", "render_inputs", "render_terms", "term_textures",
     "write_demo", "write_outputs",
 ]

@@ -76,3 +76,10 @@ def test_demo_failures_write_nothing(extra: list[str], words: list[str], tmp_pat
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert all(w in err for w in words), err
     assert not out.exists()
+
+
+def test_shipped_chapter_listing_is_the_programs_copy() -> None:
+    # ps14/data carries the listing for installed packages; it must stay byte-identical.
+    from ps14.data import PROGRAMS, shipped
+
+    assert shipped("diffuse_cube_mapping.psh").read_bytes() == (PROGRAMS / "diffuse_cube_mapping.psh").read_bytes()

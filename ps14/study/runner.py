@@ -43,6 +43,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ps14 import data
 from ps14.cubemaps import (
     diffuse_from_lights,
     diffuse_from_probe_brute,
@@ -75,30 +76,6 @@ PROBE_FACE = 64
 #: diffuse term unclipped, and only the direct view of the sun saturates the reflection map.
 PROBE_PEAK = 0.85
 
-_CHAPTER_PATH = Path(__file__).resolve().parents[2] / "programs" / "diffuse_cube_mapping.psh"
-#: The chapter's listing (instructions as printed); read from programs/ when the repository is there.
-CHAPTER_LISTING = """ps.1.4
-def c0, 1,1,1,1
-texld r0, t0
-texcrd r1.xyz, t4
-texcrd r4.xyz, t1
-texcrd r2.xyz, t2
-texcrd r3.xyz, t3
-dp3 r4.x, r4, r0_bx2
-dp3 r4.y, r2, r0_bx2
-dp3 r4.z, r3, r0_bx2
-dp3_x2 r3.xyz, r4, r1
-mul r3.xyz, r4, r3
-dp3 r2.xyz, r4, r4
-mad r2.xyz, -r1, r2, r3
-phase
-texld r2, r2
-texld r3, t0
-texld r4, r4
-mul r1.rgb, r3.a, r2
-mad r0.rgb, r3, r4, r1
-+mov r0.a, c0.a
-"""
 
 #: Per-light multipass diffuse lighting of the same object (one pass per light, blended additively):
 #: ``base * colour * saturate(n_map . l_tangent)``, the dot3 listing of the era with the light vector
@@ -116,11 +93,8 @@ mul r0.rgb, r2, r3      ; * base
 
 
 def chapter_listing() -> str:
-    """The chapter's listing text: programs/diffuse_cube_mapping.psh, or the embedded copy."""
-    try:
-        return _CHAPTER_PATH.read_text()
-    except OSError:
-        return CHAPTER_LISTING
+    """The chapter's listing text (:func:`ps14.data.chapter_listing`)."""
+    return data.chapter_listing()[0]
 
 
 def chapter_plan() -> Plan:
@@ -237,25 +211,12 @@ def probe_diffuse(source: str, env: F64, size: int) -> NDArray[np.uint8]:
     return to_unorm8(faces)[0]
 
 
-def probe_path(name: str = PROBE_NAME) -> Path:
-    """A probe by name: the copy shipped in ``ps14/data`` (courtyard), else the project's shared
-    probes folder (``$PS14_SHARED/data/probes`` or ``../shared`` beside the checkout)."""
-    import os
-    from importlib import resources
-
-    shipped = Path(str(resources.files("ps14").joinpath("data", f"{name}.exr")))
-    if shipped.exists():
-        return shipped
-    shared = Path(os.environ.get("PS14_SHARED", Path(__file__).resolve().parents[3] / "shared"))
-    return shared / "data" / "probes" / f"{name}.exr"
-
-
 def load_probe(name: str = PROBE_NAME, face: int = PROBE_FACE) -> F64:
     """The study's probe as (6, face, face, 3) float64 radiance, scaled to :data:`PROBE_PEAK`."""
     from ps14.scenes.chapter import _reduced_environment
     from ps14.textures import layouts
 
-    faces, _ = layouts.read_cube(str(probe_path(name)), "auto", face)
+    faces, _ = layouts.read_cube(str(data.probe_path(name)), "auto", face)
     env = np.clip(np.asarray(faces, dtype=np.float64)[..., :3], 0.0, None)  # lossy EXR: tiny negatives
     peak = float(diffuse_from_probe_brute(_reduced_environment(env), 8).max())
     return env * (PROBE_PEAK / peak)
@@ -633,7 +594,7 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
     return StudyResult(methods, cost, sweep_results, claims, time.perf_counter() - t_start)
 
 
-__all__ = ["CHAPTER_LISTING", "DOT3_PASS_LISTING", "TERMS", "CostPoint", "ErrorStats", "MethodResult", "Setup",
+__all__ = ["DOT3_PASS_LISTING", "TERMS", "CostPoint", "ErrorStats", "MethodResult", "Setup",
            "StudyConfig", "StudyResult", "black_cube", "chapter_listing", "chapter_plan", "crossover",
            "cube_texture", "error_stats", "lights_cost", "load_probe", "make_setup", "measure_scene",
            "pareto_front", "random_lights", "render", "render_terms", "run_study", "term_stats", "term_textures",

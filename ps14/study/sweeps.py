@@ -32,9 +32,9 @@ from ps14.machine import run
 from ps14.program import plan
 from ps14.scenes import DEFAULT_LIGHTS, ChapterScene, scene_inputs
 from ps14.study.runner import (
-    CHAPTER_LISTING,
     MODEL_NAMES,
     Setup,
+    chapter_listing,
     chapter_plan,
     cube_texture,
     error_stats,
@@ -470,7 +470,7 @@ def reflection_variants(frame: int = 64, models: Sequence[str] = ("r200", "ideal
     truth = term_truth(base.truth, "specular")
     rows: list[dict[str, Any]] = []
     for name, instr in REFLECTION_VARIANTS.items():
-        prog = plan(CHAPTER_LISTING.replace("mad r2.xyz, -r1, r2, r3", instr))
+        prog = plan(chapter_listing().replace("mad r2.xyz, -r1, r2, r3", instr))
         for k in normal_scales:
             inputs = dict(base.inputs)
             for row in ("t1", "t2", "t3"):
