@@ -1,5 +1,8 @@
 """Compiled engine speed: the chapter listing at 1024x1024 with bilinear filtering, numpy vs compiled.
 
+The compiled engine runs the chapter as one fused kernel per frame in the r200, float32 and ideal
+models (column "fused"); swiftshader runs segment kernels with numpy sampling in between.
+
 Run:  .venv/bin/python benchmarks/bench_compiled.py [--size 1024] [--repeat 3]
 
 Textures as benchmarks/bench_engines.py: 256x256 2-D maps (the normal map point-sampled, the base
@@ -48,8 +51,10 @@ def main() -> None:
 
     print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
           f"numpy {np.__version__}, numba {numba.__version__} ({numba.get_num_threads()} threads)\n")
-    print("| listing | profile | numpy ms/frame | compiled ms/frame | speed-up | compile s | same bits |")
-    print("|---|---|---:|---:|---:|---:|---|")
+    print("| listing | profile | numpy ms/frame | compiled ms/frame | speed-up | fused | compile s | same bits |")
+    print("|---|---|---:|---:|---:|---|---:|---|")
+    from ps14 import machine
+    from ps14.engines import compiled
     inputs = be.scene_inputs(args.size)
     listings = {"chapter (bilinear)": (be.CHAPTER, True), "arithmetic only": (be.ARITH, False)}
     for name, (text, linear) in listings.items():
@@ -64,8 +69,10 @@ def main() -> None:
             slow_res = ps14.run(text, inputs, textures=tex, profile=profile, engine="numpy")
             slow = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
                                           engine="numpy"), args.repeat)
+            fused = compiled.fusable(machine.prepare(text, inputs, None, tex, None, profile))
             print(f"| {name} | {profile} | {slow * 1e3:.0f} | {fast * 1e3:.0f} | {slow / fast:.1f} | "
-                  f"{compile_s:.1f} | {'yes' if first.same_bits(slow_res) else 'NO'} |", flush=True)
+                  f"{'yes' if fused else 'no'} | {compile_s:.1f} | {'yes' if first.same_bits(slow_res) else 'NO'} |",
+                  flush=True)
 
 
 if __name__ == "__main__":

@@ -29,7 +29,11 @@ if not compiled.available():  # pragma: no cover
 
 PROFILES = tuple(MODELS)
 THOROUGH = os.environ.get("PS14_HYPOTHESIS") == "thorough"
-FEW = settings(max_examples=200 if THOROUGH else 10)
+FEW = settings(max_examples=200 if THOROUGH else 10, deadline=None)
+#: Each example of an engine-level test compiles a fused kernel (seconds); the scalar-port tests
+#: compile nothing new per example and draw many.
+FUSED = settings(max_examples=100 if THOROUGH else 6, deadline=None)
+PORTS = settings(max_examples=1000 if THOROUGH else 150, deadline=None)
 
 
 def random_textures(parts: ProgramParts, seed: int, linear: bool) -> dict[int, ps14.Texture]:
@@ -157,11 +161,238 @@ def test_kernels_are_cached_in_process() -> None:
     assert [k for _, k in first] == [k for _, k in again]
 
 
+def _guaranteed_equal(a: ps14.Result, b: ps14.Result) -> bool:
+    """colour, bytes, kill, depth and r0 agree bit for bit (what skip_dead guarantees)."""
+    def same(x: object, y: object) -> bool:
+        if x is None or y is None:
+            return x is None and y is None
+        return np.asarray(x).tobytes() == np.asarray(y).tobytes()
+
+    return (same(a.color, b.color) and same(a.rgba8, b.rgba8) and same(a.killed, b.killed)
+            and same(a.depth, b.depth) and same(a.raw["r0"], b.raw["r0"]))
+
+
 @FEW
 @given(valid_program_parts(), st.integers(0, 2 ** 32 - 1), st.sampled_from(PROFILES))
 def test_compiled_skipping_dead_work_keeps_the_guaranteed_outputs(parts: ProgramParts, seed: int,
                                                                   profile: str) -> None:
-    from tests.test_analysis import _guaranteed_equal
-
     fast, ref = _run_all(parts, seed, profile, (4, 4), True, True, skip_dead=True)
     assert _guaranteed_equal(fast, ref), parts.text
+
+
+# ---------------------------------------------------------------------------------------------
+# the fused kernel: scalar ports against the numpy functions they port, then whole frames
+# ---------------------------------------------------------------------------------------------
+
+from dataclasses import replace  # noqa: E402
+
+from ps14.engines import kernel_sampling as ks  # noqa: E402
+from ps14.models.float import FLOAT32, IDEAL  # noqa: E402
+from ps14.textures import cubegeom, sampler  # noqa: E402
+from ps14.textures import dds as dds_formats  # noqa: E402
+from ps14.textures.formats import FORMATS  # noqa: E402
+
+#: Formats the fused kernel samples in every model (the fixed filter takes all integer formats).
+FUSED_FORMATS = ("A8R8G8B8", "X8R8G8B8", "L8", "A8L8", "A8", "R5G6B5", "A4R4G4B4", "V8U8", "L16")
+FLOAT_FORMATS = ("R32F", "A16B16G16R16F")
+ADDRESS = tuple(ks.MODE_CODES)
+FUSED_PROFILES = ("r200", "float32", "ideal")
+SPECIAL = [0.0, -0.0, 0.5, -0.5, 1.0, -1.0, 2.0, 1e-300, -1e-300, 2.0 ** 20, -(2.0 ** 20), 0.49999999999999994,
+           1.0 - 2.0 ** -53, 3.0, 255.5 / 256]
+coord = st.one_of(st.floats(-3, 3, allow_nan=False), st.sampled_from(SPECIAL),
+                  st.integers(-4, 4).map(lambda i: i / 4))
+
+
+def _both(fn: Any) -> list[Any]:
+    """A port as plain Python and compiled by numba (the way the fused kernel calls it)."""
+    return [fn, compiled.scalar_kernel(fn)]
+
+
+def random_texture(rng: np.random.Generator, fmt: str, kind: str, n: int) -> ps14.Texture:
+    """A texture of raw random values of ``fmt`` with a random sampler state (mip filter none or
+    linear over one level, min == mag: the cases the fused kernel samples)."""
+    info = dds_formats.FORMATS[fmt]
+    f = FORMATS[fmt]
+    shape = (6, n, n) if kind == "cube" else (n, 2 * n)
+    k = len(f.source)
+    if f.is_float:
+        data = rng.uniform(-2, 2, shape + (k,)).astype(np.float32)
+    else:
+        lo, hi = np.array(info.min_values), np.array(info.max_values)
+        data = rng.integers(lo, hi + 1, shape + (k,)).astype(f.dtype)
+    filt = str(rng.choice(["point", "linear"]))
+    fields: dict[str, Any] = dict(
+        address_u=str(rng.choice(ADDRESS)), address_v=str(rng.choice(ADDRESS)),
+        border_color=tuple(float(x) for x in rng.choice([0.0, 0.25, 1.0, 0.7], 4)),
+        mip_filter=str(rng.choice(["none", "linear", "point"])), cube_tie=str(rng.choice(list(ks.TIE_CODES))),
+        cube_zero_sign=str(rng.choice(list(ks.ZERO_CODES))))
+    if kind == "cube":
+        return ps14.texture_cube(data, format=fmt, filter=filt, **fields)  # type: ignore[arg-type]
+    return ps14.texture_2d(data, format=fmt, filter=filt, **fields)  # type: ignore[arg-type]
+
+
+@PORTS
+@given(st.lists(st.tuples(coord, coord, coord), min_size=1, max_size=8), st.sampled_from(list(ks.TIE_CODES)),
+       st.sampled_from(list(ks.ZERO_CODES)))
+def test_select_face_port_is_cubegeom(vs: list[tuple[float, float, float]], tie: Any, zero: Any) -> None:
+    v = np.array(vs, dtype=np.float64)
+    face, s, t = cubegeom.select_face(v, tie, zero)
+    for fn in _both(ks.select_face):
+        got = np.array([fn(x, y, z, ks.TIE_CODES[tie], ks.ZERO_CODES[zero]) for x, y, z in vs])
+        assert np.array_equal(got[:, 0], face)
+        assert got[:, 1].tobytes() == s.tobytes() and got[:, 2].tobytes() == t.tobytes()
+
+
+@PORTS
+@given(st.lists(st.integers(-70, 70), min_size=1, max_size=10), st.sampled_from(ADDRESS), st.integers(1, 9))
+def test_address_port_is_the_samplers(idx: list[int], mode: str, n: int) -> None:
+    i = np.array(idx, dtype=np.int64)
+    want, border = sampler.address(i, n, mode)
+    for fn in _both(ks.address):
+        got = [fn(int(k), n, ks.MODE_CODES[mode]) for k in idx]
+        assert [g[0] for g in got] == want.tolist()
+        assert [g[1] for g in got] == (border.tolist() if border is not None else [False] * len(idx))
+
+
+values = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from(SPECIAL + [np.nan, np.inf]))
+
+
+@PORTS
+@given(st.lists(values, min_size=1, max_size=8))
+def test_conversion_ports_are_the_models(xs: list[float]) -> None:
+    x = np.array(xs, dtype=np.float64)
+    variants = [ps14.models.R200(), replace(ps14.models.R200(), texel_expand="replicate"),
+                replace(ps14.models.R200(), color_bits=None), replace(ps14.models.R200(), color_bits=5),
+                replace(ps14.models.R200(), texcrd_clamp="wrap")]
+    for m in variants:
+        bits = 0 if m.color_bits is None else m.color_bits
+        mode = 0 if m.texel_expand == "round" else 1
+        for color, tc in zip(_both(ks.fx_color), _both(ks.fx_texcoord), strict=True):
+            assert [color(v, bits, m.one, mode, m.frac_bits) for v in xs] == m.color(x).tolist()
+            lim = np.clip(np.nan_to_num(x, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
+            got = [tc(v, m.one, m.qmin, m.qmax, m.texcrd_clamp == "wrap", 1 << (m.frac_bits + 4)) for v in lim]
+            assert got == m.texcoord(lim).tolist()
+    q = np.array([int(v) if np.isfinite(v) and abs(v) < 40000 else 0 for v in xs], dtype=np.int64)
+    r200 = ps14.models.R200()
+    want_c, want_b = r200.output(q)
+    for fn in _both(ks.fx_output):
+        got = [fn(int(v), r200.one, r200.one >> 1, r200.frac_bits) for v in q]
+        assert np.array([g[0] for g in got]).tobytes() == want_c.tobytes()
+        assert [int(g[1]) for g in got] == want_b.tolist()
+    for model in (FLOAT32, IDEAL):
+        with np.errstate(over="ignore"):
+            r = x.astype(model.dtype)
+        want_c, want_b = model.output(r)
+        for fn in _both(ks.fl_output):
+            got = [fn(v) for v in r]
+            assert np.array([g[0] for g in got]).tobytes() == want_c.tobytes()
+            assert [int(g[1]) for g in got] == want_b.tolist()
+    for fn in _both(ks.coord_limit):
+        want = np.clip(np.nan_to_num(x, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
+        assert np.array([fn(v) for v in xs]).tobytes() == want.tobytes()
+
+
+@PORTS
+@given(st.integers(0, 2 ** 32 - 1), st.sampled_from(FUSED_FORMATS + FLOAT_FORMATS), st.sampled_from(("2d", "cube")),
+       st.sampled_from(FUSED_PROFILES), st.lists(st.tuples(coord, coord, coord), min_size=1, max_size=6))
+def test_sampling_ports_are_the_sampler(seed: int, fmt: str, kind: str, profile: str,
+                                        cs: list[tuple[float, float, float]]) -> None:
+    rng = np.random.default_rng(seed)
+    tex = random_texture(rng, fmt, kind, int(rng.choice([1, 2, 3, 4])))
+    model = ps14.models.get_model(profile)
+    if not ks.stage_supported(tex, None, model):
+        assert model.kind == "fixed" and FORMATS[fmt].is_float
+        return
+    coords = np.array(cs, dtype=np.float64)
+    want = sampler.sample(tex, coords, model)
+    tables, p = ks.stage_tables(tex, None, model), ks.stage_params(tex, None, model)
+    fixed = model.kind == "fixed"
+    port = {("2d", True): ks.fixed_2d, ("cube", True): ks.fixed_cube, ("2d", False): ks.float_2d,
+            ("cube", False): ks.float_cube}[(kind, fixed)]
+    for fn in _both(port):
+        got = np.array([fn(*tables, p, *(c if kind == "cube" else c[:2])) for c in cs], dtype=want.dtype)
+        assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)
+
+
+def _fused_job(parts: ProgramParts, seed: int, profile: str, shape: tuple[int, ...]) -> tuple[Any, dict[str, Any]]:
+    rng = np.random.default_rng(seed + 11)
+    textures = {}
+    for s in sorted(parts.stages):
+        fmt = str(rng.choice(FUSED_FORMATS + (FLOAT_FORMATS if profile != "r200" else ())))
+        textures[s] = random_texture(rng, fmt, str(rng.choice(["2d", "cube"])), int(rng.choice([2, 4])))
+    inputs = _used(parts, random_inputs(seed, shape, bool(rng.integers(2))))
+    bump = {s: tuple(rng.uniform(-2, 2, 4)) for s in parts.bem_stages}
+    kw = dict(constants=random_constants(seed), bump=bump, profile=profile, textures=textures)
+    return inputs, kw
+
+
+@FUSED
+@given(valid_program_parts(), st.integers(0, 2 ** 32 - 1), st.sampled_from(FUSED_PROFILES))
+def test_fused_kernel_is_the_numpy_engine(parts: ProgramParts, seed: int, profile: str) -> None:
+    # Random programs, random textures of the fused formats with random sampler states, an
+    # even-sided image (2x2 quads): the whole frame is one kernel and gives the numpy engine's bits.
+    inputs, kw = _fused_job(parts, seed, profile, (4, 6))
+    job = machine.prepare(parts.text, inputs, kw["constants"], kw["textures"], kw["bump"], profile)
+    assert compiled.fusable(job)
+    fast = ps14.run(parts.text, inputs, engine="compiled", **kw)  # type: ignore[arg-type]
+    ref = ps14.run(parts.text, inputs, engine="numpy", **kw)  # type: ignore[arg-type]
+    assert fast.same_bits(ref), parts.text
+
+
+CHAPTER_SMALL = ("ps.1.4\ndef c1, 0.5, -0.25, 1, 0.75\ntexld r1, t0\ntexcrd r2.rgb, t1\ntexcrd r4.rg, t2_dw.xyw\n"
+                 "mad_x2 r3.rgb, r1_bx2, r2, c1\ndp3_sat r4.b, r3, r1\nmul r5.rg, r1, r4\nphase\ntexld r2, r3_dz\n"
+                 "texld r0, t3.xyw\ntexkill t1\ntexdepth r5\ncmp r0.rgb, r3, r2, r0\n+mov r0.a, v0")
+
+
+def _chapter_run(textures: dict[int, Any], profile: str, engine: str, shape: tuple[int, ...] = (4, 6)) -> ps14.Result:
+    rng = np.random.default_rng(5)
+    inputs = {f"t{i}": rng.uniform(-2, 2, shape + (4,)) for i in range(4)}
+    inputs["v0"] = rng.uniform(-0.2, 1.2, shape + (4,))
+    return ps14.run(CHAPTER_SMALL, inputs, textures=textures, profile=profile, engine=engine)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("profile", FUSED_PROFILES)
+def test_fused_texkill_texdepth_selectors_and_flat_batches(profile: str) -> None:
+    rng = np.random.default_rng(2)
+    tex = {1: random_texture(rng, "A8R8G8B8", "2d", 4), 2: random_texture(rng, "L8", "cube", 4),
+           0: random_texture(rng, "A8L8", "2d", 2)}
+    for shape in ((4, 6), (7,), (3, 3)):
+        fast, ref = _chapter_run(tex, profile, "compiled", shape), _chapter_run(tex, profile, "numpy", shape)
+        assert fast.same_bits(ref), shape
+        assert fast.depth is not None and fast.killed.any()
+    assert _chapter_run(tex, profile, "compiled").same_bits(_chapter_run(tex, profile, "reference"))
+
+
+@pytest.mark.parametrize("case", ["mips", "float-format", "volume", "swiftshader"])
+def test_unsupported_cases_fall_back_and_stay_exact(case: str) -> None:
+    rng = np.random.default_rng(4)
+    data = rng.integers(0, 256, (8, 8, 4), dtype=np.uint8)
+    tex: dict[int, Any] = {1: ps14.texture_2d(data, filter="linear"), 2: random_texture(rng, "A8R8G8B8", "cube", 4),
+                           0: ps14.texture_2d(data[:2, :2])}
+    profile = "r200"
+    if case == "mips":  # a mip chain with a mip filter needs the LOD of each quad
+        tex[1] = ps14.texture_2d(data, filter="linear", mips=True, mip_filter="linear")
+    elif case == "float-format":  # r200 filters float formats in float64: not in the kernel
+        tex[1] = ps14.texture_2d(rng.uniform(0, 1, (8, 8, 1)).astype(np.float32), filter="linear")
+    elif case == "volume":
+        tex[1] = ps14.texture_volume(rng.integers(0, 256, (4, 4, 4, 4), dtype=np.uint8), filter="linear")
+    else:
+        profile = "swiftshader"
+    inputs = {f"t{i}": np.zeros((4, 6, 4)) for i in range(4)} | {"v0": np.zeros((4, 6, 4))}
+    job = machine.prepare(CHAPTER_SMALL, inputs, None, tex, None, profile)
+    assert not compiled.fusable(job)
+    fast, ref = _chapter_run(tex, profile, "compiled"), _chapter_run(tex, profile, "numpy")
+    assert fast.engine == "compiled" and fast.same_bits(ref)
+
+
+def test_fused_kernels_are_reused_across_textures_and_states() -> None:
+    # Texture sizes, address modes, filters' data and border colours are run-time arguments.
+    rng = np.random.default_rng(9)
+    a = {1: random_texture(rng, "A8R8G8B8", "2d", 4), 2: random_texture(rng, "A8R8G8B8", "cube", 2),
+         0: random_texture(rng, "A8R8G8B8", "2d", 2)}
+    _chapter_run(a, "r200", "compiled")
+    b = {k: v.with_sampler(address_u="border", border_color=(1, 0, 0, 1)) for k, v in a.items()}
+    inputs = {f"t{i}": np.zeros((4, 6, 4)) for i in range(4)} | {"v0": np.zeros((4, 6, 4))}
+    job = machine.prepare(CHAPTER_SMALL, inputs, None, b, None, "r200")
+    assert compiled.fusable(job) and compiled.is_compiled(job)
+    assert _chapter_run(b, "r200", "compiled").same_bits(_chapter_run(b, "r200", "numpy"))

@@ -52,6 +52,7 @@ from typing import Any
 
 import numpy as np
 
+from ps14 import isa
 from ps14.engines.common import EngineOutput, MachineState, arith_value, write_dest
 from ps14.machine import Job
 from ps14.models import base as model_base
@@ -68,7 +69,25 @@ except ImportError:  # pragma: no cover - exercised where numba is absent
 #: much larger than the numpy engine's cache-sized ones (the tile never changes a result).
 MIN_TILE = 1 << 16
 #: Bumped when generated modules change meaning, so stale disk-cache entries are never loaded.
-KERNEL_FORMAT = 2
+KERNEL_FORMAT = 3
+
+
+def _sources_digest() -> str:
+    """A digest of the modules whose functions generated kernels call: numba's disk cache keeps
+    the callees' machine code inside a kernel's, so a change to them must change the kernel source
+    (its cache key) too."""
+    here = Path(__file__).resolve().parent
+    files = [here / "kernel_sampling.py", *sorted((here.parent / "models").glob("*.py"))]
+    h = hashlib.sha256()
+    for f in files:
+        try:
+            h.update(f.read_bytes())
+        except OSError:  # pragma: no cover - an installed package without sources
+            h.update(f.name.encode())
+    return h.hexdigest()[:16]
+
+
+SOURCES_DIGEST = _sources_digest()
 
 
 def available() -> bool:
@@ -131,7 +150,9 @@ def scalar_kernel(fn: Callable[..., Any]) -> Any:
                                                               or value.__module__.startswith("ps14.")):
                     env[name] = scalar_kernel(value)
             clone = types.FunctionType(fn.__code__, env, fn.__name__, fn.__defaults__, fn.__closure__)
-            jitted = numba.njit(clone)
+            # A module may ask for numba options (kernel_sampling: error_model="numpy", since its
+            # divisors are never zero and Python's zero-division checks keep LLVM from inlining).
+            jitted = numba.njit(**getattr(sys.modules[fn.__module__], "NUMBA_OPTIONS", {}))(clone)
         _JITTED[fn] = jitted
         return jitted
 
@@ -333,7 +354,8 @@ def kernel_source(job: Job, seg: Segment) -> str:
     keep = written if live is None else written & live.live_after[seg.stop - 1]
     stores = [f"R[{i}, p, {c}] = {em.value(state.r[i, c])}" for i, c in sorted(keep)]
     body = em.lines + stores
-    head = [f"# ps14 compiled kernel, format {KERNEL_FORMAT}, model {model!r}", "import numpy as np",
+    head = [f"# ps14 compiled kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, model {model!r}",
+            "import numpy as np",
             "import numba", "from ps14.engines.compiled import shared", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
     head += [f"{name} = {text}" for name, text in em.consts.items()]
@@ -341,6 +363,297 @@ def kernel_source(job: Job, seg: Segment) -> str:
             "def kernel(R, C, V0, V1, B):", "    for p in numba.prange(R.shape[1]):"]
     loop += [f"        {line}" for line in body] or ["        pass"]
     return "\n".join(head + loop) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------
+# the fused kernel: one prange over the whole frame, every step of the plan in one loop body
+# ---------------------------------------------------------------------------------------------
+
+def fusable(job: Job) -> bool:
+    """Whether the whole plan runs as one fused kernel (:func:`fused_source`).
+
+    The model must be exactly :class:`~ps14.models.fixed.R200` or
+    :class:`~ps14.models.float.FloatModel` (whose input, coordinate and output conversions
+    :mod:`ps14.engines.kernel_sampling` ports; a subclass such as SwiftShader may override any of
+    them), and every live texld stage must be one the in-kernel sampler handles
+    (:func:`kernel_sampling.stage_supported`). Everything else runs segment by segment.
+    """
+    from ps14.engines import kernel_sampling as ks
+    from ps14.models.fixed import R200
+    from ps14.models.float import FloatModel
+
+    model = job.model
+    if type(model) not in (R200, FloatModel):
+        return False
+    live = job.analysis if job.skip_dead else None
+    for step in job.plan.steps:
+        if isinstance(step, TexStep) and step.op == "texld":
+            ins = step.instr
+            assert ins.dest is not None
+            if live is not None and live.dead(ins):
+                continue
+            tex, state = job.textures[ins.dest.reg.index]
+            if not ks.stage_supported(tex, state, model):
+                return False
+    return True
+
+
+def _live_stages(job: Job) -> list[int]:
+    """Texture stages a live texld samples, in stage order (the fused kernel's texture arguments)."""
+    live = job.analysis if job.skip_dead else None
+    out: set[int] = set()
+    for step in job.plan.steps:
+        if isinstance(step, TexStep) and step.op == "texld":
+            ins = step.instr
+            assert ins.dest is not None
+            if live is None or not live.dead(ins):
+                out.add(ins.dest.reg.index)
+    return sorted(out)
+
+
+class _FusedTracer:
+    """Emits the non-arithmetic steps of the fused kernel: each a call of a scalar port of
+    :mod:`ps14.engines.kernel_sampling` (the arithmetic goes through :class:`Tracer`)."""
+
+    def __init__(self, job: Job, em: Emitter):
+        from ps14.engines import kernel_sampling as ks
+
+        self.job, self.em, self.ks = job, em, ks
+        self.model: Any = job.model
+        self.fixed = self.model.kind == "fixed"
+        self.dt = self.model.dtype.name
+
+    def call(self, fn: Callable[..., Any], args: Sequence[Expr], extra: Sequence[Any] = ()) -> Expr:
+        """``fn(args, extra)`` as a new local (args are expressions, extra constants)."""
+        name = self.em.fresh()
+        text = ", ".join([a.code for a in args] + [self.em.literal(e) for e in extra])
+        self.em.lines.append(f"{name} = {self.em.function(fn)}({text})")
+        return Expr(name)
+
+    def tuple_call(self, fn: Callable[..., Any], args: Sequence[str], n: int) -> list[Expr]:
+        """``a, b, ... = fn(args)`` (args given as source text)."""
+        base = self.em.fresh("s")
+        names = [f"{base}_{i}" for i in range(n)]
+        self.em.lines.append(f"{', '.join(names)} = {self.em.function(fn)}({', '.join(args)})")
+        return [Expr(x) for x in names]
+
+    def cast(self, x: Expr, dtype: str) -> Expr:
+        name = self.em.fresh()
+        self.em.lines.append(f"{name} = np.{dtype}({x.code})")
+        return Expr(name)
+
+    # inputs ------------------------------------------------------------------------------------
+    def t_input(self, i: int, c: int) -> Load:
+        return Load(self.em, f"t{i}_{c}", f"{self.em.function(self.ks.input_t)}(T{i}[y, x, {c}])")
+
+    def v_input(self, j: int, c: int) -> Load:
+        em, m, ks = self.em, self.model, self.ks
+        raw = f"V{j}[y, x, {c}]"
+        if self.fixed:
+            bits = 0 if m.color_bits is None else int(m.color_bits)
+            mode = 0 if m.texel_expand == "round" else 1
+            return Load(em, f"u{j}_{c}", f"{em.function(ks.fx_color)}({raw}, {bits}, {m.one}, {mode}, {m.frac_bits})")
+        f = m.dtype.type
+        src = (f"{em.function(ks.clip_twin)}(np.{self.dt}({em.function(ks.nan_zero)}({raw})), "
+               f"{em.literal(f(0))}, {em.literal(f(1))})")
+        return Load(em, f"u{j}_{c}", src)
+
+    # texture coordinates, texcrd, texkill, texdepth -------------------------------------------
+    def coords(self, state: MachineState, src: Any) -> list[Expr]:
+        """``common.texture_coords`` of one pixel: three float64 expressions."""
+        ks, m = self.ks, self.model
+        raw = state.file(src.reg.file)[src.reg.index]
+        third = 3 if src.swizzle == isa.SEL_XYW else 2
+        need = [0, 1, third] + ([2] if src.modifier == "dz" else [3] if src.modifier == "dw" else [])
+        xs: dict[int, Expr] = {}
+        for c in dict.fromkeys(need):
+            if src.reg.file == "t":
+                xs[c] = raw[c]
+            elif self.fixed:
+                xs[c] = self.call(ks.fx_coord, [raw[c]], [int(m.dependent_scale)])
+            else:
+                xs[c] = self.cast(raw[c], "float64")
+        xyz = [xs[0], xs[1], xs[third]]
+        if src.modifier in ("dz", "dw"):
+            d = xs[2] if src.modifier == "dz" else xs[3]
+            xyz = [self.call(ks.divide, [xyz[0], d]), self.call(ks.divide, [xyz[1], d]), Expr(self.em.literal(1.0))]
+        return [self.call(ks.coord_limit, [e]) for e in xyz]
+
+    def texcoord(self, e: Expr) -> Expr:
+        """``model.texcoord`` of one coordinate."""
+        m, ks = self.model, self.ks
+        if self.fixed:
+            wrap = m.texcrd_clamp == "wrap"
+            return self.call(ks.fx_texcoord, [e], [m.one, m.qmin, m.qmax, wrap, 1 << (m.frac_bits + 4)])
+        x = self.cast(e, self.dt)
+        if m.texcrd_clamp is None:
+            return x
+        f = m.dtype.type
+        return self.call(ks.clip_twin, [x], [f(-m.texcrd_clamp), f(m.texcrd_clamp)])
+
+    def to_float(self, x: Any) -> Expr:
+        if self.fixed:
+            return self.call(self.ks.fx_to_float, [x], [self.model.one])
+        return self.cast(x, "float64")
+
+    def sample(self, stage: int, xyz: list[Expr]) -> list[Expr]:
+        ks = self.ks
+        tex, _ = self.job.textures[stage]
+        cube = tex.kind == "cube"
+        coords = [e.code for e in (xyz if cube else xyz[:2])]
+        if self.fixed:
+            fn = ks.fixed_cube if cube else ks.fixed_2d
+            return self.tuple_call(fn, [f"X{stage}", f"XB{stage}", f"XD{stage}", f"XP{stage}", *coords], 4)
+        fn = ks.float_cube if cube else ks.float_2d
+        return self.tuple_call(fn, [f"X{stage}", f"XB{stage}", f"XP{stage}", *coords], 4)
+
+    def output(self, r0: Sequence[Any]) -> list[str]:
+        m, ks, em = self.model, self.ks, self.em
+        lines = []
+        for c in range(4):
+            q = em.value(r0[c])
+            if self.fixed:
+                add = (m.one >> 1) if m.output_rounding == "round" else 0
+                call = f"{em.function(ks.fx_output)}({q}, {m.one}, {add}, {m.frac_bits})"
+            else:
+                call = f"{em.function(ks.fl_output)}({q})"
+            lines += [f"oc_{c}, ob_{c} = {call}", f"OC[y, x, {c}] = oc_{c}", f"O8[y, x, {c}] = ob_{c}"]
+        return lines
+
+
+def fused_args(job: Job) -> list[str]:
+    """The fused kernel's parameters, in order (what :func:`_fused_arrays` binds)."""
+    ins = [n.upper() for n in sorted(job.plan.inputs)]
+    stages: list[str] = []
+    for s in _live_stages(job):
+        stages += [f"X{s}", f"XB{s}"] + ([f"XD{s}"] if job.model.kind == "fixed" else []) + [f"XP{s}"]
+    return ins + ["C", "B", "INIT"] + stages + ["OR", "OC", "O8", "OK", "OD"]
+
+
+def fused_source(job: Job) -> str:
+    """The Python source of the fused kernel of a job (deterministic: the cache key).
+
+    The symbolic pixel of :func:`kernel_source` runs every step of the plan: arithmetic and the
+    phase through the shared step code and :class:`Tracer`; the texture steps, the inputs and the
+    output conversion through :class:`_FusedTracer`'s calls of the scalar ports. The loop body then
+    reads a pixel's inputs, keeps its registers in locals and writes its outputs.
+    """
+    model = job.model
+    em = Emitter(model)
+    tracer: Any = Tracer(model, em)
+    ft = _FusedTracer(job, em)
+    r = np.empty((6, 4), dtype=object)
+    for i in range(6):
+        for c in range(4):
+            r[i, c] = Load(em, f"r{i}_{c}", f"INIT[{i}, {c}]")
+    consts = np.empty((8, 4), dtype=object)
+    for i in range(8):
+        for c in range(4):
+            consts[i, c] = Load(em, f"c{i}_{c}", f"C[{i}, {c}]")
+    t: list[Any] = [None] * 6
+    v: list[Any] = [None] * 2
+    for name in sorted(job.plan.inputs):
+        k = int(name[1])
+        arr = np.empty(4, dtype=object)
+        for c in range(4):
+            arr[c] = ft.t_input(k, c) if name[0] == "t" else ft.v_input(k, c)
+        if name[0] == "t":
+            t[k] = arr
+        else:
+            v[k] = arr
+    bump: dict[int, tuple[Any, Any, Any, Any]] = {
+        s: (Load(em, f"b{s}_0", f"B[{s}, 0]"), Load(em, f"b{s}_1", f"B[{s}, 1]"), Load(em, f"b{s}_2", f"B[{s}, 2]"),
+            Load(em, f"b{s}_3", f"B[{s}, 3]")) for s in range(6)}
+    state = MachineState(r=r, t=t, v=v, c=consts, killed=np.zeros((), dtype=bool), bump=bump)
+    live = job.analysis if job.skip_dead else None
+    ks = ft.ks
+    for step in job.plan.steps:
+        if isinstance(step, ArithStep):
+            instrs = step.instrs if live is None else tuple(x for x in map(live.reduced, step.instrs) if x is not None)
+            values = [arith_value(tracer, ins, state) for ins in instrs]
+            for ins, value in zip(instrs, values, strict=True):
+                assert ins.dest is not None
+                write_dest(state.r[ins.dest.reg.index], ins.dest, value)
+        elif isinstance(step, PhaseStep):
+            state.r[:, 3] = tracer.at_phase(state.r[:, 3])
+        elif isinstance(step, TexStep):
+            ins = step.instr
+            assert ins.dest is not None
+            if live is not None and step.op in ("texld", "texcrd") and live.dead(ins):
+                continue
+            if step.op == "texcrd":
+                xyz = ft.coords(state, ins.sources[0])
+                val = np.array([ft.texcoord(e) for e in xyz] + [0], dtype=object)
+                write_dest(state.r[ins.dest.reg.index], ins.dest, val)
+            elif step.op == "texld":
+                stage = ins.dest.reg.index
+                val = np.array(ft.sample(stage, ft.coords(state, ins.sources[0])), dtype=object)
+                write_dest(state.r[stage], ins.dest, val)
+            elif step.op == "texkill":
+                x = state.file(ins.dest.reg.file)[ins.dest.reg.index]
+                neg = " | ".join(f"{em.function(ks.negative)}({em.value(x[c])})" for c in range(3))
+                em.lines.append(f"kill = kill | {neg}")
+            elif step.op == "texdepth":
+                a, b = ft.to_float(state.r[5, 0]), ft.to_float(state.r[5, 1])
+                em.lines.append(f"dep = {em.function(ks.depth)}({a.code}, {b.code})")
+    regs = [0] if job.skip_dead else range(6)
+    stores = [f"OR[{i}, y, x, {c}] = {em.value(state.r[i, c])}" for i in regs for c in range(4)]
+    stores += ft.output(state.r[0])
+    stores.append("OK[y, x] = kill")
+    if job.plan.uses_texdepth:
+        stores.append("OD[y, x] = dep")
+    body = ["kill = False", "dep = 1.0"] + em.lines + stores
+    head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, model {model!r}",
+            "import numpy as np", "import numba", "from ps14.engines.compiled import shared", ""]
+    head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
+    head += [f"{name} = {text}" for name, text in em.consts.items()]
+    loop = ["", "", "@numba.njit(parallel=True, fastmath=False, cache=True, nogil=True)",
+            f"def kernel({', '.join(fused_args(job))}):", "    for y in numba.prange(OC.shape[0]):",
+            "        for x in range(OC.shape[1]):"]
+    loop += [f"            {line}" for line in body]
+    return "\n".join(head + loop) + "\n"
+
+
+def _grid(shape: tuple[int, ...]) -> tuple[int, int]:
+    """The (rows, columns) the fused kernel walks: an image as it is, anything else one column."""
+    if len(shape) == 2:
+        return shape[0], shape[1]
+    return int(np.prod(shape, dtype=np.int64)), 1
+
+
+def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
+    """The fused kernel's arguments (see :func:`fused_args`)."""
+    from ps14.engines import kernel_sampling as ks
+
+    model = job.model
+    dtype = model.dtype
+    h, w = _grid(job.shape)
+    args: list[Any] = []
+    for name in sorted(job.plan.inputs):
+        a = job.inputs[name]
+        args.append(a if a.shape == (h, w, 4) else np.reshape(a, (h, w, 4)))
+    bump = np.zeros((6, 4), dtype=dtype)
+    for s, m in job.bump.items():
+        bump[s] = np.asarray(m, dtype=dtype)
+    init = model.zeros((6, 4))
+    for i, value in job.initial.items():
+        init[i] = value
+    args += [np.ascontiguousarray(job.constants, dtype=dtype), bump, init]
+    for s in _live_stages(job):
+        tex, state = job.textures[s]
+        args += [*ks.stage_tables(tex, state, model), ks.stage_params(tex, state, model)]
+    depth = out.depth.reshape(h, w) if out.depth is not None else np.ones((1, 1))
+    args += [out.r.reshape(6, h, w, 4), out.color.reshape(h, w, 4), out.rgba8.reshape(h, w, 4),
+             out.killed.reshape(h, w), depth]
+    return args
+
+
+def execute_fused(job: Job) -> EngineOutput:
+    """Run a :func:`fusable` job as one kernel call over the whole frame."""
+    kernel = load_kernel(job.model, fused_source(job))
+    out = EngineOutput.empty(job)
+    kernel(*_fused_arrays(job, out))
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
@@ -401,6 +714,8 @@ def compile_job(job: Job) -> list[tuple[Segment, Any]]:
 
 def is_compiled(job: Job) -> bool:
     """True when this job's kernels are already compiled in this process (cheap to run)."""
+    if available() and fusable(job):
+        return (job.model, fused_source(job)) in _KERNELS
     return all(not seg.kernel or (job.model, kernel_source(job, seg)) in _KERNELS
                for seg in segments(job.plan.steps))
 
@@ -420,9 +735,13 @@ def _arrays(job: Job, state: MachineState) -> tuple[Any, ...]:
     return np.ascontiguousarray(state.c, dtype=dtype), colors[0], colors[1], bump
 
 
-def execute(job: Job, tile: int = MIN_TILE) -> EngineOutput:
-    """Run a job: per tile, each kernel segment compiled, each texture step by the numpy engine."""
+def execute(job: Job, tile: int = MIN_TILE, fuse: bool = True) -> EngineOutput:
+    """Run a job: one fused kernel when :func:`fusable` (and ``fuse``), else per tile each kernel
+    segment compiled and each texture step by the numpy engine."""
     from ps14.engines import vector
+
+    if fuse and fusable(job):
+        return execute_fused(job)
 
     plan_kernels = compile_job(job)
     shape = job.shape
@@ -444,5 +763,6 @@ def execute(job: Job, tile: int = MIN_TILE) -> EngineOutput:
     return out
 
 
-__all__ = ["available", "execute", "compile_job", "is_compiled", "kernel_source", "segments", "scalar_kernel",
+__all__ = ["available", "execute", "execute_fused", "fusable", "fused_source", "fused_args",
+           "compile_job", "is_compiled", "kernel_source", "segments", "scalar_kernel",
            "shared", "SCALAR_TWINS", "MIN_TILE"]
