@@ -119,33 +119,42 @@ class NumberModel:
         raise NotImplementedError
 
     # -- arithmetic primitives (what ps14.isa's bodies are written in) ---------------------------
+    # Each method calls the model's shared primitive (kernel_call) on operands in the model's dtype,
+    # so the numpy engine and the compiled kernels compute every step with one definition.
+    def _call(self, name: str, *values: Any, static: tuple[Any, ...] = ()) -> Any:
+        fn, extra = self.kernel_call(name, *static)
+        return fn(*values, *extra)
+
+    def _operand(self, x: Any) -> Array:
+        return np.asarray(x, dtype=self.dtype)
+
     def source(self, x: Array, modifier: str) -> Array:
         """Apply a source modifier (an ``isa.SOURCE_MODIFIERS`` name) to register values."""
-        raise NotImplementedError
+        return self._call("source", self._operand(x), static=(modifier,))
 
     def lift(self, a: Array) -> Array:
         """A source value in the op core's exact scale."""
-        raise NotImplementedError
+        return self._call("lift", self._operand(a))
 
     def mul(self, a: Array, b: Array) -> Array:
         """Product of two source values, in the exact scale."""
-        raise NotImplementedError
+        return self._call("mul", self._operand(a), self._operand(b))
 
     def add(self, x: Array, y: Array) -> Array:
-        raise NotImplementedError
+        return self._call("add", x, y)
 
     def sub(self, x: Array, y: Array) -> Array:
-        raise NotImplementedError
+        return self._call("sub", x, y)
 
     def comp(self, a: Array) -> Array:
         """``1 - a`` in source scale (lrp's blend complement)."""
-        raise NotImplementedError
+        return self._call("comp", a)
 
     def gt_half(self, a: Array) -> NDArray[np.bool_]:
-        raise NotImplementedError
+        return np.asarray(self._call("gt_half", a))
 
     def ge_zero(self, a: Array) -> NDArray[np.bool_]:
-        raise NotImplementedError
+        return np.asarray(self._call("ge_zero", a))
 
     def where(self, cond: NDArray[np.bool_], x: Array, y: Array) -> Array:
         return select(cond, x, y)
@@ -169,7 +178,7 @@ class NumberModel:
     # -- destination, phase, output -------------------------------------------------------------
     def finish(self, e: Array, shift: int, saturate: bool) -> Array:
         """The exact op result -> register values: instruction shift, rounding, saturate or range clamp."""
-        raise NotImplementedError
+        return np.asarray(self._call("finish", self._operand(e), static=(shift, saturate)), dtype=self.dtype)
 
     def at_phase(self, alpha: Array) -> Array:
         """What r#.a holds after the phase marker."""

@@ -283,42 +283,6 @@ class R200(NumberModel):
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 
-    def source(self, x: Array, modifier: str) -> Array:
-        fn, extra = self.kernel_call("source", modifier)
-        return fn(x, *extra)
-
-    def lift(self, a: Array) -> Array:
-        fn, extra = self.kernel_call("lift")
-        return fn(np.asarray(a, dtype=I64), *extra)
-
-    def mul(self, a: Array, b: Array) -> Array:
-        fn, extra = self.kernel_call("mul")
-        return fn(np.asarray(a, dtype=I64), b, *extra)
-
-    def add(self, x: Array, y: Array) -> Array:
-        fn, extra = self.kernel_call("add")
-        return fn(x, y, *extra)
-
-    def sub(self, x: Array, y: Array) -> Array:
-        fn, extra = self.kernel_call("sub")
-        return fn(x, y, *extra)
-
-    def comp(self, a: Array) -> Array:
-        fn, extra = self.kernel_call("comp")
-        return fn(a, *extra)
-
-    def gt_half(self, a: Array) -> NDArray[np.bool_]:
-        fn, extra = self.kernel_call("gt_half")
-        return np.asarray(fn(a, *extra))
-
-    def ge_zero(self, a: Array) -> NDArray[np.bool_]:
-        fn, extra = self.kernel_call("ge_zero")
-        return np.asarray(fn(a, *extra))
-
-    def finish(self, e: Array, shift: int, saturate: bool) -> Array:
-        fn, extra = self.kernel_call("finish", shift, saturate)
-        return fn(np.asarray(e, dtype=I64), *extra)
-
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
         q = np.clip(r0, 0, self.one)
         add = (self.one >> 1) if self.output_rounding == "round" else 0

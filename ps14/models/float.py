@@ -151,42 +151,6 @@ class FloatModel(NumberModel):
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 
-    def source(self, x: Array, modifier: str) -> Array:
-        fn, extra = self.kernel_call("source", modifier)
-        return fn(x, *extra)
-
-    def lift(self, a: Array) -> Array:
-        fn, extra = self.kernel_call("lift")
-        return fn(self._f(a), *extra)
-
-    def mul(self, a: Array, b: Array) -> Array:
-        fn, extra = self.kernel_call("mul")
-        return fn(self._f(a), self._f(b), *extra)
-
-    def add(self, x: Array, y: Array) -> Array:
-        fn, extra = self.kernel_call("add")
-        return fn(x, y, *extra)
-
-    def sub(self, x: Array, y: Array) -> Array:
-        fn, extra = self.kernel_call("sub")
-        return fn(x, y, *extra)
-
-    def comp(self, a: Array) -> Array:
-        fn, extra = self.kernel_call("comp")
-        return fn(a, *extra)
-
-    def gt_half(self, a: Array) -> NDArray[np.bool_]:
-        fn, extra = self.kernel_call("gt_half")
-        return np.asarray(fn(a, *extra))
-
-    def ge_zero(self, a: Array) -> NDArray[np.bool_]:
-        fn, extra = self.kernel_call("ge_zero")
-        return np.asarray(fn(a, *extra))
-
-    def finish(self, e: Array, shift: int, saturate: bool) -> Array:
-        fn, extra = self.kernel_call("finish", shift, saturate)
-        return np.asarray(fn(self._f(e), *extra), dtype=self.dtype)
-
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
         # NaN (from inf - inf in an unclamped model) reads as 0 at the framebuffer.
         x = np.clip(np.nan_to_num(np.asarray(r0, dtype=np.float64), nan=0.0), 0.0, 1.0)

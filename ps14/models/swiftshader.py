@@ -157,13 +157,6 @@ class SwiftShader(R200):
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 
-    def lift(self, a: Array) -> Array:
-        return np.asarray(a, dtype=I64)
-
-    def source(self, x: Array, modifier: str) -> Array:
-        fn, extra = self.kernel_call("source", modifier)
-        return fn(np.asarray(x, dtype=I64), *extra)
-
     def bem_term(self, x: Array, k: Array) -> Array:
         fn, extra = self.kernel_call("bem_term")
         return fn(np.asarray(x, dtype=I64), k, *extra)
