@@ -34,7 +34,7 @@ from ps14.machine import prepare
 from ps14.models import NumberModel, get_model
 from ps14.program import Plan, plan
 from ps14.shader import Shader
-from ps14.trace import Trace, TraceStep
+from ps14.trace import Trace, side_by_side
 
 #: Frames with at most this many pixels have every pixel traced (64 x 64).
 MAX_TRACED = 4096
@@ -135,21 +135,9 @@ def trace_pixels(program: str | Shader | Plan, inputs: Mapping[str, Any], pixels
                 outs[(idx[1], idx[0])] = tuple(int(c) for c in model.output(final.r[0])[1])
         per[model.name] = traces
         finals[model.name] = outs
-    out: dict[tuple[int, int], Trace] = {}
-    for xy in pixels:
-        first = per[names[0]][xy]
-        steps = []
-        for i, row in enumerate(first.rows):
-            vals: dict[str, tuple[float, ...] | None] = {}
-            raws: dict[str, tuple[Any, ...] | None] = {}
-            for name in names:
-                r = per[name][xy].rows[i]
-                vals[name] = None if r.value is None else tuple(float(v) for v in r.value)
-                raws[name] = None if r.raw is None else tuple(v.item() for v in r.raw)
-            steps.append(TraceStep(row.line, row.label, row.register, row.mask, vals, raws))
-        out[xy] = Trace(names, tuple(steps), {n: finals[n][xy] for n in names},
-                        {n: per[n][xy].killed for n in names}, {n: per[n][xy].depth for n in names},
-                        p.shader.program.source)
+    source = p.shader.program.source
+    out = {xy: side_by_side(names, {n: per[n][xy] for n in names}, {n: finals[n][xy] for n in names}, source)
+           for xy in pixels}
     return out
 
 

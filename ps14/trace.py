@@ -123,9 +123,14 @@ def trace(program: str | Shader | Plan, profiles: Sequence[str | NumberModel] = 
         final = states[group.index(target)]
         per_model[model.name] = pt
         outputs[model.name] = tuple(int(c) for c in model.output(final.r[0])[1])
+    return side_by_side(names, per_model, outputs, p.shader.program.source)
+
+
+def side_by_side(names: Sequence[str], per_model: Mapping[str, reference.PixelTrace],
+                 rgba8: Mapping[str, tuple[int, ...]], source: str) -> Trace:
+    """One pixel's reference-engine traces in several models, lined up instruction by instruction."""
     steps = []
-    first = per_model[names[0]]
-    for i, row in enumerate(first.rows):
+    for i, row in enumerate(per_model[names[0]].rows):
         vals: dict[str, tuple[float, ...] | None] = {}
         raws: dict[str, tuple[Any, ...] | None] = {}
         for name in names:
@@ -133,5 +138,5 @@ def trace(program: str | Shader | Plan, profiles: Sequence[str | NumberModel] = 
             vals[name] = None if r.value is None else tuple(float(x) for x in r.value)
             raws[name] = None if r.raw is None else tuple(x.item() for x in r.raw)
         steps.append(TraceStep(row.line, row.label, row.register, row.mask, vals, raws))
-    return Trace(names, tuple(steps), outputs, {n: per_model[n].killed for n in names},
-                 {n: per_model[n].depth for n in names}, p.shader.program.source)
+    return Trace(tuple(names), tuple(steps), dict(rgba8), {n: per_model[n].killed for n in names},
+                 {n: per_model[n].depth for n in names}, source)
