@@ -7,7 +7,8 @@ Run:  .venv/bin/python benchmarks/bench_compiled.py [--size 1024] [--repeat 3]
 
 Textures as benchmarks/bench_engines.py: 256x256 2-D maps (the normal map point-sampled, the base
 map bilinear) and 32x32 cube maps (bilinear). Prints a markdown table (ms per frame of each engine,
-their ratio, the one-off compile time of the compiled engine in this process and whether both
+their ratio, the compiled engine's CPU time over all threads -- steadier than wall time on a shared
+machine --, the one-off compile time of the compiled engine in this process and whether both
 engines agreed bit for bit) with the command line at the top. The compile column is near zero when
 numba's disk cache already holds the kernels.
 """
@@ -34,12 +35,19 @@ import ps14  # noqa: E402
 
 
 def timed(fn: Callable[[], object], repeat: int) -> float:
-    best = float("inf")
+    return timed_cpu(fn, repeat)[0]
+
+
+def timed_cpu(fn: Callable[[], object], repeat: int) -> tuple[float, float]:
+    """Best wall time and best CPU time (all threads) of ``repeat`` calls: on a shared machine the
+    CPU time is the steadier measure of the work done."""
+    best, cpu = float("inf"), float("inf")
     for _ in range(repeat):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         fn()
         best = min(best, time.perf_counter() - t)
-    return best
+        cpu = min(cpu, time.process_time() - c)
+    return best, cpu
 
 
 def main() -> None:
@@ -51,8 +59,9 @@ def main() -> None:
 
     print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
           f"numpy {np.__version__}, numba {numba.__version__} ({numba.get_num_threads()} threads)\n")
-    print("| listing | profile | numpy ms/frame | compiled ms/frame | speed-up | fused | compile s | same bits |")
-    print("|---|---|---:|---:|---:|---|---:|---|")
+    print("| listing | profile | numpy ms/frame | compiled ms/frame | compiled CPU ms | speed-up | fused | compile s "
+          "| same bits |")
+    print("|---|---|---:|---:|---:|---:|---|---:|---|")
     from ps14 import machine
     from ps14.engines import compiled
     inputs = be.scene_inputs(args.size)
@@ -63,14 +72,14 @@ def main() -> None:
             t0 = time.perf_counter()
             first = ps14.run(text, inputs, textures=tex, profile=profile, engine="compiled")
             compile_s = time.perf_counter() - t0
-            fast = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
-                                          engine="compiled"), args.repeat)
+            fast, cpu = timed_cpu(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
+                                                   engine="compiled"), args.repeat)
             compile_s = max(0.0, compile_s - fast)
             slow_res = ps14.run(text, inputs, textures=tex, profile=profile, engine="numpy")
             slow = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
                                           engine="numpy"), args.repeat)
             fused = compiled.fusable(machine.prepare(text, inputs, None, tex, None, profile))
-            print(f"| {name} | {profile} | {slow * 1e3:.0f} | {fast * 1e3:.0f} | {slow / fast:.1f} | "
+            print(f"| {name} | {profile} | {slow * 1e3:.0f} | {fast * 1e3:.0f} | {cpu * 1e3:.0f} | {slow / fast:.1f} | "
                   f"{'yes' if fused else 'no'} | {compile_s:.1f} | {'yes' if first.same_bits(slow_res) else 'NO'} |",
                   flush=True)
 

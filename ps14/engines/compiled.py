@@ -69,7 +69,7 @@ except ImportError:  # pragma: no cover - exercised where numba is absent
 #: much larger than the numpy engine's cache-sized ones (the tile never changes a result).
 MIN_TILE = 1 << 16
 #: Bumped when generated modules change meaning, so stale disk-cache entries are never loaded.
-KERNEL_FORMAT = 3
+KERNEL_FORMAT = 4
 
 
 def _sources_digest() -> str:
@@ -209,6 +209,8 @@ class Emitter:
         self.lines: list[str] = []
         self.imports: dict[tuple[str, str], str] = {}
         self.consts: dict[str, str] = {}
+        #: Lines run once per kernel call, before the pixel loop (per-frame values).
+        self.prologue: list[str] = []
         self._n = 0
 
     def fresh(self, prefix: str = "v") -> str:
@@ -422,6 +424,7 @@ class _FusedTracer:
         self.model: Any = job.model
         self.fixed = self.model.kind == "fixed"
         self.dt = self.model.dtype.name
+        self.hoisted: set[int] = set()
 
     def call(self, fn: Callable[..., Any], args: Sequence[Expr], extra: Sequence[Any] = ()) -> Expr:
         """``fn(args, extra)`` as a new local (args are expressions, extra constants)."""
@@ -497,15 +500,19 @@ class _FusedTracer:
         return self.cast(x, "float64")
 
     def sample(self, stage: int, xyz: list[Expr]) -> list[Expr]:
-        ks = self.ks
-        tex, _ = self.job.textures[stage]
-        cube = tex.kind == "cube"
-        coords = [e.code for e in (xyz if cube else xyz[:2])]
-        if self.fixed:
-            fn = ks.fixed_cube if cube else ks.fixed_2d
-            return self.tuple_call(fn, [f"X{stage}", f"XB{stage}", f"XD{stage}", f"XP{stage}", *coords], 4)
-        fn = ks.float_cube if cube else ks.float_2d
-        return self.tuple_call(fn, [f"X{stage}", f"XB{stage}", f"XP{stage}", *coords], 4)
+        """A texld written out in the loop body (:class:`kernel_sampling.SampleEmitter`, the
+        stage's sizes, modes, filter and divisors as constants): no calls, so no array
+        reference counting per pixel and nothing left for numba's inliner."""
+        spec = stage_spec_of(self.job, stage)
+        border = [f"XB{stage}_{c}" for c in range(4)]
+        if stage not in self.hoisted:
+            self.hoisted.add(stage)
+            cast = "np.int64" if spec.fixed else ""
+            self.em.prologue += [f"{b} = {cast}(XB{stage}[{c}])" for c, b in enumerate(border)]
+        se = self.ks.SampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", border)
+        out = se.sample([e.code for e in xyz])
+        self.em.lines += se.lines
+        return [Expr(x) for x in out]
 
     def output(self, r0: Sequence[Any]) -> list[str]:
         m, ks, em = self.model, self.ks, self.em
@@ -526,7 +533,7 @@ def fused_args(job: Job) -> list[str]:
     ins = [n.upper() for n in sorted(job.plan.inputs)]
     stages: list[str] = []
     for s in _live_stages(job):
-        stages += [f"X{s}", f"XB{s}"] + ([f"XD{s}"] if job.model.kind == "fixed" else []) + [f"XP{s}"]
+        stages += [f"X{s}", f"XB{s}"]
     return ins + ["C", "B", "INIT"] + stages + ["OR", "OC", "O8", "OK", "OD"]
 
 
@@ -604,14 +611,23 @@ def fused_source(job: Job) -> str:
         stores.append("OD[y, x] = dep")
     body = ["kill = False", "dep = 1.0"] + em.lines + stores
     head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, model {model!r}",
-            "import numpy as np", "import numba", "from ps14.engines.compiled import shared", ""]
+            "import math", "import numpy as np", "import numba", "from ps14.engines.compiled import shared", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
     head += [f"{name} = {text}" for name, text in em.consts.items()]
     loop = ["", "", "@numba.njit(parallel=True, fastmath=False, cache=True, nogil=True)",
-            f"def kernel({', '.join(fused_args(job))}):", "    for y in numba.prange(OC.shape[0]):",
-            "        for x in range(OC.shape[1]):"]
+            f"def kernel({', '.join(fused_args(job))}):"]
+    loop += [f"    {line}" for line in em.prologue]
+    loop += ["    for y in numba.prange(OC.shape[0]):", "        for x in range(OC.shape[1]):"]
     loop += [f"            {line}" for line in body]
     return "\n".join(head + loop) + "\n"
+
+
+def stage_spec_of(job: Job, stage: int) -> Any:
+    """The :class:`kernel_sampling.StageSpec` of a bound stage (the fused kernel's constants)."""
+    from ps14.engines import kernel_sampling as ks
+
+    tex, state = job.textures[stage]
+    return ks.stage_spec(tex, state, job.model)
 
 
 def _grid(shape: tuple[int, ...]) -> tuple[int, int]:
@@ -641,17 +657,74 @@ def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
     args += [np.ascontiguousarray(job.constants, dtype=dtype), bump, init]
     for s in _live_stages(job):
         tex, state = job.textures[s]
-        args += [*ks.stage_tables(tex, state, model), ks.stage_params(tex, state, model)]
+        args += list(ks.stage_tables(tex, state, model)[:2])
     depth = out.depth.reshape(h, w) if out.depth is not None else np.ones((1, 1))
     args += [out.r.reshape(6, h, w, 4), out.color.reshape(h, w, 4), out.rgba8.reshape(h, w, 4),
              out.killed.reshape(h, w), depth]
     return args
 
 
+#: Frames of at least this many pixels recycle their output arrays (:func:`_fused_outputs`).
+RECYCLE_PIXELS = 1 << 16
+#: The most recent output arrays per (shape, register dtype, depth), at most :data:`_POOL_SIZE`.
+_POOL: dict[tuple[Any, ...], tuple[np.ndarray, ...]] = {}
+_POOL_SIZE = 4
+
+
+def _refcount(arrays: tuple[np.ndarray, ...], i: int) -> int:
+    return sys.getrefcount(arrays[i])
+
+
+def _refs_when_unused() -> int:
+    """``sys.getrefcount`` of an array that only a pool tuple references, as :func:`_unused` sees it."""
+    return _refcount((np.empty(1),), 0)
+
+
+def _unused(arrays: tuple[np.ndarray, ...]) -> bool:
+    """True when nothing outside the pool references any of ``arrays`` (no Result, view or
+    buffer holds them: a view keeps its base array referenced)."""
+    return all(_refcount(arrays, i) <= _UNUSED_REFS for i in range(len(arrays)))
+
+
+def _fused_outputs(job: Job) -> EngineOutput:
+    """The output arrays of a fused frame. The kernel writes every element, so they are never
+    zero-filled; a large frame reuses the arrays of an earlier frame of its shape once no result
+    (or view of one) references them any more, which saves the page faults of fresh memory (tens
+    of ms per 1024x1024 frame). With ``skip_dead`` the registers r1-r5 are not written: they are
+    then fresh zeros, as in :meth:`EngineOutput.empty`."""
+    from ps14.engines.common import storage_dtype
+
+    shape = job.shape
+    rdt = np.dtype(storage_dtype(job.model))
+    depth = job.plan.uses_texdepth
+    pixels = int(np.prod(shape, dtype=np.int64))
+    key = (shape, rdt.str, depth)
+    arrays: tuple[np.ndarray, ...] | None = None
+    if pixels >= RECYCLE_PIXELS:
+        with _LOCK:
+            got = _POOL.get(key)
+            if got is not None and _unused(got):
+                arrays = got
+            else:
+                arrays = (np.empty((6, *shape, 4), dtype=rdt), np.empty(shape + (4,)),
+                          np.empty(shape + (4,), dtype=np.uint8), np.empty(shape, dtype=bool),
+                          np.empty(shape if depth else (0,), dtype=np.float64))
+                _POOL.pop(key, None)
+                _POOL[key] = arrays
+                while len(_POOL) > _POOL_SIZE:
+                    del _POOL[next(iter(_POOL))]
+    if arrays is None:
+        arrays = (np.empty((6, *shape, 4), dtype=rdt), np.empty(shape + (4,)),
+                  np.empty(shape + (4,), dtype=np.uint8), np.empty(shape, dtype=bool),
+                  np.empty(shape if depth else (0,), dtype=np.float64))
+    r = np.zeros((6, *shape, 4), dtype=rdt) if job.skip_dead else arrays[0]
+    return EngineOutput(r, arrays[1], arrays[2], arrays[3], arrays[4] if depth else None)
+
+
 def execute_fused(job: Job) -> EngineOutput:
     """Run a :func:`fusable` job as one kernel call over the whole frame."""
     kernel = load_kernel(job.model, fused_source(job))
-    out = EngineOutput.empty(job)
+    out = _fused_outputs(job)
     kernel(*_fused_arrays(job, out))
     return out
 
@@ -661,6 +734,7 @@ def execute_fused(job: Job) -> EngineOutput:
 # ---------------------------------------------------------------------------------------------
 
 _KERNELS: dict[tuple[Any, str], Any] = {}
+_UNUSED_REFS = _refs_when_unused()
 
 
 def cache_dir() -> Path:

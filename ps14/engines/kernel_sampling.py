@@ -25,6 +25,7 @@ numpy's NaN rules where they are cheap.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -435,3 +436,215 @@ def stage_tables(tex: Any, state: Any, model: Any) -> tuple[np.ndarray, ...]:
 
 __all__ = ["MODE_CODES", "TIE_CODES", "ZERO_CODES", "stage_supported", "stage_params", "stage_tables",
            "select_face", "address", "fixed_2d", "fixed_cube", "float_2d", "float_cube"]
+
+
+# ---------------------------------------------------------------------------------------------
+# the ports above as straight-line source, specialised per stage (what the fused kernel inlines)
+# ---------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class StageSpec:
+    """What is fixed per bound stage in a frame, as compile-time constants of the fused kernel:
+    the parameters of :func:`stage_params` and the divisors and division magic of
+    :func:`stage_tables` (``dv``: per channel ``(D, m, sh)``), the table's row count and dtype.
+    Texel data and the border colour stay run-time arguments."""
+
+    kind: str
+    fixed: bool
+    linear: bool
+    n0: int
+    n1: int
+    mode_u: int
+    mode_v: int
+    sub_bits: int
+    frac_bits: int
+    tie: int
+    zero: int
+    dv: tuple[tuple[int, int, int], ...]
+    rows: int
+    dtype: str
+
+
+def stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...] | None = None) -> StageSpec:
+    """The :class:`StageSpec` of a stage (``tables``: :func:`stage_tables`, computed if not given)."""
+    p = [int(v) for v in stage_params(tex, state, model)]
+    tabs = stage_tables(tex, state, model) if tables is None else tables
+    fixed = model.filter_kind == "fixed"
+    dv = tuple((int(tabs[2][0, c]), int(tabs[2][1, c]), int(tabs[2][2, c])) for c in range(4)) if fixed else ()
+    return StageSpec(tex.kind, fixed, p[4] != 0, p[0], p[1], p[2], p[3], p[5], p[6], p[7], p[8], dv,
+                     int(tabs[0].shape[0]), tabs[0].dtype.name)
+
+
+def _address_src(i: str, n: int, mode: int) -> tuple[str, str]:
+    """:func:`address` of index expression ``i`` (a name) as (index, border) source expressions."""
+    if mode == 0:
+        return (f"({i} & {n - 1})" if n & (n - 1) == 0 else f"({i} % {n})"), "False"
+    if mode == 2:
+        return f"min(max({i}, 0), {n - 1})", "False"
+    if mode == 1:
+        m = f"({i} % {2 * n})"
+        return f"({m} if {m} < {n} else {2 * n - 1} - {m})", "False"
+    if mode == 3:
+        return f"min(max({i} if {i} >= 0 else -1 - {i}, 0), {n - 1})", "False"
+    return f"min(max({i}, 0), {n - 1})", f"(({i} < 0) or ({i} >= {n}))"
+
+
+def _flt(x: float) -> str:
+    """A float64 literal that reads back exactly."""
+    return repr(float(x)) if float(x).is_integer() and abs(x) < 2 ** 53 else f"float.fromhex({float(x).hex()!r})"
+
+
+class SampleEmitter:
+    """Source lines of one texld of a :class:`StageSpec` (the ports :func:`fixed_2d`,
+    :func:`fixed_cube`, :func:`float_2d`, :func:`float_cube` written out, every branch on a
+    per-stage constant taken at generation time). Names start with ``prefix``; ``tab`` is the
+    table argument, ``border`` the names of the four border values (hoisted out of the loop:
+    int64 for the fixed filter, the model dtype for the float one)."""
+
+    def __init__(self, spec: StageSpec, prefix: str, tab: str, border: list[str]):
+        self.spec, self.p, self.tab, self.border = spec, prefix, tab, border
+        self.lines: list[str] = []
+
+    def put(self, name: str, src: str) -> str:
+        full = f"{self.p}{name}"
+        self.lines.append(f"{full} = {src}")
+        return full
+
+    def sample(self, coords: list[str]) -> list[str]:
+        sp = self.spec
+        if sp.kind == "cube":
+            face, s, t = self.select_face(*coords[:3])
+            base = self.put("base", f"{face} * {sp.n0 * sp.n0}")
+            return self.level(base, sp.n0, sp.n0, 2, 2, s, t)
+        return self.level(None, sp.n0, sp.n1, sp.mode_u, sp.mode_v, coords[0], coords[1])
+
+    def select_face(self, x: str, y: str, z: str) -> tuple[str, str, str]:
+        put, sp = self.put, self.spec
+        ax, ay, az = put("ax", f"abs({x})"), put("ay", f"abs({y})"), put("az", f"abs({z})")
+        none = "False"
+        if sp.tie == 0:
+            zmaj = put("zmaj", f"{az} >= {ax} and {az} >= {ay}")
+            ymaj = put("ymaj", f"(not {zmaj}) and {ay} >= {ax}")
+            xmaj = put("xmaj", f"not {zmaj} and not {ymaj}")
+        elif sp.tie == 1:
+            xmaj = put("xmaj", f"{ax} >= {ay} and {ax} >= {az}")
+            ymaj = put("ymaj", f"(not {xmaj}) and {ay} >= {az}")
+            zmaj = put("zmaj", f"not {xmaj} and not {ymaj}")
+        else:
+            xm = put("xm", f"{ax} > {ay} and {ax} >= {az}")
+            ym = put("ym", f"{ay} > {az} and {ay} >= {ax}")
+            zm = put("zm", f"{az} > {ax} and {az} >= {ay}")
+            none = put("none", f"not ({xm} or {ym} or {zm})")
+            xmaj = put("xmaj", f"{xm} or {none}")
+            ymaj = put("ymaj", f"{ym} and not {xmaj}")
+            zmaj = put("zmaj", f"{zm} and not {xmaj} and not {ymaj}")
+        m = put("m", f"{x} if {xmaj} else ({y} if {ymaj} else {z})")
+        ma = put("ma", f"abs({m})")
+        neg = put("neg", f"math.copysign(1.0, {m}) < 0" if sp.zero == 1 else f"{m} < 0")
+        face = put("face", f"(1 if {neg} else 0) | (2 if {ymaj} else 0) | (4 if {zmaj} else 0)")
+        if none != "False":
+            face = put("face", f"0 if {none} else {face}")
+        sc = put("sc0", f"{z} if {xmaj} else {x}")
+        sc = put("sc1", f"-{sc} if ({xmaj} and not {neg}) or ({zmaj} and {neg}) else {sc}")
+        tc = put("tc0", f"{z} if {ymaj} else {y}")
+        tc = put("tc1", f"{tc} if ({ymaj} and not {neg}) else -{tc}")
+        if none != "False":
+            sc = put("sc2", f"-{sc} if {none} and {neg} else {sc}")
+        s = put("fs", f"(({sc} / {ma}) + 1.0) * 0.5 if {ma} > 0 else 0.5")
+        t = put("ft", f"(({tc} / {ma}) + 1.0) * 0.5 if {ma} > 0 else 0.5")
+        return face, s, t
+
+    def _clamp_lim(self, name: str, src: str, lim: float) -> str:
+        """``_fmax_fmin(src, lim)``."""
+        s = self.put(name, src)
+        s = self.put(name + "a", f"{s} if {s} >= {_flt(-lim)} else {_flt(-lim)}")
+        return self.put(name + "b", f"{_flt(lim)} if {s} > {_flt(lim)} else {s}")
+
+    def _index(self, base: str | None, j: str, n0: int, i: str) -> str:
+        return f"{base} + {j} * {n0} + {i}" if base is not None else f"{j} * {n0} + {i}"
+
+    def level(self, base: str | None, n0: int, n1: int, m0: int, m1: int, u: str, v: str) -> list[str]:
+        sp, put, tab, bo = self.spec, self.put, self.tab, self.border
+        if not sp.linear:
+            # axis_point per axis, then one table row (the border row / colour where outside)
+            idx = []
+            for ax, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1))):
+                s = self._clamp_lim(f"ps{ax}", f"{x} * {n}", LIM)
+                i = put(f"pi{ax}", f"np.int64(math.floor({s}))")
+                a, b = _address_src(i, n, mode)
+                idx.append((put(f"pa{ax}", a), put(f"pb{ax}", b) if b != "False" else "False"))
+            (i, bi), (j, bj) = idx
+            out = "False" if bi == "False" and bj == "False" else put("po", f"{bi} or {bj}")
+            k = self._index(base, j, n0, i)
+            if sp.fixed:
+                k = put("pk", k if out == "False" else f"{sp.rows - 1} if {out} else {k}")
+                return [put(f"r{c}", f"np.int64({tab}[{k}, {c}])") for c in range(4)]
+            k = put("pk", k)
+            if out == "False":
+                return [put(f"r{c}", f"{tab}[{k}, {c}]") for c in range(4)]
+            return [put(f"r{c}", f"{bo[c]} if {out} else {tab}[{k}, {c}]") for c in range(4)]
+        taps = []
+        for ax, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1))):
+            if sp.fixed:
+                one = 1 << sp.sub_bits
+                sub = float(one // 2) if sp.sub_bits else 0.5
+                s = self._clamp_lim(f"ls{ax}", f"{x} * {_flt(float(n * one))} - {_flt(sub)}", LIM * one)
+                t = put(f"lt{ax}", f"np.int64(math.floor({s}))")
+                i0 = put(f"li{ax}", f"{t} >> {sp.sub_bits}")
+                fr = put(f"lf{ax}", f"{t} & {one - 1}")
+            else:
+                s = self._clamp_lim(f"ls{ax}", f"{x} * {n} - 0.5", LIM)
+                f = put(f"lfl{ax}", f"math.floor({s})")
+                i0 = put(f"li{ax}", f"np.int64({f})")
+                fr = put(f"lf{ax}", f"{s} - {f}")
+            i1 = put(f"lj{ax}", f"{i0} + 1")
+            a0, b0 = _address_src(i0, n, mode)
+            a1, b1 = _address_src(i1, n, mode)
+            taps.append((put(f"la{ax}", a0), put(f"lb{ax}", b0) if b0 != "False" else "False",
+                         put(f"lc{ax}", a1), put(f"ld{ax}", b1) if b1 != "False" else "False", fr))
+        (i0, bi0, i1, bi1, fu), (j0, bj0, j1, bj1, fv) = taps
+
+        def either(a: str, b: str, name: str) -> str:
+            if a == "False" and b == "False":
+                return "False"
+            if a == "False" or b == "False":
+                return a if b == "False" else b
+            return put(name, f"{a} or {b}")
+
+        outs = [either(bi0, bj0, "o00"), either(bi1, bj0, "o10"), either(bi0, bj1, "o01"), either(bi1, bj1, "o11")]
+        ks = [put("k00", self._index(base, j0, n0, i0)), put("k10", self._index(base, j0, n0, i1)),
+              put("k01", self._index(base, j1, n0, i0)), put("k11", self._index(base, j1, n0, i1))]
+        res = []
+        if sp.fixed:
+            one = 1 << sp.sub_bits
+            wu0, wv0 = put("wu0", f"{one} - {fu}"), put("wv0", f"{one} - {fv}")
+            ws = [put("w00", f"{wu0} * {wv0}"), put("w10", f"{fu} * {wv0}"), put("w01", f"{wu0} * {fv}"),
+                  put("w11", f"{fu} * {fv}")]
+            kk = 2 * sp.sub_bits
+            sh_a = sp.frac_bits - kk
+            for c in range(4):
+                terms = []
+                for w, k, o in zip(ws, ks, outs, strict=True):
+                    tx = f"np.int64({tab}[{k}, {c}])"
+                    terms.append(f"{w} * ({bo[c]} if {o} else {tx})" if o != "False" else f"{w} * {tx}")
+                s_ = put(f"S{c}", " + ".join(terms))
+                d, m, sh = sp.dv[c]
+                num = put(f"N{c}", f"({s_} << {sh_a + 1}) + {d}" if sh_a >= 0 else f"2 * {s_} + {d << (-sh_a)}")
+                if m == 0:
+                    den = 2 * d if sh_a >= 0 else d << (1 - sh_a)
+                    res.append(put(f"r{c}", f"{num} // {den}"))
+                else:
+                    res.append(put(f"r{c}", f"({num} * {m}) >> {sh}"))
+            return res
+        dt = f"np.{sp.dtype}"
+        wu1, wv1 = put("wu1", f"{dt}({fu})"), put("wv1", f"{dt}({fv})")
+        wu0, wv0 = put("wu0", f"{dt}(1.0) - {wu1}"), put("wv0", f"{dt}(1.0) - {wv1}")
+        for c in range(4):
+            tv: list[str] = []
+            for k, o, nm in zip(ks, outs, ("00", "10", "01", "11"), strict=True):
+                tv.append(put(f"t{nm}_{c}", f"{bo[c]} if {o} else {tab}[{k}, {c}]" if o != "False"
+                             else f"{tab}[{k}, {c}]"))
+            r0 = put(f"u{c}", f"{tv[0]} * {wu0} + {tv[1]} * {wu1}")
+            r1 = put(f"v{c}", f"{tv[2]} * {wu0} + {tv[3]} * {wu1}")
+            res.append(put(f"r{c}", f"{r0} * {wv0} + {r1} * {wv1}"))
+        return res
