@@ -240,7 +240,8 @@ def address(i: NDArray[I64], n: int, mode: str) -> tuple[NDArray[I64], NDArray[n
     if mode == "wrap":
         return (i & (n - 1)) if n & (n - 1) == 0 else i % n, None
     if mode == "clamp":
-        return np.clip(i, 0, n - 1), None
+        r = np.maximum(i, 0)
+        return np.minimum(r, n - 1, out=r), None
     if mode == "mirror":
         m = i % (2 * n)
         return np.where(m < n, m, 2 * n - 1 - m), None
@@ -286,10 +287,14 @@ class _Axis:
             i0 = t >> sub_bits
             taps = [address(i0, n, mode), address(i0 + 1, n, mode)]
         elif linear:
-            s = _texel_space(x, n, 0.5)
+            s = np.multiply(x, n, dtype=F64)  # _texel_space(x, n, 0.5), in place
+            s -= 0.5
+            np.fmax(s, -_LIM, out=s)
+            np.fmin(s, _LIM, out=s)
             f = np.floor(s)
             i0 = f.astype(I64)
-            self.frac = s - f
+            s -= f
+            self.frac = s
             taps = [address(i0, n, mode), address(i0 + 1, n, mode)]
         else:
             s = _texel_space(x, n, 0.0)
@@ -484,12 +489,13 @@ def gather(table: NDArray[Any], idx: NDArray[I64]) -> NDArray[Any]:
     """Rows ``table[idx]`` of a contiguous (texels, 4) table, fast for 4-, 8- and 16-byte rows.
 
     Fancy indexing of (M, 4) arrays copies element by element; viewing each row as one uint32,
-    uint64 or complex128 lets ``take`` move whole rows (10x faster for RGBA8).
+    uint64 or complex128 lets ``take`` move whole rows (10x faster for RGBA8); other rows (32-byte
+    float64 / int64 RGBA) are moved by ``take`` along axis 0.
     """
     row = table.dtype.itemsize * 4
     view = {4: np.uint32, 8: np.uint64, 16: np.complex128}.get(row)
     if view is None:
-        return table[idx]
+        return table.take(idx, axis=0)  # whole-row copies (fancy indexing goes element by element)
     rows: NDArray[Any] = table.view(view).reshape(-1)
     return rows.take(idx).view(table.dtype).reshape(-1, 4)
 
@@ -499,6 +505,52 @@ def _lerp_reduce(vals: list[NDArray[Any]], weights: list[tuple[Any, Any]]) -> ND
     for w0, w1 in weights:
         vals = [vals[2 * i] * w0 + vals[2 * i + 1] * w1 for i in range(len(vals) // 2)]
     return vals[0]
+
+
+def _bitrev(t: int, bits: int) -> int:
+    return int(format(t, f"0{bits}b")[::-1], 2) if bits else 0
+
+
+def _lerp_stack(texels: NDArray[Any], idxs: list[NDArray[I64]], borders: list[NDArray[np.bool_] | None],
+                fracs: list[NDArray[F64]], border: NDArray[Any], dtype: np.dtype[Any]) -> NDArray[Any]:
+    """:func:`_lerp_reduce` of the 2^d gathered taps with weights ``1 - f``, ``f`` in ``dtype``, the
+    same products and sums in the same order, with fewer and cheaper numpy passes.
+
+    The taps are gathered into one (2^d, P, 4) buffer, tap t at slot bitrev(t): the first half of the
+    slots then holds the taps with offset 0 along u, the second half their offset-1 partners, and
+    after ``G[:h] = G[:h] w0 + G[h:] w1`` the first half holds the u-lerps in the same bit-reversed
+    order for v (and w). Weights are expanded to contiguous (P, 4) rows so every multiply runs as
+    one flat loop (a (P, 1) broadcast is an inner loop of length 4).
+    """
+    d = len(fracs)
+    ntap = len(idxs)
+    p = idxs[0].shape[0]
+    g = np.empty((ntap, p, 4), dtype=texels.dtype)
+    for t, (idx, bmask) in enumerate(zip(idxs, borders, strict=True)):
+        slot = g[_bitrev(t, d)]
+        row = texels.itemsize * 4
+        view = {4: np.uint32, 8: np.uint64, 16: np.complex128}.get(row)
+        # mode="clip" (a no-op: every index is in range) lets take write to ``out`` unbuffered.
+        if view is None:
+            np.take(texels, idx, axis=0, out=slot, mode="clip")
+        else:
+            np.take(texels.view(view).reshape(-1), idx, out=slot.view(view).reshape(-1), mode="clip")
+        if bmask is not None:
+            np.copyto(slot, border, where=bmask[:, None])
+    if g.dtype != dtype:
+        g = g.astype(dtype)
+    one = dtype.type(1)
+    m = ntap
+    for f in fracs:
+        w1 = np.repeat(f.astype(dtype, copy=False), 4).reshape(p, 4)
+        w0 = np.subtract(one, w1)  # 1 - f, elementwise: the same values as before the repeat
+        h = m // 2
+        lo, hi = g[:h], g[h:m]
+        np.multiply(lo, w0, out=lo)
+        np.multiply(hi, w1, out=hi)
+        np.add(lo, hi, out=lo)
+        m = h
+    return g[0]
 
 
 class _Fixed(_Pipeline):
@@ -674,6 +726,7 @@ class _Fixed(_Pipeline):
 
 _LANE32 = np.uint64(0x0000FFFF0000FFFF)
 _LOW32 = np.uint64(0xFFFFFFFF)
+_HI16 = np.uint64(0xFFFF0000FFFF0000)
 
 
 def _spread16(a: NDArray[Any]) -> NDArray[np.uint64]:
@@ -810,20 +863,12 @@ class _Float(_Pipeline):
     def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
         texels = self._texels(lvl)
         idxs, borders, fracs = self.taps(lvl, uvw, faces, linear)
-        vals = []
-        for idx, bmask in zip(idxs, borders, strict=True):
-            v = gather(texels, idx)
-            if bmask is not None:
-                v = np.where(bmask[:, None], self.border, v)
-            vals.append(v)
         if not linear:
-            return vals[0]
-        dt = self.out_dtype.type
-        ws = []
-        for f in fracs:
-            f1 = f.astype(self.out_dtype)
-            ws.append(((dt(1) - f1)[:, None], f1[:, None]))
-        return _lerp_reduce(vals, ws)
+            v = gather(texels, idxs[0])
+            if borders[0] is not None:
+                v = np.where(borders[0][:, None], self.border, v)
+            return v
+        return _lerp_stack(texels, idxs, borders, fracs, self.border, self.out_dtype)
 
     def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
         dt = self.out_dtype.type
@@ -838,8 +883,12 @@ class _Float(_Pipeline):
 
 def _i32(x: NDArray[F64]) -> NDArray[I64]:
     """float -> int32 by truncation as ``cvttps2dq``: out of range and NaN give 0x80000000."""
-    ok = np.abs(x) < 2.0 ** 31
-    return np.where(ok, np.trunc(np.where(ok, x, 0.0)), -(2.0 ** 31)).astype(I64)
+    bad = ~(np.abs(x) < 2.0 ** 31)
+    with np.errstate(invalid="ignore"):  # the cast of NaN / huge values is overwritten below
+        r = x.astype(I64)  # truncation toward zero, exact below 2^31
+    if bad.any():
+        np.copyto(r, -(2 ** 31), where=bad)
+    return r
 
 
 def sw_address(u: NDArray[F64], mode: str) -> NDArray[I64]:
@@ -847,8 +896,10 @@ def sw_address(u: NDArray[F64], mode: str) -> NDArray[I64]:
     with np.errstate(over="ignore", invalid="ignore"):  # huge values become inf, as a float32 would
         u32 = u.astype(np.float32).astype(F64)  # exact: scaling by 65536 below is exact in float32
     if mode == "clamp":
-        c = np.minimum(np.maximum(u32, 0.0), 65535.0 / 65536.0)
-        return np.nan_to_num(c * 65536.0, nan=0.0).astype(I64)  # Max/Min: NaN -> 0 (maxps order)
+        c = np.fmax(u32, 0.0)  # Max/Min: NaN -> 0 (maxps order)
+        np.fmin(c, 65535.0 / 65536.0, out=c)
+        c *= 65536.0
+        return c.astype(I64)
     if mode == "mirror":
         conv = _i32(u32 * 65536.0)
         bit = (conv >> 16) & 1  # (convert << 15) >> 31 broadcasts bit 16
@@ -866,12 +917,20 @@ def _sw_axis(a: NDArray[I64], n: int, wrap: bool, linear: bool
     if not linear:
         return [(a * n) >> 16], None
     half = 0x8000 // n
+    a0 = a - half
+    a1 = a + half
     if wrap:
-        a0, a1 = (a - half) & 0xFFFF, (a + half) & 0xFFFF
+        a0 &= 0xFFFF
+        a1 &= 0xFFFF
     else:
-        a0, a1 = np.maximum(a - half, 0), np.minimum(a + half, 0xFFFF)
-    f0 = (a0 * n) & 0xFFFF
-    return [(a0 * n) >> 16, (a1 * n) >> 16], f0
+        np.maximum(a0, 0, out=a0)
+        np.minimum(a1, 0xFFFF, out=a1)
+    a0 *= n
+    a1 *= n
+    f0 = a0 & 0xFFFF
+    a0 >>= 16
+    a1 >>= 16
+    return [a0, a1], f0
 
 
 def _replicate_bits(v: NDArray[I64], n: int) -> NDArray[I64]:
@@ -944,10 +1003,16 @@ class _SwiftShader(_Pipeline):
             addr = sw_address(uvw[ax], self.modes[ax])
             per_axis.append(_sw_axis(addr, n[ax], self.modes[ax] == "wrap", linear))
         if not linear:
-            c = gather(texels, self.flat_index(lvl, [p[0][0] for p in per_axis], faces))
+            idx = self.flat_index(lvl, [p[0][0] for p in per_axis], faces)
+            if self.cls == "s":
+                c = gather(texels, idx)
+            else:  # widened channels < 2^16: one 8-byte row per texel
+                packed = self.cached("sw16packed", lvl, lambda a: _spread16(self._texels16(lvl)))
+                c = packed.take(idx).view(np.uint16).reshape(-1, 4).astype(I64)
         else:
             ntap = 2
-            combos = [(i, j) for j in range(ntap) for i in range(ntap)] if self.dims == 2 else \
+            combos: list[tuple[int, ...]] = [(i, j) for j in range(ntap) for i in range(ntap)] \
+                if self.dims == 2 else \
                 [(i, j, k) for k in range(ntap) for j in range(ntap) for i in range(ntap)]
             f0s = [p[1] for p in per_axis]
             assert all(f is not None for f in f0s)
@@ -960,6 +1025,8 @@ class _SwiftShader(_Pipeline):
                 r0 = (t[0] - ((t[0] * fu) >> 16) + ((t[1] * fu) >> 16)) & 0xFFFF
                 r1 = (t[2] - ((t[2] * fu) >> 16) + ((t[3] * fu) >> 16)) & 0xFFFF
                 c = (r0 - ((r0 * fv) >> 16) + ((r1 * fv) >> 16)) & 0xFFFF
+            elif self.cls != "s":
+                c = self._unsigned_sum(lvl, per_axis, combos, faces)
             else:
                 acc: NDArray[I64] | None = None
                 for cb in combos:
@@ -984,6 +1051,76 @@ class _SwiftShader(_Pipeline):
                 else:
                     c = c & 0xFFFF
         return c
+
+    def _lanes16(self, lvl: int) -> tuple[NDArray[np.uint64], NDArray[np.uint64]]:
+        """The widened texels of a level as two uint64 words of two 32-bit lanes: channels 0, 2 and
+        1, 3 (each channel < 2^16 in the low half of its lane)."""
+        key = ("sw16lanes", lvl)
+        got = self.tex._cache.get(key)
+        if got is None:
+            packed = _spread16(self._texels16(lvl))
+            got = (packed & _LANE32, (packed >> np.uint64(16)) & _LANE32)
+            self.tex._cache[key] = got
+        return got
+
+    def _flat_taps(self, lvl: int, idx: list[list[NDArray[I64]]], combos: list[tuple[int, ...]],
+                   faces: NDArray[I64] | None) -> dict[tuple[int, ...], NDArray[I64]]:
+        """:meth:`flat_index` of every tap combination, sharing the row (and face) offsets."""
+        n = self.sizes(lvl)
+        rows: dict[tuple[int, ...], NDArray[I64]] = {}
+        for cb in {c[1:] for c in combos}:
+            off = idx[1][cb[0]] * n[0]
+            if self.dims == 3:
+                off += idx[2][cb[1]] * (n[0] * n[1])
+            if faces is not None:
+                off += faces * (n[0] * n[1])
+            rows[cb] = off
+        return {cb: rows[cb[1:]] + idx[0][cb[0]] for cb in combos}
+
+    def _unsigned_sum(self, lvl: int, per_axis: list[tuple[list[NDArray[I64]], NDArray[I64] | None]],
+                      combos: list[tuple[int, ...]], faces: NDArray[I64] | None) -> NDArray[I64]:
+        """``sum(MulHigh(t, w)) mod 2^16`` of unsigned 16-bit texels, two channels per uint64 word.
+
+        A word holds two texel channels t < 2^16 at bits 0 and 32; one multiply by the tap weight
+        w < 2^16 gives both products t w < 2^32 without overlap. Clearing the low 16 bits of each
+        32-bit lane leaves ``2^16 MulHigh(t, w)`` per lane; summing 2^d <= 8 such words gives
+        ``2^16 (q_lo + 2^32 q_hi) mod 2^64`` with q_lo < 2^19, so ``>> 16`` and a lane mask yield
+        ``q_lo mod 2^16`` and ``q_hi mod 2^16``: the same integers as channel by channel.
+        """
+        even_tab, odd_tab = self._lanes16(lvl)
+        f0s = [p[1] for p in per_axis]
+        pairs: list[tuple[NDArray[I64], NDArray[I64]]] = []
+        for f0 in f0s:
+            assert f0 is not None
+            pairs.append((0xFFFF - f0, f0))  # tap offset 0: f1 = 0xFFFF - f0; offset 1: f0
+        flat = self._flat_taps(lvl, [p[0] for p in per_axis], combos, faces)
+        acc_e: NDArray[np.uint64] | None = None
+        acc_o: NDArray[np.uint64] | None = None
+        for cb in combos:
+            w: NDArray[I64] | None = None
+            for a in range(self.dims):
+                fa = pairs[a][cb[a]]
+                w = fa if w is None else (w * fa) >> 16
+            assert w is not None
+            wu = w.view(np.uint64)  # 0 <= w < 2^16: same bits
+            idx = flat[cb]
+            e = even_tab.take(idx)
+            o = odd_tab.take(idx)
+            e *= wu
+            e &= _HI16
+            o *= wu
+            o &= _HI16
+            if acc_e is None or acc_o is None:
+                acc_e, acc_o = e, o
+            else:
+                acc_e += e
+                acc_o += o
+        assert acc_e is not None and acc_o is not None
+        acc_e >>= np.uint64(16)
+        acc_e &= _LANE32
+        acc_o &= _HI16
+        acc_e |= acc_o  # channel c in bits 16c..16c+15
+        return acc_e.view(np.uint16).reshape(-1, 4).astype(I64)
 
     def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
         if self.float_path:
