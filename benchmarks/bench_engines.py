@@ -84,7 +84,8 @@ def peak_mb(listing: str, profile: str, size: int) -> float:
     """Peak resident memory of a child process that renders one frame (MB)."""
     code = (f"import sys; sys.path.insert(0, {str(ROOT)!r}); sys.path.insert(0, {str(ROOT / 'benchmarks')!r});"
             "import bench_engines as b, ps14, resource;"
-            f"ps14.run({listing!r}, b.scene_inputs({size}), textures=b.textures(True), profile={profile!r});"
+            f"ps14.run({listing!r}, b.scene_inputs({size}), textures=b.textures(True), profile={profile!r},"
+            " engine='numpy');"
             "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return int(out.stdout.strip()) / 1024
@@ -99,8 +100,9 @@ def main() -> None:
     size, n = args.size, args.size * args.size
     print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
           f"numpy {np.__version__}\n")
-    print("| listing | profile | numpy ms/frame | Mpixel/s | reference Mpixel/s | ratio | peak MB |")
-    print("|---|---|---:|---:|---:|---:|---:|")
+    print("| listing | profile | numpy ms/frame | numpy Mpixel/s | reference Mpixel/s | numpy / reference | "
+          "compiled ms/frame | peak MB |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|")
     listings = {"chapter (bilinear)": (CHAPTER, True), "chapter phase 1": (phase1_only(CHAPTER), False),
                 "arithmetic only": (ARITH, False)}
     inputs = scene_inputs(size)
@@ -108,13 +110,17 @@ def main() -> None:
     for name, (text, linear) in listings.items():
         tex = textures(linear)
         for profile in ps14.MODELS:
-            t = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile), args.repeat)  # noqa: B023
+            t = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
+                                       engine="numpy"), args.repeat)
+            ps14.run(text, inputs, textures=tex, profile=profile, engine="compiled")  # compile (or load) first
+            tc = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
+                                        engine="compiled"), args.repeat)
             ref = timed(lambda: ps14.run(text, small, textures=tex, profile=profile,  # noqa: B023
                                          engine="reference"), 1)
             ref_rate = args.ref_pixels ** 2 / ref / 1e6
             mem = peak_mb(text, profile, size) if name == "chapter (bilinear)" else float("nan")
             print(f"| {name} | {profile} | {t * 1e3:.0f} | {n / t / 1e6:.1f} | {ref_rate:.4f} | "
-                  f"{(n / t / 1e6) / ref_rate:.0f} | {mem:.0f} |")
+                  f"{(n / t / 1e6) / ref_rate:.0f} | {tc * 1e3:.0f} | {mem:.0f} |")
 
 
 if __name__ == "__main__":
