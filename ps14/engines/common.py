@@ -11,7 +11,7 @@ reference engine, ``(n,)`` or ``(h, w)`` for a tile in the vectorised engine.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -162,6 +162,15 @@ def arith_value(model: NumberModel, instr: Instruction, state: MachineState) -> 
     if info.reads is not None and np.shape(value)[-1] != 1:
         value = value[..., [info.reads.index(c) for c in comps]]
     return model.finish(value, instr.shift, instr.saturate)
+
+
+def run_slot(model: Any, state: MachineState, instrs: Sequence[Instruction]) -> None:
+    """One arithmetic slot: a co-issued pair reads the registers as they were before the pair,
+    so both halves are computed before either is written."""
+    values = [arith_value(model, ins, state) for ins in instrs]
+    for ins, value in zip(instrs, values, strict=True):
+        assert ins.dest is not None
+        write_dest(state.r[ins.dest.reg.index], ins.dest, value)
 
 
 def write_dest(target: Array, dest: Dest, value: Array) -> None:

@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 
 from ps14 import isa
-from ps14.engines.common import EngineOutput, MachineState, arith_value, write_dest
+from ps14.engines.common import EngineOutput, MachineState, arith_value, run_slot, write_dest
 from ps14.machine import Job
 from ps14.models import base as model_base
 from ps14.models.base import NumberModel
@@ -577,10 +577,7 @@ def fused_source(job: Job) -> str:
     for step in job.plan.steps:
         if isinstance(step, ArithStep):
             instrs = step.instrs if live is None else tuple(x for x in map(live.reduced, step.instrs) if x is not None)
-            values = [arith_value(tracer, ins, state) for ins in instrs]
-            for ins, value in zip(instrs, values, strict=True):
-                assert ins.dest is not None
-                write_dest(state.r[ins.dest.reg.index], ins.dest, value)
+            run_slot(tracer, state, instrs)
         elif isinstance(step, PhaseStep):
             state.r[:, 3] = tracer.at_phase(state.r[:, 3])
         elif isinstance(step, TexStep):

@@ -18,9 +18,9 @@ from numpy.typing import NDArray
 from ps14.engines.common import (
     EngineOutput,
     MachineState,
-    arith_value,
     depth_value,
     kill_mask,
+    run_slot,
     texcoord_input,
     texcrd_value,
     texture_coords,
@@ -130,10 +130,7 @@ def run_group(job: Job, pixels: list[tuple[int, ...]],
                     s.depth = depth_value(model, s.r[5])
                 _record(t, job, ins, s)
             elif isinstance(step, ArithStep):
-                results = [arith_value(model, ins, s) for ins in step.instrs]
-                for ins, value in zip(step.instrs, results, strict=True):
-                    assert ins.dest is not None
-                    write_dest(s.r[ins.dest.reg.index], ins.dest, value)
+                run_slot(model, s, step.instrs)
                 for ins in step.instrs:
                     _record(t, job, ins, s)
     for s, t in zip(states, tr, strict=True):

@@ -15,9 +15,9 @@ from ps14.analysis import Analysis
 from ps14.engines.common import (
     EngineOutput,
     MachineState,
-    arith_value,
     depth_value,
     kill_mask,
+    run_slot,
     texcoord_input,
     texcrd_value,
     texture_coords,
@@ -55,11 +55,7 @@ def run_step(job: Job, state: MachineState, step: Step, live: Analysis | None = 
     model = job.model
     if isinstance(step, ArithStep):
         instrs = step.instrs if live is None else tuple(r for r in map(live.reduced, step.instrs) if r is not None)
-        # A co-issued pair reads the registers as they were before the pair.
-        values = [arith_value(model, ins, state) for ins in instrs]
-        for ins, value in zip(instrs, values, strict=True):
-            assert ins.dest is not None
-            write_dest(state.r[ins.dest.reg.index], ins.dest, value)
+        run_slot(model, state, instrs)
     elif isinstance(step, TexStep):
         ins = step.instr
         assert ins.dest is not None
