@@ -11,6 +11,8 @@ reference engine, ``(n,)`` or ``(h, w)`` for a tile in the vectorised engine.
 
 from __future__ import annotations
 
+import sys
+import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -82,6 +84,41 @@ def _lanes(x: Array, comps: list[int]) -> Array:
     return x[..., comps]
 
 
+#: Frames of at least this many pixels recycle their output arrays (:meth:`EngineOutput.empty`).
+RECYCLE_PIXELS = 1 << 16
+#: The most recent output arrays per (shape, register dtype, depth), at most :data:`_POOL_SIZE`.
+_POOL: dict[tuple[Any, ...], tuple[NDArray[Any], ...]] = {}
+_POOL_SIZE = 4
+_POOL_LOCK = threading.Lock()
+
+
+def _refcount(arrays: tuple[NDArray[Any], ...], i: int) -> int:
+    return sys.getrefcount(arrays[i])
+
+
+#: What :func:`_refcount` reports for an array that only a pool tuple references.
+_UNUSED_REFS = _refcount((np.empty(1),), 0)
+
+
+def _unused(arrays: tuple[NDArray[Any], ...]) -> bool:
+    """True when nothing outside the pool references any of ``arrays`` (no Result, view or buffer
+    holds them: a view keeps its base array referenced)."""
+    return all(_refcount(arrays, i) <= _UNUSED_REFS for i in range(len(arrays)))
+
+
+def _recycled(key: tuple[Any, ...], fresh: Any) -> tuple[NDArray[Any], ...]:
+    with _POOL_LOCK:
+        got = _POOL.get(key)
+        if got is not None and _unused(got):
+            return got
+        arrays: tuple[NDArray[Any], ...] = fresh()
+        _POOL.pop(key, None)
+        _POOL[key] = arrays
+        while len(_POOL) > _POOL_SIZE:
+            del _POOL[next(iter(_POOL))]
+        return arrays
+
+
 def storage_dtype(model: NumberModel) -> np.dtype[Any]:
     """The narrowest exact dtype for final registers: int16 when a fixed model's clamp fits it.
 
@@ -114,10 +151,29 @@ class EngineOutput:
 
     @staticmethod
     def empty(job: Any) -> EngineOutput:
+        """Output arrays for a job; every engine writes every element of them (depth starts at 1.0).
+
+        A large frame reuses the arrays of an earlier frame of its shape once no result, or view
+        of one, references them any more: fresh memory costs its page faults on first touch, tens
+        of ms per 1024x1024 frame.
+        """
         shape = job.shape
-        return EngineOutput(np.zeros((6, *shape, 4), dtype=storage_dtype(job.model)), np.zeros(shape + (4,)),
-                            np.zeros(shape + (4,), dtype=np.uint8), np.zeros(shape, dtype=bool),
-                            np.ones(shape, dtype=np.float64) if job.plan.uses_texdepth else None)
+        rdt = np.dtype(storage_dtype(job.model))
+        depth = bool(job.plan.uses_texdepth)
+
+        def fresh() -> tuple[NDArray[Any], ...]:
+            return (np.empty((6, *shape, 4), dtype=rdt), np.empty(shape + (4,)),
+                    np.empty(shape + (4,), dtype=np.uint8), np.empty(shape, dtype=bool),
+                    np.empty(shape if depth else (0,), dtype=np.float64))
+
+        if int(np.prod(shape, dtype=np.int64)) >= RECYCLE_PIXELS:
+            arrays = _recycled((shape, rdt.str, depth), fresh)
+        else:
+            arrays = fresh()
+        if depth:
+            arrays[4].fill(1.0)
+        r, color, rgba8, killed, depth_values = arrays
+        return EngineOutput(r, color, rgba8, killed, depth_values if depth else None)
 
     def flat_views(self) -> EngineOutput:
         """The same arrays seen with one pixel axis (for batches of any shape)."""

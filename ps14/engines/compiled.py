@@ -661,61 +661,13 @@ def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
     return args
 
 
-#: Frames of at least this many pixels recycle their output arrays (:func:`_fused_outputs`).
-RECYCLE_PIXELS = 1 << 16
-#: The most recent output arrays per (shape, register dtype, depth), at most :data:`_POOL_SIZE`.
-_POOL: dict[tuple[Any, ...], tuple[np.ndarray, ...]] = {}
-_POOL_SIZE = 4
-
-
-def _refcount(arrays: tuple[np.ndarray, ...], i: int) -> int:
-    return sys.getrefcount(arrays[i])
-
-
-def _refs_when_unused() -> int:
-    """``sys.getrefcount`` of an array that only a pool tuple references, as :func:`_unused` sees it."""
-    return _refcount((np.empty(1),), 0)
-
-
-def _unused(arrays: tuple[np.ndarray, ...]) -> bool:
-    """True when nothing outside the pool references any of ``arrays`` (no Result, view or
-    buffer holds them: a view keeps its base array referenced)."""
-    return all(_refcount(arrays, i) <= _UNUSED_REFS for i in range(len(arrays)))
-
-
 def _fused_outputs(job: Job) -> EngineOutput:
-    """The output arrays of a fused frame. The kernel writes every element, so they are never
-    zero-filled; a large frame reuses the arrays of an earlier frame of its shape once no result
-    (or view of one) references them any more, which saves the page faults of fresh memory (tens
-    of ms per 1024x1024 frame). With ``skip_dead`` the registers r1-r5 are not written: they are
-    then fresh zeros, as in :meth:`EngineOutput.empty`."""
-    from ps14.engines.common import storage_dtype
-
-    shape = job.shape
-    rdt = np.dtype(storage_dtype(job.model))
-    depth = job.plan.uses_texdepth
-    pixels = int(np.prod(shape, dtype=np.int64))
-    key = (shape, rdt.str, depth)
-    arrays: tuple[np.ndarray, ...] | None = None
-    if pixels >= RECYCLE_PIXELS:
-        with _LOCK:
-            got = _POOL.get(key)
-            if got is not None and _unused(got):
-                arrays = got
-            else:
-                arrays = (np.empty((6, *shape, 4), dtype=rdt), np.empty(shape + (4,)),
-                          np.empty(shape + (4,), dtype=np.uint8), np.empty(shape, dtype=bool),
-                          np.empty(shape if depth else (0,), dtype=np.float64))
-                _POOL.pop(key, None)
-                _POOL[key] = arrays
-                while len(_POOL) > _POOL_SIZE:
-                    del _POOL[next(iter(_POOL))]
-    if arrays is None:
-        arrays = (np.empty((6, *shape, 4), dtype=rdt), np.empty(shape + (4,)),
-                  np.empty(shape + (4,), dtype=np.uint8), np.empty(shape, dtype=bool),
-                  np.empty(shape if depth else (0,), dtype=np.float64))
-    r = np.zeros((6, *shape, 4), dtype=rdt) if job.skip_dead else arrays[0]
-    return EngineOutput(r, arrays[1], arrays[2], arrays[3], arrays[4] if depth else None)
+    """The output arrays of a fused frame (:meth:`EngineOutput.empty`, recycled for large frames).
+    With ``skip_dead`` the kernel does not write r1-r5: they are then fresh zeros."""
+    out = EngineOutput.empty(job)
+    if job.skip_dead:
+        out.r = np.zeros_like(out.r)
+    return out
 
 
 def execute_fused(job: Job) -> EngineOutput:
@@ -731,7 +683,6 @@ def execute_fused(job: Job) -> EngineOutput:
 # ---------------------------------------------------------------------------------------------
 
 _KERNELS: dict[tuple[Any, str], Any] = {}
-_UNUSED_REFS = _refs_when_unused()
 
 
 def cache_dir() -> Path:
