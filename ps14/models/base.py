@@ -23,6 +23,7 @@ spec/numeric-model.md part A and section 12; spec/ps14.md sections 4-7.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -61,6 +62,12 @@ def source_code(modifier: str) -> int:
         return SOURCE_MODIFIERS[modifier].token
     except KeyError:
         raise ValueError(f"unknown source modifier {modifier!r}") from None
+
+
+@functools.lru_cache(maxsize=4096)
+def _cached_kernel_call(model: NumberModel, name: str, static: tuple[Any, ...]) -> KernelCall:
+    """``model.kernel_call(name, *static)``, looked up once per model and step (models are frozen)."""
+    return model.kernel_call(name, *static)
 
 
 @dataclass(frozen=True)
@@ -122,7 +129,7 @@ class NumberModel:
     # Each method calls the model's shared primitive (kernel_call) on operands in the model's dtype,
     # so the numpy engine and the compiled kernels compute every step with one definition.
     def _call(self, name: str, *values: Any, static: tuple[Any, ...] = ()) -> Any:
-        fn, extra = self.kernel_call(name, *static)
+        fn, extra = _cached_kernel_call(self, name, static)
         return fn(*values, *extra)
 
     def _operand(self, x: Any) -> Array:
