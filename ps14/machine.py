@@ -75,6 +75,16 @@ class Job:
         return analyse(self.plan, self.model)
 
 
+def _same(a: Any, b: Any) -> bool:
+    """Equal bits (floats compared as bytes, so NaN and -0.0 count), or both absent."""
+    if a is None or b is None:
+        return a is None and b is None
+    a, b = np.asarray(a), np.asarray(b)
+    if a.dtype.kind == "f":
+        return a.shape == b.shape and a.dtype == b.dtype and bool(np.array_equal(a.view(np.uint8), b.view(np.uint8)))
+    return bool(np.array_equal(a, b))
+
+
 @dataclass(frozen=True)
 class Result:
     """What a run produced; identical in layout whichever engine ran it.
@@ -109,18 +119,13 @@ class Result:
     def registers(self) -> dict[str, NDArray[np.float64]]:
         return {k: self.model.to_float(v) for k, v in self.raw.items()}
 
-    def same_bits(self, other: Result) -> bool:
-        """True when both runs agree bit for bit in every output and register."""
-        def eq(a: Any, b: Any) -> bool:
-            if a is None or b is None:
-                return a is None and b is None
-            a, b = np.asarray(a), np.asarray(b)
-            if a.dtype.kind == "f":
-                return a.shape == b.shape and bool(np.array_equal(a.view(np.uint8), b.view(np.uint8)))
-            return bool(np.array_equal(a, b))
-
-        return (eq(self.color, other.color) and eq(self.rgba8, other.rgba8) and eq(self.killed, other.killed)
-                and eq(self.depth, other.depth) and all(eq(self.raw[k], other.raw[k]) for k in self.raw))
+    def same_bits(self, other: Result, registers: tuple[str, ...] | None = None) -> bool:
+        """True when both runs agree bit for bit in every output and in ``registers`` (default all
+        six; ``("r0",)`` is what a run with ``skip_dead=True`` guarantees)."""
+        names = tuple(self.raw) if registers is None else registers
+        return (_same(self.color, other.color) and _same(self.rgba8, other.rgba8)
+                and _same(self.killed, other.killed) and _same(self.depth, other.depth)
+                and all(_same(self.raw[k], other.raw[k]) for k in names))
 
 
 @dataclass(frozen=True)

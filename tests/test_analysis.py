@@ -63,15 +63,6 @@ def test_phase_marker_alpha() -> None:
     assert all(c != 3 for _, c in a.live_after[0])
 
 
-def _guaranteed_equal(a: ps14.Result, b: ps14.Result) -> bool:
-    def same(x: object, y: object) -> bool:
-        if x is None or y is None:
-            return x is None and y is None
-        return np.asarray(x).tobytes() == np.asarray(y).tobytes()
-
-    return (same(a.color, b.color) and same(a.rgba8, b.rgba8) and same(a.killed, b.killed)
-            and same(a.depth, b.depth) and same(a.raw["r0"], b.raw["r0"]))
-
 
 @given(valid_program_parts(), st.integers(0, 2 ** 32 - 1), st.sampled_from(PROFILES), st.booleans())
 def test_skipping_dead_work_keeps_the_guaranteed_outputs(parts: ProgramParts, seed: int, profile: str,
@@ -84,6 +75,6 @@ def test_skipping_dead_work_keeps_the_guaranteed_outputs(parts: ProgramParts, se
               textures=random_textures(parts, seed, linear))
     full = ps14.run(parts.text, inputs, engine="reference", **kw)  # type: ignore[arg-type]
     skipped = ps14.run(parts.text, inputs, engine="numpy", skip_dead=True, **kw)  # type: ignore[arg-type]
-    assert _guaranteed_equal(full, skipped), parts.text
+    assert full.same_bits(skipped, registers=("r0",)), parts.text
     # Skipping is opt-in: the default run computes every register.
     assert ps14.run(parts.text, inputs, engine="numpy", **kw).same_bits(full)  # type: ignore[arg-type]

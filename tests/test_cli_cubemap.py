@@ -14,6 +14,7 @@ from ps14.cubemaps import DirectionalLight, PointLight, diffuse_from_lights, ref
 from ps14.diagnostics import InputError
 from ps14.textures import dds, layouts
 from ps14.textures.io import write_image
+from tests.clitools import assert_bad, ps14
 
 TOML_LIGHTS = """\
 ambient = [0.1, 0.05, 0.0]
@@ -42,32 +43,6 @@ EXPECTED_LIGHTS = (DirectionalLight((0, -1, 1), (1, 0.5, 0.2)),
                    PointLight((0, 4, -2), attenuation=(1, 0, 0.05), range=20))
 
 
-@pytest.fixture(autouse=True)
-def _only_these_commands(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Build the parser from the commands under test only (others are developed alongside)."""
-    monkeypatch.setattr(cli, "COMMANDS", ("cubemap", "texture"))
-
-
-def ps14(capsys: pytest.CaptureFixture[str], *argv: str | Path) -> tuple[int, str, str]:
-    code = cli.main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def assert_bad(capsys: pytest.CaptureFixture[str], argv: list[str | Path], *needles: str,
-               output: Path | None = None) -> str:
-    """Exit 2, one ``ps14: ...`` line on stderr holding every needle, no traceback, nothing written."""
-    code, out, err = ps14(capsys, *argv)
-    assert code == 2, (out, err)
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("ps14: "), err
-    assert "Traceback" not in err
-    for needle in needles:
-        assert needle in err, (needle, err)
-    if output is not None:
-        assert not output.exists()
-        assert not [p for p in output.parent.iterdir() if p.name.startswith(".")], "temporary file left"
-    return lines[0]
 
 
 def furnace(tmp_path: Path, value: float = 1.0, name: str = "probe.exr") -> Path:

@@ -11,32 +11,7 @@ import ps14.cli as cli
 from ps14.textures import dds, layouts
 from ps14.textures.io import read_image, write_image
 from ps14.textures.texture import generate_mips
-
-
-@pytest.fixture(autouse=True)
-def _only_these_commands(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Build the parser from the commands under test only (others are developed alongside)."""
-    monkeypatch.setattr(cli, "COMMANDS", ("cubemap", "texture"))
-
-
-def ps14(capsys: pytest.CaptureFixture[str], *argv: str | Path) -> tuple[int, str, str]:
-    code = cli.main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def assert_bad(capsys: pytest.CaptureFixture[str], argv: list[str | Path], *needles: str,
-               output: Path | None = None) -> None:
-    """Exit 2, one ``ps14: ...`` line on stderr holding every needle, no traceback, nothing written."""
-    code, out, err = ps14(capsys, *argv)
-    assert code == 2, (out, err)
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("ps14: "), err
-    for needle in needles:
-        assert needle in err, (needle, err)
-    if output is not None:
-        assert not output.exists()
-        assert not [p for p in output.parent.iterdir() if p.name.startswith(".")], "temporary file left"
+from tests.clitools import assert_bad, ps14
 
 
 def smooth_latlong(path: Path, width: int = 64) -> np.ndarray:

@@ -161,23 +161,13 @@ def test_kernels_are_cached_in_process() -> None:
     assert [k for _, k in first] == [k for _, k in again]
 
 
-def _guaranteed_equal(a: ps14.Result, b: ps14.Result) -> bool:
-    """colour, bytes, kill, depth and r0 agree bit for bit (what skip_dead guarantees)."""
-    def same(x: object, y: object) -> bool:
-        if x is None or y is None:
-            return x is None and y is None
-        return np.asarray(x).tobytes() == np.asarray(y).tobytes()
-
-    return (same(a.color, b.color) and same(a.rgba8, b.rgba8) and same(a.killed, b.killed)
-            and same(a.depth, b.depth) and same(a.raw["r0"], b.raw["r0"]))
-
 
 @FEW
 @given(valid_program_parts(), st.integers(0, 2 ** 32 - 1), st.sampled_from(PROFILES))
 def test_compiled_skipping_dead_work_keeps_the_guaranteed_outputs(parts: ProgramParts, seed: int,
                                                                   profile: str) -> None:
     fast, ref = _run_all(parts, seed, profile, (4, 4), True, True, skip_dead=True)
-    assert _guaranteed_equal(fast, ref), parts.text
+    assert fast.same_bits(ref, registers=("r0",)), parts.text
 
 
 # ---------------------------------------------------------------------------------------------
