@@ -15,6 +15,7 @@ from ps14 import scenes
 from ps14.cubemaps.api import diffuse_cube, diffuse_cube_from_probe, reflection_cube
 from ps14.cubemaps.lights import DirectionalLight, PointLight
 from ps14.diagnostics import Diagnostic, InputError, PS14Error, ShaderError
+from ps14.engines.common import Affine
 from ps14.machine import PixelResult, Result, run, run_pixel
 from ps14.models import MODELS, NumberModel, get_model
 from ps14.options import LanguageOptions
@@ -43,7 +44,7 @@ def validate(text: str, filename: str = "<string>") -> list[Diagnostic]:
 
 
 __all__ = [
-    "Diagnostic", "InputError", "PS14Error", "ShaderError", "PixelResult", "Result", "run", "run_pixel",
+    "Affine", "Diagnostic", "InputError", "PS14Error", "ShaderError", "PixelResult", "Result", "run", "run_pixel",
     "MODELS", "NumberModel", "get_model", "LanguageOptions", "Shader", "assemble", "disassemble",
     "load_shader", "validate", "__version__", "SamplerState", "Texture", "load_cube", "load_texture", "save_cube",
     "save_texture", "texture_2d", "texture_cube", "texture_volume", "Trace", "trace", "diffuse_cube",

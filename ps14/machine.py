@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.diagnostics import PS14Error, ShaderError
-from ps14.engines.common import constant_table, input_array
+from ps14.engines.common import Affine, constant_table, input_array
 from ps14.models import NumberModel, get_model
 from ps14.program import Plan, plan
 from ps14.shader import Shader
@@ -48,8 +48,9 @@ class Job:
     plan: the program.
     model: the number model.
     shape: the pixel shape: ``()`` one pixel, ``(n,)`` a batch, ``(h, w)`` an image.
-    inputs: ``{"t0": (*shape, 4) float64, ...}`` for the inputs the program reads (broadcast views;
-        engines round texture coordinates to float32, the interpolators' precision).
+    inputs: ``{"t0": (*shape, 4) float32 or float64, ...}`` for the inputs the program reads
+        (broadcast views), or an :class:`~ps14.engines.common.Affine` of the image (evaluated where
+        an engine reads it); engines round texture coordinates to float32, the interpolators' precision.
     constants: (8, 4) in model representation, ``def`` applied.
     bump: ``{stage: (M00, M01, M10, M11)}`` in model representation, for bem's stages.
     textures: ``{stage: (texture, sampler_state)}`` for each stage texld samples.
@@ -59,7 +60,7 @@ class Job:
     plan: Plan
     model: NumberModel
     shape: tuple[int, ...]
-    inputs: dict[str, NDArray[np.float64]]
+    inputs: dict[str, Any]
     constants: Any
     bump: dict[int, tuple[Any, Any, Any, Any]]
     textures: dict[int, tuple[Any, Any]]
@@ -91,25 +92,35 @@ class Result:
 
     Attributes
     ----------
-    color: (*shape, 4) float64 in [0, 1]: r0 after the model's output conversion, before any 8-bit
-        framebuffer rounding (what a float render target receives). Killed pixels are 0.
     rgba8: (*shape, 4) uint8: the A8R8G8B8 framebuffer value in r, g, b, a order. Killed pixels are 0.
     killed: (*shape) bool: texkill discarded the pixel.
     depth: (*shape) float64 in [0, 1] from texdepth, or None when the program has no texdepth.
     raw: ``{"r0": ...}``: final temporaries in the model's representation (integer codes q, int16,
-        for the s3.12 models; float32/float64 values for float models), for bit-for-bit comparisons.
+        for the s3.12 models; float32/float64 values for float models), for bit-for-bit comparisons:
+        r0-r5, or only r0 after a run with ``skip_dead=True``.
     model: the number model that ran.
     engine: the engine that ran.
+    color: (property) (*shape, 4) float64 in [0, 1]: r0 after the model's output conversion, before
+        any 8-bit framebuffer rounding (what a float render target receives). Killed pixels are 0.
+        Computed from ``raw["r0"]`` on first access.
     registers: (property) ``{"r0": (*shape, 4) float64, ...}``: final temporaries as numbers.
     """
 
-    color: NDArray[np.float64]
     rgba8: NDArray[np.uint8]
     killed: NDArray[np.bool_]
     depth: NDArray[np.float64] | None
     raw: dict[str, NDArray[Any]]
     model: NumberModel
     engine: str
+
+    @cached_property
+    def color(self) -> NDArray[np.float64]:
+        # The engines store r0 exactly (int16 codes or the float model's dtype); widened to the
+        # model's working dtype, the output conversion gives the bits it gives inside an engine.
+        color = self.model.output(np.asarray(self.raw["r0"]).astype(self.model.dtype))[0]
+        if self.killed.any():
+            color[self.killed] = 0.0
+        return color
 
     @property
     def profile(self) -> str:
@@ -121,8 +132,8 @@ class Result:
 
     def same_bits(self, other: Result, registers: tuple[str, ...] | None = None) -> bool:
         """True when both runs agree bit for bit in every output and in ``registers`` (default all
-        six; ``("r0",)`` is what a run with ``skip_dead=True`` guarantees)."""
-        names = tuple(self.raw) if registers is None else registers
+        that both runs kept; ``("r0",)`` is what a run with ``skip_dead=True`` keeps)."""
+        names = tuple(k for k in self.raw if k in other.raw) if registers is None else registers
         return (_same(self.color, other.color) and _same(self.rgba8, other.rgba8)
                 and _same(self.killed, other.killed) and _same(self.depth, other.depth)
                 and all(_same(self.raw[k], other.raw[k]) for k in names))
@@ -171,13 +182,20 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
     missing = sorted(p.inputs - set(given))
     if missing:
         raise ShaderError(f"the program reads {', '.join(missing)} but no value was given for it")
-    arrays = {name: input_array(name, given[name]) for name in sorted(p.inputs)}
+    arrays: dict[str, Any] = {name: given[name] if isinstance(given[name], Affine) else input_array(name, given[name])
+                              for name in sorted(p.inputs)}
     try:
-        shape = np.broadcast_shapes(*(a.shape[:-1] for a in arrays.values())) if arrays else ()
+        shape = np.broadcast_shapes(*(a.shape[:2] if isinstance(a, Affine) else a.shape[:-1]
+                                      for a in arrays.values())) if arrays else ()
     except ValueError:
         shapes = ", ".join(f"{k}: {a.shape}" for k, a in arrays.items())
         raise ShaderError(f"input shapes do not broadcast to one pixel shape ({shapes})") from None
     for name, a in arrays.items():
+        if isinstance(a, Affine):
+            if a.shape != shape:
+                raise ShaderError(f"input {name} is an Affine over a {a.shape[0]}x{a.shape[1]} image but the "
+                                  f"pixel shape of the inputs is {shape}: an Affine input must span the whole image")
+            continue
         # A view: the engines take each tile from it (and round t# to float32 there).
         arrays[name] = np.broadcast_to(a, shape + (4,))
     consts = constant_table(model, constants, p.defines)
@@ -198,7 +216,7 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
         name = str(key).lower()
         if len(name) != 2 or name[0] != "r" or not name[1].isdigit() or int(name[1]) > 5:
             raise ShaderError(f"initial register {key!r}: only temporaries r0-r5 can be preset")
-        vec = input_array(name, value)
+        vec = np.asarray(input_array(name, value), dtype=np.float64)
         if vec.shape != (4,):
             raise ShaderError(f"initial register {name}: give one to four numbers")
         # Converted like texcrd data: the nearest register value (s3.12 saturated in fixed models).
@@ -217,8 +235,10 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     ----------
     program: listing text, a :class:`~ps14.Shader`, or a plan.
     inputs: ``{"t0": array (..., k), ...}`` with k = 1-4 components (missing ones default to
-        x, y, z = 0, w = 1). All inputs broadcast to one pixel shape: ``()``, ``(n,)`` or ``(h, w)``;
-        an ``(h, w)`` image with even sides gives textures their 2x2-quad derivatives.
+        x, y, z = 0, w = 1), float32 arrays used as they are, others as float64; or an
+        :class:`~ps14.Affine` (linear over an ``(h, w)`` image, nothing stored per pixel). All
+        inputs broadcast to one pixel shape: ``()``, ``(n,)`` or ``(h, w)``; an ``(h, w)`` image
+        with even sides gives textures their 2x2-quad derivatives.
     constants: ``{"c0": (x, y, z, w), ...}`` runtime constants (a ``def`` overrides them).
     textures: ``{stage: texture}`` or ``{stage: (texture, sampler_state)}`` for the stages sampled.
     bump: ``{stage: (M00, M01, M10, M11)}`` bump-environment matrices for bem.
@@ -232,8 +252,9 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         and teaching aid (e.g. sentinels that show which components an instruction leaves alone);
         validation still requires the program to write what it reads.
     skip_dead: let the numpy and compiled engines skip dead instructions, components and texture
-        stages (:mod:`ps14.analysis`). ``color``, ``rgba8``, ``killed``, ``depth`` and ``raw["r0"]``
-        are unchanged; ``raw`` of r1-r5 is then unspecified. The reference engine ignores it.
+        stages (:mod:`ps14.analysis`) and keep only r0 of the final temporaries: ``color``,
+        ``rgba8``, ``killed``, ``depth`` and ``raw["r0"]`` are unchanged, ``raw`` holds only
+        ``"r0"``. The reference engine computes everything but keeps only r0 too.
 
     Raises
     ------
@@ -290,10 +311,9 @@ def _warn_no_numba() -> None:
 def finish_result(job: Job, out: Any, engine: str) -> Result:
     """An engine's output -> :class:`Result`; killed pixels read 0 (the framebuffer keeps its value)."""
     if out.killed.any():
-        out.color[out.killed] = 0.0
         out.rgba8[out.killed] = 0
-    raw = {f"r{i}": out.r[i] for i in range(6)}
-    return Result(out.color, out.rgba8, out.killed, out.depth, raw, job.model, engine)
+    raw = {f"r{i}": out.r[i] for i in range(out.r.shape[0])}
+    return Result(out.rgba8, out.killed, out.depth, raw, job.model, engine)
 
 
 def run_pixel(program: str | Shader | Plan, profile: str | NumberModel = "r200",

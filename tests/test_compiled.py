@@ -127,7 +127,8 @@ def test_skip_dead_keeps_the_guaranteed_outputs() -> None:
     full = ps14.run(text, inputs, consts, engine="reference")
     skip = ps14.run(text, inputs, consts, engine="compiled", skip_dead=True)
     assert np.array_equal(full.raw["r0"], skip.raw["r0"]) and np.array_equal(full.rgba8, skip.rgba8)
-    assert not np.array_equal(full.raw["r1"], skip.raw["r1"])  # mul r1 is dead, so never computed
+    assert set(skip.raw) == {"r0"} and set(full.raw) == {f"r{i}" for i in range(6)}  # only r0 is kept
+    assert np.array_equal(full.color, skip.color)
     assert ps14.run(text, inputs, consts, engine="compiled").same_bits(full)  # not skipping: complete
 
 

@@ -131,20 +131,28 @@ def storage_dtype(model: NumberModel) -> np.dtype[Any]:
     return model.dtype
 
 
+def output_registers(job: Any) -> int:
+    """How many final temporaries an engine stores: all six, or only r0 with ``skip_dead`` (the
+    others are then not part of the result)."""
+    return 1 if job.skip_dead else 6
+
+
 @dataclass
 class EngineOutput:
-    """What an engine hands back: final temporaries, outputs, kill mask and depth, per pixel.
+    """What an engine hands back: final temporaries, framebuffer bytes, kill mask and depth, per pixel.
+
+    The float colour is not stored: :class:`ps14.machine.Result` derives it from r0 when asked
+    (the model's ``output``, the same function the engines apply for ``rgba8``).
 
     Attributes
     ----------
-    r: (6, *P, 4) final temporaries in the model's representation, stored in
-        :func:`storage_dtype` (int16 codes for the s3.12 models).
-    color: (*P, 4) float64 and rgba8: (*P, 4) uint8, r0 after the model's output conversion.
+    r: (k, *P, 4) final temporaries r0..r(k-1) in the model's representation (k = 6, or 1 with
+        ``skip_dead``), stored in :func:`storage_dtype` (int16 codes for the s3.12 models).
+    rgba8: (*P, 4) uint8, r0 after the model's output conversion.
     killed: (*P) bool. depth: (*P) float64, or None without texdepth (1.0 where not written).
     """
 
     r: Array
-    color: NDArray[np.float64]
     rgba8: NDArray[np.uint8]
     killed: NDArray[np.bool_]
     depth: NDArray[np.float64] | None
@@ -160,32 +168,31 @@ class EngineOutput:
         shape = job.shape
         rdt = np.dtype(storage_dtype(job.model))
         depth = bool(job.plan.uses_texdepth)
+        k = output_registers(job)
 
         def fresh() -> tuple[NDArray[Any], ...]:
-            return (np.empty((6, *shape, 4), dtype=rdt), np.empty(shape + (4,)),
-                    np.empty(shape + (4,), dtype=np.uint8), np.empty(shape, dtype=bool),
-                    np.empty(shape if depth else (0,), dtype=np.float64))
+            return (np.empty((k, *shape, 4), dtype=rdt), np.empty(shape + (4,), dtype=np.uint8),
+                    np.empty(shape, dtype=bool), np.empty(shape if depth else (0,), dtype=np.float64))
 
         if int(np.prod(shape, dtype=np.int64)) >= RECYCLE_PIXELS:
-            arrays = _recycled((shape, rdt.str, depth), fresh)
+            arrays = _recycled((shape, rdt.str, depth, k), fresh)
         else:
             arrays = fresh()
         if depth:
-            arrays[4].fill(1.0)
-        r, color, rgba8, killed, depth_values = arrays
-        return EngineOutput(r, color, rgba8, killed, depth_values if depth else None)
+            arrays[3].fill(1.0)
+        r, rgba8, killed, depth_values = arrays
+        return EngineOutput(r, rgba8, killed, depth_values if depth else None)
 
     def flat_views(self) -> EngineOutput:
         """The same arrays seen with one pixel axis (for batches of any shape)."""
-        return EngineOutput(self.r.reshape(6, -1, 4), self.color.reshape(-1, 4), self.rgba8.reshape(-1, 4),
+        return EngineOutput(self.r.reshape(self.r.shape[0], -1, 4), self.rgba8.reshape(-1, 4),
                             self.killed.reshape(-1), None if self.depth is None else self.depth.reshape(-1))
 
     def store(self, idx: tuple[Any, ...], state: MachineState, model: NumberModel) -> None:
         """Write one tile's (or pixel's) final state at ``idx``."""
-        self.r[(slice(None), *idx)] = state.r
-        color, rgba8 = model.output(state.r[0])
-        self.color[idx] = color
-        self.rgba8[idx] = rgba8
+        k = self.r.shape[0]
+        self.r[(slice(None), *idx)] = state.r[:k]
+        self.rgba8[idx] = model.output(state.r[0])[1]
         self.killed[idx] = state.killed
         if self.depth is not None and state.depth is not None:
             self.depth[idx] = state.depth
@@ -297,10 +304,16 @@ def depth_value(model: NumberModel, r5: Array) -> NDArray[np.float64]:
     return np.clip(np.nan_to_num(d, nan=1.0), 0.0, 1.0)
 
 
-def input_array(name: str, value: Any) -> NDArray[np.float64]:
-    """One input register's array (..., 4): components 1-4 given, the rest from :data:`INPUT_DEFAULT`."""
+def input_array(name: str, value: Any) -> NDArray[np.floating]:
+    """One input register's array (..., 4): components 1-4 given, the rest from :data:`INPUT_DEFAULT`.
+
+    float32 arrays stay float32 (every engine rounds t# to float32 anyway, and widening a frame of
+    inputs costs more than running the listing); anything else becomes float64.
+    """
     try:
-        a = np.asarray(value, dtype=np.float64)
+        a = np.asarray(value)
+        if a.dtype != np.float32:
+            a = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
         raise ShaderError(f"input {name}: expected an array of numbers with 1 to 4 components, got "
                           f"{type(value).__name__}") from None
@@ -310,10 +323,85 @@ def input_array(name: str, value: Any) -> NDArray[np.float64]:
     k = a.shape[-1]
     if k == 4:
         return a
-    out = np.empty(a.shape[:-1] + (4,), dtype=np.float64)
+    out = np.empty(a.shape[:-1] + (4,), dtype=a.dtype)
     out[...] = INPUT_DEFAULT
     out[..., :k] = a
     return out
+
+
+def affine_at(a: Any, dx: Any, dy: Any, x: Any, y: Any) -> Any:
+    """An :class:`Affine` input's value at column ``x``, row ``y``: ``(a + dx*x) + dy*y`` in float64,
+    in this order and without a fused multiply-add, in every engine (scalars or arrays alike), so
+    that all engines see the same bits."""
+    return (a + dx * x) + dy * y
+
+
+@dataclass(frozen=True)
+class Affine:
+    """An input that varies linearly over an image, as a rasterizer interpolates a vertex attribute
+    across a flat, unprojected primitive (a full-screen quad): the value at column ``x``, row ``y``
+    (pixel indices, 0-based, row 0 at the top) is ``at_origin + per_x * x + per_y * y``
+    (:func:`affine_at`). Put any pixel-centre offset into ``at_origin``.
+
+    Nothing per pixel is stored: the engines evaluate it where they read it, so a frame of such
+    inputs costs no memory traffic. Indexing (``a[rows, cols]``, ``a[y, x]``) evaluates a region as
+    an ordinary (..., 4) float64 array.
+
+    Attributes
+    ----------
+    at_origin, per_x, per_y: (4,) float64 (one to four components given; missing ones as for
+        arrays: ``at_origin`` defaults to x, y, z = 0, w = 1, the slopes to 0).
+    shape: (height, width) of the image in pixels.
+    """
+
+    at_origin: Any
+    per_x: Any
+    per_y: Any
+    shape: tuple[int, int]
+
+    def __post_init__(self) -> None:
+        vecs = []
+        for label, v, fill in (("at_origin", self.at_origin, INPUT_DEFAULT), ("per_x", self.per_x, (0.0,) * 4),
+                               ("per_y", self.per_y, (0.0,) * 4)):
+            try:
+                a = np.asarray(v, dtype=np.float64).reshape(-1)
+            except (TypeError, ValueError):
+                raise ShaderError(f"Affine {label}: expected one to four numbers, got {v!r}") from None
+            if not 1 <= a.size <= 4 or not np.all(np.isfinite(a)):
+                raise ShaderError(f"Affine {label}: expected one to four finite numbers, got {v!r}")
+            out = np.array(fill, dtype=np.float64)
+            out[:a.size] = a
+            out.setflags(write=False)
+            vecs.append(out)
+        try:
+            shape = tuple(int(n) for n in self.shape)
+        except (TypeError, ValueError):
+            shape = ()
+        if len(shape) != 2 or min(shape) < 1:
+            raise ShaderError(f"Affine shape: expected (height, width) of an image, got {self.shape!r}")
+        object.__setattr__(self, "at_origin", vecs[0])
+        object.__setattr__(self, "per_x", vecs[1])
+        object.__setattr__(self, "per_y", vecs[2])
+        object.__setattr__(self, "shape", shape)
+
+    @property
+    def coefficients(self) -> NDArray[np.float64]:
+        """(3, 4): at_origin, per_x, per_y (what the compiled kernel reads)."""
+        return np.stack([self.at_origin, self.per_x, self.per_y])
+
+    def __getitem__(self, index: Any) -> NDArray[np.float64]:
+        if not isinstance(index, tuple) or len(index) != 2:
+            raise TypeError("an Affine input is indexed by (rows, columns)")
+        h, w = self.shape
+        ys = np.arange(h, dtype=np.float64)[index[0]]
+        xs = np.arange(w, dtype=np.float64)[index[1]]
+        y = np.asarray(ys)[..., None, None] if np.ndim(xs) else np.asarray(ys)[..., None]
+        x = np.asarray(xs)[..., None]
+        return np.asarray(affine_at(self.at_origin, self.per_x, self.per_y, x, y))
+
+    def array(self) -> NDArray[np.float64]:
+        """The whole (height, width, 4) image of values."""
+        return self[:, :]
 
 
 def constant_table(model: NumberModel, constants: Mapping[Any, Any] | None,

@@ -53,7 +53,16 @@ from typing import Any
 import numpy as np
 
 from ps14 import isa
-from ps14.engines.common import EngineOutput, MachineState, arith_value, run_slot, write_dest
+from ps14.engines.common import (
+    Affine,
+    EngineOutput,
+    MachineState,
+    affine_at,
+    arith_value,
+    output_registers,
+    run_slot,
+    write_dest,
+)
 from ps14.machine import Job
 from ps14.models import base as model_base
 from ps14.models.base import NumberModel
@@ -69,7 +78,7 @@ except ImportError:  # pragma: no cover - exercised where numba is absent
 #: much larger than the numpy engine's cache-sized ones (the tile never changes a result).
 MIN_TILE = 1 << 16
 #: Bumped when generated modules change meaning, so stale disk-cache entries are never loaded.
-KERNEL_FORMAT = 4
+KERNEL_FORMAT = 5
 
 
 def _sources_digest() -> str:
@@ -447,11 +456,20 @@ class _FusedTracer:
 
     # inputs ------------------------------------------------------------------------------------
     def t_input(self, i: int, c: int) -> Load:
-        return Load(self.em, f"t{i}_{c}", f"{self.em.function(self.ks.input_t)}(T{i}[y, x, {c}])")
+        em = self.em
+        if isinstance(self.job.inputs[f"t{i}"], Affine):
+            # The coefficients are per-frame values (prologue); common.affine_at fixes the order
+            # of the float64 operations, the same as the numpy engine's evaluation of the tile.
+            em.prologue += [f"A{i}_{c}_{k} = T{i}[{k}, {c}]" for k in range(3)]
+            value = f"{em.function(affine_at)}(A{i}_{c}_0, A{i}_{c}_1, A{i}_{c}_2, xf, yf)"
+        else:
+            value = f"T{i}[y, x, {c}]"
+        return Load(em, f"t{i}_{c}", f"{em.function(self.ks.input_t)}({value})")
 
     def v_input(self, j: int, c: int) -> Load:
         em, m, ks = self.em, self.model, self.ks
-        raw = f"V{j}[y, x, {c}]"
+        raw = (f"{em.function(affine_at)}(V{j}[0, {c}], V{j}[1, {c}], V{j}[2, {c}], xf, yf)"
+               if isinstance(self.job.inputs[f"v{j}"], Affine) else f"np.float64(V{j}[y, x, {c}])")
         if self.fixed:
             bits = 0 if m.color_bits is None else int(m.color_bits)
             mode = 0 if m.texel_expand == "round" else 1
@@ -524,7 +542,7 @@ class _FusedTracer:
                 call = f"{em.function(ks.fx_output)}({q}, {m.one}, {add}, {m.frac_bits})"
             else:
                 call = f"{em.function(ks.fl_output)}({q})"
-            lines += [f"oc_{c}, ob_{c} = {call}", f"OC[y, x, {c}] = oc_{c}", f"O8[y, x, {c}] = ob_{c}"]
+            lines += [f"oc_{c}, ob_{c} = {call}", f"O8[y, x, {c}] = ob_{c}"]
         return lines
 
 
@@ -534,7 +552,7 @@ def fused_args(job: Job) -> list[str]:
     stages: list[str] = []
     for s in _live_stages(job):
         stages += [f"X{s}", f"XB{s}"]
-    return ins + ["C", "B", "INIT"] + stages + ["OR", "OC", "O8", "OK", "OD"]
+    return ins + ["C", "B", "INIT"] + stages + ["OR", "O8", "OK", "OD"]
 
 
 def fused_source(job: Job) -> str:
@@ -600,13 +618,13 @@ def fused_source(job: Job) -> str:
             elif step.op == "texdepth":
                 a, b = ft.to_float(state.r[5, 0]), ft.to_float(state.r[5, 1])
                 em.lines.append(f"dep = {em.function(ks.depth)}({a.code}, {b.code})")
-    regs = [0] if job.skip_dead else range(6)
-    stores = [f"OR[{i}, y, x, {c}] = {em.value(state.r[i, c])}" for i in regs for c in range(4)]
+    stores = [f"OR[{i}, y, x, {c}] = {em.value(state.r[i, c])}" for i in range(output_registers(job))
+              for c in range(4)]
     stores += ft.output(state.r[0])
     stores.append("OK[y, x] = kill")
     if job.plan.uses_texdepth:
         stores.append("OD[y, x] = dep")
-    body = ["kill = False", "dep = 1.0"] + em.lines + stores
+    body = ["kill = False", "dep = 1.0", "xf = np.float64(x)", "yf = np.float64(y)"] + em.lines + stores
     head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, model {model!r}",
             "import math", "import numpy as np", "import numba", "from ps14.engines.compiled import shared", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
@@ -614,7 +632,7 @@ def fused_source(job: Job) -> str:
     loop = ["", "", "@numba.njit(parallel=True, fastmath=False, cache=True, nogil=True)",
             f"def kernel({', '.join(fused_args(job))}):"]
     loop += [f"    {line}" for line in em.prologue]
-    loop += ["    for y in numba.prange(OC.shape[0]):", "        for x in range(OC.shape[1]):"]
+    loop += ["    for y in numba.prange(O8.shape[0]):", "        for x in range(O8.shape[1]):"]
     loop += [f"            {line}" for line in body]
     return "\n".join(head + loop) + "\n"
 
@@ -644,7 +662,10 @@ def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
     args: list[Any] = []
     for name in sorted(job.plan.inputs):
         a = job.inputs[name]
-        args.append(a if a.shape == (h, w, 4) else np.reshape(a, (h, w, 4)))
+        if isinstance(a, Affine):
+            args.append(a.coefficients)
+        else:
+            args.append(a if a.shape == (h, w, 4) else np.reshape(a, (h, w, 4)))
     bump = np.zeros((6, 4), dtype=dtype)
     for s, m in job.bump.items():
         bump[s] = np.asarray(m, dtype=dtype)
@@ -656,24 +677,14 @@ def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
         tex, state = job.textures[s]
         args += list(ks.stage_tables(tex, state, model)[:2])
     depth = out.depth.reshape(h, w) if out.depth is not None else np.ones((1, 1))
-    args += [out.r.reshape(6, h, w, 4), out.color.reshape(h, w, 4), out.rgba8.reshape(h, w, 4),
-             out.killed.reshape(h, w), depth]
+    args += [out.r.reshape(out.r.shape[0], h, w, 4), out.rgba8.reshape(h, w, 4), out.killed.reshape(h, w), depth]
     return args
-
-
-def _fused_outputs(job: Job) -> EngineOutput:
-    """The output arrays of a fused frame (:meth:`EngineOutput.empty`, recycled for large frames).
-    With ``skip_dead`` the kernel does not write r1-r5: they are then fresh zeros."""
-    out = EngineOutput.empty(job)
-    if job.skip_dead:
-        out.r = np.zeros_like(out.r)
-    return out
 
 
 def execute_fused(job: Job) -> EngineOutput:
     """Run a :func:`fusable` job as one kernel call over the whole frame."""
     kernel = load_kernel(job.model, fused_source(job))
-    out = _fused_outputs(job)
+    out = EngineOutput.empty(job)
     kernel(*_fused_arrays(job, out))
     return out
 

@@ -68,10 +68,11 @@ def _pixel_state(job: Job, idx: tuple[int, ...]) -> MachineState:
     t: list[Any] = [None] * 6
     v: list[Any] = [None] * 2
     for name, arr in job.inputs.items():
+        value = np.asarray(arr[idx], dtype=np.float64)
         if name[0] == "t":
-            t[int(name[1])] = texcoord_input(arr[idx])
+            t[int(name[1])] = texcoord_input(value)
         else:
-            v[int(name[1])] = model.color(arr[idx])
+            v[int(name[1])] = model.color(value)
     r = model.zeros((6, 4))
     for i, value in job.initial.items():
         r[i] = value

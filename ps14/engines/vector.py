@@ -85,8 +85,10 @@ def new_state(job: Job, index: tuple[slice, ...] | tuple[Any, ...], flat: bool) 
     """The machine state of one tile."""
     model = job.model
 
-    def pick(a: NDArray[np.float64]) -> NDArray[np.float64]:
-        return a.reshape(-1, 4)[index] if flat else a[index]
+    def pick(a: Any) -> NDArray[np.float64]:
+        # float32 inputs are widened here, a tile at a time (every model computes in float64 from
+        # there); an Affine input is evaluated on the tile's rows.
+        return np.asarray(a.reshape(-1, 4)[index] if flat else a[index], dtype=np.float64)
 
     sizes = np.empty(job.shape, dtype=np.bool_)
     pshape = (sizes.reshape(-1) if flat else sizes)[index].shape
