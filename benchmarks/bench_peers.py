@@ -18,7 +18,9 @@ llvmpipe and softpipe, and how far each image is from ps14 ``float32`` in 8-bit 
 Inputs. One full-screen quad whose per-vertex texture coordinates are affine in window position, so
 GL's interpolation reproduces them exactly (up to float rounding): t0 = uv, t1-t3 = rows of a
 tangent-to-world matrix that tilts across the screen, t4 = an eye vector wide enough to reach all
-cube faces. ps14 gets the same affine functions evaluated at GL's pixel centres (x + 0.5, y + 0.5);
+cube faces. ps14 gets the same affine functions as ``ps14.Affine`` planes at GL's pixel centres
+(x + 0.5, y + 0.5), evaluated in the engine as GL's rasterizer interpolates them (one row per engine
+instead gets them as per-pixel arrays, the general API);
 its images are top row first, so the GL read-back (bottom row first) is flipped. Textures: a
 procedural 256x256 normal map and base map (gloss in alpha) and two 32x32 cube maps, uint8, the same
 arrays uploaded to GL; bilinear filtering, no mipmaps, REPEAT for 2D, CLAMP_TO_EDGE and
@@ -90,6 +92,16 @@ def ps14_inputs(size: int) -> dict[str, NDArray[np.float64]]:
     for name, (a, b, c) in affine_inputs().items():
         v = a + b * X[..., None] + c * Y[..., None]
         out[name] = np.ascontiguousarray(v[::-1])  # GL row 0 is the bottom; ps14 row 0 the top
+    return out
+
+
+def ps14_affine_inputs(size: int) -> dict[str, ps14.Affine]:
+    """The same inputs as :class:`ps14.Affine` planes over the ps14 image (row 0 on top), as GL's
+    rasterizer holds them: with X = (x + 0.5) / size and Y = 1 - (y + 0.5) / size at column x,
+    row y, ``a + b X + c Y`` is ``(a + c + (b - c) / (2 size)) + (b / size) x - (c / size) y``."""
+    out = {}
+    for name, (a, b, c) in affine_inputs().items():
+        out[name] = ps14.Affine(a + c + (b - c) * (0.5 / size), b / size, -c / size, (size, size))
     return out
 
 
@@ -358,25 +370,32 @@ def main() -> int:
     for d, p in peers.items():
         rows.append((d, p.get("time"), p.get("image")))
     engines: list[Any] = ["numpy"] + (["compiled"] if "compiled" in getattr(machine, "ENGINES", ()) else [])
-    small = {k: v[:16, :16] for k, v in inputs.items()}
+    planes = ps14_affine_inputs(size)
+    # Rows: (engine, profile, inputs, skip_dead). What GL has per frame is the quad's attribute planes
+    # and a framebuffer to fill, so the main rows give ps14 the Affine planes and keep only r0
+    # (skip_dead); one row per engine shows the whole-API cost (per-pixel input arrays, r0-r5 kept).
+    configs = [(e, p, "planes", True) for e in engines for p in ("r200", "float32")]
+    configs += [(e, "r200", "arrays", False) for e in engines]
     reference = None
-    for engine in engines:
-        for profile in ("r200", "float32"):
-            name = f"ps14 {profile} {engine}"
-            try:
-                # A small untimed run first: a JIT engine compiles there, not in the timed frames.
-                ps14.run(listing, small, textures=textures, profile=profile, engine=engine)
-                t, res = timed(lambda: ps14.run(listing, inputs, textures=textures, profile=profile,  # noqa: B023
-                                                engine=engine), args.repeat)  # noqa: B023
-            except Exception as err:  # a failing optional engine is reported, not fatal
-                if engine == "numpy":
-                    raise
-                failures[name] = f"failed: {type(err).__name__}: {err}"
-                rows.append((name, None, None))
-                continue
-            rows.append((name, t, res.rgba8))
-            if profile == "float32" and engine == "numpy":
-                reference = res.rgba8
+    for engine, profile, kind, skip in configs:
+        feed = planes if kind == "planes" else inputs
+        name = f"ps14 {profile} {engine}" + ("" if kind == "planes" else " (input arrays, all registers)")
+        try:
+            # A small untimed run first: a JIT engine compiles there, not in the timed frames
+            # (the kernel is the same for any image size).
+            warm = ps14_affine_inputs(16) if kind == "planes" else {k: v[:16, :16] for k, v in inputs.items()}
+            ps14.run(listing, warm, textures=textures, profile=profile, engine=engine, skip_dead=skip)
+            t, res = timed(lambda: ps14.run(listing, feed, textures=textures, profile=profile,  # noqa: B023
+                                            engine=engine, skip_dead=skip), args.repeat)  # noqa: B023
+        except Exception as err:  # a failing optional engine is reported, not fatal
+            if engine == "numpy":
+                raise
+            failures[name] = f"failed: {type(err).__name__}: {err}"
+            rows.append((name, None, None))
+            continue
+        rows.append((name, t, res.rgba8))
+        if profile == "float32" and engine == "numpy" and kind == "planes":
+            reference = res.rgba8
     assert reference is not None
 
     def speed(name: str) -> float | None:
