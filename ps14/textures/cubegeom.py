@@ -67,11 +67,11 @@ def select_face(
     if tie == "zyx":
         zmaj = (az >= ax) & (az >= ay)
         ymaj = ~zmaj & (ay >= ax)
-        xmaj = ~zmaj & ~ymaj
+        xmaj = ~(zmaj | ymaj)
     elif tie == "xyz":
         xmaj = (ax >= ay) & (ax >= az)
         ymaj = ~xmaj & (ay >= az)
-        zmaj = ~xmaj & ~ymaj
+        zmaj = ~(xmaj | ymaj)
     elif tie == "swiftshader":
         xmaj = (ax > ay) & (ax >= az)
         ymaj = (ay > az) & (ay >= ax)
@@ -83,44 +83,62 @@ def select_face(
     else:
         raise ValueError(f"unknown cube tie rule {tie!r}; use 'zyx', 'xyz' or 'swiftshader'")
 
-    # The signed major component m: its magnitude is ma, its sign picks the face of the axis.
-    m = np.where(xmaj, x, np.where(ymaj, y, z))
-    ma = np.abs(m)
+    # The signed major component m (masks are exclusive: z, then y and x where they are major);
+    # its sign picks the face of the axis.
+    m = z.copy()
+    np.copyto(m, y, where=ymaj)
+    np.copyto(m, x, where=xmaj)
     neg = np.signbit(m) if zero_sign == "signbit" else m < 0
+    # ma = |m|: every tie rule picks a component of largest magnitude, so on rows without inf or
+    # NaN this is max(|x|, |y|, |z|); maximum propagates NaN and inf, which flags the rows the
+    # exact dot product redoes below (with their own |m|).
+    ma = np.maximum(ax, ay)
+    np.maximum(ma, az, out=ma)
     # Face numbers 2 * axis + negative, built in uint8 from the boolean masks (cheap byte ops).
-    face8 = neg.view(np.uint8) | (ymaj.view(np.uint8) << 1) | (zmaj.view(np.uint8) << 2)
+    face8 = ymaj.view(np.uint8) * np.uint8(2)
+    face8 |= neg.view(np.uint8)
+    face8 |= zmaj.view(np.uint8) * np.uint8(4)
     if tie == "swiftshader":
         # SwiftShader's x=y=z case has no major axis and lands on face bits 000 = +X.
         face8[none] = 0
     # sc = v . _U[face] and tc = v . _V[face] have one non-zero term: +-z on the X faces, else +-x;
-    # +-z on the Y faces, else +-y. That term alone equals the dot product whenever the other two
-    # components are finite (they only add signed zeros, and sc = +-0 both give s = 0.5 below);
-    # rows with an inf or NaN component (where 0 * inf = NaN matters) are redone by the dot product.
-    sc = np.where(xmaj, z, x)
-    np.negative(sc, out=sc, where=(xmaj & ~neg) | (zmaj & neg))  # faces +X and -Z: sc = -z, -x
-    tc = np.where(ymaj, z, y)
-    np.negative(tc, out=tc, where=~(ymaj & ~neg))  # every face but +Y: tc = -y or -z
+    # +-z on the Y faces, else +-y. That term alone equals the dot product whenever all three
+    # components are finite (the others only add signed zeros, and sc = +-0 both give s = 0.5
+    # below); rows with an inf or NaN component (where 0 * inf = NaN matters) are redone by the
+    # dot product. The term's sign goes into the divisor instead (IEEE division is exact in its
+    # sign: (-a) / b == a / (-b), bit for bit): sc / ma is z / -m on the X faces (+X: -z / m,
+    # -X: z / -m), x / ma on the Y faces, x / m on the Z faces (-Z: -x / -m); tc / ma is z / m
+    # on the Y faces (-Y: -z / -m) and y / -ma on the others.
+    sc = x.copy()
+    np.copyto(sc, z, where=xmaj)
+    ds = np.negative(m)
+    np.copyto(ds, m, where=zmaj)
+    np.copyto(ds, ma, where=ymaj)
     if tie == "swiftshader":
         # The no-major-axis case reads face +X's frame (sc = -z, tc = -y) whatever the sign of x.
-        np.negative(sc, out=sc, where=none & neg)
-    pos = ma > 0
-    all_pos = bool(pos.all())
-    safe = ma if all_pos else np.where(pos, ma, 1.0)
-    s = np.divide(sc, safe, out=sc)
-    t = np.divide(tc, safe, out=tc)
+        np.copyto(ds, -ma, where=none)
+    tc = y.copy()
+    np.copyto(tc, z, where=ymaj)
+    dt = np.negative(ma)
+    np.copyto(dt, m, where=ymaj)
+    # (Reductions are cheaper than a mask pass: the masks are built only when needed; NaN in ma
+    # fails the test, and those rows take the exact dot product below anyway.)
+    all_pos = ma.size == 0 or bool(ma.min() > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):  # ma = 0 rows are set to 0.5 below
+        s = np.divide(sc, ds, out=sc)
+        t = np.divide(tc, dt, out=tc)
     s += 1.0
     s *= 0.5
     t += 1.0
     t *= 0.5
     if not all_pos:
-        s[~pos] = 0.5
-        t[~pos] = 0.5
+        zero = ~(ma > 0)
+        s[zero] = 0.5
+        t[zero] = 0.5
     face = face8.astype(np.int64)
-    total = ax + ay
-    total += az
-    bad = ~np.isfinite(total)  # also flags finite rows whose sum overflows: harmless, redone exactly
-    if bad.any():
-        vb, fb, mb = v[bad], face[bad], ma[bad]
+    if ma.size and not np.isfinite(ma.max()):  # max propagates NaN and inf
+        bad = ~np.isfinite(ma)
+        vb, fb, mb = v[bad], face[bad], np.abs(m[bad])
         sb = np.einsum("...i,...i->...", vb, _U[fb])
         tb = np.einsum("...i,...i->...", vb, _V[fb])
         safe_b = np.where(mb > 0, mb, 1.0)

@@ -67,6 +67,17 @@ Pipeline
      (D << (16 - n)))``; channels the format lacks read 0x1000 (A8's RGB: 0). Float formats: the
      float filter in float32, then ``RoundShort4(c 0x1000)`` (round half even, int16 saturation).
 
+Fast paths
+----------
+Where the LOD cannot matter (one usable level, min == mag), 2-D and cube maps under fixed
+filtering (integer formats; bilinear: sums that fit 32-bit lanes, e.g. every 8-bit map) and float
+filtering (no linear mip filter) take :class:`_FixedFast` / :class:`_FloatFast`: the same
+integers and float operations in the same order, from per-texture tables indexed by one block
+number per pixel (see the notes above :func:`_slot_range`). Every step after the LOD is
+elementwise, so :func:`sample` runs large batches in slices of ``_CHUNK`` pixels, which keeps
+each numpy pass in the CPU caches. ``tests/test_sampler_fast_paths.py`` checks both against the
+general pipeline.
+
 References
 ----------
 spec/ps14.md 9.1-9.3; spec/numeric-model.md 4.6, 8, 12.1 (texel rules); spec/cubemaps.md 1;
@@ -76,6 +87,7 @@ D3D11.3 7.18.8 (texel-space ``u n - 0.5``, point ``floor(u n)``); google/swiftsh
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 import numpy as np
@@ -92,6 +104,10 @@ F64 = np.float64
 _LIM = float(2 ** 31)  # texel-space coordinates are limited to this magnitude (NaN -> -_LIM)
 #: Default trilinear LOD-fraction bits of fixed models (D3D11_MIP_LOD_FRACTIONAL_BIT_COUNT = 8).
 DEFAULT_LOD_BITS = 8
+#: Pixels per internal pass of :func:`sample`. Every step after the LOD is elementwise, so a large
+#: batch runs in slices of this many pixels: each numpy pass then works on temporaries that stay
+#: in the CPU caches (a whole 1024x1024 frame in one pass is about 1.5-2x slower per pixel).
+_CHUNK = 8192
 
 
 # ---------------------------------------------------------------------------------------------
@@ -124,32 +140,46 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     lead = c.shape[:-1]
     flat = c.reshape(-1, c.shape[-1])
     kind = model.filter_kind
-    pipe: _Pipeline
-    if kind == "swiftshader":
-        pipe = _SwiftShader(texture, model, st)
-    elif kind == "fixed":
-        pipe = _Fixed(texture, model, st)
-    elif kind == "float":
-        pipe = _Float(texture, model, st)
-    else:
+    if kind not in ("swiftshader", "fixed", "float"):
         raise InputError(f"model {model.name!r} has unknown filter_kind {kind!r}")
     if flat.shape[0] == 0:
-        return np.zeros((*lead, 4), dtype=pipe.out_dtype)
-
-    if texture.kind == "cube":
-        face, s, t = cubegeom.select_face(flat[:, :3], st.cube_tie, st.cube_zero_sign)
-        uvw: list[NDArray[F64]] = [s, t]
-        faces: NDArray[I64] | None = face
-    else:
-        uvw = [flat[:, i] for i in range(dims)]
-        faces = None
+        return np.zeros((*lead, 4), dtype=I64 if kind != "float" else np.dtype(model.dtype))
 
     # The LOD only matters when it can change the level or the filter.
+    fast: _FixedFast | _FloatFast | None = None
     if (st.mip_filter == "none" or len(texture.levels) == 1) and st.min_filter == st.mag_filter:
         lod: NDArray[F64] | float = 0.0
+        fast = _fast_plan(texture, model, st) if kind != "swiftshader" else None
     else:
         lod = compute_lod(texture, c, st, swiftshader=(kind == "swiftshader"))
-    out = _run(pipe, texture, st, uvw, faces, lod)
+    pipe = None if fast is not None else _pipeline(texture, model, st)
+    # Every step from here on is elementwise per pixel, so large batches run in slices (see _CHUNK).
+    p = flat.shape[0]
+    out: NDArray[Any] | None = None
+    for a in range(0, p, _CHUNK):
+        part = flat[a:a + _CHUNK] if p > _CHUNK else flat
+        if texture.kind == "cube":
+            face, s, t = cubegeom.select_face(part[:, :3], st.cube_tie, st.cube_zero_sign)
+            uvw: list[NDArray[F64]] = [s, t]
+            faces: NDArray[I64] | None = face
+        else:
+            uvw = [part[:, i] for i in range(dims)]
+            faces = None
+        dest = None if out is None else out[a:a + _CHUNK]
+        if fast is not None:
+            r = fast.run(uvw, faces, dest)
+        else:
+            assert pipe is not None
+            part_lod = lod if np.isscalar(lod) or p <= _CHUNK else lod[a:a + _CHUNK]  # type: ignore[index]
+            r = _run(pipe, texture, st, uvw, faces, part_lod)
+        if p <= _CHUNK:
+            return r.reshape(*lead, 4)
+        if out is None:
+            out = np.empty((p, 4), dtype=r.dtype)
+            out[: r.shape[0]] = r
+        elif r is not dest:
+            out[a:a + _CHUNK] = r
+    assert out is not None
     return out.reshape(*lead, 4)
 
 
@@ -539,8 +569,24 @@ def _lerp_stack(texels: NDArray[Any], idxs: list[NDArray[I64]], borders: list[ND
             np.copyto(slot, border, where=bmask[:, None])
     if g.dtype != dtype:
         g = g.astype(dtype)
+    return _lerp_slots(g, fracs, dtype)
+
+
+def _take_rows(table: NDArray[Any], idx: NDArray[I64], out: NDArray[Any]) -> None:
+    """``out[:] = table[idx]`` for a contiguous (M, 4) table, moving whole rows (see :func:`gather`)."""
+    view = {4: np.uint32, 8: np.uint64, 16: np.complex128}.get(table.itemsize * 4)
+    # mode="clip" (a no-op: every index is in range) lets take write to ``out`` unbuffered.
+    if view is None:
+        np.take(table, idx, axis=0, out=out, mode="clip")
+    else:
+        np.take(table.view(view).reshape(-1), idx, out=out.view(view).reshape(-1), mode="clip")
+
+
+def _lerp_slots(g: NDArray[Any], fracs: list[NDArray[F64]], dtype: np.dtype[Any]) -> NDArray[Any]:
+    """The weight passes of :func:`_lerp_stack` on its (2^d, P, 4) tap buffer (overwritten)."""
+    p = g.shape[1]
     one = dtype.type(1)
-    m = ntap
+    m = g.shape[0]
     for f in fracs:
         w1 = np.repeat(f.astype(dtype, copy=False), 4).reshape(p, 4)
         w0 = np.subtract(one, w1)  # 1 - f, elementwise: the same values as before the repeat
@@ -1166,6 +1212,442 @@ class _SwiftShader(_Pipeline):
                     out = ~(np.abs(x - np.float32(0.5)) < np.float32(0.5))
                 mask = out if mask is None else (mask | out)
         return mask
+
+
+# ---------------------------------------------------------------------------------------------
+# fast path: one level, no LOD, fixed-point filtering of unsigned integer 2-D and cube maps
+# ---------------------------------------------------------------------------------------------
+#
+# The general pipeline above computes tap indices, border masks and weights per tap and sums the
+# taps channel by channel. For the case that dominates real frames (r200, 8-bit maps, one level)
+# the same integers come out of fewer numpy passes:
+#
+# * Per axis, the tap pair (i0, i0 + 1) with its addressing is a function of one small integer,
+#   the *slot* (clamp: i0 itself after clamping the texel-space coordinate, see _lin_slots; wrap:
+#   i0 mod n; mirror: i0 mod 2n; mirroronce, border: i0 clipped to the range where the pair still
+#   changes). A per-texture table holds, for every (face,) slot_v, slot_u, everything the 2x2 block
+#   of taps contributes, so one gather per table replaces four gathers, four border selections and
+#   four index sums.
+# * The table does not hold the taps but the coefficients of the bilinear form in the weights
+#   (fu, fv) = wfrac per axis: with one = 2^F,
+#       S = one^2 v00 + one fu (v10 - v00) + one fv (v01 - v00) + fu fv (v11 - v10 - v01 + v00),
+#   which is the exact integer sum(prod(w) v) of the general path (weights (one - f, f)). Two
+#   channels share one int64 word in 32-bit lanes (channels 0, 2 in the "even" table, 1, 3 in the
+#   "odd" one), each coefficient packed as c_lo + 2^32 c_hi modulo 2^64. The arithmetic is linear,
+#   so the packed result is sum_c N_c 2^(32 lane) modulo 2^64; every final lane N_c lies in
+#   [0, 2^31) (checked when the plan is made), so the words hold the lanes exactly whatever the
+#   signs of the intermediate terms. The table coefficients already include round_ratio's scale
+#   and offset (N = mul S + add), and the division by round_ratio's denominator is an exact
+#   multiply-shift (_magic) per lane.
+
+#: Most blocks the fast-path tables of one texture and state may hold (64 bytes each under
+#: fixed filtering, 4 taps in the model dtype under float filtering): 8 MB, a 256x256 map under
+#: wrap, clamp or border (about 30 ms to build once); larger ones take the general path.
+_MAX_BLOCKS = 1 << 17
+_LOW32_I = 0xFFFFFFFF
+
+
+def _slot_range(n: int, mode: str) -> tuple[int, int]:
+    """(K, lo): the slots of a linear axis are 0..K-1 and stand for the raw tap pair
+    (slot + lo, slot + lo + 1), see :func:`_lin_slots`."""
+    return {"clamp": (n, 0), "wrap": (n, 0), "mirror": (2 * n, 0), "mirroronce": (2 * n + 1, -(n + 1)),
+            "border": (n + 3, -2)}[mode]
+
+
+def _lin_slots(x: NDArray[F64], n: int, mode: str, sub_bits: int) -> tuple[NDArray[I64], NDArray[I64]]:
+    """Slots and integer weights ``wfrac`` of the linear taps along one axis (see :class:`_Axis`).
+
+    The texel-space coordinate ``s = x n 2^F - 2^(F-1)`` is computed with the same roundings as
+    :class:`_Axis`; ``t = floor(s)``, ``wfrac = t mod 2^F``, ``i0 = t >> F``. The slot is ``i0``
+    reduced to the values that still give different tap pairs: wrap ``i0 mod n``, mirror ``i0 mod
+    2n`` (the address of i and i + 1 depends on i mod 2n only), mirroronce ``clip(i0, -n-1, n-1)``
+    (below -n-1 and above n-1 both taps read texel n-1), border ``clip(i0, -2, n)`` (outside that
+    both taps read the border). Clamp instead clamps ``s`` to [0, n 2^F - 1] before the floor: where
+    that changes ``s``, both taps of the original read the same edge texel (i0 <= -1: texel 0;
+    i0 >= n-1: texel n-1), and so do the clamped taps (slot 0 with weight 0 on its second tap, or
+    slot n-1 whose pair is (n-1, n-1)), so the weighted sum is unchanged although ``wfrac`` is not;
+    NaN becomes 0 (fmax), as the original's NaN -> -2^31 also reads texel 0 twice.
+    """
+    one = 1 << sub_bits
+    s = np.multiply(x, float(n * one))
+    s -= float(one // 2)
+    if mode == "clamp":
+        np.fmax(s, 0.0, out=s)
+        np.fmin(s, float(n * one - 1), out=s)
+        t = s.astype(I64)  # s >= 0: truncation is the floor
+    else:
+        lim = _LIM * one
+        np.fmax(s, -lim, out=s)
+        np.fmin(s, lim, out=s)
+        np.floor(s, out=s)
+        t = s.astype(I64)
+    f = t & (one - 1)
+    t >>= sub_bits
+    if mode == "wrap":
+        if n & (n - 1) == 0:
+            t &= n - 1
+        else:
+            t %= n
+    elif mode == "mirror":
+        if n & (n - 1) == 0:
+            t &= 2 * n - 1
+        else:
+            t %= 2 * n
+    elif mode != "clamp":
+        k, lo = _slot_range(n, mode)
+        np.clip(t, lo, k - 1 + lo, out=t)
+        t -= lo
+    return t, f
+
+
+def _block_taps(lvl: NDArray[Any], iv: NDArray[I64], bv: NDArray[np.bool_] | None, iu: NDArray[I64],
+                bu: NDArray[np.bool_] | None, border: NDArray[Any]) -> NDArray[Any]:
+    """(faces, kv, ku, 4): texel (iv[j], iu[i]) of every face of ``lvl`` (faces, n_v, n_u, 4),
+    or ``border`` where ``bv[j]`` or ``bu[i]`` flags it outside."""
+    v = lvl.take(iv, axis=1).take(iu, axis=2)
+    if bv is not None:
+        v[:, bv] = border
+    if bu is not None:
+        v[:, :, bu] = border
+    return v
+
+
+def _point_index(x: NDArray[F64], n: int, mode: str) -> tuple[NDArray[I64], NDArray[np.bool_] | None]:
+    """The point tap along one axis, as :class:`_Axis` and :func:`address` give it (clamp: the
+    coordinate is clamped to [0, n-1] before the floor, which commutes with it; NaN -> 0 as the
+    original's NaN -> -2^31 -> 0)."""
+    s = np.multiply(x, float(n))
+    if mode == "clamp":
+        np.fmax(s, 0.0, out=s)
+        np.fmin(s, float(n - 1), out=s)
+        return s.astype(I64), None
+    np.fmax(s, -_LIM, out=s)
+    np.fmin(s, _LIM, out=s)
+    np.floor(s, out=s)
+    i = s.astype(I64)
+    if mode == "wrap" and n & (n - 1) == 0:
+        i &= n - 1
+        return i, None
+    return address(i, n, mode)
+
+
+class _FixedFast:
+    """The fast path of :class:`_Fixed` for one texture, model and sampler state (see above)."""
+
+    def __init__(self, tex: Texture, model: NumberModel, st: SamplerState, pipe: _Fixed):
+        self.tex, self.pipe = tex, pipe
+        self.linear = st.mag_filter == "linear"
+        self.modes = pipe.modes
+        self.n = pipe.sizes(0)
+        self.cube = tex.kind == "cube"
+        self.F = pipe.F
+        self.ok = True
+        if self.linear:
+            self.ok = self._make_linear()
+
+    def _make_linear(self) -> bool:
+        pipe, F = self.pipe, self.F
+        (ku, lou), (kv, lov) = (_slot_range(self.n[a], self.modes[a]) for a in range(2))
+        faces = 6 if self.cube else 1
+        if F < 1 or ku * kv * faces > _MAX_BLOCKS:
+            return False
+        k = 2 * F
+        a = pipe.frac_bits - k
+        # round_ratio's q = floor((2 S 2^a + d) / 2d) (a >= 0) or floor((2 S + d 2^-a) / d 2^(1-a))
+        # (a < 0, halved: both are even), as N = mul S + add over den.
+        mul = 1 << (a + 1) if a >= 0 else 1
+        add = [int(d) if a >= 0 else int(d) << (-a - 1) for d in pipe.D]
+        den = [2 * int(d) if a >= 0 else int(d) << (-a) for d in pipe.D]
+        texels = pipe._texels(0)
+        vmax = max(int(texels.max()), int(pipe.border.max()))
+        if int(texels.min()) < 0 or int(pipe.border.min()) < 0:
+            return False
+        self.magic: list[tuple[int, int]] = []
+        n_max = [mul * (vmax << k) + add[c] for c in range(4)]
+        for c in range(4):
+            m = _magic(n_max[c], den[c])
+            if n_max[c] >= 2 ** 31 or m is None:
+                return False
+            self.magic.append(m)
+        same = all(mg == self.magic[0] for mg in self.magic)
+        # (The shared-divisor routes read lanes through uint32 views: little-endian only.)
+        little = sys.byteorder == "little"
+        self.shared_magic = self.magic[0] if (same and max(n_max) * self.magic[0][0] < 2 ** 63
+                                              and little) else None
+        # Cheaper still when every channel has one divisor and float32 division is exact on the
+        # whole range: N < 2^24 converts exactly, and for N / den = k + r / den (0 < r < den) the
+        # rounded quotient stays below k + 1 when half an ulp of the largest quotient is less
+        # than 1 / den, i.e. den 2^(e - 24) < 1 with 2^e <= max N / den (an exact quotient or
+        # k itself is representable, so rounding never falls below k). For r200's 8-bit maps
+        # N <= 16713720 < 2^24 and den = 4080, e = 12: 4080 / 4096 < 1.
+        self.n_max = max(n_max)
+        e = (max(n_max) // den[0]).bit_length() - 1
+        self.f32_den = float(den[0]) if (little and len(set(den)) == 1 and max(n_max) < 2 ** 24
+                                         and den[0] * 2.0 ** (e - 24) < 1) else None
+        self.ku = ku
+        self.face_stride = ku * kv
+        key = ("fastlin", F, mul, tuple(add), tuple(self.modes), tuple(int(b) for b in pipe.border))
+        tabs: tuple[NDArray[I64], NDArray[I64]] | None = self.tex._cache.get(key)
+        if tabs is None:
+            tabs = self._tables(texels, ku, lou, kv, lov, mul, add)
+            self.tex._cache[key] = tabs
+        self.even, self.odd = tabs
+        return True
+
+    def _tables(self, texels: NDArray[Any], ku: int, lou: int, kv: int, lov: int, mul: int,
+                add: list[int]) -> tuple[NDArray[I64], NDArray[I64]]:
+        """The even and odd coefficient tables, (blocks, 4) int64 each: C0..C3 of the bilinear
+        form per block, channels 0 and 2 (even) or 1 and 3 (odd) in the 32-bit lanes."""
+        pipe, one = self.pipe, 1 << self.F
+        nu, nv = self.n
+        lvl = texels.reshape(-1, nv, nu, 4).astype(I64)
+        border = pipe.border.astype(I64)
+
+        def axis(k: int, lo: int, n: int, mode: str) -> list[tuple[NDArray[I64], NDArray[np.bool_] | None]]:
+            raw = np.arange(k, dtype=I64) + lo
+            return [address(raw, n, mode), address(raw + 1, n, mode)]
+
+        taps_u = axis(ku, lou, nu, self.modes[0])
+        taps_v = axis(kv, lov, nv, self.modes[1])
+
+        def fetch(j: int, i: int) -> NDArray[I64]:
+            (iv, bv), (iu, bu) = taps_v[j], taps_u[i]
+            return _block_taps(lvl, iv, bv, iu, bu, border)  # (faces, kv, ku, 4)
+
+        v00, v10, v01, v11 = fetch(0, 0), fetch(0, 1), fetch(1, 0), fetch(1, 1)
+        coef = [one * one * v00, one * (v10 - v00), one * (v01 - v00), v11 - v10 - v01 + v00]
+        coef = [c * mul for c in coef]
+        coef[0] = coef[0] + np.array(add, dtype=I64)
+        words = []
+        for lo_c, hi_c in ((0, 2), (1, 3)):
+            cols = [(c[..., lo_c].astype(np.uint64) + (c[..., hi_c].astype(np.uint64) << np.uint64(32)))
+                    for c in coef]  # modulo 2^64: the lanes of the final sum are exact (see above)
+            words.append(np.ascontiguousarray(np.stack(cols, axis=-1).reshape(-1, 4).view(I64)))
+        return words[0], words[1]
+
+    def run(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
+            out: NDArray[I64] | None = None) -> NDArray[I64]:
+        """The finished (P, 4) int64 values (written to ``out`` when given and returned)."""
+        if not self.linear:
+            return self._point(uvw, faces, out)
+        (su, fu), (sv, fv) = (_lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
+        b = sv
+        b *= self.ku
+        b += su
+        if faces is not None:
+            b += faces * self.face_stride
+        p = b.shape[0]
+        words: list[NDArray[I64]] = []
+        for table in (self.even, self.odd):
+            blk = table.take(b, axis=0)
+            # C0 + fu (C1 + fv C3) + fv C2: integers modulo 2^64, so any order gives the same word.
+            acc = blk[:, 3] * fv
+            acc += blk[:, 1]
+            acc *= fu
+            acc += blk[:, 0]
+            tmp = blk[:, 2] * fv
+            acc += tmp
+            words.append(acc)
+        even, odd = words
+        if self.f32_den is not None:
+            q = np.empty((p, 4), dtype=np.float32)
+            q[:, 0::2] = even.view(np.uint32).reshape(p, 2)  # channels 0, 2 (exact: N < 2^24)
+            q[:, 1::2] = odd.view(np.uint32).reshape(p, 2)  # channels 1, 3
+            q /= np.float32(self.f32_den)
+            if out is None:
+                return q.astype(I64)  # q >= 0: truncation is the floor
+            np.copyto(out, q, casting="unsafe")
+            return out
+        if self.shared_magic is not None:
+            # All channels divide alike: spread the lanes into the (P, 4) int64 result and divide
+            # the whole array at once. A word's uint32 halves are its lanes (little-endian).
+            if out is None:
+                out = np.empty((p, 4), dtype=I64)
+            out[:, 0::2] = even.view(np.uint32).reshape(p, 2)  # channels 0, 2
+            out[:, 1::2] = odd.view(np.uint32).reshape(p, 2)  # channels 1, 3
+            m, sh = self.shared_magic
+            out *= m  # < 2^63 (checked in _make_linear)
+            out >>= sh
+            return out
+        if out is None:
+            out = np.empty((p, 4), dtype=I64)
+        view = out.view(np.uint64)
+        for acc, (c_lo, c_hi) in ((even, (0, 2)), (odd, (1, 3))):
+            for c, lane in ((c_lo, acc & _LOW32_I), (c_hi, acc >> 32)):
+                m, sh = self.magic[c]
+                x = lane.view(np.uint64)
+                x *= np.uint64(m)
+                np.right_shift(x, np.uint64(sh), out=view[:, c])
+        return out
+
+    def _point(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
+               out: NDArray[I64] | None) -> NDArray[I64]:
+        tab = self.pipe._point_table(0)
+        (iu, bu), (iv, bv) = (_point_index(uvw[a], self.n[a], self.modes[a]) for a in range(2))
+        idx = iv
+        idx *= self.n[0]
+        idx += iu
+        if faces is not None:
+            idx += faces * (self.n[0] * self.n[1])
+        if bu is not None or bv is not None:
+            bm = bu if bv is None else (bv if bu is None else bu | bv)
+            np.copyto(idx, len(tab) - 1, where=bm)
+        if out is None:
+            return tab.take(idx, axis=0)
+        return np.take(tab, idx, axis=0, out=out, mode="clip")  # clip: in range; lets take write out
+
+
+def _float_slots(x: NDArray[F64], n: int, mode: str) -> tuple[NDArray[I64], NDArray[F64]]:
+    """Slots (see :func:`_lin_slots`; clamp here clips ``i0`` to [-1, n-1], slot ``i0 + 1``) and
+    the exact fractions ``frac(s)`` of the float filter's linear taps along one axis, computed as
+    :class:`_Axis` does."""
+    s = np.multiply(x, n, dtype=F64)
+    s -= 0.5
+    np.fmax(s, -_LIM, out=s)
+    np.fmin(s, _LIM, out=s)
+    f = np.floor(s)
+    t = f.astype(I64)
+    s -= f
+    if mode == "wrap" and n & (n - 1) == 0:
+        t &= n - 1
+    elif mode == "wrap":
+        t %= n
+    elif mode == "mirror" and n & (n - 1) == 0:
+        t &= 2 * n - 1
+    elif mode == "mirror":
+        t %= 2 * n
+    else:
+        k, lo = _float_slot_range(n, mode)
+        np.clip(t, lo, k - 1 + lo, out=t)
+        t -= lo
+    return t, s
+
+
+def _float_slot_range(n: int, mode: str) -> tuple[int, int]:
+    """:func:`_slot_range` for :func:`_float_slots` (clamp: n + 1 slots from i0 = -1)."""
+    return (n + 1, -1) if mode == "clamp" else _slot_range(n, mode)
+
+
+class _FloatFast:
+    """The no-LOD fast path of :class:`_Float` (float32, ideal) on 2-D and cube maps: the same
+    texel values, fractions and lerp arithmetic in the same order as :func:`_lerp_stack`, with the
+    four taps of a pixel's 2x2 block read from per-tap tables indexed by one block number (see the
+    fast-path notes above :func:`_slot_range`; the tables hold the taps themselves, borders already
+    substituted)."""
+
+    def __init__(self, tex: Texture, st: SamplerState, pipe: _Float):
+        self.pipe = pipe
+        self.linear = st.mag_filter == "linear"
+        self.modes = pipe.modes
+        self.n = pipe.sizes(0)
+        self.dtype = pipe.out_dtype
+        nu, nv = self.n
+        texels = pipe._texels(0)
+        self.ok = True
+        if not self.linear:
+            key: tuple[Any, ...] = ("fastpt", str(self.dtype), tuple(pipe.border.tolist()))
+            tab = tex._cache.get(key)
+            if tab is None:
+                tab = np.ascontiguousarray(np.concatenate([texels, pipe.border[None, :]]))
+                tex._cache[key] = tab
+            self.point_tab = tab
+            return
+        (ku, lou), (kv, lov) = (_float_slot_range(self.n[a], self.modes[a]) for a in range(2))
+        self.ku, self.face_stride = ku, ku * kv
+        self.ok = ku * kv * (6 if tex.kind == "cube" else 1) <= _MAX_BLOCKS
+        if not self.ok:
+            return
+        key = ("fastflt", str(self.dtype), tuple(self.modes), tuple(pipe.border.tolist()))
+        tabs = tex._cache.get(key)
+        if tabs is None:
+            lvl = texels.reshape(-1, nv, nu, 4)
+            taps_u = [address(np.arange(ku, dtype=I64) + lou + k, nu, self.modes[0]) for k in (0, 1)]
+            taps_v = [address(np.arange(kv, dtype=I64) + lov + k, nv, self.modes[1]) for k in (0, 1)]
+            tabs = []
+            # g slot order of _lerp_stack (tap t at bitrev(t)): (u0, v0), (u0, v1), (u1, v0), (u1, v1)
+            for i, j in ((0, 0), (0, 1), (1, 0), (1, 1)):
+                (iv, bv), (iu, bu) = taps_v[j], taps_u[i]
+                v = _block_taps(lvl, iv, bv, iu, bu, pipe.border).astype(self.dtype, copy=False)
+                tabs.append(np.ascontiguousarray(v.reshape(-1, 4)))
+            tex._cache[key] = tabs
+        self.tabs = tabs
+
+    def run(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
+            out: NDArray[Any] | None = None) -> NDArray[Any]:
+        """The (P, 4) values in the model dtype (``out`` is not used: the result is a fresh array)."""
+        if not self.linear:
+            (iu, bu), (iv, bv) = (_point_index(uvw[a], self.n[a], self.modes[a]) for a in range(2))
+            idx = iv
+            idx *= self.n[0]
+            idx += iu
+            if faces is not None:
+                idx += faces * (self.n[0] * self.n[1])
+            if bu is not None or bv is not None:
+                bm = bu if bv is None else (bv if bu is None else bu | bv)
+                np.copyto(idx, len(self.point_tab) - 1, where=bm)
+            res = np.empty((idx.shape[0], 4), dtype=self.dtype)
+            _take_rows(self.point_tab, idx, res)
+            return res
+        (su, fu), (sv, fv) = (_float_slots(uvw[a], self.n[a], self.modes[a]) for a in range(2))
+        b = sv
+        b *= self.ku
+        b += su
+        if faces is not None:
+            b += faces * self.face_stride
+        g = np.empty((4, b.shape[0], 4), dtype=self.dtype)
+        for slot, tab in enumerate(self.tabs):
+            _take_rows(tab, b, g[slot])
+        return _lerp_slots(g, [fu, fv], self.dtype)
+
+
+def _cached_per_state(tex: Texture, what: str, model: NumberModel, st: SamplerState, make: Any) -> Any:
+    """``make()`` cached on the texture per (what, model, state) object (pipelines hold no per-call
+    state). Keyed by identity: holding model and state in the entry keeps their ids from being
+    reused; the cache is emptied when it grows past 64 entries."""
+    cache = tex._cache.setdefault("perstate", {})
+    key = (what, id(model), id(st))
+    got = cache.get(key)
+    if got is not None and got[0] is model and got[1] is st:
+        return got[2]
+    value = make()
+    if len(cache) > 64:
+        cache.clear()
+    cache[key] = (model, st, value)
+    return value
+
+
+def _pipeline(tex: Texture, model: NumberModel, st: SamplerState) -> _Pipeline:
+    """The (cached) pipeline of a model's filter kind."""
+    kind = model.filter_kind
+    cls = _SwiftShader if kind == "swiftshader" else _Fixed if kind == "fixed" else _Float
+    pipe: _Pipeline = _cached_per_state(tex, "pipe", model, st, lambda: cls(tex, model, st))
+    return pipe
+
+
+def _fast_plan(tex: Texture, model: NumberModel, st: SamplerState) -> _FixedFast | _FloatFast | None:
+    """The cached fast path of a texture, model and state, or None where it does not apply, see
+    :func:`_make_fast_plan`."""
+    plan: _FixedFast | _FloatFast | None = _cached_per_state(tex, "fast", model, st,
+                                                             lambda: _make_fast_plan(tex, model, st))
+    return plan
+
+
+def _make_fast_plan(tex: Texture, model: NumberModel, st: SamplerState) -> _FixedFast | _FloatFast | None:
+    """The fast path of a texture, model and state, or None where it does not apply. It applies to
+    2-D and cube textures under fixed filtering of integer formats (linear: unsigned formats whose
+    sums fit the 32-bit lanes, see _FixedFast) and under float filtering without a linear mip
+    filter; the caller checks that the LOD cannot matter."""
+    plan: _FixedFast | _FloatFast | None = None
+    fmt = tex.info
+    if model.filter_kind == "fixed" and tex.kind in ("2d", "cube") and not fmt.is_float:
+        fixed = _FixedFast(tex, model, st, _Fixed(tex, model, st))
+        plan = fixed if fixed.ok else None
+    elif model.filter_kind == "float" and tex.kind in ("2d", "cube") and st.mip_filter != "linear":
+        # (With one level a linear mip filter blends level 0 with itself at weight 0, which is
+        # not the identity in floating point for -0 and non-finite texels: left to _run.)
+        flt = _FloatFast(tex, st, _Float(tex, model, st))
+        plan = flt if flt.ok else None
+    return plan
 
 
 _F32: NumberModel
