@@ -39,8 +39,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--inputs", metavar="FILE", help="input registers from an .npz or .exr file instead of the scene")
     p.add_argument("--size", metavar="WxH", help="frame size of the scene (default 256x256)")
     p.add_argument("--profile", default="r200", choices=list(MODELS), help="number model (default r200)")
-    p.add_argument("--engine", default="numpy", choices=("numpy", "reference"),
-                   help="numpy (vectorised, default) or reference (per pixel, slow)")
+    p.add_argument("--engine", default="auto", choices=("auto", "numpy", "compiled", "reference"),
+                   help="auto (default: compiled when its kernels are ready or the frame repays compiling "
+                        "them, else numpy), numpy (vectorised), compiled (numba) or reference (per pixel, slow)")
     add_binding_options(p)
     p.add_argument("-o", "--out", metavar="FILE",
                    help="8-bit RGBA image (.png, .tga, .bmp; default out/run/PROGRAM.png); the scene's "
@@ -114,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     written = write_outputs(frame, paths)
     h, w = frame.rgba8.shape[:2]
     where = f"inputs {args.inputs}" if args.inputs else f"scene {scene.kind}"
-    print(f"{args.program}: {w}x{h} {where}, profile {args.profile}, engine {args.engine}, {seconds:.2f} s; "
+    print(f"{args.program}: {w}x{h} {where}, profile {args.profile}, engine {frame.result.engine}, {seconds:.2f} s; "
           f"{stage_summary(source, sorted(p.stages), tex, cube)}")
     if frame.result.killed.any():
         print(f"  texkill discarded {int(frame.result.killed[frame.shaded | frame.result.killed].sum())} pixels")
