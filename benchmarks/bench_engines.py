@@ -98,8 +98,10 @@ def main() -> None:
     ap.add_argument("--ref-pixels", type=int, default=64, help="side of the patch the reference engine runs")
     args = ap.parse_args()
     size, n = args.size, args.size * args.size
+    from ps14.engines import vector
+
     print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
-          f"numpy {np.__version__}\n")
+          f"numpy {np.__version__}, numpy engine on {vector.THREADS} threads\n")
     print("| listing | profile | numpy ms/frame | numpy Mpixel/s | reference Mpixel/s | numpy / reference | "
           "compiled ms/frame | peak MB |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")

@@ -2,10 +2,22 @@
 
 Images run in tiles of whole rows (an even number, so 2x2 quads stay whole and texture
 derivatives are the same as in one piece); batches in chunks. No per-pixel Python loop.
+
+:func:`execute` holds a tile's registers as planes (:mod:`ps14.engines.planes`): one 1-D array
+(or one scalar) per register component, so selectors and write masks move references instead of
+copying pixels, and only the components an instruction writes are computed. The program is traced
+once per job and replayed on every tile. Tiles run on a small thread pool (numpy releases the GIL
+in its loops); each writes its own rows of the output.
+
+:func:`new_state` and :func:`run_step` run single steps on a :class:`MachineState` of (6, *P, 4)
+arrays instead (the compiled engine's texture steps between its kernels).
 """
 
 from __future__ import annotations
 
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -13,21 +25,38 @@ from numpy.typing import NDArray
 
 from ps14.analysis import Analysis
 from ps14.engines.common import (
+    COORD_LIMIT,
     EngineOutput,
     MachineState,
     depth_value,
     kill_mask,
+    output_registers,
     run_slot,
     texcoord_input,
     texcrd_value,
     texture_coords,
     write_dest,
 )
+from ps14.engines.planes import Inputs, Program, TileContext, trace
 from ps14.machine import Job
 from ps14.program import ArithStep, PhaseStep, Step, TexStep
 
 
+def _threads_default() -> int:
+    text = os.environ.get("PS14_THREADS", "")
+    return max(1, int(text)) if text.strip().isdigit() else max(1, min(2, os.cpu_count() or 1))
+
+
+#: Worker threads of :func:`execute` (tiles are independent; the count never changes a result):
+#: ``$PS14_THREADS``, default two where there are two cores or more.
+THREADS = _threads_default()
+_POOLS: dict[int, ThreadPoolExecutor] = {}
+_POOL_LOCK = threading.Lock()
+
+
 def _tiles(shape: tuple[int, ...], tile: int) -> list[tuple[slice, ...]]:
+    """Index tuples of the tiles of a frame of about ``tile`` pixels: an image's in whole, even
+    numbers of rows (2x2 quads stay whole), a batch's in runs of its flat pixels."""
     if len(shape) == 0:
         return [()]
     if len(shape) == 2:
@@ -36,18 +65,6 @@ def _tiles(shape: tuple[int, ...], tile: int) -> list[tuple[slice, ...]]:
         return [(slice(y, min(y + rows, h)), slice(None)) for y in range(0, h, rows)]
     n = int(np.prod(shape))
     return [(slice(i, min(i + tile, n)),) for i in range(0, n, tile)]
-
-
-def run_steps(job: Job, state: MachineState) -> None:
-    """Execute the plan's steps on one tile's state, in place.
-
-    With ``job.skip_dead`` the program's liveness (:mod:`ps14.analysis`) drops dead instructions,
-    narrows write masks to the live components and skips texld of stages whose result is never
-    read; colour, kill, depth and r0 stay bit for bit the same, r1-r5 are then not guaranteed.
-    """
-    live = job.analysis if job.skip_dead else None
-    for step in job.plan.steps:
-        run_step(job, state, step, live)
 
 
 def run_step(job: Job, state: MachineState, step: Step, live: Analysis | None = None) -> None:
@@ -109,14 +126,141 @@ def new_state(job: Job, index: tuple[slice, ...] | tuple[Any, ...], flat: bool) 
     )
 
 
-def execute(job: Job, tile: int = 1 << 13) -> EngineOutput:
-    """Run a job tile by tile; the output conversion runs per tile too (it stays in cache)."""
-    shape = job.shape
-    flat = len(shape) not in (0, 2)
+
+
+# ---------------------------------------------------------------------------------------------
+# the plane engine
+# ---------------------------------------------------------------------------------------------
+
+def _spans(shape: tuple[int, ...], tile: int) -> list[tuple[int, int, int, int]]:
+    """The tiles of a frame (as :func:`_tiles`): (first pixel, end pixel, first row, end row);
+    the rows are 0 for a batch."""
+    if len(shape) == 2:
+        w = shape[1]
+        return [(sl.start * w, sl.stop * w, sl.start, sl.stop) for sl, _ in _tiles(shape, tile)]
+    n = int(np.prod(shape, dtype=np.int64))
+    return [(i, min(i + tile, n), 0, 0) for i in range(0, n, max(1, tile))]
+
+
+#: Traced programs by what they depend on (:func:`_program`), most recent last.
+_PROGRAMS: dict[tuple[Any, ...], Program] = {}
+_PROGRAMS_SIZE = 64
+
+
+def _program(job: Job) -> Program:
+    """The traced program of a job (:func:`ps14.engines.planes.trace`), cached: tracing costs a few
+    milliseconds, more than running a small job. A program depends on the plan's steps, the model,
+    the constants, bump matrices and initial registers (folded into it), the textures bound (held
+    by the program, so their ids stay theirs), the quad layout, ``skip_dead`` and the inputs read."""
+    model = job.model
+    init = model.zeros((6, 4))
+    for i, value in job.initial.items():
+        init[i] = value
+    key = (job.plan.steps, model, job.constants.tobytes(), init.tobytes(), job.quads, job.skip_dead,
+           tuple(sorted((s, np.asarray(m).tobytes()) for s, m in job.bump.items())),
+           tuple(sorted((s, id(tex), id(st)) for s, (tex, st) in job.textures.items())), frozenset(job.inputs))
+    with _POOL_LOCK:
+        got = _PROGRAMS.pop(key, None)
+        if got is not None:
+            _PROGRAMS[key] = got
+            return got
+    color_dtype = np.asarray(model.color(np.zeros((1, 4)))).dtype
+    prog = trace(job.plan, model, job.constants, job.bump, init, Inputs(_t_block, _color, color_dtype),
+                 job.textures, job.quads, job.analysis if job.skip_dead else None, output_registers(job))
+    with _POOL_LOCK:
+        _PROGRAMS[key] = prog
+        while len(_PROGRAMS) > _PROGRAMS_SIZE:
+            del _PROGRAMS[next(iter(_PROGRAMS))]
+    return prog
+
+
+class _Frame:
+    """A job prepared for the plane engine: its traced program and how tiles read the inputs."""
+
+    def __init__(self, job: Job):
+        self.job = job
+        model = job.model
+        self.model = model
+        self.dtype = np.dtype(model.dtype)
+        self.image = len(job.shape) == 2
+        # A batch of any shape is read through one flat pixel axis (a view where the broadcast
+        # allows it, else one copy per job rather than one per tile).
+        self.inputs: dict[str, Any] = {
+            name: a if self.image else np.reshape(a, (-1, 4)) for name, a in job.inputs.items()}
+        self.program = _program(job)
+
+    def pick(self, name: str, ctx: TileContext) -> Any:
+        """An input's (rows, w, 4) or (n, 4) values on a tile (an Affine evaluated there)."""
+        a = self.inputs[name]
+        if self.image:
+            return a[ctx.y0:ctx.y1, :]
+        return a[ctx.lo:ctx.hi]
+
+    def run(self, span: tuple[int, int, int, int], out: EngineOutput) -> None:
+        """Run the program on one tile and store its results in ``out`` (flat views)."""
+        lo, hi, y0, y1 = span
+        ctx = TileContext(hi - lo, y1 - y0, lo, hi, y0, y1, self)
+        vals = self.program.run(ctx)
+        final = self.program.final
+        for i in range(out.r.shape[0]):
+            for c in range(4):
+                out.r[i, lo:hi, c] = vals[final[i][c]]
+        # The output conversion is componentwise in every model: one call per plane, and on the
+        # scalar alone where r0's component is the same at every pixel.
+        for c in range(4):
+            out.rgba8[lo:hi, c] = self.model.output(vals[final[0][c]])[1]
+        out.killed[lo:hi] = False if ctx.killed is None else ctx.killed
+        if out.depth is not None and ctx.depth is not None:
+            out.depth[lo:hi] = ctx.depth
+
+
+def _t_block(ctx: TileContext, index: int, k: int, comps: frozenset[int]) -> NDArray[np.float64]:
+    """t#index on a tile as (n, k) float64, component-major: :func:`texcoord_input` of the
+    components ``comps`` (the others, never read, 0)."""
+    frame: _Frame = ctx.data
+    a = frame.pick(f"t{index}", ctx)
+    # texcoord_input's float32 rounding happens while the components are gathered.
+    f32 = np.empty((k,) + a.shape[:-1], dtype=np.float32)
+    for c in range(k):
+        f32[c] = a[..., c] if c in comps else 0.0
+    x = f32.reshape(k, ctx.n)
+    # On finite values within COORD_LIMIT texcoord_input is the widening alone (its NaN, infinity
+    # and limit passes change nothing there); min and max see a NaN as failing both tests.
+    if x.size and x.min() >= -COORD_LIMIT and x.max() <= COORD_LIMIT:
+        return x.astype(np.float64).T
+    return texcoord_input(x).T
+
+
+def _color(ctx: TileContext, index: int, c: int) -> Any:
+    """Component ``c`` of v#index on a tile: ``model.color`` of the float64 values."""
+    frame: _Frame = ctx.data
+    a = frame.pick(f"v{index}", ctx)
+    return np.asarray(frame.model.color(np.asarray(a[..., c], dtype=np.float64))).reshape(ctx.n)
+
+
+def _pool(workers: int) -> ThreadPoolExecutor:
+    """A process-wide pool of ``workers`` threads (made on first use)."""
+    with _POOL_LOCK:
+        pool = _POOLS.get(workers)
+        if pool is None:
+            pool = _POOLS[workers] = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="ps14-tiles")
+        return pool
+
+
+def execute(job: Job, tile: int = 1 << 13, threads: int | None = None) -> EngineOutput:
+    """Run a job tile by tile on planes (see the module docstring), ``threads`` tiles at a time
+    (default :data:`THREADS`). Neither the tile size nor the thread count changes a result."""
     out = EngineOutput.empty(job)
-    views = out.flat_views() if flat else out
-    for idx in _tiles(shape, tile):
-        state = new_state(job, idx, flat)
-        run_steps(job, state)
-        views.store(idx, state, job.model)
+    flat = out.flat_views()
+    frame = _Frame(job)
+    spans = _spans(job.shape, tile) if job.shape else [(0, 1, 0, 0)]
+    workers = min(THREADS if threads is None else max(1, threads), len(spans))
+    if workers <= 1:
+        for span in spans:
+            frame.run(span, flat)
+        return out
+    # The first tile runs alone: it fills the textures' sampler caches before threads share them.
+    frame.run(spans[0], flat)
+    for f in [_pool(workers).submit(frame.run, span, flat) for span in spans[1:]]:
+        f.result()
     return out

@@ -1,0 +1,488 @@
+"""Registers as planes: the numpy engine's program, traced once per job and replayed per tile.
+
+A tile's register component is a *plane*: a contiguous 1-D array of the tile's pixels, or a scalar
+where every pixel holds the same value (a constant, a register not yet written, an alpha the phase
+marker zeroed). On planes a selector or a replicate is a choice of references, a write mask a
+rebinding of references, and only the components an instruction writes are ever computed.
+
+How the program is made
+-----------------------
+Nothing here restates a semantic. :func:`trace` runs the *same* step code as every engine
+(:func:`ps14.engines.common.run_slot`, :func:`~ps14.engines.common.arith_value`,
+:func:`~ps14.engines.common.write_dest`, the opcode bodies of :mod:`ps14.isa`, the model's
+``override`` bodies and ``at_phase``) on registers that are (6, 4) numpy object arrays of
+:class:`Sym`, with :class:`Recorder` as the model: a stand-in whose primitives record a call of the
+model's *shared primitive* (``fn, extra = model.kernel_call(name, *static)``, the function the
+model's own numpy methods call, e.g. :func:`ps14.models.fixed.fx_finish`) per component, exactly as
+:class:`ps14.engines.compiled.Tracer` emits one. The texture steps record calls of the common
+functions (:func:`~ps14.engines.common.texture_coords`, :func:`~ps14.engines.common.texcrd_value`,
+:func:`~ps14.engines.common.kill_mask`, :func:`~ps14.engines.common.depth_value`) and the sampler
+on the planes they read, stacked into (pixels, k) arrays.
+
+What the recording adds is bookkeeping that never changes a value: a call whose operands are all
+scalars is computed once, at trace time (the same function on the same scalars); a call repeated
+with the same operands is recorded once (the shared primitives are pure); a call that hands back
+its operand itself (a "none" source modifier) is not recorded; a call whose result nothing reads
+is dropped; a plane is released after its last read. Operands are converted to the
+model dtype where the model's methods convert them (``source``, ``lift``, ``mul``, ``finish``) and
+where the reference engine's registers (arrays of the model dtype) would cast a written value.
+
+Replaying (:meth:`Program.run`) is then one Python call per recorded call and tile.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ps14 import isa
+from ps14.engines.common import (
+    MachineState,
+    arith_value,
+    depth_value,
+    kill_mask,
+    texcrd_value,
+    texture_coords,
+    write_dest,
+)
+from ps14.models.base import NumberModel
+from ps14.program import ArithStep, PhaseStep, Plan, TexStep
+from ps14.tree import Instruction, Source
+
+#: The slot of the tile context (:class:`TileContext`) in every program.
+CTX = 0
+
+
+class Sym:
+    """A per-pixel value of the traced program.
+
+    Attributes
+    ----------
+    slot: its index in a tile's value list.
+    dtype: the dtype of its plane (``None`` for a non-plane value, e.g. a t# block).
+    value: the scalar for a value that is the same at every pixel, else ``None``.
+    """
+
+    __slots__ = ("slot", "dtype", "value")
+
+    def __init__(self, slot: int, dtype: Any, value: Any = None):
+        self.slot, self.dtype, self.value = slot, dtype, value
+
+    def __repr__(self) -> str:
+        return f"Sym({self.slot}{'' if self.value is None else f'={self.value!r}'})"
+
+
+@dataclass
+class Node:
+    """One recorded call: ``fn(*values of ins, *extra)`` into ``outs`` (one slot, or a tuple of slots
+    for a call returning a tuple); ``root`` calls (texkill, texdepth) act on the tile context."""
+
+    fn: Callable[..., Any]
+    ins: tuple[int, ...]
+    extra: tuple[Any, ...]
+    outs: int | tuple[int, ...]
+    root: bool = False
+
+
+@dataclass
+class TileContext:
+    """What a tile's non-arithmetic calls read and set.
+
+    Attributes
+    ----------
+    n: pixels of the tile. rows: its image rows (0 for a batch). lo, hi, y0, y1: where it is in
+    the frame (flat pixels; image rows). killed: (n,) bool or None (no texkill ran). depth: (n,)
+    float64 or None. data: what the job's input readers need (:class:`ps14.engines.vector`).
+    """
+
+    n: int
+    rows: int
+    lo: int
+    hi: int
+    y0: int
+    y1: int
+    data: Any
+    killed: NDArray[np.bool_] | None = None
+    depth: NDArray[np.float64] | None = None
+
+
+@dataclass
+class Program:
+    """A straight-line program over slots; slot :data:`CTX` holds the tile context.
+
+    Attributes
+    ----------
+    template: the initial value list (scalars of constant values in their slots).
+    nodes: the recorded calls, in order.
+    final: (6, 4) the slot of each register component after the last step.
+    """
+
+    dtype: np.dtype[Any]
+    template: list[Any] = field(default_factory=lambda: [None])
+    nodes: list[Node] = field(default_factory=list)
+    final: list[list[int]] = field(default_factory=list)
+    _consts: dict[tuple[Any, ...], Sym] = field(default_factory=dict)
+    _seen: dict[tuple[Any, ...], Sym] = field(default_factory=dict)
+    _probes: dict[tuple[Any, ...], tuple[Any, int | None]] = field(default_factory=dict)
+    _steps: list[tuple[Any, ...]] = field(default_factory=list)
+
+    # -- recording ------------------------------------------------------------------------------
+    def const(self, value: Any) -> Sym:
+        """A value that is the same at every pixel (a numpy scalar)."""
+        v = value if isinstance(value, np.generic) else np.asarray(value)[()]
+        key = (v.dtype.str, v.tobytes())
+        got = self._consts.get(key)
+        if got is None:
+            got = Sym(len(self.template), v.dtype, v)
+            self.template.append(v)
+            self._consts[key] = got
+        return got
+
+    def _slot(self) -> int:
+        self.template.append(None)
+        return len(self.template) - 1
+
+    def call(self, fn: Callable[..., Any], args: Sequence[Sym], extra: tuple[Any, ...],
+             extra_key: Any = None) -> Sym:
+        """Record ``fn(*args, *extra)`` of planes (computed now when every operand is a scalar).
+
+        ``extra_key``: a hashable stand-in for ``extra`` that tells its values apart bit for bit
+        (default: made from ``extra``, which costs a little per call).
+        """
+        if all(a.value is not None for a in args):
+            return self.const(fn(*[a.value for a in args], *extra))
+        if extra_key is None:
+            extra_key = _key(extra)
+        key = (fn, tuple(a.slot for a in args), extra_key)
+        got = self._seen.get(key)
+        if got is not None:
+            return got
+        # The result's dtype, from a call on two-pixel stand-ins of the operands (once per function,
+        # operand kinds and constants); a call that hands back one of its operands itself (a "none"
+        # source modifier, a float lift) is not recorded.
+        pkey = (fn, tuple(a.dtype if a.value is None else a.slot for a in args), extra_key)
+        probed = self._probes.get(pkey)
+        if probed is None:
+            stand_ins = [np.zeros(2, dtype=a.dtype) if a.value is None else a.value for a in args]
+            with np.errstate(all="ignore"):
+                probe = fn(*stand_ins, *extra)
+            same = [k for k, x in enumerate(stand_ins) if probe is x and args[k].value is None]
+            probed = self._probes[pkey] = (np.asarray(probe).dtype, same[0] if same else None)
+        dtype, same_as = probed
+        if same_as is not None:
+            self._seen[key] = args[same_as]
+            return args[same_as]
+        out = Sym(self._slot(), dtype)
+        self.nodes.append(Node(fn, tuple(a.slot for a in args), extra, out.slot))
+        self._seen[key] = out
+        return out
+
+    def cast(self, x: Sym, dtype: np.dtype[Any]) -> Sym:
+        """``x`` in ``dtype`` (what ``np.asarray(x, dtype)`` or a store into a register array does)."""
+        if x.dtype == dtype:
+            return x
+        return self.call(_as_dtype, [x], (dtype,))
+
+    def tile_call(self, fn: Callable[..., Any], args: Sequence[Sym], extra: tuple[Any, ...], n_out: int,
+                  dtype: Any, root: bool = False) -> list[Sym]:
+        """Record ``fn(context, *args, *extra)``, a call on the tile (inputs, texture steps); it
+        returns ``n_out`` values of ``dtype`` (one value, or a tuple of them)."""
+        outs = [Sym(self._slot(), dtype) for _ in range(n_out)]
+        slots: int | tuple[int, ...] = outs[0].slot if n_out == 1 else tuple(o.slot for o in outs)
+        self.nodes.append(Node(fn, (CTX, *(a.slot for a in args)), extra, slots, root))
+        return outs
+
+    # -- finishing --------------------------------------------------------------------------------
+    def finish(self, final: NDArray[Any], keep: int) -> None:
+        """Keep what registers r0..r(keep-1) and the root calls need; plan the releases."""
+        self.final = [[final[i, c].slot for c in range(4)] for i in range(6)]
+        needed = {s for i in range(keep) for s in self.final[i]}
+        kept: list[Node] = []
+        for node in reversed(self.nodes):
+            outs = (node.outs,) if isinstance(node.outs, int) else node.outs
+            if node.root or any(s in needed for s in outs):
+                kept.append(node)
+                needed.update(node.ins)
+        kept.reverse()
+        self.nodes = kept
+        # Release each plane after its last read (the final registers stay).
+        last: dict[int, int] = {}
+        for k, node in enumerate(kept):
+            for s in node.ins:
+                last[s] = k
+        stay = {CTX} | {s for i in range(keep) for s in self.final[i]} | {c.slot for c in self._consts.values()}
+        frees: list[list[int]] = [[] for _ in kept]
+        for s, k in last.items():
+            if s not in stay:
+                frees[k].append(s)
+        self._steps = [(n.fn, n.ins, n.extra, n.outs, tuple(f)) for n, f in zip(kept, frees, strict=True)]
+        self._seen.clear()
+        self._probes.clear()
+
+    # -- replaying --------------------------------------------------------------------------------
+    def run(self, ctx: TileContext) -> list[Any]:
+        """Run the program on one tile; returns the value list (final registers in :attr:`final`)."""
+        vals = list(self.template)
+        vals[CTX] = ctx
+        for fn, ins, extra, outs, frees in self._steps:
+            value = fn(*[vals[i] for i in ins], *extra)
+            if type(outs) is int:
+                vals[outs] = value
+            elif outs:
+                for s, v in zip(outs, value, strict=True):
+                    vals[s] = v
+            for s in frees:
+                vals[s] = None
+        return vals
+
+
+def _key(extra: tuple[Any, ...]) -> tuple[Any, ...]:
+    """A hashable key of constant arguments that tells -0.0 from 0.0 (and float32 from float64)."""
+    return tuple((type(e), e.tobytes()) if isinstance(e, np.generic) else (type(e), repr(e)) for e in extra)
+
+
+def _as_dtype(x: Any, dtype: np.dtype[Any]) -> Any:
+    return np.asarray(x, dtype=dtype)
+
+
+class Recorder:
+    """A stand-in number model whose primitives record calls on :class:`Sym` planes.
+
+    Every primitive maps elementwise over object arrays (numpy broadcasting does the component
+    shapes, as for real values) and records ``fn(*operands, *extra)`` with
+    ``fn, extra = model.kernel_call(name, *static)``.
+    """
+
+    #: The primitives whose model methods convert their operands to the model dtype.
+    CONVERTS = frozenset({"source", "lift", "mul", "finish"})
+
+    def __init__(self, model: NumberModel, prog: Program):
+        self.model, self.prog = model, prog
+        self.dtype = np.dtype(model.dtype)
+        self._ufuncs: dict[tuple[Any, ...], Any] = {}
+
+    def sym(self, x: Any) -> Sym:
+        """An operand as a :class:`Sym` (plain numbers, e.g. at_phase's zero, in the model dtype)."""
+        return x if isinstance(x, Sym) else self.prog.const(self.dtype.type(x))
+
+    def _ufunc(self, name: str, n: int, static: tuple[Any, ...]) -> Any:
+        key = (name, n, static)
+        got = self._ufuncs.get(key)
+        if got is None:
+            fn, extra = self.model.kernel_call(name, *static)
+            prog, dtype, sym, converts = self.prog, self.dtype, self.sym, name in self.CONVERTS
+            extra_key = _key(extra)
+
+            def record(*args: Any) -> Sym:
+                xs = [sym(a) for a in args]
+                if converts:
+                    xs = [prog.cast(x, dtype) for x in xs]
+                out = prog.call(fn, xs, extra, extra_key)
+                return prog.cast(out, dtype) if name == "finish" else out
+
+            got = self._ufuncs[key] = np.frompyfunc(record, n, 1)
+        return got
+
+    def _apply(self, name: str, values: Sequence[Any], static: tuple[Any, ...] = ()) -> Any:
+        return self._ufunc(name, len(values), static)(*values)
+
+    def source(self, x: Any, modifier: str) -> Any:
+        return self._apply("source", [x], (modifier,))
+
+    def finish(self, e: Any, shift: int, saturate: bool) -> Any:
+        return self._apply("finish", [e], (shift, saturate))
+
+    def override(self, opcode: str) -> Any:
+        return self.model.override(opcode)
+
+    def at_phase(self, alpha: Any) -> Any:
+        return self.model.at_phase(alpha)
+
+    def __getattr__(self, name: str) -> Callable[..., Any]:
+        # lift, mul, add, sub, comp, gt_half, ge_zero, where and model-specific ones (bem_term).
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return lambda *values: self._apply(name, values)
+
+
+# -- the tile calls ---------------------------------------------------------------------------------
+
+def coordinate_components(src: Source) -> set[int]:
+    """The components a texld/texcrd source reads (x, y, the third of its selector, the divisor)."""
+    comps = {0, 1, 3 if src.swizzle == isa.SEL_XYW else 2}
+    if src.modifier == "dz":
+        comps.add(2)
+    elif src.modifier == "dw":
+        comps.add(3)
+    return comps
+
+
+def stack(planes: Sequence[Any], n: int, dtype: Any) -> NDArray[Any]:
+    """(n, k) values of k planes (scalars broadcast), component-major: each column contiguous."""
+    block = np.empty((len(planes), n), dtype=dtype)
+    for c, p in enumerate(planes):
+        block[c] = p
+    return block.T
+
+
+@dataclass(frozen=True)
+class TexArgs:
+    """What a texture call needs besides its planes: the model, the instruction, the register
+    file it reads (t: a block; r: k component planes) and the dtype of those planes."""
+
+    model: NumberModel
+    instr: Instruction
+    file: str
+    dtype: Any
+    stage: Any = None
+    quads: bool = False
+
+
+def _state(ctx: TileContext, args: TexArgs, index: int, raw: Sequence[Any]) -> MachineState:
+    """A machine state holding the one register a common texture function reads, as (n, k)."""
+    value = raw[0] if args.file == "t" else stack(raw, ctx.n, args.dtype)
+    regs: list[Any] = [None] * 6
+    regs[index] = value
+    return MachineState(r=regs, t=regs, v=[None, None], c=None, killed=np.zeros(0, dtype=bool))  # type: ignore[arg-type]
+
+
+def _columns(value: Any, k: int, dtype: Any) -> tuple[Any, ...]:
+    a = np.asarray(value, dtype=dtype)
+    return tuple(a[:, c] for c in range(k))
+
+
+def texcrd_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
+    *raw, args = raw_and_args
+    src = args.instr.sources[0]
+    return _columns(texcrd_value(args.model, _state(ctx, args, src.reg.index, raw), src), 3, args.model.dtype)
+
+
+def texld_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
+    from ps14.textures.sampler import sample
+
+    *raw, args = raw_and_args
+    src = args.instr.sources[0]
+    coords = texture_coords(args.model, _state(ctx, args, src.reg.index, raw), src)
+    if args.quads:
+        coords = coords.reshape(ctx.rows, -1, 3)
+    tex, sampler_state = args.stage
+    value = sample(tex, coords, args.model, sampler_state).reshape(ctx.n, 4)
+    return _columns(value, 4, args.model.dtype)
+
+
+def texkill_call(ctx: TileContext, *raw_and_args: Any) -> None:
+    *raw, args = raw_and_args
+    reg = args.instr.dest.reg
+    kill = kill_mask(args.model, _state(ctx, args, reg.index, raw), reg.file, reg.index)
+    ctx.killed = kill if ctx.killed is None else ctx.killed | kill
+
+
+def texdepth_call(ctx: TileContext, r: Any, g: Any, args: TexArgs) -> None:
+    ctx.depth = depth_value(args.model, stack([r, g], ctx.n, args.dtype))
+
+
+def _row(syms: Sequence[Sym]) -> NDArray[Any]:
+    out = np.empty(len(syms), dtype=object)
+    for i, x in enumerate(syms):
+        out[i] = x
+    return out
+
+
+# -- tracing a plan ---------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Inputs:
+    """How a traced program reads its inputs (calls on the tile context).
+
+    ``t_block(ctx, i, k, comps)``: t#i as (n, k) float64 (:func:`common.texcoord_input`), the
+    components ``comps`` filled. ``color(ctx, j, c)``: component ``c`` of v#j (``model.color``),
+    a plane of ``color_dtype``.
+    """
+
+    t_block: Callable[..., Any]
+    color: Callable[..., Any]
+    color_dtype: Any
+
+
+def trace(plan: Plan, model: NumberModel, constants: NDArray[Any], bump: dict[int, Any], initial: NDArray[Any],
+          inputs: Inputs, textures: dict[int, Any], quads: bool, live: Any, keep: int) -> Program:
+    """Record the program of a plan (see the module docstring).
+
+    ``initial``: (6, 4) starting registers in the model dtype; ``live``: an
+    :class:`~ps14.analysis.Analysis` to skip dead work with (or None); ``keep``: how many final
+    registers (r0..) are stored.
+    """
+    dtype = np.dtype(model.dtype)
+    prog = Program(dtype)
+    rec: Any = Recorder(model, prog)
+    r = np.empty((6, 4), dtype=object)
+    for i, c in np.ndindex(6, 4):
+        r[i, c] = prog.const(dtype.type(initial[i, c]))
+    consts = np.empty((8, 4), dtype=object)
+    for i, c in np.ndindex(8, 4):
+        consts[i, c] = prog.const(constants[i, c])
+    t_comps: dict[int, set[int]] = {}
+    for step in plan.steps:
+        if isinstance(step, TexStep):
+            ins = step.instr
+            assert ins.dest is not None
+            if step.op in ("texld", "texcrd") and ins.sources[0].reg.file == "t":
+                t_comps.setdefault(ins.sources[0].reg.index, set()).update(coordinate_components(ins.sources[0]))
+            elif step.op == "texkill" and ins.dest.reg.file == "t":
+                t_comps.setdefault(ins.dest.reg.index, set()).update((0, 1, 2))
+    t: list[Any] = [None] * 6
+    for k, comps in sorted(t_comps.items()):
+        t[k] = prog.tile_call(inputs.t_block, [], (k, max(comps) + 1, frozenset(comps)), 1, None)[0]
+    v: list[Any] = [None] * 2
+    for j in range(2):
+        if f"v{j}" in plan.inputs:
+            v[j] = _row([prog.tile_call(inputs.color, [], (j, c), 1, inputs.color_dtype)[0] for c in range(4)])
+    bumps: dict[int, tuple[Any, Any, Any, Any]] = {
+        s: (prog.const(m[0]), prog.const(m[1]), prog.const(m[2]), prog.const(m[3])) for s, m in bump.items()}
+    state = MachineState(r=r, t=[None] * 6, v=v, c=consts, killed=np.zeros((), dtype=bool), bump=bumps)
+
+    def reads(src_file: str, index: int, comps: set[int], k: int) -> tuple[list[Sym], str]:
+        if src_file == "t":
+            return [t[index]], "t"
+        zero = prog.const(dtype.type(0))
+        return [r[index, c] if c in comps else zero for c in range(k)], "r"
+
+    for step in plan.steps:
+        if isinstance(step, ArithStep):
+            instrs = step.instrs if live is None else tuple(x for x in map(live.reduced, step.instrs) if x is not None)
+            values = [arith_value(rec, ins, state) for ins in instrs]
+            for ins, value in zip(instrs, values, strict=True):
+                assert ins.dest is not None
+                write_dest(state.r[ins.dest.reg.index], ins.dest, value)
+        elif isinstance(step, PhaseStep):
+            state.r[:, 3] = rec.at_phase(state.r[:, 3])
+        else:
+            ins = step.instr
+            assert ins.dest is not None
+            if live is not None and step.op in ("texld", "texcrd") and live.dead(ins):
+                continue
+            if step.op in ("texld", "texcrd"):
+                src = ins.sources[0]
+                comps = coordinate_components(src)
+                raw, f = reads(src.reg.file, src.reg.index, comps, max(comps) + 1)
+                stage = textures[ins.dest.reg.index] if step.op == "texld" else None
+                args = TexArgs(model, ins, f, dtype, stage, quads)
+                fn = texld_call if step.op == "texld" else texcrd_call
+                out = prog.tile_call(fn, raw, (args,), 4 if step.op == "texld" else 3, dtype)
+                write_dest(state.r[ins.dest.reg.index], ins.dest, _row(out))
+            elif step.op == "texkill":
+                reg = ins.dest.reg
+                raw, f = reads(reg.file, reg.index, {0, 1, 2}, 3)
+                prog.tile_call(texkill_call, raw, (TexArgs(model, ins, f, dtype),), 0, None, root=True)
+            elif step.op == "texdepth":
+                prog.tile_call(texdepth_call, [r[5, 0], r[5, 1]], (TexArgs(model, ins, "r", dtype),), 0, None,
+                               root=True)
+        # A register array of the model dtype casts what is written into it.
+        for i, c in np.ndindex(6, 4):
+            r[i, c] = prog.cast(rec.sym(r[i, c]), dtype)
+    prog.finish(r, keep)
+    return prog
