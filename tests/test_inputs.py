@@ -67,6 +67,9 @@ def test_affine_evaluation_order_and_indexing() -> None:
     assert full[..., 0].tobytes() == expect.tobytes()
     assert a[2, 3].tobytes() == full[2, 3].tobytes() and a[1:, 2].tobytes() == full[1:, 2].tobytes()
     assert a[0, 1:3].tobytes() == full[0, 1:3].tobytes()
+    for c in range(4):
+        assert a.component(c, slice(1, 3)).tobytes() == np.ascontiguousarray(full[1:3, :, c]).tobytes()
+        assert a.component(c, slice(0, 3), slice(2, 4)).tobytes() == np.ascontiguousarray(full[:, 2:4, c]).tobytes()
 
 
 def test_affine_mixed_with_arrays_and_its_errors() -> None:

@@ -403,6 +403,15 @@ class Affine:
         """The whole (height, width, 4) image of values."""
         return self[:, :]
 
+    def component(self, c: int, rows: slice, cols: slice = slice(None)) -> NDArray[np.float64]:
+        """Component ``c`` over a block of rows and columns, (rows, cols) float64: the same bits as
+        ``self[rows, cols][..., c]`` (:func:`affine_at` elementwise), with one full-size pass (the
+        row part of the sum is formed once per column, the column part once per row)."""
+        h, w = self.shape
+        x = np.arange(w, dtype=np.float64)[cols]
+        y = np.arange(h, dtype=np.float64)[rows]
+        return np.asarray(affine_at(self.at_origin[c], self.per_x[c], self.per_y[c], x[None, :], y[:, None]))
+
 
 def constant_table(model: NumberModel, constants: Mapping[Any, Any] | None,
                    defines: Mapping[int, tuple[float, float, float, float]]) -> Array:

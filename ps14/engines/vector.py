@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from ps14.analysis import Analysis
 from ps14.engines.common import (
     COORD_LIMIT,
+    Affine,
     EngineOutput,
     MachineState,
     depth_value,
@@ -218,11 +219,17 @@ def _t_block(ctx: TileContext, index: int, k: int, comps: frozenset[int]) -> NDA
     """t#index on a tile as (n, k) float64, component-major: :func:`texcoord_input` of the
     components ``comps`` (the others, never read, 0)."""
     frame: _Frame = ctx.data
-    a = frame.pick(f"t{index}", ctx)
+    a = frame.inputs[f"t{index}"]
     # texcoord_input's float32 rounding happens while the components are gathered.
-    f32 = np.empty((k,) + a.shape[:-1], dtype=np.float32)
-    for c in range(k):
-        f32[c] = a[..., c] if c in comps else 0.0
+    if isinstance(a, Affine):
+        f32 = np.empty((k, ctx.y1 - ctx.y0, a.shape[1]), dtype=np.float32)
+        for c in range(k):
+            f32[c] = a.component(c, slice(ctx.y0, ctx.y1)) if c in comps else 0.0
+    else:
+        a = frame.pick(f"t{index}", ctx)
+        f32 = np.empty((k,) + a.shape[:-1], dtype=np.float32)
+        for c in range(k):
+            f32[c] = a[..., c] if c in comps else 0.0
     x = f32.reshape(k, ctx.n)
     # On finite values within COORD_LIMIT texcoord_input is the widening alone (its NaN, infinity
     # and limit passes change nothing there); min and max see a NaN as failing both tests.
@@ -234,8 +241,10 @@ def _t_block(ctx: TileContext, index: int, k: int, comps: frozenset[int]) -> NDA
 def _color(ctx: TileContext, index: int, c: int) -> Any:
     """Component ``c`` of v#index on a tile: ``model.color`` of the float64 values."""
     frame: _Frame = ctx.data
-    a = frame.pick(f"v{index}", ctx)
-    return np.asarray(frame.model.color(np.asarray(a[..., c], dtype=np.float64))).reshape(ctx.n)
+    a = frame.inputs[f"v{index}"]
+    values = (a.component(c, slice(ctx.y0, ctx.y1)) if isinstance(a, Affine)
+              else np.asarray(frame.pick(f"v{index}", ctx)[..., c], dtype=np.float64))
+    return np.asarray(frame.model.color(values)).reshape(ctx.n)
 
 
 def _pool(workers: int) -> ThreadPoolExecutor:
