@@ -44,9 +44,19 @@ KernelCall = tuple[Callable[..., Any], tuple[Any, ...]]
 # arrays (the numpy and reference engines) and, compiled by numba with these two names bound to
 # scalar twins of identical results (ps14.engines.compiled), on one pixel's scalars.
 
+#: The ufunc that ``np.clip`` ends in (numpy 2). Its Python wrapper first checks integer bounds
+#: against ``np.iinfo`` (a few microseconds a call, a quarter of the numpy engine's per-tile
+#: overhead in fixed models); called directly it gives the same results for bounds the dtype holds.
+_CLIP_UFUNC: Any = getattr(getattr(np, "_core", None), "umath", None)
+_CLIP_UFUNC = getattr(_CLIP_UFUNC, "clip", None) or np.clip
+
+
 def clip(x: Any, lo: Any, hi: Any) -> Any:
     """``np.clip``: NaN stays NaN and ``-0.0`` stays ``-0.0`` when it is in range (numpy 2)."""
-    return np.clip(x, lo, hi)
+    try:
+        return _CLIP_UFUNC(x, lo, hi)
+    except OverflowError:  # a Python-int bound beyond an integer dtype: np.clip drops that bound
+        return np.clip(x, lo, hi)
 
 
 def select(cond: Any, a: Any, b: Any) -> Any:
