@@ -178,6 +178,7 @@ def test_compiled_skipping_dead_work_keeps_the_guaranteed_outputs(parts: Program
 from dataclasses import replace  # noqa: E402
 
 from ps14.engines import kernel_sampling as ks  # noqa: E402
+from ps14.engines.common import EngineOutput  # noqa: E402
 from ps14.models.float import FLOAT32, IDEAL  # noqa: E402
 from ps14.textures import cubegeom, sampler  # noqa: E402
 from ps14.textures import dds as dds_formats  # noqa: E402
@@ -325,6 +326,8 @@ def test_fused_kernel_is_the_numpy_engine(parts: ProgramParts, seed: int, profil
     inputs, kw = _fused_job(parts, seed, profile, (4, 6))
     job = machine.prepare(parts.text, inputs, kw["constants"], kw["textures"], kw["bump"], profile)
     assert compiled.fusable(job)
+    # every value crossing the kernel's blocked loops has a known dtype (no per-pixel fallback)
+    assert "for xb in range" in compiled.fused_source(job), parts.text
     fast = ps14.run(parts.text, inputs, engine="compiled", **kw)  # type: ignore[arg-type]
     ref = ps14.run(parts.text, inputs, engine="numpy", **kw)  # type: ignore[arg-type]
     assert fast.same_bits(ref), parts.text
@@ -347,11 +350,30 @@ def test_fused_texkill_texdepth_selectors_and_flat_batches(profile: str) -> None
     rng = np.random.default_rng(2)
     tex = {1: random_texture(rng, "A8R8G8B8", "2d", 4), 2: random_texture(rng, "L8", "cube", 4),
            0: random_texture(rng, "A8L8", "2d", 2)}
-    for shape in ((4, 6), (7,), (3, 3)):
+    # (2, BLOCK + 5): a row of one full and one partial block of the kernel's blocked loops
+    for shape in ((4, 6), (7,), (3, 3), (2, compiled.BLOCK + 5)):
         fast, ref = _chapter_run(tex, profile, "compiled", shape), _chapter_run(tex, profile, "numpy", shape)
         assert fast.same_bits(ref), shape
         assert fast.depth is not None and fast.killed.any()
     assert _chapter_run(tex, profile, "compiled").same_bits(_chapter_run(tex, profile, "reference"))
+
+
+@pytest.mark.parametrize("profile", FUSED_PROFILES)
+def test_fused_kernel_without_blocks_is_the_blocked_one(profile: str) -> None:
+    # fused_source(block=None): one pass of the whole body per pixel (what a body whose crossing
+    # values have no known dtype falls back to) gives the same bits as the blocked loops.
+    rng = np.random.default_rng(8)
+    tex = {1: random_texture(rng, "A8R8G8B8", "2d", 4), 2: random_texture(rng, "L8", "cube", 4),
+           0: random_texture(rng, "A8L8", "2d", 2)}
+    inputs = {f"t{i}": rng.uniform(-2, 2, (3, 9, 4)) for i in range(4)} | {"v0": rng.uniform(-0.2, 1.2, (3, 9, 4))}
+    job = machine.prepare(CHAPTER_SMALL, inputs, None, tex, None, profile)
+    src = compiled.fused_source(job, block=None)
+    assert "for xb in range" not in src and "for xb in range" in compiled.fused_source(job)
+    out = EngineOutput.empty(job)
+    compiled.load_kernel(job.model, src)(*compiled._fused_arrays(job, out))
+    ref = compiled.execute_fused(job)
+    for a, b in ((out.r, ref.r), (out.rgba8, ref.rgba8), (out.killed, ref.killed), (out.depth, ref.depth)):
+        assert np.asarray(a).tobytes() == np.asarray(b).tobytes()
 
 
 @pytest.mark.parametrize("case", ["mips", "float-format", "volume", "swiftshader"])
@@ -435,8 +457,9 @@ def test_inlined_sampling_source_is_the_sampler(seed: int, fmt: str, kind: str, 
     want = sampler.sample(tex, coords, model)
     tables = ks.stage_tables(tex, None, model)
     spec = ks.stage_spec(tex, None, model, tables)
+    tab, border = ks.kernel_tables(spec, tables)
     for fn in _emitted_sampler(spec):
-        got = np.array([fn(tables[0], tables[1], *c) for c in cs], dtype=want.dtype)
+        got = np.array([fn(tab, border, *c) for c in cs], dtype=want.dtype)
         assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)
 
 

@@ -29,6 +29,29 @@ With ``job.skip_dead`` a kernel stores only the components live after its segmen
 (:mod:`ps14.analysis`); LLVM then drops every computation that feeds nothing else, and dead texld/
 texcrd are skipped. Otherwise every written component is stored (``Result.raw`` complete).
 
+The fused kernel
+----------------
+When the model and every live texture stage allow it (:func:`fusable`), the whole plan -- inputs,
+texture steps sampled in-kernel by :mod:`ps14.engines.kernel_sampling`, arithmetic, output -- is one
+kernel over the frame (:func:`fused_source`). Its body is cut into loops that LLVM vectorizes
+(:func:`_blocked_body`): per row (``prange``) and block of :data:`BLOCK` pixels, an arithmetic
+loop, then a loop of the texel-table reads whose indices it computed (LLVM emits no gathers for
+this CPU family, and a table read at a computed index keeps the loop around it scalar), then the
+arithmetic using those texels, and so on; the output arrays are written by loops of their own.
+Values crossing loops live in a per-row scratch slab, each in a slot at a constant offset. What
+makes the loops vectorize (each found with LLVM's ``-pass-remarks-missed=loop-vectorize``):
+
+- per-pixel arrays are read and written through flat views at ``4 (y W + x) + c`` with an unsigned
+  ``x``: no negative-index wraparound (whose select hides the stride), and a constant component
+  stride (with the arrays' run-time strides LLVM versions the loop on a unit stride, which never
+  holds, and runs the scalar copy; nor can it tell a pixel's four stores apart);
+- one scratch allocation, slots ordered so that a loop stores only below the slots it loads
+  (constant, "forward" distances: no run-time alias checks, no "backward dependence");
+- ``error_model="numpy"``: no ZeroDivisionError branches (every division is guarded or by a
+  non-zero constant);
+- integers with a proved 32-bit range (:attr:`Emitter.narrow`: weights, indices, texel results,
+  coordinates) are re-narrowed when read from scratch, so LLVM multiplies them with one vpmuldq.
+
 Caching
 -------
 Kernels are cached in-process by (model, generated source) and on disk with numba ``cache=True``:
@@ -41,6 +64,7 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import os
+import re
 import sys
 import tempfile
 import threading
@@ -78,7 +102,7 @@ except ImportError:  # pragma: no cover - exercised where numba is absent
 #: much larger than the numpy engine's cache-sized ones (the tile never changes a result).
 MIN_TILE = 1 << 16
 #: Bumped when generated modules change meaning, so stale disk-cache entries are never loaded.
-KERNEL_FORMAT = 5
+KERNEL_FORMAT = 6
 
 
 def _sources_digest() -> str:
@@ -190,21 +214,24 @@ class Expr:
 
 class Load(Expr):
     """A register component read from an array the first time it is used (its load line is
-    emitted then, so a kernel reads only what its segment uses)."""
+    emitted then, so a kernel reads only what its segment uses). ``dtype``: the value's numpy
+    dtype name (:attr:`Emitter.types`); ``hoist``: a per-frame value, loaded in the prologue."""
 
-    __slots__ = ("_em", "_src", "_name")
+    __slots__ = ("_em", "_src", "_name", "_hoist")
 
-    def __init__(self, em: Emitter, name: str, src: str):
+    def __init__(self, em: Emitter, name: str, src: str, dtype: str | None = None, hoist: bool = False):
         super().__init__("")
         self._em, self._src = em, src
-        self._name = name
+        self._name, self._hoist = name, hoist
+        if dtype is not None:
+            em.types[name] = dtype
 
     def __getattribute__(self, attr: str) -> Any:
         if attr == "code":
             if not object.__getattribute__(self, "_src"):
                 return object.__getattribute__(self, "_name")
             em, src, name = (object.__getattribute__(self, k) for k in ("_em", "_src", "_name"))
-            em.lines.append(f"{name} = {src}")
+            (em.prologue if object.__getattribute__(self, "_hoist") else em.lines).append(f"{name} = {src}")
             self._src = ""
             return name
         return object.__getattribute__(self, attr)
@@ -220,6 +247,15 @@ class Emitter:
         self.consts: dict[str, str] = {}
         #: Lines run once per kernel call, before the pixel loop (per-frame values).
         self.prologue: list[str] = []
+        #: The numpy dtype name of each local a line defines, where known (what a value that
+        #: crosses between the blocked loops of a fused kernel is kept in, see _blocked_body).
+        self.types: dict[str, str] = {}
+        #: Locals defined by texel-table reads (the lines the fused kernel runs in gather loops).
+        self.gathers: set[str] = set()
+        #: Integer locals whose values provably fit a narrower type ("int32" or "uint32"), each
+        #: with the bound proved where it is recorded: read back from the fused kernel's scratch
+        #: through that type, so LLVM knows the range again (_emit_blocked).
+        self.narrow: dict[str, str] = {}
         self._n = 0
 
     def fresh(self, prefix: str = "v") -> str:
@@ -255,11 +291,34 @@ class Emitter:
             return x.code
         return self.literal(self.model.dtype.type(x))
 
+    def value_type(self, x: Any) -> str | None:
+        """The dtype name of an operand (None when unknown)."""
+        if isinstance(x, Expr):
+            return self.types.get(x.code)
+        return self.model.dtype.name
+
     def call(self, fn: Callable[..., Any], args: Sequence[Any], extra: Sequence[Any]) -> Expr:
         name = self.fresh()
         text = ", ".join([self.value(a) for a in args] + [self.literal(e) for e in extra])
         self.lines.append(f"{name} = {self.function(fn)}({text})")
+        dtype = _result_type(fn, [self.value_type(a) for a in args], extra)
+        if dtype is not None:
+            self.types[name] = dtype
         return Expr(name)
+
+
+def _result_type(fn: Callable[..., Any], types: Sequence[str | None], extra: Sequence[Any]) -> str | None:
+    """The dtype of a shared primitive's result for operands of ``types``, found by running the
+    primitive on one-element arrays (its numpy form: array promotion is numba's scalar promotion
+    for these bodies, which the engines' bit-exactness tests depend on anyway); None if unknown."""
+    if any(t is None for t in types):
+        return None
+    try:
+        with np.errstate(all="ignore"):
+            got = fn(*[np.ones(1, dtype=t) for t in types], *extra)
+    except Exception:  # noqa: BLE001 - a primitive that does not run on arrays: type unknown
+        return None
+    return got.dtype.name if isinstance(got, np.ndarray) else None
 
 
 class Tracer:
@@ -434,27 +493,33 @@ class _FusedTracer:
         self.fixed = self.model.kind == "fixed"
         self.dt = self.model.dtype.name
         self.hoisted: set[int] = set()
+        #: The pixel's texkill and texdepth results so far (source text: a local or a constant).
+        self.kill, self.dep = "False", "1.0"
 
-    def call(self, fn: Callable[..., Any], args: Sequence[Expr], extra: Sequence[Any] = ()) -> Expr:
-        """``fn(args, extra)`` as a new local (args are expressions, extra constants)."""
+    def call(self, fn: Callable[..., Any], args: Sequence[Expr], extra: Sequence[Any] = (),
+             dtype: str = "float64") -> Expr:
+        """``fn(args, extra)`` as a new local of ``dtype`` (args are expressions, extra constants)."""
         name = self.em.fresh()
         text = ", ".join([a.code for a in args] + [self.em.literal(e) for e in extra])
         self.em.lines.append(f"{name} = {self.em.function(fn)}({text})")
+        self.em.types[name] = dtype
         return Expr(name)
-
-    def tuple_call(self, fn: Callable[..., Any], args: Sequence[str], n: int) -> list[Expr]:
-        """``a, b, ... = fn(args)`` (args given as source text)."""
-        base = self.em.fresh("s")
-        names = [f"{base}_{i}" for i in range(n)]
-        self.em.lines.append(f"{', '.join(names)} = {self.em.function(fn)}({', '.join(args)})")
-        return [Expr(x) for x in names]
 
     def cast(self, x: Expr, dtype: str) -> Expr:
         name = self.em.fresh()
         self.em.lines.append(f"{name} = np.{dtype}({x.code})")
+        self.em.types[name] = dtype
         return Expr(name)
 
     # inputs ------------------------------------------------------------------------------------
+    def flat(self, arg: str) -> str:
+        """A flat view of a per-pixel (h, w, 4) argument (C-contiguous, see _fused_arrays), read at
+        ``q4 + c``: with run-time strides LLVM versions a vectorized loop on the stride being 1,
+        which it never is here, and runs the scalar copy."""
+        if f"{arg}F = " not in "\n".join(self.em.prologue):
+            self.em.prologue.append(f"{arg}F = {arg}.reshape({arg}.size)")
+        return f"{arg}F"
+
     def t_input(self, i: int, c: int) -> Load:
         em = self.em
         if isinstance(self.job.inputs[f"t{i}"], Affine):
@@ -463,21 +528,26 @@ class _FusedTracer:
             em.prologue += [f"A{i}_{c}_{k} = T{i}[{k}, {c}]" for k in range(3)]
             value = f"{em.function(affine_at)}(A{i}_{c}_0, A{i}_{c}_1, A{i}_{c}_2, xf, yf)"
         else:
-            value = f"T{i}[y, x, {c}]"
-        return Load(em, f"t{i}_{c}", f"{em.function(self.ks.input_t)}({value})")
+            value = f"{self.flat(f'T{i}')}[q4 + np.uint64({c})]"
+        return Load(em, f"t{i}_{c}", f"{em.function(self.ks.input_t)}({value})", "float64")
 
     def v_input(self, j: int, c: int) -> Load:
         em, m, ks = self.em, self.model, self.ks
-        raw = (f"{em.function(affine_at)}(V{j}[0, {c}], V{j}[1, {c}], V{j}[2, {c}], xf, yf)"
-               if isinstance(self.job.inputs[f"v{j}"], Affine) else f"np.float64(V{j}[y, x, {c}])")
+        if isinstance(self.job.inputs[f"v{j}"], Affine):
+            raw = f"{em.function(affine_at)}(V{j}[0, {c}], V{j}[1, {c}], V{j}[2, {c}], xf, yf)"
+        else:
+            raw = f"np.float64({self.flat(f'V{j}')}[q4 + np.uint64({c})])"
         if self.fixed:
             bits = 0 if m.color_bits is None else int(m.color_bits)
             mode = 0 if m.texel_expand == "round" else 1
-            return Load(em, f"u{j}_{c}", f"{em.function(ks.fx_color)}({raw}, {bits}, {m.one}, {mode}, {m.frac_bits})")
+            if m.frac_bits <= 30:  # a colour is in [0, one]
+                em.narrow[f"u{j}_{c}"] = "int32"
+            return Load(em, f"u{j}_{c}", f"{em.function(ks.fx_color)}({raw}, {bits}, {m.one}, {mode}, {m.frac_bits})",
+                        "int64")
         f = m.dtype.type
         src = (f"{em.function(ks.clip_twin)}(np.{self.dt}({em.function(ks.nan_zero)}({raw})), "
                f"{em.literal(f(0))}, {em.literal(f(1))})")
-        return Load(em, f"u{j}_{c}", src)
+        return Load(em, f"u{j}_{c}", src, self.dt)
 
     # texture coordinates, texcrd, texkill, texdepth -------------------------------------------
     def coords(self, state: MachineState, src: Any) -> list[Expr]:
@@ -505,12 +575,15 @@ class _FusedTracer:
         m, ks = self.model, self.ks
         if self.fixed:
             wrap = m.texcrd_clamp == "wrap"
-            return self.call(ks.fx_texcoord, [e], [m.one, m.qmin, m.qmax, wrap, 1 << (m.frac_bits + 4)])
+            q = self.call(ks.fx_texcoord, [e], [m.one, m.qmin, m.qmax, wrap, 1 << (m.frac_bits + 4)], "int64")
+            if m.frac_bits + 4 <= 30:  # saturated to [qmin, qmax] or wrapped into (-2^(b+4), 2^(b+4))
+                self.em.narrow[q.code] = "int32"
+            return q
         x = self.cast(e, self.dt)
         if m.texcrd_clamp is None:
             return x
         f = m.dtype.type
-        return self.call(ks.clip_twin, [x], [f(-m.texcrd_clamp), f(m.texcrd_clamp)])
+        return self.call(ks.clip_twin, [x], [f(-m.texcrd_clamp), f(m.texcrd_clamp)], self.dt)
 
     def to_float(self, x: Any) -> Expr:
         if self.fixed:
@@ -530,7 +603,19 @@ class _FusedTracer:
         se = self.ks.SampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", border)
         out = se.sample([e.code for e in xyz])
         self.em.lines += se.lines
+        self.em.types.update(se.types)
+        self.em.gathers |= se.gathers
+        self.em.narrow.update(se.narrow)
         return [Expr(x) for x in out]
+
+    def texkill(self, negs: str) -> None:
+        name = self.em.fresh("kill")
+        self.em.lines.append(f"{name} = {negs}" if self.kill == "False" else f"{name} = {self.kill} | {negs}")
+        self.em.types[name] = "bool"
+        self.kill = name
+
+    def texdepth(self, a: Expr, b: Expr) -> None:
+        self.dep = self.call(self.ks.depth, [a, b]).code
 
     def output(self, r0: Sequence[Any]) -> list[str]:
         m, ks, em = self.model, self.ks, self.em
@@ -542,7 +627,8 @@ class _FusedTracer:
                 call = f"{em.function(ks.fx_output)}({q}, {m.one}, {add}, {m.frac_bits})"
             else:
                 call = f"{em.function(ks.fl_output)}({q})"
-            lines += [f"oc_{c}, ob_{c} = {call}", f"O8[y, x, {c}] = ob_{c}"]
+            lines += [f"oc_{c}, ob_{c} = {call}", f"O8F[q4 + np.uint64({c})] = ob_{c}"]
+            em.types |= {f"oc_{c}": "float64", f"ob_{c}": "uint8"}
         return lines
 
 
@@ -555,26 +641,208 @@ def fused_args(job: Job) -> list[str]:
     return ins + ["C", "B", "INIT"] + stages + ["OR", "O8", "OK", "OD"]
 
 
-def fused_source(job: Job) -> str:
+#: Pixels per block of the fused kernel's x loop (see :func:`_blocked_body`): scratch of a few
+#: dozen values per pixel stays in L1, and the loops are long enough to amortize their setup.
+BLOCK = 64
+#: Statements that read only the pixel position, per-frame values and at most this many levels of
+#: such statements (e.g. ``xf = float(x)``, then an input at ``xf``) are recomputed in each loop
+#: of the fused kernel that uses them, instead of kept in scratch.
+RECOMPUTE_DEPTH = 2
+#: Locals every loop of the fused kernel has (the pixel's column and row).
+_BUILTINS = frozenset({"x", "y"})
+_NAME = re.compile(r"[A-Za-z_]\w*")
+_STRING = re.compile(r"'[^']*'")
+
+
+@dataclass
+class _Line:
+    """One statement of the fused loop body: ``defs = rhs``, or a store (``defs`` empty)."""
+
+    text: str
+    defs: tuple[str, ...]
+    uses: frozenset[str]
+    gather: bool
+
+
+def _parse(lines: Sequence[str], gathers: set[str]) -> list[_Line] | None:
+    """The statements with the locals they define and use (None if a local is defined twice)."""
+    out: list[_Line] = []
+    defined: set[str] = set()
+    for text in lines:
+        lhs, rhs = text.split(" = ", 1)
+        names = set(_NAME.findall(_STRING.sub("", rhs)))
+        if "[" in lhs:  # a store into an output array
+            defs: tuple[str, ...] = ()
+            names |= set(_NAME.findall(lhs))
+        else:
+            defs = tuple(d.strip() for d in lhs.split(","))
+            if defined & set(defs):
+                return None
+        out.append(_Line(text, defs, frozenset(names & (defined | _BUILTINS)),
+                         bool(defs) and defs[0] in gathers))
+        defined |= set(defs)
+    return out
+
+
+def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str], block: int,
+                  narrow: dict[str, str] | None = None) -> tuple[list[str], list[str]] | None:
+    """The loop body of a fused kernel cut into loops over a block of pixels (``x0 .. x0 + n``)
+    that LLVM can vectorize: (per-row setup lines, lines of the block loop).
+
+    LLVM vectorizes no loop that reads a table at a computed index (it emits no gathers for this
+    CPU family), so the statements are split at the table reads (:attr:`Emitter.gathers`): each
+    statement goes into the earliest loop its operands allow, arithmetic loops A0, A1, ... and
+    gather loops G0, G1, ... alternating (a gather after the arithmetic of its index, the
+    arithmetic using a texel after its gather); the stores of each output array (each register
+    plane) come last, in a loop per array. A value used by a later loop than its own is kept in a
+    per-row scratch slab (:func:`_emit_blocked`); statements that only read the pixel position or
+    per-frame values (:data:`RECOMPUTE_DEPTH`) are recomputed where used.
+    Returns None when a value that would cross loops has no known dtype (the caller then keeps
+    one loop per pixel).
+    """
+    parsed = _parse(lines, gathers)
+    if parsed is None:
+        return None
+    producer: dict[str, int] = {}
+    depth: dict[int, int] = {}  # statements recomputed where used: their depth over x and y
+    stage: dict[int, int] = {}  # the others' loop: A0 = 0, G0 = 1, A1 = 2, ...
+    outputs: dict[str, list[int]] = {}
+    for n, ln in enumerate(parsed):
+        for d in ln.defs:
+            producer[d] = n
+        deps = [producer[d] for d in ln.uses if d not in _BUILTINS]
+        if ln.defs and not ln.gather and all(p in depth for p in deps):
+            dep_depth = 1 + max((depth[p] for p in deps), default=0)
+            if dep_depth <= RECOMPUTE_DEPTH:
+                depth[n] = dep_depth
+                continue
+        if not ln.defs:
+            # A store: in a loop per output array (and register plane) after the arithmetic, so
+            # that each loop touches few arrays (LLVM's vectorizer allows only a few run-time
+            # alias checks between the arrays a loop writes and the others it touches).
+            key = ln.text.split("]", 1)[0].split(" + ", 1)[0]  # the array, and OR's plane
+            outputs.setdefault(key, []).append(n)
+            continue
+        # After every operand's loop: A_k's value is there in A_k and G_k, G_k's from A_k+1 on.
+        at = max((stage.get(p, 0) + (1 if parsed[p].gather else 0) for p in deps), default=0)
+        stage[n] = at + 1 if ln.gather else at
+    # Then each one-operand statement (a source modifier, a conversion) sinks to the loop of its
+    # first consumer: its operand crosses loops instead of its result, which costs the same, but
+    # the operand is more often a value with a known narrow range (Emitter.narrow).
+    consumers: dict[int, list[int]] = {}
+    for n, ln in enumerate(parsed):
+        for d in ln.uses:
+            if d not in _BUILTINS:
+                consumers.setdefault(producer[d], []).append(n)
+    for n in reversed(range(len(parsed))):
+        ln = parsed[n]
+        if n not in stage or ln.gather or not ln.defs:
+            continue
+        if len({producer[d] for d in ln.uses if d not in _BUILTINS} - depth.keys()) > 1:
+            continue
+        cs = consumers.get(n, [])
+        if cs and all(c in stage for c in cs):
+            stage[n] = max(stage[n], min(stage[c] - (1 if parsed[c].gather else 0) for c in cs))
+    groups: list[list[int]] = [[] for _ in range(max(stage.values(), default=0) + 1)]
+    for n, at in stage.items():
+        groups[at].append(n)
+    groups = [g for g in groups if g] + list(outputs.values())
+    return _emit_blocked(parsed, groups, producer, types, block, narrow or {})
+
+
+#: The slab a value crossing loops is kept in (all slots are 8 bytes; float32 and narrower
+#: integers and booleans widen exactly), and how it is read back as its own dtype.
+_SLAB_LOAD = {"float64": "SF[{}]", "float32": "np.float32(SF[{}])", "bool": "SC[{}] != 0", "int64": "SC[{}]"}
+
+
+
+def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[str, int],
+                  types: dict[str, str], block: int, narrow: dict[str, str]) -> tuple[list[str], list[str]] | None:
+    """The loops of :func:`_blocked_body`, one per group of statements (in program order within a
+    loop); statements in no group are recomputed in every loop that uses them.
+
+    The crossing values live in one int64 slab per row, with a float64 view of it: slot ``k``
+    at elements ``k B .. k B + B``; one allocation, so LLVM sees constant distances between the
+    slots and needs no alias checks among them. Every slot is 8 bytes (float32, booleans and
+    narrower integers widen exactly); a value in :attr:`Emitter.narrow` is read back through its
+    narrow type (``int64(int32(slot))``, exact by its proved bound), so that LLVM knows its range
+    again. (Narrow views of the slab would save the widening, but LLVM then no longer sees one
+    object and asks for run-time alias checks it does not allow.)"""
+    where = {n: g for g, members in enumerate(groups) for n in members}
+    slots: dict[str, int] = {}
+    needs: list[list[str]] = [[] for _ in groups]
+    for g, members in enumerate(groups):
+        seen: set[str] = set()
+        for n in members:
+            for d in sorted(parsed[n].uses):
+                p = producer.get(d)
+                if p is None or p not in where or where[p] == g or d in seen:
+                    continue
+                seen.add(d)
+                needs[g].append(d)
+                if d not in slots:
+                    dt = types.get(d)
+                    if dt is None or (dt not in _SLAB_LOAD and not np.issubdtype(np.dtype(dt), np.integer)):
+                        return None
+                    slots[d] = len(slots)
+    # Slots in decreasing order of the defining loop: a loop then stores only below the slots it
+    # loads, so each store lands where a later iteration never reads (LLVM would otherwise see a
+    # "backward" dependence, not knowing that n <= B, and not vectorize).
+    order = sorted(slots, key=lambda d: (-where[producer[d]], slots[d]))
+    slots = {d: k for k, d in enumerate(order)}
+    setup = [f"SC = np.empty({max(len(slots), 1) * block}, dtype=np.int64)", "SF = SC.view(np.float64)"]
+    body = [f"n = min({block}, O8.shape[1] - xb)"]
+    for g, members in enumerate(groups):
+        # the recomputed statements this loop needs, in program order
+        want: set[int] = set()
+        todo = [d for n in members for d in parsed[n].uses]
+        while todo:
+            d = todo.pop()
+            p = producer.get(d)
+            if p is not None and p not in where and p not in want:
+                want.add(p)
+                todo += list(parsed[p].uses)
+        stored = [d for n in members for d in parsed[n].defs if d in slots]
+        # x unsigned: numba then adds no negative-index wraparound to x's subscripts, whose
+        # select would hide the stride from LLVM's vectorizer ("cannot identify array bounds").
+        inner = ["x = x0 + np.uint64(i)"]
+        for d in needs[g]:
+            at = f"{slots[d] * block} + i"
+            dt = types[d]
+            if d in narrow:
+                inner.append(f"{d} = np.{dt}(np.{narrow[d]}(SC[{at}]))")
+            else:
+                inner.append(f"{d} = " + (_SLAB_LOAD[dt].format(at) if dt in _SLAB_LOAD else f"np.{dt}(SC[{at}])"))
+        inner += [parsed[n].text for n in sorted(want | set(members))]
+        for d in stored:
+            inner.append(f"{'SF' if types[d].startswith('float') else 'SC'}[{slots[d] * block} + i] = {d}")
+        body += ["for i in range(n):"] + [f"    {t}" for t in inner]
+    return setup, body
+
+
+def fused_source(job: Job, block: int | None = BLOCK) -> str:
     """The Python source of the fused kernel of a job (deterministic: the cache key).
 
     The symbolic pixel of :func:`kernel_source` runs every step of the plan: arithmetic and the
     phase through the shared step code and :class:`Tracer`; the texture steps, the inputs and the
     output conversion through :class:`_FusedTracer`'s calls of the scalar ports. The loop body then
-    reads a pixel's inputs, keeps its registers in locals and writes its outputs.
+    reads a pixel's inputs, keeps its registers in locals and writes its outputs; with ``block``
+    it is cut into vectorizable loops over blocks of pixels (:func:`_blocked_body`), else (or if
+    that is impossible) it runs once per pixel.
     """
     model = job.model
     em = Emitter(model)
     tracer: Any = Tracer(model, em)
     ft = _FusedTracer(job, em)
+    dt = model.dtype.name
     r = np.empty((6, 4), dtype=object)
     for i in range(6):
         for c in range(4):
-            r[i, c] = Load(em, f"r{i}_{c}", f"INIT[{i}, {c}]")
+            r[i, c] = Load(em, f"r{i}_{c}", f"INIT[{i}, {c}]", dt, hoist=True)
     consts = np.empty((8, 4), dtype=object)
     for i in range(8):
         for c in range(4):
-            consts[i, c] = Load(em, f"c{i}_{c}", f"C[{i}, {c}]")
+            consts[i, c] = Load(em, f"c{i}_{c}", f"C[{i}, {c}]", dt, hoist=True)
     t: list[Any] = [None] * 6
     v: list[Any] = [None] * 2
     for name in sorted(job.plan.inputs):
@@ -587,8 +855,8 @@ def fused_source(job: Job) -> str:
         else:
             v[k] = arr
     bump: dict[int, tuple[Any, Any, Any, Any]] = {
-        s: (Load(em, f"b{s}_0", f"B[{s}, 0]"), Load(em, f"b{s}_1", f"B[{s}, 1]"), Load(em, f"b{s}_2", f"B[{s}, 2]"),
-            Load(em, f"b{s}_3", f"B[{s}, 3]")) for s in range(6)}
+        s: tuple(Load(em, f"b{s}_{c}", f"B[{s}, {c}]", dt, hoist=True) for c in range(4))  # type: ignore[misc]
+        for s in range(6)}
     state = MachineState(r=r, t=t, v=v, c=consts, killed=np.zeros((), dtype=bool), bump=bump)
     live = job.analysis if job.skip_dead else None
     ks = ft.ks
@@ -613,27 +881,41 @@ def fused_source(job: Job) -> str:
                 write_dest(state.r[stage], ins.dest, val)
             elif step.op == "texkill":
                 x = state.file(ins.dest.reg.file)[ins.dest.reg.index]
-                neg = " | ".join(f"{em.function(ks.negative)}({em.value(x[c])})" for c in range(3))
-                em.lines.append(f"kill = kill | {neg}")
+                ft.texkill(" | ".join(f"{em.function(ks.negative)}({em.value(x[c])})" for c in range(3)))
             elif step.op == "texdepth":
-                a, b = ft.to_float(state.r[5, 0]), ft.to_float(state.r[5, 1])
-                em.lines.append(f"dep = {em.function(ks.depth)}({a.code}, {b.code})")
-    stores = [f"OR[{i}, y, x, {c}] = {em.value(state.r[i, c])}" for i in range(output_registers(job))
-              for c in range(4)]
+                ft.texdepth(ft.to_float(state.r[5, 0]), ft.to_float(state.r[5, 1]))
+    # Outputs through flat views at q4 = 4 (y W + x) + c: with the component stride a constant,
+    # LLVM vectorizes the four stores of a pixel as one interleaved store (with the arrays'
+    # run-time strides it cannot tell that they do not overlap).
+    nout = output_registers(job)
+    em.prologue += ["ORF = OR.reshape(OR.size)", "O8F = O8.reshape(O8.size)"]
+    em.prologue += [f"PL{i} = np.uint64({i}) * np.uint64(OR.shape[1] * OR.shape[2] * 4)" for i in range(nout)]
+    stores = [f"ORF[PL{i} + q4 + np.uint64({c})] = {em.value(state.r[i, c])}" for i in range(nout) for c in range(4)]
     stores += ft.output(state.r[0])
-    stores.append("OK[y, x] = kill")
+    stores.append(f"OK[y, x] = {ft.kill}")
     if job.plan.uses_texdepth:
-        stores.append("OD[y, x] = dep")
-    body = ["kill = False", "dep = 1.0", "xf = np.float64(x)", "yf = np.float64(y)"] + em.lines + stores
+        stores.append(f"OD[y, x] = {ft.dep}")
+    body = ["xf = np.float64(x)", "yf = np.float64(y)", "q = np.uint64(y) * np.uint64(O8.shape[1]) + np.uint64(x)",
+            "q4 = q * np.uint64(4)"] + em.lines + stores
+    em.types |= {"xf": "float64", "yf": "float64", "q": "uint64", "q4": "uint64"}
     head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, model {model!r}",
             "import math", "import numpy as np", "import numba", "from ps14.engines.compiled import shared", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
     head += [f"{name} = {text}" for name, text in em.consts.items()]
-    loop = ["", "", "@numba.njit(parallel=True, fastmath=False, cache=True, nogil=True)",
+    # error_model="numpy": no ZeroDivisionError paths (every division of the body is guarded or by
+    # a constant), which would keep LLVM from vectorizing the loops.
+    loop = ["", "", "@numba.njit(parallel=True, fastmath=False, cache=True, nogil=True, error_model='numpy')",
             f"def kernel({', '.join(fused_args(job))}):"]
     loop += [f"    {line}" for line in em.prologue]
-    loop += ["    for y in numba.prange(O8.shape[0]):", "        for x in range(O8.shape[1]):"]
-    loop += [f"            {line}" for line in body]
+    blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow) if block else None
+    if blocked is None:
+        loop += ["    for y in numba.prange(O8.shape[0]):", "        for x in range(O8.shape[1]):"]
+        loop += [f"            {line}" for line in body]
+    else:
+        setup, inner = blocked
+        loop += ["    for y in numba.prange(O8.shape[0]):"] + [f"        {line}" for line in setup]
+        loop += [f"        for xb in range(0, O8.shape[1], {block}):", "            x0 = np.uint64(xb)"]
+        loop += [f"            {line}" for line in inner]
     return "\n".join(head + loop) + "\n"
 
 
@@ -665,7 +947,7 @@ def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
         if isinstance(a, Affine):
             args.append(a.coefficients)
         else:
-            args.append(a if a.shape == (h, w, 4) else np.reshape(a, (h, w, 4)))
+            args.append(np.ascontiguousarray(a if a.shape == (h, w, 4) else np.reshape(a, (h, w, 4))))
     bump = np.zeros((6, 4), dtype=dtype)
     for s, m in job.bump.items():
         bump[s] = np.asarray(m, dtype=dtype)
@@ -675,7 +957,8 @@ def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
     args += [np.ascontiguousarray(job.constants, dtype=dtype), bump, init]
     for s in _live_stages(job):
         tex, state = job.textures[s]
-        args += list(ks.stage_tables(tex, state, model)[:2])
+        tables = ks.stage_tables(tex, state, model)
+        args += list(ks.kernel_tables(ks.stage_spec(tex, state, model, tables), tables))
     depth = out.depth.reshape(h, w) if out.depth is not None else np.ones((1, 1))
     args += [out.r.reshape(out.r.shape[0], h, w, 4), out.rgba8.reshape(h, w, 4), out.killed.reshape(h, w), depth]
     return args

@@ -447,7 +447,11 @@ class StageSpec:
     """What is fixed per bound stage in a frame, as compile-time constants of the fused kernel:
     the parameters of :func:`stage_params` and the divisors and division magic of
     :func:`stage_tables` (``dv``: per channel ``(D, m, sh)``), the table's row count and dtype.
-    Texel data and the border colour stay run-time arguments."""
+    Texel data and the border colour stay run-time arguments.
+
+    ``packed``: the kernel reads the table as one uint32 per texel (:func:`kernel_tables`; raw
+    8-bit channels, little-endian, so channel c is bits 8c..8c+7): one load per bilinear tap
+    instead of four."""
 
     kind: str
     fixed: bool
@@ -463,6 +467,13 @@ class StageSpec:
     dv: tuple[tuple[int, int, int], ...]
     rows: int
     dtype: str
+    packed: bool = False
+
+
+def _packable(tab: np.ndarray, fixed: bool, linear: bool) -> bool:
+    """Whether the kernel reads ``tab`` packed (see :attr:`StageSpec.packed`): the raw 8-bit
+    unsigned texels of the fixed bilinear filter."""
+    return fixed and linear and tab.dtype == np.uint8 and tab.ndim == 2 and tab.shape[1] == 4
 
 
 def stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...] | None = None) -> StageSpec:
@@ -472,7 +483,24 @@ def stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...] 
     fixed = model.filter_kind == "fixed"
     dv = tuple((int(tabs[2][0, c]), int(tabs[2][1, c]), int(tabs[2][2, c])) for c in range(4)) if fixed else ()
     return StageSpec(tex.kind, fixed, p[4] != 0, p[0], p[1], p[2], p[3], p[5], p[6], p[7], p[8], dv,
-                     int(tabs[0].shape[0]), tabs[0].dtype.name)
+                     int(tabs[0].shape[0]), tabs[0].dtype.name, _packable(tabs[0], fixed, p[4] != 0))
+
+
+def kernel_tables(spec: StageSpec, tables: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The (texel table, border) arguments of a stage as the fused kernel reads them: the
+    :func:`stage_tables` arrays, the table as (rows,) uint32 when ``spec.packed`` (a view when
+    the data is 4-byte aligned, else an aligned copy), a float32 table widened to float64."""
+    tab = tables[0]
+    if not spec.fixed and tab.dtype == np.float32:
+        # Widened exactly: the kernel keeps gathered texels in float64 scratch until the
+        # arithmetic rounds them back (exactly), so a float64 table saves a conversion per load.
+        tab = tab.astype(np.float64)
+    if spec.packed:
+        tab = np.ascontiguousarray(tab)
+        if tab.ctypes.data % 4:
+            tab = tab.copy()  # numpy's allocations are aligned; a view into a byte buffer may not be
+        tab = tab.view("<u4").reshape(tab.shape[0])
+    return tab, tables[1]
 
 
 def _address_src(i: str, n: int, mode: int) -> tuple[str, str]:
@@ -489,6 +517,12 @@ def _address_src(i: str, n: int, mode: int) -> tuple[str, str]:
     return f"min(max({i}, 0), {n - 1})", f"(({i} < 0) or ({i} >= {n}))"
 
 
+def ix(k: str) -> str:
+    """A table index as the kernel writes it: unsigned, so numba adds no negative-index
+    wraparound (the indices are in [0, rows) by construction, see :class:`SampleEmitter`)."""
+    return f"np.uint64({k})"
+
+
 def _flt(x: float) -> str:
     """A float64 literal that reads back exactly."""
     return repr(float(x)) if float(x).is_integer() and abs(x) < 2 ** 53 else f"float.fromhex({float(x).hex()!r})"
@@ -498,28 +532,63 @@ class SampleEmitter:
     """Source lines of one texld of a :class:`StageSpec` (the ports :func:`fixed_2d`,
     :func:`fixed_cube`, :func:`float_2d`, :func:`float_cube` written out, every branch on a
     per-stage constant taken at generation time). Names start with ``prefix``; ``tab`` is the
-    table argument, ``border`` the names of the four border values (hoisted out of the loop:
-    int64 for the fixed filter, the model dtype for the float one)."""
+    table argument (:func:`kernel_tables`), ``border`` the names of the four border values
+    (hoisted out of the loop: int64 for the fixed filter, the model dtype for the float one).
+
+    Every name gets its numpy dtype in ``types``, and the lines that read the texel table
+    (``name = tab[k]`` and nothing else: the *gathers*) are listed in ``gathers``: the fused
+    kernel runs gathers in loops of their own, so that the arithmetic around them vectorizes.
+    Indices reaching a gather are in range by construction (addressing clamps, wraps or
+    mirrors them, and a border tap reads a clamped texel whose value is then replaced)."""
 
     def __init__(self, spec: StageSpec, prefix: str, tab: str, border: list[str]):
         self.spec, self.p, self.tab, self.border = spec, prefix, tab, border
         self.lines: list[str] = []
+        self.types: dict[str, str] = {}
+        self.gathers: set[str] = set()
+        #: int64 names whose values fit 32 bits (``compiled.Emitter.narrow``), bound by bound:
+        #: tap addresses and table indices lie in [0, rows) and face numbers in [0, 6); fixed
+        #: weight fractions in [0, 2^F), weights in [0, 2^(2F)]; a fixed result
+        #: round(S 2^b / (D 2^(2F))) with |S| <= D 2^(2F) (|texel| <= D, the weights sum to
+        #: 2^(2F)) lies in [-2^b, 2^b]; texels are the table's own integer dtype.
+        self.narrow: dict[str, str] = {}
+        small = spec.rows < 2 ** 31 and 2 * spec.sub_bits <= 30 and spec.frac_bits <= 29
+        self._n32 = "int32" if small else None
 
-    def put(self, name: str, src: str) -> str:
+    def put(self, name: str, src: str, dtype: str, narrow: str | None = None) -> str:
         full = f"{self.p}{name}"
         self.lines.append(f"{full} = {src}")
+        self.types[full] = dtype
+        if narrow is not None:
+            self.narrow[full] = narrow
         return full
+
+    def gather(self, name: str, src: str, dtype: str, narrow: str | None = None) -> str:
+        full = self.put(name, src, dtype, narrow)
+        self.gathers.add(full)
+        return full
+
+    def _texel_narrow(self) -> str | None:
+        """How a texel of the (unpacked) fixed table fits 32 bits, by its dtype."""
+        dt = np.dtype(self.spec.dtype)
+        if dt.kind == "u" and dt.itemsize == 4:
+            return "uint32"
+        return "int32" if dt.kind in "iu" and dt.itemsize <= 4 else None
 
     def sample(self, coords: list[str]) -> list[str]:
         sp = self.spec
         if sp.kind == "cube":
             face, s, t = self.select_face(*coords[:3])
-            base = self.put("base", f"{face} * {sp.n0 * sp.n0}")
+            base = self.put("base", f"{face} * {sp.n0 * sp.n0}", "int64", self._n32)
             return self.level(base, sp.n0, sp.n0, 2, 2, s, t)
         return self.level(None, sp.n0, sp.n1, sp.mode_u, sp.mode_v, coords[0], coords[1])
 
     def select_face(self, x: str, y: str, z: str) -> tuple[str, str, str]:
-        put, sp = self.put, self.spec
+        sp = self.spec
+
+        def put(name: str, src: str) -> str:  # booleans and float64 coordinates
+            return self.put(name, src, "float64" if name in ("ax", "ay", "az", "m", "ma") else "bool")
+
         ax, ay, az = put("ax", f"abs({x})"), put("ay", f"abs({y})"), put("az", f"abs({z})")
         none = "False"
         if sp.tie == 0:
@@ -541,67 +610,71 @@ class SampleEmitter:
         m = put("m", f"{x} if {xmaj} else ({y} if {ymaj} else {z})")
         ma = put("ma", f"abs({m})")
         neg = put("neg", f"math.copysign(1.0, {m}) < 0" if sp.zero == 1 else f"{m} < 0")
-        face = put("face", f"(1 if {neg} else 0) | (2 if {ymaj} else 0) | (4 if {zmaj} else 0)")
+        f64 = "float64"
+        face = self.put("face", f"(1 if {neg} else 0) | (2 if {ymaj} else 0) | (4 if {zmaj} else 0)", "int64", "int32")
         if none != "False":
-            face = put("face", f"0 if {none} else {face}")
-        sc = put("sc0", f"{z} if {xmaj} else {x}")
-        sc = put("sc1", f"-{sc} if ({xmaj} and not {neg}) or ({zmaj} and {neg}) else {sc}")
-        tc = put("tc0", f"{z} if {ymaj} else {y}")
-        tc = put("tc1", f"{tc} if ({ymaj} and not {neg}) else -{tc}")
+            face = self.put("face0", f"0 if {none} else {face}", "int64", "int32")
+        sc = self.put("sc0", f"{z} if {xmaj} else {x}", f64)
+        sc = self.put("sc1", f"-{sc} if ({xmaj} and not {neg}) or ({zmaj} and {neg}) else {sc}", f64)
+        tc = self.put("tc0", f"{z} if {ymaj} else {y}", f64)
+        tc = self.put("tc1", f"{tc} if ({ymaj} and not {neg}) else -{tc}", f64)
         if none != "False":
-            sc = put("sc2", f"-{sc} if {none} and {neg} else {sc}")
-        s = put("fs", f"(({sc} / {ma}) + 1.0) * 0.5 if {ma} > 0 else 0.5")
-        t = put("ft", f"(({tc} / {ma}) + 1.0) * 0.5 if {ma} > 0 else 0.5")
+            sc = self.put("sc2", f"-{sc} if {none} and {neg} else {sc}", f64)
+        s = self.put("fs", f"(({sc} / {ma}) + 1.0) * 0.5 if {ma} > 0 else 0.5", f64)
+        t = self.put("ft", f"(({tc} / {ma}) + 1.0) * 0.5 if {ma} > 0 else 0.5", f64)
         return face, s, t
 
     def _clamp_lim(self, name: str, src: str, lim: float) -> str:
         """``_fmax_fmin(src, lim)``."""
-        s = self.put(name, src)
-        s = self.put(name + "a", f"{s} if {s} >= {_flt(-lim)} else {_flt(-lim)}")
-        return self.put(name + "b", f"{_flt(lim)} if {s} > {_flt(lim)} else {s}")
+        s = self.put(name, src, "float64")
+        s = self.put(name + "a", f"{s} if {s} >= {_flt(-lim)} else {_flt(-lim)}", "float64")
+        return self.put(name + "b", f"{_flt(lim)} if {s} > {_flt(lim)} else {s}", "float64")
 
     def _index(self, base: str | None, j: str, n0: int, i: str) -> str:
         return f"{base} + {j} * {n0} + {i}" if base is not None else f"{j} * {n0} + {i}"
 
     def level(self, base: str | None, n0: int, n1: int, m0: int, m1: int, u: str, v: str) -> list[str]:
-        sp, put, tab, bo = self.spec, self.put, self.tab, self.border
+        sp, put, tab, bo, n32 = self.spec, self.put, self.tab, self.border, self._n32
+        i64 = "int64"
         if not sp.linear:
             # axis_point per axis, then one table row (the border row / colour where outside)
             idx = []
             for ax, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1))):
                 s = self._clamp_lim(f"ps{ax}", f"{x} * {n}", LIM)
-                i = put(f"pi{ax}", f"np.int64(math.floor({s}))")
+                i = put(f"pi{ax}", f"np.int64(math.floor({s}))", i64)
                 a, b = _address_src(i, n, mode)
-                idx.append((put(f"pa{ax}", a), put(f"pb{ax}", b) if b != "False" else "False"))
+                idx.append((put(f"pa{ax}", a, i64, n32), put(f"pb{ax}", b, "bool") if b != "False" else "False"))
             (i, bi), (j, bj) = idx
-            out = "False" if bi == "False" and bj == "False" else put("po", f"{bi} or {bj}")
+            out = "False" if bi == "False" and bj == "False" else put("po", f"{bi} or {bj}", "bool")
             k = self._index(base, j, n0, i)
             if sp.fixed:
-                k = put("pk", k if out == "False" else f"{sp.rows - 1} if {out} else {k}")
-                return [put(f"r{c}", f"np.int64({tab}[{k}, {c}])") for c in range(4)]
-            k = put("pk", k)
+                k = put("pk", k if out == "False" else f"{sp.rows - 1} if {out} else {k}", i64, n32)
+                return [self.gather(f"r{c}", f"np.int64({tab}[{ix(k)}, {c}])", i64, n32) for c in range(4)]
+            k = put("pk", k, i64, n32)
+            got = [put(f"h{c}", f"np.{sp.dtype}({self.gather(f'g{c}', f'{tab}[{ix(k)}, {c}]', 'float64')})", sp.dtype)
+                   for c in range(4)]
             if out == "False":
-                return [put(f"r{c}", f"{tab}[{k}, {c}]") for c in range(4)]
-            return [put(f"r{c}", f"{bo[c]} if {out} else {tab}[{k}, {c}]") for c in range(4)]
+                return got
+            return [put(f"r{c}", f"{bo[c]} if {out} else {got[c]}", sp.dtype) for c in range(4)]
         taps = []
         for ax, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1))):
             if sp.fixed:
                 one = 1 << sp.sub_bits
                 sub = float(one // 2) if sp.sub_bits else 0.5
                 s = self._clamp_lim(f"ls{ax}", f"{x} * {_flt(float(n * one))} - {_flt(sub)}", LIM * one)
-                t = put(f"lt{ax}", f"np.int64(math.floor({s}))")
-                i0 = put(f"li{ax}", f"{t} >> {sp.sub_bits}")
-                fr = put(f"lf{ax}", f"{t} & {one - 1}")
+                t = put(f"lt{ax}", f"np.int64(math.floor({s}))", i64)
+                i0 = put(f"li{ax}", f"{t} >> {sp.sub_bits}", i64)
+                fr = put(f"lf{ax}", f"{t} & {one - 1}", i64, n32)
             else:
                 s = self._clamp_lim(f"ls{ax}", f"{x} * {n} - 0.5", LIM)
-                f = put(f"lfl{ax}", f"math.floor({s})")
-                i0 = put(f"li{ax}", f"np.int64({f})")
-                fr = put(f"lf{ax}", f"{s} - {f}")
-            i1 = put(f"lj{ax}", f"{i0} + 1")
+                f = put(f"lfl{ax}", f"math.floor({s})", "float64")
+                i0 = put(f"li{ax}", f"np.int64({f})", i64)
+                fr = put(f"lf{ax}", f"{s} - {f}", "float64")
+            i1 = put(f"lj{ax}", f"{i0} + 1", i64)
             a0, b0 = _address_src(i0, n, mode)
             a1, b1 = _address_src(i1, n, mode)
-            taps.append((put(f"la{ax}", a0), put(f"lb{ax}", b0) if b0 != "False" else "False",
-                         put(f"lc{ax}", a1), put(f"ld{ax}", b1) if b1 != "False" else "False", fr))
+            taps.append((put(f"la{ax}", a0, i64, n32), put(f"lb{ax}", b0, "bool") if b0 != "False" else "False",
+                         put(f"lc{ax}", a1, i64, n32), put(f"ld{ax}", b1, "bool") if b1 != "False" else "False", fr))
         (i0, bi0, i1, bi1, fu), (j0, bj0, j1, bj1, fv) = taps
 
         def either(a: str, b: str, name: str) -> str:
@@ -609,42 +682,51 @@ class SampleEmitter:
                 return "False"
             if a == "False" or b == "False":
                 return a if b == "False" else b
-            return put(name, f"{a} or {b}")
+            return put(name, f"{a} or {b}", "bool")
 
         outs = [either(bi0, bj0, "o00"), either(bi1, bj0, "o10"), either(bi0, bj1, "o01"), either(bi1, bj1, "o11")]
-        ks = [put("k00", self._index(base, j0, n0, i0)), put("k10", self._index(base, j0, n0, i1)),
-              put("k01", self._index(base, j1, n0, i0)), put("k11", self._index(base, j1, n0, i1))]
+        ks = [put(f"k{nm}", self._index(base, j, n0, i), i64, n32)
+              for nm, (i, j) in zip(("00", "10", "01", "11"), ((i0, j0), (i1, j0), (i0, j1), (i1, j1)), strict=True)]
+        names = ("00", "10", "01", "11")
         res = []
         if sp.fixed:
             one = 1 << sp.sub_bits
-            wu0, wv0 = put("wu0", f"{one} - {fu}"), put("wv0", f"{one} - {fv}")
-            ws = [put("w00", f"{wu0} * {wv0}"), put("w10", f"{fu} * {wv0}"), put("w01", f"{wu0} * {fv}"),
-                  put("w11", f"{fu} * {fv}")]
+            wu0, wv0 = put("wu0", f"{one} - {fu}", i64, n32), put("wv0", f"{one} - {fv}", i64, n32)
+            ws = [put("w00", f"{wu0} * {wv0}", i64, n32), put("w10", f"{fu} * {wv0}", i64, n32),
+                  put("w01", f"{wu0} * {fv}", i64, n32), put("w11", f"{fu} * {fv}", i64, n32)]
+            if sp.packed:
+                words = [self.gather(f"g{nm}", f"np.int64({tab}[{ix(k)}])", i64, "uint32")
+                         for k, nm in zip(ks, names, strict=True)]
             kk = 2 * sp.sub_bits
             sh_a = sp.frac_bits - kk
             for c in range(4):
                 terms = []
-                for w, k, o in zip(ws, ks, outs, strict=True):
-                    tx = f"np.int64({tab}[{k}, {c}])"
+                for t_, (w, k, o) in enumerate(zip(ws, ks, outs, strict=True)):
+                    if sp.packed:
+                        tx = f"(({words[t_]} >> {8 * c}) & 255)"
+                    else:
+                        tx = self.gather(f"g{names[t_]}_{c}", f"np.int64({tab}[{ix(k)}, {c}])", i64,
+                                         self._texel_narrow())
                     terms.append(f"{w} * ({bo[c]} if {o} else {tx})" if o != "False" else f"{w} * {tx}")
-                s_ = put(f"S{c}", " + ".join(terms))
+                s_ = put(f"S{c}", " + ".join(terms), i64)
                 d, m, sh = sp.dv[c]
-                num = put(f"N{c}", f"({s_} << {sh_a + 1}) + {d}" if sh_a >= 0 else f"2 * {s_} + {d << (-sh_a)}")
+                num = put(f"N{c}", f"({s_} << {sh_a + 1}) + {d}" if sh_a >= 0 else f"2 * {s_} + {d << (-sh_a)}", i64)
                 if m == 0:
                     den = 2 * d if sh_a >= 0 else d << (1 - sh_a)
-                    res.append(put(f"r{c}", f"{num} // {den}"))
+                    res.append(put(f"r{c}", f"{num} // {den}", i64, n32))
                 else:
-                    res.append(put(f"r{c}", f"({num} * {m}) >> {sh}"))
+                    res.append(put(f"r{c}", f"({num} * {m}) >> {sh}", i64, n32))
             return res
         dt = f"np.{sp.dtype}"
-        wu1, wv1 = put("wu1", f"{dt}({fu})"), put("wv1", f"{dt}({fv})")
-        wu0, wv0 = put("wu0", f"{dt}(1.0) - {wu1}"), put("wv0", f"{dt}(1.0) - {wv1}")
+        wu1, wv1 = put("wu1", f"{dt}({fu})", sp.dtype), put("wv1", f"{dt}({fv})", sp.dtype)
+        wu0, wv0 = put("wu0", f"{dt}(1.0) - {wu1}", sp.dtype), put("wv0", f"{dt}(1.0) - {wv1}", sp.dtype)
         for c in range(4):
             tv: list[str] = []
-            for k, o, nm in zip(ks, outs, ("00", "10", "01", "11"), strict=True):
-                tv.append(put(f"t{nm}_{c}", f"{bo[c]} if {o} else {tab}[{k}, {c}]" if o != "False"
-                             else f"{tab}[{k}, {c}]"))
-            r0 = put(f"u{c}", f"{tv[0]} * {wu0} + {tv[1]} * {wu1}")
-            r1 = put(f"v{c}", f"{tv[2]} * {wu0} + {tv[3]} * {wu1}")
-            res.append(put(f"r{c}", f"{r0} * {wv0} + {r1} * {wv1}"))
+            for k, o, nm in zip(ks, outs, names, strict=True):
+                g = self.gather(f"g{nm}_{c}", f"{tab}[{ix(k)}, {c}]", "float64")
+                g = put(f"h{nm}_{c}", f"{dt}({g})", sp.dtype)
+                tv.append(put(f"t{nm}_{c}", f"{bo[c]} if {o} else {g}", sp.dtype) if o != "False" else g)
+            r0 = put(f"u{c}", f"{tv[0]} * {wu0} + {tv[1]} * {wu1}", sp.dtype)
+            r1 = put(f"v{c}", f"{tv[2]} * {wu0} + {tv[3]} * {wu1}", sp.dtype)
+            res.append(put(f"r{c}", f"{r0} * {wv0} + {r1} * {wv1}", sp.dtype))
         return res
