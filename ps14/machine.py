@@ -29,9 +29,14 @@ EngineName = Literal["auto", "numpy", "reference", "compiled"]
 #: Engines by name; ``auto`` picks the fastest available (see :func:`choose_engine`).
 ENGINES: tuple[str, ...] = ("numpy", "reference", "compiled", "auto")
 DEFAULT_ENGINE: EngineName = "auto"
-#: ``auto`` compiles a program only for jobs of at least this many pixels (or when its kernels are
-#: already compiled in this process): below it, numba's compile time exceeds what it saves.
+#: ``auto`` runs the compiled engine for jobs of at least this many pixels when the job's kernels
+#: are ready (compiled in this process or in numba's disk cache): below it, loading them and the
+#: thread dispatch cost more than they save.
 AUTO_COMPILE_PIXELS = 1 << 16
+#: ... and compiles them first only for jobs of at least this many pixels: a cold compile of a
+#: chapter-sized listing takes 7-18 s on the 2-core machine, which the numpy engine's ~0.3 us per
+#: pixel only repays around this size (a 2048x2048 frame); smaller jobs then run the numpy engine.
+AUTO_COLD_COMPILE_PIXELS = 1 << 22
 INPUT_NAMES = ("t0", "t1", "t2", "t3", "t4", "t5", "v0", "v1")
 #: Pixels per tile of the vectorised engine: small enough that a tile's registers stay in the CPU
 #: caches (measured fastest on the 2-core CI machine); the tile size never changes a result
@@ -280,9 +285,10 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
 
 
 def choose_engine(engine: str, job: Job | None = None) -> str:
-    """The engine that runs: ``auto`` -> ``compiled`` when numba imports and the job is large
-    (:data:`AUTO_COMPILE_PIXELS`) or already compiled, else ``numpy``; ``compiled`` without numba ->
-    ``numpy`` (warned once per process)."""
+    """The engine that runs: ``auto`` -> ``compiled`` when numba imports and the job's kernels are
+    compiled in this process, or are in the disk cache and the job has :data:`AUTO_COMPILE_PIXELS`,
+    or the job is big enough to repay a compile (:data:`AUTO_COLD_COMPILE_PIXELS`); else ``numpy``.
+    ``compiled`` without numba -> ``numpy`` (warned once per process)."""
     if engine not in ENGINES:
         raise PS14Error(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
     if engine in ("numpy", "reference"):
@@ -294,8 +300,10 @@ def choose_engine(engine: str, job: Job | None = None) -> str:
         return "numpy"
     if engine == "compiled" or job is None:
         return "compiled"
-    big = int(np.prod(job.shape)) >= AUTO_COMPILE_PIXELS
-    return "compiled" if big or is_compiled(job) else "numpy"
+    pixels = int(np.prod(job.shape))
+    if pixels >= AUTO_COLD_COMPILE_PIXELS or is_compiled(job):
+        return "compiled"
+    return "compiled" if pixels >= AUTO_COMPILE_PIXELS and is_compiled(job, disk=True) else "numpy"
 
 
 _warned: list[bool] = []

@@ -13,7 +13,7 @@ spec/ps14.md sections 1.4, 1.5, 3, 6.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 from ps14.diagnostics import ShaderError
 from ps14.shader import Shader, assemble
@@ -117,7 +117,19 @@ def plan(program: str | Shader) -> Plan:
     ------
     ShaderError: if the program does not pass validation (an engine trusts a validated program).
     """
-    shader = assemble(program) if isinstance(program, str) else program
+    if isinstance(program, str):
+        return _plan_of_text(program)
+    return _plan_of_shader(program)
+
+
+@lru_cache(maxsize=64)
+def _plan_of_text(text: str) -> Plan:
+    # Plans are immutable; assembling a listing costs a few ms, as much as a small frame's run,
+    # and ps14.run is often called again and again with the same text.
+    return _plan_of_shader(assemble(text))
+
+
+def _plan_of_shader(shader: Shader) -> Plan:
     if not shader.valid:
         raise ShaderError(list(shader.diagnostics))
     steps: list[Step] = []

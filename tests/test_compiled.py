@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import warnings
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -132,14 +133,27 @@ def test_skip_dead_keeps_the_guaranteed_outputs() -> None:
     assert ps14.run(text, inputs, consts, engine="compiled").same_bits(full)  # not skipping: complete
 
 
-def test_engine_names_and_auto_choice() -> None:
+def test_engine_names_and_auto_choice(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     assert "compiled" in machine.ENGINES and "auto" in machine.ENGINES
     small = ps14.run("ps.1.4\nmov r0, c3", {}, {"c3": (0.1, 0.2, 0.3, 0.4)})
     assert small.engine in ("numpy", "compiled")
-    big = ps14.run("ps.1.4\nmov r0, v0", {"v0": np.zeros((256, 256, 4))}, engine="auto")
-    assert big.engine == "compiled"
     with pytest.raises(ps14.PS14Error):
         ps14.run("ps.1.4\nmov r0, v0", {"v0": (1, 1, 1, 1)}, engine="turbo")  # type: ignore[arg-type]
+    # An empty disk cache and a listing no kernel exists for: auto runs numpy below the cold-compile
+    # size, compiled once the kernel is compiled in-process, or loadable from disk for a large job.
+    monkeypatch.setenv("PS14_KERNEL_CACHE", str(tmp_path))
+    text = "ps.1.4\ndef c5, 0.3125, 0.1875, 0.0625, 1\nmul r0, v0, c5"
+    frame, tiny = {"v0": np.zeros((256, 256, 4))}, {"v0": np.zeros((4, 4))}
+    assert ps14.run(text, frame, engine="auto").engine == "numpy"
+    assert ps14.run(text, frame, engine="compiled").engine == "compiled"
+    assert ps14.run(text, frame, engine="auto").engine == "compiled"  # compiled in this process
+    monkeypatch.setattr(compiled, "_KERNELS", {})
+    assert ps14.run(text, tiny, engine="auto").engine == "numpy"  # too small to load kernels for
+    assert ps14.run(text, frame, engine="auto").engine == "compiled"  # loaded from the disk cache
+    monkeypatch.setenv("PS14_KERNEL_CACHE", str(tmp_path / "other"))
+    monkeypatch.setattr(compiled, "_KERNELS", {})
+    monkeypatch.setattr(machine, "AUTO_COLD_COMPILE_PIXELS", 256 * 256)
+    assert ps14.run(text, frame, engine="auto").engine == "compiled"  # big enough to compile for
 
 
 def test_without_numba_the_numpy_engine_runs_and_says_so_once(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -820,7 +820,31 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
     return setup, body
 
 
+_SOURCES: dict[tuple[Any, ...], str] = {}
+_SOURCES_SIZE = 64
+
+
 def fused_source(job: Job, block: int | None = BLOCK) -> str:
+    """:func:`generate_fused_source`, cached in-process: generating the chapter's source takes about
+    10 ms, half a frame of its kernel. The source depends only on what the key holds: the plan's
+    steps, the model, ``skip_dead``, which inputs are :class:`Affine`, the live stages' specs
+    (sizes, formats, sampler states) and the block; constants, bump matrices, initial registers,
+    input values and texels are run-time arguments."""
+    specs = tuple((s, stage_spec_of(job, s)) for s in _live_stages(job))
+    kinds = tuple((name, isinstance(job.inputs[name], Affine)) for name in sorted(job.plan.inputs))
+    key = (job.plan.steps, job.model, job.skip_dead, kinds, specs, block)
+    with _LOCK:
+        got = _SOURCES.get(key)
+    if got is None:
+        got = generate_fused_source(job, block)
+        with _LOCK:
+            _SOURCES[key] = got
+            while len(_SOURCES) > _SOURCES_SIZE:
+                del _SOURCES[next(iter(_SOURCES))]
+    return got
+
+
+def generate_fused_source(job: Job, block: int | None = BLOCK) -> str:
     """The Python source of the fused kernel of a job (deterministic: the cache key).
 
     The symbolic pixel of :func:`kernel_source` runs every step of the plan: arithmetic and the
@@ -994,6 +1018,21 @@ def cache_dir() -> Path:
     return path
 
 
+def _module_name(source: str) -> str:
+    return f"ps14_kernel_{hashlib.sha256(source.encode()).hexdigest()[:24]}"
+
+
+def on_disk(source: str) -> bool:
+    """True when numba's disk cache holds machine code for a generated source (a load, not a compile;
+    numba still checks the entry against this process's CPU and numba version when loading)."""
+    name = _module_name(source)
+    path = cache_dir() / f"{name}.py"
+    try:
+        return path.read_text() == source and any((path.parent / "__pycache__").glob(f"{name}.*.nbi"))
+    except OSError:
+        return False
+
+
 def load_kernel(model: NumberModel, source: str) -> Any:
     """The compiled kernel of a generated source (in-process cache, then numba's disk cache)."""
     key = (model, source)
@@ -1001,8 +1040,7 @@ def load_kernel(model: NumberModel, source: str) -> Any:
         got = _KERNELS.get(key)
         if got is not None:
             return got
-        digest = hashlib.sha256(source.encode()).hexdigest()[:24]
-        name = f"ps14_kernel_{digest}"
+        name = _module_name(source)
         path = cache_dir() / f"{name}.py"
         if not path.exists() or path.read_text() != source:
             tmp = path.with_suffix(f".{os.getpid()}.tmp")
@@ -1028,12 +1066,15 @@ def compile_job(job: Job) -> list[tuple[Segment, Any]]:
             for seg in segments(job.plan.steps)]
 
 
-def is_compiled(job: Job) -> bool:
-    """True when this job's kernels are already compiled in this process (cheap to run)."""
+def is_compiled(job: Job, disk: bool = False) -> bool:
+    """True when this job's kernels are already compiled in this process (cheap to run), or with
+    ``disk`` also when numba's disk cache holds them (a fraction of a second to load)."""
+    def ready(source: str) -> bool:
+        return (job.model, source) in _KERNELS or (disk and on_disk(source))
+
     if available() and fusable(job):
-        return (job.model, fused_source(job)) in _KERNELS
-    return all(not seg.kernel or (job.model, kernel_source(job, seg)) in _KERNELS
-               for seg in segments(job.plan.steps))
+        return ready(fused_source(job))
+    return all(not seg.kernel or ready(kernel_source(job, seg)) for seg in segments(job.plan.steps))
 
 
 # ---------------------------------------------------------------------------------------------

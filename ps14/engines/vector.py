@@ -6,8 +6,8 @@ derivatives are the same as in one piece); batches in chunks. No per-pixel Pytho
 :func:`execute` holds a tile's registers as planes (:mod:`ps14.engines.planes`): one 1-D array
 (or one scalar) per register component, so selectors and write masks move references instead of
 copying pixels, and only the components an instruction writes are computed. The program is traced
-once per job and replayed on every tile. Tiles run on a small thread pool (numpy releases the GIL
-in its loops); each writes its own rows of the output.
+once per job and replayed on every tile. Tiles can run on a small thread pool (:data:`THREADS`,
+one by default); each writes its own rows of the output.
 
 :func:`new_state` and :func:`run_step` run single steps on a :class:`MachineState` of (6, *P, 4)
 arrays instead (the compiled engine's texture steps between its kernels).
@@ -45,11 +45,14 @@ from ps14.program import ArithStep, PhaseStep, Step, TexStep
 
 def _threads_default() -> int:
     text = os.environ.get("PS14_THREADS", "")
-    return max(1, int(text)) if text.strip().isdigit() else max(1, min(2, os.cpu_count() or 1))
+    return max(1, int(text)) if text.strip().isdigit() else 1
 
 
 #: Worker threads of :func:`execute` (tiles are independent; the count never changes a result):
-#: ``$PS14_THREADS``, default two where there are two cores or more.
+#: ``$PS14_THREADS``, default one. Measured on the 2-core machine (chapter, 1024x1024, quiet):
+#: one thread 277-290 ms, two threads 311-462 ms at tiles of 8k-64k pixels. A tile is hundreds of
+#: short numpy calls, and two threads pass the GIL back and forth between them more than they
+#: overlap their loops.
 THREADS = _threads_default()
 _POOLS: dict[int, ThreadPoolExecutor] = {}
 _POOL_LOCK = threading.Lock()
