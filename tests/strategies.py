@@ -40,8 +40,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
 from hypothesis import strategies as st
 
+import ps14
 from ps14 import isa
 from ps14.tree import (
     Define,
@@ -354,3 +356,17 @@ def valid_program_parts(draw: Any, *, textures: bool = True, phases: bool = True
 def valid_programs(**kwargs: Any) -> st.SearchStrategy[str]:
     """Listing text of random valid ps.1.4 programs; keyword arguments as :func:`valid_program_parts`."""
     return valid_program_parts(**kwargs).map(lambda parts: parts.text)
+
+
+def random_textures(parts: ProgramParts, seed: int, linear: bool) -> dict[int, ps14.Texture]:
+    """A random 2-D (8x8) or cube (4x4) RGBA8 texture, point or bilinear, on every sampled stage."""
+    rng = np.random.default_rng(seed + 7)
+    f: Any = "linear" if linear else "point"
+    out: dict[int, ps14.Texture] = {}
+    for s in sorted(parts.stages):
+        if rng.integers(2):
+            out[s] = ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter=f)
+        else:
+            out[s] = ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter=f,
+                                     address=rng.choice(["wrap", "clamp", "mirror"]))
+    return out

@@ -67,7 +67,7 @@ def test_phase_marker_alpha() -> None:
 @given(valid_program_parts(), st.integers(0, 2 ** 32 - 1), st.sampled_from(PROFILES), st.booleans())
 def test_skipping_dead_work_keeps_the_guaranteed_outputs(parts: ProgramParts, seed: int, profile: str,
                                                          linear: bool) -> None:
-    from tests.test_compiled import random_textures
+    from tests.strategies import random_textures
 
     inputs = _used(parts, random_inputs(seed, (4, 4), True))
     bump = {s: tuple(np.random.default_rng(seed).uniform(-2, 2, 4)) for s in parts.bem_stages}

@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 import ps14
 from ps14 import machine
 from ps14.models import MODELS
-from tests.strategies import ProgramParts, valid_program_parts
+from tests.strategies import ProgramParts, random_textures, valid_program_parts
 from tests.test_engines import _used, random_constants, random_inputs
 
 compiled = pytest.importorskip("ps14.engines.compiled")
@@ -35,20 +35,6 @@ FEW = settings(max_examples=200 if THOROUGH else 10, deadline=None)
 #: compile nothing new per example and draw many.
 FUSED = settings(max_examples=100 if THOROUGH else 6, deadline=None)
 PORTS = settings(max_examples=1000 if THOROUGH else 150, deadline=None)
-
-
-def random_textures(parts: ProgramParts, seed: int, linear: bool) -> dict[int, ps14.Texture]:
-    """A random 2-D (8x8) or cube (4x4) RGBA8 texture, point or bilinear, on every sampled stage."""
-    rng = np.random.default_rng(seed + 7)
-    f: Any = "linear" if linear else "point"
-    out: dict[int, ps14.Texture] = {}
-    for s in sorted(parts.stages):
-        if rng.integers(2):
-            out[s] = ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter=f)
-        else:
-            out[s] = ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter=f,
-                                     address=rng.choice(["wrap", "clamp", "mirror"]))
-    return out
 
 
 def _run_all(parts: ProgramParts, seed: int, profile: str, shape: tuple[int, ...], wide: bool, linear: bool,

@@ -16,24 +16,10 @@ from ps14.engines import planes, vector
 from ps14.engines.common import COORD_LIMIT, texcoord_input
 from ps14.machine import finish_result, prepare
 from ps14.models import MODELS
-from tests.strategies import ProgramParts, valid_program_parts
+from tests.strategies import ProgramParts, random_textures, valid_program_parts
 from tests.test_engines import _used, random_constants, random_inputs
 
 PROFILES = tuple(MODELS)
-
-
-def textures_for(parts: ProgramParts, seed: int, linear: bool) -> dict[int, ps14.Texture]:
-    """A random 2-D (8x8) or cube (4x4) RGBA8 texture on every sampled stage."""
-    rng = np.random.default_rng(seed + 7)
-    f: Any = "linear" if linear else "point"
-    out: dict[int, ps14.Texture] = {}
-    for s in sorted(parts.stages):
-        if rng.integers(2):
-            out[s] = ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter=f)
-        else:
-            out[s] = ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter=f,
-                                     address=rng.choice(["wrap", "clamp", "mirror"]))
-    return out
 
 
 def with_specials(inputs: dict[str, np.ndarray], seed: int) -> dict[str, np.ndarray]:
@@ -55,7 +41,7 @@ def _job(parts: ProgramParts, seed: int, profile: str, shape: tuple[int, ...], l
     if special:
         inputs = with_specials(inputs, seed)
     bump = {s: tuple(np.random.default_rng(seed).uniform(-2, 2, 4)) for s in parts.bem_stages}
-    return prepare(parts.text, inputs, random_constants(seed), textures_for(parts, seed, linear), bump, profile)
+    return prepare(parts.text, inputs, random_constants(seed), random_textures(parts, seed, linear), bump, profile)
 
 
 @settings(max_examples=60, deadline=None)

@@ -198,6 +198,36 @@ class EngineOutput:
             self.depth[idx] = state.depth
 
 
+class SymbolicModel:
+    """The shape of a stand-in number model that the code generators run the shared step code
+    with (the compiled engine's ``Tracer``, the plane engine's ``Recorder``): every primitive of
+    the model interface goes through :meth:`_apply`, which maps it elementwise over (6, 4)-style
+    object arrays of symbolic values; the op overrides and the phase rule stay the model's own."""
+
+    model: NumberModel
+
+    def _apply(self, name: str, values: Sequence[Any], static: tuple[Any, ...] = ()) -> Any:
+        raise NotImplementedError
+
+    def source(self, x: Any, modifier: str) -> Any:
+        return self._apply("source", [x], (modifier,))
+
+    def finish(self, e: Any, shift: int, saturate: bool) -> Any:
+        return self._apply("finish", [e], (shift, saturate))
+
+    def override(self, opcode: str) -> Any:
+        return self.model.override(opcode)
+
+    def at_phase(self, alpha: Any) -> Any:
+        return self.model.at_phase(alpha)
+
+    def __getattr__(self, name: str) -> Any:
+        # lift, mul, add, sub, comp, gt_half, ge_zero, where and model-specific ones (bem_term).
+        if name.startswith("_"):
+            raise AttributeError(name)
+        return lambda *values: self._apply(name, values)
+
+
 def read_source(model: NumberModel, state: MachineState, src: Source,
                 comps: tuple[int, ...] = (0, 1, 2, 3)) -> Array:
     """An arithmetic source: register, then selector, then source modifier (spec 5.6 step 1).

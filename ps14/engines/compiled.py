@@ -81,6 +81,7 @@ from ps14.engines.common import (
     Affine,
     EngineOutput,
     MachineState,
+    SymbolicModel,
     affine_at,
     arith_value,
     output_registers,
@@ -321,7 +322,7 @@ def _result_type(fn: Callable[..., Any], types: Sequence[str | None], extra: Seq
     return got.dtype.name if isinstance(got, np.ndarray) else None
 
 
-class Tracer:
+class Tracer(SymbolicModel):
     """A stand-in number model whose primitives emit code instead of computing.
 
     Every primitive maps elementwise over object arrays (numpy broadcasting does the shapes, as
@@ -336,23 +337,6 @@ class Tracer:
         ufunc = np.frompyfunc(lambda *a: self.em.call(fn, a, extra), len(values), 1)
         return ufunc(*values)
 
-    def source(self, x: Any, modifier: str) -> Any:
-        return self._apply("source", [x], (modifier,))
-
-    def finish(self, e: Any, shift: int, saturate: bool) -> Any:
-        return self._apply("finish", [e], (shift, saturate))
-
-    def override(self, opcode: str) -> Any:
-        return self.model.override(opcode)
-
-    def at_phase(self, alpha: Any) -> Any:
-        return self.model.at_phase(alpha)
-
-    def __getattr__(self, name: str) -> Callable[..., Any]:
-        # lift, mul, add, sub, comp, gt_half, ge_zero, where and model-specific ones (bem_term).
-        if name.startswith("_"):
-            raise AttributeError(name)
-        return lambda *values: self._apply(name, values)
 
 
 # ---------------------------------------------------------------------------------------------

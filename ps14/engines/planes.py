@@ -42,6 +42,7 @@ from numpy.typing import NDArray
 from ps14 import isa
 from ps14.engines.common import (
     MachineState,
+    SymbolicModel,
     arith_value,
     depth_value,
     kill_mask,
@@ -249,7 +250,7 @@ def _as_dtype(x: Any, dtype: np.dtype[Any]) -> Any:
     return np.asarray(x, dtype=dtype)
 
 
-class Recorder:
+class Recorder(SymbolicModel):
     """A stand-in number model whose primitives record calls on :class:`Sym` planes.
 
     Every primitive maps elementwise over object arrays (numpy broadcasting does the component
@@ -290,23 +291,6 @@ class Recorder:
     def _apply(self, name: str, values: Sequence[Any], static: tuple[Any, ...] = ()) -> Any:
         return self._ufunc(name, len(values), static)(*values)
 
-    def source(self, x: Any, modifier: str) -> Any:
-        return self._apply("source", [x], (modifier,))
-
-    def finish(self, e: Any, shift: int, saturate: bool) -> Any:
-        return self._apply("finish", [e], (shift, saturate))
-
-    def override(self, opcode: str) -> Any:
-        return self.model.override(opcode)
-
-    def at_phase(self, alpha: Any) -> Any:
-        return self.model.at_phase(alpha)
-
-    def __getattr__(self, name: str) -> Callable[..., Any]:
-        # lift, mul, add, sub, comp, gt_half, ge_zero, where and model-specific ones (bem_term).
-        if name.startswith("_"):
-            raise AttributeError(name)
-        return lambda *values: self._apply(name, values)
 
 
 # -- the tile calls ---------------------------------------------------------------------------------

@@ -1312,6 +1312,22 @@ def _block_taps(lvl: NDArray[Any], iv: NDArray[I64], bv: NDArray[np.bool_] | Non
     return v
 
 
+def _point_rows(uvw: list[NDArray[F64]], n: Any, modes: Any, faces: NDArray[I64] | None,
+                border_row: int) -> NDArray[I64]:
+    """The point tap's row of a (faces x) n1 x n0 texel table for each pixel; ``border_row``
+    (the table's extra last row, the border colour) where either axis addresses the border."""
+    (iu, bu), (iv, bv) = (_point_index(uvw[a], n[a], modes[a]) for a in range(2))
+    idx = iv
+    idx *= n[0]
+    idx += iu
+    if faces is not None:
+        idx += faces * (n[0] * n[1])
+    if bu is not None or bv is not None:
+        bm = bu if bv is None else (bv if bu is None else bu | bv)
+        np.copyto(idx, border_row, where=bm)
+    return idx
+
+
 def _point_index(x: NDArray[F64], n: int, mode: str) -> tuple[NDArray[I64], NDArray[np.bool_] | None]:
     """The point tap along one axis, as :class:`_Axis` and :func:`address` give it (clamp: the
     coordinate is clamped to [0, n-1] before the floor, which commutes with it; NaN -> 0 as the
@@ -1483,15 +1499,7 @@ class _FixedFast:
     def _point(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
                out: NDArray[I64] | None) -> NDArray[I64]:
         tab = self.pipe._point_table(0)
-        (iu, bu), (iv, bv) = (_point_index(uvw[a], self.n[a], self.modes[a]) for a in range(2))
-        idx = iv
-        idx *= self.n[0]
-        idx += iu
-        if faces is not None:
-            idx += faces * (self.n[0] * self.n[1])
-        if bu is not None or bv is not None:
-            bm = bu if bv is None else (bv if bu is None else bu | bv)
-            np.copyto(idx, len(tab) - 1, where=bm)
+        idx = _point_rows(uvw, self.n, self.modes, faces, len(tab) - 1)
         if out is None:
             return tab.take(idx, axis=0)
         return np.take(tab, idx, axis=0, out=out, mode="clip")  # clip: in range; lets take write out
@@ -1576,15 +1584,7 @@ class _FloatFast:
             out: NDArray[Any] | None = None) -> NDArray[Any]:
         """The (P, 4) values in the model dtype (``out`` is not used: the result is a fresh array)."""
         if not self.linear:
-            (iu, bu), (iv, bv) = (_point_index(uvw[a], self.n[a], self.modes[a]) for a in range(2))
-            idx = iv
-            idx *= self.n[0]
-            idx += iu
-            if faces is not None:
-                idx += faces * (self.n[0] * self.n[1])
-            if bu is not None or bv is not None:
-                bm = bu if bv is None else (bv if bu is None else bu | bv)
-                np.copyto(idx, len(self.point_tab) - 1, where=bm)
+            idx = _point_rows(uvw, self.n, self.modes, faces, len(self.point_tab) - 1)
             res = np.empty((idx.shape[0], 4), dtype=self.dtype)
             _take_rows(self.point_tab, idx, res)
             return res
