@@ -198,7 +198,7 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
     for name, a in arrays.items():
         if isinstance(a, Affine):
             if a.shape != shape:
-                raise ShaderError(f"input {name} is an Affine over a {a.shape[0]}x{a.shape[1]} image but the "
+                raise ShaderError(f"input {name} is an Affine over {a.shape[0]} rows x {a.shape[1]} columns but the "
                                   f"pixel shape of the inputs is {shape}: an Affine input must span the whole image")
             continue
         # A view: the engines take each tile from it (and round t# to float32 there).
