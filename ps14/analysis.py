@@ -144,6 +144,14 @@ class Analysis:
                            instr.saturate, instr.coissue, instr.pos)
 
 
+def slot_instructions(step: ArithStep, live: Analysis | None) -> tuple[Instruction, ...]:
+    """The instructions an engine computes for an arithmetic slot: all of them without liveness,
+    else each :meth:`Analysis.reduced` and the dead ones dropped (what ``skip_dead`` runs)."""
+    if live is None:
+        return step.instrs
+    return tuple(x for x in map(live.reduced, step.instrs) if x is not None)
+
+
 def analyse(plan: Plan, model: NumberModel | None = None) -> Analysis:
     """Liveness of a plan (see the module docstring); ``model`` only refines the phase marker."""
     drop_alpha = model is not None and model.phase_alpha == "zero"

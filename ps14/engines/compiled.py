@@ -77,6 +77,7 @@ from typing import Any
 import numpy as np
 
 from ps14 import isa
+from ps14.analysis import slot_instructions
 from ps14.engines.common import (
     Affine,
     EngineOutput,
@@ -395,7 +396,7 @@ def kernel_source(job: Job, seg: Segment) -> str:
     written: set[tuple[int, int]] = set()
     for step in job.plan.steps[seg.start:seg.stop]:
         if isinstance(step, ArithStep):
-            instrs = step.instrs if live is None else tuple(x for x in map(live.reduced, step.instrs) if x is not None)
+            instrs = slot_instructions(step, live)
             values = [arith_value(tracer, ins, state) for ins in instrs]
             for ins, value in zip(instrs, values, strict=True):
                 assert ins.dest is not None
@@ -870,7 +871,7 @@ def generate_fused_source(job: Job, block: int | None = BLOCK) -> str:
     ks = ft.ks
     for step in job.plan.steps:
         if isinstance(step, ArithStep):
-            instrs = step.instrs if live is None else tuple(x for x in map(live.reduced, step.instrs) if x is not None)
+            instrs = slot_instructions(step, live)
             run_slot(tracer, state, instrs)
         elif isinstance(step, PhaseStep):
             state.r[:, 3] = tracer.at_phase(state.r[:, 3])

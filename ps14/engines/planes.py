@@ -40,12 +40,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14 import isa
+from ps14.analysis import slot_instructions
 from ps14.engines.common import (
     MachineState,
     SymbolicModel,
-    arith_value,
     depth_value,
     kill_mask,
+    run_slot,
     texcrd_value,
     texture_coords,
     write_dest,
@@ -437,11 +438,7 @@ def trace(plan: Plan, model: NumberModel, constants: NDArray[Any], bump: dict[in
 
     for step in plan.steps:
         if isinstance(step, ArithStep):
-            instrs = step.instrs if live is None else tuple(x for x in map(live.reduced, step.instrs) if x is not None)
-            values = [arith_value(rec, ins, state) for ins in instrs]
-            for ins, value in zip(instrs, values, strict=True):
-                assert ins.dest is not None
-                write_dest(state.r[ins.dest.reg.index], ins.dest, value)
+            run_slot(rec, state, slot_instructions(step, live))
         elif isinstance(step, PhaseStep):
             state.r[:, 3] = rec.at_phase(state.r[:, 3])
         else:

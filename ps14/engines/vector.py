@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ps14.analysis import Analysis
+from ps14.analysis import Analysis, slot_instructions
 from ps14.engines.common import (
     COORD_LIMIT,
     Affine,
@@ -75,7 +75,7 @@ def run_step(job: Job, state: MachineState, step: Step, live: Analysis | None = 
     """Execute one step on a tile's state, in place (``live``: skip what it marks dead)."""
     model = job.model
     if isinstance(step, ArithStep):
-        instrs = step.instrs if live is None else tuple(r for r in map(live.reduced, step.instrs) if r is not None)
+        instrs = slot_instructions(step, live)
         run_slot(model, state, instrs)
     elif isinstance(step, TexStep):
         ins = step.instr

@@ -289,6 +289,20 @@ def _texel_space(x: NDArray[F64], n: int, offset: float) -> NDArray[F64]:
     return np.fmin(np.fmax(s, -_LIM), _LIM)
 
 
+def _linear_taps(x: NDArray[F64], n: int) -> tuple[NDArray[I64], NDArray[F64]]:
+    """The float filter's first linear tap along one axis and its exact fraction: ``floor(s)`` and
+    ``s - floor(s)`` of ``s = x*n - 0.5`` (:func:`_texel_space` with offset 0.5, in place, limited
+    to +-2**31)."""
+    s = np.multiply(x, n, dtype=F64)
+    s -= 0.5
+    np.fmax(s, -_LIM, out=s)
+    np.fmin(s, _LIM, out=s)
+    f = np.floor(s)
+    i0 = f.astype(I64)
+    s -= f
+    return i0, s
+
+
 class _Axis:
     """Taps along one axis of one level: indices (1 or 2 taps), border masks, fraction.
 
@@ -317,14 +331,7 @@ class _Axis:
             i0 = t >> sub_bits
             taps = [address(i0, n, mode), address(i0 + 1, n, mode)]
         elif linear:
-            s = np.multiply(x, n, dtype=F64)  # _texel_space(x, n, 0.5), in place
-            s -= 0.5
-            np.fmax(s, -_LIM, out=s)
-            np.fmin(s, _LIM, out=s)
-            f = np.floor(s)
-            i0 = f.astype(I64)
-            s -= f
-            self.frac = s
+            i0, self.frac = _linear_taps(x, n)
             taps = [address(i0, n, mode), address(i0 + 1, n, mode)]
         else:
             s = _texel_space(x, n, 0.0)
@@ -1509,13 +1516,7 @@ def _float_slots(x: NDArray[F64], n: int, mode: str) -> tuple[NDArray[I64], NDAr
     """Slots (see :func:`_lin_slots`; clamp here clips ``i0`` to [-1, n-1], slot ``i0 + 1``) and
     the exact fractions ``frac(s)`` of the float filter's linear taps along one axis, computed as
     :class:`_Axis` does."""
-    s = np.multiply(x, n, dtype=F64)
-    s -= 0.5
-    np.fmax(s, -_LIM, out=s)
-    np.fmin(s, _LIM, out=s)
-    f = np.floor(s)
-    t = f.astype(I64)
-    s -= f
+    t, s = _linear_taps(x, n)
     if mode == "wrap" and n & (n - 1) == 0:
         t &= n - 1
     elif mode == "wrap":
