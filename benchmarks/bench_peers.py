@@ -10,10 +10,13 @@ texture arrays go through
   (surfaceless platform, no window) into a size x size RGBA8 framebuffer object. Each driver runs
   in its own subprocess, because Mesa picks the driver (``GALLIUM_DRIVER``) when it is loaded.
 * ps14 in the ``r200`` and ``float32`` models with the ``numpy`` engine (and ``compiled`` when
-  ``ps14.machine.ENGINES`` lists it).
+  ``ps14.machine.ENGINES`` lists it), and in ``float32-unorm8`` (float32 with llvmpipe's 8-bit
+  bilinear filter, ``ps14.models.float.FLOAT32_UNORM8``).
 
 It prints one markdown table with the command line on top: ms per frame, Mpixel/s, the ratios to
-llvmpipe and softpipe, and how far each image is from ps14 ``float32`` in 8-bit steps.
+llvmpipe and softpipe, and how far each image is from ps14 ``float32`` and ``float32-unorm8`` in
+8-bit steps; each peer must agree with the ps14 model of its own texture filter (softpipe:
+float32, llvmpipe: float32-unorm8) within a float tolerance (:data:`TOLERANCE`).
 
 Inputs. One full-screen quad whose per-vertex texture coordinates are affine in window position, so
 GL's interpolation reproduces them exactly (up to float rounding): t0 = uv, t1-t3 = rows of a
@@ -56,6 +59,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import ps14  # noqa: E402
 from ps14 import machine  # noqa: E402
+from ps14.models.float import FLOAT32_UNORM8  # noqa: E402
 
 LISTING_PATH = ROOT / "programs" / "diffuse_cube_mapping.psh"
 SKIP_HINT = "apt-get install libgl1-mesa-dri libegl1 libegl-mesa0; pip install PyOpenGL"
@@ -325,8 +329,11 @@ def fmt_diff(d: dict[str, float] | None) -> str:
     return f"max {d['max']:.0f}, mean {d['mean']:.3f}, >1: {100 * d['gt1']:.2f}%, >2: {100 * d['gt2']:.3f}%"
 
 
-#: Agreement required of a float peer against ps14 float32 (see --help and the printed note).
+#: Agreement required of a float peer against ps14's model of it (see --help and the printed note).
 TOLERANCE = {"mean": 0.25, "gt2": 0.01}
+#: The ps14 models the images are compared with (numpy engine rows), and which one models a peer.
+REFERENCE_MODELS = ("float32", FLOAT32_UNORM8.name)
+PEER_MODEL = {"softpipe": "float32", "llvmpipe": FLOAT32_UNORM8.name}
 
 
 def main() -> int:
@@ -374,12 +381,15 @@ def main() -> int:
     # Rows: (engine, profile, inputs, skip_dead). What GL has per frame is the quad's attribute planes
     # and a framebuffer to fill, so the main rows give ps14 the Affine planes and keep only r0
     # (skip_dead); one row per engine shows the whole-API cost (per-pixel input arrays, r0-r5 kept).
-    configs = [(e, p, "planes", True) for e in engines for p in ("r200", "float32")]
+    configs: list[tuple[str, Any, str, bool]] = [(e, p, "planes", True) for e in engines for p in ("r200", "float32")]
     configs += [(e, "r200", "arrays", False) for e in engines]
-    reference = None
+    # The model of llvmpipe's 8-bit bilinear filter (FloatModel texel_filter="unorm8"): its reference.
+    configs.append(("numpy", FLOAT32_UNORM8, "planes", True))
+    references: dict[str, Any] = {}
     for engine, profile, kind, skip in configs:
         feed = planes if kind == "planes" else inputs
-        name = f"ps14 {profile} {engine}" + ("" if kind == "planes" else " (input arrays, all registers)")
+        label = profile if isinstance(profile, str) else profile.name
+        name = f"ps14 {label} {engine}" + ("" if kind == "planes" else " (input arrays, all registers)")
         try:
             # A small untimed run first: a JIT engine compiles there, not in the timed frames
             # (the kernel is the same for any image size).
@@ -394,9 +404,9 @@ def main() -> int:
             rows.append((name, None, None))
             continue
         rows.append((name, t, res.rgba8))
-        if profile == "float32" and engine == "numpy" and kind == "planes":
-            reference = res.rgba8
-    assert reference is not None
+        if engine == "numpy" and kind == "planes" and label in REFERENCE_MODELS:
+            references[label] = res.rgba8
+    assert set(references) == set(REFERENCE_MODELS)
 
     def speed(name: str) -> float | None:
         return next((t for r, t, _ in rows if r == name), None)
@@ -412,27 +422,31 @@ def main() -> int:
             print(f"- {d}: {p['renderer']}, GL {p['version']}{threads}, {p['passes']} ATIFS passes; best of "
                   f"{args.frames} glFinish-bracketed frames after {args.warmup} warm-up")
     print(f"- ps14: best of {args.repeat} runs of ps14.run per row\n")
-    print("| renderer | ms/frame | Mpixel/s | ratio vs llvmpipe | ratio vs softpipe | image diff vs ps14 float32 "
-          "(8-bit steps) |")
-    print("|---|---:|---:|---:|---:|---|")
+    print("| renderer | ms/frame | Mpixel/s | ratio vs llvmpipe | ratio vs softpipe | "
+          + " | ".join(f"image diff vs ps14 {m} (8-bit steps)" for m in REFERENCE_MODELS) + " |")
+    print("|---|---:|---:|---:|---:|" + "---|" * len(REFERENCE_MODELS))
     verdicts = []
     for name, seconds, img in rows:
         if seconds is None:
-            print(f"| {name} | - | - | - | - | {failures[name]} |")
+            print(f"| {name} | - | - | - | - | {failures[name]} |" + " |" * (len(REFERENCE_MODELS) - 1))
             continue
-        diff = None if name == "ps14 float32 numpy" else image_diff(img, reference)
+        diffs = {m: None if name == f"ps14 {m} numpy" else image_diff(img, ref) for m, ref in references.items()}
         print(f"| {name} | {seconds * 1e3:.1f} | {n / seconds / 1e6:.2f} | {ratio(seconds, lp)} | "
-              f"{ratio(seconds, sp)} | {fmt_diff(diff)} |")
-        if name in peers and diff is not None:
+              f"{ratio(seconds, sp)} | " + " | ".join(fmt_diff(d) for d in diffs.values()) + " |")
+        if name in peers:
+            m = PEER_MODEL.get(name, "float32")
+            diff = diffs[m]
+            assert diff is not None
             ok = diff["mean"] <= TOLERANCE["mean"] and diff["gt2"] <= TOLERANCE["gt2"]
-            verdicts.append(f"{name} {'agrees' if ok else 'DISAGREES'}")
+            verdicts.append(f"{name} {'agrees' if ok else 'DISAGREES'} with ps14 {m}")
     print(f"\nRatios are row time / peer time (above 1 = slower than the peer). Float tolerance for a peer: mean "
-          f"<= {TOLERANCE['mean']} steps and at most {100 * TOLERANCE['gt2']:.0f}% of pixels off by more than 2 steps. "
-          "It is not 0 because texture filtering precision is the renderer's own: softpipe filters in float "
-          "like ps14 float32, while llvmpipe's RGBA8 sampler (gallivm lp_bld_sample_aos.c) uses 8-bit "
-          "sub-texel weights and returns 8-bit texels; the chapter's _bx2 normal, reflection formula and "
-          "dependent cube read magnify that by several steps where the 2D maps are filtered (at --size 256 "
-          "they are sampled at texel centres and the gap closes). The shader arithmetic is float32 in all three. "
+          f"<= {TOLERANCE['mean']} steps and at most {100 * TOLERANCE['gt2']:.0f}% of pixels off by more than 2 steps, "
+          "against the ps14 model of that peer's texture filter: softpipe filters in float like ps14 float32; "
+          "llvmpipe's RGBA8 sampler (gallivm lp_bld_sample_aos.c) uses 8-bit sub-texel weights and rounded "
+          "integer lerps that return 8-bit texels, which ps14 float32-unorm8 models (FloatModel "
+          "texel_filter=\"unorm8\"). Against plain float32 llvmpipe is off by a mean of about 0.4 steps: the "
+          "chapter's _bx2 normal, reflection formula and dependent cube read magnify the filter's rounding. "
+          "The shader arithmetic is float32 in all of them. "
           f"Verdict: {', '.join(verdicts) or 'no peer ran'}.")
     return 0
 

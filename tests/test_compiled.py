@@ -376,6 +376,33 @@ def test_fused_kernel_without_blocks_is_the_blocked_one(profile: str) -> None:
         assert np.asarray(a).tobytes() == np.asarray(b).tobytes()
 
 
+def test_vector_width_hint_changes_code_not_bits(monkeypatch: pytest.MonkeyPatch) -> None:
+    # PS14_VECTOR_WIDTH picks the kernel's "prefer-vector-width" (LLVM reads it per function): a
+    # different source and machine code, the same bits; an unknown width is a clear error.
+    from ps14.diagnostics import PS14Error
+    from ps14.engines import kernel_hints
+
+    rng = np.random.default_rng(9)
+    tex = {1: random_texture(rng, "A8R8G8B8", "2d", 4), 2: random_texture(rng, "L8", "cube", 4),
+           0: random_texture(rng, "A8L8", "2d", 2)}
+    shape = (2, compiled.BLOCK + 5)
+    runs, sources = {}, {}
+    for width in kernel_hints.WIDTHS:
+        monkeypatch.setenv("PS14_VECTOR_WIDTH", str(width))
+        rng5 = np.random.default_rng(5)
+        inputs = {f"t{i}": rng5.uniform(-2, 2, shape + (4,)) for i in range(4)}
+        inputs["v0"] = rng5.uniform(-0.2, 1.2, shape + (4,))
+        sources[width] = compiled.fused_source(machine.prepare(CHAPTER_SMALL, inputs, None, tex, None, "r200"))
+        assert f"prefer_{width} as VECTOR_WIDTH" in sources[width] and "VECTOR_WIDTH()" in sources[width]
+        runs[width] = _chapter_run(tex, "r200", "compiled", shape)
+    assert sources[256] != sources[512]
+    assert runs[256].same_bits(runs[512])
+    assert runs[512].same_bits(_chapter_run(tex, "r200", "numpy", shape))
+    monkeypatch.setenv("PS14_VECTOR_WIDTH", "384")
+    with pytest.raises(PS14Error, match="PS14_VECTOR_WIDTH='384'"):
+        kernel_hints.vector_width()
+
+
 @pytest.mark.parametrize("case", ["mips", "float-format", "volume", "swiftshader"])
 def test_unsupported_cases_fall_back_and_stay_exact(case: str) -> None:
     rng = np.random.default_rng(4)

@@ -52,6 +52,9 @@ makes the loops vectorize (each found with LLVM's ``-pass-remarks-missed=loop-ve
 - integers with a proved 32-bit range (:attr:`Emitter.narrow`: weights, indices, texel results,
   coordinates) are re-narrowed when read from scratch, so LLVM multiplies them with one vpmuldq.
 
+The ``prange`` body also asks LLVM for 512-bit vectors on AVX-512 CPUs (a per-function attribute,
+:mod:`ps14.engines.kernel_hints`; numba's process-wide target stays as it is): 1.3x on the chapter.
+
 Caching
 -------
 Kernels are cached in-process by (model, generated source) and on disk with numba ``cache=True``:
@@ -104,7 +107,7 @@ except ImportError:  # pragma: no cover - exercised where numba is absent
 #: much larger than the numpy engine's cache-sized ones (the tile never changes a result).
 MIN_TILE = 1 << 16
 #: Bumped when generated modules change meaning, so stale disk-cache entries are never loaded.
-KERNEL_FORMAT = 6
+KERNEL_FORMAT = 7
 
 
 def _sources_digest() -> str:
@@ -817,11 +820,14 @@ def fused_source(job: Job, block: int | None = BLOCK) -> str:
     input values and texels are run-time arguments."""
     specs = tuple((s, stage_spec_of(job, s)) for s in _live_stages(job))
     kinds = tuple((name, isinstance(job.inputs[name], Affine)) for name in sorted(job.plan.inputs))
-    key = (job.plan.steps, job.model, job.skip_dead, kinds, specs, block)
+    from ps14.engines.kernel_hints import vector_width
+
+    width = vector_width()
+    key = (job.plan.steps, job.model, job.skip_dead, kinds, specs, block, width)
     with _LOCK:
         got = _SOURCES.get(key)
     if got is None:
-        got = generate_fused_source(job, block)
+        got = generate_fused_source(job, block, width)
         with _LOCK:
             _SOURCES[key] = got
             while len(_SOURCES) > _SOURCES_SIZE:
@@ -829,7 +835,7 @@ def fused_source(job: Job, block: int | None = BLOCK) -> str:
     return got
 
 
-def generate_fused_source(job: Job, block: int | None = BLOCK) -> str:
+def generate_fused_source(job: Job, block: int | None = BLOCK, width: int = 512) -> str:
     """The Python source of the fused kernel of a job (deterministic: the cache key).
 
     The symbolic pixel of :func:`kernel_source` runs every step of the plan: arithmetic and the
@@ -908,7 +914,8 @@ def generate_fused_source(job: Job, block: int | None = BLOCK) -> str:
             "q4 = q * np.uint64(4)"] + em.lines + stores
     em.types |= {"xf": "float64", "yf": "float64", "q": "uint64", "q4": "uint64"}
     head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, model {model!r}",
-            "import math", "import numpy as np", "import numba", "from ps14.engines.compiled import shared", ""]
+            "import math", "import numpy as np", "import numba", "from ps14.engines.compiled import shared",
+            f"from ps14.engines.kernel_hints import prefer_{width} as VECTOR_WIDTH", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
     head += [f"{name} = {text}" for name, text in em.consts.items()]
     # error_model="numpy": no ZeroDivisionError paths (every division of the body is guarded or by
@@ -918,11 +925,14 @@ def generate_fused_source(job: Job, block: int | None = BLOCK) -> str:
     loop += [f"    {line}" for line in em.prologue]
     blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow) if block else None
     if blocked is None:
-        loop += ["    for y in numba.prange(O8.shape[0]):", "        for x in range(O8.shape[1]):"]
+        loop += ["    for y in numba.prange(O8.shape[0]):", "        VECTOR_WIDTH()",
+                 "        for x in range(O8.shape[1]):"]
         loop += [f"            {line}" for line in body]
     else:
         setup, inner = blocked
-        loop += ["    for y in numba.prange(O8.shape[0]):"] + [f"        {line}" for line in setup]
+        # The hint goes in the prange body: that is the function numba outlines and LLVM vectorizes.
+        loop += ["    for y in numba.prange(O8.shape[0]):", "        VECTOR_WIDTH()"]
+        loop += [f"        {line}" for line in setup]
         loop += [f"        for xb in range(0, O8.shape[1], {block}):", "            x0 = np.uint64(xb)"]
         loop += [f"            {line}" for line in inner]
     return "\n".join(head + loop) + "\n"

@@ -33,6 +33,8 @@ from numpy.typing import NDArray
 
 Array = NDArray[Any]
 ModelKind = Literal["fixed", "float"]
+#: The sampler's filtering arithmetic (``NumberModel.filter_kind``, ``ps14.textures.sampler`` step 5).
+FilterKind = Literal["fixed", "swiftshader", "float", "unorm8"]
 #: A shared primitive and the constant trailing arguments a model binds it with (see
 #: :meth:`NumberModel.kernel_call`).
 KernelCall = tuple[Callable[..., Any], tuple[Any, ...]]
@@ -211,6 +213,6 @@ class NumberModel:
 
     # -- texture filtering parameters (read by ps14.textures.sampler) ----------------------------
     @property
-    def filter_kind(self) -> Literal["fixed", "swiftshader", "float"]:
-        """How the sampler filters for this model."""
+    def filter_kind(self) -> FilterKind:
+        """How the sampler filters for this model (``ps14.textures.sampler``, step 5)."""
         return "float" if self.kind == "float" else "fixed"

@@ -13,7 +13,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ps14.models.base import Array, KernelCall, NumberModel, clip, source_code
+from ps14.diagnostics import PS14Error
+from ps14.models.base import Array, FilterKind, KernelCall, NumberModel, clip, source_code
 
 # -- shared primitives (arrays here, one pixel's float scalars in the compiled engine) -------------
 # Every constant arrives typed in the model's precision (``one``, ``half``, ``two``, bounds), so a
@@ -95,6 +96,14 @@ class FloatModel(NumberModel):
     constant_clamp: 1.0: c# and def clamped to [-1, 1] (D3D register range; Wine, SwiftShader,
         Nine, DXVK).
     phase_alpha: ``zero`` (D3D: alpha does not persist; swrast sets it to 0).
+    texel_filter: how bilinear filtering of 8-bit UNORM textures rounds, where the float
+        renderers disagree. ``float`` (default; softpipe, D3D9's reference rasterizer as
+        documented): weights ``1 - frac``, ``frac`` and lerps in the model precision. ``unorm8``
+        (Mesa llvmpipe's AoS sampler, ``gallivm/lp_bld_sample_aos.c``): 8-bit weights from
+        ``t = floor(256 (x n)) - 128`` (``i0 = t >> 8``, ``w = t & 255``) and rounded integer lerps
+        ``a + floor((w (b - a) + 128) / 256)`` along u, then v, so the filtered value is again a byte
+        (then ``/ 255`` in the model precision); other formats and point taps as ``float``.
+        :data:`FLOAT32_UNORM8` is float32 with it, the model bench_peers compares llvmpipe with.
     """
 
     name: str = "float32"
@@ -103,6 +112,16 @@ class FloatModel(NumberModel):
     range_clamp: float | None = 8.0
     texcrd_clamp: float | None = 8.0
     constant_clamp: float = 1.0
+    texel_filter: Literal["float", "unorm8"] = "float"
+
+    def __post_init__(self) -> None:
+        if self.texel_filter not in ("float", "unorm8"):
+            raise PS14Error(f"model {self.name!r}: texel_filter must be 'float' or 'unorm8', "
+                            f"not {self.texel_filter!r}")
+
+    @property
+    def filter_kind(self) -> FilterKind:
+        return "unorm8" if self.texel_filter == "unorm8" else "float"
 
     @property
     def dtype(self) -> np.dtype[Any]:
@@ -160,3 +179,6 @@ class FloatModel(NumberModel):
 FLOAT32 = FloatModel()
 #: What the listing means: float64, no range clamp except _sat, the final [0, 1], and the c# range.
 IDEAL = FloatModel(name="ideal", precision="float64", range_clamp=None, texcrd_clamp=None)
+#: float32 with llvmpipe's 8-bit bilinear filter (``texel_filter="unorm8"``): not a named profile;
+#: what ``benchmarks/bench_peers.py`` compares llvmpipe's images with.
+FLOAT32_UNORM8 = FloatModel(name="float32-unorm8", texel_filter="unorm8")

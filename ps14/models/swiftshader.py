@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.isa import OpEnv, rg_result
-from ps14.models.base import Array, KernelCall, clip, source_code
+from ps14.models.base import Array, FilterKind, KernelCall, clip, source_code
 from ps14.models.fixed import R200, expand_unorm8
 
 I64 = np.int64
@@ -118,7 +118,7 @@ class SwiftShader(R200):
     exact_color_rounding: bool = True
 
     @property
-    def filter_kind(self) -> Literal["fixed", "swiftshader", "float"]:
+    def filter_kind(self) -> FilterKind:
         return "swiftshader"
 
     # -- inputs ---------------------------------------------------------------------------------

@@ -47,6 +47,11 @@ Pipeline
    * ``float`` (float32, ideal): texel values ``v / D`` (SNORM clamped to -1) or the float value,
      in the model dtype; weights ``1 - frac`` and ``frac`` in the model dtype; lerp along u, then v,
      then w, in that order; trilinear ``a (1 - g) + b g`` in the model dtype.
+   * ``unorm8`` (float models with ``texel_filter="unorm8"``, Mesa llvmpipe's AoS sampler): on 8-bit
+     UNORM 2-D and cube maps, per axis ``t = floor(256 (u n) - 128)``, ``i0 = t >> 8`` and 8-bit
+     weight ``t & 255`` (:class:`_Unorm8`), integer lerps ``a + floor((w (b - a) + 128) / 256)``
+     along u then v, the byte ``/ 255`` in the model dtype; other formats, point taps and mip blends
+     as ``float``.
    * ``swiftshader``: numeric-model.md 4.6 as ``SamplerCore.cpp`` (sampleQuad2D, sample3D,
      address, offsetSample, sampleFilter) computes it, see :func:`_sw_axis` and :class:`_SwiftShader`:
      coordinates to 0.16 unsigned by truncation; clamp ``int(clamp(u, 0, 65535/65536) 65536)``; wrap
@@ -140,16 +145,16 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     lead = c.shape[:-1]
     flat = c.reshape(-1, c.shape[-1])
     kind = model.filter_kind
-    if kind not in ("swiftshader", "fixed", "float"):
+    if kind not in ("swiftshader", "fixed", "float", "unorm8"):
         raise InputError(f"model {model.name!r} has unknown filter_kind {kind!r}")
     if flat.shape[0] == 0:
-        return np.zeros((*lead, 4), dtype=I64 if kind != "float" else np.dtype(model.dtype))
+        return np.zeros((*lead, 4), dtype=I64 if kind in ("fixed", "swiftshader") else np.dtype(model.dtype))
 
     # The LOD only matters when it can change the level or the filter.
     fast: _FixedFast | _FloatFast | None = None
     if (st.mip_filter == "none" or len(texture.levels) == 1) and st.min_filter == st.mag_filter:
         lod: NDArray[F64] | float = 0.0
-        fast = _fast_plan(texture, model, st) if kind != "swiftshader" else None
+        fast = _fast_plan(texture, model, st) if kind in ("fixed", "float") else None
     else:
         lod = compute_lod(texture, c, st, swiftshader=(kind == "swiftshader"))
     pipe = None if fast is not None else _pipeline(texture, model, st)
@@ -932,6 +937,44 @@ class _Float(_Pipeline):
         return np.asarray(r, dtype=self.out_dtype)
 
 
+class _Unorm8(_Float):
+    """Float models with ``texel_filter="unorm8"``: llvmpipe's 8-bit bilinear filter on 8-bit
+    UNORM textures (:class:`ps14.models.float.FloatModel`); anything else as :class:`_Float`.
+
+    Per axis the taps and weight come from ``t = floor(256 (x n) - 128)`` (:class:`_Axis` with 8
+    sub-texel bits: ``i0 = t >> 8``, ``w = t & 255``); the raw bytes are lerped as integers,
+    ``a + floor((w (b - a) + 128) / 256)`` along u and then v (gallivm's ``lp_build_lerp`` of 8-bit
+    values with prescaled weights, ``pmulhrsw(w, (b - a) << 7)``: a rounded product, so no bias); the
+    result byte is ``/ 255`` in the model dtype. Against llvmpipe's images of the chapter
+    (bench_peers) this leaves at most 2 steps, mean 0.006; the float filter leaves a mean of 0.4.
+    """
+
+    def __init__(self, tex: Texture, model: NumberModel, st: SamplerState):
+        super().__init__(tex, model, st)
+        fmt = self.fmt
+        self.bytes = (fmt.kind == "unorm" and fmt.dtype.itemsize == 1 and all(d == 255 for d in fmt.divisors)
+                      and self.dims == 2)
+        bc = np.clip(np.round(np.array(st.border_color, dtype=F64) * 255), 0, 255)
+        self.border8 = bc.astype(I64)
+
+    def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
+        if not (linear and self.bytes):
+            return super().level(lvl, uvw, faces, linear)
+        idxs, borders, weights = self.taps(lvl, uvw, faces, linear, sub_bits=8)
+        texels = self.tex.levels[lvl].reshape(-1, 4)
+        taps = []
+        for idx, bmask in zip(idxs, borders, strict=True):
+            v = gather(texels, idx).astype(I64)
+            if bmask is not None:
+                v[bmask] = self.border8
+            taps.append(v)
+        for w in weights:  # u, then v; taps are x fastest
+            wc = w[:, None]
+            taps = [a + ((wc * (b - a) + 128) >> 8) for a, b in zip(taps[0::2], taps[1::2], strict=True)]
+        dt = self.out_dtype.type
+        return taps[0].astype(self.out_dtype) / dt(255)
+
+
 # -- SwiftShader -------------------------------------------------------------------------------
 
 def _i32(x: NDArray[F64]) -> NDArray[I64]:
@@ -1620,7 +1663,7 @@ def _cached_per_state(tex: Texture, what: str, model: NumberModel, st: SamplerSt
 def _pipeline(tex: Texture, model: NumberModel, st: SamplerState) -> _Pipeline:
     """The (cached) pipeline of a model's filter kind."""
     kind = model.filter_kind
-    cls = _SwiftShader if kind == "swiftshader" else _Fixed if kind == "fixed" else _Float
+    cls = {"swiftshader": _SwiftShader, "fixed": _Fixed, "unorm8": _Unorm8}.get(kind, _Float)
     pipe: _Pipeline = _cached_per_state(tex, "pipe", model, st, lambda: cls(tex, model, st))
     return pipe
 

@@ -1,0 +1,60 @@
+"""Code-generation hints for one generated kernel, as LLVM function attributes.
+
+numba compiles every function with one target machine for the process (``NUMBA_CPU_FEATURES``);
+changing that would change the code of every numba user in the process. LLVM also reads a few
+attributes *per function*, so a generated kernel can ask for its own settings by calling an
+intrinsic below at the top of its ``prange`` body (the function numba outlines and LLVM vectorizes).
+
+``prefer-vector-width``
+    LLVM's x86 backend prefers 256-bit vectors on AVX-512 CPUs (frequency licences on early
+    AVX-512 parts); ps14's kernels are long integer and float64 chains with few memory operations,
+    and measured 1.3x faster with 512-bit vectors on the Rocket Lake benchmark machine
+    (BENCHMARKS.md). CPUs without AVX-512 ignore the attribute (the widest legal vector stays 256).
+    ``$PS14_VECTOR_WIDTH`` (``256`` or ``512``, default 512) selects it; the width is part of the
+    generated source, so kernels of either width are cached apart.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+from numba import types
+from numba.extending import intrinsic
+
+from ps14.diagnostics import PS14Error
+
+#: Accepted values of ``$PS14_VECTOR_WIDTH`` (bits).
+WIDTHS = (256, 512)
+
+
+def vector_width() -> int:
+    """The preferred vector width in bits for generated kernels (``$PS14_VECTOR_WIDTH``, default 512)."""
+    text = os.environ.get("PS14_VECTOR_WIDTH", "").strip()
+    if not text:
+        return 512
+    try:
+        width = int(text)
+    except ValueError:
+        width = 0
+    if width not in WIDTHS:
+        raise PS14Error(f"PS14_VECTOR_WIDTH={text!r}: give one of {', '.join(map(str, WIDTHS))} (bits)")
+    return width
+
+
+def _attribute_intrinsic(attribute: str) -> Any:
+    @intrinsic
+    def hint(typingctx: Any) -> Any:
+        def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+            # A string attribute; llvmlite's FunctionAttributes.add only knows the keyword ones,
+            # and prints the set's members as they are.
+            set.add(builder.function.attributes, attribute)
+            return context.get_dummy_value()
+
+        return types.none(), codegen
+
+    return hint
+
+
+prefer_256 = _attribute_intrinsic('"prefer-vector-width"="256"')
+prefer_512 = _attribute_intrinsic('"prefer-vector-width"="512"')
