@@ -318,6 +318,35 @@ def image_diff(a: NDArray[np.uint8], b: NDArray[np.uint8]) -> dict[str, float]:
             "gt2": float((per_pixel > 2).mean())}
 
 
+#: softpipe's texture tile cache (src/gallium/drivers/softpipe/sp_tex_tile_cache.[ch]): tiles of
+#: 32x32 texels in a direct-mapped cache of 16 entries at ``(tile_x + 9 tile_y + ...) % 16``.
+SP_TILE, SP_ENTRIES = 32, 16
+
+
+def softpipe_tile_misreads(size: int, n: int = 256) -> NDArray[np.bool_]:
+    """Pixels where softpipe's bilinear REPEAT path on an n x n 2D map (the chapter's t0 = uv maps)
+    reads a texel of the wrong tile: ``img_filter_2d_linear_repeat_POT`` takes pointers to its four
+    taps (x0,y0), (x1,y0), (x0,y1), (x1,y1) from the tile cache one after another, and a later tap
+    whose tile maps to the same cache entry as an earlier tap's (different) tile replaces that tile,
+    so the earlier pointer then reads the new tile. With 16 entries and the 8x8 tiles of a 256 map
+    this happens only at tile corners where one axis wraps (x0 = 255 or y0 = 255 but not both):
+    entries (a+1) + 9*7 and a + 9*0 coincide. Image layout (row 0 on top), as ps14's images."""
+    y_img, x = np.mgrid[0:size, 0:size].astype(np.float64)
+    u = (x + 0.5) / size
+    v = 1.0 - (size - 1 - y_img + 0.5) / size  # t0.v = 1 - Y, Y up from GL's bottom row
+    x0 = np.floor(u * n - 0.5).astype(np.int64) % n
+    y0 = np.floor(v * n - 0.5).astype(np.int64) % n
+    x1, y1 = (x0 + 1) % n, (y0 + 1) % n
+    taps = [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
+    tiles = [(tx // SP_TILE, ty // SP_TILE) for tx, ty in taps]
+    bad = np.zeros(x0.shape, dtype=bool)
+    for k, (ak, bk) in enumerate(tiles):
+        for aj, bj in tiles[k + 1:]:
+            other = (aj != ak) | (bj != bk)
+            bad |= other & ((aj + 9 * bj) % SP_ENTRIES == (ak + 9 * bk) % SP_ENTRIES)
+    return bad
+
+
 def ratio(t: float, ref: float | None) -> str:
     """Row time over a peer's time, or "-" without that peer."""
     return f"{t / ref:.2f}x" if ref else "-"
@@ -448,6 +477,17 @@ def main() -> int:
           "chapter's _bx2 normal, reflection formula and dependent cube read magnify the filter's rounding. "
           "The shader arithmetic is float32 in all of them. "
           f"Verdict: {', '.join(verdicts) or 'no peer ran'}.")
+    soft = next((img for r, _, img in rows if r == "softpipe" and img is not None), None)
+    if soft is not None:
+        # softpipe's outliers: texels its tile cache misreads (softpipe_tile_misreads), predicted.
+        d = np.abs(soft.astype(np.int16) - references["float32"].astype(np.int16)).max(axis=-1)
+        mask = softpipe_tile_misreads(size)
+        print(f"\nsoftpipe's texture tile cache misreads a tap at {int(mask.sum())} predicted pixels "
+              f"(softpipe_tile_misreads: 2x2 taps over four 32x32 tiles where one axis wraps, two of the "
+              f"tiles on one entry of its 16-entry direct-mapped cache); {int((d[mask] > 0).sum())} of them "
+              f"differ from ps14 float32 (max {int(d[mask].max()) if mask.any() else 0} steps), and "
+              f"{int((d[~mask] > 2).sum())} pixels elsewhere differ by more than 2 steps (max elsewhere "
+              f"{int(d[~mask].max())}).")
     return 0
 
 
