@@ -376,6 +376,21 @@ def test_fused_kernel_without_blocks_is_the_blocked_one(profile: str) -> None:
         assert np.asarray(a).tobytes() == np.asarray(b).tobytes()
 
 
+def test_fused_kernel_compiles_once_for_copied_and_viewed_inputs() -> None:
+    # Contiguous inputs reach the kernel as read-only views, strided ones as (writable) copies;
+    # both must use the one machine code (numba compiles per argument type, 10+ s per kernel).
+    rng = np.random.default_rng(12)
+    tex = {1: random_texture(rng, "A8R8G8B8", "2d", 4), 2: random_texture(rng, "L8", "cube", 4),
+           0: random_texture(rng, "A8L8", "2d", 2)}
+    big = {f"t{i}": rng.uniform(-2, 2, (4, 12, 4)) for i in range(4)} | {"v0": rng.uniform(0, 1, (4, 12, 4))}
+    strided = {k: v[:, ::2] for k, v in big.items()}
+    dense = {k: np.ascontiguousarray(v) for k, v in strided.items()}
+    fast = [ps14.run(CHAPTER_SMALL, x, textures=tex, engine="compiled") for x in (strided, dense)]
+    assert fast[0].same_bits(fast[1])
+    job = machine.prepare(CHAPTER_SMALL, dense, None, tex, None, "r200")
+    assert len(compiled.load_kernel(job.model, compiled.fused_source(job)).signatures) == 1
+
+
 def test_vector_width_hint_changes_code_not_bits(monkeypatch: pytest.MonkeyPatch) -> None:
     # PS14_VECTOR_WIDTH picks the kernel's "prefer-vector-width" (LLVM reads it per function): a
     # different source and machine code, the same bits; an unknown width is a clear error.

@@ -966,7 +966,13 @@ def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
         if isinstance(a, Affine):
             args.append(a.coefficients)
         else:
-            args.append(np.ascontiguousarray(a if a.shape == (h, w, 4) else np.reshape(a, (h, w, 4))))
+            arr = np.ascontiguousarray(a if a.shape == (h, w, 4) else np.reshape(a, (h, w, 4)))
+            # Always read-only (a view, no copy): numba compiles one machine code per argument type,
+            # and inputs arrive read-only (prepare's broadcast views) or writable (copies).
+            if arr.flags.writeable:
+                arr = arr.view()
+                arr.flags.writeable = False
+            args.append(arr)
     bump = np.zeros((6, 4), dtype=dtype)
     for s, m in job.bump.items():
         bump[s] = np.asarray(m, dtype=dtype)
