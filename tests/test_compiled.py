@@ -358,7 +358,9 @@ def test_fused_texkill_texdepth_selectors_and_flat_batches(profile: str) -> None
     assert _chapter_run(tex, profile, "compiled").same_bits(_chapter_run(tex, profile, "reference"))
 
 
-@pytest.mark.parametrize("profile", FUSED_PROFILES)
+# Two chapter-sized compiles per model: r200 (the integer lanes) by default, the float models too
+# under PS14_HYPOTHESIS=thorough.
+@pytest.mark.parametrize("profile", FUSED_PROFILES if THOROUGH else ("r200",))
 def test_fused_kernel_without_blocks_is_the_blocked_one(profile: str) -> None:
     # fused_source(block=None): one pass of the whole body per pixel (what a body whose crossing
     # values have no known dtype falls back to) gives the same bits as the blocked loops.
@@ -376,18 +378,26 @@ def test_fused_kernel_without_blocks_is_the_blocked_one(profile: str) -> None:
         assert np.asarray(a).tobytes() == np.asarray(b).tobytes()
 
 
+#: A small fused job (one 2-D bilinear stage, a constant, two temporaries): cheap to compile.
+SMALL_FUSED = "ps.1.4\ntexld r1, t0\nmad r0, r1, c0, r1\n"
+
+
+def _small_fused(rng: np.random.Generator, shape: tuple[int, ...]) -> tuple[dict[str, Any], dict[int, Any]]:
+    # One sampler state for every caller (the kernel's source depends on it, not on the texels).
+    return {"t0": rng.uniform(-2, 2, shape + (4,))}, {1: random_texture(np.random.default_rng(1), "A8R8G8B8", "2d", 4)}
+
+
 def test_fused_kernel_compiles_once_for_copied_and_viewed_inputs() -> None:
     # Contiguous inputs reach the kernel as read-only views, strided ones as (writable) copies;
-    # both must use the one machine code (numba compiles per argument type, 10+ s per kernel).
-    rng = np.random.default_rng(12)
-    tex = {1: random_texture(rng, "A8R8G8B8", "2d", 4), 2: random_texture(rng, "L8", "cube", 4),
-           0: random_texture(rng, "A8L8", "2d", 2)}
-    big = {f"t{i}": rng.uniform(-2, 2, (4, 12, 4)) for i in range(4)} | {"v0": rng.uniform(0, 1, (4, 12, 4))}
-    strided = {k: v[:, ::2] for k, v in big.items()}
+    # both must use the one machine code (numba compiles per argument type, seconds per kernel).
+    inputs, tex = _small_fused(np.random.default_rng(12), (4, 12))
+    strided = {k: v[:, ::2] for k, v in inputs.items()}
     dense = {k: np.ascontiguousarray(v) for k, v in strided.items()}
-    fast = [ps14.run(CHAPTER_SMALL, x, textures=tex, engine="compiled") for x in (strided, dense)]
+    c0 = {"c0": (0.5, 0.25, 1, 1)}
+    fast = [ps14.run(SMALL_FUSED, x, c0, textures=tex, engine="compiled") for x in (strided, dense)]
     assert fast[0].same_bits(fast[1])
-    job = machine.prepare(CHAPTER_SMALL, dense, None, tex, None, "r200")
+    job = machine.prepare(SMALL_FUSED, dense, None, tex, None, "r200")
+    assert compiled.fusable(job)
     assert len(compiled.load_kernel(job.model, compiled.fused_source(job)).signatures) == 1
 
 
@@ -397,22 +407,17 @@ def test_vector_width_hint_changes_code_not_bits(monkeypatch: pytest.MonkeyPatch
     from ps14.diagnostics import PS14Error
     from ps14.engines import kernel_hints
 
-    rng = np.random.default_rng(9)
-    tex = {1: random_texture(rng, "A8R8G8B8", "2d", 4), 2: random_texture(rng, "L8", "cube", 4),
-           0: random_texture(rng, "A8L8", "2d", 2)}
-    shape = (2, compiled.BLOCK + 5)
+    inputs, tex = _small_fused(np.random.default_rng(9), (2, compiled.BLOCK + 5))
+    consts = {"c0": (0.5, -0.25, 1, 0.75)}
     runs, sources = {}, {}
     for width in kernel_hints.WIDTHS:
         monkeypatch.setenv("PS14_VECTOR_WIDTH", str(width))
-        rng5 = np.random.default_rng(5)
-        inputs = {f"t{i}": rng5.uniform(-2, 2, shape + (4,)) for i in range(4)}
-        inputs["v0"] = rng5.uniform(-0.2, 1.2, shape + (4,))
-        sources[width] = compiled.fused_source(machine.prepare(CHAPTER_SMALL, inputs, None, tex, None, "r200"))
+        sources[width] = compiled.fused_source(machine.prepare(SMALL_FUSED, inputs, consts, tex, None, "r200"))
         assert f"prefer_{width} as VECTOR_WIDTH" in sources[width] and "VECTOR_WIDTH()" in sources[width]
-        runs[width] = _chapter_run(tex, "r200", "compiled", shape)
+        runs[width] = ps14.run(SMALL_FUSED, inputs, consts, textures=tex, engine="compiled")
     assert sources[256] != sources[512]
     assert runs[256].same_bits(runs[512])
-    assert runs[512].same_bits(_chapter_run(tex, "r200", "numpy", shape))
+    assert runs[512].same_bits(ps14.run(SMALL_FUSED, inputs, consts, textures=tex, engine="numpy"))
     monkeypatch.setenv("PS14_VECTOR_WIDTH", "384")
     with pytest.raises(PS14Error, match="PS14_VECTOR_WIDTH='384'"):
         kernel_hints.vector_width()
