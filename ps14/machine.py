@@ -248,7 +248,8 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     textures: ``{stage: texture}`` or ``{stage: (texture, sampler_state)}`` for the stages sampled.
     bump: ``{stage: (M00, M01, M10, M11)}`` bump-environment matrices for bem.
     profile: number model name (``r200``, ``swiftshader``, ``float32``, ``ideal``) or a model.
-    engine: ``auto`` (default: ``compiled`` for large jobs when numba is installed, else ``numpy``),
+    engine: ``auto`` (default: ``compiled`` for large jobs the fused kernel runs when numba is
+        installed, else ``numpy``; :func:`choose_engine`),
         ``numpy`` (vectorised), ``compiled`` (numba kernels, multi-threaded; falls back to numpy with
         a warning when numba is missing) or ``reference`` (per pixel, slow, the oracle). Every engine
         gives the same bits; ``Result.engine`` names the one that ran.
@@ -285,21 +286,27 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
 
 
 def choose_engine(engine: str, job: Job | None = None) -> str:
-    """The engine that runs: ``auto`` -> ``compiled`` when numba imports and the job's kernels are
-    compiled in this process, or are in the disk cache and the job has :data:`AUTO_COMPILE_PIXELS`,
-    or the job is big enough to repay a compile (:data:`AUTO_COLD_COMPILE_PIXELS`); else ``numpy``.
+    """The engine that runs: ``auto`` -> ``compiled`` when numba imports, the job runs as one fused
+    kernel (:func:`ps14.engines.compiled.fusable`) and its kernel is compiled in this process, or is
+    in the disk cache and the job has :data:`AUTO_COMPILE_PIXELS`, or the job is big enough to repay
+    a compile (:data:`AUTO_COLD_COMPILE_PIXELS`); else ``numpy``. A job the fused kernel cannot run
+    (SwiftShader's model, mip chains that need a LOD, volumes, float formats under r200) goes to
+    ``numpy``: the compiled engine's per-segment path is slower there (chapter at 512x512: SwiftShader
+    170 ms against numpy 110 ms; r200 with trilinear mip chains 297 ms against 237 ms).
     ``compiled`` without numba -> ``numpy`` (warned once per process)."""
     if engine not in ENGINES:
         raise PS14Error(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
     if engine in ("numpy", "reference"):
         return engine
-    from ps14.engines.compiled import available, is_compiled
+    from ps14.engines.compiled import available, fusable, is_compiled
 
     if not available():
         _warn_no_numba()
         return "numpy"
     if engine == "compiled" or job is None:
         return "compiled"
+    if not fusable(job):
+        return "numpy"
     pixels = int(np.prod(job.shape))
     if pixels >= AUTO_COLD_COMPILE_PIXELS or is_compiled(job):
         return "compiled"

@@ -140,6 +140,10 @@ def test_engine_names_and_auto_choice(monkeypatch: pytest.MonkeyPatch, tmp_path:
     monkeypatch.setattr(compiled, "_KERNELS", {})
     monkeypatch.setattr(machine, "AUTO_COLD_COMPILE_PIXELS", 256 * 256)
     assert ps14.run(text, frame, engine="auto").engine == "compiled"  # big enough to compile for
+    # A job the fused kernel cannot run (SwiftShader's model) goes to numpy, whose tiles beat the
+    # per-segment path, even with its kernels compiled.
+    assert ps14.run(text, frame, profile="swiftshader", engine="compiled").engine == "compiled"
+    assert ps14.run(text, frame, profile="swiftshader", engine="auto").engine == "numpy"
 
 
 def test_without_numba_the_numpy_engine_runs_and_says_so_once(monkeypatch: pytest.MonkeyPatch) -> None:
