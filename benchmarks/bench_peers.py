@@ -301,8 +301,12 @@ def gl_peer(driver: str, args: argparse.Namespace) -> dict[str, Any]:
 
 
 def timed(fn: Callable[[], Any], repeat: int) -> tuple[float, Any]:
+    """Best time of ``repeat`` calls and the last result. The previous frame's result is dropped
+    before each call, as a render loop hands its frame on: ps14 then reuses that frame's output
+    arrays (fresh memory costs page faults, like GL reusing its framebuffer)."""
     best, result = float("inf"), None
     for _ in range(repeat):
+        result = None
         t = time.perf_counter()
         result = fn()
         best = min(best, time.perf_counter() - t)
@@ -370,7 +374,7 @@ def main() -> int:
     ap.add_argument("--size", type=int, default=1024, help="framebuffer side in pixels (default 1024)")
     ap.add_argument("--frames", type=int, default=20, help="timed GL frames, best taken (default 20)")
     ap.add_argument("--warmup", type=int, default=3, help="untimed GL frames first (default 3)")
-    ap.add_argument("--repeat", type=int, default=3, help="timed ps14 runs per row, best taken (default 3)")
+    ap.add_argument("--repeat", type=int, default=5, help="timed ps14 runs per row, best taken (default 5)")
     ap.add_argument("--drivers", default="llvmpipe,softpipe", help="Mesa gallium drivers, comma-separated")
     ap.add_argument("--timeout", type=float, default=900, help="seconds allowed per GL child")
     ap.add_argument("--listing", type=Path, default=LISTING_PATH,
