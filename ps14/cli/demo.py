@@ -36,8 +36,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--profile", default="r200", choices=list(MODELS),
                    help="number model of the main frames (default r200); ideal is always rendered too")
     p.add_argument("--engine", default="auto", choices=("auto", "numpy", "compiled", "reference"),
-                   help="auto (default: compiled when its kernels are ready or the frame repays compiling "
-                        "them, else numpy), numpy (vectorised), compiled (numba) or reference (per pixel, slow)")
+                   help="auto (default: compiled when the job runs as one fused kernel and that kernel is "
+                        "ready or the frame repays compiling it, else numpy), numpy (vectorised), compiled "
+                        "(numba) or reference (per pixel, slow)")
     p.add_argument("--probe", metavar="FILE",
                    help="light both cube maps from a probe (lat-long, angular, cross, DDS, EXR, HDR) "
                         "instead of the four lights")

@@ -40,8 +40,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--size", metavar="WxH", help="frame size of the scene (default 256x256)")
     p.add_argument("--profile", default="r200", choices=list(MODELS), help="number model (default r200)")
     p.add_argument("--engine", default="auto", choices=("auto", "numpy", "compiled", "reference"),
-                   help="auto (default: compiled when its kernels are ready or the frame repays compiling "
-                        "them, else numpy), numpy (vectorised), compiled (numba) or reference (per pixel, slow)")
+                   help="auto (default: compiled when the job runs as one fused kernel and that kernel is "
+                        "ready or the frame repays compiling it, else numpy), numpy (vectorised), compiled "
+                        "(numba) or reference (per pixel, slow)")
     add_binding_options(p)
     p.add_argument("-o", "--out", metavar="FILE",
                    help="8-bit RGBA image (.png, .tga, .bmp; default out/run/PROGRAM.png); the scene's "
