@@ -527,6 +527,10 @@ class _Pipeline:
         return idxs, borders, fracs
 
 
+#: One dtype per whole (4-channel) texel row of 4, 8 or 16 bytes: ``take`` then moves rows, not elements.
+_ROW_VIEWS: dict[int, Any] = {4: np.uint32, 8: np.uint64, 16: np.complex128}
+
+
 def gather(table: NDArray[Any], idx: NDArray[I64]) -> NDArray[Any]:
     """Rows ``table[idx]`` of a contiguous (texels, 4) table, fast for 4-, 8- and 16-byte rows.
 
@@ -534,8 +538,7 @@ def gather(table: NDArray[Any], idx: NDArray[I64]) -> NDArray[Any]:
     uint64 or complex128 lets ``take`` move whole rows (10x faster for RGBA8); other rows (32-byte
     float64 / int64 RGBA) are moved by ``take`` along axis 0.
     """
-    row = table.dtype.itemsize * 4
-    view = {4: np.uint32, 8: np.uint64, 16: np.complex128}.get(row)
+    view = _ROW_VIEWS.get(table.dtype.itemsize * 4)
     if view is None:
         return table.take(idx, axis=0)  # whole-row copies (fancy indexing goes element by element)
     rows: NDArray[Any] = table.view(view).reshape(-1)
@@ -570,13 +573,7 @@ def _lerp_stack(texels: NDArray[Any], idxs: list[NDArray[I64]], borders: list[ND
     g = np.empty((ntap, p, 4), dtype=texels.dtype)
     for t, (idx, bmask) in enumerate(zip(idxs, borders, strict=True)):
         slot = g[_bitrev(t, d)]
-        row = texels.itemsize * 4
-        view = {4: np.uint32, 8: np.uint64, 16: np.complex128}.get(row)
-        # mode="clip" (a no-op: every index is in range) lets take write to ``out`` unbuffered.
-        if view is None:
-            np.take(texels, idx, axis=0, out=slot, mode="clip")
-        else:
-            np.take(texels.view(view).reshape(-1), idx, out=slot.view(view).reshape(-1), mode="clip")
+        _take_rows(texels, idx, slot)
         if bmask is not None:
             np.copyto(slot, border, where=bmask[:, None])
     if g.dtype != dtype:
@@ -586,7 +583,7 @@ def _lerp_stack(texels: NDArray[Any], idxs: list[NDArray[I64]], borders: list[ND
 
 def _take_rows(table: NDArray[Any], idx: NDArray[I64], out: NDArray[Any]) -> None:
     """``out[:] = table[idx]`` for a contiguous (M, 4) table, moving whole rows (see :func:`gather`)."""
-    view = {4: np.uint32, 8: np.uint64, 16: np.complex128}.get(table.itemsize * 4)
+    view = _ROW_VIEWS.get(table.itemsize * 4)
     # mode="clip" (a no-op: every index is in range) lets take write to ``out`` unbuffered.
     if view is None:
         np.take(table, idx, axis=0, out=out, mode="clip")
@@ -1350,6 +1347,17 @@ def _lin_slots(x: NDArray[F64], n: int, mode: str, sub_bits: int) -> tuple[NDArr
     return t, f
 
 
+def _block_numbers(su: NDArray[I64], sv: NDArray[I64], ku: int, faces: NDArray[I64] | None,
+                   face_stride: int) -> NDArray[I64]:
+    """The fast paths' table row per pixel: ``sv ku + su (+ face face_stride)``, built in ``sv``."""
+    b = sv
+    b *= ku
+    b += su
+    if faces is not None:
+        b += faces * face_stride
+    return b
+
+
 def _block_taps(lvl: NDArray[Any], iv: NDArray[I64], bv: NDArray[np.bool_] | None, iu: NDArray[I64],
                 bu: NDArray[np.bool_] | None, border: NDArray[Any]) -> NDArray[Any]:
     """(faces, kv, ku, 4): texel (iv[j], iu[i]) of every face of ``lvl`` (faces, n_v, n_u, 4),
@@ -1497,11 +1505,7 @@ class _FixedFast:
         if not self.linear:
             return self._point(uvw, faces, out)
         (su, fu), (sv, fv) = (_lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
-        b = sv
-        b *= self.ku
-        b += su
-        if faces is not None:
-            b += faces * self.face_stride
+        b = _block_numbers(su, sv, self.ku, faces, self.face_stride)
         p = b.shape[0]
         words: list[NDArray[I64]] = []
         for table in (self.even, self.odd):
@@ -1633,11 +1637,7 @@ class _FloatFast:
             _take_rows(self.point_tab, idx, res)
             return res
         (su, fu), (sv, fv) = (_float_slots(uvw[a], self.n[a], self.modes[a]) for a in range(2))
-        b = sv
-        b *= self.ku
-        b += su
-        if faces is not None:
-            b += faces * self.face_stride
+        b = _block_numbers(su, sv, self.ku, faces, self.face_stride)
         g = np.empty((4, b.shape[0], 4), dtype=self.dtype)
         for slot, tab in enumerate(self.tabs):
             _take_rows(tab, b, g[slot])
