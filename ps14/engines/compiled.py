@@ -82,6 +82,7 @@ import numpy as np
 from ps14 import isa
 from ps14.analysis import slot_instructions
 from ps14.engines.common import (
+    COORD_LIMIT,
     Affine,
     EngineOutput,
     MachineState,
@@ -107,7 +108,7 @@ except ImportError:  # pragma: no cover - exercised where numba is absent
 #: much larger than the numpy engine's cache-sized ones (the tile never changes a result).
 MIN_TILE = 1 << 16
 #: Bumped when generated modules change meaning, so stale disk-cache entries are never loaded.
-KERNEL_FORMAT = 7
+KERNEL_FORMAT = 8
 
 
 def _sources_digest() -> str:
@@ -224,12 +225,15 @@ class Load(Expr):
 
     __slots__ = ("_em", "_src", "_name", "_hoist")
 
-    def __init__(self, em: Emitter, name: str, src: str, dtype: str | None = None, hoist: bool = False):
+    def __init__(self, em: Emitter, name: str, src: str, dtype: str | None = None, hoist: bool = False,
+                 bounds: tuple[int, int] | None = None):
         super().__init__("")
         self._em, self._src = em, src
         self._name, self._hoist = name, hoist
         if dtype is not None:
             em.types[name] = dtype
+        if bounds is not None:
+            em.ranges[name] = bounds
 
     def __getattribute__(self, attr: str) -> Any:
         if attr == "code":
@@ -261,6 +265,11 @@ class Emitter:
         #: with the bound proved where it is recorded: read back from the fused kernel's scratch
         #: through that type, so LLVM knows the range again (_emit_blocked).
         self.narrow: dict[str, str] = {}
+        #: 32-bit lanes (:mod:`ps14.engines.kernel_narrow`): integer calls go to their narrow
+        #: twins where :attr:`ranges` proves them exact, and crossing values live in 32-bit slots.
+        self.lanes32 = False
+        #: Proved bounds (lo, hi) of integer locals (what decides narrow twins in lanes32 mode).
+        self.ranges: dict[str, tuple[int, int]] = {}
         self._n = 0
 
     def fresh(self, prefix: str = "v") -> str:
@@ -302,13 +311,60 @@ class Emitter:
             return self.types.get(x.code)
         return self.model.dtype.name
 
+    def bounds(self, x: Any) -> tuple[int, int] | None:
+        """The proved bounds of an integer operand (a literal's own value), None if unknown."""
+        if isinstance(x, Expr):
+            return self.ranges.get(x.code)
+        if isinstance(x, (bool, np.bool_)) or not float(x).is_integer():
+            return None
+        return int(x), int(x)
+
     def call(self, fn: Callable[..., Any], args: Sequence[Any], extra: Sequence[Any]) -> Expr:
+        if self.lanes32:
+            return self._call32(fn, args, extra)
         name = self.fresh()
         text = ", ".join([self.value(a) for a in args] + [self.literal(e) for e in extra])
         self.lines.append(f"{name} = {self.function(fn)}({text})")
         dtype = _result_type(fn, [self.value_type(a) for a in args], extra)
         if dtype is not None:
             self.types[name] = dtype
+        return Expr(name)
+
+
+    def _call32(self, fn: Callable[..., Any], args: Sequence[Any], extra: Sequence[Any]) -> Expr:
+        """:meth:`call` with 32-bit lanes: the narrow twin when every value the call makes is proved
+        to fit int32 (``kernel_narrow.interval``), else the primitive itself on the sign-extended
+        operands (exact in int64 as ever), its result narrowed again when its bounds allow."""
+        from ps14.engines import kernel_narrow as kn
+
+        name = self.fresh()
+        text = ", ".join([self.value(a) for a in args] + [self.literal(e) for e in extra])
+        ivs = [self.bounds(a) for a in args]
+        known = all(iv is not None for iv in ivs)
+        got = kn.interval(fn, ivs, tuple(extra)) if known else None  # type: ignore[arg-type]
+        twin = kn.TWINS.get(fn)
+        if got is not None and twin is not None and got[1] and all(kn.fits(iv) for iv in ivs) and kn.fits(got[0]):
+            self.lines.append(f"{name} = {self.function(twin)}({text})")
+            self.types[name], self.ranges[name] = "int32", got[0]
+            return Expr(name)
+        if fn is model_base.select and len(args) == 3 and ivs[1] is not None and ivs[2] is not None:
+            lo, hi = min(ivs[1][0], ivs[2][0]), max(ivs[1][1], ivs[2][1])
+            wide = any(self.value_type(a) not in ("int32", None) for a in args[1:])
+            self.lines.append(f"{name} = {'np.int32(' if not wide else '('}{self.function(fn)}({text}))")
+            self.types[name], self.ranges[name] = ("int64" if wide else "int32"), (lo, hi)
+            return Expr(name)
+        types = [("int64" if t == "int32" else t) for t in (self.value_type(a) for a in args)]
+        dtype = _result_type(fn, types, extra)
+        bound = got[0] if got is not None else None
+        if dtype is not None and np.issubdtype(np.dtype(dtype), np.integer) and bound is not None and kn.fits(bound):
+            self.lines.append(f"{name} = np.int32({self.function(fn)}({text}))")
+            self.types[name], self.ranges[name] = "int32", bound
+            return Expr(name)
+        self.lines.append(f"{name} = {self.function(fn)}({text})")
+        if dtype is not None:
+            self.types[name] = dtype
+        if bound is not None:
+            self.ranges[name] = bound
         return Expr(name)
 
 
@@ -474,23 +530,34 @@ class _FusedTracer:
     :mod:`ps14.engines.kernel_sampling` (the arithmetic goes through :class:`Tracer`)."""
 
     def __init__(self, job: Job, em: Emitter):
+        from ps14.engines import kernel_narrow as kn
         from ps14.engines import kernel_sampling as ks
 
-        self.job, self.em, self.ks = job, em, ks
+        self.job, self.em, self.ks, self.kn = job, em, ks, kn
         self.model: Any = job.model
         self.fixed = self.model.kind == "fixed"
         self.dt = self.model.dtype.name
+        #: 32-bit lanes (``em.lanes32``): t# and coordinates float32, integers int32; a step the
+        #: narrow kernel does not cover raises :class:`_Wide` (the caller makes the wide kernel).
+        self.lanes32 = em.lanes32
+        m = self.model
+        #: Bounds of a register component and of a texel result (lanes32).
+        self.reg_bounds = (int(getattr(m, "qmin", 0)), int(getattr(m, "qmax", 0)))
+        self.texel_bounds = (-int(getattr(m, "one", 0)), int(getattr(m, "one", 0)))
         self.hoisted: set[int] = set()
         #: The pixel's texkill and texdepth results so far (source text: a local or a constant).
         self.kill, self.dep = "False", "1.0"
 
-    def call(self, fn: Callable[..., Any], args: Sequence[Expr], extra: Sequence[Any] = (),
-             dtype: str = "float64") -> Expr:
-        """``fn(args, extra)`` as a new local of ``dtype`` (args are expressions, extra constants)."""
+    def call(self, fn: Callable[..., Any], args: Sequence[Any], extra: Sequence[Any] = (),
+             dtype: str = "float64", bounds: tuple[int, int] | None = None) -> Expr:
+        """``fn(args, extra)`` as a new local of ``dtype`` (args are expressions or numbers, extra
+        constants); ``bounds``: its proved integer bounds."""
         name = self.em.fresh()
-        text = ", ".join([a.code for a in args] + [self.em.literal(e) for e in extra])
+        text = ", ".join([self.em.value(a) for a in args] + [self.em.literal(e) for e in extra])
         self.em.lines.append(f"{name} = {self.em.function(fn)}({text})")
         self.em.types[name] = dtype
+        if bounds is not None:
+            self.em.ranges[name] = bounds
         return Expr(name)
 
     def cast(self, x: Expr, dtype: str) -> Expr:
@@ -517,6 +584,8 @@ class _FusedTracer:
             value = f"{em.function(affine_at)}(A{i}_{c}_0, A{i}_{c}_1, A{i}_{c}_2, xf, yf)"
         else:
             value = f"{self.flat(f'T{i}')}[q4 + np.uint64({c})]"
+        if self.lanes32:
+            return Load(em, f"t{i}_{c}", f"{em.function(self.kn.input32)}({value})", "float32")
         return Load(em, f"t{i}_{c}", f"{em.function(self.ks.input_t)}({value})", "float64")
 
     def v_input(self, j: int, c: int) -> Load:
@@ -528,10 +597,12 @@ class _FusedTracer:
         if self.fixed:
             bits = 0 if m.color_bits is None else int(m.color_bits)
             mode = 0 if m.texel_expand == "round" else 1
-            if m.frac_bits <= 30:  # a colour is in [0, one]
+            call = f"{em.function(ks.fx_color)}({raw}, {bits}, {m.one}, {mode}, {m.frac_bits})"
+            if self.lanes32:  # a colour is in [0, one]
+                return Load(em, f"u{j}_{c}", f"np.int32({call})", "int32", bounds=(0, int(m.one)))
+            if m.frac_bits <= 30:
                 em.narrow[f"u{j}_{c}"] = "int32"
-            return Load(em, f"u{j}_{c}", f"{em.function(ks.fx_color)}({raw}, {bits}, {m.one}, {mode}, {m.frac_bits})",
-                        "int64")
+            return Load(em, f"u{j}_{c}", call, "int64")
         f = m.dtype.type
         src = (f"{em.function(ks.clip_twin)}(np.{self.dt}({em.function(ks.nan_zero)}({raw})), "
                f"{em.literal(f(0))}, {em.literal(f(1))})")
@@ -548,19 +619,36 @@ class _FusedTracer:
         for c in dict.fromkeys(need):
             if src.reg.file == "t":
                 xs[c] = raw[c]
+            elif self.lanes32:
+                xs[c] = self._coord32(raw[c])
             elif self.fixed:
                 xs[c] = self.call(ks.fx_coord, [raw[c]], [int(m.dependent_scale)])
             else:
                 xs[c] = self.cast(raw[c], "float64")
         xyz = [xs[0], xs[1], xs[third]]
+        if self.lanes32:
+            if src.modifier in ("dz", "dw"):
+                raise _Wide("a projective divide (_dz, _dw) is float64 by the model")
+            return [self.call(self.kn.coord_limit32, [e], (), "float32") for e in xyz]
         if src.modifier in ("dz", "dw"):
             d = xs[2] if src.modifier == "dz" else xs[3]
             xyz = [self.call(ks.divide, [xyz[0], d]), self.call(ks.divide, [xyz[1], d]), Expr(self.em.literal(1.0))]
         return [self.call(ks.coord_limit, [e]) for e in xyz]
 
+    def _coord32(self, q: Any) -> Expr:
+        """``fx_coord32`` of a register component, after checking its bounds allow it."""
+        m, kn = self.model, self.kn
+        iv = self.em.bounds(q)
+        scale = int(m.dependent_scale)
+        if iv is None or max(-iv[0], iv[1]) >= kn.F32_EXACT or max(-iv[0], iv[1]) > COORD_LIMIT * scale:
+            raise _Wide("a dependent coordinate beyond the float32-exact range")
+        return self.call(kn.fx_coord32, [q], [scale], "float32")
+
     def texcoord(self, e: Expr) -> Expr:
         """``model.texcoord`` of one coordinate."""
         m, ks = self.model, self.ks
+        if self.lanes32:
+            return self.call(self.kn.fx_texcoord32, [e], [m.one, m.qmin, m.qmax], "int32", (m.qmin, m.qmax))
         if self.fixed:
             wrap = m.texcrd_clamp == "wrap"
             q = self.call(ks.fx_texcoord, [e], [m.one, m.qmin, m.qmax, wrap, 1 << (m.frac_bits + 4)], "int64")
@@ -584,6 +672,8 @@ class _FusedTracer:
         reference counting per pixel and nothing left for numba's inliner."""
         spec = stage_spec_of(self.job, stage)
         border = [f"XB{stage}_{c}" for c in range(4)]
+        if self.lanes32:
+            raise _Wide("sample32 samples with 32-bit lanes")
         if stage not in self.hoisted:
             self.hoisted.add(stage)
             cast = "np.int64" if spec.fixed else ""
@@ -596,6 +686,38 @@ class _FusedTracer:
         self.em.narrow.update(se.narrow)
         return [Expr(x) for x in out]
 
+    def sample32(self, stage: int, state: MachineState, src: Any) -> list[Expr]:
+        """A texld with 32-bit lanes (:class:`kernel_narrow.NarrowSampleEmitter`): a 2-D stage at
+        float32 coordinates, a cube at its int32 register coordinates."""
+        kn = self.kn
+        spec = stage_spec_of(self.job, stage)
+        if not kn.stage_supported(spec):
+            raise _Wide(f"stage {stage} is outside the 32-bit sampler")
+        se = kn.NarrowSampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", self.em.function(kn.floor_div32))
+        if spec.kind == "cube":
+            if src.reg.file != "r" or src.modifier in ("dz", "dw"):
+                raise _Wide("a cube read at float coordinates")
+            raw = state.r[src.reg.index]
+            third = 3 if src.swizzle == isa.SEL_XYW else 2
+            qs = [raw[0], raw[1], raw[third]]
+            pf = spec.n0 << max(spec.sub_bits - 1, 0) if spec.linear else spec.n0 >> 1
+            for q in qs:
+                iv = self.em.bounds(q)
+                big = None if iv is None else max(-iv[0], iv[1])
+                if big is None or big * pf + big >= 2 ** 31 or big >= kn.F32_EXACT \
+                        or big > COORD_LIMIT * int(self.model.dependent_scale):
+                    raise _Wide("cube coordinates beyond the 32-bit face division")
+            out = se.sample_cube_ints(*[self.em.value(q) for q in qs])
+        else:
+            u, v = self.coords(state, src)[:2]
+            out = se.sample_float(u.code, v.code)
+        self.em.lines += se.lines
+        self.em.types.update(se.types)
+        self.em.gathers |= se.gathers
+        for x in out:
+            self.em.ranges[x] = self.texel_bounds
+        return [Expr(x) for x in out]
+
     def texkill(self, negs: str) -> None:
         name = self.em.fresh("kill")
         self.em.lines.append(f"{name} = {negs}" if self.kill == "False" else f"{name} = {self.kill} | {negs}")
@@ -603,6 +725,8 @@ class _FusedTracer:
         self.kill = name
 
     def texdepth(self, a: Expr, b: Expr) -> None:
+        if self.lanes32:
+            raise _Wide("texdepth divides in float64")
         self.dep = self.call(self.ks.depth, [a, b]).code
 
     def output(self, r0: Sequence[Any]) -> list[str]:
@@ -612,12 +736,17 @@ class _FusedTracer:
             q = em.value(r0[c])
             if self.fixed:
                 add = (m.one >> 1) if m.output_rounding == "round" else 0
-                call = f"{em.function(ks.fx_output)}({q}, {m.one}, {add}, {m.frac_bits})"
+                out_fn = self.kn.fx_output32 if self.lanes32 else ks.fx_output
+                call = f"{em.function(out_fn)}({q}, {m.one}, {add}, {m.frac_bits})"
             else:
                 call = f"{em.function(ks.fl_output)}({q})"
             lines += [f"oc_{c}, ob_{c} = {call}", f"O8F[q4 + np.uint64({c})] = ob_{c}"]
             em.types |= {f"oc_{c}": "float64", f"ob_{c}": "uint8"}
         return lines
+
+
+class _Wide(Exception):
+    """A step the 32-bit kernel does not cover (the reason): the job gets the wide kernel."""
 
 
 def fused_args(job: Job) -> list[str]:
@@ -673,7 +802,7 @@ def _parse(lines: Sequence[str], gathers: set[str]) -> list[_Line] | None:
 
 
 def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str], block: int,
-                  narrow: dict[str, str] | None = None) -> tuple[list[str], list[str]] | None:
+                  narrow: dict[str, str] | None = None, lanes32: bool = False) -> tuple[list[str], list[str]] | None:
     """The loop body of a fused kernel cut into loops over a block of pixels (``x0 .. x0 + n``)
     that LLVM can vectorize: (per-row setup lines, lines of the block loop).
 
@@ -735,17 +864,20 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
     for n, at in stage.items():
         groups[at].append(n)
     groups = [g for g in groups if g] + list(outputs.values())
-    return _emit_blocked(parsed, groups, producer, types, block, narrow or {})
+    return _emit_blocked(parsed, groups, producer, types, block, narrow or {}, lanes32)
 
 
 #: The slab a value crossing loops is kept in (all slots are 8 bytes; float32 and narrower
 #: integers and booleans widen exactly), and how it is read back as its own dtype.
 _SLAB_LOAD = {"float64": "SF[{}]", "float32": "np.float32(SF[{}])", "bool": "SC[{}] != 0", "int64": "SC[{}]"}
+#: The same with 32-bit lanes: 4-byte slots (int32 slab, float32 view); nothing wider crosses loops.
+_SLAB_LOAD_32 = {"float32": "SF[{}]", "bool": "SC[{}] != 0", "int32": "SC[{}]"}
 
 
 
 def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[str, int],
-                  types: dict[str, str], block: int, narrow: dict[str, str]) -> tuple[list[str], list[str]] | None:
+                  types: dict[str, str], block: int, narrow: dict[str, str],
+                  lanes32: bool = False) -> tuple[list[str], list[str]] | None:
     """The loops of :func:`_blocked_body`, one per group of statements (in program order within a
     loop); statements in no group are recomputed in every loop that uses them.
 
@@ -755,7 +887,12 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
     narrower integers widen exactly); a value in :attr:`Emitter.narrow` is read back through its
     narrow type (``int64(int32(slot))``, exact by its proved bound), so that LLVM knows its range
     again. (Narrow views of the slab would save the widening, but LLVM then no longer sees one
-    object and asks for run-time alias checks it does not allow.)"""
+    object and asks for run-time alias checks it does not allow.)
+
+    With ``lanes32`` the slab is int32 with a float32 view, and only 4-byte values may cross
+    (int32, float32, booleans, bytes): LLVM sizes a loop's vectors by the widest type it loads or
+    stores, so 16 pixels then share a 512-bit vector. None if a wider value would cross."""
+    slab_load = _SLAB_LOAD_32 if lanes32 else _SLAB_LOAD
     where = {n: g for g, members in enumerate(groups) for n in members}
     slots: dict[str, int] = {}
     needs: list[list[str]] = [[] for _ in groups]
@@ -770,7 +907,9 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
                 needs[g].append(d)
                 if d not in slots:
                     dt = types.get(d)
-                    if dt is None or (dt not in _SLAB_LOAD and not np.issubdtype(np.dtype(dt), np.integer)):
+                    if dt is None or (dt not in slab_load and not np.issubdtype(np.dtype(dt), np.integer)):
+                        return None
+                    if lanes32 and dt not in slab_load and np.dtype(dt).itemsize > 4:
                         return None
                     slots[d] = len(slots)
     # Slots in decreasing order of the defining loop: a loop then stores only below the slots it
@@ -778,7 +917,8 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
     # "backward" dependence, not knowing that n <= B, and not vectorize).
     order = sorted(slots, key=lambda d: (-where[producer[d]], slots[d]))
     slots = {d: k for k, d in enumerate(order)}
-    setup = [f"SC = np.empty({max(len(slots), 1) * block}, dtype=np.int64)", "SF = SC.view(np.float64)"]
+    wide, flt = ("int32", "float32") if lanes32 else ("int64", "float64")
+    setup = [f"SC = np.empty({max(len(slots), 1) * block}, dtype=np.{wide})", f"SF = SC.view(np.{flt})"]
     body = [f"n = min({block}, O8.shape[1] - xb)"]
     for g, members in enumerate(groups):
         # the recomputed statements this loop needs, in program order
@@ -797,10 +937,10 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
         for d in needs[g]:
             at = f"{slots[d] * block} + i"
             dt = types[d]
-            if d in narrow:
+            if d in narrow and not lanes32:
                 inner.append(f"{d} = np.{dt}(np.{narrow[d]}(SC[{at}]))")
             else:
-                inner.append(f"{d} = " + (_SLAB_LOAD[dt].format(at) if dt in _SLAB_LOAD else f"np.{dt}(SC[{at}])"))
+                inner.append(f"{d} = " + (slab_load[dt].format(at) if dt in slab_load else f"np.{dt}(SC[{at}])"))
         inner += [parsed[n].text for n in sorted(want | set(members))]
         for d in stored:
             inner.append(f"{'SF' if types[d].startswith('float') else 'SC'}[{slots[d] * block} + i] = {d}")
@@ -810,6 +950,15 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
 
 _SOURCES: dict[tuple[Any, ...], str] = {}
 _SOURCES_SIZE = 64
+
+
+def kernel_lanes(job: Job) -> int:
+    """32 when the job may get the 32-bit kernel (``$PS14_LANES``, a model the narrow twins cover
+    and the frame's registers, constants and bump entries in its range), else 64."""
+    from ps14.engines import kernel_narrow as kn
+    from ps14.engines.kernel_hints import lanes
+
+    return 32 if lanes() == 32 and kn.model_supported(job.model) and kn.values_fit(job) else 64
 
 
 def fused_source(job: Job, block: int | None = BLOCK) -> str:
@@ -823,11 +972,12 @@ def fused_source(job: Job, block: int | None = BLOCK) -> str:
     from ps14.engines.kernel_hints import vector_width
 
     width = vector_width()
-    key = (job.plan.steps, job.model, job.skip_dead, kinds, specs, block, width)
+    lanes = kernel_lanes(job)
+    key = (job.plan.steps, job.model, job.skip_dead, kinds, specs, block, width, lanes)
     with _LOCK:
         got = _SOURCES.get(key)
     if got is None:
-        got = generate_fused_source(job, block, width)
+        got = generate_fused_source(job, block, width, lanes)
         with _LOCK:
             _SOURCES[key] = got
             while len(_SOURCES) > _SOURCES_SIZE:
@@ -835,7 +985,19 @@ def fused_source(job: Job, block: int | None = BLOCK) -> str:
     return got
 
 
-def generate_fused_source(job: Job, block: int | None = BLOCK, width: int = 512) -> str:
+def generate_fused_source(job: Job, block: int | None = BLOCK, width: int = 512, lanes: int = 64) -> str:
+    """The Python source of the fused kernel of a job (deterministic: the cache key): with
+    ``lanes=32`` the 32-bit kernel (:mod:`ps14.engines.kernel_narrow`) where it covers the job,
+    else (and with 64) the int64/float64 one; see :func:`_generate_fused_source`."""
+    if lanes == 32:
+        try:
+            return _generate_fused_source(job, block, width, True)
+        except _Wide:
+            pass
+    return _generate_fused_source(job, block, width, False)
+
+
+def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: bool) -> str:
     """The Python source of the fused kernel of a job (deterministic: the cache key).
 
     The symbolic pixel of :func:`kernel_source` runs every step of the plan: arithmetic and the
@@ -847,17 +1009,26 @@ def generate_fused_source(job: Job, block: int | None = BLOCK, width: int = 512)
     """
     model = job.model
     em = Emitter(model)
+    em.lanes32 = lanes32
     tracer: Any = Tracer(model, em)
     ft = _FusedTracer(job, em)
     dt = model.dtype.name
+
+    def per_frame(name: str, src: str) -> Load:
+        # With 32-bit lanes a register, constant or bump entry is int32 in [qmin, qmax] (the caller
+        # checks the frame's values, kernel_narrow.values_fit).
+        if lanes32:
+            return Load(em, name, f"np.int32({src})", "int32", hoist=True, bounds=ft.reg_bounds)
+        return Load(em, name, src, dt, hoist=True)
+
     r = np.empty((6, 4), dtype=object)
     for i in range(6):
         for c in range(4):
-            r[i, c] = Load(em, f"r{i}_{c}", f"INIT[{i}, {c}]", dt, hoist=True)
+            r[i, c] = per_frame(f"r{i}_{c}", f"INIT[{i}, {c}]")
     consts = np.empty((8, 4), dtype=object)
     for i in range(8):
         for c in range(4):
-            consts[i, c] = Load(em, f"c{i}_{c}", f"C[{i}, {c}]", dt, hoist=True)
+            consts[i, c] = per_frame(f"c{i}_{c}", f"C[{i}, {c}]")
     t: list[Any] = [None] * 6
     v: list[Any] = [None] * 2
     for name in sorted(job.plan.inputs):
@@ -870,7 +1041,7 @@ def generate_fused_source(job: Job, block: int | None = BLOCK, width: int = 512)
         else:
             v[k] = arr
     bump: dict[int, tuple[Any, Any, Any, Any]] = {
-        s: tuple(Load(em, f"b{s}_{c}", f"B[{s}, {c}]", dt, hoist=True) for c in range(4))  # type: ignore[misc]
+        s: tuple(per_frame(f"b{s}_{c}", f"B[{s}, {c}]") for c in range(4))  # type: ignore[misc]
         for s in range(6)}
     state = MachineState(r=r, t=t, v=v, c=consts, killed=np.zeros((), dtype=bool), bump=bump)
     live = job.analysis if job.skip_dead else None
@@ -892,7 +1063,9 @@ def generate_fused_source(job: Job, block: int | None = BLOCK, width: int = 512)
                 write_dest(state.r[ins.dest.reg.index], ins.dest, val)
             elif step.op == "texld":
                 stage = ins.dest.reg.index
-                val = np.array(ft.sample(stage, ft.coords(state, ins.sources[0])), dtype=object)
+                got = ft.sample32(stage, state, ins.sources[0]) if lanes32 else \
+                    ft.sample(stage, ft.coords(state, ins.sources[0]))
+                val = np.array(got, dtype=object)
                 write_dest(state.r[stage], ins.dest, val)
             elif step.op == "texkill":
                 x = state.file(ins.dest.reg.file)[ins.dest.reg.index]
@@ -913,7 +1086,8 @@ def generate_fused_source(job: Job, block: int | None = BLOCK, width: int = 512)
     body = ["xf = np.float64(x)", "yf = np.float64(y)", "q = np.uint64(y) * np.uint64(O8.shape[1]) + np.uint64(x)",
             "q4 = q * np.uint64(4)"] + em.lines + stores
     em.types |= {"xf": "float64", "yf": "float64", "q": "uint64", "q4": "uint64"}
-    head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, model {model!r}",
+    head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, "
+            f"{32 if lanes32 else 64}-bit lanes, model {model!r}",
             "import math", "import numpy as np", "import numba", "from ps14.engines.compiled import shared",
             f"from ps14.engines.kernel_hints import prefer_{width} as VECTOR_WIDTH", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
@@ -923,7 +1097,9 @@ def generate_fused_source(job: Job, block: int | None = BLOCK, width: int = 512)
     loop = ["", "", "@numba.njit(parallel=True, fastmath=False, cache=True, nogil=True, error_model='numpy')",
             f"def kernel({', '.join(fused_args(job))}):"]
     loop += [f"    {line}" for line in em.prologue]
-    blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow) if block else None
+    blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow, lanes32) if block else None
+    if blocked is None and block and lanes32:
+        raise _Wide("a value wider than 32 bits crosses the kernel's loops")
     if blocked is None:
         loop += ["    for y in numba.prange(O8.shape[0]):", "        VECTOR_WIDTH()",
                  "        for x in range(O8.shape[1]):"]

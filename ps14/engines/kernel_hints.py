@@ -12,6 +12,11 @@ intrinsic below at the top of its ``prange`` body (the function numba outlines a
     (BENCHMARKS.md). CPUs without AVX-512 ignore the attribute (the widest legal vector stays 256).
     ``$PS14_VECTOR_WIDTH`` (``256`` or ``512``, default 512) selects it; the width is part of the
     generated source, so kernels of either width are cached apart.
+
+Lane width
+    ``$PS14_LANES`` (``32`` or ``64``, default 32) says whether a fixed-point job whose values the
+    32-bit twins cover gets the 32-bit kernel (:mod:`ps14.engines.kernel_narrow`) or the int64/
+    float64 one; both give the same bits (tests/test_narrow.py), so this is for comparing them.
 """
 
 from __future__ import annotations
@@ -40,6 +45,24 @@ def vector_width() -> int:
     if width not in WIDTHS:
         raise PS14Error(f"PS14_VECTOR_WIDTH={text!r}: give one of {', '.join(map(str, WIDTHS))} (bits)")
     return width
+
+
+#: Accepted values of ``$PS14_LANES`` (bits).
+LANES = (32, 64)
+
+
+def lanes() -> int:
+    """The narrowest lanes a fused kernel may use (``$PS14_LANES``, default 32)."""
+    text = os.environ.get("PS14_LANES", "").strip()
+    if not text:
+        return 32
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value not in LANES:
+        raise PS14Error(f"PS14_LANES={text!r}: give one of {', '.join(map(str, LANES))} (bits)")
+    return value
 
 
 def _attribute_intrinsic(attribute: str) -> Any:

@@ -1,0 +1,485 @@
+"""32-bit lanes for the fused kernel of a fixed-point model: narrow twins and their proofs.
+
+Why
+---
+The fused kernel (:mod:`ps14.engines.compiled`) computes a fixed-point pixel in int64 (numba widens
+integer arithmetic to 64 bits) and its coordinates in float64 (how the models define them), so a
+512-bit vector holds 8 pixels. LLVM's loop vectorizer sizes its vectors by the widest type a loop
+*loads or stores*; with every value crossing loops kept in 32-bit slots and the arithmetic itself
+32-bit, a vector holds 16 pixels. numba has no 32-bit integer arithmetic, but LLVM narrows
+``trunc(op(sext a, sext b))`` to ``op a, b`` for add, sub, mul, and, shifts: writing every
+integer step as ``np.int32(a op b)`` on int32 operands gives 32-bit machine code, and it is exact
+wherever the true result fits int32 (the truncation then drops nothing).
+
+What is proved where
+--------------------
+Each function here is the *narrow twin* of one shared primitive or one step of the kernel's
+sampling code, with the conditions under which it returns the same value (``tests/test_narrow.py``
+checks each one against its wide original by hypothesis on those domains, edge values first):
+
+- Fixed arithmetic (:data:`TWINS`): the twin computes what the primitive computes, each step
+  truncated to int32. :func:`interval` bounds every value a primitive makes from its operands'
+  bounds; a call is emitted narrow only when all of them fit int32, else as the wide primitive on
+  the (sign-extended) operands. Register values are in ``[qmin, qmax]``; texels in ``[-one, one]``.
+- t# inputs: the model's t# value *is* a float32 (``kernel_sampling.input_t``), so it is kept as
+  float32; :func:`coord_limit32` and :func:`fx_texcoord32` then compute in float32 what the wide
+  ports compute in float64 on the same value: the limits and the scale ``one`` (a power of two,
+  ``|t| <= 2^20`` so ``t * one <= 2^32``) are exact in float32, so every step is.
+- Dependent coordinates: ``q / scale`` for an int32 register ``q`` (``|q| < 2^24``, a power of two
+  ``scale``) is exact in float32 as in float64 (:func:`fx_coord32`).
+- Texel addressing, the bilinear sums and the cube-face division: see :class:`NarrowSampleEmitter`.
+
+The wide kernel stays for everything outside these conditions (:func:`job_supported`,
+:func:`stage_supported`); which kernel a job got is visible in its source's first line.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ps14.engines import kernel_sampling as ks
+from ps14.engines.common import COORD_LIMIT
+from ps14.models import fixed
+
+#: numba options for this module's functions (see ``kernel_sampling.NUMBA_OPTIONS``).
+NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
+
+#: The int32 range: a value in it survives ``np.int32`` unchanged.
+I32 = (-(2 ** 31), 2 ** 31 - 1)
+#: An integer interval (lo, hi), both inclusive.
+Interval = tuple[int, int]
+#: float32 holds every integer of magnitude below this exactly.
+F32_EXACT = 2 ** 24
+
+
+def fits(iv: Interval | None) -> bool:
+    """Whether every value of ``iv`` fits int32 (None: unknown, so no)."""
+    return iv is not None and I32[0] <= iv[0] and iv[1] <= I32[1]
+
+
+def _span(values: list[int]) -> Interval:
+    return min(values), max(values)
+
+
+# ---------------------------------------------------------------------------------------------
+# fixed arithmetic: bounds and twins of ps14.models.fixed's shared primitives
+# ---------------------------------------------------------------------------------------------
+
+def _source_affine(mod: int, one: int) -> tuple[int, int] | None:
+    """``fx_source`` as ``r = a x + b`` per modifier code (None: the value itself)."""
+    half = one >> 1
+    return {1: (-1, 0), 6: (-1, one), 2: (1, -half), 3: (-1, half), 4: (2, -2 * half), 5: (-2, 2 * half),
+            7: (2, 0), 8: (-2, 0)}.get(mod)
+
+
+def interval(fn: Callable[..., Any], args: list[Interval], extra: tuple[Any, ...]) -> tuple[Interval, bool] | None:
+    """Bounds of ``fn(*args, *extra)`` for operands in ``args``, and whether every intermediate
+    value of the computation fits int32 too; None for a primitive this module does not bound."""
+    if fn is fixed.fx_source:
+        (lo, hi), (mod, one, clamp, qmin, qmax) = args[0], extra
+        ab = _source_affine(mod, one)
+        if ab is None:
+            return (lo, hi), True
+        a, b = ab
+        r = _span([a * lo + b, a * hi + b])
+        inner = _span([lo - (one >> 1), hi - (one >> 1)]) if mod in (4, 5) else r
+        out = (min(max(r[0], qmin), qmax), max(min(r[1], qmax), qmin)) if clamp else r
+        return out, fits(r) and fits(inner)
+    if fn is fixed.fx_lift:
+        (lo, hi), (k,) = args[0], extra
+        return (lo << k, hi << k), True
+    if fn is fixed.fx_mul:
+        (a0, a1), (b0, b1) = args
+        return _span([a0 * b0, a0 * b1, a1 * b0, a1 * b1]), True
+    if fn is fixed.fx_add:
+        (a0, a1), (b0, b1) = args
+        return (a0 + b0, a1 + b1), True
+    if fn is fixed.fx_sub:
+        (a0, a1), (b0, b1) = args
+        return (a0 - b1, a1 - b0), True
+    if fn is fixed.fx_comp:
+        (lo, hi), (one,) = args[0], extra
+        return (one - hi, one - lo), True
+    if fn is fixed.fx_finish:
+        (lo, hi), (shift, saturate, frac_bits, mode, one, qmin, qmax) = args[0], extra
+        k = frac_bits - shift
+        if k <= 0:
+            inner = (lo << -k, hi << -k)
+        else:
+            inner = (lo, hi) if mode == 1 else (lo + (1 << (k - 1)), hi + (1 << (k - 1)))
+        return ((0, one) if saturate else (qmin, qmax)), fits(inner)
+    return None
+
+
+def fx_source32(x: Any, mod: int, one: int, clamp: bool, qmin: int, qmax: int) -> Any:
+    """``fixed.fx_source`` on int32, each step truncated (exact where :func:`interval` says so)."""
+    half = one >> 1
+    if mod == 1:
+        r = np.int32(-x)
+    elif mod == 6:
+        r = np.int32(one - x)
+    elif mod == 2:
+        r = np.int32(x - half)
+    elif mod == 3:
+        r = np.int32(half - x)
+    elif mod == 4:
+        r = np.int32(2 * np.int32(x - half))
+    elif mod == 5:
+        r = np.int32(-2 * np.int32(x - half))
+    elif mod == 7:
+        r = np.int32(2 * x)
+    elif mod == 8:
+        r = np.int32(-2 * x)
+    else:
+        return x
+    if clamp:
+        return min(max(r, np.int32(qmin)), np.int32(qmax))
+    return r
+
+
+def fx_lift32(a: Any, frac_bits: int) -> Any:
+    """``fixed.fx_lift`` on int32."""
+    return np.int32(a << frac_bits)
+
+
+def fx_mul32(a: Any, b: Any) -> Any:
+    """``fixed.fx_mul`` on int32."""
+    return np.int32(a * b)
+
+
+def fx_add32(x: Any, y: Any) -> Any:
+    """``fixed.fx_add`` on int32."""
+    return np.int32(x + y)
+
+
+def fx_sub32(x: Any, y: Any) -> Any:
+    """``fixed.fx_sub`` on int32."""
+    return np.int32(x - y)
+
+
+def fx_comp32(a: Any, one: int) -> Any:
+    """``fixed.fx_comp`` on int32."""
+    return np.int32(one - a)
+
+
+def fx_finish32(e: Any, shift: int, saturate: bool, frac_bits: int, mode: int, one: int, qmin: int,
+                qmax: int) -> Any:
+    """``fixed.fx_finish`` (``rshift_round``, then the clamp) on int32."""
+    k = frac_bits - shift
+    if k <= 0:
+        q = np.int32(e << (-k))
+    elif mode == 1:
+        q = np.int32(e >> k)
+    else:
+        half = 1 << (k - 1)
+        q = np.int32(np.int32(e + half) >> k)
+        if mode != 0:
+            tie = np.int32(e & ((1 << k) - 1)) == half
+            q = np.int32(q - 1) if tie and (q & 1) == 1 else q
+    if saturate:
+        return min(max(q, np.int32(0)), np.int32(one))
+    return min(max(q, np.int32(qmin)), np.int32(qmax))
+
+
+#: Each fixed-point shared primitive and its narrow twin (comparisons and ``where`` need none:
+#: numba compares and selects int32 as int32).
+TWINS: dict[Callable[..., Any], Callable[..., Any]] = {
+    fixed.fx_source: fx_source32, fixed.fx_lift: fx_lift32, fixed.fx_mul: fx_mul32, fixed.fx_add: fx_add32,
+    fixed.fx_sub: fx_sub32, fixed.fx_comp: fx_comp32, fixed.fx_finish: fx_finish32,
+}
+
+
+# ---------------------------------------------------------------------------------------------
+# inputs, coordinates, output
+# ---------------------------------------------------------------------------------------------
+
+_LIMIT32 = np.float32(COORD_LIMIT)
+
+
+def input32(x: Any) -> Any:
+    """``kernel_sampling.input_t`` kept as the float32 it is."""
+    return np.float32(x)
+
+
+def coord_limit32(x: Any) -> Any:
+    """``kernel_sampling.coord_limit`` of a float32 (NaN -> 0, then +-2^20: exact in float32)."""
+    x = np.float32(0.0) if x != x else x
+    t = -_LIMIT32 if x < -_LIMIT32 else x
+    return _LIMIT32 if t > _LIMIT32 else t
+
+
+def fx_texcoord32(t: Any, one: int, qmin: int, qmax: int) -> Any:
+    """``kernel_sampling.fx_texcoord`` (saturate) of a float32 ``|t| <= 2^20`` (coord_limit32):
+    ``t * one`` is exact for a power-of-two ``one <= 2^12`` (at most 2^32, no overflow), the clip
+    bounds are integers below 2^24, so the float64 steps of the port give the same values."""
+    scaled = t * np.float32(one)
+    scaled = np.float32(0.0) if scaled != scaled else scaled
+    lo, hi = np.float32(qmin), np.float32(qmax)
+    c = lo if scaled < lo else scaled
+    c = hi if c > hi else c
+    return np.int32(np.rint(c))
+
+
+def fx_coord32(q: Any, scale: int) -> Any:
+    """``kernel_sampling.fx_coord``: ``q / scale`` in float32, exact for ``|q| < 2^24`` and a
+    power-of-two ``scale`` (as the float64 quotient is)."""
+    return np.float32(q) * np.float32(1.0 / scale)
+
+
+def fx_output32(q: Any, one: int, add: int, frac_bits: int) -> tuple[Any, Any]:
+    """``kernel_sampling.fx_output`` of an int32 register component: (colour, byte); ``255 * one``
+    fits int32 for ``frac_bits <= 20``."""
+    c = min(max(q, np.int32(0)), np.int32(one))
+    return np.float64(c) / one, np.uint8(np.int32(np.int32(255 * c) + add) >> frac_bits)
+
+
+def floor_div32(a: Any, b: Any) -> Any:
+    """``floor(a / b)`` for int32 ``a`` exactly a float32 (here a register times a power of two),
+    ``1 <= b < 2^24``, ``|a / b| < 2^23`` and ``|a| + b < 2^31``: the float32 quotient errs by at
+    most ``|a / b| 2^-24 < 1``, so its floor is within one of the true floor, and one integer test
+    each way corrects it (the cube addressing has ``|a / b| <= n 2^(F-1) <= 2^15``)."""
+    k = np.int32(np.floor(np.float32(a) / np.float32(b)))
+    r = np.int32(a - np.int32(k * b))
+    if r < 0:
+        return np.int32(k - 1)
+    return np.int32(k + 1) if r >= b else k
+
+
+# ---------------------------------------------------------------------------------------------
+# which jobs and stages get the narrow kernel
+# ---------------------------------------------------------------------------------------------
+
+def _pow2(n: int) -> bool:
+    return n > 0 and n & (n - 1) == 0
+
+
+def model_supported(model: Any) -> bool:
+    """A fixed model whose registers, constants and scales the twins above cover."""
+    if model.kind != "fixed" or not isinstance(model, fixed.R200):
+        return False
+    return (fits((model.qmin, model.qmax)) and abs(model.qmin) < F32_EXACT and model.qmax < F32_EXACT
+            and _pow2(model.one) and model.frac_bits <= 12 and model.texcrd_clamp == "saturate"
+            and _pow2(int(model.dependent_scale)) and int(model.dependent_scale) <= 2 ** 20)
+
+
+def stage_supported(spec: ks.StageSpec) -> bool:
+    """A stage :class:`NarrowSampleEmitter` samples in 32 bits: the fixed filter, point or
+    bilinear, power-of-two sizes, 2-D wrap or clamp addressing (cubes clamp), texels of at most
+    32 bits whose bilinear sums and divisions fit (see the emitter)."""
+    if not spec.fixed or not (_pow2(spec.n0) and _pow2(spec.n1)) or spec.n0 > 256 or spec.n1 > 256:
+        return False
+    if spec.kind == "2d" and not {spec.mode_u, spec.mode_v} <= {0, 2}:
+        return False
+    if spec.kind == "cube" and spec.zero not in (0, 1):
+        return False
+    if spec.linear:
+        if np.dtype(spec.dtype).itemsize > 4 and not spec.packed:
+            return False
+        if not 1 <= spec.sub_bits <= 8:
+            return False
+        k = 2 * spec.sub_bits
+        sh_a = spec.frac_bits - k
+        if sh_a >= 0:
+            return False
+        for d, _m, _sh in spec.dv:
+            # |S| <= d 2^k: S and S + d 2^(-sh_a - 1) below 2^24 (exact float32), and the divisor too
+            if d < 1 or (d << k) + (d << (-sh_a - 1)) >= F32_EXACT or d << -sh_a >= F32_EXACT:
+                return False
+    return True
+
+
+def values_fit(job: Any) -> bool:
+    """Whether the frame's constants, bump entries and initial registers are in the model's
+    register range (what the 32-bit kernel assumes of them; the models quantise them so)."""
+    lo, hi = job.model.qmin, job.model.qmax
+    vals = [np.asarray(job.constants)] + [np.asarray(v) for v in job.bump.values()] + \
+        [np.asarray(v) for v in job.initial.values()]
+    return all(v.size == 0 or (np.issubdtype(v.dtype, np.integer) and int(v.min()) >= lo and int(v.max()) <= hi)
+               for v in vals)
+
+
+class NarrowSampleEmitter(ks.SampleEmitter):
+    """:class:`kernel_sampling.SampleEmitter` in 32 bits, for a :func:`stage_supported` stage.
+
+    Coordinates arrive as float32 (t# values, or ``q / scale`` of registers), or, for a cube, as
+    the int32 registers ``q`` themselves. Every integer name is int32; a point-sampled table holds
+    finished texels, in ``[-one, one]``, so it is read through int32 whatever its dtype.
+
+    Texel coordinate of a linear axis (``axis_fixed``): the wide port computes
+    ``t = floor(fl64(x n 2^F - 2^(F-1)))``. With ``n`` a power of two, ``X' = x n 2^F`` is exact
+    in float32 as in float64, and ``fl64(X' - 2^(F-1))`` is exact unless ``|X'| < 2^-22``, where it
+    rounds to ``-2^(F-1)`` exactly when ``-2^-46 <= X' < 0`` (half an ulp of 128 in float64, the
+    tie to the even -128): so ``t = floor(X') - 2^(F-1)``, with ``floor(X')`` taken as 0 on that
+    sliver. The +-LIM 2^F clamp of the port is inert (``|X'| <= 2^20 n 2^F < 2^39``). ``t`` may not
+    fit int32, but its uses do not need it: under wrap, ``t >> F & (n-1)``, ``t + 1 ...`` and
+    ``t & (2^F - 1)`` depend only on ``t mod n 2^F``, which is ``(X mod n 2^F) - 2^(F-1)``
+    (``X - P floor(X / P)``, exact in float32); under clamp, ``X`` is clipped to +-2^24 first:
+    taps beyond it clamp to the same texel either side, whose weights then sum to the same.
+
+    Bilinear result: ``floor(N / (2 d 2^-a))`` with ``N = 2 S + d 2^-a`` is
+    ``floor((S + d 2^(-a-1)) / (d 2^-a))``; with numerator and divisor below 2^24 (checked by
+    :func:`stage_supported`), the float32 quotient of these exact values is within
+    ``num 2^-24 / den < 1 / den`` of the true one, so it never crosses an integer and its floor
+    is exact (the argument of the numpy sampler's float32 route).
+
+    Cube face coordinate from registers: the wide port computes ``floor(((sc/ma + 1) / 2) 2^F n -
+    2^(F-1))`` in float64 on ``sc = q_s / scale``, ``ma = |q_m| / scale``. Its true value is
+    ``V = P q_s / |q_m| + P - 2^(F-1)`` with ``P = n 2^(F-1)``; V is an integer exactly when
+    ``q_s/|q_m|`` is a dyadic ``j / P`` (n a power of two), and then every float64 step is exact;
+    otherwise V is at least ``1 / |q_m| >= 2^-24`` from an integer while the float64 steps err by
+    less than 2^-36 in all. So the floor is ``floor_div32(P q_s, |q_m|) + P - 2^(F-1)``, with
+    ``|P q_s| + |q_m| < 2^31`` (the code generator checks it from the registers' bounds, with
+    ``|q| / scale`` inside the coordinate limit 2^20 so that the port's limit is inert).
+    """
+
+    def __init__(self, spec: ks.StageSpec, prefix: str, tab: str, floor_div: str):
+        super().__init__(spec, prefix, tab, [])
+        #: The kernel module's name of :func:`floor_div32`.
+        self.floor_div = floor_div
+
+    def put32(self, name: str, src: str) -> str:
+        """An int32 local: ``np.int32(src)`` (exact: each caller's bound is in the class docstring)."""
+        return self.put(name, f"np.int32({src})", "int32")
+
+    def sample_float(self, u: str, v: str) -> list[str]:
+        """A 2-D texld at float32 coordinates."""
+        sp = self.spec
+        return self.level32(None, sp.n0, sp.n1, sp.mode_u, sp.mode_v, u, v)
+
+    def sample_cube_ints(self, x: str, y: str, z: str) -> list[str]:
+        """A cube texld at int32 register coordinates (see the class docstring)."""
+        sp = self.spec
+        put = self.put32
+        ax, ay, az = put("ax", f"abs({x})"), put("ay", f"abs({y})"), put("az", f"abs({z})")
+        # face selection on |q| orders as on |q / scale|; the tie rules as in SampleEmitter
+        face, sc, tc, ma = self._faces(x, y, z, ax, ay, az)
+        base = put("base", f"{face} * {sp.n0 * sp.n0}")
+        if sp.linear:
+            pf = sp.n0 << (sp.sub_bits - 1)
+            off = pf - (1 << (sp.sub_bits - 1))
+        else:
+            pf = sp.n0 >> 1 if sp.n0 > 1 else 0
+            off = pf
+        fl = self.floor_div
+        if sp.n0 == 1 and not sp.linear:
+            # n = 1: floor((s + 1) / 2) is 0 for every s in [-1, 1) and 1 at s = 1; clamped to 0 anyway
+            ts = [put("ti0", "0"), put("ti1", "0")]
+        else:
+            ts = [put(f"ti{a}", f"({fl}(np.int32({c} * {pf}), {ma}) + {off}) if {ma} > 0 else np.int32({off})")
+                  for a, c in enumerate((sc, tc))]
+        return self._taps32(base, sp.n0, sp.n0, 2, 2, ts[0], ts[1])
+
+    def _faces(self, x: str, y: str, z: str, ax: str, ay: str, az: str) -> tuple[str, str, str, str]:
+        sp = self.spec
+
+        def put(name: str, src: str) -> str:
+            return self.put(name, src, "bool")
+
+        none = "False"
+        if sp.tie == 0:
+            zmaj = put("zmaj", f"{az} >= {ax} and {az} >= {ay}")
+            ymaj = put("ymaj", f"(not {zmaj}) and {ay} >= {ax}")
+            xmaj = put("xmaj", f"not {zmaj} and not {ymaj}")
+        elif sp.tie == 1:
+            xmaj = put("xmaj", f"{ax} >= {ay} and {ax} >= {az}")
+            ymaj = put("ymaj", f"(not {xmaj}) and {ay} >= {az}")
+            zmaj = put("zmaj", f"not {xmaj} and not {ymaj}")
+        else:
+            xm = put("xm", f"{ax} > {ay} and {ax} >= {az}")
+            ym = put("ym", f"{ay} > {az} and {ay} >= {ax}")
+            zm = put("zm", f"{az} > {ax} and {az} >= {ay}")
+            none = put("none", f"not ({xm} or {ym} or {zm})")
+            xmaj = put("xmaj", f"{xm} or {none}")
+            ymaj = put("ymaj", f"{ym} and not {xmaj}")
+            zmaj = put("zmaj", f"{zm} and not {xmaj} and not {ymaj}")
+        m = self.put32("m", f"{x} if {xmaj} else ({y} if {ymaj} else {z})")
+        ma = self.put32("ma", f"abs({m})")
+        # The register 0 is +0.0 as a coordinate: positive under either zero-sign rule.
+        neg = put("neg", f"{m} < 0")
+        face = self.put32("face", f"(1 if {neg} else 0) | (2 if {ymaj} else 0) | (4 if {zmaj} else 0)")
+        if none != "False":
+            face = self.put32("face0", f"0 if {none} else {face}")
+        sc = self.put32("sc0", f"{z} if {xmaj} else {x}")
+        sc = self.put32("sc1", f"-{sc} if ({xmaj} and not {neg}) or ({zmaj} and {neg}) else {sc}")
+        tc = self.put32("tc0", f"{z} if {ymaj} else {y}")
+        tc = self.put32("tc1", f"{tc} if ({ymaj} and not {neg}) else -{tc}")
+        if none != "False":
+            sc = self.put32("sc2", f"-{sc} if {none} and {neg} else {sc}")
+        return face, sc, tc, ma
+
+    def _axis_t(self, ax: int, x: str, n: int, mode: int, scale: int, sub: int) -> str:
+        """int32 ``t`` (mod ``n scale`` under wrap, clipped under clamp) of ``floor(x scale n - sub)``."""
+        put = self.put
+        xs = put(f"xs{ax}", f"{x} * np.float32({float(n * scale)})", "float32")
+        fx = put(f"fx{ax}", f"np.float32(0.0) if ({xs} < 0 and {xs} >= np.float32({-(2.0 ** -46)!r})) "
+                            f"else np.floor({xs})" if sub else f"np.floor({xs})", "float32")
+        p = float(n * scale)
+        if mode == 0:
+            w = put(f"fw{ax}", f"{fx} - np.float32({p}) * np.floor({fx} * np.float32({1.0 / p!r}))", "float32")
+        else:
+            w = put(f"fw{ax}", f"min(max({fx}, np.float32({-2.0 ** 24})), np.float32({2.0 ** 24}))", "float32")
+        return self.put32(f"lt{ax}", f"np.int32({w}) - {sub}")
+
+    def level32(self, base: str | None, n0: int, n1: int, m0: int, m1: int, u: str, v: str) -> list[str]:
+        sp = self.spec
+        scale, sub = (1 << sp.sub_bits, 1 << (sp.sub_bits - 1)) if sp.linear else (1, 0)
+        ts = [self._axis_t(a, x, n, mode, scale, sub) for a, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1)))]
+        return self._taps32(base, n0, n1, m0, m1, ts[0], ts[1])
+
+    def _taps32(self, base: str | None, n0: int, n1: int, m0: int, m1: int, t0: str, t1: str) -> list[str]:
+        """The taps and filter from int32 ``t`` per axis (texel index ``t >> F`` and fraction, or
+        the index itself for point sampling)."""
+        sp, put, tab = self.spec, self.put32, self.tab
+
+        def addr(i: str, n: int, mode: int) -> str:
+            return f"({i} & {n - 1})" if mode == 0 else f"min(max({i}, np.int32(0)), np.int32({n - 1}))"
+
+        def index(i: str, j: str) -> str:
+            return f"{base} + {j} * {n0} + {i}" if base is not None else f"{j} * {n0} + {i}"
+
+        if not sp.linear:
+            i, j = put("pa0", addr(t0, n0, m0)), put("pa1", addr(t1, n1, m1))
+            k = put("pk", index(i, j))
+            return [self.gather(f"r{c}", f"np.int32({tab}[{ks.ix(k)}, {c}])", "int32") for c in range(4)]
+        one = 1 << sp.sub_bits
+        taps = []
+        for ax, (t, n, mode) in enumerate(((t0, n0, m0), (t1, n1, m1))):
+            i0 = put(f"li{ax}", f"{t} >> {sp.sub_bits}")
+            fr = put(f"lf{ax}", f"{t} & {one - 1}")
+            i1 = put(f"lj{ax}", f"{i0} + 1")
+            taps.append((put(f"la{ax}", addr(i0, n, mode)), put(f"lc{ax}", addr(i1, n, mode)), fr))
+        (i0, i1, fu), (j0, j1, fv) = taps
+        names = ("00", "10", "01", "11")
+        pairs = ((i0, j0), (i1, j0), (i0, j1), (i1, j1))
+        kk = [put(f"k{nm}", index(i, j)) for nm, (i, j) in zip(names, pairs, strict=True)]
+        wu0, wv0 = put("wu0", f"{one} - {fu}"), put("wv0", f"{one} - {fv}")
+        ws = [put("w00", f"{wu0} * {wv0}"), put("w10", f"{fu} * {wv0}"), put("w01", f"{wu0} * {fv}"),
+              put("w11", f"{fu} * {fv}")]
+        if sp.packed:
+            words = [self.gather(f"g{nm}", f"np.int32({tab}[{ks.ix(k)}])", "int32")
+                     for k, nm in zip(kk, names, strict=True)]
+        sh_a = sp.frac_bits - 2 * sp.sub_bits
+        res = []
+        for c in range(4):
+            terms = []
+            for t_, (w, k) in enumerate(zip(ws, kk, strict=True)):
+                if sp.packed:
+                    tx = f"(({words[t_]} >> {8 * c}) & 255)"
+                else:
+                    tx = self.gather(f"g{names[t_]}_{c}", f"np.int32({tab}[{ks.ix(k)}, {c}])", "int32")
+                terms.append(f"np.int32({w} * {tx})")
+            s_ = put(f"S{c}", " + ".join(terms))
+            d = sp.dv[c][0]
+            half, den = d << (-sh_a - 1), d << -sh_a
+            res.append(put(f"r{c}", f"np.floor(np.float32(np.int32({s_} + {half})) / np.float32({float(den)}))"))
+        return res
+
+
+def floor_t_reference(x: float, n: int, scale: int, sub: int) -> int:
+    """The wide port's ``floor(fl64(x n scale - sub))`` (what :meth:`NarrowSampleEmitter._axis_t`
+    reproduces; for the tests)."""
+    return int(math.floor(float(x) * float(n * scale) - float(sub)))

@@ -1,0 +1,248 @@
+"""The 32-bit fused kernel (:mod:`ps14.engines.kernel_narrow`) gives the wide kernel's bits.
+
+Each narrow twin is checked against what it replaces on the domain where the code generator uses
+it (edge values first), then whole kernels against the numpy engine at the inputs where a 32-bit
+rewrite could slip: t# coordinates on the float64 rounding sliver below zero, huge, NaN and
+infinite ones, cube coordinates on ties, zeros and the range ends.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ps14
+from ps14 import machine
+from ps14.models import fixed
+
+compiled = pytest.importorskip("ps14.engines.compiled")
+if not compiled.available():  # pragma: no cover
+    pytest.skip("numba is not installed", allow_module_level=True)
+
+from ps14.engines import kernel_narrow as kn  # noqa: E402
+from ps14.engines import kernel_sampling as ks  # noqa: E402
+from tests.strategies import ProgramParts, valid_program_parts  # noqa: E402
+from tests.test_engines import _used, random_constants, random_inputs  # noqa: E402
+
+THOROUGH = os.environ.get("PS14_HYPOTHESIS") == "thorough"
+PORTS = settings(max_examples=2000 if THOROUGH else 300, deadline=None)
+FUSED = settings(max_examples=60 if THOROUGH else 5, deadline=None)
+R200 = fixed.R200()
+ONE, QMIN, QMAX = R200.one, R200.qmin, R200.qmax
+
+edge_ints = st.sampled_from([0, 1, -1, 2 ** 15 - 1, -(2 ** 15), 2 ** 31 - 1, -(2 ** 31), 2 ** 30, -(2 ** 30),
+                             4096, -4096, 2048, 2047])
+
+
+@st.composite
+def bounded(draw: Any) -> tuple[tuple[int, int], int]:
+    """An interval within about int32 (sometimes beyond) and a value in it."""
+    span = draw(st.sampled_from([2 ** 12, 2 ** 15, 2 ** 17, 2 ** 30, 2 ** 31, 2 ** 33]))
+    a = draw(st.one_of(edge_ints, st.integers(-span, span)))
+    b = draw(st.one_of(edge_ints, st.integers(-span, span)))
+    lo, hi = min(a, b), max(a, b)
+    v = draw(st.one_of(st.sampled_from([lo, hi]), st.integers(lo, hi)))
+    return (lo, hi), v
+
+
+def _extra(fn: Any, draw: Any) -> tuple[Any, ...]:
+    if fn is fixed.fx_source:
+        return draw(st.integers(0, 8)), ONE, draw(st.booleans()), QMIN, QMAX
+    if fn is fixed.fx_lift:
+        return (12,)
+    if fn is fixed.fx_comp:
+        return (ONE,)
+    if fn is fixed.fx_finish:
+        return (draw(st.integers(-3, 3)), draw(st.booleans()), 12, draw(st.integers(0, 2)), ONE, QMIN, QMAX)
+    return ()
+
+
+@PORTS
+@given(st.data(), st.sampled_from(sorted(kn.TWINS, key=lambda f: f.__name__)))
+def test_arithmetic_bounds_hold_and_twins_are_the_primitives(data: Any, fn: Any) -> None:
+    nargs = 2 if fn in (fixed.fx_mul, fixed.fx_add, fixed.fx_sub) else 1
+    drawn = [data.draw(bounded()) for _ in range(nargs)]
+    ivs, vals = [d[0] for d in drawn], [d[1] for d in drawn]
+    extra = _extra(fn, data.draw)
+    got = kn.interval(fn, ivs, extra)
+    assert got is not None
+    (lo, hi), inner_ok = got
+    wide = int(np.asarray(fn(*[np.int64(v) for v in vals], *extra)))
+    assert lo <= wide <= hi  # the bound is sound
+    if inner_ok and kn.fits((lo, hi)) and all(kn.fits(iv) for iv in ivs):
+        twin = compiled.scalar_kernel(kn.TWINS[fn])
+        assert int(twin(*[np.int32(v) for v in vals], *extra)) == wide
+
+
+specials32 = st.sampled_from([0.0, -0.0, np.nan, np.inf, -np.inf, 2.0 ** 20, -(2.0 ** 20), 2.0 ** 21, 1e38, -1e38,
+                              8.0, -8.0, 7.9998779296875, 0.5 / 4096, 1.5 / 4096, -0.5 / 4096, 2.0 ** -149,
+                              -(2.0 ** -149), 32767.5 / 4096, -32768.5 / 4096])
+
+
+@PORTS
+@given(st.one_of(specials32, st.floats(width=32, allow_nan=True, allow_infinity=True),
+                 st.floats(-9, 9, width=32), st.integers(-40000, 40000).map(lambda k: (k + 0.5) / 4096)))
+def test_input_and_texcrd_twins_are_the_ports(x: float) -> None:
+    f = np.float32(x)
+    wide = ks.coord_limit(np.float64(f))
+    lim = compiled.scalar_kernel(kn.coord_limit32)(f)
+    assert np.float64(lim).tobytes() == np.float64(wide).tobytes() or (np.isnan(wide) and np.isnan(lim))
+    q = compiled.scalar_kernel(kn.fx_texcoord32)(lim, ONE, QMIN, QMAX)
+    assert int(q) == int(ks.fx_texcoord(wide, ONE, QMIN, QMAX, False, 1 << 16))
+    assert np.float32(compiled.scalar_kernel(kn.input32)(np.float64(f))).tobytes() == f.tobytes() or np.isnan(f)
+
+
+@PORTS
+@given(st.one_of(edge_ints, st.integers(-(2 ** 24) + 1, 2 ** 24 - 1)), st.sampled_from([1, 2, 4096, 2 ** 20]))
+def test_coordinate_and_output_twins_are_the_ports(q: int, scale: int) -> None:
+    if abs(q) < 2 ** 24:
+        got = compiled.scalar_kernel(kn.fx_coord32)(np.int32(q), scale)
+        assert float(got) == float(ks.fx_coord(np.int64(q), scale))
+    if kn.fits((q, q)):
+        c, b = compiled.scalar_kernel(kn.fx_output32)(np.int32(q), ONE, ONE >> 1, 12)
+        wc, wb = ks.fx_output(np.int64(q), ONE, ONE >> 1, 12)
+        assert int(b) == int(wb) and float(c) == float(wc)
+
+
+@PORTS
+@given(st.floats(-1, 1), st.integers(0, 15), st.integers(1, 2 ** 15))
+def test_floor_div_is_exact(r: float, k: int, b: int) -> None:
+    # as the cube addressing uses it: a = q 2^k with |q| <= b (a minor axis against the major one)
+    a = int(round(r * b)) << k
+    assert int(compiled.scalar_kernel(kn.floor_div32)(np.int32(a), np.int32(b))) == a // b
+
+
+# ---------------------------------------------------------------------------------------------
+# whole kernels
+# ---------------------------------------------------------------------------------------------
+
+def _both(text: str, inputs: dict[str, Any], tex: dict[int, Any], monkeypatch: pytest.MonkeyPatch,
+          **kw: Any) -> None:
+    """The listing's 32-bit kernel is used, and it, the wide kernel and the numpy engine agree."""
+    job = machine.prepare(text, inputs, kw.get("constants"), tex, None, "r200")
+    assert compiled.fusable(job) and compiled.kernel_lanes(job) == 32
+    assert "32-bit lanes" in compiled.fused_source(job).splitlines()[0]
+    ref = ps14.run(text, inputs, textures=tex, profile="r200", engine="numpy", **kw)
+    narrow = ps14.run(text, inputs, textures=tex, profile="r200", engine="compiled", **kw)
+    monkeypatch.setenv("PS14_LANES", "64")
+    assert compiled.kernel_lanes(job) == 64
+    assert "64-bit lanes" in compiled.fused_source(job).splitlines()[0]
+    wide = ps14.run(text, inputs, textures=tex, profile="r200", engine="compiled", **kw)
+    monkeypatch.delenv("PS14_LANES")
+    assert narrow.same_bits(ref) and wide.same_bits(ref)
+
+
+def _coords_2d(n: int) -> np.ndarray:
+    """t0 values at the 32-bit rewrite's edges for an n-texel axis with 8 sub-texel bits."""
+    unit = 1.0 / (n * 256)
+    xs = [0.0, -0.0, np.nan, np.inf, -np.inf, 2.0 ** 20, -(2.0 ** 20), 1e30, -1e30, 0.5 * unit, -0.5 * unit,
+          -(2.0 ** -46) * unit, -(2.0 ** -47) * unit, -(2.0 ** -45) * unit, -1.5 * 2.0 ** -46 * unit,
+          2.0 ** -46 * unit, -(2.0 ** -30) * unit, -(2.0 ** -20) * unit, -1e-38, 1e-38, 2.0 ** -149,
+          -(2.0 ** -149), 128 * unit, 127.5 * unit, -128 * unit, 1.0, -1.0, 3.999, -3.0001, 65536 * unit + 0.25]
+    xs += list(np.random.default_rng(5).uniform(-3, 3, 34))
+    return np.array(xs, dtype=np.float64)
+
+
+@pytest.mark.parametrize("filt", ["linear", "point"])
+def test_2d_reads_at_the_edges_of_the_float32_rewrite(filt: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    rng = np.random.default_rng(11)
+    xs = _coords_2d(8)
+    u, v = np.meshgrid(xs, xs[::-1])
+    t0 = np.stack([u, v, np.zeros_like(u), np.ones_like(u)], -1).astype(np.float32).astype(np.float64)
+    for address in ("wrap", "clamp"):
+        tex = {0: ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter=filt, address=address)}
+        _both("ps.1.4\ntexld r0, t0\n", {"t0": t0}, tex, monkeypatch)
+
+
+@pytest.mark.parametrize("filt", ["linear", "point"])
+def test_cube_reads_at_ties_zeros_and_range_ends(filt: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    vals = [0, 1, -1, 2, 4096, -4096, 32767, -32768, 12345, -12345, 3, 7]
+    rng = np.random.default_rng(4)
+    vecs = [(a, b, c) for a in vals for b in vals[:6] for c in (vals[0], vals[3], vals[6], vals[7])]
+    vecs += [(q, q, q) for q in vals] + [(q, -q, q) for q in vals] + [(q, q, 0) for q in vals]
+    vecs += [tuple(rng.integers(-40000, 40000, 3)) for _ in range(100)]
+    # texcrd maps t = q / 4096 to q exactly (and beyond +-8 to the range ends)
+    t0 = np.array([[a / 4096, b / 4096, c / 4096, 1.0] for a, b, c in vecs])
+    t0 = t0.reshape(-1, 2, 4) if len(t0) % 2 == 0 else t0[:-1].reshape(-1, 2, 4)
+    tex = {2: ps14.texture_cube(rng.integers(0, 256, (6, 8, 8, 4), dtype=np.uint8), filter=filt)}
+    text = "ps.1.4\ntexcrd r1.rgb, t0\nphase\ntexld r2, r1\nmov r0, r2\n"
+    _both(text, {"t0": t0}, tex, monkeypatch)
+
+
+def test_the_chapter_gets_32_bit_lanes_and_the_same_bits(monkeypatch: pytest.MonkeyPatch) -> None:
+    from ps14.data import chapter_listing
+
+    rng = np.random.default_rng(8)
+    shape = (6, 20)
+    inputs = {f"t{i}": rng.uniform(-1.5, 1.5, shape + (4,)) for i in range(5)}
+    tex = {0: ps14.texture_2d(rng.integers(0, 256, (16, 16, 4), dtype=np.uint8), filter="linear"),
+           3: ps14.texture_2d(rng.integers(0, 256, (16, 16, 4), dtype=np.uint8), filter="linear"),
+           2: ps14.texture_cube(rng.integers(0, 256, (6, 8, 8, 4), dtype=np.uint8), filter="linear"),
+           4: ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter="linear")}
+    _both(chapter_listing()[0], inputs, tex, monkeypatch)
+
+
+def test_uncovered_jobs_get_the_wide_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
+    from ps14.diagnostics import PS14Error
+    from ps14.engines import kernel_hints
+
+    rng = np.random.default_rng(2)
+    t0 = {"t0": rng.uniform(-2, 2, (3, 5, 4))}
+    cases = {
+        "mirror addressing": ("ps.1.4\ntexld r0, t0\n",
+                              {0: ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear",
+                                                  address="mirror")}),
+        "a cube at t# coordinates": ("ps.1.4\ntexld r0, t0\n",
+                                     {0: ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8))}),
+        "a projective divide": ("ps.1.4\ntexld r0, t0_dw.xyw\n",
+                                {0: ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8))}),
+        "a size that is not a power of two": ("ps.1.4\ntexld r0, t0\n",
+                                              {0: ps14.texture_2d(rng.integers(0, 256, (6, 8, 4), dtype=np.uint8),
+                                                                  address="clamp")}),
+    }
+    for why, (text, tex) in cases.items():
+        job = machine.prepare(text, t0, None, tex, None, "r200")
+        assert compiled.fusable(job), why
+        assert "64-bit lanes" in compiled.fused_source(job).splitlines()[0], why
+        assert ps14.run(text, t0, textures=tex, engine="compiled").same_bits(
+            ps14.run(text, t0, textures=tex, engine="numpy")), why
+    # float models never get it
+    job = machine.prepare("ps.1.4\ntexld r0, t0\n", t0, None, cases["a projective divide"][1], None, "float32")
+    assert compiled.kernel_lanes(job) == 64
+    monkeypatch.setenv("PS14_LANES", "16")
+    with pytest.raises(PS14Error, match="PS14_LANES='16'"):
+        kernel_hints.lanes()
+
+
+@FUSED
+@given(valid_program_parts(), st.integers(0, 2 ** 32 - 1))
+def test_random_programs_in_32_bit_lanes_are_the_numpy_engine(parts: ProgramParts, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    inputs = _used(parts, random_inputs(seed, (3, 8), True))
+    tex: dict[int, Any] = {}
+    for s in sorted(parts.stages):
+        if rng.integers(2):
+            tex[s] = ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8),
+                                       filter=str(rng.choice(["point", "linear"])))  # type: ignore[arg-type]
+        else:
+            tex[s] = ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8),
+                                     filter=str(rng.choice(["point", "linear"])),  # type: ignore[arg-type]
+                                     address=str(rng.choice(["wrap", "clamp"])))  # type: ignore[arg-type]
+    kw = dict(constants=random_constants(seed), profile="r200", textures=tex)
+    fast = ps14.run(parts.text, inputs, engine="compiled", **kw)  # type: ignore[arg-type]
+    ref = ps14.run(parts.text, inputs, engine="numpy", **kw)  # type: ignore[arg-type]
+    assert fast.same_bits(ref), parts.text
+
+
+def test_axis_sliver_is_where_float64_rounds_to_the_tap_edge() -> None:
+    # The rewrite's special case, checked on the float64 arithmetic itself: fl(X' - 128) is -128
+    # for X' in [-2^-46, 0), and below it otherwise.
+    for xp, want in ((-(2.0 ** -46), -128), (-(2.0 ** -47), -128), (-(2.0 ** -46) * 1.5, -129), (-(2.0 ** -45), -129),
+                     (-(2.0 ** -22), -129), (-0.0, -128), (2.0 ** -40, -128)):
+        assert math.floor(xp - 128.0) == want, xp
