@@ -52,6 +52,15 @@ makes the loops vectorize (each found with LLVM's ``-pass-remarks-missed=loop-ve
 - integers with a proved 32-bit range (:attr:`Emitter.narrow`: weights, indices, texel results,
   coordinates) are re-narrowed when read from scratch, so LLVM multiplies them with one vpmuldq.
 
+For a fixed-point model the twins of :mod:`ps14.engines.kernel_narrow` cover (r200), the kernel
+runs in 32-bit lanes: each integer call goes to its int32 twin where the bounds of its operands
+(:attr:`Emitter.ranges`) prove every value it makes fits, t# values and coordinates stay float32,
+sampling goes through :class:`~ps14.engines.kernel_narrow.NarrowSampleEmitter`, and the scratch
+slab holds 4-byte slots: LLVM sizes a loop's vectors by the widest type it loads or stores, so a
+512-bit vector then holds 16 pixels instead of 8 (1.4x on the chapter). A step the twins do not
+cover (a projective divide, mirror addressing, a cube at t# coordinates ...) makes the whole job
+use the wide kernel (:class:`_Wide`); ``$PS14_LANES=64`` asks for it.
+
 The ``prange`` body also asks LLVM for 512-bit vectors on AVX-512 CPUs (a per-function attribute,
 :mod:`ps14.engines.kernel_hints`; numba's process-wide target stays as it is): 1.3x on the chapter.
 
@@ -116,7 +125,8 @@ def _sources_digest() -> str:
     the callees' machine code inside a kernel's, so a change to them must change the kernel source
     (its cache key) too."""
     here = Path(__file__).resolve().parent
-    files = [here / "kernel_sampling.py", *sorted((here.parent / "models").glob("*.py"))]
+    files = [here / "kernel_sampling.py", here / "kernel_narrow.py", here / "kernel_hints.py", here / "common.py",
+             *sorted((here.parent / "models").glob("*.py"))]
     h = hashlib.sha256()
     for f in files:
         try:
@@ -342,6 +352,9 @@ class Emitter:
         ivs = [self.bounds(a) for a in args]
         known = all(iv is not None for iv in ivs)
         got = kn.interval(fn, ivs, tuple(extra)) if known else None  # type: ignore[arg-type]
+        if got is None and fn is kn.fixed.fx_finish:  # clamped whatever its operand
+            got = kn.interval(fn, [(0, 0)], tuple(extra))
+            got = None if got is None else (got[0], False)
         twin = kn.TWINS.get(fn)
         if got is not None and twin is not None and got[1] and all(kn.fits(iv) for iv in ivs) and kn.fits(got[0]):
             self.lines.append(f"{name} = {self.function(twin)}({text})")
@@ -541,6 +554,18 @@ class _FusedTracer:
         #: narrow kernel does not cover raises :class:`_Wide` (the caller makes the wide kernel).
         self.lanes32 = em.lanes32
         m = self.model
+        #: t# components proved finite and inside the coordinate limit over the frame, and those
+        #: also inside the texcrd range (``kernel_narrow.affine_facts``, lanes32), by local name.
+        self.inside: set[str] = set()
+        self.texcrd_inside: set[str] = set()
+        if self.lanes32:
+            for name, c, inside, texcrd in kn.affine_facts(job.inputs, m):
+                if inside:
+                    self.inside.add(f"{name}_{c}")
+                if texcrd:
+                    self.texcrd_inside.add(f"{name}_{c}")
+        #: Locals that are such a t# component passed through (coords of them, lanes32).
+        self.texcrd_ok: set[str] = set()
         #: Bounds of a register component and of a texel result (lanes32).
         self.reg_bounds = (int(getattr(m, "qmin", 0)), int(getattr(m, "qmax", 0)))
         self.texel_bounds = (-int(getattr(m, "one", 0)), int(getattr(m, "one", 0)))
@@ -629,7 +654,17 @@ class _FusedTracer:
         if self.lanes32:
             if src.modifier in ("dz", "dw"):
                 raise _Wide("a projective divide (_dz, _dw) is float64 by the model")
-            return [self.call(self.kn.coord_limit32, [e], (), "float32") for e in xyz]
+            out = []
+            for e in xyz:
+                # t# components whose frame is inside the limit need no limit (affine_facts)
+                name = object.__getattribute__(e, "_name") if isinstance(e, Load) else None
+                if name in self.inside:
+                    if name in self.texcrd_inside:
+                        self.texcrd_ok.add(e.code)
+                    out.append(e)
+                else:
+                    out.append(self.call(self.kn.coord_limit32, [e], (), "float32"))
+            return out
         if src.modifier in ("dz", "dw"):
             d = xs[2] if src.modifier == "dz" else xs[3]
             xyz = [self.call(ks.divide, [xyz[0], d]), self.call(ks.divide, [xyz[1], d]), Expr(self.em.literal(1.0))]
@@ -648,6 +683,8 @@ class _FusedTracer:
         """``model.texcoord`` of one coordinate."""
         m, ks = self.model, self.ks
         if self.lanes32:
+            if e.code in self.texcrd_ok:
+                return self.call(self.kn.fx_texcoord32_in_range, [e], [m.one], "int32", (m.qmin, m.qmax))
             return self.call(self.kn.fx_texcoord32, [e], [m.one, m.qmin, m.qmax], "int32", (m.qmin, m.qmax))
         if self.fixed:
             wrap = m.texcrd_clamp == "wrap"
@@ -918,7 +955,13 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
     order = sorted(slots, key=lambda d: (-where[producer[d]], slots[d]))
     slots = {d: k for k, d in enumerate(order)}
     wide, flt = ("int32", "float32") if lanes32 else ("int64", "float64")
-    setup = [f"SC = np.empty({max(len(slots), 1) * block}, dtype=np.{wide})", f"SF = SC.view(np.{flt})"]
+    # The slab is on the stack (kernel_hints.stack_slab, allocated once per call of the prange
+    # body): LLVM then knows that no texel table aliases it, so the gather loops need no run-time
+    # alias checks (impossible at computed indices) and vectorize with gathers.
+    size = max(len(slots), 1) * block
+    # (The first line is module-level: the generator moves it to the kernel module's head.)
+    setup = [f"SLAB = stack_slab({wide!r}, {size})", f"SC = numba.carray(SLAB(), ({size},))",
+             f"SF = SC.view(np.{flt})"]
     body = [f"n = min({block}, O8.shape[1] - xb)"]
     for g, members in enumerate(groups):
         # the recomputed statements this loop needs, in program order
@@ -973,7 +1016,10 @@ def fused_source(job: Job, block: int | None = BLOCK) -> str:
 
     width = vector_width()
     lanes = kernel_lanes(job)
-    key = (job.plan.steps, job.model, job.skip_dead, kinds, specs, block, width, lanes)
+    from ps14.engines import kernel_narrow as kn
+
+    facts = kn.affine_facts(job.inputs, job.model) if lanes == 32 else ()
+    key = (job.plan.steps, job.model, job.skip_dead, kinds, specs, block, width, lanes, facts)
     with _LOCK:
         got = _SOURCES.get(key)
     if got is None:
@@ -1089,7 +1135,7 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
     head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, "
             f"{32 if lanes32 else 64}-bit lanes, model {model!r}",
             "import math", "import numpy as np", "import numba", "from ps14.engines.compiled import shared",
-            f"from ps14.engines.kernel_hints import prefer_{width} as VECTOR_WIDTH", ""]
+            f"from ps14.engines.kernel_hints import prefer_{width} as VECTOR_WIDTH, stack_slab", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
     head += [f"{name} = {text}" for name, text in em.consts.items()]
     # error_model="numpy": no ZeroDivisionError paths (every division of the body is guarded or by
@@ -1106,6 +1152,8 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
         loop += [f"            {line}" for line in body]
     else:
         setup, inner = blocked
+        loop[:0] = [line for line in setup if line.startswith("SLAB = ")]
+        setup = [line for line in setup if not line.startswith("SLAB = ")]
         # The hint goes in the prange body: that is the function numba outlines and LLVM vectorizes.
         loop += ["    for y in numba.prange(O8.shape[0]):", "        VECTOR_WIDTH()"]
         loop += [f"        {line}" for line in setup]

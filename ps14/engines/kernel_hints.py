@@ -24,7 +24,9 @@ from __future__ import annotations
 import os
 from typing import Any
 
+from llvmlite import ir
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 from ps14.diagnostics import PS14Error
@@ -81,3 +83,31 @@ def _attribute_intrinsic(attribute: str) -> Any:
 
 prefer_256 = _attribute_intrinsic('"prefer-vector-width"="256"')
 prefer_512 = _attribute_intrinsic('"prefer-vector-width"="512"')
+
+
+_SLABS: dict[tuple[str, int], Any] = {}
+
+
+def stack_slab(dtype: str, n: int) -> Any:
+    """An intrinsic returning a pointer to ``n`` elements of ``dtype`` (``"int32"`` or ``"int64"``)
+    on the calling function's stack, allocated once in its entry block (so a loop calling it reuses
+    one slab): LLVM knows that such memory aliases no array argument, so a loop that reads a table
+    at computed indices and writes the slab needs no run-time alias checks, which it cannot make
+    for a table read at unknown indices ("cannot identify array bounds"), and vectorizes with
+    gathers. Wrap it with ``numba.carray(ptr, (n,))``."""
+    key = (dtype, int(n))
+    got = _SLABS.get(key)
+    if got is None:
+        bits = {"int32": 32, "int64": 64}[dtype]
+        nbtype = {"int32": types.int32, "int64": types.int64}[dtype]
+
+        @intrinsic
+        def slab(typingctx: Any) -> Any:
+            def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+                ptr = cgutils.alloca_once(builder, ir.ArrayType(ir.IntType(bits), key[1]))
+                return builder.bitcast(ptr, ir.IntType(bits).as_pointer())
+
+            return types.CPointer(nbtype)(), codegen
+
+        got = _SLABS[key] = slab
+    return got

@@ -224,6 +224,39 @@ def fx_texcoord32(t: Any, one: int, qmin: int, qmax: int) -> Any:
     return np.int32(np.rint(c))
 
 
+def fx_texcoord32_in_range(t: Any, one: int) -> Any:
+    """:func:`fx_texcoord32` of a float32 ``t`` known finite with ``t * one`` inside ``[qmin, qmax]``
+    (:func:`affine_facts`): the NaN test and the clip change nothing there."""
+    return np.int32(np.rint(t * np.float32(one)))
+
+
+def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bool, bool], ...]:
+    """Per component of each :class:`~ps14.engines.common.Affine` t# input: (name, component,
+    the frame's values are finite and within the coordinate limit, they are within the texcrd range
+    ``[qmin, qmax] / one``). ``f32((a + dx x) + dy y)`` is monotone in x and in y (each rounding
+    is), so its extremes over the image are at the four corners: checking those proves the
+    kernel's ``coord_limit`` (and texcrd's clip and NaN test) the identity on every pixel."""
+    from ps14.engines.common import Affine, affine_at
+
+    out = []
+    for name in sorted(inputs):
+        a = inputs[name]
+        if not (name.startswith("t") and isinstance(a, Affine)):
+            continue
+        h, w = a.shape
+        coef = a.coefficients
+        for c in range(4):
+            k = coef[:, c]
+            at = [affine_at(k[0], k[1], k[2], float(x), float(y)) for x in (0, w - 1) for y in (0, h - 1)]
+            corners = np.array(at, dtype=np.float64).astype(np.float32).astype(np.float64)
+            finite = bool(np.all(np.isfinite(k)) and np.all(np.isfinite(corners)))
+            inside = finite and bool(np.all(np.abs(corners) <= COORD_LIMIT))
+            scaled = corners * model.one
+            texcrd = inside and bool(np.all(scaled >= model.qmin) and np.all(scaled <= model.qmax))
+            out.append((name, c, inside, texcrd))
+    return tuple(out)
+
+
 def fx_coord32(q: Any, scale: int) -> Any:
     """``kernel_sampling.fx_coord``: ``q / scale`` in float32, exact for ``|q| < 2^24`` and a
     power-of-two ``scale`` (as the float64 quotient is)."""
