@@ -76,8 +76,25 @@ def test_arithmetic_bounds_hold_and_twins_are_the_primitives(data: Any, fn: Any)
     wide = int(np.asarray(fn(*[np.int64(v) for v in vals], *extra)))
     assert lo <= wide <= hi  # the bound is sound
     if inner_ok and kn.fits((lo, hi)) and all(kn.fits(iv) for iv in ivs):
-        twin = compiled.scalar_kernel(kn.TWINS[fn])
-        assert int(twin(*[np.int32(v) for v in vals], *extra)) == wide
+        twin = kn.twin_of(fn, ivs)
+        assert twin is not None
+        assert int(compiled.scalar_kernel(twin)(*[np.int32(v) for v in vals], *extra)) == wide
+        if twin is kn.fx_mul16:
+            assert int(compiled.scalar_kernel(kn.fx_mul32)(*[np.int32(v) for v in vals])) == wide
+
+
+@pytest.mark.parametrize("den", [124, 252, 496, 1008, 1020, 4080])
+def test_floor_ratio_without_division_is_exact_for_every_numerator(den: int) -> None:
+    # NarrowSampleEmitter._floor_ratio's float32 steps, on every numerator its stages allow
+    # (|num| + den < 2^24; negative ones for signed formats), against integer floor division.
+    limit = kn.F32_EXACT - den
+    for start in range(-limit + 1, limit, 1 << 22):
+        num_i = np.arange(start, min(start + (1 << 22), limit), dtype=np.int64)
+        num = num_i.astype(np.float32)
+        q = np.floor(num * np.float32(1.0 / den))
+        rem = num - q * np.float32(den)
+        got = np.where(rem < 0, q - np.float32(1), np.where(rem >= np.float32(den), q + np.float32(1), q))
+        assert np.array_equal(got.astype(np.int64), num_i // den), start
 
 
 specials32 = st.sampled_from([0.0, -0.0, np.nan, np.inf, -np.inf, 2.0 ** 20, -(2.0 ** 20), 2.0 ** 21, 1e38, -1e38,

@@ -35,11 +35,16 @@ When the model and every live texture stage allow it (:func:`fusable`), the whol
 texture steps sampled in-kernel by :mod:`ps14.engines.kernel_sampling`, arithmetic, output -- is one
 kernel over the frame (:func:`fused_source`). Its body is cut into loops that LLVM vectorizes
 (:func:`_blocked_body`): per row (``prange``) and block of :data:`BLOCK` pixels, an arithmetic
-loop, then a loop of the texel-table reads whose indices it computed (LLVM emits no gathers for
-this CPU family, and a table read at a computed index keeps the loop around it scalar), then the
+loop, then a loop of the texel-table reads whose indices it computed (a table read at a computed
+index keeps the loop around it from vectorizing unless it is alone with the slab), then the
 arithmetic using those texels, and so on; the output arrays are written by loops of their own.
-Values crossing loops live in a per-row scratch slab, each in a slot at a constant offset. What
-makes the loops vectorize (each found with LLVM's ``-pass-remarks-missed=loop-vectorize``):
+Values crossing loops live in a scratch slab on the stack (one per call of the ``prange`` body,
+:func:`ps14.engines.kernel_hints.stack_slab`), each in a slot at a constant offset. What makes the
+loops vectorize (each found with LLVM's ``-pass-remarks-missed=loop-vectorize``):
+
+- the slab is stack memory, which LLVM knows no texel table aliases: a gather loop then needs no
+  run-time alias checks, which it cannot make for reads at computed indices ("cannot identify
+  array bounds"), and vectorizes with ``vpgatherdd`` (1.13x on the chapter);
 
 - per-pixel arrays are read and written through flat views at ``4 (y W + x) + c`` with an unsigned
   ``x``: no negative-index wraparound (whose select hides the stride), and a constant component
@@ -57,7 +62,9 @@ runs in 32-bit lanes: each integer call goes to its int32 twin where the bounds 
 (:attr:`Emitter.ranges`) prove every value it makes fits, t# values and coordinates stay float32,
 sampling goes through :class:`~ps14.engines.kernel_narrow.NarrowSampleEmitter`, and the scratch
 slab holds 4-byte slots: LLVM sizes a loop's vectors by the widest type it loads or stores, so a
-512-bit vector then holds 16 pixels instead of 8 (1.4x on the chapter). A step the twins do not
+512-bit vector then holds 16 pixels instead of 8 (1.4x on the chapter; 1.2x more from proving
+over the frame that Affine t# components need no coordinate limit or texcrd clip,
+``kernel_narrow.affine_facts``, part of the source cache key). A step the twins do not
 cover (a projective divide, mirror addressing, a cube at t# coordinates ...) makes the whole job
 use the wide kernel (:class:`_Wide`); ``$PS14_LANES=64`` asks for it.
 
@@ -355,7 +362,7 @@ class Emitter:
         if got is None and fn is kn.fixed.fx_finish:  # clamped whatever its operand
             got = kn.interval(fn, [(0, 0)], tuple(extra))
             got = None if got is None else (got[0], False)
-        twin = kn.TWINS.get(fn)
+        twin = kn.twin_of(fn, ivs) if known else None  # type: ignore[arg-type]
         if got is not None and twin is not None and got[1] and all(kn.fits(iv) for iv in ivs) and kn.fits(got[0]):
             self.lines.append(f"{name} = {self.function(twin)}({text})")
             self.types[name], self.ranges[name] = "int32", got[0]

@@ -151,6 +151,21 @@ def fx_mul32(a: Any, b: Any) -> Any:
     return np.int32(a * b)
 
 
+def fx_mul16(a: Any, b: Any) -> Any:
+    """``fixed.fx_mul`` of operands proved within int16: the same product, written so that LLVM
+    sees 16-bit operands and multiplies with ``vpmaddwd`` (one cheap instruction) instead of
+    ``vpmulld`` (two slow ones)."""
+    return np.int32(np.int32(np.int16(a)) * np.int32(np.int16(b)))
+
+
+def twin_of(fn: Callable[..., Any], args: list[Interval]) -> Callable[..., Any] | None:
+    """The narrow twin of ``fn`` for operands within ``args`` (:data:`TWINS`, or :func:`fx_mul16`
+    for a product of two int16-range operands)."""
+    if fn is fixed.fx_mul and all(-(2 ** 15) <= lo and hi < 2 ** 15 for lo, hi in args):
+        return fx_mul16
+    return TWINS.get(fn)
+
+
 def fx_add32(x: Any, y: Any) -> Any:
     """``fixed.fx_add`` on int32."""
     return np.int32(x + y)
@@ -319,8 +334,9 @@ def stage_supported(spec: ks.StageSpec) -> bool:
         if sh_a >= 0:
             return False
         for d, _m, _sh in spec.dv:
-            # |S| <= d 2^k: S and S + d 2^(-sh_a - 1) below 2^24 (exact float32), and the divisor too
-            if d < 1 or (d << k) + (d << (-sh_a - 1)) >= F32_EXACT or d << -sh_a >= F32_EXACT:
+            # |S| <= d 2^k: S + d 2^(-sh_a - 1), and that plus the divisor (the remainder test of
+            # _floor_ratio), below 2^24: exact in float32
+            if d < 1 or (d << k) + (d << (-sh_a - 1)) + (d << -sh_a) >= F32_EXACT:
                 return False
     return True
 
@@ -354,10 +370,9 @@ class NarrowSampleEmitter(ks.SampleEmitter):
     taps beyond it clamp to the same texel either side, whose weights then sum to the same.
 
     Bilinear result: ``floor(N / (2 d 2^-a))`` with ``N = 2 S + d 2^-a`` is
-    ``floor((S + d 2^(-a-1)) / (d 2^-a))``; with numerator and divisor below 2^24 (checked by
-    :func:`stage_supported`), the float32 quotient of these exact values is within
-    ``num 2^-24 / den < 1 / den`` of the true one, so it never crosses an integer and its floor
-    is exact (the argument of the numpy sampler's float32 route).
+    ``floor((S + d 2^(-a-1)) / (d 2^-a))``, numerator and divisor exact in float32 (below 2^24,
+    checked by :func:`stage_supported`), computed by :meth:`_floor_ratio`. Bilinear weights
+    ``wu wv`` (each in [0, 2^F], F <= 8) are int16 products (``vpmaddwd``).
 
     Cube face coordinate from registers: the wide port computes ``floor(((sc/ma + 1) / 2) 2^F n -
     2^(F-1))`` in float64 on ``sc = q_s / scale``, ``ma = |q_m| / scale``. Its true value is
@@ -490,8 +505,11 @@ class NarrowSampleEmitter(ks.SampleEmitter):
         pairs = ((i0, j0), (i1, j0), (i0, j1), (i1, j1))
         kk = [put(f"k{nm}", index(i, j)) for nm, (i, j) in zip(names, pairs, strict=True)]
         wu0, wv0 = put("wu0", f"{one} - {fu}"), put("wv0", f"{one} - {fv}")
-        ws = [put("w00", f"{wu0} * {wv0}"), put("w10", f"{fu} * {wv0}"), put("w01", f"{wu0} * {fv}"),
-              put("w11", f"{fu} * {fv}")]
+        def mul16(a: str, b: str) -> str:  # both in [0, 2^F], F <= 8: int16 operands
+            return f"np.int32(np.int16({a})) * np.int32(np.int16({b}))"
+
+        ws = [put("w00", mul16(wu0, wv0)), put("w10", mul16(fu, wv0)), put("w01", mul16(wu0, fv)),
+              put("w11", mul16(fu, fv))]
         if sp.packed:
             words = [self.gather(f"g{nm}", f"np.int32({tab}[{ks.ix(k)}])", "int32")
                      for k, nm in zip(kk, names, strict=True)]
@@ -508,8 +526,21 @@ class NarrowSampleEmitter(ks.SampleEmitter):
             s_ = put(f"S{c}", " + ".join(terms))
             d = sp.dv[c][0]
             half, den = d << (-sh_a - 1), d << -sh_a
-            res.append(put(f"r{c}", f"np.floor(np.float32(np.int32({s_} + {half})) / np.float32({float(den)}))"))
+            res.append(self._floor_ratio(c, s_, half, den))
         return res
+
+
+    def _floor_ratio(self, c: int, s: str, half: int, den: int) -> str:
+        """``floor((s + half) / den)`` in float32 without a division (``vdivps`` is slow): the
+        product with the rounded reciprocal errs by less than 1 (relative error 2^-23 of a quotient
+        below 2^12), so its floor is off by at most one, and the remainder ``num - q den`` --
+        exact in float32, every term an integer below 2^24 (:func:`stage_supported`) -- says which
+        way to correct it."""
+        num = self.put(f"fn{c}", f"np.float32(np.int32({s} + {half}))", "float32")
+        q = self.put(f"fq{c}", f"np.floor({num} * np.float32({1.0 / den!r}))", "float32")
+        rem = self.put(f"fr{c}", f"{num} - {q} * np.float32({float(den)})", "float32")
+        return self.put32(f"r{c}", f"({q} - np.float32(1.0)) if {rem} < 0 else "
+                                   f"(({q} + np.float32(1.0)) if {rem} >= np.float32({float(den)}) else {q})")
 
 
 def floor_t_reference(x: float, n: int, scale: int, sub: int) -> int:
