@@ -132,7 +132,8 @@ def test_coordinate_and_output_twins_are_the_ports(q: int, scale: int) -> None:
 def test_floor_div_is_exact(r: float, k: int, b: int) -> None:
     # as the cube addressing uses it: a = q 2^k with |q| <= b (a minor axis against the major one)
     a = int(round(r * b)) << k
-    assert int(compiled.scalar_kernel(kn.floor_div32)(np.int32(a), np.int32(b))) == a // b
+    inv = np.float32(1.0) / np.float32(b)
+    assert int(compiled.scalar_kernel(kn.floor_div32)(np.int32(a), np.int32(b), inv)) == a // b
 
 
 # ---------------------------------------------------------------------------------------------

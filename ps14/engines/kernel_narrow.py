@@ -285,12 +285,13 @@ def fx_output32(q: Any, one: int, add: int, frac_bits: int) -> tuple[Any, Any]:
     return np.float64(c) / one, np.uint8(np.int32(np.int32(255 * c) + add) >> frac_bits)
 
 
-def floor_div32(a: Any, b: Any) -> Any:
+def floor_div32(a: Any, b: Any, inv: Any) -> Any:
     """``floor(a / b)`` for int32 ``a`` exactly a float32 (here a register times a power of two),
-    ``1 <= b < 2^24``, ``|a / b| < 2^23`` and ``|a| + b < 2^31``: the float32 quotient errs by at
-    most ``|a / b| 2^-24 < 1``, so its floor is within one of the true floor, and one integer test
-    each way corrects it (the cube addressing has ``|a / b| <= n 2^(F-1) <= 2^15``)."""
-    k = np.int32(np.floor(np.float32(a) / np.float32(b)))
+    ``1 <= b < 2^24``, ``|a / b| <= 2^15`` and ``|a| + b < 2^31``, given ``inv = fl32(1 / b)`` (one
+    division per cube read, shared by its two face coordinates): ``fl32(a inv)`` errs by at most
+    ``|a / b| 2^-23 < 1``, so its floor is within one of the true floor, and one integer test each
+    way corrects it (the cube addressing has ``|a / b| <= n 2^(F-1) <= 2^15``)."""
+    k = np.int32(np.floor(np.float32(a) * inv))
     r = np.int32(a - np.int32(k * b))
     if r < 0:
         return np.int32(k - 1)
@@ -379,7 +380,7 @@ class NarrowSampleEmitter(ks.SampleEmitter):
     ``V = P q_s / |q_m| + P - 2^(F-1)`` with ``P = n 2^(F-1)``; V is an integer exactly when
     ``q_s/|q_m|`` is a dyadic ``j / P`` (n a power of two), and then every float64 step is exact;
     otherwise V is at least ``1 / |q_m| >= 2^-24`` from an integer while the float64 steps err by
-    less than 2^-36 in all. So the floor is ``floor_div32(P q_s, |q_m|) + P - 2^(F-1)``, with
+    less than 2^-36 in all. So the floor is ``floor_div32(P q_s, |q_m|, 1 / |q_m|) + P - 2^(F-1)``, with
     ``|P q_s| + |q_m| < 2^31`` (the code generator checks it from the registers' bounds, with
     ``|q| / scale`` inside the coordinate limit 2^20 so that the port's limit is inert).
     """
@@ -417,7 +418,8 @@ class NarrowSampleEmitter(ks.SampleEmitter):
             # n = 1: floor((s + 1) / 2) is 0 for every s in [-1, 1) and 1 at s = 1; clamped to 0 anyway
             ts = [put("ti0", "0"), put("ti1", "0")]
         else:
-            ts = [put(f"ti{a}", f"({fl}(np.int32({c} * {pf}), {ma}) + {off}) if {ma} > 0 else np.int32({off})")
+            inv = self.put("inv", f"np.float32(1.0) / np.float32({ma})", "float32")  # inf at ma = 0: unused
+            ts = [put(f"ti{a}", f"({fl}(np.int32({c} * {pf}), {ma}, {inv}) + {off}) if {ma} > 0 else np.int32({off})")
                   for a, c in enumerate((sc, tc))]
         return self._taps32(base, sp.n0, sp.n0, 2, 2, ts[0], ts[1])
 
