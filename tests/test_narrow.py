@@ -76,11 +76,12 @@ def test_arithmetic_bounds_hold_and_twins_are_the_primitives(data: Any, fn: Any)
     wide = int(np.asarray(fn(*[np.int64(v) for v in vals], *extra)))
     assert lo <= wide <= hi  # the bound is sound
     if inner_ok and kn.fits((lo, hi)) and all(kn.fits(iv) for iv in ivs):
-        twin = kn.twin_of(fn, ivs)
-        assert twin is not None
-        assert int(compiled.scalar_kernel(twin)(*[np.int32(v) for v in vals], *extra)) == wide
-        if twin is kn.fx_mul16:
-            assert int(compiled.scalar_kernel(kn.fx_mul32)(*[np.int32(v) for v in vals])) == wide
+        got_twin = kn.twin_of(fn, ivs, extra)
+        assert got_twin is not None
+        twin, targs = got_twin
+        assert int(compiled.scalar_kernel(twin)(*[np.int32(v) for v in vals], *targs)) == wide
+        # the general twin too, where a specialised one (fx_mul16, fx_round32) was chosen
+        assert int(compiled.scalar_kernel(kn.TWINS[fn])(*[np.int32(v) for v in vals], *extra)) == wide
 
 
 @pytest.mark.parametrize("den", [124, 252, 496, 1008, 1020, 4080])

@@ -362,9 +362,10 @@ class Emitter:
         if got is None and fn is kn.fixed.fx_finish:  # clamped whatever its operand
             got = kn.interval(fn, [(0, 0)], tuple(extra))
             got = None if got is None else (got[0], False)
-        twin = kn.twin_of(fn, ivs) if known else None  # type: ignore[arg-type]
+        twin = kn.twin_of(fn, ivs, tuple(extra)) if known else None  # type: ignore[arg-type]
         if got is not None and twin is not None and got[1] and all(kn.fits(iv) for iv in ivs) and kn.fits(got[0]):
-            self.lines.append(f"{name} = {self.function(twin)}({text})")
+            targs = ", ".join([self.value(a) for a in args] + [self.literal(e) for e in twin[1]])
+            self.lines.append(f"{name} = {self.function(twin[0])}({targs})")
             self.types[name], self.ranges[name] = "int32", got[0]
             return Expr(name)
         if fn is model_base.select and len(args) == 3 and ivs[1] is not None and ivs[2] is not None:

@@ -111,7 +111,9 @@ def interval(fn: Callable[..., Any], args: list[Interval], extra: tuple[Any, ...
             inner = (lo << -k, hi << -k)
         else:
             inner = (lo, hi) if mode == 1 else (lo + (1 << (k - 1)), hi + (1 << (k - 1)))
-        return ((0, one) if saturate else (qmin, qmax)), fits(inner)
+        b0, b1 = (0, one) if saturate else (qmin, qmax)
+        r0, r1 = _rounded(lo, k, mode) - (1 if mode == 2 else 0), _rounded(hi, k, mode)
+        return (min(max(r0, b0), b1), max(min(r1, b1), b0)), fits(inner)
     return None
 
 
@@ -158,12 +160,22 @@ def fx_mul16(a: Any, b: Any) -> Any:
     return np.int32(np.int32(np.int16(a)) * np.int32(np.int16(b)))
 
 
-def twin_of(fn: Callable[..., Any], args: list[Interval]) -> Callable[..., Any] | None:
-    """The narrow twin of ``fn`` for operands within ``args`` (:data:`TWINS`, or :func:`fx_mul16`
-    for a product of two int16-range operands)."""
+def twin_of(fn: Callable[..., Any], args: list[Interval],
+            extra: tuple[Any, ...] = ()) -> tuple[Callable[..., Any], tuple[Any, ...]] | None:
+    """The narrow twin of ``fn`` for operands within ``args`` and the constants it takes
+    (:data:`TWINS`; :func:`fx_mul16` for a product of two int16-range operands; :func:`fx_round32`
+    for a finish whose rounded operand already lies in its clamp range)."""
     if fn is fixed.fx_mul and all(-(2 ** 15) <= lo and hi < 2 ** 15 for lo, hi in args):
-        return fx_mul16
-    return TWINS.get(fn)
+        return fx_mul16, extra
+    if fn is fixed.fx_finish:
+        shift, saturate, frac_bits, mode, one, qmin, qmax = extra
+        k = frac_bits - shift
+        lo, hi = _rounded(args[0][0], k, mode) - (1 if mode == 2 else 0), _rounded(args[0][1], k, mode)
+        bound = (0, one) if saturate else (qmin, qmax)
+        if bound[0] <= lo and hi <= bound[1]:
+            return fx_round32, (shift, frac_bits, mode)
+    twin = TWINS.get(fn)
+    return None if twin is None else (twin, extra)
 
 
 def fx_add32(x: Any, y: Any) -> Any:
@@ -198,6 +210,31 @@ def fx_finish32(e: Any, shift: int, saturate: bool, frac_bits: int, mode: int, o
     if saturate:
         return min(max(q, np.int32(0)), np.int32(one))
     return min(max(q, np.int32(qmin)), np.int32(qmax))
+
+
+def fx_round32(e: Any, shift: int, frac_bits: int, mode: int) -> Any:
+    """``fixed.fx_finish`` without its clamp, for an operand whose rounded value is proved inside
+    the clamp's range (:func:`twin_of`): the clamp would change nothing."""
+    k = frac_bits - shift
+    if k <= 0:
+        return np.int32(e << (-k))
+    if mode == 1:
+        return np.int32(e >> k)
+    half = 1 << (k - 1)
+    q = np.int32(np.int32(e + half) >> k)
+    if mode != 0:
+        tie = np.int32(e & ((1 << k) - 1)) == half
+        q = np.int32(q - 1) if tie and (q & 1) == 1 else q
+    return q
+
+
+def _rounded(v: int, k: int, mode: int) -> int:
+    """``rshift_round`` of one integer (floor division by 2^k rounds toward -inf as ``>>`` does)."""
+    if k <= 0:
+        return v << -k
+    if mode == 1:
+        return v >> k
+    return (v + (1 << (k - 1))) >> k  # half_even differs from this by at most one below
 
 
 #: Each fixed-point shared primitive and its narrow twin (comparisons and ``where`` need none:
