@@ -383,9 +383,9 @@ def _row(syms: Sequence[Sym]) -> NDArray[Any]:
 class Inputs:
     """How a traced program reads its inputs (calls on the tile context).
 
-    ``t_block(ctx, i, k, comps)``: t#i as (n, k) float64 (:func:`common.texcoord_input`), the
-    components ``comps`` filled. ``color(ctx, j, c)``: component ``c`` of v#j (``model.color``),
-    a plane of ``color_dtype``.
+    ``t_block(ctx, i, k, comps, f32)``: t#i as (n, k) float64 (:func:`common.texcoord_input`), the
+    components ``comps`` filled; with ``f32`` it may hand back the same numbers in float32.
+    ``color(ctx, j, c)``: component ``c`` of v#j (``model.color``), a plane of ``color_dtype``.
     """
 
     t_block: Callable[..., Any]
@@ -411,17 +411,26 @@ def trace(plan: Plan, model: NumberModel, constants: NDArray[Any], bump: dict[in
     for i, c in np.ndindex(8, 4):
         consts[i, c] = prog.const(constants[i, c])
     t_comps: dict[int, set[int]] = {}
+    # t# sets that only texcrd without a divide and texkill read can stay float32: model.texcoord
+    # gives the same results on them as on their float64 widening (NumberModel.texcoord), and
+    # texkill's sign test is the same in either width. (texld's sampler works in float64 anyway,
+    # and a _dz/_dw divide must be a float64 one.)
+    t_f32: dict[int, bool] = {}
     for step in plan.steps:
         if isinstance(step, TexStep):
             ins = step.instr
             assert ins.dest is not None
             if step.op in ("texld", "texcrd") and ins.sources[0].reg.file == "t":
-                t_comps.setdefault(ins.sources[0].reg.index, set()).update(coordinate_components(ins.sources[0]))
+                src = ins.sources[0]
+                t_comps.setdefault(src.reg.index, set()).update(coordinate_components(src))
+                narrow = step.op == "texcrd" and src.modifier not in ("dz", "dw")
+                t_f32[src.reg.index] = t_f32.get(src.reg.index, True) and narrow
             elif step.op == "texkill" and ins.dest.reg.file == "t":
                 t_comps.setdefault(ins.dest.reg.index, set()).update((0, 1, 2))
     t: list[Any] = [None] * 6
     for k, comps in sorted(t_comps.items()):
-        t[k] = prog.tile_call(inputs.t_block, [], (k, max(comps) + 1, frozenset(comps)), 1, None)[0]
+        extra = (k, max(comps) + 1, frozenset(comps), t_f32.get(k, True))
+        t[k] = prog.tile_call(inputs.t_block, [], extra, 1, None)[0]
     v: list[Any] = [None] * 2
     for j in range(2):
         if f"v{j}" in plan.inputs:

@@ -190,6 +190,9 @@ class _Frame:
         self.inputs: dict[str, Any] = {
             name: a if self.image else np.reshape(a, (-1, 4)) for name, a in job.inputs.items()}
         self.program = _program(job)
+        # Affine t# inputs, evaluated separably (see _AffineRows).
+        self.rows: dict[str, _AffineRows] = {
+            name: _AffineRows(a) for name, a in self.inputs.items() if name[0] == "t" and isinstance(a, Affine)}
 
     def pick(self, name: str, ctx: TileContext) -> Any:
         """An input's (rows, w, 4) or (n, 4) values on a tile (an Affine evaluated there)."""
@@ -216,16 +219,58 @@ class _Frame:
             out.depth[lo:hi] = ctx.depth
 
 
-def _t_block(ctx: TileContext, index: int, k: int, comps: frozenset[int]) -> NDArray[np.float64]:
+class _AffineRows:
+    """An :class:`Affine` input prepared for evaluation by rows: per component ``c`` the column
+    part ``at_origin[c] + per_x[c] * x`` (w,) and the row part ``per_y[c] * y`` (h,), float64, so
+    that a tile is one broadcast sum ``cols + rows[y0:y1, None]``: :func:`affine_at`'s operations in
+    its order, the same bits as :meth:`Affine.component`.
+
+    ``in_range``: every value of the frame, rounded to float32, is finite and within
+    :data:`COORD_LIMIT`, so :func:`texcoord_input` is the float32 rounding alone. Rounding is
+    monotonic, so ``fl(a + fl(dx x))`` is monotonic in x, ``fl(dy y)`` in y and their rounded sum in
+    both: the extremes of the frame are the rounded sums of the extremes of the two parts (and
+    finite sums of finite parts exclude NaN).
+    """
+
+    def __init__(self, a: Affine):
+        h, w = a.shape
+        x = np.arange(w, dtype=np.float64)
+        y = np.arange(h, dtype=np.float64)
+        self.cols = [a.at_origin[c] + a.per_x[c] * x for c in range(4)]
+        self.rows = [np.ascontiguousarray((a.per_y[c] * y)[:, None]) for c in range(4)]
+        with np.errstate(over="ignore", invalid="ignore"):
+            ends = np.array([[col.min() + row.min(), col.max() + row.max()]
+                             for col, row in zip(self.cols, self.rows, strict=True)]).astype(np.float32)
+        self.in_range = bool(np.all(np.abs(ends) <= COORD_LIMIT))  # False for inf and NaN
+
+    def component(self, c: int, y0: int, y1: int, out: NDArray[np.float32]) -> None:
+        """Component ``c`` on rows y0..y1-1, rounded to float32, into ``out`` (y1 - y0, w).
+
+        (The float64 sum, then one rounding: an ``np.add`` into float32 ``out`` would round the
+        same way but measured slower, through the ufunc's cast buffers.)
+        """
+        out[...] = self.cols[c] + self.rows[c][y0:y1]
+
+
+def _t_block(ctx: TileContext, index: int, k: int, comps: frozenset[int], f32_ok: bool = False) -> NDArray[Any]:
     """t#index on a tile as (n, k) float64, component-major: :func:`texcoord_input` of the
-    components ``comps`` (the others, never read, 0)."""
+    components ``comps`` (the others, never read, 0). With ``f32_ok`` an in-range Affine input is
+    handed back as the same numbers in float32 (see :class:`ps14.engines.planes.Inputs`)."""
     frame: _Frame = ctx.data
     a = frame.inputs[f"t{index}"]
     # texcoord_input's float32 rounding happens while the components are gathered.
     if isinstance(a, Affine):
-        f32 = np.empty((k, ctx.y1 - ctx.y0, a.shape[1]), dtype=np.float32)
+        prep = frame.rows[f"t{index}"]
+        rows = ctx.y1 - ctx.y0
+        f32 = np.empty((k, rows, a.shape[1]), dtype=np.float32)
         for c in range(k):
-            f32[c] = a.component(c, slice(ctx.y0, ctx.y1)) if c in comps else 0.0
+            if c in comps:
+                prep.component(c, ctx.y0, ctx.y1, f32[c])
+            else:
+                f32[c] = 0.0
+        if prep.in_range:
+            x = f32.reshape(k, ctx.n)
+            return x.T if f32_ok else x.astype(np.float64).T
     else:
         a = frame.pick(f"t{index}", ctx)
         f32 = np.empty((k,) + a.shape[:-1], dtype=np.float32)

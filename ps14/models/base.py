@@ -114,7 +114,12 @@ class NumberModel:
 
     # -- inputs ---------------------------------------------------------------------------------
     def texcoord(self, t: NDArray[np.float64]) -> Array:
-        """texcrd: interpolated coordinates (after selector and divide) -> register values."""
+        """texcrd: interpolated coordinates (after selector and divide) -> register values.
+
+        ``t`` is float64, or (from the numpy engine, for t# read without a divide) float32 holding
+        the same float32-precision numbers: the result must be the same for both (every model here
+        converts ``t`` first, or computes the same numbers in float32).
+        """
         raise NotImplementedError
 
     def color(self, v: NDArray[np.float64]) -> Array:

@@ -13,7 +13,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ps14.models.base import Array, KernelCall, NumberModel, clip, select, source_code
+from ps14.models.base import _CLIP_UFUNC, Array, KernelCall, NumberModel, clip, select, source_code
 
 I64 = np.int64
 
@@ -221,6 +221,9 @@ class R200(NumberModel):
         return expand_unorm8(v, self.texel_expand, self.frac_bits)
 
     def texcoord(self, t: NDArray[np.float64]) -> Array:
+        if (self.texcrd_clamp == "saturate" and isinstance(t, np.ndarray) and t.dtype == np.float32
+                and self.qmax < 1 << 24):
+            return self._texcoord_f32(t)
         scaled = np.asarray(t, dtype=np.float64) * self.one
         if self.texcrd_clamp == "wrap":
             span = 1 << (self.frac_bits + 4)
@@ -231,6 +234,23 @@ class R200(NumberModel):
         if np.isnan(scaled).any():
             scaled = np.nan_to_num(scaled, nan=0.0)
         return rne(scaled)
+
+    def _texcoord_f32(self, t: NDArray[Any]) -> Array:
+        """The saturating :meth:`texcoord` of float32 values, computed in float32 (half the memory
+        traffic of widening them first), with the same results.
+
+        Exact: ``t * 2**frac_bits`` is exact in float32 as in float64 (a power of two scales the
+        significand alone; float32 values only grow, so nothing underflows), except that beyond
+        2**(128 - frac_bits) float32 overflows to +-inf where float64 stays finite: both are past
+        qmax / qmin and clip to the same bound. The bounds are integers below 2**24 (the caller
+        checks qmax), exact in float32, so the clipped values are the same numbers; ``rint`` of the same number is the
+        same integer in either width, and NaN reads as 0 in both.
+        """
+        scaled = np.multiply(t, np.float32(self.one), dtype=np.float32)
+        _CLIP_UFUNC(scaled, np.float32(self.qmin), np.float32(self.qmax), out=scaled)
+        if np.isnan(scaled).any():
+            scaled = np.nan_to_num(scaled, nan=0.0)
+        return np.rint(scaled, out=scaled).astype(I64)
 
     def color(self, v: NDArray[np.float64]) -> Array:
         x = np.clip(np.nan_to_num(np.asarray(v, dtype=np.float64), nan=0.0), 0.0, 1.0)
