@@ -10,7 +10,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
@@ -18,6 +18,8 @@ import ps14
 from ps14.engines.common import COORD_LIMIT, Affine, texcoord_input
 from ps14.engines.vector import _AffineRows
 from ps14.models import R200
+from tests.strategies import ProgramParts, random_textures, valid_program_parts
+from tests.test_engines import _used, random_constants
 
 EDGE32 = [0.0, -0.0, 0.5 / 4096, -0.5 / 4096, 1.5 / 4096, 2.5 / 4096, 8.0, -8.0, 7.9998779296875, 8.5, -8.5,
           2.0 ** -149, 2.0 ** 117, -(2.0 ** 117), 3.4e38, np.inf, -np.inf, np.nan, 2.0 ** 20, -(2.0 ** 20)]
@@ -67,3 +69,93 @@ def test_out_of_range_affine_texcrd_agrees_with_the_reference() -> None:
     for skip in (False, True):
         got = ps14.run(text, inputs, engine="numpy", skip_dead=skip)
         assert np.array_equal(got.raw["r0"], ref.raw["r0"])
+
+
+# -- int32 planes (planes.narrow) ----------------------------------------------------------------
+
+FORMAT_DATA = {"A8R8G8B8": (np.uint8, 0, 255, 4), "R5G6B5": (np.uint8, 0, 31, 3), "L16": (np.uint16, 0, 65535, 1),
+               "V8U8": (np.int8, -128, 127, 2), "Q8W8V8U8": (np.int8, -128, 127, 4),
+               "V16U16": (np.int16, -32768, 32767, 2)}
+
+
+@pytest.mark.parametrize("fmt", sorted(FORMAT_DATA))
+@pytest.mark.parametrize("filt", ["point", "linear"])
+@pytest.mark.parametrize("mips", [False, True])
+def test_value_range_bounds_every_sample(fmt: str, filt: str, mips: bool) -> None:
+    from ps14.textures.sampler import sample, value_range
+
+    dt, lo, hi, ch = FORMAT_DATA[fmt]
+    rng = np.random.default_rng(1)
+    data = rng.choice(np.array([lo, hi, lo + 1, hi - 1, 0], dtype=np.int64), size=(8, 8, ch)).astype(dt)
+    if fmt == "R5G6B5":
+        data[..., 1] = rng.choice([0, 63], size=(8, 8))
+    extra = dict(mip_filter="linear") if mips else {}
+    tex = ps14.texture_2d(data, format=fmt, filter=filt, address="border", mips=mips, border_color=(1, 0, 1, 1),
+                          **extra)
+    coords = np.stack(np.meshgrid(np.linspace(-0.3, 1.3, 24), np.linspace(-0.2, 1.2, 24), [0.0]), -1)[..., 0, :]
+    model = R200()
+    bounds = value_range(tex, model)
+    assert bounds is not None
+    got = sample(tex, coords, model)
+    assert bounds[0] <= got.min() and got.max() <= bounds[1]
+
+
+EXTREMES = np.array([-9.0, -8.0, -8.0 + 2 ** -12, -1.0, -0.5, 0.0, 0.5, 1.0, 7.9998779296875, 9.0])
+
+
+def _extreme_inputs(seed: int, n: int) -> dict[str, np.ndarray]:
+    """t# of register extremes (saturating to -8 and 8 - 2**-12), and colours at 0 and 1."""
+    rng = np.random.default_rng(seed)
+    out = {f"t{i}": rng.choice(EXTREMES, size=(n, 4)) for i in range(6)}
+    out.update({f"v{i}": rng.choice(np.array([0.0, 1.0, 0.5]), size=(n, 4)) for i in range(2)})
+    return out
+
+
+@pytest.mark.parametrize("profile", ["r200", "swiftshader"])
+@settings(max_examples=80, deadline=None)
+@given(parts=valid_program_parts(), seed=st.integers(0, 2 ** 32 - 1), linear=st.booleans())
+def test_programs_on_register_extremes_agree_with_the_reference(profile: str, parts: ProgramParts,
+                                                                seed: int, linear: bool) -> None:
+    inputs = _used(parts, _extreme_inputs(seed, 64))
+    kw = dict(constants=random_constants(seed), textures=random_textures(parts, seed, linear), profile=profile)
+    fast = ps14.run(parts.text, inputs, engine="numpy", **kw)  # type: ignore[arg-type]
+    ref = ps14.run(parts.text, inputs, engine="reference", **kw)  # type: ignore[arg-type]
+    assert fast.same_bits(ref), parts.text
+
+
+@pytest.mark.parametrize("model", [R200(), replace(R200(), rounding="half_even"), replace(R200(), rounding="trunc"),
+                                   replace(R200(), clamp_sources=True)], ids=["half_up", "half_even", "trunc", "clamp"])
+def test_sums_that_overflow_int32_stay_int64(model: R200) -> None:
+    from ps14.engines import vector
+    from ps14.machine import prepare
+
+    text = """ps.1.4
+texcrd r1.xyz, t1
+texcrd r2.xyz, t2
+dp3_x4 r3, r1, r2
+dp3 r4, r1_x2, r1
+mad_x4 r5.xyz, r1_bx2, r2_x2, r1
+mul r5.w, r3, r4
+add r0, r3, r4
+add r0.xyz, r0, r5
+"""
+    inputs = {k: np.array([[a, b, c, 1.0] for a in EXTREMES for b in (-9.0, 9.0) for c in (-8.0, 7.99)])
+              for k in ("t1", "t2")}
+    inputs["t2"] = inputs["t2"][::-1].copy()
+    job = prepare(text, inputs, None, None, None, model)
+    prog = vector._Frame(job).program
+    dtypes = {step[0].__name__: step for step in prog._steps}
+    assert "_as_dtype" in dtypes  # some sums were widened
+    fast = ps14.run(text, inputs, engine="numpy", profile=model)
+    ref = ps14.run(text, inputs, engine="reference", profile=model)
+    assert fast.same_bits(ref)
+
+
+def test_corner_bounds_see_intermediates() -> None:
+    from ps14.engines.planes import _corner_bounds
+    from ps14.models.fixed import fx_finish
+
+    # finish of e = 2**31 - 1: the result (after >> 12 and the clamp) is small, but e + 2048 is not.
+    out, every = _corner_bounds(fx_finish, [[0, 2 ** 31 - 1]], (0, False, 12, 0, 4096, -32768, 32767))
+    assert out == (0, 32767)
+    assert every is not None and every[1] >= 2 ** 31

@@ -33,7 +33,7 @@ Replaying (:meth:`Program.run`) is then one Python call per recorded call and ti
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -131,6 +131,8 @@ class Program:
     _seen: dict[tuple[Any, ...], Sym] = field(default_factory=dict)
     _probes: dict[tuple[Any, ...], tuple[Any, int | None]] = field(default_factory=dict)
     _steps: list[tuple[Any, ...]] = field(default_factory=list)
+    #: The dtype of each recorded plane's slot (None for a non-plane value, e.g. a t# block).
+    _dtypes: dict[int, Any] = field(default_factory=dict)
 
     # -- recording ------------------------------------------------------------------------------
     def const(self, value: Any) -> Sym:
@@ -179,6 +181,7 @@ class Program:
             self._seen[key] = args[same_as]
             return args[same_as]
         out = Sym(self._slot(), dtype)
+        self._dtypes[out.slot] = dtype
         self.nodes.append(Node(fn, tuple(a.slot for a in args), extra, out.slot))
         self._seen[key] = out
         return out
@@ -194,13 +197,16 @@ class Program:
         """Record ``fn(context, *args, *extra)``, a call on the tile (inputs, texture steps); it
         returns ``n_out`` values of ``dtype`` (one value, or a tuple of them)."""
         outs = [Sym(self._slot(), dtype) for _ in range(n_out)]
+        for o in outs:
+            self._dtypes[o.slot] = None if dtype is None else np.dtype(dtype)
         slots: int | tuple[int, ...] = outs[0].slot if n_out == 1 else tuple(o.slot for o in outs)
         self.nodes.append(Node(fn, (CTX, *(a.slot for a in args)), extra, slots, root))
         return outs
 
     # -- finishing --------------------------------------------------------------------------------
-    def finish(self, final: NDArray[Any], keep: int) -> None:
-        """Keep what registers r0..r(keep-1) and the root calls need; plan the releases."""
+    def finish(self, final: NDArray[Any], keep: int, model: NumberModel | None = None) -> None:
+        """Keep what registers r0..r(keep-1) and the root calls need; with ``model``, compute in
+        int32 where that is exact (:func:`narrow`); plan the releases."""
         self.final = [[final[i, c].slot for c in range(4)] for i in range(6)]
         needed = {s for i in range(keep) for s in self.final[i]}
         kept: list[Node] = []
@@ -211,6 +217,9 @@ class Program:
                 needed.update(node.ins)
         kept.reverse()
         self.nodes = kept
+        if model is not None:
+            narrow(self, model)
+            kept = self.nodes
         # Release each plane after its last read (the final registers stay).
         last: dict[int, int] = {}
         for k, node in enumerate(kept):
@@ -325,6 +334,8 @@ class TexArgs:
     dtype: Any
     stage: Any = None
     quads: bool = False
+    #: The dtype of the planes it returns (default: the model dtype; see :func:`narrow`).
+    out_dtype: Any = None
 
 
 def _state(ctx: TileContext, args: TexArgs, index: int, raw: Sequence[Any]) -> MachineState:
@@ -343,7 +354,8 @@ def _columns(value: Any, k: int, dtype: Any) -> tuple[Any, ...]:
 def texcrd_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
     *raw, args = raw_and_args
     src = args.instr.sources[0]
-    return _columns(texcrd_value(args.model, _state(ctx, args, src.reg.index, raw), src), 3, args.model.dtype)
+    return _columns(texcrd_value(args.model, _state(ctx, args, src.reg.index, raw), src), 3,
+                    args.out_dtype or args.model.dtype)
 
 
 def texld_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
@@ -356,7 +368,7 @@ def texld_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
         coords = coords.reshape(ctx.rows, -1, 3)
     tex, sampler_state = args.stage
     value = sample(tex, coords, args.model, sampler_state).reshape(ctx.n, 4)
-    return _columns(value, 4, args.model.dtype)
+    return _columns(value, 4, args.out_dtype or args.model.dtype)
 
 
 def texkill_call(ctx: TileContext, *raw_and_args: Any) -> None:
@@ -474,5 +486,196 @@ def trace(plan: Plan, model: NumberModel, constants: NDArray[Any], bump: dict[in
         # A register array of the model dtype casts what is written into it.
         for i, c in np.ndindex(6, 4):
             r[i, c] = prog.cast(rec.sym(r[i, c]), dtype)
-    prog.finish(r, keep)
+    prog.finish(r, keep, model)
     return prog
+
+
+# -- int32 planes ------------------------------------------------------------------------------------
+#
+# A fixed-point model computes in int64, but most of a program's values are far smaller: registers
+# are s3.12 (16 bits), texels at most 1.0. int32 arithmetic moves half the bytes and runs on twice
+# the SIMD lanes (int64 multiplies and shifts have no fast vector forms), and it gives the same
+# integers wherever no value it computes leaves the int32 range. :func:`narrow` proves that per
+# recorded call with interval bounds, and leaves every other call in int64.
+
+_I32 = np.dtype(np.int32)
+_I64 = np.dtype(np.int64)
+_I32_MIN, _I32_MAX = -(1 << 31), (1 << 31) - 1
+
+
+class _Probe(np.ndarray):
+    """An integer array that logs the extremes of every integer array computed from it (by ufuncs,
+    operators and numpy functions): what a primitive computes on the corners of a box of operand
+    values, intermediates included."""
+
+    log: list[tuple[int, int]]
+
+    def __array_finalize__(self, obj: Any) -> None:
+        self.log = getattr(obj, "log", [])
+
+    def _wrap(self, res: Any) -> Any:
+        if isinstance(res, np.ndarray) and res.dtype.kind in "iu":
+            if res.size:
+                self.log.append((int(res.min()), int(res.max())))
+            res = res.view(np.ndarray).view(_Probe)
+            res.log = self.log
+        elif isinstance(res, np.integer):
+            self.log.append((int(res), int(res)))
+        return res
+
+    def __array_ufunc__(self, ufunc: Any, method: str, *inputs: Any, **kwargs: Any) -> Any:
+        args = [x.view(np.ndarray) if isinstance(x, _Probe) else x for x in inputs]
+        if "out" in kwargs:
+            kwargs["out"] = tuple(o.view(np.ndarray) if isinstance(o, _Probe) else o for o in kwargs["out"])
+        return self._wrap(getattr(ufunc, method)(*args, **kwargs))
+
+    def __array_function__(self, func: Any, types: Any, args: Any, kwargs: Any) -> Any:
+        plain = [a.view(np.ndarray) if isinstance(a, _Probe) else a for a in args]
+        return self._wrap(func(*plain, **kwargs))
+
+
+def _corner_bounds(fn: Callable[..., Any], values: list[list[Any]], extra: tuple[Any, ...]
+                   ) -> tuple[tuple[int, int] | None, tuple[int, int] | None]:
+    """``fn(*operands, *extra)`` on every corner of a box of operands (``values``: each operand's
+    candidate values: an interval's two ends, a constant, or False and True), in int64: the bounds
+    of its result (None unless integer) and of everything it computes on the way (None: nothing)."""
+    grids = np.meshgrid(*[np.array(v) for v in values], indexing="ij")
+    log: list[tuple[int, int]] = []
+    probes = []
+    for g in grids:
+        a = g.reshape(-1).astype(_I64 if g.dtype.kind in "iu" else g.dtype)
+        if a.dtype.kind in "iu":
+            pa = a.view(_Probe)
+            pa.log = log
+            probes.append(pa)
+        else:
+            probes.append(a)
+    if not any(isinstance(p, _Probe) for p in probes):
+        return None, None
+    with np.errstate(all="ignore"):
+        res = np.asarray(fn(*probes, *extra))
+    out = (int(res.min()), int(res.max())) if res.dtype.kind in "iu" and res.size else None
+    if out is not None:
+        log.append(out)
+    every = (min(lo for lo, _ in log), max(hi for _, hi in log)) if log else None
+    return out, every
+
+
+def _fits(bounds: tuple[int, int] | None) -> bool:
+    return bounds is not None and _I32_MIN <= bounds[0] and bounds[1] <= _I32_MAX
+
+
+def narrow(prog: Program, model: NumberModel) -> None:
+    """Compute in int32 the calls of ``prog.nodes`` where that gives the int64 results exactly.
+
+    Applies to a fixed-point model that names its *monotone* shared primitives
+    (``model.monotone_primitives``): functions each of whose computed values, intermediates
+    included, is monotone in each integer operand separately (the direction may depend on the
+    others), so that over a box of operand values all of them lie between their values at the
+    box's corners (boolean operands take both values, a bitwise mask lies in its own range).
+    Bounds then flow through the program: constants are exact, texcrd results lie in the model's
+    register range (``qmin``, ``qmax``), texld results in the sampler's
+    (:func:`ps14.textures.sampler.value_range`), a call's result between its corner values
+    (:func:`_corner_bounds`, computed in int64, exact for operands this small). A call runs in
+    int32 when its operands and every value it computes at the corners fit int32: each int32
+    operation is then exact, so it gives the int64 integers. Any other call runs in int64, its
+    int32 operands widened first (a cast call, once per plane) so nothing wraps; constants get
+    int32 twins where int32 calls read them (a numpy int64 scalar would widen the call).
+
+    texld and texcrd hand back int32 planes (``TexArgs.out_dtype``) where their bounds fit; the
+    texture calls read register planes of any integer width (``stack`` widens them). Results in
+    final registers may be int32: the engine widens r0 for the output conversion and stores
+    registers as int16 codes anyway.
+    """
+    allowed: frozenset[Any] = getattr(model, "monotone_primitives", frozenset())
+    qmin, qmax = getattr(model, "qmin", None), getattr(model, "qmax", None)
+    if not allowed or np.dtype(model.dtype) != _I64 or qmin is None or qmax is None:
+        return
+    from ps14.textures.sampler import value_range
+
+    kind: dict[int, Any] = dict(prog._dtypes)
+    bounds: dict[int, tuple[int, int]] = {}
+    for slot, v in enumerate(prog.template):
+        if isinstance(v, np.generic):
+            kind[slot] = v.dtype
+            if v.dtype.kind in "iu":
+                bounds[slot] = (int(v), int(v))
+    casts: dict[tuple[int, Any], int] = {}
+    nodes: list[Node] = []
+
+    def as_dtype(slot: int, dt: Any) -> int:
+        """``slot``'s value in dtype ``dt`` (a constant twin or a cast plane, made once)."""
+        if kind.get(slot) == dt:
+            return slot
+        got = casts.get((slot, dt))
+        if got is None:
+            v = prog.template[slot]
+            if v is not None and slot != CTX:
+                got = prog.const(dt.type(v)).slot
+            else:
+                got = prog._slot()
+                nodes.append(Node(_as_dtype, (slot,), (dt,), got))
+            kind[got] = dt
+            if slot in bounds:
+                bounds[got] = bounds[slot]
+            casts[(slot, dt)] = got
+        return got
+
+    def integer(slot: int) -> bool:
+        dt = kind.get(slot)
+        return dt is not None and np.dtype(dt).kind in "iu"
+
+    for node in prog.nodes:
+        outs = (node.outs,) if isinstance(node.outs, int) else node.outs
+        if node.fn in (texld_call, texcrd_call):
+            args: TexArgs = node.extra[0]
+            if node.fn is texcrd_call:
+                rng: tuple[int, int] | None = (int(qmin), int(qmax))
+            else:
+                tex, state = args.stage
+                rng = value_range(tex, model, state)
+            if _fits(rng):
+                node = Node(node.fn, node.ins, (replace(args, out_dtype=_I32),), node.outs, node.root)
+                for o in outs:
+                    kind[o] = _I32
+            if rng is not None:
+                for o in outs:
+                    bounds[o] = rng
+            nodes.append(node)
+            continue
+        if node.fn in (texkill_call, texdepth_call):
+            nodes.append(node)  # they stack their register planes into the model dtype
+            continue
+        if node.fn is _as_dtype and integer(node.ins[0]) and np.dtype(node.extra[0]) == _I64:
+            # A cast to the model dtype of an integer plane: the same integers in its own width.
+            src, out = node.ins[0], outs[0]
+            dt = kind[src] if _fits(bounds.get(src)) else _I64
+            nodes.append(Node(_as_dtype, (src,), (dt,), out))
+            kind[out] = dt
+            if src in bounds:
+                bounds[out] = bounds[src]
+            continue
+        ins = node.ins
+        ok = node.fn in allowed and not node.root and isinstance(node.outs, int) and all(
+            kind.get(s) is not None and (np.dtype(kind[s]) == np.bool_ or s in bounds) for s in ins)
+        if ok:
+            values: list[list[Any]] = [[False, True] if np.dtype(kind[s]) == np.bool_ else
+                                       sorted(set(bounds[s])) for s in ins]
+            out_rng, every = _corner_bounds(node.fn, values, node.extra)
+            small = all(np.dtype(kind[s]) == np.bool_ or _fits(bounds[s]) for s in ins)
+            out = outs[0]
+            if out_rng is not None:
+                bounds[out] = out_rng
+            if small and (every is None or _fits(every)):
+                ins = tuple(s if not integer(s) else as_dtype(s, _I32) for s in ins)
+                nodes.append(Node(node.fn, ins, node.extra, out, node.root))
+                if out_rng is not None:
+                    kind[out] = _I32
+                continue
+        # In the model dtype: int32 operands widened.
+        ins = tuple(as_dtype(s, _I64) if kind.get(s) == _I32 else s for s in node.ins)
+        nodes.append(Node(node.fn, ins, node.extra, node.outs, node.root))
+        for o in outs:
+            if o in prog._dtypes:
+                kind[o] = prog._dtypes[o]
+    prog.nodes = nodes

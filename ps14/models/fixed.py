@@ -288,6 +288,19 @@ class R200(NumberModel):
         return self.texcoord(x)
 
     # -- arithmetic (each method calls its shared primitive through kernel_call) ---------------
+    @property
+    def monotone_primitives(self) -> frozenset[Any]:
+        """The shared primitives each of whose computed values, intermediates included, is monotone
+        in each integer operand separately (modifiers and ``finish``'s shift, rounding and clamps
+        are monotone maps, ``mul`` is bilinear, ``where`` picks one of its operands; the tie test of
+        ``half_even`` masks to its own small range): the numpy engine bounds a call by its corner
+        values to run it in int32 where that is exact (:func:`ps14.engines.planes.narrow`).
+        Models that replace a primitive name their own set."""
+        if type(self) is not R200:
+            return frozenset()
+        return frozenset({fx_source, fx_lift, fx_mul, fx_add, fx_sub, fx_comp, fx_gt_half, fx_ge_zero,
+                          fx_finish, select})
+
     def kernel_call(self, name: str, *static: Any) -> KernelCall:
         one = self.one
         if name == "source":

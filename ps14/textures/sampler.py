@@ -188,6 +188,22 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     return out.reshape(*lead, 4)
 
 
+def value_range(texture: Texture, model: NumberModel, state: SamplerState | None = None) -> tuple[int, int] | None:
+    """Bounds of every value :func:`sample` returns under fixed filtering (``model.filter_kind``
+    "fixed") of an integer format: [0, 1.0] as q (unsigned) or [-1.0, 1.0] (signed), else None.
+
+    Each result is ``round_ratio`` of a weighted sum ``S`` (point: the texel) whose weights are
+    non-negative and sum to the denominator's power of two, of texels and a border colour in
+    [0, D] or [-D, D] (SNORM clamped): ``S / (D 2^k)`` is in [0, 1] or [-1, 1], and rounding
+    ``2^frac_bits`` times it half up stays within [0, 2^frac_bits] or [-2^frac_bits, 2^frac_bits].
+    A mip blend is a weighted mean of two such sums.
+    """
+    if model.filter_kind != "fixed" or texture.info.is_float:
+        return None
+    one = 1 << int(getattr(model, "frac_bits", 12))
+    return (-one if texture.info.signed else 0), one
+
+
 # ---------------------------------------------------------------------------------------------
 # LOD
 # ---------------------------------------------------------------------------------------------
