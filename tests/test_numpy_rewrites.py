@@ -159,3 +159,28 @@ def test_corner_bounds_see_intermediates() -> None:
     out, every = _corner_bounds(fx_finish, [[0, 2 ** 31 - 1]], (0, False, 12, 0, 4096, -32768, 32767))
     assert out == (0, 32767)
     assert every is not None and every[1] >= 2 ** 31
+
+
+@pytest.mark.parametrize("fmt", sorted(FORMAT_DATA))
+@pytest.mark.parametrize("filt", ["point", "linear"])
+@pytest.mark.parametrize("cube", [False, True])
+def test_sample_into_int32_planes_is_sample(fmt: str, filt: str, cube: bool) -> None:
+    from ps14.textures.sampler import sample
+
+    dt, lo, hi, ch = FORMAT_DATA[fmt]
+    rng = np.random.default_rng(2)
+    shape = (6, 8, 8, ch) if cube else (8, 8, ch)
+    data = rng.integers(lo, hi + 1, size=shape).astype(dt)
+    if fmt == "R5G6B5":
+        data[..., 1] = rng.integers(0, 64, size=shape[:-1])
+    tex = (ps14.texture_cube(data, format=fmt, filter=filt) if cube else
+           ps14.texture_2d(data, format=fmt, filter=filt, address="wrap"))
+    coords = rng.uniform(-1.5, 1.5, (10000, 3))  # more than one of sample's internal slices
+    model = R200()
+    want = sample(tex, coords, model)
+    planes = np.empty((4, len(coords)), dtype=np.int32)
+    got = sample(tex, coords, model, out=planes.T)
+    assert got is not None and np.array_equal(planes.T, want)
+    flat = np.empty((len(coords), 4), dtype=np.int32)
+    sample(tex, coords, model, out=flat)
+    assert np.array_equal(flat, want)

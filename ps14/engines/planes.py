@@ -367,8 +367,13 @@ def texld_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
     if args.quads:
         coords = coords.reshape(ctx.rows, -1, 3)
     tex, sampler_state = args.stage
+    if args.out_dtype is not None:
+        # Straight into component planes of the narrowed dtype (see narrow).
+        planes = np.empty((4, ctx.n), dtype=args.out_dtype)
+        sample(tex, coords, args.model, sampler_state, out=planes.T)
+        return tuple(planes)
     value = sample(tex, coords, args.model, sampler_state).reshape(ctx.n, 4)
-    return _columns(value, 4, args.out_dtype or args.model.dtype)
+    return _columns(value, 4, args.model.dtype)
 
 
 def texkill_call(ctx: TileContext, *raw_and_args: Any) -> None:

@@ -317,7 +317,7 @@ class R200(NumberModel):
         return table[name] if name in table else super().kernel_call(name, *static)
 
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
-        q = np.clip(r0, 0, self.one)
+        q = clip(r0, 0, self.one)  # (np.clip's wrapper checks integer bounds first: the ufunc alone)
         add = (self.one >> 1) if self.output_rounding == "round" else 0
         u8 = ((255 * q + add) >> self.frac_bits).astype(np.uint8)
         return q.astype(np.float64) / self.one, u8

@@ -120,7 +120,7 @@ _CHUNK = 8192
 # ---------------------------------------------------------------------------------------------
 
 def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
-           state: SamplerState | None = None) -> NDArray[Any]:
+           state: SamplerState | None = None, out: NDArray[Any] | None = None) -> NDArray[Any]:
     """Sample a texture at texture coordinates, in a number model's register representation.
 
     Parameters
@@ -131,6 +131,9 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
         docstring.
     model: the number model; ``model.filter_kind`` selects the filtering arithmetic.
     state: the sampler state; default ``texture.sampler``.
+    out: optional (P, 4) array for the P pixels of ``coords`` in order (any layout, e.g. the
+        transpose of component planes; a dtype that holds every value, see :func:`value_range`):
+        the result is written there and ``out`` returned.
 
     Returns
     -------
@@ -148,7 +151,10 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     if kind not in ("swiftshader", "fixed", "float", "unorm8"):
         raise InputError(f"model {model.name!r} has unknown filter_kind {kind!r}")
     if flat.shape[0] == 0:
+        if out is not None:
+            return out
         return np.zeros((*lead, 4), dtype=I64 if kind in ("fixed", "swiftshader") else np.dtype(model.dtype))
+    given = out
 
     # The LOD only matters when it can change the level or the filter.
     fast: _FixedFast | _FloatFast | None = None
@@ -160,7 +166,8 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     pipe = None if fast is not None else _pipeline(texture, model, st)
     # Every step from here on is elementwise per pixel, so large batches run in slices (see _CHUNK).
     p = flat.shape[0]
-    out: NDArray[Any] | None = None
+    if given is not None and given.shape != (p, 4):
+        raise InputError(f"sample: out must have shape {(p, 4)}, got {given.shape}")
     for a in range(0, p, _CHUNK):
         part = flat[a:a + _CHUNK] if p > _CHUNK else flat
         if texture.kind == "cube":
@@ -177,7 +184,7 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
             assert pipe is not None
             part_lod = lod if np.isscalar(lod) or p <= _CHUNK else lod[a:a + _CHUNK]  # type: ignore[index]
             r = _run(pipe, texture, st, uvw, faces, part_lod)
-        if p <= _CHUNK:
+        if p <= _CHUNK and given is None:
             return r.reshape(*lead, 4)
         if out is None:
             out = np.empty((p, 4), dtype=r.dtype)
@@ -185,7 +192,7 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
         elif r is not dest:
             out[a:a + _CHUNK] = r
     assert out is not None
-    return out.reshape(*lead, 4)
+    return out if given is not None else out.reshape(*lead, 4)
 
 
 def value_range(texture: Texture, model: NumberModel, state: SamplerState | None = None) -> tuple[int, int] | None:
@@ -1517,7 +1524,12 @@ class _FixedFast:
 
     def run(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
             out: NDArray[I64] | None = None) -> NDArray[I64]:
-        """The finished (P, 4) int64 values (written to ``out`` when given and returned)."""
+        """The finished (P, 4) int64 values (written to ``out`` when given and returned; ``out`` of
+        another integer dtype gets the same values)."""
+        if out is not None and out.dtype != I64 and (not self.linear or self.f32_den is None):
+            # The integer routes below work in place in int64: a fresh result, then the cast.
+            np.copyto(out, self.run(uvw, faces), casting="unsafe")
+            return out
         if not self.linear:
             return self._point(uvw, faces, out)
         (su, fu), (sv, fv) = (_lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
@@ -1535,6 +1547,15 @@ class _FixedFast:
             acc += tmp
             words.append(acc)
         even, odd = words
+        if self.f32_den is not None and out is not None and out.T.flags.c_contiguous:
+            # Component planes (``out`` the transpose of a (4, P) array): the lanes go to float32
+            # rows and the quotients to the planes, each pass over contiguous memory.
+            rows = np.empty((4, p), dtype=np.float32)
+            for c, word in enumerate((even, odd, even, odd)):
+                rows[c] = word.view(np.uint32)[c // 2::2]  # channel c: lane c // 2 of its word
+            rows /= np.float32(self.f32_den)
+            np.copyto(out.T, rows, casting="unsafe")  # q >= 0: truncation is the floor
+            return out
         if self.f32_den is not None:
             q = np.empty((p, 4), dtype=np.float32)
             q[:, 0::2] = even.view(np.uint32).reshape(p, 2)  # channels 0, 2 (exact: N < 2^24)
