@@ -17,7 +17,7 @@ from hypothesis.extra import numpy as hnp
 import ps14
 from ps14.engines.common import COORD_LIMIT, Affine, texcoord_input
 from ps14.engines.vector import _AffineRows
-from ps14.models import R200
+from ps14.models import MODELS, R200
 from tests.strategies import ProgramParts, random_textures, valid_program_parts
 from tests.test_engines import _used, random_constants
 
@@ -184,3 +184,17 @@ def test_sample_into_int32_planes_is_sample(fmt: str, filt: str, cube: bool) -> 
     flat = np.empty((len(coords), 4), dtype=np.int32)
     sample(tex, coords, model, out=flat)
     assert np.array_equal(flat, want)
+
+
+@pytest.mark.parametrize("profile", sorted(MODELS))
+def test_output_bytes_are_those_of_output(profile: str) -> None:
+    model = MODELS[profile]
+    if model.kind == "fixed":
+        q = np.arange(-40000, 40000, 7, dtype=np.int64)
+        variants = [q, q.astype(np.int32)] if type(model) is R200 else [q]
+    else:
+        q = np.linspace(-2, 2, 1001).astype(model.dtype)
+        variants = [q]
+    want = model.output(q)[1]
+    for v in variants:
+        assert np.array_equal(model.output_bytes(v), want)

@@ -589,8 +589,9 @@ def narrow(prog: Program, model: NumberModel) -> None:
 
     texld and texcrd hand back int32 planes (``TexArgs.out_dtype``) where their bounds fit; the
     texture calls read register planes of any integer width (``stack`` widens them). Results in
-    final registers may be int32: the engine widens r0 for the output conversion and stores
-    registers as int16 codes anyway.
+    final registers may be int32: the engine stores registers as int16 codes anyway, and the
+    model's ``output_bytes`` must take int32 planes (R200's does; no other model names monotone
+    primitives).
     """
     allowed: frozenset[Any] = getattr(model, "monotone_primitives", frozenset())
     qmin, qmax = getattr(model, "qmin", None), getattr(model, "qmax", None)

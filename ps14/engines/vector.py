@@ -213,9 +213,9 @@ class _Frame:
         # The output conversion is componentwise in every model: one call per plane, and on the
         # scalar alone where r0's component is the same at every pixel.
         for c in range(4):
-            # (r0 may be held in int32, see planes.narrow: the output conversion gets model dtype.)
-            v = vals[final[0][c]]
-            out.rgba8[lo:hi, c] = self.model.output(v if v.dtype == self.dtype else v.astype(self.dtype))[1]
+            # (r0 may be held in int32 by planes.narrow, which only the R200 model enables: its
+            # output_bytes takes int32 planes.)
+            out.rgba8[lo:hi, c] = self.model.output_bytes(vals[final[0][c]])
         out.killed[lo:hi] = False if ctx.killed is None else ctx.killed
         if out.depth is not None and ctx.depth is not None:
             out.depth[lo:hi] = ctx.depth

@@ -216,6 +216,10 @@ class NumberModel:
         """r0 after the last instruction -> (colour as float in [0, 1], A8R8G8B8 bytes in r, g, b, a)."""
         raise NotImplementedError
 
+    def output_bytes(self, r0: Array) -> NDArray[np.uint8]:
+        """The bytes of :meth:`output` alone (a model may compute them without the colour)."""
+        return self.output(r0)[1]
+
     # -- texture filtering parameters (read by ps14.textures.sampler) ----------------------------
     @property
     def filter_kind(self) -> FilterKind:

@@ -318,6 +318,17 @@ class R200(NumberModel):
 
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
         q = clip(r0, 0, self.one)  # (np.clip's wrapper checks integer bounds first: the ufunc alone)
+        return q.astype(np.float64) / self.one, self._bytes(q)
+
+    def output_bytes(self, r0: Array) -> NDArray[np.uint8]:
+        """``output(r0)[1]``; r0 may also be int32 (the numpy engine's narrowed planes)."""
+        if type(self).output is not R200.output:  # a subclass's own output rule (SwiftShader)
+            return self.output(r0)[1]
+        return self._bytes(clip(r0, 0, self.one))
+
+    def _bytes(self, q: Array) -> NDArray[np.uint8]:
+        # 255 q + 2**(frac_bits - 1) with q <= 2**frac_bits fits int32 up to frac_bits = 23.
+        if np.asarray(q).dtype.itemsize < 8 and self.frac_bits > 23:
+            q = np.asarray(q, dtype=I64)
         add = (self.one >> 1) if self.output_rounding == "round" else 0
-        u8 = ((255 * q + add) >> self.frac_bits).astype(np.uint8)
-        return q.astype(np.float64) / self.one, u8
+        return ((255 * q + add) >> self.frac_bits).astype(np.uint8)
