@@ -359,14 +359,15 @@ def texcrd_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
 
 
 def texld_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
-    from ps14.textures.sampler import sample
+    from ps14.textures.sampler import sample, uses_lod
 
     *raw, args = raw_and_args
     src = args.instr.sources[0]
     coords = texture_coords(args.model, _state(ctx, args, src.reg.index, raw), src)
-    if args.quads:
-        coords = coords.reshape(ctx.rows, -1, 3)
     tex, sampler_state = args.stage
+    if args.quads and uses_lod(tex, sampler_state):
+        # The image layout only matters to the LOD (a copy: the coordinates are component-major).
+        coords = coords.reshape(ctx.rows, -1, 3)
     if args.out_dtype is not None:
         # Straight into component planes of the narrowed dtype (see narrow).
         planes = np.empty((4, ctx.n), dtype=args.out_dtype)

@@ -158,7 +158,7 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
 
     # The LOD only matters when it can change the level or the filter.
     fast: _FixedFast | _FloatFast | None = None
-    if (st.mip_filter == "none" or len(texture.levels) == 1) and st.min_filter == st.mag_filter:
+    if not uses_lod(texture, st):
         lod: NDArray[F64] | float = 0.0
         fast = _fast_plan(texture, model, st) if kind in ("fixed", "float") else None
     else:
@@ -193,6 +193,13 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
             out[a:a + _CHUNK] = r
     assert out is not None
     return out if given is not None else out.reshape(*lead, 4)
+
+
+def uses_lod(texture: Texture, state: SamplerState | None = None) -> bool:
+    """Whether :func:`sample` computes a LOD (so that the quad layout of ``coords`` matters): not
+    when there is one usable level and the min and mag filters are the same."""
+    st = texture.sampler if state is None else state
+    return not ((st.mip_filter == "none" or len(texture.levels) == 1) and st.min_filter == st.mag_filter)
 
 
 def value_range(texture: Texture, model: NumberModel, state: SamplerState | None = None) -> tuple[int, int] | None:
