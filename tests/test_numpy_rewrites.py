@@ -198,3 +198,50 @@ def test_output_bytes_are_those_of_output(profile: str) -> None:
     want = model.output(q)[1]
     for v in variants:
         assert np.array_equal(model.output_bytes(v), want)
+
+
+# -- integer cube addressing (sampler.sample_registers) ------------------------------------------
+
+EDGE_Q = [0, 1, -1, 2, -2, 4095, 4096, -4096, 4097, 32767, -32768, -32767, 12345, -12345, 2048, -2048]
+q_values = st.one_of(st.sampled_from(EDGE_Q), st.integers(-32768, 32767))
+
+
+@pytest.mark.parametrize("tie", ["zyx", "xyz", "swiftshader"])
+@pytest.mark.parametrize("zero_sign", ["positive", "signbit"])
+@pytest.mark.parametrize("n", [1, 2, 4, 32])
+@settings(max_examples=40, deadline=None)
+@given(q=st.lists(st.tuples(q_values, q_values, q_values), min_size=1, max_size=60),
+       same=st.sampled_from([None, (0, 1), (1, 2), (0, 2), (0, 1, 2)]))
+def test_integer_cube_addressing_is_sample_of_q_over_scale(tie: str, zero_sign: str, n: int,
+                                                           q: list[tuple[int, int, int]],
+                                                           same: tuple[int, ...] | None) -> None:
+    from ps14.textures.sampler import sample, sample_registers
+
+    a = np.array(q, dtype=np.int64)
+    if same is not None:  # magnitude ties between components, both signs
+        for k in same[1:]:
+            a[:, k] = np.where(np.arange(len(a)) % 2 == 0, a[:, same[0]], -a[:, same[0]])
+    rng = np.random.default_rng(n)
+    tex = ps14.texture_cube(rng.integers(0, 256, (6, n, n, 4), dtype=np.uint8), filter="linear", cube_tie=tie,
+                            cube_zero_sign=zero_sign)
+    model = R200()
+    want = sample(tex, a / 4096.0, model)
+    for dt in (np.int64, np.int32):
+        got = sample_registers(tex, [a[:, k].astype(dt) for k in range(3)], 4096, model)
+        assert got is not None and np.array_equal(got, want)
+
+
+def test_integer_cube_addressing_declines_what_it_cannot_do_exactly() -> None:
+    from ps14.textures.sampler import sample_registers
+
+    rng = np.random.default_rng(0)
+    q = [np.array([1, -2, 3]), np.array([0, 5, -7]), np.array([9, 9, 9])]
+    cube3 = ps14.texture_cube(rng.integers(0, 256, (6, 3, 3, 4), dtype=np.uint8), filter="linear")
+    cube4 = ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter="linear")
+    assert sample_registers(cube3, q, 4096, R200()) is None  # faces not a power of two
+    assert sample_registers(cube4, q, 4094, R200()) is None  # scale not a power of two
+    assert sample_registers(cube4, [np.array([2 ** 40])] * 3, 4096, R200()) is None  # too large for the proof
+    point = ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter="point")
+    assert sample_registers(point, q, 4096, R200()) is None
+    assert replace(R200(), dependent_scale=4094).coord_scale is None
+    assert R200().coord_scale == 4096

@@ -359,12 +359,20 @@ def texcrd_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
 
 
 def texld_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
-    from ps14.textures.sampler import sample, uses_lod
+    from ps14.textures.sampler import sample, sample_registers, uses_lod
 
     *raw, args = raw_and_args
     src = args.instr.sources[0]
-    coords = texture_coords(args.model, _state(ctx, args, src.reg.index, raw), src)
     tex, sampler_state = args.stage
+    scale = getattr(args.model, "coord_scale", None)
+    if args.file == "r" and scale is not None and src.modifier not in ("dz", "dw") and src.swizzle != isa.SEL_XYW:
+        # A register as an undivided x, y, z coordinate: texture_coords would give q / scale; the
+        # sampler may address with q itself (same results, see sample_registers).
+        q = [np.broadcast_to(np.asarray(v), (ctx.n,)) for v in raw[:3]]
+        planes = np.empty((4, ctx.n), dtype=args.out_dtype or args.model.dtype)
+        if sample_registers(tex, q, scale, args.model, sampler_state, out=planes.T) is not None:
+            return tuple(planes)
+    coords = texture_coords(args.model, _state(ctx, args, src.reg.index, raw), src)
     if args.quads and uses_lod(tex, sampler_state):
         # The image layout only matters to the LOD (a copy: the coordinates are component-major).
         coords = coords.reshape(ctx.rows, -1, 3)

@@ -284,6 +284,13 @@ class R200(NumberModel):
     def coord(self, x: Array) -> NDArray[np.float64]:
         return np.asarray(x, dtype=np.float64) / self.dependent_scale
 
+    @property
+    def coord_scale(self) -> int | None:
+        """The power of two that :meth:`coord` divides by (exactly), or None: a sampler may then
+        address with the integers themselves (:func:`ps14.textures.sampler.sample_registers`)."""
+        s = int(self.dependent_scale) if float(self.dependent_scale).is_integer() else 0
+        return s if s > 0 and s & (s - 1) == 0 and type(self).coord is R200.coord else None
+
     def from_unit_float(self, x: NDArray[np.float64]) -> Array:
         return self.texcoord(x)
 

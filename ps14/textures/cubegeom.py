@@ -16,7 +16,7 @@ spec/cubemaps.md sections 0, 1.1, 1.4 (tie rules of each implementation) and 8.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -62,7 +62,42 @@ def select_face(
     v = np.asarray(v, dtype=np.float64)
     lead = v.shape[:-1]
     v = v.reshape(-1, 3)  # work on 1-D planes (in-place ops and masks need real arrays)
-    x, y, z = v[:, 0], v[:, 1], v[:, 2]
+    face8, m, ma, sc, ds, tc, dt = face_terms(v[:, 0], v[:, 1], v[:, 2], tie, zero_sign)
+    # (Reductions are cheaper than a mask pass: the masks are built only when needed; NaN in ma
+    # fails the test, and those rows take the exact dot product below anyway.)
+    all_pos = ma.size == 0 or bool(ma.min() > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):  # ma = 0 rows are set to 0.5 below
+        s = np.divide(sc, ds, out=sc)
+        t = np.divide(tc, dt, out=tc)
+    s += 1.0
+    s *= 0.5
+    t += 1.0
+    t *= 0.5
+    if not all_pos:
+        zero = ~(ma > 0)
+        s[zero] = 0.5
+        t[zero] = 0.5
+    face = face8.astype(np.int64)
+    if ma.size and not np.isfinite(ma.max()):  # max propagates NaN and inf
+        bad = ~np.isfinite(ma)
+        vb, fb, mb = v[bad], face[bad], np.abs(m[bad])
+        sb = np.einsum("...i,...i->...", vb, _U[fb])
+        tb = np.einsum("...i,...i->...", vb, _V[fb])
+        safe_b = np.where(mb > 0, mb, 1.0)
+        s[bad] = np.where(mb > 0, (sb / safe_b + 1.0) * 0.5, 0.5)
+        t[bad] = np.where(mb > 0, (tb / safe_b + 1.0) * 0.5, 0.5)
+    return face.reshape(lead), s.reshape(lead), t.reshape(lead)
+
+
+def face_terms(
+    x: NDArray[Any], y: NDArray[Any], z: NDArray[Any], tie: TieRule = DEFAULT_TIE,
+    zero_sign: ZeroSign = DEFAULT_ZERO_SIGN,
+) -> tuple[NDArray[np.uint8], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]:
+    """The face choice of :func:`select_face` and the terms of its face coordinates, in the dtype of
+    the 1-D planes x, y, z (float64, or integers, which then give the same faces and terms as their
+    exact float64 values): face numbers (uint8), the signed major component m, ma = max(|x|, |y|,
+    |z|), and sc, ds, tc, dt with ``s = (sc / ds + 1) / 2``, ``t = (tc / dt + 1) / 2``, ``|ds| =
+    |dt| = ma`` (:func:`select_face` for rows with ma = 0 or non-finite components)."""
     ax, ay, az = np.abs(x), np.abs(y), np.abs(z)
     if tie == "zyx":
         zmaj = (az >= ax) & (az >= ay)
@@ -88,10 +123,10 @@ def select_face(
     m = z.copy()
     np.copyto(m, y, where=ymaj)
     np.copyto(m, x, where=xmaj)
-    neg = np.signbit(m) if zero_sign == "signbit" else m < 0
+    neg = np.signbit(m) if zero_sign == "signbit" and m.dtype.kind == "f" else m < 0  # (no -0 in integers)
     # ma = |m|: every tie rule picks a component of largest magnitude, so on rows without inf or
     # NaN this is max(|x|, |y|, |z|); maximum propagates NaN and inf, which flags the rows the
-    # exact dot product redoes below (with their own |m|).
+    # exact dot product of select_face redoes (with their own |m|).
     ma = np.maximum(ax, ay)
     np.maximum(ma, az, out=ma)
     # Face numbers 2 * axis + negative, built in uint8 from the boolean masks (cheap byte ops).
@@ -121,30 +156,7 @@ def select_face(
     np.copyto(tc, z, where=ymaj)
     dt = np.negative(ma)
     np.copyto(dt, m, where=ymaj)
-    # (Reductions are cheaper than a mask pass: the masks are built only when needed; NaN in ma
-    # fails the test, and those rows take the exact dot product below anyway.)
-    all_pos = ma.size == 0 or bool(ma.min() > 0)
-    with np.errstate(divide="ignore", invalid="ignore"):  # ma = 0 rows are set to 0.5 below
-        s = np.divide(sc, ds, out=sc)
-        t = np.divide(tc, dt, out=tc)
-    s += 1.0
-    s *= 0.5
-    t += 1.0
-    t *= 0.5
-    if not all_pos:
-        zero = ~(ma > 0)
-        s[zero] = 0.5
-        t[zero] = 0.5
-    face = face8.astype(np.int64)
-    if ma.size and not np.isfinite(ma.max()):  # max propagates NaN and inf
-        bad = ~np.isfinite(ma)
-        vb, fb, mb = v[bad], face[bad], np.abs(m[bad])
-        sb = np.einsum("...i,...i->...", vb, _U[fb])
-        tb = np.einsum("...i,...i->...", vb, _V[fb])
-        safe_b = np.where(mb > 0, mb, 1.0)
-        s[bad] = np.where(mb > 0, (sb / safe_b + 1.0) * 0.5, 0.5)
-        t[bad] = np.where(mb > 0, (tb / safe_b + 1.0) * 0.5, 0.5)
-    return face.reshape(lead), s.reshape(lead), t.reshape(lead)
+    return face8, m, ma, sc, ds, tc, dt
 
 
 def face_direction(face: NDArray[np.integer] | int, s: NDArray[np.floating] | float,

@@ -195,6 +195,79 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     return out if given is not None else out.reshape(*lead, 4)
 
 
+def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int, model: NumberModel,
+                     state: SamplerState | None = None, out: NDArray[Any] | None = None) -> NDArray[Any] | None:
+    """:func:`sample` at the coordinates ``(x, y, z) = q / scale`` of three integer planes (P,)
+    (fixed-point registers read as a dependent coordinate), with exact integer cube addressing; or
+    None where that does not apply (the caller then samples ``q / scale`` itself). ``out``: as for
+    :func:`sample` (returned when given, else a fresh (P, 4) int64 array).
+
+    It applies to cube maps on the fixed fast path with bilinear taps and no LOD, power-of-two
+    faces of n texels and a power-of-two ``scale``. Every value is then the one :func:`sample`
+    gives. The face choice and its terms are :func:`cubegeom.face_terms` on the integers (the
+    same comparisons as on their exact float64 values q / scale). Per axis the float path computes
+    ``V = fl(fl(fl(r) + 1) / 2 * N - 2^(F-1))`` with ``r = num / den`` (the scale cancels: both
+    are exact), N = n 2^F a power of two (so the scalings are exact), then ``T = clip(floor(V), 0,
+    N - 1)``. With ``|num| <= |den| = ma``, ``|fl(r) - r| <= 2^-53`` and the sum's and the last
+    difference's roundings bound ``|V - X| < N 2^-51`` for the exact ``X = N a / (2 ma) - 2^(F-1)``,
+    ``a = sign(den) num + ma`` (an integer in [0, 2 ma]). X is an integer or at least ``1 / (2
+    ma)`` from one, more than the error while ``2 N ma < 2^50`` (checked), so ``floor(V) =
+    floor(X)``; and where X is an integer, r is a dyadic rational, every float step is exact and V =
+    X. ``floor(X) + 2^(F-1) = floor(N a / (2 ma))`` is computed as the float64 quotient of the
+    exact integers ``N a`` and ``2 ma`` (< 2^53), truncated: its rounding error, below ``N 2^-53``,
+    is again smaller than the distance ``1 / (2 ma)`` of a non-integer quotient from the integers.
+    The zero vector (ma = 0) has s = t = 1/2 in :func:`cubegeom.select_face`: here ma is taken as 1
+    there (its numerators are 0, so a / (2 ma) = 1/2).
+    """
+    st = texture.sampler if state is None else state
+    if (texture.kind != "cube" or model.filter_kind != "fixed" or uses_lod(texture, st) or len(q) != 3
+            or scale <= 0 or scale & (scale - 1)):
+        return None
+    fast = _fast_plan(texture, model, st)
+    if not isinstance(fast, _FixedFast) or not fast.linear:
+        return None
+    n, F = fast.n[0], fast.F
+    if n & (n - 1) or fast.n[1] != n:
+        return None
+    big_n = n << F
+    planes = [np.asarray(a) for a in q]
+    p = planes[0].shape[0]
+    if p == 0 or any(a.dtype.kind not in "iu" or a.shape != (p,) for a in planes):
+        return None
+    if out is not None and out.shape != (p, 4):
+        raise InputError(f"sample_registers: out must have shape {(p, 4)}, got {out.shape}")
+    chunks = []
+    for a in range(0, p, _CHUNK):
+        x, y, z = (pl[a:a + _CHUNK] for pl in planes)
+        face8, _, ma, sc, ds, tc, dt = cubegeom.face_terms(x, y, z, st.cube_tie, st.cube_zero_sign)
+        if int(ma.min()) < 0 or 2 * big_n * int(ma.max()) >= 1 << 50:  # (a negative ma: abs overflowed)
+            return None
+        ma1 = np.maximum(ma, 1)
+        den = np.multiply(ma1, 2.0, dtype=F64)
+        slots = []
+        for num, d in ((sc, ds), (tc, dt)):
+            a_int = np.negative(num, where=d < 0, out=num)  # (num is face_terms' own array)
+            a_int += ma1
+            t = np.multiply(a_int, float(big_n), dtype=F64)
+            t /= den
+            ti = t.astype(I64)  # >= 0: truncation is the floor
+            ti -= 1 << (F - 1)
+            np.maximum(ti, 0, out=ti)
+            np.minimum(ti, big_n - 1, out=ti)
+            wf = ti & ((1 << F) - 1)
+            ti >>= F
+            slots.append((ti, wf))
+        chunks.append((a, face8.astype(I64), slots))
+    if out is None:
+        out = np.empty((p, 4), dtype=I64)
+    for a, faces, slots in chunks:
+        dest = out[a:a + _CHUNK]
+        r = fast.run([], faces, dest, slots=slots)
+        if r is not dest:
+            dest[...] = r
+    return out
+
+
 def uses_lod(texture: Texture, state: SamplerState | None = None) -> bool:
     """Whether :func:`sample` computes a LOD (so that the quad layout of ``coords`` matters): not
     when there is one usable level and the min and mag filters are the same."""
@@ -1530,16 +1603,18 @@ class _FixedFast:
         return words[0], words[1]
 
     def run(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
-            out: NDArray[I64] | None = None) -> NDArray[I64]:
+            out: NDArray[I64] | None = None, slots: Any = None) -> NDArray[I64]:
         """The finished (P, 4) int64 values (written to ``out`` when given and returned; ``out`` of
-        another integer dtype gets the same values)."""
+        another integer dtype gets the same values). ``slots``: the linear taps' (slot, wfrac) per
+        axis, when the caller has them (:func:`sample_registers`; ``uvw`` is then not read)."""
         if out is not None and out.dtype != I64 and (not self.linear or self.f32_den is None):
             # The integer routes below work in place in int64: a fresh result, then the cast.
-            np.copyto(out, self.run(uvw, faces), casting="unsafe")
+            np.copyto(out, self.run(uvw, faces, slots=slots), casting="unsafe")
             return out
         if not self.linear:
             return self._point(uvw, faces, out)
-        (su, fu), (sv, fv) = (_lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
+        (su, fu), (sv, fv) = slots if slots is not None else (
+            _lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
         b = _block_numbers(su, sv, self.ku, faces, self.face_stride)
         p = b.shape[0]
         words: list[NDArray[I64]] = []
