@@ -245,3 +245,53 @@ def test_integer_cube_addressing_declines_what_it_cannot_do_exactly() -> None:
     assert sample_registers(point, q, 4096, R200()) is None
     assert replace(R200(), dependent_scale=4094).coord_scale is None
     assert R200().coord_scale == 4096
+
+
+# -- texld of one t# by several stages (planes._group_texlds, sampler.sample_many) -----------------
+
+def test_sample_many_is_sample_of_each() -> None:
+    from ps14.textures.sampler import sample, sample_many
+
+    rng = np.random.default_rng(5)
+    texs = [ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear", address="wrap"),
+            ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear", address="wrap"),
+            ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear", address="clamp"),
+            ps14.texture_2d(rng.integers(0, 256, (4, 8, 4), dtype=np.uint8), filter="point", address="mirror"),
+            ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter="linear")]
+    coords = rng.uniform(-2, 2, (9000, 3))
+    model = R200()
+    outs = [np.empty((4, len(coords)), dtype=np.int32) for _ in texs]
+    sample_many([(t, None, o.T) for t, o in zip(texs, outs, strict=True)], coords, model)
+    for t, o in zip(texs, outs, strict=True):
+        assert np.array_equal(o.T, sample(t, coords, model))
+
+
+@pytest.mark.parametrize("profile", ["r200", "swiftshader", "float32"])
+def test_stages_sampling_one_texcoord_agree_with_the_reference(profile: str) -> None:
+    text = """ps.1.4
+texld r0, t0
+texld r1, t0
+texld r2, t1_dw.xyw
+phase
+texld r3, t0
+texld r4, t0
+texld r5, t1.xyw
+add r0.rgb, r0, r1
+add r0.rgb, r0, r2
+mad r0.rgb, r3, r4, r0
+add_sat r0.rgb, r0, r5
+mul r0.a, r3.a, r4.a
+"""
+    rng = np.random.default_rng(6)
+    textures = {0: ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear", address="wrap"),
+                1: ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear", address="wrap"),
+                2: ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear", address="clamp"),
+                3: ps14.texture_2d(rng.integers(0, 256, (4, 4, 4), dtype=np.uint8), filter="point"),
+                4: ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter="linear"),
+                5: ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear", address="wrap",
+                                   mips=True, mip_filter="linear")}
+    inputs = {"t0": rng.uniform(-1.5, 1.5, (6, 8, 4)), "t1": rng.uniform(-1.5, 1.5, (6, 8, 4))}
+    ref = ps14.run(text, inputs, textures=textures, profile=profile, engine="reference")
+    for skip in (False, True):
+        got = ps14.run(text, inputs, textures=textures, profile=profile, engine="numpy", skip_dead=skip)
+        assert got.same_bits(ref)

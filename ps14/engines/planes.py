@@ -219,7 +219,8 @@ class Program:
         self.nodes = kept
         if model is not None:
             narrow(self, model)
-            kept = self.nodes
+        self.nodes = _group_texlds(self.nodes)
+        kept = self.nodes
         # Release each plane after its last read (the final registers stay).
         last: dict[int, int] = {}
         for k, node in enumerate(kept):
@@ -383,6 +384,53 @@ def texld_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
         return tuple(planes)
     value = sample(tex, coords, args.model, sampler_state).reshape(ctx.n, 4)
     return _columns(value, 4, args.model.dtype)
+
+
+def texld_group_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
+    """Several texld of one t# source (:func:`_group_texlds`): the coordinates formed once, the
+    samples taken together (:func:`ps14.textures.sampler.sample_many`); their four planes each."""
+    from ps14.textures.sampler import sample_many
+
+    *raw, group = raw_and_args
+    first: TexArgs = group[0]
+    src = first.instr.sources[0]
+    coords = texture_coords(first.model, _state(ctx, first, src.reg.index, raw), src)
+    items: list[tuple[Any, Any, NDArray[Any]]] = []
+    planes: list[NDArray[Any]] = []
+    for args in group:
+        tex, sampler_state = args.stage
+        block = np.empty((4, ctx.n), dtype=args.out_dtype or args.model.dtype)
+        items.append((tex, sampler_state, block.T))
+        planes.extend(block)
+    sample_many(items, coords, first.model)
+    return tuple(planes)
+
+
+def _group_texlds(nodes: list[Node]) -> list[Node]:
+    """One call for the texld of a t# source that more than one stage samples with the same
+    selector and modifier (the same coordinates), placed where the first was (its operands are
+    inputs, ready from the start). Only where no stage computes a LOD: the call passes flat
+    coordinates, which the quad LOD rule would need as an image."""
+    from ps14.textures.sampler import uses_lod
+
+    out: list[Node] = []
+    first: dict[tuple[Any, ...], int] = {}
+    for node in nodes:
+        if node.fn is texld_call and node.extra[0].file == "t" and not uses_lod(*node.extra[0].stage):
+            args: TexArgs = node.extra[0]
+            src = args.instr.sources[0]
+            key = (node.ins, src.swizzle, src.modifier)
+            k = first.get(key)
+            if k is not None:
+                g = out[k]
+                group = g.extra[0] if g.fn is texld_group_call else (g.extra[0],)
+                outs = g.outs if isinstance(g.outs, tuple) else (g.outs,)
+                assert isinstance(node.outs, tuple)
+                out[k] = Node(texld_group_call, g.ins, (group + (args,),), outs + node.outs)
+                continue
+            first[key] = len(out)
+        out.append(node)
+    return out
 
 
 def texkill_call(ctx: TileContext, *raw_and_args: Any) -> None:

@@ -195,6 +195,37 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     return out if given is not None else out.reshape(*lead, 4)
 
 
+def sample_many(items: list[tuple[Texture, SamplerState | None, NDArray[Any]]], coords: NDArray[np.floating],
+                model: NumberModel) -> None:
+    """``sample(texture, coords, model, state, out=out)`` for each item, with flat (P, 3) ``coords``:
+    2-D maps on the fixed fast path whose taps depend on the same numbers (size, address modes,
+    sub-texel bits, :meth:`_FixedFast.share_key`) share one computation of their block numbers and
+    weights, the same integers each would compute."""
+    c = np.asarray(coords, dtype=F64)
+    groups: dict[Any, list[tuple[_FixedFast, NDArray[Any]]]] = {}
+    for tex, state, out in items:
+        st = tex.sampler if state is None else state
+        fast = None
+        if tex.kind == "2d" and model.filter_kind == "fixed" and not uses_lod(tex, st) and c.ndim == 2:
+            plan = _fast_plan(tex, model, st)
+            fast = plan if isinstance(plan, _FixedFast) else None
+        key = None if fast is None else fast.share_key()
+        if key is None or fast is None or out.shape != (c.shape[0], 4):
+            sample(tex, c, model, st, out=out)
+        else:
+            groups.setdefault(key, []).append((fast, out))
+    p = c.shape[0]
+    for members in groups.values():
+        for a in range(0, p, _CHUNK):
+            part = c[a:a + _CHUNK]
+            b, fu, fv = members[0][0].address([part[:, 0], part[:, 1]])
+            for fast, out in members:
+                dest = out[a:a + _CHUNK]
+                r = fast.lookup(b, fu, fv, dest)
+                if r is not dest:
+                    dest[...] = r
+
+
 def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int, model: NumberModel,
                      state: SamplerState | None = None, out: NDArray[Any] | None = None) -> NDArray[Any] | None:
     """:func:`sample` at the coordinates ``(x, y, z) = q / scale`` of three integer planes (P,)
@@ -1615,7 +1646,27 @@ class _FixedFast:
             return self._point(uvw, faces, out)
         (su, fu), (sv, fv) = slots if slots is not None else (
             _lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
-        b = _block_numbers(su, sv, self.ku, faces, self.face_stride)
+        return self.lookup(_block_numbers(su, sv, self.ku, faces, self.face_stride), fu, fv, out)
+
+    def share_key(self) -> tuple[Any, ...] | None:
+        """What the linear taps' block numbers and weights of a 2-D map depend on besides the
+        coordinates (texels aside): maps with equal keys get equal integers (:func:`sample_many`)."""
+        if not self.linear or self.cube:
+            return None
+        return (tuple(self.n), tuple(self.modes), self.F, self.ku)
+
+    def address(self, uvw: list[NDArray[F64]]) -> tuple[NDArray[I64], NDArray[I64], NDArray[I64]]:
+        """Block numbers and weights (fu, fv) of the linear taps of a 2-D map (see :meth:`run`)."""
+        (su, fu), (sv, fv) = (_lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
+        return _block_numbers(su, sv, self.ku, None, self.face_stride), fu, fv
+
+    def lookup(self, b: NDArray[I64], fu: NDArray[I64], fv: NDArray[I64],
+               out: NDArray[Any] | None = None) -> NDArray[I64]:
+        """The finished values of the linear taps at block numbers ``b`` with weights ``fu``, ``fv``
+        (read only), as :meth:`run`."""
+        if out is not None and out.dtype != I64 and self.f32_den is None:
+            np.copyto(out, self.lookup(b, fu, fv), casting="unsafe")
+            return out
         p = b.shape[0]
         words: list[NDArray[I64]] = []
         for table in (self.even, self.odd):
