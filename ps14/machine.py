@@ -38,9 +38,10 @@ AUTO_COMPILE_PIXELS = 1 << 16
 #: pixel only repays around this size (a 2048x2048 frame); smaller jobs then run the numpy engine.
 AUTO_COLD_COMPILE_PIXELS = 1 << 22
 INPUT_NAMES = ("t0", "t1", "t2", "t3", "t4", "t5", "v0", "v1")
-#: Pixels per tile of the vectorised engine: small enough that a tile's registers stay in the CPU
-#: caches (measured fastest on the 2-core CI machine); the tile size never changes a result
-#: (tiles are whole rows of 2x2 quads).
+#: Pixels per tile of the compiled engine's per-segment path (the numpy engine has its own,
+#: :data:`ps14.engines.vector.TILE`): small enough that a tile's registers stay in the CPU caches
+#: (measured fastest on the 2-core CI machine); the tile size never changes a result (tiles are
+#: whole rows of 2x2 quads).
 DEFAULT_TILE = 1 << 13
 
 
@@ -232,7 +233,7 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
 def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         constants: Mapping[Any, Any] | None = None, textures: Mapping[Any, Any] | None = None,
         bump: Mapping[Any, Any] | None = None, profile: str | NumberModel = "r200",
-        engine: EngineName = DEFAULT_ENGINE, tile: int = DEFAULT_TILE,
+        engine: EngineName = DEFAULT_ENGINE, tile: int | None = None,
         initial: Mapping[str, Any] | None = None, skip_dead: bool = False) -> Result:
     """Run a ps.1.4 listing over many pixels.
 
@@ -253,7 +254,8 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         ``numpy`` (vectorised), ``compiled`` (numba kernels, multi-threaded; falls back to numpy with
         a warning when numba is missing) or ``reference`` (per pixel, slow, the oracle). Every engine
         gives the same bits; ``Result.engine`` names the one that ran.
-    tile: pixels per tile of the vectorised engine (never changes the result).
+    tile: pixels per tile of the numpy and compiled engines (never changes the result); default
+        each engine's own (:data:`ps14.engines.vector.TILE`, :data:`DEFAULT_TILE`).
     initial: ``{"r1": (x, y, z, w)}``: start temporaries with these values instead of 0, a testing
         and teaching aid (e.g. sentinels that show which components an instruction leaves alone);
         validation still requires the program to write what it reads.
@@ -273,7 +275,7 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     if name == "numpy":
         from ps14.engines import vector
 
-        out = vector.execute(job, tile=tile)
+        out = vector.execute(job, tile=vector.TILE if tile is None else tile)
     elif name == "reference":
         from ps14.engines import reference
 
@@ -281,7 +283,7 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     else:
         from ps14.engines.compiled import execute as run_compiled
 
-        out = run_compiled(job, tile=tile)
+        out = run_compiled(job, tile=DEFAULT_TILE if tile is None else tile)
     return finish_result(job, out, name)
 
 

@@ -54,6 +54,12 @@ def _threads_default() -> int:
 #: short numpy calls, and two threads pass the GIL back and forth between them more than they
 #: overlap their loops.
 THREADS = _threads_default()
+#: Pixels per tile of :func:`execute` by default (whole rows; never changes a result). Measured on
+#: the 2-core machine (chapter listing, 1024x1024, r200, Affine inputs, skip_dead, best of 8):
+#: 8k pixels 209 ms, 16k 188 ms, 32k 179 ms, 64k 185 ms, 128k 192 ms; the other models and array
+#: inputs also ran fastest at 16k-32k. A tile's fixed cost is its hundred-odd Python calls, and the
+#: sampler works through large tiles in cache-sized slices (``sampler._CHUNK``) anyway.
+TILE = 1 << 15
 _POOLS: dict[int, ThreadPoolExecutor] = {}
 _POOL_LOCK = threading.Lock()
 
@@ -304,7 +310,7 @@ def _pool(workers: int) -> ThreadPoolExecutor:
         return pool
 
 
-def execute(job: Job, tile: int = 1 << 13, threads: int | None = None) -> EngineOutput:
+def execute(job: Job, tile: int = TILE, threads: int | None = None) -> EngineOutput:
     """Run a job tile by tile on planes (see the module docstring), ``threads`` tiles at a time
     (default :data:`THREADS`). Neither the tile size nor the thread count changes a result."""
     out = EngineOutput.empty(job)
