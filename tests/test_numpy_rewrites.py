@@ -295,3 +295,20 @@ mul r0.a, r3.a, r4.a
     for skip in (False, True):
         got = ps14.run(text, inputs, textures=textures, profile=profile, engine="numpy", skip_dead=skip)
         assert got.same_bits(ref)
+
+
+@pytest.mark.parametrize("model", [R200(), replace(R200(), texcrd_clamp="wrap"), replace(R200(), frac_bits=22)],
+                         ids=["saturate", "wrap", "wide"])
+@given(values=hnp.arrays(np.float32, st.integers(0, 40),
+                         elements=st.one_of(st.floats(width=32), st.sampled_from(EDGE32).map(np.float32))))
+def test_texcoord_as_int32_is_texcoord(model: R200, values: np.ndarray) -> None:
+    with np.errstate(all="ignore"):
+        want = model.texcoord(values.astype(np.float64))
+        got = model.texcoord_as(values, np.int32)
+    assert got.dtype == np.int32 and np.array_equal(got, want)
+
+
+def test_texcoord_as_keeps_a_subclass_rule() -> None:
+    sw = MODELS["swiftshader"]
+    t = np.array([0.1, -0.7, 3.3, 9.0, -9.0, 1 / 3], dtype=np.float32)
+    assert np.array_equal(sw.texcoord_as(t, np.int32), sw.texcoord(t.astype(np.float64)))  # type: ignore[attr-defined]

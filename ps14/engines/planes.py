@@ -355,8 +355,12 @@ def _columns(value: Any, k: int, dtype: Any) -> tuple[Any, ...]:
 def texcrd_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:
     *raw, args = raw_and_args
     src = args.instr.sources[0]
-    return _columns(texcrd_value(args.model, _state(ctx, args, src.reg.index, raw), src), 3,
-                    args.out_dtype or args.model.dtype)
+    state = _state(ctx, args, src.reg.index, raw)
+    as_dtype = getattr(args.model, "texcoord_as", None) if args.out_dtype is not None else None
+    if as_dtype is not None:
+        # texcrd_value's conversion, straight into the narrowed dtype (see narrow).
+        return _columns(as_dtype(texture_coords(args.model, state, src), args.out_dtype), 3, args.out_dtype)
+    return _columns(texcrd_value(args.model, state, src), 3, args.out_dtype or args.model.dtype)
 
 
 def texld_call(ctx: TileContext, *raw_and_args: Any) -> tuple[Any, ...]:

@@ -235,7 +235,16 @@ class R200(NumberModel):
             scaled = np.nan_to_num(scaled, nan=0.0)
         return rne(scaled)
 
-    def _texcoord_f32(self, t: NDArray[Any]) -> Array:
+    def texcoord_as(self, t: NDArray[Any], dtype: Any) -> Array:
+        """``texcoord(t)`` in the integer ``dtype`` (one that holds [qmin, qmax], e.g. int32 for the
+        numpy engine's narrowed planes): the same integers, without an int64 array in between."""
+        own = type(self).texcoord is R200.texcoord  # (a subclass's own rule, e.g. SwiftShader's, stays)
+        if (own and self.texcrd_clamp == "saturate" and isinstance(t, np.ndarray) and t.dtype == np.float32
+                and self.qmax < 1 << 24):
+            return self._texcoord_f32(t, dtype)
+        return np.asarray(self.texcoord(t), dtype=dtype)
+
+    def _texcoord_f32(self, t: NDArray[Any], dtype: Any = I64) -> Array:
         """The saturating :meth:`texcoord` of float32 values, computed in float32 (half the memory
         traffic of widening them first), with the same results.
 
@@ -250,7 +259,7 @@ class R200(NumberModel):
         _CLIP_UFUNC(scaled, np.float32(self.qmin), np.float32(self.qmax), out=scaled)
         if np.isnan(scaled).any():
             scaled = np.nan_to_num(scaled, nan=0.0)
-        return np.rint(scaled, out=scaled).astype(I64)
+        return np.rint(scaled, out=scaled).astype(dtype)
 
     def color(self, v: NDArray[np.float64]) -> Array:
         x = np.clip(np.nan_to_num(np.asarray(v, dtype=np.float64), nan=0.0), 0.0, 1.0)
