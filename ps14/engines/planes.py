@@ -570,9 +570,9 @@ _I32_MIN, _I32_MAX = -(1 << 31), (1 << 31) - 1
 
 
 class _Probe(np.ndarray):
-    """An integer array that logs the extremes of every integer array computed from it (by ufuncs,
-    operators and numpy functions): what a primitive computes on the corners of a box of operand
-    values, intermediates included."""
+    """An array of Python integers (object dtype: no operation can overflow) that logs the extremes
+    of every integer array computed from it (by ufuncs, operators and numpy functions): what a
+    primitive computes on the corners of a box of operand values, intermediates included."""
 
     log: list[tuple[int, int]]
 
@@ -580,12 +580,12 @@ class _Probe(np.ndarray):
         self.log = getattr(obj, "log", [])
 
     def _wrap(self, res: Any) -> Any:
-        if isinstance(res, np.ndarray) and res.dtype.kind in "iu":
+        if isinstance(res, np.ndarray) and res.dtype.kind in "iuO":
             if res.size:
                 self.log.append((int(res.min()), int(res.max())))
             res = res.view(np.ndarray).view(_Probe)
             res.log = self.log
-        elif isinstance(res, np.integer):
+        elif isinstance(res, (int, np.integer)) and not isinstance(res, bool):
             self.log.append((int(res), int(res)))
         return res
 
@@ -596,21 +596,22 @@ class _Probe(np.ndarray):
         return self._wrap(getattr(ufunc, method)(*args, **kwargs))
 
     def __array_function__(self, func: Any, types: Any, args: Any, kwargs: Any) -> Any:
-        plain = [a.view(np.ndarray) if isinstance(a, _Probe) else a for a in args]
-        return self._wrap(func(*plain, **kwargs))
+        return self._wrap(super().__array_function__(func, types, args, kwargs))
 
 
 def _corner_bounds(fn: Callable[..., Any], values: list[list[Any]], extra: tuple[Any, ...]
                    ) -> tuple[tuple[int, int] | None, tuple[int, int] | None]:
     """``fn(*operands, *extra)`` on every corner of a box of operands (``values``: each operand's
-    candidate values: an interval's two ends, a constant, or False and True), in int64: the bounds
-    of its result (None unless integer) and of everything it computes on the way (None: nothing)."""
-    grids = np.meshgrid(*[np.array(v) for v in values], indexing="ij")
+    candidate values: an interval's two ends, a constant, or False and True), in Python integers:
+    the bounds of its result (None unless integer) and of everything it computes on the way (None:
+    nothing)."""
+    grids = np.meshgrid(*[np.array(v, dtype=object if not isinstance(v[0], bool) else bool) for v in values],
+                        indexing="ij")
     log: list[tuple[int, int]] = []
     probes = []
     for g in grids:
-        a = g.reshape(-1).astype(_I64 if g.dtype.kind in "iu" else g.dtype)
-        if a.dtype.kind in "iu":
+        a = g.reshape(-1)
+        if a.dtype == object:
             pa = a.view(_Probe)
             pa.log = log
             probes.append(pa)
@@ -620,7 +621,7 @@ def _corner_bounds(fn: Callable[..., Any], values: list[list[Any]], extra: tuple
         return None, None
     with np.errstate(all="ignore"):
         res = np.asarray(fn(*probes, *extra))
-    out = (int(res.min()), int(res.max())) if res.dtype.kind in "iu" and res.size else None
+    out = (int(res.min()), int(res.max())) if res.dtype.kind in "iuO" and res.size else None
     if out is not None:
         log.append(out)
     every = (min(lo for lo, _ in log), max(hi for _, hi in log)) if log else None
@@ -642,7 +643,7 @@ def narrow(prog: Program, model: NumberModel) -> None:
     Bounds then flow through the program: constants are exact, texcrd results lie in the model's
     register range (``qmin``, ``qmax``), texld results in the sampler's
     (:func:`ps14.textures.sampler.value_range`), a call's result between its corner values
-    (:func:`_corner_bounds`, computed in int64, exact for operands this small). A call runs in
+    (:func:`_corner_bounds`, in Python integers, exact). A call runs in
     int32 when its operands and every value it computes at the corners fit int32: each int32
     operation is then exact, so it gives the int64 integers. Any other call runs in int64, its
     int32 operands widened first (a cast call, once per plane) so nothing wraps; constants get
