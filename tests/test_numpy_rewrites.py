@@ -241,6 +241,10 @@ def test_integer_cube_addressing_declines_what_it_cannot_do_exactly() -> None:
     assert sample_registers(cube3, q, 4096, R200()) is None  # faces not a power of two
     assert sample_registers(cube4, q, 4094, R200()) is None  # scale not a power of two
     assert sample_registers(cube4, [np.array([2 ** 40])] * 3, 4096, R200()) is None  # too large for the proof
+    big = [np.array([2 ** 31 - 1, -(2 ** 31)], dtype=np.int32)] * 3
+    assert sample_registers(cube4, big, 4096, R200()) is None  # 2 ma would overflow int32
+    assert sample_registers(cube4, [a.astype(np.int16) for a in q], 4096, R200()) is None
+    assert sample_registers(cube4, [a.astype(np.uint32) ** 2 for a in q], 4096, R200()) is None
     point = ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter="point")
     assert sample_registers(point, q, 4096, R200()) is None
     assert replace(R200(), dependent_scale=4094).coord_scale is None

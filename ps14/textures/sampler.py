@@ -263,7 +263,8 @@ def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int,
     big_n = n << F
     planes = [np.asarray(a) for a in q]
     p = planes[0].shape[0]
-    if p == 0 or any(a.dtype.kind not in "iu" or a.shape != (p,) for a in planes):
+    # Signed integers of 32 or 64 bits (the sums below take sign changes and 2 ma, see the check).
+    if p == 0 or any(a.dtype.kind != "i" or a.dtype.itemsize < 4 or a.shape != (p,) for a in planes):
         return None
     if out is not None and out.shape != (p, 4):
         raise InputError(f"sample_registers: out must have shape {(p, 4)}, got {out.shape}")
@@ -271,7 +272,9 @@ def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int,
     for a in range(0, p, _CHUNK):
         x, y, z = (pl[a:a + _CHUNK] for pl in planes)
         face8, _, ma, sc, ds, tc, dt = cubegeom.face_terms(x, y, z, st.cube_tie, st.cube_zero_sign)
-        if int(ma.min()) < 0 or 2 * big_n * int(ma.max()) >= 1 << 50:  # (a negative ma: abs overflowed)
+        # (A negative ma: abs overflowed. ma < 2^30 keeps a <= 2 ma within int32 planes.)
+        top = int(ma.max())
+        if int(ma.min()) < 0 or top >= 1 << 30 or 2 * big_n * top >= 1 << 50:
             return None
         ma1 = np.maximum(ma, 1)
         den = np.multiply(ma1, 2.0, dtype=F64)
