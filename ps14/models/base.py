@@ -114,7 +114,12 @@ class NumberModel:
 
     # -- inputs ---------------------------------------------------------------------------------
     def texcoord(self, t: NDArray[np.float64]) -> Array:
-        """texcrd: interpolated coordinates (after selector and divide) -> register values."""
+        """texcrd: interpolated coordinates (after selector and divide) -> register values.
+
+        ``t`` is float64, or (from the numpy engine, for t# read without a divide) float32 holding
+        the same float32-precision numbers: the result must be the same for both (every model here
+        converts ``t`` first, or computes the same numbers in float32).
+        """
         raise NotImplementedError
 
     def color(self, v: NDArray[np.float64]) -> Array:
@@ -210,6 +215,10 @@ class NumberModel:
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
         """r0 after the last instruction -> (colour as float in [0, 1], A8R8G8B8 bytes in r, g, b, a)."""
         raise NotImplementedError
+
+    def output_bytes(self, r0: Array) -> NDArray[np.uint8]:
+        """The bytes of :meth:`output` alone (a model may compute them without the colour)."""
+        return self.output(r0)[1]
 
     # -- texture filtering parameters (read by ps14.textures.sampler) ----------------------------
     @property

@@ -13,7 +13,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ps14.models.base import Array, KernelCall, NumberModel, clip, select, source_code
+from ps14.models.base import _CLIP_UFUNC, Array, KernelCall, NumberModel, clip, select, source_code
 
 I64 = np.int64
 
@@ -221,6 +221,9 @@ class R200(NumberModel):
         return expand_unorm8(v, self.texel_expand, self.frac_bits)
 
     def texcoord(self, t: NDArray[np.float64]) -> Array:
+        if (self.texcrd_clamp == "saturate" and isinstance(t, np.ndarray) and t.dtype == np.float32
+                and self.qmax < 1 << 24):
+            return self._texcoord_f32(t)
         scaled = np.asarray(t, dtype=np.float64) * self.one
         if self.texcrd_clamp == "wrap":
             span = 1 << (self.frac_bits + 4)
@@ -231,6 +234,32 @@ class R200(NumberModel):
         if np.isnan(scaled).any():
             scaled = np.nan_to_num(scaled, nan=0.0)
         return rne(scaled)
+
+    def texcoord_as(self, t: NDArray[Any], dtype: Any) -> Array:
+        """``texcoord(t)`` in the integer ``dtype`` (one that holds [qmin, qmax], e.g. int32 for the
+        numpy engine's narrowed planes): the same integers, without an int64 array in between."""
+        own = type(self).texcoord is R200.texcoord  # (a subclass's own rule, e.g. SwiftShader's, stays)
+        if (own and self.texcrd_clamp == "saturate" and isinstance(t, np.ndarray) and t.dtype == np.float32
+                and self.qmax < 1 << 24):
+            return self._texcoord_f32(t, dtype)
+        return np.asarray(self.texcoord(t), dtype=dtype)
+
+    def _texcoord_f32(self, t: NDArray[Any], dtype: Any = I64) -> Array:
+        """The saturating :meth:`texcoord` of float32 values, computed in float32 (half the memory
+        traffic of widening them first), with the same results.
+
+        Exact: ``t * 2**frac_bits`` is exact in float32 as in float64 (a power of two scales the
+        significand alone; float32 values only grow, so nothing underflows), except that beyond
+        2**(128 - frac_bits) float32 overflows to +-inf where float64 stays finite: both are past
+        qmax / qmin and clip to the same bound. The bounds are integers below 2**24 (the caller
+        checks qmax), exact in float32, so the clipped values are the same numbers; ``rint`` of the same number is the
+        same integer in either width, and NaN reads as 0 in both.
+        """
+        scaled = np.multiply(t, np.float32(self.one), dtype=np.float32)
+        _CLIP_UFUNC(scaled, np.float32(self.qmin), np.float32(self.qmax), out=scaled)
+        if np.isnan(scaled).any():
+            scaled = np.nan_to_num(scaled, nan=0.0)
+        return np.rint(scaled, out=scaled).astype(dtype)
 
     def color(self, v: NDArray[np.float64]) -> Array:
         x = np.clip(np.nan_to_num(np.asarray(v, dtype=np.float64), nan=0.0), 0.0, 1.0)
@@ -264,10 +293,30 @@ class R200(NumberModel):
     def coord(self, x: Array) -> NDArray[np.float64]:
         return np.asarray(x, dtype=np.float64) / self.dependent_scale
 
+    @property
+    def coord_scale(self) -> int | None:
+        """The power of two that :meth:`coord` divides by (exactly), or None: a sampler may then
+        address with the integers themselves (:func:`ps14.textures.sampler.sample_registers`)."""
+        s = int(self.dependent_scale) if float(self.dependent_scale).is_integer() else 0
+        return s if s > 0 and s & (s - 1) == 0 and type(self).coord is R200.coord else None
+
     def from_unit_float(self, x: NDArray[np.float64]) -> Array:
         return self.texcoord(x)
 
     # -- arithmetic (each method calls its shared primitive through kernel_call) ---------------
+    @property
+    def monotone_primitives(self) -> frozenset[Any]:
+        """The shared primitives each of whose computed values, intermediates included, is monotone
+        in each integer operand separately (modifiers and ``finish``'s shift, rounding and clamps
+        are monotone maps, ``mul`` is bilinear, ``where`` picks one of its operands; the tie test of
+        ``half_even`` masks to its own small range): the numpy engine bounds a call by its corner
+        values to run it in int32 where that is exact (:func:`ps14.engines.planes.narrow`).
+        Models that replace a primitive name their own set."""
+        if type(self) is not R200:
+            return frozenset()
+        return frozenset({fx_source, fx_lift, fx_mul, fx_add, fx_sub, fx_comp, fx_gt_half, fx_ge_zero,
+                          fx_finish, select})
+
     def kernel_call(self, name: str, *static: Any) -> KernelCall:
         one = self.one
         if name == "source":
@@ -284,7 +333,18 @@ class R200(NumberModel):
         return table[name] if name in table else super().kernel_call(name, *static)
 
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
-        q = np.clip(r0, 0, self.one)
+        q = clip(r0, 0, self.one)  # (np.clip's wrapper checks integer bounds first: the ufunc alone)
+        return q.astype(np.float64) / self.one, self._bytes(q)
+
+    def output_bytes(self, r0: Array) -> NDArray[np.uint8]:
+        """``output(r0)[1]``; r0 may also be int32 (the numpy engine's narrowed planes)."""
+        if type(self).output is not R200.output:  # a subclass's own output rule (SwiftShader)
+            return self.output(r0)[1]
+        return self._bytes(clip(r0, 0, self.one))
+
+    def _bytes(self, q: Array) -> NDArray[np.uint8]:
+        # 255 q + 2**(frac_bits - 1) with q <= 2**frac_bits fits int32 up to frac_bits = 23.
+        if np.asarray(q).dtype.itemsize < 8 and self.frac_bits > 23:
+            q = np.asarray(q, dtype=I64)
         add = (self.one >> 1) if self.output_rounding == "round" else 0
-        u8 = ((255 * q + add) >> self.frac_bits).astype(np.uint8)
-        return q.astype(np.float64) / self.one, u8
+        return ((255 * q + add) >> self.frac_bits).astype(np.uint8)

@@ -120,7 +120,7 @@ _CHUNK = 8192
 # ---------------------------------------------------------------------------------------------
 
 def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
-           state: SamplerState | None = None) -> NDArray[Any]:
+           state: SamplerState | None = None, out: NDArray[Any] | None = None) -> NDArray[Any]:
     """Sample a texture at texture coordinates, in a number model's register representation.
 
     Parameters
@@ -131,6 +131,9 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
         docstring.
     model: the number model; ``model.filter_kind`` selects the filtering arithmetic.
     state: the sampler state; default ``texture.sampler``.
+    out: optional (P, 4) array for the P pixels of ``coords`` in order (any layout, e.g. the
+        transpose of component planes; a dtype that holds every value, see :func:`value_range`):
+        the result is written there and ``out`` returned.
 
     Returns
     -------
@@ -148,11 +151,14 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     if kind not in ("swiftshader", "fixed", "float", "unorm8"):
         raise InputError(f"model {model.name!r} has unknown filter_kind {kind!r}")
     if flat.shape[0] == 0:
+        if out is not None:
+            return out
         return np.zeros((*lead, 4), dtype=I64 if kind in ("fixed", "swiftshader") else np.dtype(model.dtype))
+    given = out
 
     # The LOD only matters when it can change the level or the filter.
     fast: _FixedFast | _FloatFast | None = None
-    if (st.mip_filter == "none" or len(texture.levels) == 1) and st.min_filter == st.mag_filter:
+    if not uses_lod(texture, st):
         lod: NDArray[F64] | float = 0.0
         fast = _fast_plan(texture, model, st) if kind in ("fixed", "float") else None
     else:
@@ -160,7 +166,8 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     pipe = None if fast is not None else _pipeline(texture, model, st)
     # Every step from here on is elementwise per pixel, so large batches run in slices (see _CHUNK).
     p = flat.shape[0]
-    out: NDArray[Any] | None = None
+    if given is not None and given.shape != (p, 4):
+        raise InputError(f"sample: out must have shape {(p, 4)}, got {given.shape}")
     for a in range(0, p, _CHUNK):
         part = flat[a:a + _CHUNK] if p > _CHUNK else flat
         if texture.kind == "cube":
@@ -177,7 +184,7 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
             assert pipe is not None
             part_lod = lod if np.isscalar(lod) or p <= _CHUNK else lod[a:a + _CHUNK]  # type: ignore[index]
             r = _run(pipe, texture, st, uvw, faces, part_lod)
-        if p <= _CHUNK:
+        if p <= _CHUNK and given is None:
             return r.reshape(*lead, 4)
         if out is None:
             out = np.empty((p, 4), dtype=r.dtype)
@@ -185,7 +192,137 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
         elif r is not dest:
             out[a:a + _CHUNK] = r
     assert out is not None
-    return out.reshape(*lead, 4)
+    return out if given is not None else out.reshape(*lead, 4)
+
+
+def sample_many(items: list[tuple[Texture, SamplerState | None, NDArray[Any]]], coords: NDArray[np.floating],
+                model: NumberModel) -> None:
+    """``sample(texture, coords, model, state, out=out)`` for each item, with flat (P, 3) ``coords``:
+    2-D maps on the fixed fast path whose taps depend on the same numbers (size, address modes,
+    sub-texel bits, :meth:`_FixedFast.share_key`) share one computation of their block numbers and
+    weights, the same integers each would compute."""
+    c = np.asarray(coords, dtype=F64)
+    groups: dict[Any, list[tuple[_FixedFast, NDArray[Any]]]] = {}
+    for tex, state, out in items:
+        st = tex.sampler if state is None else state
+        fast = None
+        if tex.kind == "2d" and model.filter_kind == "fixed" and not uses_lod(tex, st) and c.ndim == 2:
+            plan = _fast_plan(tex, model, st)
+            fast = plan if isinstance(plan, _FixedFast) else None
+        key = None if fast is None else fast.share_key()
+        if key is None or fast is None or out.shape != (c.shape[0], 4):
+            sample(tex, c, model, st, out=out)
+        else:
+            groups.setdefault(key, []).append((fast, out))
+    p = c.shape[0]
+    for members in groups.values():
+        for a in range(0, p, _CHUNK):
+            part = c[a:a + _CHUNK]
+            b, fu, fv = members[0][0].address([part[:, 0], part[:, 1]])
+            for fast, out in members:
+                dest = out[a:a + _CHUNK]
+                r = fast.lookup(b, fu, fv, dest)
+                if r is not dest:
+                    dest[...] = r
+
+
+def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int, model: NumberModel,
+                     state: SamplerState | None = None, out: NDArray[Any] | None = None) -> NDArray[Any] | None:
+    """:func:`sample` at the coordinates ``(x, y, z) = q / scale`` of three integer planes (P,)
+    (fixed-point registers read as a dependent coordinate), with exact integer cube addressing; or
+    None where that does not apply (the caller then samples ``q / scale`` itself). ``out``: as for
+    :func:`sample` (returned when given, else a fresh (P, 4) int64 array).
+
+    It applies to cube maps on the fixed fast path with bilinear taps and no LOD, power-of-two
+    faces of n texels and a power-of-two ``scale``. Every value is then the one :func:`sample`
+    gives. The face choice and its terms are :func:`cubegeom.face_terms` on the integers (the
+    same comparisons as on their exact float64 values q / scale). Per axis the float path computes
+    ``V = fl(fl(fl(r) + 1) / 2 * N - 2^(F-1))`` with ``r = num / den`` (the scale cancels: both
+    are exact), N = n 2^F a power of two (so the scalings are exact), then ``T = clip(floor(V), 0,
+    N - 1)``. With ``|num| <= |den| = ma``, ``|fl(r) - r| <= 2^-53`` and the sum's and the last
+    difference's roundings bound ``|V - X| < N 2^-51`` for the exact ``X = N a / (2 ma) - 2^(F-1)``,
+    ``a = sign(den) num + ma`` (an integer in [0, 2 ma]). X is an integer or at least ``1 / (2
+    ma)`` from one, more than the error while ``2 N ma < 2^50`` (checked), so ``floor(V) =
+    floor(X)``; and where X is an integer, r is a dyadic rational, every float step is exact and V =
+    X. ``floor(X) + 2^(F-1) = floor(N a / (2 ma))`` is computed as the float64 quotient of the
+    exact integers ``N a`` and ``2 ma`` (< 2^53), truncated: its rounding error, below ``N 2^-53``,
+    is again smaller than the distance ``1 / (2 ma)`` of a non-integer quotient from the integers.
+    The zero vector (ma = 0) has s = t = 1/2 in :func:`cubegeom.select_face`: here ma is taken as 1
+    there (its numerators are 0, so a / (2 ma) = 1/2).
+    """
+    st = texture.sampler if state is None else state
+    if (texture.kind != "cube" or model.filter_kind != "fixed" or uses_lod(texture, st) or len(q) != 3
+            or scale <= 0 or scale & (scale - 1)):
+        return None
+    fast = _fast_plan(texture, model, st)
+    if not isinstance(fast, _FixedFast) or not fast.linear:
+        return None
+    n, F = fast.n[0], fast.F
+    if n & (n - 1) or fast.n[1] != n:
+        return None
+    big_n = n << F
+    planes = [np.asarray(a) for a in q]
+    p = planes[0].shape[0]
+    # Signed integers of 32 or 64 bits (the sums below take sign changes and 2 ma, see the check).
+    if p == 0 or any(a.dtype.kind != "i" or a.dtype.itemsize < 4 or a.shape != (p,) for a in planes):
+        return None
+    if out is not None and out.shape != (p, 4):
+        raise InputError(f"sample_registers: out must have shape {(p, 4)}, got {out.shape}")
+    chunks = []
+    for a in range(0, p, _CHUNK):
+        x, y, z = (pl[a:a + _CHUNK] for pl in planes)
+        face8, _, ma, sc, ds, tc, dt = cubegeom.face_terms(x, y, z, st.cube_tie, st.cube_zero_sign)
+        # (A negative ma: abs overflowed. ma < 2^30 keeps a <= 2 ma within int32 planes.)
+        top = int(ma.max())
+        if int(ma.min()) < 0 or top >= 1 << 30 or 2 * big_n * top >= 1 << 50:
+            return None
+        ma1 = np.maximum(ma, 1)
+        den = np.multiply(ma1, 2.0, dtype=F64)
+        slots = []
+        for num, d in ((sc, ds), (tc, dt)):
+            a_int = np.negative(num, where=d < 0, out=num)  # (num is face_terms' own array)
+            a_int += ma1
+            t = np.multiply(a_int, float(big_n), dtype=F64)
+            t /= den
+            ti = t.astype(I64)  # >= 0: truncation is the floor
+            ti -= 1 << (F - 1)
+            np.maximum(ti, 0, out=ti)
+            np.minimum(ti, big_n - 1, out=ti)
+            wf = ti & ((1 << F) - 1)
+            ti >>= F
+            slots.append((ti, wf))
+        chunks.append((a, face8.astype(I64), slots))
+    if out is None:
+        out = np.empty((p, 4), dtype=I64)
+    for a, faces, slots in chunks:
+        dest = out[a:a + _CHUNK]
+        r = fast.run([], faces, dest, slots=slots)
+        if r is not dest:
+            dest[...] = r
+    return out
+
+
+def uses_lod(texture: Texture, state: SamplerState | None = None) -> bool:
+    """Whether :func:`sample` computes a LOD (so that the quad layout of ``coords`` matters): not
+    when there is one usable level and the min and mag filters are the same."""
+    st = texture.sampler if state is None else state
+    return not ((st.mip_filter == "none" or len(texture.levels) == 1) and st.min_filter == st.mag_filter)
+
+
+def value_range(texture: Texture, model: NumberModel, state: SamplerState | None = None) -> tuple[int, int] | None:
+    """Bounds of every value :func:`sample` returns under fixed filtering (``model.filter_kind``
+    "fixed") of an integer format: [0, 1.0] as q (unsigned) or [-1.0, 1.0] (signed), else None.
+
+    Each result is ``round_ratio`` of a weighted sum ``S`` (point: the texel) whose weights are
+    non-negative and sum to the denominator's power of two, of texels and a border colour in
+    [0, D] or [-D, D] (SNORM clamped): ``S / (D 2^k)`` is in [0, 1] or [-1, 1], and rounding
+    ``2^frac_bits`` times it half up stays within [0, 2^frac_bits] or [-2^frac_bits, 2^frac_bits].
+    A mip blend is a weighted mean of two such sums.
+    """
+    if model.filter_kind != "fixed" or texture.info.is_float:
+        return None
+    one = 1 << int(getattr(model, "frac_bits", 12))
+    return (-one if texture.info.signed else 0), one
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1500,12 +1637,39 @@ class _FixedFast:
         return words[0], words[1]
 
     def run(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
-            out: NDArray[I64] | None = None) -> NDArray[I64]:
-        """The finished (P, 4) int64 values (written to ``out`` when given and returned)."""
+            out: NDArray[I64] | None = None, slots: Any = None) -> NDArray[I64]:
+        """The finished (P, 4) int64 values (written to ``out`` when given and returned; ``out`` of
+        another integer dtype gets the same values). ``slots``: the linear taps' (slot, wfrac) per
+        axis, when the caller has them (:func:`sample_registers`; ``uvw`` is then not read)."""
+        if out is not None and out.dtype != I64 and (not self.linear or self.f32_den is None):
+            # The integer routes below work in place in int64: a fresh result, then the cast.
+            np.copyto(out, self.run(uvw, faces, slots=slots), casting="unsafe")
+            return out
         if not self.linear:
             return self._point(uvw, faces, out)
+        (su, fu), (sv, fv) = slots if slots is not None else (
+            _lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
+        return self.lookup(_block_numbers(su, sv, self.ku, faces, self.face_stride), fu, fv, out)
+
+    def share_key(self) -> tuple[Any, ...] | None:
+        """What the linear taps' block numbers and weights of a 2-D map depend on besides the
+        coordinates (texels aside): maps with equal keys get equal integers (:func:`sample_many`)."""
+        if not self.linear or self.cube:
+            return None
+        return (tuple(self.n), tuple(self.modes), self.F, self.ku)
+
+    def address(self, uvw: list[NDArray[F64]]) -> tuple[NDArray[I64], NDArray[I64], NDArray[I64]]:
+        """Block numbers and weights (fu, fv) of the linear taps of a 2-D map (see :meth:`run`)."""
         (su, fu), (sv, fv) = (_lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
-        b = _block_numbers(su, sv, self.ku, faces, self.face_stride)
+        return _block_numbers(su, sv, self.ku, None, self.face_stride), fu, fv
+
+    def lookup(self, b: NDArray[I64], fu: NDArray[I64], fv: NDArray[I64],
+               out: NDArray[Any] | None = None) -> NDArray[I64]:
+        """The finished values of the linear taps at block numbers ``b`` with weights ``fu``, ``fv``
+        (read only), as :meth:`run`."""
+        if out is not None and out.dtype != I64 and self.f32_den is None:
+            np.copyto(out, self.lookup(b, fu, fv), casting="unsafe")
+            return out
         p = b.shape[0]
         words: list[NDArray[I64]] = []
         for table in (self.even, self.odd):
@@ -1519,6 +1683,15 @@ class _FixedFast:
             acc += tmp
             words.append(acc)
         even, odd = words
+        if self.f32_den is not None and out is not None and out.T.flags.c_contiguous:
+            # Component planes (``out`` the transpose of a (4, P) array): the lanes go to float32
+            # rows and the quotients to the planes, each pass over contiguous memory.
+            rows = np.empty((4, p), dtype=np.float32)
+            for c, word in enumerate((even, odd, even, odd)):
+                rows[c] = word.view(np.uint32)[c // 2::2]  # channel c: lane c // 2 of its word
+            rows /= np.float32(self.f32_den)
+            np.copyto(out.T, rows, casting="unsafe")  # q >= 0: truncation is the floor
+            return out
         if self.f32_den is not None:
             q = np.empty((p, 4), dtype=np.float32)
             q[:, 0::2] = even.view(np.uint32).reshape(p, 2)  # channels 0, 2 (exact: N < 2^24)
