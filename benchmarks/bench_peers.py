@@ -1,6 +1,6 @@
 """Peer benchmark (issue 8): the chapter listing through Mesa's llvmpipe and softpipe against ps14.
 
-Run:  .venv/bin/python benchmarks/bench_peers.py [--size 1024] [--frames 20] [--repeat 3]
+Run:  .venv/bin/python benchmarks/bench_peers.py [--size 1024] [--frames 20] [--repeat 15]
 
 The same ps.1.4 listing (programs/diffuse_cube_mapping.psh), the same per-pixel inputs and the same
 texture arrays go through
@@ -374,7 +374,7 @@ def main() -> int:
     ap.add_argument("--size", type=int, default=1024, help="framebuffer side in pixels (default 1024)")
     ap.add_argument("--frames", type=int, default=20, help="timed GL frames, best taken (default 20)")
     ap.add_argument("--warmup", type=int, default=3, help="untimed GL frames first (default 3)")
-    ap.add_argument("--repeat", type=int, default=5, help="timed ps14 runs per row, best taken (default 5)")
+    ap.add_argument("--repeat", type=int, default=15, help="timed ps14 runs per row, best taken (default 15)")
     ap.add_argument("--drivers", default="llvmpipe,softpipe", help="Mesa gallium drivers, comma-separated")
     ap.add_argument("--timeout", type=float, default=900, help="seconds allowed per GL child")
     ap.add_argument("--listing", type=Path, default=LISTING_PATH,

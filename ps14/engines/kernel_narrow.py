@@ -297,15 +297,15 @@ def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bo
             continue
         h, w = a.shape
         coef = a.coefficients
-        for c in range(4):
-            k = coef[:, c]
-            at = [affine_at(k[0], k[1], k[2], float(x), float(y)) for x in (0, w - 1) for y in (0, h - 1)]
-            corners = np.array(at, dtype=np.float64).astype(np.float32).astype(np.float64)
-            finite = bool(np.all(np.isfinite(k)) and np.all(np.isfinite(corners)))
-            inside = finite and bool(np.all(np.abs(corners) <= COORD_LIMIT))
-            scaled = corners * model.one
-            texcrd = inside and bool(np.all(scaled >= model.qmin) and np.all(scaled <= model.qmax))
-            out.append((name, c, inside, texcrd))
+        xs = np.array([0.0, 0.0, w - 1.0, w - 1.0])[:, None]
+        ys = np.array([0.0, h - 1.0, 0.0, h - 1.0])[:, None]
+        with np.errstate(all="ignore"):
+            corners = affine_at(coef[0], coef[1], coef[2], xs, ys).astype(np.float32).astype(np.float64)  # (4, 4)
+        finite = np.all(np.isfinite(coef), axis=0) & np.all(np.isfinite(corners), axis=0)
+        inside = finite & np.all(np.abs(corners) <= COORD_LIMIT, axis=0)
+        scaled = corners * model.one
+        texcrd = inside & np.all(scaled >= model.qmin, axis=0) & np.all(scaled <= model.qmax, axis=0)
+        out += [(name, c, bool(inside[c]), bool(texcrd[c])) for c in range(4)]
     return tuple(out)
 
 

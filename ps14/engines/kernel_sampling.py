@@ -407,10 +407,19 @@ def stage_params(tex: Any, state: Any, model: Any) -> np.ndarray:
 
 def stage_tables(tex: Any, state: Any, model: Any) -> tuple[np.ndarray, ...]:
     """The arrays of a stage, from the numpy sampler's pipeline (so they are its tables):
-    fixed: (table, raw border, divisors); float: (texel values in the model dtype, border)."""
+    fixed: (table, raw border, divisors); float: (texel values in the model dtype, border).
+    Kept in the texture's cache, as the sampler keeps its own tables (a frame asks several times)."""
+    st = effective_state(tex, state)
+    key = ("kernel_stage_tables", model, st)
+    got = tex._cache.get(key)
+    if got is None:
+        got = tex._cache[key] = _stage_tables(tex, st, model)
+    return got
+
+
+def _stage_tables(tex: Any, st: Any, model: Any) -> tuple[np.ndarray, ...]:
     from ps14.textures import sampler
 
-    st = effective_state(tex, state)
     linear = st.mag_filter == "linear"
     if model.filter_kind == "fixed":
         pipe = sampler._Fixed(tex, model, st)
@@ -477,7 +486,16 @@ def _packable(tab: np.ndarray, fixed: bool, linear: bool) -> bool:
 
 
 def stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...] | None = None) -> StageSpec:
-    """The :class:`StageSpec` of a stage (``tables``: :func:`stage_tables`, computed if not given)."""
+    """The :class:`StageSpec` of a stage (``tables``: :func:`stage_tables`, computed if not given),
+    kept in the texture's cache."""
+    key = ("kernel_stage_spec", model, effective_state(tex, state))
+    got = tex._cache.get(key)
+    if got is None:
+        got = tex._cache[key] = _stage_spec(tex, state, model, tables)
+    return got
+
+
+def _stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...] | None) -> StageSpec:
     p = [int(v) for v in stage_params(tex, state, model)]
     tabs = stage_tables(tex, state, model) if tables is None else tables
     fixed = model.filter_kind == "fixed"
