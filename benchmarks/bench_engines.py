@@ -81,12 +81,17 @@ def timed(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
 
 
 def peak_mb(listing: str, profile: str, size: int) -> float:
-    """Peak resident memory of a child process that renders one frame (MB)."""
+    """Peak resident memory of a child process that renders one frame (MB).
+
+    Linux's ``VmHWM`` (/proc/self/status): the peak of the child's own address space. Not
+    ``getrusage``'s ``ru_maxrss``, which Linux carries across ``exec`` from the forked (or vforked)
+    copy of this parent, so it reports this process's size whenever that is larger."""
     code = (f"import sys; sys.path.insert(0, {str(ROOT)!r}); sys.path.insert(0, {str(ROOT / 'benchmarks')!r});"
             "import bench_engines as b, ps14, resource;"
             f"ps14.run({listing!r}, b.scene_inputs({size}), textures=b.textures(True), profile={profile!r},"
             " engine='numpy');"
-            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+            "hwm = [l.split()[1] for l in open('/proc/self/status') if l.startswith('VmHWM:')];"
+            "print(hwm[0] if hwm else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return int(out.stdout.strip()) / 1024
 

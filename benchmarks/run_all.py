@@ -28,15 +28,34 @@ SCRIPTS = {
 }
 
 
+def _sections(text: str) -> dict[str, str]:
+    """The measured sections of an earlier run by title (each from its ``## `` heading on)."""
+    out: dict[str, str] = {}
+    for part in text.split("\n## ")[1:]:
+        title = part.split("\n", 1)[0].strip()
+        out[title] = "## " + part.rstrip() + "\n"
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--only", default="", help="comma-separated subset of: " + ", ".join(SCRIPTS))
     ap.add_argument("--out", default=str(ROOT / "BENCHMARKS.md"))
     args = ap.parse_args()
     chosen = [s for s in args.only.split(",") if s] or list(SCRIPTS)
+    unknown = [s for s in chosen if s not in SCRIPTS]
+    if unknown:
+        ap.error(f"unknown section(s) {', '.join(unknown)}; choose from {', '.join(SCRIPTS)}")
+    out = Path(args.out)
+    # With --only, the other sections keep what an earlier run measured (they are not re-run).
+    kept = _sections(out.read_text().split(MARKER, 1)[1]) if out.exists() and MARKER in out.read_text() else {}
     sections = []
-    for key in chosen:
+    for key in SCRIPTS:
         title, argv = SCRIPTS[key]
+        if key not in chosen:
+            if title in kept:
+                sections.append(kept[title])
+            continue
         script = ROOT / "benchmarks" / argv[0]
         if not script.exists():
             sections.append(f"## {title}\n\n(not run: {argv[0]} is missing)\n")
@@ -52,7 +71,6 @@ def main() -> int:
     head = (f"Measured by `make bench` (`benchmarks/run_all.py`) on {stamp}, {platform.machine()}, "
             f"{os.cpu_count()} cores, Python {platform.python_version()}. Each table was measured in one run, "
             "side by side; timings on this shared 2-core machine vary by up to 2x between runs, ratios much less.\n")
-    out = Path(args.out)
     # The hand-written summary above the marker stays; the measured tables below it are replaced.
     summary = out.read_text().split(MARKER)[0] if out.exists() else "# Benchmarks\n\n"
     out.write_text(summary + MARKER + "\n\n" + head + "\n" + "\n".join(sections))
