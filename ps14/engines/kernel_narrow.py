@@ -461,28 +461,11 @@ class NarrowSampleEmitter(ks.SampleEmitter):
         return self._taps32(base, sp.n0, sp.n0, 2, 2, ts[0], ts[1])
 
     def _faces(self, x: str, y: str, z: str, ax: str, ay: str, az: str) -> tuple[str, str, str, str]:
-        sp = self.spec
+        xmaj, ymaj, zmaj, none = self.major_axis(ax, ay, az)
 
         def put(name: str, src: str) -> str:
             return self.put(name, src, "bool")
 
-        none = "False"
-        if sp.tie == 0:
-            zmaj = put("zmaj", f"{az} >= {ax} and {az} >= {ay}")
-            ymaj = put("ymaj", f"(not {zmaj}) and {ay} >= {ax}")
-            xmaj = put("xmaj", f"not {zmaj} and not {ymaj}")
-        elif sp.tie == 1:
-            xmaj = put("xmaj", f"{ax} >= {ay} and {ax} >= {az}")
-            ymaj = put("ymaj", f"(not {xmaj}) and {ay} >= {az}")
-            zmaj = put("zmaj", f"not {xmaj} and not {ymaj}")
-        else:
-            xm = put("xm", f"{ax} > {ay} and {ax} >= {az}")
-            ym = put("ym", f"{ay} > {az} and {ay} >= {ax}")
-            zm = put("zm", f"{az} > {ax} and {az} >= {ay}")
-            none = put("none", f"not ({xm} or {ym} or {zm})")
-            xmaj = put("xmaj", f"{xm} or {none}")
-            ymaj = put("ymaj", f"{ym} and not {xmaj}")
-            zmaj = put("zmaj", f"{zm} and not {xmaj} and not {ymaj}")
         m = self.put32("m", f"{x} if {xmaj} else ({y} if {ymaj} else {z})")
         ma = self.put32("ma", f"abs({m})")
         # The register 0 is +0.0 as a coordinate: positive under either zero-sign rule.

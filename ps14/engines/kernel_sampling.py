@@ -608,23 +608,7 @@ class SampleEmitter:
             return self.put(name, src, "float64" if name in ("ax", "ay", "az", "m", "ma") else "bool")
 
         ax, ay, az = put("ax", f"abs({x})"), put("ay", f"abs({y})"), put("az", f"abs({z})")
-        none = "False"
-        if sp.tie == 0:
-            zmaj = put("zmaj", f"{az} >= {ax} and {az} >= {ay}")
-            ymaj = put("ymaj", f"(not {zmaj}) and {ay} >= {ax}")
-            xmaj = put("xmaj", f"not {zmaj} and not {ymaj}")
-        elif sp.tie == 1:
-            xmaj = put("xmaj", f"{ax} >= {ay} and {ax} >= {az}")
-            ymaj = put("ymaj", f"(not {xmaj}) and {ay} >= {az}")
-            zmaj = put("zmaj", f"not {xmaj} and not {ymaj}")
-        else:
-            xm = put("xm", f"{ax} > {ay} and {ax} >= {az}")
-            ym = put("ym", f"{ay} > {az} and {ay} >= {ax}")
-            zm = put("zm", f"{az} > {ax} and {az} >= {ay}")
-            none = put("none", f"not ({xm} or {ym} or {zm})")
-            xmaj = put("xmaj", f"{xm} or {none}")
-            ymaj = put("ymaj", f"{ym} and not {xmaj}")
-            zmaj = put("zmaj", f"{zm} and not {xmaj} and not {ymaj}")
+        xmaj, ymaj, zmaj, none = self.major_axis(ax, ay, az)
         m = put("m", f"{x} if {xmaj} else ({y} if {ymaj} else {z})")
         ma = put("ma", f"abs({m})")
         neg = put("neg", f"math.copysign(1.0, {m}) < 0" if sp.zero == 1 else f"{m} < 0")
@@ -641,6 +625,33 @@ class SampleEmitter:
         s = self.put("fs", f"(({sc} / {ma}) + 1.0) * 0.5 if {ma} > 0 else 0.5", f64)
         t = self.put("ft", f"(({tc} / {ma}) + 1.0) * 0.5 if {ma} > 0 else 0.5", f64)
         return face, s, t
+
+    def major_axis(self, ax: str, ay: str, az: str) -> tuple[str, str, str, str]:
+        """``cubegeom.select_face``'s choice of major axis under the stage's tie rule, from the names
+        of |x|, |y|, |z|: the names of the booleans (xmaj, ymaj, zmaj, none), ``none`` being the
+        SwiftShader rule's no-strict-maximum case ("False" under the other rules)."""
+
+        def put(name: str, src: str) -> str:
+            return self.put(name, src, "bool")
+
+        none = "False"
+        if self.spec.tie == 0:
+            zmaj = put("zmaj", f"{az} >= {ax} and {az} >= {ay}")
+            ymaj = put("ymaj", f"(not {zmaj}) and {ay} >= {ax}")
+            xmaj = put("xmaj", f"not {zmaj} and not {ymaj}")
+        elif self.spec.tie == 1:
+            xmaj = put("xmaj", f"{ax} >= {ay} and {ax} >= {az}")
+            ymaj = put("ymaj", f"(not {xmaj}) and {ay} >= {az}")
+            zmaj = put("zmaj", f"not {xmaj} and not {ymaj}")
+        else:
+            xm = put("xm", f"{ax} > {ay} and {ax} >= {az}")
+            ym = put("ym", f"{ay} > {az} and {ay} >= {ax}")
+            zm = put("zm", f"{az} > {ax} and {az} >= {ay}")
+            none = put("none", f"not ({xm} or {ym} or {zm})")
+            xmaj = put("xmaj", f"{xm} or {none}")
+            ymaj = put("ymaj", f"{ym} and not {xmaj}")
+            zmaj = put("zmaj", f"{zm} and not {xmaj} and not {ymaj}")
+        return xmaj, ymaj, zmaj, none
 
     def _clamp_lim(self, name: str, src: str, lim: float) -> str:
         """``_fmax_fmin(src, lim)``."""
