@@ -33,38 +33,33 @@ from ps14.diagnostics import PS14Error
 
 #: Accepted values of ``$PS14_VECTOR_WIDTH`` (bits).
 WIDTHS = (256, 512)
-
-
-def vector_width() -> int:
-    """The preferred vector width in bits for generated kernels (``$PS14_VECTOR_WIDTH``, default 512)."""
-    text = os.environ.get("PS14_VECTOR_WIDTH", "").strip()
-    if not text:
-        return 512
-    try:
-        width = int(text)
-    except ValueError:
-        width = 0
-    if width not in WIDTHS:
-        raise PS14Error(f"PS14_VECTOR_WIDTH={text!r}: give one of {', '.join(map(str, WIDTHS))} (bits)")
-    return width
-
-
 #: Accepted values of ``$PS14_LANES`` (bits).
 LANES = (32, 64)
 
 
-def lanes() -> int:
-    """The narrowest lanes a fused kernel may use (``$PS14_LANES``, default 32)."""
-    text = os.environ.get("PS14_LANES", "").strip()
+def _bits_setting(name: str, choices: tuple[int, ...], default: int) -> int:
+    """An environment setting in bits, one of ``choices`` (``default`` when unset or empty); any
+    other value is a clear error."""
+    text = os.environ.get(name, "").strip()
     if not text:
-        return 32
+        return default
     try:
         value = int(text)
     except ValueError:
         value = 0
-    if value not in LANES:
-        raise PS14Error(f"PS14_LANES={text!r}: give one of {', '.join(map(str, LANES))} (bits)")
+    if value not in choices:
+        raise PS14Error(f"{name}={text!r}: give one of {', '.join(map(str, choices))} (bits)")
     return value
+
+
+def vector_width() -> int:
+    """The preferred vector width in bits for generated kernels (``$PS14_VECTOR_WIDTH``, default 512)."""
+    return _bits_setting("PS14_VECTOR_WIDTH", WIDTHS, 512)
+
+
+def lanes() -> int:
+    """The narrowest lanes a fused kernel may use (``$PS14_LANES``, default 32)."""
+    return _bits_setting("PS14_LANES", LANES, 32)
 
 
 def _attribute_intrinsic(attribute: str) -> Any:
