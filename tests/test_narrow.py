@@ -265,3 +265,29 @@ def test_axis_sliver_is_where_float64_rounds_to_the_tap_edge() -> None:
     for xp, want in ((-(2.0 ** -46), -128), (-(2.0 ** -47), -128), (-(2.0 ** -46) * 1.5, -129), (-(2.0 ** -45), -129),
                      (-(2.0 ** -22), -129), (-0.0, -128), (2.0 ** -40, -128)):
         assert math.floor(xp - 128.0) == want, xp
+
+
+@pytest.mark.parametrize("case", ["inside", "texcrd clips", "beyond the limit", "infinite"])
+def test_affine_frame_facts_drop_only_clamps_that_cannot_act(case: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    # t0 drives a 2-D read, t1 a texcrd; the frame's corner values decide which clamps the kernel
+    # keeps (kernel_narrow.affine_facts), and every case gives the numpy engine's bits.
+    h, w = 6, 40
+    # (Affine takes finite coefficients only; float32 rounding makes 1e300 infinite)
+    slope = {"inside": 0.01, "texcrd clips": 0.5, "beyond the limit": 2.0 ** 16, "infinite": 1e300}[case]
+    origin = [-0.3, 0.2, -(2.0 ** -60), 1.0]
+    t0 = ps14.Affine([0.1, -0.2, 0.0, 1.0], [1 / 64, 0.0, 0.0, 0.0], [0.0, 1 / 48, 0.0, 0.0], (h, w))
+    t1 = ps14.Affine(origin, [slope, -slope, slope / 3, 0.0], [slope / 7, slope, 0.0, 0.0], (h, w))
+    tex = {0: ps14.texture_2d(np.random.default_rng(3).integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear")}
+    text = "ps.1.4\ntexld r0, t0\ntexcrd r1.rgb, t1\nmad r0.rgb, r0, r1, r1\n"
+    inputs = {"t0": t0, "t1": t1}
+    job = machine.prepare(text, inputs, None, tex, None, "r200")
+    facts = {(n, c): (inside, texcrd) for n, c, inside, texcrd in kn.affine_facts(job.inputs, job.model)}
+    assert facts[("t0", 0)] == (True, True)
+    want = {"inside": (True, True), "texcrd clips": (True, False), "beyond the limit": (False, False),
+            "infinite": (False, False)}[case]
+    assert facts[("t1", 1)] == want
+    src = compiled.fused_source(job)
+    # the clamping texcrd stays exactly where a read component's frame fails the check
+    assert ("'fx_texcoord32'" in src) == (case != "inside")
+    assert ("fx_texcoord32_in_range" in src) == (case in ("inside", "texcrd clips"))
+    _both(text, inputs, tex, monkeypatch)

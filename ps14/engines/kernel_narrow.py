@@ -21,21 +21,25 @@ checks each one against its wide original by hypothesis on those domains, edge v
   truncated to int32. :func:`interval` bounds every value a primitive makes from its operands'
   bounds; a call is emitted narrow only when all of them fit int32, else as the wide primitive on
   the (sign-extended) operands. Register values are in ``[qmin, qmax]``; texels in ``[-one, one]``.
+  :func:`twin_of` picks cheaper forms where the bounds allow: :func:`fx_mul16` for int16-range
+  factors, :func:`fx_round32` for a finish whose clamp cannot bite.
 - t# inputs: the model's t# value *is* a float32 (``kernel_sampling.input_t``), so it is kept as
   float32; :func:`coord_limit32` and :func:`fx_texcoord32` then compute in float32 what the wide
   ports compute in float64 on the same value: the limits and the scale ``one`` (a power of two,
   ``|t| <= 2^20`` so ``t * one <= 2^32``) are exact in float32, so every step is.
+  Over a frame of :class:`~ps14.engines.common.Affine` inputs, :func:`affine_facts` proves for
+  which components both steps are the identity (``fx_texcoord32_in_range`` then remains).
 - Dependent coordinates: ``q / scale`` for an int32 register ``q`` (``|q| < 2^24``, a power of two
   ``scale``) is exact in float32 as in float64 (:func:`fx_coord32`).
 - Texel addressing, the bilinear sums and the cube-face division: see :class:`NarrowSampleEmitter`.
 
-The wide kernel stays for everything outside these conditions (:func:`job_supported`,
-:func:`stage_supported`); which kernel a job got is visible in its source's first line.
+The wide kernel stays for everything outside these conditions (:func:`model_supported`,
+:func:`values_fit`, :func:`stage_supported` and the code generator's checks of coordinate
+bounds); which kernel a job got is visible in its source's first line.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any
 
@@ -563,9 +567,3 @@ class NarrowSampleEmitter(ks.SampleEmitter):
         rem = self.put(f"fr{c}", f"{num} - {q} * np.float32({float(den)})", "float32")
         return self.put32(f"r{c}", f"({q} - np.float32(1.0)) if {rem} < 0 else "
                                    f"(({q} + np.float32(1.0)) if {rem} >= np.float32({float(den)}) else {q})")
-
-
-def floor_t_reference(x: float, n: int, scale: int, sub: int) -> int:
-    """The wide port's ``floor(fl64(x n scale - sub))`` (what :meth:`NarrowSampleEmitter._axis_t`
-    reproduces; for the tests)."""
-    return int(math.floor(float(x) * float(n * scale) - float(sub)))

@@ -257,7 +257,8 @@ class _AffineRows:
         (The float64 sum, then one rounding: an ``np.add`` into float32 ``out`` would round the
         same way but measured slower, through the ufunc's cast buffers.)
         """
-        out[...] = self.cols[c] + self.rows[c][y0:y1]
+        with np.errstate(over="ignore"):  # beyond float32 is +-inf, as the straight conversion gives
+            out[...] = self.cols[c] + self.rows[c][y0:y1]
 
 
 def _t_block(ctx: TileContext, index: int, k: int, comps: frozenset[int], f32_ok: bool = False) -> NDArray[Any]:
