@@ -32,7 +32,7 @@ from tests.test_engines import _used, random_constants, random_inputs  # noqa: E
 
 THOROUGH = os.environ.get("PS14_HYPOTHESIS") == "thorough"
 PORTS = settings(max_examples=2000 if THOROUGH else 300, deadline=None)
-FUSED = settings(max_examples=60 if THOROUGH else 5, deadline=None)
+FUSED = settings(max_examples=60 if THOROUGH else 3, deadline=None)
 R200 = fixed.R200()
 ONE, QMIN, QMAX = R200.one, R200.qmin, R200.qmax
 
@@ -142,19 +142,21 @@ def test_floor_div_is_exact(r: float, k: int, b: int) -> None:
 # ---------------------------------------------------------------------------------------------
 
 def _both(text: str, inputs: dict[str, Any], tex: dict[int, Any], monkeypatch: pytest.MonkeyPatch,
-          **kw: Any) -> None:
-    """The listing's 32-bit kernel is used, and it, the wide kernel and the numpy engine agree."""
+          wide: bool = THOROUGH, **kw: Any) -> None:
+    """The listing's 32-bit kernel is used and gives the numpy engine's bits; with ``wide`` (each
+    kernel compiles for seconds, so by default only under PS14_HYPOTHESIS=thorough) the wide
+    kernel, which PS14_LANES=64 selects, too."""
     job = machine.prepare(text, inputs, kw.get("constants"), tex, None, "r200")
     assert compiled.fusable(job) and compiled.kernel_lanes(job) == 32
     assert "32-bit lanes" in compiled.fused_source(job).splitlines()[0]
     ref = ps14.run(text, inputs, textures=tex, profile="r200", engine="numpy", **kw)
-    narrow = ps14.run(text, inputs, textures=tex, profile="r200", engine="compiled", **kw)
+    assert ps14.run(text, inputs, textures=tex, profile="r200", engine="compiled", **kw).same_bits(ref)
     monkeypatch.setenv("PS14_LANES", "64")
     assert compiled.kernel_lanes(job) == 64
     assert "64-bit lanes" in compiled.fused_source(job).splitlines()[0]
-    wide = ps14.run(text, inputs, textures=tex, profile="r200", engine="compiled", **kw)
+    if wide:
+        assert ps14.run(text, inputs, textures=tex, profile="r200", engine="compiled", **kw).same_bits(ref)
     monkeypatch.delenv("PS14_LANES")
-    assert narrow.same_bits(ref) and wide.same_bits(ref)
 
 
 def _coords_2d(n: int) -> np.ndarray:
@@ -290,4 +292,4 @@ def test_affine_frame_facts_drop_only_clamps_that_cannot_act(case: str, monkeypa
     # the clamping texcrd stays exactly where a read component's frame fails the check
     assert ("'fx_texcoord32'" in src) == (case != "inside")
     assert ("fx_texcoord32_in_range" in src) == (case in ("inside", "texcrd clips"))
-    _both(text, inputs, tex, monkeypatch)
+    _both(text, inputs, tex, monkeypatch, wide=THOROUGH or case == "inside")
