@@ -152,11 +152,11 @@ add r0.xyz, r0, r5
 
 
 def test_corner_bounds_see_intermediates() -> None:
-    from ps14.engines.planes import _corner_bounds
+    from ps14.engines.planes import corner_bounds
     from ps14.models.fixed import fx_finish
 
     # finish of e = 2**31 - 1: the result (after >> 12 and the clamp) is small, but e + 2048 is not.
-    out, every = _corner_bounds(fx_finish, [[0, 2 ** 31 - 1]], (0, False, 12, 0, 4096, -32768, 32767))
+    out, every = corner_bounds(fx_finish, [[0, 2 ** 31 - 1]], (0, False, 12, 0, 4096, -32768, 32767))
     assert out == (0, 32767)
     assert every is not None and every[1] >= 2 ** 31
 

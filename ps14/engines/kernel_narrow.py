@@ -52,6 +52,8 @@ from ps14.models import fixed
 #: numba options for this module's functions (see ``kernel_sampling.NUMBA_OPTIONS``).
 NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
 
+#: The shared primitives :func:`interval` bounds.
+_MONOTONE = fixed.R200().monotone_primitives
 #: The int32 range: a value in it survives ``np.int32`` unchanged.
 I32 = (-(2 ** 31), 2 ** 31 - 1)
 #: An integer interval (lo, hi), both inclusive.
@@ -65,60 +67,24 @@ def fits(iv: Interval | None) -> bool:
     return iv is not None and I32[0] <= iv[0] and iv[1] <= I32[1]
 
 
-def _span(values: list[int]) -> Interval:
-    return min(values), max(values)
-
-
 # ---------------------------------------------------------------------------------------------
 # fixed arithmetic: bounds and twins of ps14.models.fixed's shared primitives
 # ---------------------------------------------------------------------------------------------
 
-def _source_affine(mod: int, one: int) -> tuple[int, int] | None:
-    """``fx_source`` as ``r = a x + b`` per modifier code (None: the value itself)."""
-    half = one >> 1
-    return {1: (-1, 0), 6: (-1, one), 2: (1, -half), 3: (-1, half), 4: (2, -2 * half), 5: (-2, 2 * half),
-            7: (2, 0), 8: (-2, 0)}.get(mod)
-
-
 def interval(fn: Callable[..., Any], args: list[Interval], extra: tuple[Any, ...]) -> tuple[Interval, bool] | None:
     """Bounds of ``fn(*args, *extra)`` for operands in ``args``, and whether every intermediate
-    value of the computation fits int32 too; None for a primitive this module does not bound."""
-    if fn is fixed.fx_source:
-        (lo, hi), (mod, one, clamp, qmin, qmax) = args[0], extra
-        ab = _source_affine(mod, one)
-        if ab is None:
-            return (lo, hi), True
-        a, b = ab
-        r = _span([a * lo + b, a * hi + b])
-        inner = _span([lo - (one >> 1), hi - (one >> 1)]) if mod in (4, 5) else r
-        out = (min(max(r[0], qmin), qmax), max(min(r[1], qmax), qmin)) if clamp else r
-        return out, fits(r) and fits(inner)
-    if fn is fixed.fx_lift:
-        (lo, hi), (k,) = args[0], extra
-        return (lo << k, hi << k), True
-    if fn is fixed.fx_mul:
-        (a0, a1), (b0, b1) = args
-        return _span([a0 * b0, a0 * b1, a1 * b0, a1 * b1]), True
-    if fn is fixed.fx_add:
-        (a0, a1), (b0, b1) = args
-        return (a0 + b0, a1 + b1), True
-    if fn is fixed.fx_sub:
-        (a0, a1), (b0, b1) = args
-        return (a0 - b1, a1 - b0), True
-    if fn is fixed.fx_comp:
-        (lo, hi), (one,) = args[0], extra
-        return (one - hi, one - lo), True
-    if fn is fixed.fx_finish:
-        (lo, hi), (shift, saturate, frac_bits, mode, one, qmin, qmax) = args[0], extra
-        k = frac_bits - shift
-        if k <= 0:
-            inner = (lo << -k, hi << -k)
-        else:
-            inner = (lo, hi) if mode == 1 else (lo + (1 << (k - 1)), hi + (1 << (k - 1)))
-        b0, b1 = (0, one) if saturate else (qmin, qmax)
-        r0, r1 = _rounded(lo, k, mode) - (1 if mode == 2 else 0), _rounded(hi, k, mode)
-        return (min(max(r0, b0), b1), max(min(r1, b1), b0)), fits(inner)
-    return None
+    value of the computation fits int32 too; None for a primitive that is not one of R200's
+    monotone ones (``R200.monotone_primitives``): their values, intermediates included, lie between
+    those at the corners of the operand box, which :func:`ps14.engines.planes.corner_bounds`
+    evaluates exactly (the numpy engine's int32 planes rest on the same bounds)."""
+    from ps14.engines.planes import corner_bounds
+
+    if fn not in _MONOTONE or fn is fixed.fx_gt_half or fn is fixed.fx_ge_zero:
+        return None
+    out, every = corner_bounds(fn, [[lo, hi] for lo, hi in args], extra)
+    if out is None:
+        return None
+    return out, fits(every)
 
 
 def fx_source32(x: Any, mod: int, one: int, clamp: bool, qmin: int, qmax: int) -> Any:
@@ -173,10 +139,12 @@ def twin_of(fn: Callable[..., Any], args: list[Interval],
         return fx_mul16, extra
     if fn is fixed.fx_finish:
         shift, saturate, frac_bits, mode, one, qmin, qmax = extra
-        k = frac_bits - shift
-        lo, hi = _rounded(args[0][0], k, mode) - (1 if mode == 2 else 0), _rounded(args[0][1], k, mode)
+        from ps14.engines.planes import corner_bounds
+
+        # the rounding alone is monotone too: its corner values bound it
+        rounded, _ = corner_bounds(fixed.rshift_round, [list(args[0])], (frac_bits - shift, mode))
         bound = (0, one) if saturate else (qmin, qmax)
-        if bound[0] <= lo and hi <= bound[1]:
+        if rounded is not None and bound[0] <= rounded[0] and rounded[1] <= bound[1]:
             return fx_round32, (shift, frac_bits, mode)
     twin = TWINS.get(fn)
     return None if twin is None else (twin, extra)
@@ -200,25 +168,15 @@ def fx_comp32(a: Any, one: int) -> Any:
 def fx_finish32(e: Any, shift: int, saturate: bool, frac_bits: int, mode: int, one: int, qmin: int,
                 qmax: int) -> Any:
     """``fixed.fx_finish`` (``rshift_round``, then the clamp) on int32."""
-    k = frac_bits - shift
-    if k <= 0:
-        q = np.int32(e << (-k))
-    elif mode == 1:
-        q = np.int32(e >> k)
-    else:
-        half = 1 << (k - 1)
-        q = np.int32(np.int32(e + half) >> k)
-        if mode != 0:
-            tie = np.int32(e & ((1 << k) - 1)) == half
-            q = np.int32(q - 1) if tie and (q & 1) == 1 else q
+    q = fx_round32(e, shift, frac_bits, mode)
     if saturate:
         return min(max(q, np.int32(0)), np.int32(one))
     return min(max(q, np.int32(qmin)), np.int32(qmax))
 
 
 def fx_round32(e: Any, shift: int, frac_bits: int, mode: int) -> Any:
-    """``fixed.fx_finish`` without its clamp, for an operand whose rounded value is proved inside
-    the clamp's range (:func:`twin_of`): the clamp would change nothing."""
+    """``fixed.rshift_round`` on int32: ``fixed.fx_finish`` without its clamp, for an operand whose
+    rounded value is proved inside the clamp's range (:func:`twin_of`)."""
     k = frac_bits - shift
     if k <= 0:
         return np.int32(e << (-k))
@@ -230,15 +188,6 @@ def fx_round32(e: Any, shift: int, frac_bits: int, mode: int) -> Any:
         tie = np.int32(e & ((1 << k) - 1)) == half
         q = np.int32(q - 1) if tie and (q & 1) == 1 else q
     return q
-
-
-def _rounded(v: int, k: int, mode: int) -> int:
-    """``rshift_round`` of one integer (floor division by 2^k rounds toward -inf as ``>>`` does)."""
-    if k <= 0:
-        return v << -k
-    if mode == 1:
-        return v >> k
-    return (v + (1 << (k - 1))) >> k  # half_even differs from this by at most one below
 
 
 #: Each fixed-point shared primitive and its narrow twin (comparisons and ``where`` need none:

@@ -599,7 +599,7 @@ class _Probe(np.ndarray):
         return self._wrap(super().__array_function__(func, types, args, kwargs))
 
 
-def _corner_bounds(fn: Callable[..., Any], values: list[list[Any]], extra: tuple[Any, ...]
+def corner_bounds(fn: Callable[..., Any], values: list[list[Any]], extra: tuple[Any, ...]
                    ) -> tuple[tuple[int, int] | None, tuple[int, int] | None]:
     """``fn(*operands, *extra)`` on every corner of a box of operands (``values``: each operand's
     candidate values: an interval's two ends, a constant, or False and True), in Python integers:
@@ -643,7 +643,7 @@ def narrow(prog: Program, model: NumberModel) -> None:
     Bounds then flow through the program: constants are exact, texcrd results lie in the model's
     register range (``qmin``, ``qmax``), texld results in the sampler's
     (:func:`ps14.textures.sampler.value_range`), a call's result between its corner values
-    (:func:`_corner_bounds`, in Python integers, exact). A call runs in
+    (:func:`corner_bounds`, in Python integers, exact). A call runs in
     int32 when its operands and every value it computes at the corners fit int32: each int32
     operation is then exact, so it gives the int64 integers. Any other call runs in int64, its
     int32 operands widened first (a cast call, once per plane) so nothing wraps; constants get
@@ -729,7 +729,7 @@ def narrow(prog: Program, model: NumberModel) -> None:
         if ok:
             values: list[list[Any]] = [[False, True] if np.dtype(kind[s]) == np.bool_ else
                                        sorted(set(bounds[s])) for s in ins]
-            out_rng, every = _corner_bounds(node.fn, values, node.extra)
+            out_rng, every = corner_bounds(node.fn, values, node.extra)
             small = all(np.dtype(kind[s]) == np.bool_ or _fits(bounds[s]) for s in ins)
             out = outs[0]
             if out_rng is not None:
