@@ -103,10 +103,11 @@ def main() -> None:
     ap.add_argument("--ref-pixels", type=int, default=64, help="side of the patch the reference engine runs")
     args = ap.parse_args()
     size, n = args.size, args.size * args.size
-    from ps14.engines import vector
+    from ps14.engines import forking, vector
 
+    procs = forking.workers_for(len(vector._spans((size, size), vector.TILE)))
     print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
-          f"numpy {np.__version__}, numpy engine on {vector.THREADS} threads\n")
+          f"numpy {np.__version__}, numpy engine on {vector.THREADS} thread(s) and {procs} process(es) a frame\n")
     print("| listing | profile | numpy ms/frame | numpy Mpixel/s | reference Mpixel/s | numpy / reference | "
           "compiled ms/frame | peak MB |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")
@@ -114,21 +115,22 @@ def main() -> None:
                 "arithmetic only": (ARITH, False)}
     inputs = scene_inputs(size)
     small = scene_inputs(args.ref_pixels)
-    for name, (text, linear) in listings.items():
-        tex = textures(linear)
-        for profile in ps14.MODELS:
-            t = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
-                                       engine="numpy"), args.repeat)
-            ps14.run(text, inputs, textures=tex, profile=profile, engine="compiled")  # compile (or load) first
-            tc = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
-                                        engine="compiled"), args.repeat)
-            ref = timed(lambda: ps14.run(text, small, textures=tex, profile=profile,  # noqa: B023
-                                         engine="reference"), 1)
-            ref_rate = args.ref_pixels ** 2 / ref / 1e6
-            mem = peak_mb(text, profile, size) if name == "chapter (bilinear)" else float("nan")
-            print(f"| {name} | {profile} | {t * 1e3:.0f} | {n / t / 1e6:.1f} | {ref_rate:.4f} | "
-                  f"{(n / t / 1e6) / ref_rate:.0f} | {tc * 1e3:.0f} | {mem:.0f} |")
-
+    # Every numpy row first: the engine forks worker processes per frame only while this process
+    # runs no threads of its own (ps14.engines.forking), and the compiled engine starts numba's.
+    cases = [(name, text, textures(linear), profile) for name, (text, linear) in listings.items()
+             for profile in ps14.MODELS]
+    numpy_t = [timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
+                                      engine="numpy"), args.repeat) for _, text, tex, profile in cases]
+    for (name, text, tex, profile), t in zip(cases, numpy_t, strict=True):
+        ps14.run(text, inputs, textures=tex, profile=profile, engine="compiled")  # compile (or load) first
+        tc = timed(lambda: ps14.run(text, inputs, textures=tex, profile=profile,  # noqa: B023
+                                    engine="compiled"), args.repeat)
+        ref = timed(lambda: ps14.run(text, small, textures=tex, profile=profile,  # noqa: B023
+                                     engine="reference"), 1)
+        ref_rate = args.ref_pixels ** 2 / ref / 1e6
+        mem = peak_mb(text, profile, size) if name == "chapter (bilinear)" else float("nan")
+        print(f"| {name} | {profile} | {t * 1e3:.0f} | {n / t / 1e6:.1f} | {ref_rate:.4f} | "
+              f"{(n / t / 1e6) / ref_rate:.0f} | {tc * 1e3:.0f} | {mem:.0f} |")
 
 if __name__ == "__main__":
     main()

@@ -59,6 +59,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import ps14  # noqa: E402
 from ps14 import machine  # noqa: E402
+from ps14.engines import forking, vector  # noqa: E402
 from ps14.models.float import FLOAT32_UNORM8  # noqa: E402
 
 LISTING_PATH = ROOT / "programs" / "diffuse_cube_mapping.psh"
@@ -409,20 +410,31 @@ def main() -> int:
     failures: dict[str, str] = {d: p["skip"] for d, p in peers.items() if "skip" in p}
     for d, p in peers.items():
         rows.append((d, p.get("time"), p.get("image")))
+    default_processes = forking.PROCESSES
     engines: list[Any] = ["numpy"] + (["compiled"] if "compiled" in getattr(machine, "ENGINES", ()) else [])
     planes = ps14_affine_inputs(size)
     # Rows: (engine, profile, inputs, skip_dead). What GL has per frame is the quad's attribute planes
     # and a framebuffer to fill, so the main rows give ps14 the Affine planes and keep only r0
     # (skip_dead); one row per engine shows the whole-API cost (per-pixel input arrays, r0-r5 kept).
-    configs: list[tuple[str, Any, str, bool]] = [(e, p, "planes", True) for e in engines for p in ("r200", "float32")]
-    configs += [(e, "r200", "arrays", False) for e in engines]
+    # The numpy rows come first: the engine forks worker processes per frame only while this process
+    # runs no threads of its own (ps14.engines.forking), and the compiled engine's start numba's.
+    configs: list[tuple[str, Any, str, bool, int | None]] = [
+        ("numpy", p, "planes", True, None) for p in ("r200", "float32")]
+    configs.append(("numpy", "r200", "planes", True, 1))
+    configs.append(("numpy", "r200", "arrays", False, None))
     # The model of llvmpipe's 8-bit bilinear filter (FloatModel texel_filter="unorm8"): its reference.
-    configs.append(("numpy", FLOAT32_UNORM8, "planes", True))
+    configs.append(("numpy", FLOAT32_UNORM8, "planes", True, None))
+    configs += [(e, p, "planes", True, None) for e in engines[1:] for p in ("r200", "float32")]
+    configs += [(e, "r200", "arrays", False, None) for e in engines[1:]]
     references: dict[str, Any] = {}
-    for engine, profile, kind, skip in configs:
+    processes = forking.workers_for(len(vector._spans((size, size), vector.TILE)))
+    for engine, profile, kind, skip, procs in configs:
         feed = planes if kind == "planes" else inputs
         label = profile if isinstance(profile, str) else profile.name
         name = f"ps14 {label} {engine}" + ("" if kind == "planes" else " (input arrays, all registers)")
+        if procs == 1:
+            name += " (one process)"
+        forking.PROCESSES = procs or default_processes
         try:
             # A small untimed run first: a JIT engine compiles there, not in the timed frames
             # (the kernel is the same for any image size).
@@ -436,8 +448,10 @@ def main() -> int:
             failures[name] = f"failed: {type(err).__name__}: {err}"
             rows.append((name, None, None))
             continue
+        finally:
+            forking.PROCESSES = default_processes
         rows.append((name, t, res.rgba8))
-        if engine == "numpy" and kind == "planes" and label in REFERENCE_MODELS:
+        if engine == "numpy" and kind == "planes" and label in REFERENCE_MODELS and procs is None:
             references[label] = res.rgba8
     assert set(references) == set(REFERENCE_MODELS)
 
@@ -454,7 +468,8 @@ def main() -> int:
             threads = f", LP_NUM_THREADS={p['lp_threads']}" if d == "llvmpipe" else ""
             print(f"- {d}: {p['renderer']}, GL {p['version']}{threads}, {p['passes']} ATIFS passes; best of "
                   f"{args.frames} glFinish-bracketed frames after {args.warmup} warm-up")
-    print(f"- ps14: best of {args.repeat} runs of ps14.run per row\n")
+    print(f"- ps14: best of {args.repeat} runs of ps14.run per row; the numpy engine's frames on {processes} "
+          f"processes (forked per frame, ps14.engines.forking) but in the row marked one process\n")
     print("| renderer | ms/frame | Mpixel/s | ratio vs llvmpipe | ratio vs softpipe | "
           + " | ".join(f"image diff vs ps14 {m} (8-bit steps)" for m in REFERENCE_MODELS) + " |")
     print("|---|---:|---:|---:|---:|" + "---|" * len(REFERENCE_MODELS))

@@ -158,24 +158,30 @@ class EngineOutput:
     depth: NDArray[np.float64] | None
 
     @staticmethod
-    def empty(job: Any) -> EngineOutput:
+    def empty(job: Any, shared: bool = False) -> EngineOutput:
         """Output arrays for a job; every engine writes every element of them (depth starts at 1.0).
 
         A large frame reuses the arrays of an earlier frame of its shape once no result, or view
         of one, references them any more: fresh memory costs its page faults on first touch, tens
-        of ms per 1024x1024 frame.
+        of ms per 1024x1024 frame. ``shared``: in shared memory, for forked workers to write
+        (:func:`ps14.engines.forking.shared_empty`).
         """
         shape = job.shape
         rdt = np.dtype(storage_dtype(job.model))
         depth = bool(job.plan.uses_texdepth)
         k = output_registers(job)
 
+        if shared:
+            from ps14.engines.forking import shared_empty as new
+        else:
+            new = np.empty
+
         def fresh() -> tuple[NDArray[Any], ...]:
-            return (np.empty((k, *shape, 4), dtype=rdt), np.empty(shape + (4,), dtype=np.uint8),
-                    np.empty(shape, dtype=bool), np.empty(shape if depth else (0,), dtype=np.float64))
+            return (new((k, *shape, 4), dtype=rdt), new(shape + (4,), dtype=np.uint8),
+                    new(shape, dtype=bool), new(shape if depth else (0,), dtype=np.float64))
 
         if int(np.prod(shape, dtype=np.int64)) >= RECYCLE_PIXELS:
-            arrays = _recycled((shape, rdt.str, depth, k), fresh)
+            arrays = _recycled((shape, rdt.str, depth, k, shared), fresh)
         else:
             arrays = fresh()
         if depth:

@@ -6,8 +6,9 @@ derivatives are the same as in one piece); batches in chunks. No per-pixel Pytho
 :func:`execute` holds a tile's registers as planes (:mod:`ps14.engines.planes`): one 1-D array
 (or one scalar) per register component, so selectors and write masks move references instead of
 copying pixels, and only the components an instruction writes are computed. The program is traced
-once per job and replayed on every tile. Tiles can run on a small thread pool (:data:`THREADS`,
-one by default); each writes its own rows of the output.
+once per job and replayed on every tile. A large frame's tiles are shared out between forked
+processes (:mod:`ps14.engines.forking`), or on request run on a small thread pool
+(:data:`THREADS`, one by default); each writes its own rows of the output.
 
 :func:`new_state` and :func:`run_step` run single steps on a :class:`MachineState` of (6, *P, 4)
 arrays instead (the compiled engine's texture steps between its kernels).
@@ -24,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.analysis import Analysis, slot_instructions
+from ps14.engines import forking
 from ps14.engines.common import (
     COORD_LIMIT,
     Affine,
@@ -52,7 +54,8 @@ def _threads_default() -> int:
 #: ``$PS14_THREADS``, default one. Measured on the 2-core machine (chapter, 1024x1024, quiet):
 #: one thread 277-290 ms, two threads 311-462 ms at tiles of 8k-64k pixels. A tile is hundreds of
 #: short numpy calls, and two threads pass the GIL back and forth between them more than they
-#: overlap their loops.
+#: overlap their loops. With one thread a large frame runs on forked processes instead
+#: (:mod:`ps14.engines.forking`).
 THREADS = _threads_default()
 #: Pixels per tile of :func:`execute` by default (whole rows; never changes a result). Measured on
 #: the 2-core machine (chapter listing, 1024x1024, r200, Affine inputs, skip_dead, best of 8):
@@ -311,14 +314,22 @@ def _pool(workers: int) -> ThreadPoolExecutor:
         return pool
 
 
-def execute(job: Job, tile: int = TILE, threads: int | None = None) -> EngineOutput:
+def execute(job: Job, tile: int = TILE, threads: int | None = None, processes: int | None = None) -> EngineOutput:
     """Run a job tile by tile on planes (see the module docstring), ``threads`` tiles at a time
-    (default :data:`THREADS`). Neither the tile size nor the thread count changes a result."""
-    out = EngineOutput.empty(job)
-    flat = out.flat_views()
+    (default :data:`THREADS`) or, with one thread, shared out between ``processes`` forked
+    processes (default :data:`ps14.engines.forking.PROCESSES`, where
+    :func:`ps14.engines.forking.workers_for` finds it safe and worth it). Neither the tile size nor
+    the thread or process count changes a result."""
     frame = _Frame(job)
     spans = _spans(job.shape, tile) if job.shape else [(0, 1, 0, 0)]
-    workers = min(THREADS if threads is None else max(1, threads), len(spans))
+    threads = THREADS if threads is None else max(1, threads)
+    forks = forking.workers_for(len(spans), processes) if threads <= 1 else 1
+    out = EngineOutput.empty(job, shared=forks > 1)
+    flat = out.flat_views()
+    if forks > 1:
+        forking.run_shared(spans, lambda span: frame.run(span, flat), forks)
+        return out
+    workers = min(threads, len(spans))
     if workers <= 1:
         for span in spans:
             frame.run(span, flat)

@@ -1,0 +1,155 @@
+"""The numpy engine's forked worker processes (ps14.engines.forking): the process count never
+changes a result (random programs, the chapter, kill masks and depth), a failing child's tiles are
+run again by the parent, an error anywhere reaches the caller with no child left behind, and a
+process with threads of its own never forks.
+
+Each check runs in a fresh interpreter: this test process may have started threads (numba's, by
+the compiled engine's tests), and then the engine rightly refuses to fork.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from tests.conftest import ROOT
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the fork path is Linux-only")
+
+PRELUDE = textwrap.dedent("""
+    import os, sys, threading
+    import numpy as np
+    import ps14
+    from ps14.engines import forking, vector
+    from ps14.machine import finish_result, prepare
+
+    def run(job, processes, tile=vector.TILE):
+        return finish_result(job, vector.execute(job, tile=tile, processes=processes), "numpy")
+
+    def no_children():
+        try:
+            os.waitpid(-1, os.WNOHANG)
+        except ChildProcessError:
+            return True
+        return False
+""")
+
+
+def _run(body: str) -> None:
+    env = dict(os.environ, PYTHONPATH=str(ROOT), PS14_PROCESSES="4")
+    proc = subprocess.run([sys.executable, "-c", PRELUDE + textwrap.dedent(body)], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "ok" in proc.stdout.split(), proc.stdout + proc.stderr
+
+
+def test_random_programs_give_the_same_bits_in_any_number_of_processes() -> None:
+    _run("""
+        from hypothesis import given, settings, strategies as st
+        from tests.test_planes import PROFILES, _job
+        from tests.strategies import valid_program_parts
+
+        assert forking.workers_for(10, 3) == 3, forking.os_threads()
+
+        @settings(max_examples=40, deadline=None, database=None)
+        @given(valid_program_parts(max_instructions=6), st.integers(0, 2 ** 32 - 1),
+               st.sampled_from(PROFILES), st.booleans(), st.integers(2, 3))
+        def check(parts, seed, profile, linear, processes):
+            job = _job(parts, seed, profile, (20, 30), linear)
+            one = run(job, 1, tile=8)  # 2 rows a tile: 10 tiles
+            many = run(job, processes, tile=8)
+            assert one.same_bits(many), parts.text
+
+        check()
+        assert no_children()
+        print("ok")
+    """)
+
+
+def test_the_chapter_kill_masks_and_depth_in_processes() -> None:
+    _run("""
+        from ps14.scenes.chapter import ChapterScene, chapter_textures, scene_inputs
+        text = open("programs/diffuse_cube_mapping.psh").read()
+        scene = ChapterScene(width=512, height=256)  # 4 tiles of 32k pixels
+        scene_in, scene_tex = dict(scene_inputs(scene)), chapter_textures(scene)
+        assert forking.workers_for(4) > 1
+        rng = np.random.default_rng(3)
+        src = ("ps.1.4\\ntexcrd r1.rgb, t0\\ntexcrd r5.rgb, t1\\nmad r3.rgb, r1_bx2, r5, r1\\nphase\\n"
+               "texdepth r5\\ntexkill r3\\nmov r0.rgb, r3\\n+mov r0.a, r1.b")
+        inputs = {"t0": rng.uniform(-0.2, 1, (256, 512, 4)), "t1": rng.uniform(0, 1, (256, 512, 4))}
+        for profile in ("r200", "float32", "ideal"):
+            job = prepare(src, inputs, None, None, None, profile)
+            one, many = run(job, 1), run(job, 4)
+            assert one.killed.any() and not one.killed.all() and one.depth is not None
+            assert one.same_bits(many), profile
+        job = prepare(text, scene_in, None, scene_tex, None, "r200")
+        one = run(job, 1)
+        assert one.rgba8.any() and one.same_bits(run(job, 2)) and one.same_bits(run(job, 3))
+        assert no_children()
+        print("ok")
+    """)
+
+
+def test_a_failing_child_is_rerun_and_an_error_reaches_the_caller() -> None:
+    _run("""
+        rng = np.random.default_rng(4)
+        src = "ps.1.4\\ntexcrd r1.rgb, t0\\nmul r0.rgb, r1, r1\\n+mov r0.a, r1.b"
+        inputs = {"t0": rng.uniform(-1, 1, (256, 512, 4))}
+        job = prepare(src, inputs, None, None, None, "r200")
+        want = run(job, 1)
+        parent, original = os.getpid(), vector._Frame.run
+
+        def crash_in_children(self, span, out):
+            if os.getpid() != parent:
+                os.kill(os.getpid(), 9)  # as if killed: its tiles are the parent's to run
+            original(self, span, out)
+
+        vector._Frame.run = crash_in_children
+        assert run(job, 3).same_bits(want)
+
+        def fail_on_a_tile(self, span, out):
+            if span[0] == 3 * 32768:
+                raise RuntimeError("tile three")
+            original(self, span, out)
+
+        vector._Frame.run = fail_on_a_tile
+        try:
+            run(job, 2)
+        except RuntimeError as e:
+            assert str(e) == "tile three"
+        else:
+            raise AssertionError("the error was lost")
+        assert no_children()
+        vector._Frame.run = original
+        print("ok")
+    """)
+
+
+def test_a_process_with_threads_of_its_own_does_not_fork() -> None:
+    _run("""
+        stop = threading.Event()
+        t = threading.Thread(target=stop.wait)
+        t.start()
+        try:
+            assert forking.workers_for(32) == 1
+            rng = np.random.default_rng(5)
+            job = prepare("ps.1.4\\ntexcrd r0.rgb, t0", {"t0": rng.uniform(-1, 1, (256, 512, 4))},
+                          None, None, None, "r200")
+            parent, original = os.getpid(), vector._Frame.run
+
+            def only_here(self, span, out):
+                assert os.getpid() == parent
+                original(self, span, out)
+
+            vector._Frame.run = only_here
+            run(job, 4)
+        finally:
+            stop.set()
+            t.join()
+        assert forking.workers_for(32) == 4
+        print("ok")
+    """)
