@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -95,6 +96,22 @@ def test_floor_ratio_without_division_is_exact_for_every_numerator(den: int) -> 
         q = np.floor(num * np.float32(1.0 / den))
         rem = num - q * np.float32(den)
         got = np.where(rem < 0, q - np.float32(1), np.where(rem >= np.float32(den), q + np.float32(1), q))
+        assert np.array_equal(got.astype(np.int64), num_i // den), start
+
+
+@pytest.mark.parametrize("den", [8, 9, 124, 252, 255, 496, 1008, 1020, 4080, 65535, 1 << 20])
+def test_floor_ratio_of_packed_stages_needs_only_the_upward_correction(den: int) -> None:
+    # _floor_ratio of a packed stage (numerators >= 0): the reciprocal rounded low
+    # (low_reciprocal) and the one remainder test, on every numerator below 2^24 - den.
+    r = np.float32(kn.low_reciprocal(den))
+    assert Fraction(float(r)) * den <= 1 - Fraction(1, 1 << 24)
+    limit = kn.F32_EXACT - den
+    for start in range(0, limit, 1 << 22):
+        num_i = np.arange(start, min(start + (1 << 22), limit), dtype=np.int64)
+        num = num_i.astype(np.float32)
+        q = np.floor(num * r)
+        rem = num - q * np.float32(den)
+        got = np.where(rem >= np.float32(den), q + np.float32(1), q)
         assert np.array_equal(got.astype(np.int64), num_i // den), start
 
 
@@ -283,8 +300,15 @@ def test_affine_frame_facts_drop_only_clamps_that_cannot_act(case: str, monkeypa
     text = "ps.1.4\ntexld r0, t0\ntexcrd r1.rgb, t1\nmad r0.rgb, r0, r1, r1\n"
     inputs = {"t0": t0, "t1": t1}
     job = machine.prepare(text, inputs, None, tex, None, "r200")
-    facts = {(n, c): (inside, texcrd) for n, c, inside, texcrd in kn.affine_facts(job.inputs, job.model)}
+    got = kn.affine_facts(job.inputs, job.model)
+    facts = {(n, c): (inside, texcrd) for n, c, inside, texcrd, _ in got}
     assert facts[("t0", 0)] == (True, True)
+    # where texcrd cannot clip, 2^k is the least power of two at or above its largest integer
+    corners = np.array([[t1[y, x][c] for c in range(4)] for y in (0, h - 1) for x in (0, w - 1)])
+    for n, c, _, texcrd, k in got:
+        if n == "t1" and texcrd:
+            top = int(np.ceil(np.abs(corners[:, c].astype(np.float32).astype(np.float64) * job.model.one).max()))
+            assert top <= 2 ** k and (k == 0 or 2 ** (k - 1) < top), (c, top, k)
     want = {"inside": (True, True), "texcrd clips": (True, False), "beyond the limit": (False, False),
             "infinite": (False, False)}[case]
     assert facts[("t1", 1)] == want
@@ -293,3 +317,33 @@ def test_affine_frame_facts_drop_only_clamps_that_cannot_act(case: str, monkeypa
     assert ("'fx_texcoord32'" in src) == (case != "inside")
     assert ("fx_texcoord32_in_range" in src) == (case in ("inside", "texcrd clips"))
     _both(text, inputs, tex, monkeypatch, wide=THOROUGH or case == "inside")
+
+
+@pytest.mark.parametrize(("kind", "address"), [("2d", "wrap"), ("2d", "clamp"), ("cube", "clamp")])
+def test_pair_tables_hold_the_two_taps_of_every_row_index(address: str, kind: str) -> None:
+    # The 32-bit kernel reads a row's two bilinear taps with one 64-bit load (pair_table) at the
+    # slot its emitter computes; for every raw index (well beyond the edges) the halves are the
+    # texels the four-tap addressing reads: la0 and lc0 wrapped or clamped.
+    rng = np.random.default_rng(11)
+    n = 8
+    if kind == "cube":  # (faces always clamp)
+        tex = ps14.texture_cube(rng.integers(0, 256, (6, n, n, 4), dtype=np.uint8), filter="linear")
+    else:
+        tex = ps14.texture_2d(rng.integers(0, 256, (n, n, 4), dtype=np.uint8), filter="linear", address=address)
+    model = ps14.MODELS["r200"]
+    tables = ks.stage_tables(tex, None, model)
+    spec = ks.stage_spec(tex, None, model, tables)
+    assert kn.uses_pairs(spec) and spec.mode_u == ks.MODE_CODES[address]
+    words, _ = ks.kernel_tables(spec, tables)
+    pairs = kn.pair_table(spec, words)
+    rows = words.reshape(-1, n)
+    row = kn.pair_row(spec)
+    assert row & (row - 1) == 0 and pairs.shape == (rows.shape[0] * row,)
+    for li0 in range(-3 * n, 3 * n):
+        if address == "wrap":
+            la, lc, slot = li0 & (n - 1), (li0 + 1) & (n - 1), li0 & (n - 1)
+        else:
+            la, lc, slot = min(max(li0, 0), n - 1), min(max(li0 + 1, 0), n - 1), min(max(li0 + 1, 0), n)
+        got = pairs.reshape(-1, row)[:, slot]
+        assert np.array_equal(got & np.uint64(0xFFFFFFFF), rows[:, la].astype(np.uint64)), li0
+        assert np.array_equal(got >> np.uint64(32), rows[:, lc].astype(np.uint64)), li0

@@ -372,6 +372,13 @@ def affine_at(a: Any, dx: Any, dy: Any, x: Any, y: Any) -> Any:
     return (a + dx * x) + dy * y
 
 
+def affine_columns(a: Any, dx: Any, w: int) -> Any:
+    """The part of :func:`affine_at` that depends on the column alone, ``a + dx*x`` for x = 0..w-1
+    (float64): ``affine_at(a, dx, dy, x, y) == affine_columns(a, dx, w)[x] + dy*y``, the same
+    operations in the same order, so engines may compute it once per frame."""
+    return a + dx * np.arange(w).astype(np.float64)
+
+
 @dataclass(frozen=True)
 class Affine:
     """An input that varies linearly over an image, as a rasterizer interpolates a vertex attribute

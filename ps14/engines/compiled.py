@@ -124,7 +124,7 @@ except ImportError:  # pragma: no cover - exercised where numba is absent
 #: much larger than the numpy engine's cache-sized ones (the tile never changes a result).
 MIN_TILE = 1 << 16
 #: Bumped when generated modules change meaning, so stale disk-cache entries are never loaded.
-KERNEL_FORMAT = 8
+KERNEL_FORMAT = 9
 
 
 def _sources_digest() -> str:
@@ -564,16 +564,18 @@ class _FusedTracer:
         m = self.model
         #: t# components proved finite and inside the coordinate limit over the frame, and those
         #: also inside the texcrd range (``kernel_narrow.affine_facts``, lanes32), by local name.
+        #: And for the latter the bound 2^k of their texcrd integers.
         self.inside: set[str] = set()
-        self.texcrd_inside: set[str] = set()
+        self.texcrd_inside: dict[str, int] = {}
         if self.lanes32:
-            for name, c, inside, texcrd in kn.affine_facts(job.inputs, m):
+            for name, c, inside, texcrd, k in kn.affine_facts(job.inputs, m):
                 if inside:
                     self.inside.add(f"{name}_{c}")
                 if texcrd:
-                    self.texcrd_inside.add(f"{name}_{c}")
-        #: Locals that are such a t# component passed through (coords of them, lanes32).
-        self.texcrd_ok: set[str] = set()
+                    self.texcrd_inside[f"{name}_{c}"] = 1 << k
+        #: Locals that are such a t# component passed through (coords of them, lanes32), with
+        #: the bound of their texcrd integers.
+        self.texcrd_ok: dict[str, int] = {}
         #: Bounds of a register component and of a texel result (lanes32).
         self.reg_bounds = (int(getattr(m, "qmin", 0)), int(getattr(m, "qmax", 0)))
         self.texel_bounds = (-int(getattr(m, "one", 0)), int(getattr(m, "one", 0)))
@@ -613,6 +615,8 @@ class _FusedTracer:
         if isinstance(self.job.inputs[f"t{i}"], Affine):
             # The coefficients are per-frame values (prologue); common.affine_at fixes the order
             # of the float64 operations, the same as the numpy engine's evaluation of the tile.
+            # (A per-frame column table of affine_columns, one float64 add per pixel, measured
+            # 0.71x: LLVM then vectorised the main loop 8 pixels wide instead of 16.)
             em.prologue += [f"A{i}_{c}_{k} = T{i}[{k}, {c}]" for k in range(3)]
             value = f"{em.function(affine_at)}(A{i}_{c}_0, A{i}_{c}_1, A{i}_{c}_2, xf, yf)"
         else:
@@ -668,7 +672,7 @@ class _FusedTracer:
                 name = object.__getattribute__(e, "_name") if isinstance(e, Load) else None
                 if name in self.inside:
                     if name in self.texcrd_inside:
-                        self.texcrd_ok.add(e.code)
+                        self.texcrd_ok[e.code] = self.texcrd_inside[name]
                     out.append(e)
                 else:
                     out.append(self.call(self.kn.coord_limit32, [e], (), "float32"))
@@ -692,7 +696,9 @@ class _FusedTracer:
         m, ks = self.model, self.ks
         if self.lanes32:
             if e.code in self.texcrd_ok:
-                return self.call(self.kn.fx_texcoord32_in_range, [e], [m.one], "int32", (m.qmin, m.qmax))
+                top = self.texcrd_ok[e.code]
+                return self.call(self.kn.fx_texcoord32_in_range, [e], [m.one], "int32",
+                                 (max(int(m.qmin), -top), min(int(m.qmax), top)))
             return self.call(self.kn.fx_texcoord32, [e], [m.one, m.qmin, m.qmax], "int32", (m.qmin, m.qmax))
         if self.fixed:
             wrap = m.texcrd_clamp == "wrap"
@@ -1185,8 +1191,15 @@ def _grid(shape: tuple[int, ...]) -> tuple[int, int]:
     return int(np.prod(shape, dtype=np.int64)), 1
 
 
-def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
-    """The fused kernel's arguments (see :func:`fused_args`)."""
+def source_lanes(source: str) -> int:
+    """The lane width (32 or 64) a fused source was generated with, from its header line."""
+    return 32 if "32-bit lanes" in source.split("\n", 1)[0] else 64
+
+
+def _fused_arrays(job: Job, out: EngineOutput, lanes: int = 64) -> list[Any]:
+    """The fused kernel's arguments (see :func:`fused_args`) for a kernel of ``lanes``-bit lanes
+    (the 32-bit kernel reads bilinear taps in pairs: ``kernel_narrow.pair_table``)."""
+    from ps14.engines import kernel_narrow as kn
     from ps14.engines import kernel_sampling as ks
 
     model = job.model
@@ -1215,7 +1228,15 @@ def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
     for s in _live_stages(job):
         tex, state = job.textures[s]
         tables = ks.stage_tables(tex, state, model)
-        args += list(ks.kernel_tables(ks.stage_spec(tex, state, model, tables), tables))
+        spec = ks.stage_spec(tex, state, model, tables)
+        tab, border = ks.kernel_tables(spec, tables)
+        if lanes == 32 and kn.uses_pairs(spec):
+            key = ("kernel_pair_table", model, ks.effective_state(tex, state))
+            pairs = tex._cache.get(key)
+            if pairs is None:
+                pairs = tex._cache[key] = kn.pair_table(spec, tab)
+            tab = pairs
+        args += [tab, border]
     depth = out.depth.reshape(h, w) if out.depth is not None else np.ones((1, 1))
     args += [out.r.reshape(out.r.shape[0], h, w, 4), out.rgba8.reshape(h, w, 4), out.killed.reshape(h, w), depth]
     return args
@@ -1223,9 +1244,10 @@ def _fused_arrays(job: Job, out: EngineOutput) -> list[Any]:
 
 def execute_fused(job: Job) -> EngineOutput:
     """Run a :func:`fusable` job as one kernel call over the whole frame."""
-    kernel = load_kernel(job.model, fused_source(job))
+    source = fused_source(job)
+    kernel = load_kernel(job.model, source)
     out = EngineOutput.empty(job)
-    kernel(*_fused_arrays(job, out))
+    kernel(*_fused_arrays(job, out, source_lanes(source)))
     return out
 
 

@@ -40,7 +40,9 @@ bounds); which kernel a job got is visible in its source's first line.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -235,12 +237,15 @@ def fx_texcoord32_in_range(t: Any, one: int) -> Any:
     return np.int32(np.rint(t * np.float32(one)))
 
 
-def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bool, bool], ...]:
+def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bool, bool, int], ...]:
     """Per component of each :class:`~ps14.engines.common.Affine` t# input: (name, component,
     the frame's values are finite and within the coordinate limit, they are within the texcrd range
-    ``[qmin, qmax] / one``). ``f32((a + dx x) + dy y)`` is monotone in x and in y (each rounding
-    is), so its extremes over the image are at the four corners: checking those proves the
-    kernel's ``coord_limit`` (and texcrd's clip and NaN test) the identity on every pixel."""
+    ``[qmin, qmax] / one``, ``k``: where they are, texcrd's integers are within ``[-2^k, 2^k]``).
+    ``f32((a + dx x) + dy y)`` is monotone in x and in y (each rounding is), so its extremes over
+    the image are at the four corners: checking those proves the kernel's ``coord_limit`` (and
+    texcrd's clip and NaN test) the identity on every pixel, and bounds ``rint(t one)`` by the
+    rounded extremes. The bound is kept as a power of two, so that a moving scene keeps its
+    kernel (these facts are part of the source's cache key) while its ranges stay in a bucket."""
     from ps14.engines.common import Affine, affine_at
 
     out = []
@@ -258,7 +263,13 @@ def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bo
         inside = finite & np.all(np.abs(corners) <= COORD_LIMIT, axis=0)
         scaled = corners * model.one
         texcrd = inside & np.all(scaled >= model.qmin, axis=0) & np.all(scaled <= model.qmax, axis=0)
-        out += [(name, c, bool(inside[c]), bool(texcrd[c])) for c in range(4)]
+        for c in range(4):
+            k = 0
+            if texcrd[c]:
+                # rint(t one) <= ceil(max |t one|) (the float32 product rounds monotonically too)
+                top = int(math.ceil(float(np.max(np.abs(scaled[:, c])))))
+                k = max(0, (top - 1).bit_length()) if top > 1 else 0
+            out.append((name, c, bool(inside[c]), bool(texcrd[c]), k))
     return tuple(out)
 
 
@@ -332,6 +343,54 @@ def stage_supported(spec: ks.StageSpec) -> bool:
     return True
 
 
+def low_reciprocal(den: int) -> float:
+    """The float32 nearest below ``(1 - 2^-24) / den`` (``den >= 8``): for an integer ``0 <= num
+    < 2^24`` the product ``p = fl32(num r)`` is at most ``num / den`` (the exact product is at most
+    ``x (1 - 2^-24)`` with ``x = num / den``, and rounding adds at most a factor ``1 + 2^-24``) and
+    more than ``x - 1`` (``r`` is within a factor ``1 - 2^-22`` of ``1 / den`` and ``x < 2^21``), so
+    ``floor(p)`` is ``floor(x)`` or one less, which the remainder test corrects upward alone."""
+    assert den >= 8
+    limit = (1 - Fraction(1, 1 << 24)) / den
+    r = np.float32(1.0 / den)
+    while Fraction(float(r)) > limit:
+        r = np.nextafter(r, np.float32(0.0))
+    return float(r)
+
+
+def uses_pairs(spec: ks.StageSpec) -> bool:
+    """Whether the 32-bit kernel reads a stage's bilinear taps two at a time from a
+    :func:`pair_table`: a packed, bilinear stage (2-D wrap or clamp, or a cube face, which
+    clamps)."""
+    return spec.packed and spec.linear and spec.mode_u in (0, 2)
+
+
+def pair_row(spec: ks.StageSpec) -> int:
+    """Entries per texel row of a :func:`pair_table`: ``n0`` pairs under wrap (the pair of texels
+    i, i + 1 mod n0); under clamp slots 0..n0 (slot s holds texels max(s - 1, 0), min(s, n0 - 1))
+    in a row of ``2 n0``: a power of two, so that row offsets are shifts (with n0 + 1 the chapter's
+    kernel measured 4% slower: multiplies by 33 and 1056 in the cube addressing)."""
+    return spec.n0 if spec.mode_u == 0 else 2 * spec.n0
+
+
+def pair_table(spec: ks.StageSpec, words: np.ndarray) -> np.ndarray:
+    """The horizontal tap pairs of a packed stage table (``words``: (faces * n1 * n0,) uint32, one
+    texel each) as (faces * n1 * pair_row,) uint64, the left tap in the low half: one 64-bit load
+    reads both taps of a row, whatever the addressing does at the edge (wrap: the pair at n0 - 1
+    holds texels n0 - 1 and 0; clamp: the taps of every index below 0 or above n0 - 2 are the
+    edge pairs (0, 0) and (n0 - 1, n0 - 1), slots 0 and n0; the slots above n0 are never read).
+
+    Measured on the chapter (kernel alone, one thread): 16.2 -> 14.7 ms; the gathers read half
+    as many elements."""
+    n0 = spec.n0
+    w = np.ascontiguousarray(words, dtype=np.uint32).reshape(-1, n0).astype(np.uint64)
+    if spec.mode_u == 0:
+        left, right = w, np.roll(w, -1, axis=1)
+    else:
+        slots = np.arange(2 * n0)
+        left, right = w[:, np.clip(slots - 1, 0, n0 - 1)], w[:, np.minimum(slots, n0 - 1)]
+    return np.ascontiguousarray((left | (right << np.uint64(32))).reshape(-1))
+
+
 def values_fit(job: Any) -> bool:
     """Whether the frame's constants, bump entries and initial registers are in the model's
     register range (what the 32-bit kernel assumes of them; the models quantise them so)."""
@@ -396,7 +455,6 @@ class NarrowSampleEmitter(ks.SampleEmitter):
         ax, ay, az = put("ax", f"abs({x})"), put("ay", f"abs({y})"), put("az", f"abs({z})")
         # face selection on |q| orders as on |q / scale|; the tie rules as in SampleEmitter
         face, sc, tc, ma = self._faces(x, y, z, ax, ay, az)
-        base = put("base", f"{face} * {sp.n0 * sp.n0}")
         if sp.linear:
             pf = sp.n0 << (sp.sub_bits - 1)
             off = pf - (1 << (sp.sub_bits - 1))
@@ -411,7 +469,7 @@ class NarrowSampleEmitter(ks.SampleEmitter):
             inv = self.put("inv", f"np.float32(1.0) / np.float32({ma})", "float32")  # inf at ma = 0: unused
             ts = [put(f"ti{a}", f"({fl}(np.int32({c} * {pf}), {ma}, {inv}) + {off}) if {ma} > 0 else np.int32({off})")
                   for a, c in enumerate((sc, tc))]
-        return self._taps32(base, sp.n0, sp.n0, 2, 2, ts[0], ts[1])
+        return self._taps32(face, sp.n0, sp.n0, 2, 2, ts[0], ts[1])
 
     def _faces(self, x: str, y: str, z: str, ax: str, ay: str, az: str) -> tuple[str, str, str, str]:
         xmaj, ymaj, zmaj, none = self.major_axis(ax, ay, az)
@@ -447,22 +505,25 @@ class NarrowSampleEmitter(ks.SampleEmitter):
             w = put(f"fw{ax}", f"min(max({fx}, np.float32({-2.0 ** 24})), np.float32({2.0 ** 24}))", "float32")
         return self.put32(f"lt{ax}", f"np.int32({w}) - {sub}")
 
-    def level32(self, base: str | None, n0: int, n1: int, m0: int, m1: int, u: str, v: str) -> list[str]:
+    def level32(self, face: str | None, n0: int, n1: int, m0: int, m1: int, u: str, v: str) -> list[str]:
         sp = self.spec
         scale, sub = (1 << sp.sub_bits, 1 << (sp.sub_bits - 1)) if sp.linear else (1, 0)
         ts = [self._axis_t(a, x, n, mode, scale, sub) for a, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1)))]
-        return self._taps32(base, n0, n1, m0, m1, ts[0], ts[1])
+        return self._taps32(face, n0, n1, m0, m1, ts[0], ts[1])
 
-    def _taps32(self, base: str | None, n0: int, n1: int, m0: int, m1: int, t0: str, t1: str) -> list[str]:
+    def _taps32(self, face: str | None, n0: int, n1: int, m0: int, m1: int, t0: str, t1: str) -> list[str]:
         """The taps and filter from int32 ``t`` per axis (texel index ``t >> F`` and fraction, or
-        the index itself for point sampling)."""
+        the index itself for point sampling); ``face``: a cube's face number."""
         sp, put, tab = self.spec, self.put32, self.tab
+        pairs = uses_pairs(sp)
+        row = pair_row(sp) if pairs else n0
+        base = None if face is None else put("base", f"{face} * {n1 * row}")
 
         def addr(i: str, n: int, mode: int) -> str:
             return f"({i} & {n - 1})" if mode == 0 else f"min(max({i}, np.int32(0)), np.int32({n - 1}))"
 
         def index(i: str, j: str) -> str:
-            return f"{base} + {j} * {n0} + {i}" if base is not None else f"{j} * {n0} + {i}"
+            return f"{base} + {j} * {row} + {i}" if base is not None else f"{j} * {row} + {i}"
 
         if not sp.linear:
             i, j = put("pa0", addr(t0, n0, m0)), put("pa1", addr(t1, n1, m1))
@@ -477,26 +538,39 @@ class NarrowSampleEmitter(ks.SampleEmitter):
             taps.append((put(f"la{ax}", addr(i0, n, mode)), put(f"lc{ax}", addr(i1, n, mode)), fr))
         (i0, i1, fu), (j0, j1, fv) = taps
         names = ("00", "10", "01", "11")
-        pairs = ((i0, j0), (i1, j0), (i0, j1), (i1, j1))
-        kk = [put(f"k{nm}", index(i, j)) for nm, (i, j) in zip(names, pairs, strict=True)]
+        if pairs:
+            # One 64-bit load per row of taps (pair_table): slot i0 under wrap, clip(li0 + 1, 0, n0)
+            # under clamp (the pair_table docstring shows both give the taps la0, lc0).
+            li0 = f"{self.p}li0"
+            slot = i0 if m0 == 0 else put("ls0", f"min(max({li0} + 1, np.int32(0)), np.int32({n0}))")
+            kk = [put(f"kp{r}", index(slot, jr)) for r, jr in enumerate((j0, j1))]
+        else:
+            kk = [put(f"k{nm}", index(i, j)) for nm, (i, j) in zip(names, ((i0, j0), (i1, j0), (i0, j1), (i1, j1)),
+                                                                   strict=True)]
         wu0, wv0 = put("wu0", f"{one} - {fu}"), put("wv0", f"{one} - {fv}")
         def mul16(a: str, b: str) -> str:  # both in [0, 2^F], F <= 8: int16 operands
             return f"np.int32(np.int16({a})) * np.int32(np.int16({b}))"
 
         ws = [put("w00", mul16(wu0, wv0)), put("w10", mul16(fu, wv0)), put("w01", mul16(wu0, fv)),
               put("w11", mul16(fu, fv))]
-        if sp.packed:
+        if pairs:
+            # Both halves of one load (LLVM reads it once): the left tap low, the right tap high.
+            words = []  # 00, 10, 01, 11
+            for r, k in enumerate(kk):
+                words += [self.gather(f"g0{r}", f"np.int32({tab}[{ks.ix(k)}] & np.uint64(0xFFFFFFFF))", "int32"),
+                          self.gather(f"g1{r}", f"np.int32({tab}[{ks.ix(k)}] >> np.uint64(32))", "int32")]
+        elif sp.packed:
             words = [self.gather(f"g{nm}", f"np.int32({tab}[{ks.ix(k)}])", "int32")
                      for k, nm in zip(kk, names, strict=True)]
         sh_a = sp.frac_bits - 2 * sp.sub_bits
         res = []
         for c in range(4):
             terms = []
-            for t_, (w, k) in enumerate(zip(ws, kk, strict=True)):
+            for t_, w in enumerate(ws):
                 if sp.packed:
                     tx = f"(({words[t_]} >> {8 * c}) & 255)"
                 else:
-                    tx = self.gather(f"g{names[t_]}_{c}", f"np.int32({tab}[{ks.ix(k)}, {c}])", "int32")
+                    tx = self.gather(f"g{names[t_]}_{c}", f"np.int32({tab}[{ks.ix(kk[t_])}, {c}])", "int32")
                 terms.append(f"np.int32({w} * {tx})")
             s_ = put(f"S{c}", " + ".join(terms))
             d = sp.dv[c][0]
@@ -510,8 +584,14 @@ class NarrowSampleEmitter(ks.SampleEmitter):
         product with the rounded reciprocal errs by less than 1 (relative error 2^-23 of a quotient
         below 2^12), so its floor is off by at most one, and the remainder ``num - q den`` --
         exact in float32, every term an integer below 2^24 (:func:`stage_supported`) -- says which
-        way to correct it."""
+        way to correct it. A packed stage's numerator is never negative (raw unsigned texels):
+        there the reciprocal rounded low (:func:`low_reciprocal`) leaves only the upward
+        correction."""
         num = self.put(f"fn{c}", f"np.float32(np.int32({s} + {half}))", "float32")
+        if self.spec.packed and half >= 0 and den >= 8:
+            q = self.put(f"fq{c}", f"np.floor({num} * np.float32({low_reciprocal(den)!r}))", "float32")
+            rem = self.put(f"fr{c}", f"{num} - {q} * np.float32({float(den)})", "float32")
+            return self.put32(f"r{c}", f"({q} + np.float32(1.0)) if {rem} >= np.float32({float(den)}) else {q}")
         q = self.put(f"fq{c}", f"np.floor({num} * np.float32({1.0 / den!r}))", "float32")
         rem = self.put(f"fr{c}", f"{num} - {q} * np.float32({float(den)})", "float32")
         return self.put32(f"r{c}", f"({q} - np.float32(1.0)) if {rem} < 0 else "

@@ -31,6 +31,7 @@ from ps14.engines.common import (
     Affine,
     EngineOutput,
     MachineState,
+    affine_columns,
     depth_value,
     kill_mask,
     output_registers,
@@ -232,9 +233,9 @@ class _Frame:
 
 class _AffineRows:
     """An :class:`Affine` input prepared for evaluation by rows: per component ``c`` the column
-    part ``at_origin[c] + per_x[c] * x`` (w,) and the row part ``per_y[c] * y`` (h,), float64, so
-    that a tile is one broadcast sum ``cols + rows[y0:y1, None]``: :func:`affine_at`'s operations in
-    its order, the same bits as :meth:`Affine.component`.
+    part ``at_origin[c] + per_x[c] * x`` (w,) (:func:`affine_columns`) and the row part
+    ``per_y[c] * y`` (h,), float64, so that a tile is one broadcast sum ``cols + rows[y0:y1,
+    None]``: :func:`affine_at`'s operations in its order, the same bits as :meth:`Affine.component`.
 
     ``in_range``: every value of the frame, rounded to float32, is finite and within
     :data:`COORD_LIMIT`, so :func:`texcoord_input` is the float32 rounding alone. Rounding is
@@ -245,9 +246,8 @@ class _AffineRows:
 
     def __init__(self, a: Affine):
         h, w = a.shape
-        x = np.arange(w, dtype=np.float64)
         y = np.arange(h, dtype=np.float64)
-        self.cols = [a.at_origin[c] + a.per_x[c] * x for c in range(4)]
+        self.cols = [affine_columns(a.at_origin[c], a.per_x[c], w) for c in range(4)]
         self.rows = [np.ascontiguousarray((a.per_y[c] * y)[:, None]) for c in range(4)]
         with np.errstate(over="ignore", invalid="ignore"):
             ends = np.array([[col.min() + row.min(), col.max() + row.max()]
