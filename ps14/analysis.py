@@ -33,6 +33,7 @@ engine never skips.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 from ps14 import isa
@@ -101,13 +102,21 @@ class Analysis:
     live_stages: frozenset[int]
     constants: dict[int, tuple[float, float, float, float]]
 
-    def _find(self, instr: Instruction) -> tuple[int, ...]:
+    @cached_property
+    def _by_instruction(self) -> dict[int, tuple[int, ...]]:
+        # By identity: equal instructions on different lines are different instructions.
+        out: dict[int, tuple[int, ...]] = {}
         for step, writes in zip(self.plan.steps, self.live_writes, strict=True):
             instrs = step.instrs if isinstance(step, ArithStep) else (step.instr,) if isinstance(step, TexStep) else ()
             for ins, live in zip(instrs, writes, strict=True):
-                if ins is instr:
-                    return live
-        raise KeyError(f"{instr} is not an instruction of the analysed plan")
+                out[id(ins)] = live
+        return out
+
+    def _find(self, instr: Instruction) -> tuple[int, ...]:
+        got = self._by_instruction.get(id(instr))
+        if got is None:
+            raise KeyError(f"{instr} is not an instruction of the analysed plan")
+        return got
 
     def live_components(self, instr: Instruction) -> tuple[int, ...]:
         """The live components of ``instr``'s result (component numbers)."""
@@ -153,8 +162,18 @@ def slot_instructions(step: ArithStep, live: Analysis | None) -> tuple[Instructi
 
 
 def analyse(plan: Plan, model: NumberModel | None = None) -> Analysis:
-    """Liveness of a plan (see the module docstring); ``model`` only refines the phase marker."""
+    """Liveness of a plan (see the module docstring); ``model`` only refines the phase marker.
+    Kept in the plan's ``memo`` (plans are immutable, and one listing's plan is reused from frame
+    to frame: repeating the analysis cost about a quarter of a millisecond per frame)."""
     drop_alpha = model is not None and model.phase_alpha == "zero"
+    key = ("analysis", drop_alpha)
+    got: Analysis | None = plan.memo.get(key)
+    if got is None:
+        got = plan.memo[key] = _analyse(plan, drop_alpha)
+    return got
+
+
+def _analyse(plan: Plan, drop_alpha: bool) -> Analysis:
     live: set[Lane] = {(0, c) for c in range(4)}
     after: list[frozenset[Lane]] = []
     writes: list[tuple[tuple[int, ...], ...]] = []

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
+from typing import Any
 
 from ps14.diagnostics import ShaderError
 from ps14.shader import Shader, assemble
@@ -50,6 +51,22 @@ class PhaseStep:
 Step = TexStep | ArithStep | PhaseStep
 
 
+class StepsKey:
+    """A plan's steps as a dict key: equal when the steps are equal, its hash computed once."""
+
+    __slots__ = ("steps", "_hash")
+
+    def __init__(self, steps: tuple[Step, ...]):
+        self.steps = steps
+        self._hash = hash(steps)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, StepsKey) and (self.steps is other.steps or self.steps == other.steps)
+
+
 @dataclass(frozen=True)
 class Plan:
     """A shader ready to execute.
@@ -69,6 +86,17 @@ class Plan:
     @cached_property
     def instructions(self) -> tuple[Instruction, ...]:
         return self.shader.program.instructions
+
+    @cached_property
+    def key(self) -> StepsKey:
+        """``steps`` as a cache key whose hash is computed once (the engines' caches look a plan
+        up on every frame, and hashing its instruction trees each time cost about 0.1 ms)."""
+        return StepsKey(self.steps)
+
+    @cached_property
+    def memo(self) -> dict[Any, Any]:
+        """What other stages derive from this immutable plan once, by their own keys."""
+        return {}
 
     @cached_property
     def stages(self) -> frozenset[int]:

@@ -15,6 +15,7 @@ import sys
 import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -427,10 +428,19 @@ class Affine:
         object.__setattr__(self, "per_y", vecs[2])
         object.__setattr__(self, "shape", shape)
 
-    @property
+    @cached_property
     def coefficients(self) -> NDArray[np.float64]:
-        """(3, 4): at_origin, per_x, per_y (what the compiled kernel reads)."""
-        return np.stack([self.at_origin, self.per_x, self.per_y])
+        """(3, 4): at_origin, per_x, per_y (what the compiled kernel reads; read-only, made once:
+        the input never changes)."""
+        out = np.stack([self.at_origin, self.per_x, self.per_y])
+        out.setflags(write=False)
+        return out
+
+    @cached_property
+    def memo(self) -> dict[Any, Any]:
+        """What engines derive from this (immutable) input once, by their own keys (e.g.
+        ``kernel_narrow.affine_facts``): a frame costs a few hundred microseconds less."""
+        return {}
 
     def __getitem__(self, index: Any) -> NDArray[np.float64]:
         if not isinstance(index, tuple) or len(index) != 2:

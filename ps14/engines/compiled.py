@@ -1033,7 +1033,7 @@ def fused_source(job: Job, block: int | None = BLOCK) -> str:
     from ps14.engines import kernel_narrow as kn
 
     facts = kn.affine_facts(job.inputs, job.model) if lanes == 32 else ()
-    key = (job.plan.steps, job.model, job.skip_dead, kinds, specs, block, width, lanes, facts)
+    key = (job.plan.key, job.model, job.skip_dead, kinds, specs, block, width, lanes, facts)
     with _LOCK:
         got = _SOURCES.get(key)
     if got is None:

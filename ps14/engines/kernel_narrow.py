@@ -245,31 +245,45 @@ def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bo
     the image are at the four corners: checking those proves the kernel's ``coord_limit`` (and
     texcrd's clip and NaN test) the identity on every pixel, and bounds ``rint(t one)`` by the
     rounded extremes. The bound is kept as a power of two, so that a moving scene keeps its
-    kernel (these facts are part of the source's cache key) while its ranges stay in a bucket."""
-    from ps14.engines.common import Affine, affine_at
+    kernel (these facts are part of the source's cache key) while its ranges stay in a bucket.
+    Kept in each input's ``memo``."""
+    from ps14.engines.common import Affine
 
-    out = []
+    out: list[tuple[str, int, bool, bool, int]] = []
     for name in sorted(inputs):
         a = inputs[name]
         if not (name.startswith("t") and isinstance(a, Affine)):
             continue
-        h, w = a.shape
-        coef = a.coefficients
-        xs = np.array([0.0, 0.0, w - 1.0, w - 1.0])[:, None]
-        ys = np.array([0.0, h - 1.0, 0.0, h - 1.0])[:, None]
-        with np.errstate(all="ignore"):
-            corners = affine_at(coef[0], coef[1], coef[2], xs, ys).astype(np.float32).astype(np.float64)  # (4, 4)
-        finite = np.all(np.isfinite(coef), axis=0) & np.all(np.isfinite(corners), axis=0)
-        inside = finite & np.all(np.abs(corners) <= COORD_LIMIT, axis=0)
-        scaled = corners * model.one
-        texcrd = inside & np.all(scaled >= model.qmin, axis=0) & np.all(scaled <= model.qmax, axis=0)
-        for c in range(4):
-            k = 0
-            if texcrd[c]:
-                # rint(t one) <= ceil(max |t one|) (the float32 product rounds monotonically too)
-                top = int(math.ceil(float(np.max(np.abs(scaled[:, c])))))
-                k = max(0, (top - 1).bit_length()) if top > 1 else 0
-            out.append((name, c, bool(inside[c]), bool(texcrd[c]), k))
+        key = ("affine_facts", int(model.one), int(model.qmin), int(model.qmax))
+        got = a.memo.get(key)
+        if got is None:
+            got = a.memo[key] = _component_facts(a, model)
+        out += [(name, *fact) for fact in got]
+    return tuple(out)
+
+
+def _component_facts(a: Any, model: Any) -> tuple[tuple[int, bool, bool, int], ...]:
+    """:func:`affine_facts` of one Affine input, without its name."""
+    from ps14.engines.common import affine_at
+
+    h, w = a.shape
+    coef = a.coefficients
+    xs = np.array([0.0, 0.0, w - 1.0, w - 1.0])[:, None]
+    ys = np.array([0.0, h - 1.0, 0.0, h - 1.0])[:, None]
+    with np.errstate(all="ignore"):
+        corners = affine_at(coef[0], coef[1], coef[2], xs, ys).astype(np.float32).astype(np.float64)  # (4, 4)
+    finite = np.all(np.isfinite(coef), axis=0) & np.all(np.isfinite(corners), axis=0)
+    inside = finite & np.all(np.abs(corners) <= COORD_LIMIT, axis=0)
+    scaled = corners * model.one
+    texcrd = inside & np.all(scaled >= model.qmin, axis=0) & np.all(scaled <= model.qmax, axis=0)
+    out = []
+    for c in range(4):
+        k = 0
+        if texcrd[c]:
+            # rint(t one) <= ceil(max |t one|) (the float32 product rounds monotonically too)
+            top = int(math.ceil(float(np.max(np.abs(scaled[:, c])))))
+            k = max(0, (top - 1).bit_length()) if top > 1 else 0
+        out.append((c, bool(inside[c]), bool(texcrd[c]), k))
     return tuple(out)
 
 

@@ -168,7 +168,7 @@ def _program(job: Job) -> Program:
     init = model.zeros((6, 4))
     for i, value in job.initial.items():
         init[i] = value
-    key = (job.plan.steps, model, job.constants.tobytes(), init.tobytes(), job.quads, job.skip_dead,
+    key = (job.plan.key, model, job.constants.tobytes(), init.tobytes(), job.quads, job.skip_dead,
            tuple(sorted((s, np.asarray(m).tobytes()) for s, m in job.bump.items())),
            tuple(sorted((s, id(tex), id(st)) for s, (tex, st) in job.textures.items())), frozenset(job.inputs))
     with _POOL_LOCK:
