@@ -42,6 +42,7 @@ import argparse
 import json
 import os
 import platform
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -370,6 +371,29 @@ REFERENCE_MODELS = ("float32", FLOAT32_UNORM8.name)
 PEER_MODEL = {"softpipe": "float32", "llvmpipe": FLOAT32_UNORM8.name}
 
 
+def interleaved(args: argparse.Namespace, listing: str, planes: dict[str, Any], textures: dict[int, Any]) -> None:
+    """The target's pair measured in alternation: a llvmpipe child, then ps14 r200 compiled, ``rounds``
+    times. This shared machine's speed drifts over a minute (the same kernel measured 7.4 and 11 ms
+    best-of-15 in processes minutes apart), which a single measurement of each, a minute apart in
+    the table above, lets into their ratio; alternating puts both in every window."""
+    per_round = []
+    for _ in range(args.rounds):
+        peer = gl_peer("llvmpipe", args)
+        if "skip" in peer:
+            print(f"\nInterleaved rounds stopped: {peer['skip']}")
+            return
+        t, _ = timed(lambda: ps14.run(listing, planes, textures=textures, profile="r200", engine="compiled",
+                                      skip_dead=True), args.repeat)
+        per_round.append((peer["time"], t))
+    lp = [a for a, _ in per_round]
+    ps = [b for _, b in per_round]
+    ratios = sorted(b / a for a, b in per_round)
+    print(f"\nInterleaved rounds (a llvmpipe child of {args.frames} frames, then {args.repeat} runs of ps14 r200 "
+          f"compiled; best of each), ms: " + "; ".join(f"{a * 1e3:.1f} / {b * 1e3:.1f}" for a, b in per_round)
+          + f". Best llvmpipe {min(lp) * 1e3:.1f}, best ps14 {min(ps) * 1e3:.1f}: ratio {min(ps) / min(lp):.2f}x; "
+          f"per-round ratios {ratios[0]:.2f}x-{ratios[-1]:.2f}x, median {statistics.median(ratios):.2f}x.")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--size", type=int, default=1024, help="framebuffer side in pixels (default 1024)")
@@ -377,6 +401,8 @@ def main() -> int:
     ap.add_argument("--warmup", type=int, default=3, help="untimed GL frames first (default 3)")
     ap.add_argument("--repeat", type=int, default=15, help="timed ps14 runs per row, best taken (default 15)")
     ap.add_argument("--drivers", default="llvmpipe,softpipe", help="Mesa gallium drivers, comma-separated")
+    ap.add_argument("--rounds", type=int, default=4,
+                    help="interleaved rounds of llvmpipe and ps14 r200 compiled after the table (default 4)")
     ap.add_argument("--timeout", type=float, default=900, help="seconds allowed per GL child")
     ap.add_argument("--listing", type=Path, default=LISTING_PATH,
                     help="ps.1.4 listing (default: the chapter; it may read t0-t4 and stages 0, 2, 3, 4)")
@@ -496,6 +522,8 @@ def main() -> int:
           "chapter's _bx2 normal, reflection formula and dependent cube read magnify the filter's rounding. "
           "The shader arithmetic is float32 in all of them. "
           f"Verdict: {', '.join(verdicts) or 'no peer ran'}.")
+    if args.rounds > 0 and "llvmpipe" in live and speed("ps14 r200 compiled") is not None:
+        interleaved(args, listing, planes, textures)
     soft = next((img for r, _, img in rows if r == "softpipe" and img is not None), None)
     if soft is not None:
         # softpipe's outliers: texels its tile cache misreads (softpipe_tile_misreads), predicted.

@@ -911,11 +911,54 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
         cs = consumers.get(n, [])
         if cs and all(c in stage for c in cs):
             stage[n] = max(stage[n], min(stage[c] - (1 if parsed[c].gather else 0) for c in cs))
+    _sink_chains(parsed, stage, producer, consumers, depth)
     groups: list[list[int]] = [[] for _ in range(max(stage.values(), default=0) + 1)]
     for n, at in stage.items():
         groups[at].append(n)
     groups = [g for g in groups if g] + list(outputs.values())
     return _emit_blocked(parsed, groups, producer, types, block, narrow or {}, lanes32)
+
+
+def _sink_chains(parsed: list[_Line], stage: dict[int, int], producer: dict[str, int],
+                 consumers: dict[int, list[int]], depth: dict[int, int]) -> None:
+    """Move arithmetic to the last loop before its first use where that makes no new value cross
+    loops: a statement moves with the statements it reads from its own loop, to the same loop (a
+    texture filter whose texels and weights are in the slab already, its result read only after
+    the next gathers: the chapter's base map, 1.04x). Fewer values are live in the loop it leaves."""
+    last = max((at for n, at in stage.items() if not parsed[n].gather), default=0)
+    latest: dict[int, int] = {}
+    for n in reversed(range(len(parsed))):
+        if n not in stage or parsed[n].gather or not parsed[n].defs:
+            continue
+        cs = consumers.get(n, [])
+        if not cs or any(c not in stage and c not in depth and parsed[c].defs for c in cs):
+            continue
+        at = last
+        for c in cs:
+            if c in stage:
+                at = min(at, stage[c] - 1 if parsed[c].gather else latest.get(c, stage[c]))
+            elif c in depth:
+                at = stage[n]  # a recomputed consumer: keep
+        if at > stage[n]:
+            latest[n] = at
+    moving = set(latest)
+    changed = True
+    while changed:
+        changed = False
+        for n in list(moving):
+            for d in parsed[n].uses:
+                p = producer.get(d, -1)
+                if p in stage and stage[p] == stage[n] and (p not in moving or latest[p] != latest[n]):
+                    moving.discard(n)
+                    changed = True
+                    break
+            else:
+                # every consumer must still be at or after the new place
+                if any(c in stage and c not in moving and stage[c] < latest[n] for c in consumers.get(n, [])):
+                    moving.discard(n)
+                    changed = True
+    for n in moving:
+        stage[n] = latest[n]
 
 
 #: The slab a value crossing loops is kept in (all slots are 8 bytes; float32 and narrower
