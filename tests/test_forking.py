@@ -1,7 +1,7 @@
 """The numpy engine's forked worker processes (ps14.engines.forking): the process count never
-changes a result (random programs, the chapter, kill masks and depth), a failing child's tiles are
-run again by the parent, an error anywhere reaches the caller with no child left behind, and a
-process with threads of its own never forks.
+changes a result (random programs, the chapter, kill masks and depth), the result is private
+memory, a failing child's tiles are run again by the parent, an error anywhere reaches the caller
+with no child left behind, and a process with threads of its own never forks.
 
 Each check runs in a fresh interpreter: this test process may have started threads (numba's, by
 the compiled engine's tests), and then the engine rightly refuses to fork.
@@ -89,6 +89,15 @@ def test_the_chapter_kill_masks_and_depth_in_processes() -> None:
         job = prepare(text, scene_in, None, scene_tex, None, "r200")
         one = run(job, 1)
         assert one.rgba8.any() and one.same_bits(run(job, 2)) and one.same_bits(run(job, 3))
+        # the result is private memory: a later fork of the caller's own does not share it
+        many = run(job, 2)
+        keep = many.rgba8.copy()
+        pid = os.fork()
+        if pid == 0:
+            many.rgba8[...] = 0
+            os._exit(0)
+        os.waitpid(pid, 0)
+        assert np.array_equal(many.rgba8, keep)
         assert no_children()
         print("ok")
     """)

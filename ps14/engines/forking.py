@@ -1,5 +1,6 @@
 """Worker processes for the plane engine: a frame's tiles shared out between forked copies of
-this process, which write their rows straight into shared output memory.
+this process, which write their rows into shared staging memory for this process to copy into
+the (private) result.
 
 Why processes and not threads: a tile is hundreds of short numpy calls, and two threads pass the
 GIL back and forth between them more than their loops overlap (chapter listing, 1024x1024, r200,
@@ -100,17 +101,19 @@ def shared_empty(shape: tuple[int, ...], dtype: Any) -> NDArray[Any]:
     return np.frombuffer(buf, dtype=dt, count=count).reshape(shape)
 
 
-def run_shared(items: Sequence[T], run: Callable[[T], None], workers: int) -> None:
-    """``run(item)`` for every item, ``workers`` processes at once: this one runs items 0, k, 2k,
-    ..., child j (forked here) runs j, j + k, ... (interleaved, so that costly parts of a frame are
-    shared out). ``run`` must write its results to shared memory (:func:`shared_empty`) only; what
-    a child changes elsewhere is lost. Where a child does not finish cleanly its items are run
-    here (so its exception, if any, is raised here)."""
+def run_shared(items: Sequence[T], run: Callable[[T, bool], None], workers: int) -> list[T]:
+    """``run(item, in_child)`` for every item, ``workers`` processes at once: this one runs items
+    0, k, 2k, ..., child j (forked here) runs j, j + k, ... (interleaved, so that costly parts of a
+    frame are shared out). A child must write its results to shared memory (:func:`shared_empty`);
+    what it changes elsewhere is lost. Returns the items children completed (their results are in
+    that shared memory); where a child does not finish cleanly its items are run here instead
+    (``in_child`` False), so that its exception, if any, is raised here."""
     if workers <= 1:
         for item in items:
-            run(item)
-        return
+            run(item, False)
+        return []
     children: dict[int, int] = {}
+    done: list[T] = []
     try:
         for j in range(1, workers):
             with warnings.catch_warnings():
@@ -121,23 +124,26 @@ def run_shared(items: Sequence[T], run: Callable[[T], None], workers: int) -> No
                 code = 1
                 try:
                     for item in items[j::workers]:
-                        run(item)
+                        run(item, True)
                     code = 0
                 finally:
                     # No atexit handlers, no flushing of buffers the parent also holds.
                     os._exit(code)
             children[pid] = j
         for item in items[0::workers]:
-            run(item)
+            run(item, False)
         failed = []
         for pid, j in list(children.items()):
             _, status = os.waitpid(pid, 0)
             del children[pid]
-            if not (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0):
+            if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0:
+                done += items[j::workers]
+            else:
                 failed.append(j)
         for j in failed:
             for item in items[j::workers]:
-                run(item)
+                run(item, False)
+        return done
     finally:
         # Interrupted or failed here: stop and reap the children still running.
         for pid in children:

@@ -324,10 +324,24 @@ def execute(job: Job, tile: int = TILE, threads: int | None = None, processes: i
     spans = _spans(job.shape, tile) if job.shape else [(0, 1, 0, 0)]
     threads = THREADS if threads is None else max(1, threads)
     forks = forking.workers_for(len(spans), processes) if threads <= 1 else 1
-    out = EngineOutput.empty(job, shared=forks > 1)
+    out = EngineOutput.empty(job)
     flat = out.flat_views()
     if forks > 1:
-        forking.run_shared(spans, lambda span: frame.run(span, flat), forks)
+        # Children write to shared staging arrays and this process copies their tiles over, so
+        # that the result is ordinary private memory (a later fork of the caller's own must not
+        # share it); the copy costs about 2 ms of a 100 ms frame.
+        staging = EngineOutput.empty(job, shared=True)
+        shared = staging.flat_views()
+
+        def run(span: tuple[int, int, int, int], in_child: bool) -> None:
+            frame.run(span, shared if in_child else flat)
+
+        for lo, hi, _, _ in forking.run_shared(spans, run, forks):
+            flat.r[:, lo:hi] = shared.r[:, lo:hi]
+            flat.rgba8[lo:hi] = shared.rgba8[lo:hi]
+            flat.killed[lo:hi] = shared.killed[lo:hi]
+            if flat.depth is not None and shared.depth is not None:
+                flat.depth[lo:hi] = shared.depth[lo:hi]
         return out
     workers = min(threads, len(spans))
     if workers <= 1:
