@@ -162,3 +162,19 @@ def test_a_process_with_threads_of_its_own_does_not_fork() -> None:
         assert forking.workers_for(32) == 4
         print("ok")
     """)
+
+
+def test_reading_and_writing_images_leaves_the_process_able_to_fork(tmp_path: os.PathLike[str]) -> None:
+    # OpenImageIO's thread pool, once started, stays; ps14 keeps OpenImageIO on one thread
+    # (textures.io._one_thread), so frames after image I/O still share out between processes.
+    _run(f"""
+        from ps14.textures import io
+        rng = np.random.default_rng(1)
+        for name, pixels in (("t.png", rng.integers(0, 256, (64, 64, 4), dtype=np.uint8)),
+                             ("t.exr", rng.uniform(0, 4, (256, 512, 3)).astype(np.float32))):
+            io.write_image({str(tmp_path)!r} + "/" + name, pixels)
+            io.read_image({str(tmp_path)!r} + "/" + name)
+        assert forking.os_threads() == forking.BASELINE_THREADS, (forking.os_threads(), forking.BASELINE_THREADS)
+        assert forking.workers_for(32) == 4
+        print("ok")
+    """)

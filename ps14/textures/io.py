@@ -97,7 +97,26 @@ def _oiio_error(inp: object | None = None) -> str:
     return lines[0] if lines else "unknown decode error"
 
 
+def _one_thread() -> None:
+    """OpenImageIO on the calling thread alone: its process-wide ``threads`` attribute set to 1 and
+    ``exr_threads`` to -1 (no OpenEXR pool; 1 would start one worker), once; they stay so, as
+    restoring them would start the pools. ps14's images are small (reading
+    the city.exr probe, 1024x512, measured 84 ms with the default pool and 47 ms on one thread),
+    and OpenImageIO's pool threads, once started, stay for the life of the process, which then
+    keeps the numpy engine from sharing frames between forked processes
+    (:mod:`ps14.engines.forking`)."""
+    global _ONE_THREAD
+    if not _ONE_THREAD:
+        oiio.attribute("threads", 1)
+        oiio.attribute("exr_threads", -1)
+        _ONE_THREAD = True
+
+
+_ONE_THREAD = False
+
+
 def _read_oiio(name: str) -> Image:
+    _one_thread()
     # Keep alpha as stored: texture texels are not premultiplied, and OpenImageIO would otherwise
     # premultiply PNG/TGA colour by alpha on reading.
     config = oiio.ImageSpec()
@@ -278,6 +297,7 @@ def write_image(path: str | os.PathLike[str], pixels: NDArray[Any], *, half: boo
     spec.attribute("oiio:UnassociatedAlpha", 1)
     if ext in (".jpg", ".jpeg"):
         spec.attribute("Compression", f"jpeg:{int(quality)}")
+    _one_thread()
     with atomic_output(name) as tmp:
         out = oiio.ImageOutput.create(tmp)
         if out is None:
