@@ -58,7 +58,9 @@ def main() -> None:
     import numba
 
     print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
-          f"numpy {np.__version__}, numba {numba.__version__} ({numba.get_num_threads()} threads)\n")
+          f"numpy {np.__version__}, numba {numba.__version__} ({numba.get_num_threads()} threads); the numpy engine "
+          "on one process here (it forks only while numba has started no threads: bench_peers and bench_engines "
+          "time it first, on two)\n")
     print("| listing | profile | numpy ms/frame | compiled ms/frame | compiled CPU ms | speed-up | fused | compile s "
           "| same bits |")
     print("|---|---|---:|---:|---:|---:|---|---:|---|")

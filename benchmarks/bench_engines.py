@@ -132,5 +132,6 @@ def main() -> None:
         print(f"| {name} | {profile} | {t * 1e3:.0f} | {n / t / 1e6:.1f} | {ref_rate:.4f} | "
               f"{(n / t / 1e6) / ref_rate:.0f} | {tc * 1e3:.0f} | {mem:.0f} |")
 
+
 if __name__ == "__main__":
     main()

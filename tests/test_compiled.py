@@ -376,7 +376,7 @@ def test_fused_kernel_without_blocks_is_the_blocked_one(profile: str) -> None:
     src = compiled.fused_source(job, block=None)
     assert "for xb in range" not in src and "for xb in range" in compiled.fused_source(job)
     out = EngineOutput.empty(job)
-    compiled.load_kernel(job.model, src)(*compiled._fused_arrays(job, out))
+    compiled.load_kernel(job.model, src)(*compiled._fused_arrays(job, out, src))
     ref = compiled.execute_fused(job)
     for a, b in ((out.r, ref.r), (out.rgba8, ref.rgba8), (out.killed, ref.killed), (out.depth, ref.depth)):
         assert np.asarray(a).tobytes() == np.asarray(b).tobytes()

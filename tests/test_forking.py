@@ -107,33 +107,57 @@ def test_a_failing_child_is_rerun_and_an_error_reaches_the_caller() -> None:
     _run("""
         rng = np.random.default_rng(4)
         src = "ps.1.4\\ntexcrd r1.rgb, t0\\nmul r0.rgb, r1, r1\\n+mov r0.a, r1.b"
-        inputs = {"t0": rng.uniform(-1, 1, (256, 512, 4))}
+        inputs = {"t0": rng.uniform(-1, 1, (256, 512, 4))}  # 4 tiles
         job = prepare(src, inputs, None, None, None, "r200")
+        assert forking.workers_for(4, 2) == 2
         want = run(job, 1)
         parent, original = os.getpid(), vector._Frame.run
+        here = []
 
         def crash_in_children(self, span, out):
             if os.getpid() != parent:
                 os.kill(os.getpid(), 9)  # as if killed: its tiles are the parent's to run
+            here.append(span[0] // 32768)
             original(self, span, out)
 
         vector._Frame.run = crash_in_children
-        assert run(job, 3).same_bits(want)
+        assert run(job, 2).same_bits(want)
+        assert here == [0, 2, 1, 3], here  # its own tiles, then the killed child's
 
-        def fail_on_a_tile(self, span, out):
-            if span[0] == 3 * 32768:
-                raise RuntimeError("tile three")
-            original(self, span, out)
+        def fail_on_a_tile(tile):
+            def run_tile(self, span, out):
+                if span[0] == tile * 32768:
+                    raise RuntimeError(f"tile {tile}")
+                original(self, span, out)
+            return run_tile
 
-        vector._Frame.run = fail_on_a_tile
-        try:
-            run(job, 2)
-        except RuntimeError as e:
-            assert str(e) == "tile three"
-        else:
-            raise AssertionError("the error was lost")
-        assert no_children()
+        # a child's tile (rerun here, raising), and this process's own while the child still runs
+        for tile in (3, 0):
+            vector._Frame.run = fail_on_a_tile(tile)
+            try:
+                run(job, 2)
+            except RuntimeError as e:
+                assert str(e) == f"tile {tile}"
+            else:
+                raise AssertionError("the error was lost")
+            assert no_children()
         vector._Frame.run = original
+
+        # a fork that fails (EAGAIN): this process runs everything
+        real_fork = os.fork
+
+        def no_fork():
+            raise BlockingIOError(11, "Resource temporarily unavailable")
+
+        os.fork = no_fork
+        assert run(job, 2).same_bits(want)
+        os.fork = real_fork
+        # with SIGCHLD ignored children are reaped unasked: no fork
+        import signal
+        signal.signal(signal.SIGCHLD, signal.SIG_IGN)
+        assert forking.workers_for(4, 2) == 1
+        signal.signal(signal.SIGCHLD, signal.SIG_DFL)
+        assert forking.workers_for(4, 2) == 2
         print("ok")
     """)
 
@@ -143,23 +167,28 @@ def test_a_process_with_threads_of_its_own_does_not_fork() -> None:
         stop = threading.Event()
         t = threading.Thread(target=stop.wait)
         t.start()
+        forks = []
+        real_fork = os.fork
+
+        def counting_fork():
+            forks.append(1)
+            return real_fork()
+
+        os.fork = counting_fork
         try:
             assert forking.workers_for(32) == 1
             rng = np.random.default_rng(5)
             job = prepare("ps.1.4\\ntexcrd r0.rgb, t0", {"t0": rng.uniform(-1, 1, (256, 512, 4))},
                           None, None, None, "r200")
-            parent, original = os.getpid(), vector._Frame.run
-
-            def only_here(self, span, out):
-                assert os.getpid() == parent
-                original(self, span, out)
-
-            vector._Frame.run = only_here
             run(job, 4)
+            assert not forks
         finally:
             stop.set()
             t.join()
         assert forking.workers_for(32) == 4
+        run(job, 4)
+        assert forks, "the check above cannot see a fork"
+        os.fork = real_fork
         print("ok")
     """)
 

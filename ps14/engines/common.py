@@ -11,6 +11,7 @@ reference engine, ``(n,)`` or ``(h, w)`` for a tile in the vectorised engine.
 
 from __future__ import annotations
 
+import os
 import sys
 import threading
 from collections.abc import Mapping, Sequence
@@ -89,7 +90,7 @@ def _lanes(x: Array, comps: list[int]) -> Array:
 RECYCLE_PIXELS = 1 << 16
 #: The most recent output arrays per (shape, register dtype, depth), at most :data:`_POOL_SIZE`.
 _POOL: dict[tuple[Any, ...], tuple[NDArray[Any], ...]] = {}
-_POOL_SIZE = 4
+_POOL_SIZE = 6
 _POOL_LOCK = threading.Lock()
 
 
@@ -182,7 +183,9 @@ class EngineOutput:
                     new(shape, dtype=bool), new(shape if depth else (0,), dtype=np.float64))
 
         if int(np.prod(shape, dtype=np.int64)) >= RECYCLE_PIXELS:
-            arrays = _recycled((shape, rdt.str, depth, k, shared), fresh)
+            # (Shared staging is kept per process: a fork of the caller's own inherits the mapping,
+            # and two processes writing one staging buffer would copy each other's tiles.)
+            arrays = _recycled((shape, rdt.str, depth, k, shared and os.getpid()), fresh)
         else:
             arrays = fresh()
         if depth:

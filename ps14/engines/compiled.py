@@ -931,7 +931,7 @@ def _sink_chains(parsed: list[_Line], stage: dict[int, int], producer: dict[str,
         if n not in stage or parsed[n].gather or not parsed[n].defs:
             continue
         cs = consumers.get(n, [])
-        if not cs or any(c not in stage and c not in depth and parsed[c].defs for c in cs):
+        if not cs:
             continue
         at = last
         for c in cs:
@@ -1239,9 +1239,10 @@ def source_lanes(source: str) -> int:
     return 32 if "32-bit lanes" in source.split("\n", 1)[0] else 64
 
 
-def _fused_arrays(job: Job, out: EngineOutput, lanes: int = 64) -> list[Any]:
-    """The fused kernel's arguments (see :func:`fused_args`) for a kernel of ``lanes``-bit lanes
-    (the 32-bit kernel reads bilinear taps in pairs: ``kernel_narrow.pair_table``)."""
+def _fused_arrays(job: Job, out: EngineOutput, source: str) -> list[Any]:
+    """The fused kernel's arguments (see :func:`fused_args`) for the kernel of ``source`` (a
+    32-bit kernel reads bilinear taps in pairs: ``kernel_narrow.pair_table``)."""
+    lanes = source_lanes(source)
     from ps14.engines import kernel_narrow as kn
     from ps14.engines import kernel_sampling as ks
 
@@ -1290,7 +1291,7 @@ def execute_fused(job: Job) -> EngineOutput:
     source = fused_source(job)
     kernel = load_kernel(job.model, source)
     out = EngineOutput.empty(job)
-    kernel(*_fused_arrays(job, out, source_lanes(source)))
+    kernel(*_fused_arrays(job, out, source))
     return out
 
 

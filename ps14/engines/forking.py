@@ -16,21 +16,24 @@ fork and the pages either side then writes, measured 2-4 ms and about 2,000 page
 The fork is only taken where it is safe and pays (:func:`workers_for`):
 
 - on Linux (``os.fork`` and anonymous shared ``mmap``; macOS system libraries are not fork-safe);
-- when this process runs one Python thread and no more OS threads than it had when this module
-  was imported (:data:`BASELINE_THREADS`): a fork copies only the calling thread, and a lock another
+- when this process runs one Python thread and no more OS threads than it had when ps14 was
+  imported (:data:`BASELINE_THREADS`): a fork copies only the calling thread, and a lock another
   thread holds (in numba's, OpenImageIO's or the caller's threads) would stay locked in the child
-  forever. The threads already there at import are numpy's OpenBLAS pool (numpy starts it when it
-  is imported; OpenBLAS stops and restarts it around a fork with ``pthread_atfork``). A process
-  that has started other threads since runs its frames in one process;
+  forever. The threads already there at import are normally numpy's OpenBLAS pool (numpy starts
+  it when it is imported; OpenBLAS stops and restarts it around a fork with ``pthread_atfork``);
+  native threads some other library started before ps14 was imported are counted with them, and
+  cannot be told apart. A process that has started threads since runs its frames in one process;
 - for frames of at least :data:`MIN_SPANS` tiles.
 
-A child that fails in any way (an exception, a signal) has its tiles run again by the parent,
-which so raises the same exception the single-process run would; the results never depend on the
-number of processes.
+A child that fails in any way (an exception, a signal, a failed fork, or reaped by another
+waiter) has its tiles run again by the parent, so that an error is raised here (the parent's own
+tiles run first, so where several tiles would fail, the error may be another tile's than in one
+process); the results never depend on the number of processes.
 """
 
 from __future__ import annotations
 
+import gc
 import mmap
 import os
 import signal
@@ -76,18 +79,22 @@ def os_threads() -> int | None:
     return None
 
 
-#: This process's OS threads when the module was imported (after numpy, so its BLAS pool's).
+#: This process's OS threads when the module was imported (``import ps14`` imports it, after
+#: numpy, so numpy's BLAS pool is counted, and whatever native threads had started before).
 BASELINE_THREADS = os_threads()
 
 
 def workers_for(spans: int, processes: int | None = None) -> int:
     """How many processes (this one included) should share a frame of ``spans`` tiles: 1 unless
-    every condition of the module docstring holds."""
+    every condition of the module docstring holds (and children can be waited for: not where
+    SIGCHLD is ignored, which reaps them unasked)."""
     want = PROCESSES if processes is None else max(1, processes)
     if want <= 1 or spans < MIN_SPANS or not sys.platform.startswith("linux") or not hasattr(os, "fork"):
         return 1
     now = os_threads()
     if now is None or BASELINE_THREADS is None or now > BASELINE_THREADS or threading.active_count() != 1:
+        return 1
+    if signal.getsignal(signal.SIGCHLD) == signal.SIG_IGN:
         return 1
     return min(want, spans // 2)
 
@@ -114,33 +121,38 @@ def run_shared(items: Sequence[T], run: Callable[[T, bool], None], workers: int)
         return []
     children: dict[int, int] = {}
     done: list[T] = []
+    failed: list[int] = []
     try:
         for j in range(1, workers):
-            with warnings.catch_warnings():
-                # Python 3.12+ warns of any second OS thread; the BLAS pool's are fork-safe (above).
-                warnings.filterwarnings("ignore", r"This process .* is multi-threaded", DeprecationWarning)
-                pid = os.fork()
-            if pid == 0:  # pragma: no cover - the child's coverage is not collected
+            pid = _fork(children, j)
+            if pid is None:  # the fork failed (EAGAIN, ENOMEM): this process runs child j's items
+                failed.append(j)
+            elif pid == 0:  # pragma: no cover - the child's coverage is not collected
                 code = 1
                 try:
+                    # No collection here: a cycle's finalizer (a temporary file's, say) would run
+                    # in the child too.
+                    gc.disable()
                     for item in items[j::workers]:
                         run(item, True)
                     code = 0
                 finally:
                     # No atexit handlers, no flushing of buffers the parent also holds.
                     os._exit(code)
-            children[pid] = j
         for item in items[0::workers]:
             run(item, False)
-        failed = []
         for pid, j in list(children.items()):
-            _, status = os.waitpid(pid, 0)
+            try:
+                _, status = os.waitpid(pid, 0)
+                ok = os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0
+            except ChildProcessError:  # reaped by someone else: its work is not known to be done
+                ok = False
             del children[pid]
-            if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0:
+            if ok:
                 done += items[j::workers]
             else:
                 failed.append(j)
-        for j in failed:
+        for j in sorted(failed):
             for item in items[j::workers]:
                 run(item, False)
         return done
@@ -149,9 +161,40 @@ def run_shared(items: Sequence[T], run: Callable[[T, bool], None], workers: int)
         for pid in children:
             try:
                 os.kill(pid, signal.SIGKILL)
-                os.waitpid(pid, 0)
-            except (ProcessLookupError, ChildProcessError):
+            except ProcessLookupError:
                 pass
+            try:
+                os.waitpid(pid, 0)
+            except ChildProcessError:
+                pass
+
+
+#: Signals held back while a child is forked and recorded, so that an interrupt cannot leave a
+#: child running unrecorded (it would never be stopped or reaped).
+_HELD = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGALRM, signal.SIGUSR1,
+         signal.SIGUSR2}
+
+
+def _fork(children: dict[int, int], j: int) -> int | None:
+    """Fork child ``j`` and record it in ``children``: its pid here, 0 in the child, None when the
+    fork fails. Python 3.12 warns of forking with any second OS thread; the only ones allowed here
+    are the BLAS pool's, which OpenBLAS stops and restarts around a fork (module docstring)."""
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    try:
+        try:
+            if sys.version_info >= (3, 12):
+                with warnings.catch_warnings():
+                    warnings.filterwarnings("ignore", r"This process .* is multi-threaded", DeprecationWarning)
+                    pid = os.fork()
+            else:
+                pid = os.fork()
+        except OSError:
+            return None
+        if pid:
+            children[pid] = j
+        return pid
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
 __all__ = ["PROCESSES", "MIN_SPANS", "BASELINE_THREADS", "os_threads", "workers_for", "shared_empty", "run_shared"]

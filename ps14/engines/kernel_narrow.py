@@ -544,9 +544,10 @@ class NarrowSampleEmitter(ks.SampleEmitter):
             k = put("pk", index(i, j))
             return [self.gather(f"r{c}", f"np.int32({tab}[{ks.ix(k)}, {c}])", "int32") for c in range(4)]
         one = 1 << sp.sub_bits
-        taps = []
+        taps, raw = [], []
         for ax, (t, n, mode) in enumerate(((t0, n0, m0), (t1, n1, m1))):
             i0 = put(f"li{ax}", f"{t} >> {sp.sub_bits}")
+            raw.append(i0)
             fr = put(f"lf{ax}", f"{t} & {one - 1}")
             i1 = put(f"lj{ax}", f"{i0} + 1")
             taps.append((put(f"la{ax}", addr(i0, n, mode)), put(f"lc{ax}", addr(i1, n, mode)), fr))
@@ -555,8 +556,7 @@ class NarrowSampleEmitter(ks.SampleEmitter):
         if pairs:
             # One 64-bit load per row of taps (pair_table): slot i0 under wrap, clip(li0 + 1, 0, n0)
             # under clamp (the pair_table docstring shows both give the taps la0, lc0).
-            li0 = f"{self.p}li0"
-            slot = i0 if m0 == 0 else put("ls0", f"min(max({li0} + 1, np.int32(0)), np.int32({n0}))")
+            slot = i0 if m0 == 0 else put("ls0", f"min(max({raw[0]} + 1, np.int32(0)), np.int32({n0}))")
             kk = [put(f"kp{r}", index(slot, jr)) for r, jr in enumerate((j0, j1))]
         else:
             kk = [put(f"k{nm}", index(i, j)) for nm, (i, j) in zip(names, ((i0, j0), (i1, j0), (i0, j1), (i1, j1)),
