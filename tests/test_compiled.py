@@ -30,10 +30,11 @@ if not compiled.available():  # pragma: no cover
 
 PROFILES = tuple(MODELS)
 THOROUGH = os.environ.get("PS14_HYPOTHESIS") == "thorough"
-FEW = settings(max_examples=200 if THOROUGH else 10, deadline=None)
-#: Each example of an engine-level test compiles a fused kernel (seconds); the scalar-port tests
-#: compile nothing new per example and draw many.
-FUSED = settings(max_examples=100 if THOROUGH else 6, deadline=None)
+#: Each example of an engine-level test compiles a fused kernel (2-7 s with an empty kernel cache,
+#: as in CI: these draws were a third of a cold run's 10 minutes at 10 and 6); the scalar-port tests
+#: compile nothing new per example and draw many. PS14_HYPOTHESIS=thorough draws far more.
+FEW = settings(max_examples=200 if THOROUGH else 6, deadline=None)
+FUSED = settings(max_examples=100 if THOROUGH else 4, deadline=None)
 PORTS = settings(max_examples=1000 if THOROUGH else 150, deadline=None)
 
 
