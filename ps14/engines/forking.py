@@ -171,8 +171,9 @@ def run_shared(items: Sequence[T], run: Callable[[T, bool], None], workers: int)
 
 #: Signals held back while a child is forked and recorded, so that an interrupt cannot leave a
 #: child running unrecorded (it would never be stopped or reaped).
-_HELD = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT, signal.SIGALRM, signal.SIGUSR1,
-         signal.SIGUSR2}
+#: (By name: Windows has only some of them, and never forks.)
+_HELD = {getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT", "SIGALRM", "SIGUSR1",
+                                            "SIGUSR2") if hasattr(signal, name)}
 
 
 def _fork(children: dict[int, int], j: int) -> int | None:
