@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 import ps14
@@ -74,6 +74,9 @@ def test_arithmetic_bounds_hold_and_twins_are_the_primitives(data: Any, fn: Any)
     got = kn.interval(fn, ivs, extra)
     assert got is not None
     (lo, hi), inner_ok = got
+    # The int64 primitive itself where its exact product fits int64 (intervals reach 2^33, beyond
+    # any register: the kernels never multiply values whose product could overflow).
+    assume(fn is not fixed.fx_mul or abs(vals[0] * vals[1]) < 2 ** 63)
     wide = int(np.asarray(fn(*[np.int64(v) for v in vals], *extra)))
     assert lo <= wide <= hi  # the bound is sound
     if inner_ok and kn.fits((lo, hi)) and all(kn.fits(iv) for iv in ivs):
