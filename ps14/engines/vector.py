@@ -329,7 +329,8 @@ def execute(job: Job, tile: int = TILE, threads: int | None = None, processes: i
     if forks > 1:
         # Children write to shared staging arrays and this process copies their tiles over, so
         # that the result is ordinary private memory (a later fork of the caller's own must not
-        # share it); the copy costs about 2 ms of a 100 ms frame.
+        # share it). The copy, about 6 MB for the chapter with skip_dead, measured within the noise
+        # of a 100 ms frame.
         staging = EngineOutput.empty(job, shared=True)
         shared = staging.flat_views()
 
