@@ -436,7 +436,6 @@ def main() -> int:
     failures: dict[str, str] = {d: p["skip"] for d, p in peers.items() if "skip" in p}
     for d, p in peers.items():
         rows.append((d, p.get("time"), p.get("image")))
-    default_processes = forking.PROCESSES
     engines: list[Any] = ["numpy"] + (["compiled"] if "compiled" in getattr(machine, "ENGINES", ()) else [])
     planes = ps14_affine_inputs(size)
     # Rows: (engine, profile, inputs, skip_dead). What GL has per frame is the quad's attribute planes
@@ -460,7 +459,7 @@ def main() -> int:
         name = f"ps14 {label} {engine}" + ("" if kind == "planes" else " (input arrays, all registers)")
         if procs == 1:
             name += " (one process)"
-        forking.PROCESSES = procs or default_processes
+        forking.PROCESSES = procs
         try:
             # A small untimed run first: a JIT engine compiles there, not in the timed frames
             # (the kernel is the same for any image size).
@@ -475,7 +474,7 @@ def main() -> int:
             rows.append((name, None, None))
             continue
         finally:
-            forking.PROCESSES = default_processes
+            forking.PROCESSES = None
         rows.append((name, t, res.rgba8))
         if engine == "numpy" and kind == "planes" and label in REFERENCE_MODELS and procs is None:
             references[label] = res.rgba8

@@ -13,9 +13,11 @@ import os
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 
+from tests.clitools import ps14
 from tests.conftest import ROOT
 
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the fork path is Linux-only")
@@ -207,3 +209,16 @@ def test_reading_and_writing_images_leaves_the_process_able_to_fork(tmp_path: os
         assert forking.workers_for(32) == 4
         print("ok")
     """)
+
+
+@pytest.mark.parametrize("value", ["abc", "0", "-2", "1.5"])
+def test_a_bad_process_count_is_a_clear_error(value: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    # $PS14_PROCESSES is read per frame; a value that is no whole number >= 1 stops the run with
+    # one message and a non-zero exit, no traceback, and no output file.
+    monkeypatch.setenv("PS14_PROCESSES", value)
+    out = tmp_path / "o.png"
+    code, _, err = ps14(capsys, "run", ROOT / "programs/diffuse_cube_mapping.psh", "--scene", "sphere",
+                        "--size", "512x256", "--engine", "numpy", "-o", out)
+    assert code != 0 and "PS14_PROCESSES" in err and "Traceback" not in err, err
+    assert len(err.strip().splitlines()) == 1 and not out.exists()

@@ -46,11 +46,20 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from ps14.diagnostics import PS14Error
 
-def _processes_default() -> int:
+
+def processes_setting() -> int:
+    """Processes per frame at most: :data:`PROCESSES` where set, else ``$PS14_PROCESSES`` (a
+    whole number >= 1; anything else is a clear error), default the usable CPUs, at most 8. Read
+    per frame, as the other ``PS14_`` settings are."""
+    if PROCESSES is not None:
+        return max(1, PROCESSES)
     text = os.environ.get("PS14_PROCESSES", "").strip()
-    if text.isdigit():
-        return max(1, int(text))
+    if text:
+        if not text.isdigit() or int(text) < 1:
+            raise PS14Error(f"PS14_PROCESSES={text!r}: give a whole number of processes, 1 or more")
+        return int(text)
     try:
         cpus = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
@@ -58,8 +67,8 @@ def _processes_default() -> int:
     return max(1, min(cpus, 8))
 
 
-#: Processes per frame at most: ``$PS14_PROCESSES``, default the usable CPUs (at most 8).
-PROCESSES = _processes_default()
+#: An override of ``$PS14_PROCESSES`` for this process (None: the environment decides).
+PROCESSES: int | None = None
 #: Frames of fewer tiles run in one process: a tile of 32k pixels takes about 5 ms, the fork and
 #: its page faults a few (measured above), and the child's first tiles refill caches of its own.
 MIN_SPANS = 4
@@ -88,7 +97,7 @@ def workers_for(spans: int, processes: int | None = None) -> int:
     """How many processes (this one included) should share a frame of ``spans`` tiles: 1 unless
     every condition of the module docstring holds (and children can be waited for: not where
     SIGCHLD is ignored, which reaps them unasked)."""
-    want = PROCESSES if processes is None else max(1, processes)
+    want = processes_setting() if processes is None else max(1, processes)
     if want <= 1 or spans < MIN_SPANS or not sys.platform.startswith("linux") or not hasattr(os, "fork"):
         return 1
     now = os_threads()
@@ -198,4 +207,5 @@ def _fork(children: dict[int, int], j: int) -> int | None:
         signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
-__all__ = ["PROCESSES", "MIN_SPANS", "BASELINE_THREADS", "os_threads", "workers_for", "shared_empty", "run_shared"]
+__all__ = ["PROCESSES", "processes_setting", "MIN_SPANS", "BASELINE_THREADS", "os_threads", "workers_for",
+           "shared_empty", "run_shared"]

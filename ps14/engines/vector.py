@@ -317,7 +317,7 @@ def _pool(workers: int) -> ThreadPoolExecutor:
 def execute(job: Job, tile: int = TILE, threads: int | None = None, processes: int | None = None) -> EngineOutput:
     """Run a job tile by tile on planes (see the module docstring), ``threads`` tiles at a time
     (default :data:`THREADS`) or, with one thread, shared out between ``processes`` forked
-    processes (default :data:`ps14.engines.forking.PROCESSES`, where
+    processes (default :func:`ps14.engines.forking.processes_setting`, where
     :func:`ps14.engines.forking.workers_for` finds it safe and worth it). Neither the tile size nor
     the thread or process count changes a result."""
     frame = _Frame(job)
