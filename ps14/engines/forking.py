@@ -52,7 +52,8 @@ from ps14.diagnostics import PS14Error
 def processes_setting() -> int:
     """Processes per frame at most: :data:`PROCESSES` where set, else ``$PS14_PROCESSES`` (a
     whole number >= 1; anything else is a clear error), default the usable CPUs, at most 8. Read
-    per frame, as the other ``PS14_`` settings are."""
+    for each frame large enough to share (:func:`workers_for`), as other ``PS14_`` settings are
+    read where they apply."""
     if PROCESSES is not None:
         return max(1, PROCESSES)
     text = os.environ.get("PS14_PROCESSES", "").strip()
@@ -97,8 +98,10 @@ def workers_for(spans: int, processes: int | None = None) -> int:
     """How many processes (this one included) should share a frame of ``spans`` tiles: 1 unless
     every condition of the module docstring holds (and children can be waited for: not where
     SIGCHLD is ignored, which reaps them unasked)."""
+    if spans < MIN_SPANS or not sys.platform.startswith("linux") or not hasattr(os, "fork"):
+        return 1  # (before the setting: small jobs, a pixel at a time say, skip reading it)
     want = processes_setting() if processes is None else max(1, processes)
-    if want <= 1 or spans < MIN_SPANS or not sys.platform.startswith("linux") or not hasattr(os, "fork"):
+    if want <= 1:
         return 1
     now = os_threads()
     if now is None or BASELINE_THREADS is None or now > BASELINE_THREADS or threading.active_count() != 1:
