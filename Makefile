@@ -7,9 +7,11 @@ STAMP := $(VENV)/.installed-stamp
 
 .PHONY: demo test lint bench
 
-$(STAMP): pyproject.toml
+# constraints.txt pins every package to the versions this commit was tested with, so that a fresh
+# machine next month installs what passed today.
+$(STAMP): pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
-	$(BIN)/pip install -q -e '.[test,charts,compiled]'
+	$(BIN)/pip install -q -c constraints.txt -e '.[test,charts,compiled]'
 	touch $(STAMP)
 
 demo: $(STAMP)

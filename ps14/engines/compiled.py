@@ -1144,7 +1144,7 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
         else:
             v[k] = arr
     bump: dict[int, tuple[Any, Any, Any, Any]] = {
-        s: tuple(per_frame(f"b{s}_{c}", f"B[{s}, {c}]") for c in range(4))  # type: ignore[misc]
+        s: tuple(per_frame(f"b{s}_{c}", f"B[{s}, {c}]") for c in range(4))
         for s in range(6)}
     state = MachineState(r=r, t=t, v=v, c=consts, killed=np.zeros((), dtype=bool), bump=bump)
     live = job.analysis if job.skip_dead else None

@@ -258,7 +258,7 @@ def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bo
         got = a.memo.get(key)
         if got is None:
             got = a.memo[key] = _component_facts(a, model)
-        out += [(name, *fact) for fact in got]
+        out += [(name, pos, low, high, bound) for pos, low, high, bound in got]
     return tuple(out)
 
 
