@@ -16,7 +16,7 @@ from ps14.cubemaps.api import diffuse_cube, diffuse_cube_from_probe, reflection_
 from ps14.cubemaps.lights import DirectionalLight, PointLight
 from ps14.diagnostics import Diagnostic, InputError, PS14Error, ShaderError
 from ps14.engines import forking as _forking  # noqa: F401  (its thread baseline is taken at import)
-from ps14.engines.common import Affine
+from ps14.inputs import Affine
 from ps14.machine import PixelResult, Result, run, run_pixel
 from ps14.models import MODELS, NumberModel, get_model
 from ps14.options import LanguageOptions

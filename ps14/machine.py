@@ -17,13 +17,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.diagnostics import PS14Error, ShaderError
-from ps14.engines.common import Affine, constant_table, input_array
+from ps14.inputs import INPUT_NAMES, Affine, constant_table, input_array
+from ps14.job import Job
 from ps14.models import NumberModel, get_model
 from ps14.program import Plan, plan
 from ps14.shader import Shader
 
 if TYPE_CHECKING:
-    from ps14.analysis import Analysis
+    pass
 
 EngineName = Literal["auto", "numpy", "reference", "compiled"]
 #: Engines by name; ``auto`` picks the fastest available (see :func:`choose_engine`).
@@ -37,49 +38,11 @@ AUTO_COMPILE_PIXELS = 1 << 16
 #: chapter-sized listing takes 7-18 s on the 2-core machine, which the numpy engine's ~0.3 us per
 #: pixel only repays around this size (a 2048x2048 frame); smaller jobs then run the numpy engine.
 AUTO_COLD_COMPILE_PIXELS = 1 << 22
-INPUT_NAMES = ("t0", "t1", "t2", "t3", "t4", "t5", "v0", "v1")
 #: Pixels per tile of the compiled engine's per-segment path (the numpy engine has its own,
 #: :data:`ps14.engines.vector.TILE`): small enough that a tile's registers stay in the CPU caches
 #: (measured fastest on the 2-core CI machine); the tile size never changes a result (tiles are
 #: whole rows of 2x2 quads).
 DEFAULT_TILE = 1 << 13
-
-
-@dataclass(frozen=True)
-class Job:
-    """Everything an engine needs, validated and converted.
-
-    Attributes
-    ----------
-    plan: the program.
-    model: the number model.
-    shape: the pixel shape: ``()`` one pixel, ``(n,)`` a batch, ``(h, w)`` an image.
-    inputs: ``{"t0": (*shape, 4) float32 or float64, ...}`` for the inputs the program reads
-        (broadcast views), or an :class:`~ps14.engines.common.Affine` of the image (evaluated where
-        an engine reads it); engines round texture coordinates to float32, the interpolators' precision.
-    constants: (8, 4) in model representation, ``def`` applied.
-    bump: ``{stage: (M00, M01, M10, M11)}`` in model representation, for bem's stages.
-    textures: ``{stage: (texture, sampler_state)}`` for each stage texld samples.
-    quads: whether 2x2 pixel quads give texture derivatives (image shape with even sides).
-    """
-
-    plan: Plan
-    model: NumberModel
-    shape: tuple[int, ...]
-    inputs: dict[str, Any]
-    constants: Any
-    bump: dict[int, tuple[Any, Any, Any, Any]]
-    textures: dict[int, tuple[Any, Any]]
-    quads: bool
-    initial: dict[int, Any] = field(default_factory=dict)
-    skip_dead: bool = False
-
-    @cached_property
-    def analysis(self) -> Analysis:
-        """The program's liveness for this model (what ``skip_dead`` engines skip)."""
-        from ps14.analysis import analyse
-
-        return analyse(self.plan, self.model)
 
 
 def _same(a: Any, b: Any) -> bool:

@@ -17,7 +17,8 @@ import numpy as np
 
 from ps14.diagnostics import PS14Error
 from ps14.engines import reference
-from ps14.machine import INPUT_NAMES, prepare
+from ps14.inputs import INPUT_NAMES
+from ps14.machine import prepare
 from ps14.models import NumberModel, get_model
 from ps14.program import Plan, plan
 from ps14.shader import Shader

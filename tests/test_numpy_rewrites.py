@@ -15,8 +15,9 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import ps14
-from ps14.engines.common import COORD_LIMIT, Affine, texcoord_input
+from ps14.engines.common import COORD_LIMIT, texcoord_input
 from ps14.engines.vector import _AffineRows
+from ps14.inputs import Affine
 from ps14.models import MODELS, R200
 from tests.strategies import ProgramParts, random_textures, valid_program_parts
 from tests.test_engines import _used, random_constants

@@ -99,17 +99,16 @@ from ps14 import isa
 from ps14.analysis import slot_instructions
 from ps14.engines.common import (
     COORD_LIMIT,
-    Affine,
     EngineOutput,
     MachineState,
     SymbolicModel,
-    affine_at,
     arith_value,
     output_registers,
     run_slot,
     write_dest,
 )
-from ps14.machine import Job
+from ps14.inputs import Affine, affine_at
+from ps14.job import Job
 from ps14.models import base as model_base
 from ps14.models.base import NumberModel
 from ps14.program import ArithStep, PhaseStep, Step, TexStep

@@ -27,7 +27,7 @@ checks each one against its wide original by hypothesis on those domains, edge v
   float32; :func:`coord_limit32` and :func:`fx_texcoord32` then compute in float32 what the wide
   ports compute in float64 on the same value: the limits and the scale ``one`` (a power of two,
   ``|t| <= 2^20`` so ``t * one <= 2^32``) are exact in float32, so every step is.
-  Over a frame of :class:`~ps14.engines.common.Affine` inputs, :func:`affine_facts` proves for
+  Over a frame of :class:`~ps14.inputs.Affine` inputs, :func:`affine_facts` proves for
   which components both steps are the identity (``fx_texcoord32_in_range`` then remains).
 - Dependent coordinates: ``q / scale`` for an int32 register ``q`` (``|q| < 2^24``, a power of two
   ``scale``) is exact in float32 as in float64 (:func:`fx_coord32`).
@@ -238,7 +238,7 @@ def fx_texcoord32_in_range(t: Any, one: int) -> Any:
 
 
 def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bool, bool, int], ...]:
-    """Per component of each :class:`~ps14.engines.common.Affine` t# input: (name, component,
+    """Per component of each :class:`~ps14.inputs.Affine` t# input: (name, component,
     the frame's values are finite and within the coordinate limit, they are within the texcrd range
     ``[qmin, qmax] / one``, ``k``: where they are, texcrd's integers are within ``[-2^k, 2^k]``).
     ``f32((a + dx x) + dy y)`` is monotone in x and in y (each rounding is), so its extremes over
@@ -247,7 +247,7 @@ def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bo
     rounded extremes. The bound is kept as a power of two, so that a moving scene keeps its
     kernel (these facts are part of the source's cache key) while its ranges stay in a bucket.
     Kept in each input's ``memo``."""
-    from ps14.engines.common import Affine
+    from ps14.inputs import Affine
 
     out: list[tuple[str, int, bool, bool, int]] = []
     for name in sorted(inputs):
@@ -264,7 +264,7 @@ def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bo
 
 def _component_facts(a: Any, model: Any) -> tuple[tuple[int, bool, bool, int], ...]:
     """:func:`affine_facts` of one Affine input, without its name."""
-    from ps14.engines.common import affine_at
+    from ps14.inputs import affine_at
 
     h, w = a.shape
     coef = a.coefficients

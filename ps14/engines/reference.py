@@ -26,7 +26,7 @@ from ps14.engines.common import (
     texture_coords,
     write_dest,
 )
-from ps14.machine import Job
+from ps14.job import Job
 from ps14.program import ArithStep, PhaseStep, TexStep
 from ps14.tree import Instruction
 

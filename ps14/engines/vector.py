@@ -28,10 +28,8 @@ from ps14.analysis import Analysis, slot_instructions
 from ps14.engines import forking
 from ps14.engines.common import (
     COORD_LIMIT,
-    Affine,
     EngineOutput,
     MachineState,
-    affine_columns,
     depth_value,
     kill_mask,
     output_registers,
@@ -42,7 +40,8 @@ from ps14.engines.common import (
     write_dest,
 )
 from ps14.engines.planes import Inputs, Program, TileContext, trace
-from ps14.machine import Job
+from ps14.inputs import Affine, affine_columns
+from ps14.job import Job
 from ps14.program import ArithStep, PhaseStep, Step, TexStep
 
 
