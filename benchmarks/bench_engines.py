@@ -107,7 +107,7 @@ def main() -> None:
 
     procs = forking.workers_for(len(vector._spans((size, size), vector.TILE)))
     print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
-          f"numpy {np.__version__}, numpy engine on {vector.THREADS} thread(s) and {procs} process(es) a frame\n")
+          f"numpy {np.__version__}, numpy engine on up to {procs} process(es) a frame\n")
     print("| listing | profile | numpy ms/frame | numpy Mpixel/s | reference Mpixel/s | numpy / reference | "
           "compiled ms/frame | peak MB |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")

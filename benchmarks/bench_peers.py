@@ -459,22 +459,20 @@ def main() -> int:
         name = f"ps14 {label} {engine}" + ("" if kind == "planes" else " (input arrays, all registers)")
         if procs == 1:
             name += " (one process)"
-        forking.PROCESSES = procs
         try:
             # A small untimed run first: a JIT engine compiles there, not in the timed frames
             # (the kernel is the same for any image size).
             warm = ps14_affine_inputs(16) if kind == "planes" else {k: v[:16, :16] for k, v in inputs.items()}
             ps14.run(listing, warm, textures=textures, profile=profile, engine=engine, skip_dead=skip)
             t, res = timed(lambda: ps14.run(listing, feed, textures=textures, profile=profile,  # noqa: B023
-                                            engine=engine, skip_dead=skip), args.repeat)  # noqa: B023
+                                            engine=engine, skip_dead=skip, processes=procs),  # noqa: B023
+                           args.repeat)
         except Exception as err:  # a failing optional engine is reported, not fatal
             if engine == "numpy":
                 raise
             failures[name] = f"failed: {type(err).__name__}: {err}"
             rows.append((name, None, None))
             continue
-        finally:
-            forking.PROCESSES = None
         rows.append((name, t, res.rgba8))
         if engine == "numpy" and kind == "planes" and label in REFERENCE_MODELS and procs is None:
             references[label] = res.rgba8

@@ -197,7 +197,8 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         constants: Mapping[Any, Any] | None = None, textures: Mapping[Any, Any] | None = None,
         bump: Mapping[Any, Any] | None = None, profile: str | NumberModel = "r200",
         engine: EngineName = DEFAULT_ENGINE, tile: int | None = None,
-        initial: Mapping[str, Any] | None = None, skip_dead: bool = False) -> Result:
+        initial: Mapping[str, Any] | None = None, skip_dead: bool = False,
+        processes: int | None = None) -> Result:
     """Run a ps.1.4 listing over many pixels.
 
     Parameters
@@ -226,11 +227,17 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         stages (:mod:`ps14.analysis`) and keep only r0 of the final temporaries: ``color``,
         ``rgba8``, ``killed``, ``depth`` and ``raw["r0"]`` are unchanged, ``raw`` holds only
         ``"r0"``. The reference engine computes everything but keeps only r0 too.
+    processes: how many processes may share a large frame of the numpy engine (1 or more; default
+        ``$PS14_PROCESSES``, else the usable CPUs, at most 8): tiles go to whichever process is
+        free, on Linux, and only where forking is safe (:mod:`ps14.engines.forking`). Never
+        changes the result.
 
     Raises
     ------
     ShaderError: invalid program, missing or malformed inputs, unbound texture stages.
     """
+    if processes is not None and (isinstance(processes, bool) or not isinstance(processes, int) or processes < 1):
+        raise PS14Error(f"processes={processes!r}: give a whole number of processes, 1 or more")
     job = prepare(program, inputs, constants, textures, bump, profile, initial)
     if skip_dead:
         job = replace(job, skip_dead=True)
@@ -238,7 +245,7 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     if name == "numpy":
         from ps14.engines import vector
 
-        out = vector.execute(job, tile=vector.TILE if tile is None else tile)
+        out = vector.execute(job, tile=vector.TILE if tile is None else tile, processes=processes)
     elif name == "reference":
         from ps14.engines import reference
 

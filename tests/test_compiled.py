@@ -406,26 +406,26 @@ def test_fused_kernel_compiles_once_for_copied_and_viewed_inputs() -> None:
     assert len(compiled.load_kernel(job.model, compiled.fused_source(job)).signatures) == 1
 
 
-def test_vector_width_hint_changes_code_not_bits(monkeypatch: pytest.MonkeyPatch) -> None:
-    # PS14_VECTOR_WIDTH picks the kernel's "prefer-vector-width" (LLVM reads it per function): a
-    # different source and machine code, the same bits; an unknown width is a clear error.
+def test_vector_width_hint_changes_code_not_bits() -> None:
+    # KernelSettings.vector_width picks the kernel's "prefer-vector-width" (LLVM reads it per
+    # function): a different source and machine code, the same bits; an unknown width is a clear error.
     from ps14.diagnostics import PS14Error
-    from ps14.engines import kernel_hints
+    from ps14.engines.kernel_settings import WIDTHS, KernelSettings
 
     inputs, tex = _small_fused(np.random.default_rng(9), (2, compiled.BLOCK + 5))
     consts = {"c0": (0.5, -0.25, 1, 0.75)}
+    job = machine.prepare(SMALL_FUSED, inputs, consts, tex, None, "r200")
     runs, sources = {}, {}
-    for width in kernel_hints.WIDTHS:
-        monkeypatch.setenv("PS14_VECTOR_WIDTH", str(width))
-        sources[width] = compiled.fused_source(machine.prepare(SMALL_FUSED, inputs, consts, tex, None, "r200"))
+    for width in WIDTHS:
+        settings = KernelSettings(vector_width=width)
+        sources[width] = compiled.fused_source(job, settings=settings)
         assert f"prefer_{width} as VECTOR_WIDTH" in sources[width] and "VECTOR_WIDTH()" in sources[width]
-        runs[width] = ps14.run(SMALL_FUSED, inputs, consts, textures=tex, engine="compiled")
+        runs[width] = machine.finish_result(job, compiled.execute(job, settings=settings), "compiled")
     assert sources[256] != sources[512]
     assert runs[256].same_bits(runs[512])
     assert runs[512].same_bits(ps14.run(SMALL_FUSED, inputs, consts, textures=tex, engine="numpy"))
-    monkeypatch.setenv("PS14_VECTOR_WIDTH", "384")
-    with pytest.raises(PS14Error, match="PS14_VECTOR_WIDTH='384'"):
-        kernel_hints.vector_width()
+    with pytest.raises(PS14Error, match="vector_width=384"):
+        KernelSettings(vector_width=384)
 
 
 @pytest.mark.parametrize("case", ["mips", "float-format", "volume", "swiftshader"])

@@ -124,7 +124,8 @@ def test_a_failing_child_is_rerun_and_an_error_reaches_the_caller() -> None:
 
         vector._Frame.run = crash_in_children
         assert run(job, 2).same_bits(want)
-        assert here == [0, 2, 1, 3], here  # its own tiles, then the killed child's
+        # every tile ran here once: the ones this process took, and the one the child held
+        assert sorted(here) == [0, 1, 2, 3], here
 
         def fail_on_a_tile(tile):
             def run_tile(self, span, out):
@@ -160,6 +161,36 @@ def test_a_failing_child_is_rerun_and_an_error_reaches_the_caller() -> None:
         assert forking.workers_for(4, 2) == 1
         signal.signal(signal.SIGCHLD, signal.SIG_DFL)
         assert forking.workers_for(4, 2) == 2
+        print("ok")
+    """)
+
+
+def test_tiles_go_to_whichever_process_is_free() -> None:
+    # The rule that keeps two processes from being slower than one when the machine gives a child
+    # little time (another program busy on the other core): tiles are handed out one at a time, so
+    # a starved child completes only the tile it holds while this process runs all the others.
+    _run("""
+        import time
+        rng = np.random.default_rng(4)
+        src = "ps.1.4\\ntexcrd r1.rgb, t0\\nmul r0.rgb, r1, r1\\n+mov r0.a, r1.b"
+        inputs = {"t0": rng.uniform(-1, 1, (512, 512, 4))}  # 8 tiles
+        job = prepare(src, inputs, None, None, None, "r200")
+        want = run(job, 1)
+        parent, original = os.getpid(), vector._Frame.run
+        here = []
+
+        def starve_children(self, span, out):
+            if os.getpid() != parent:
+                time.sleep(2.0)  # as if the machine ran something else on the child's core
+            else:
+                here.append(span[0] // 32768)
+            original(self, span, out)
+
+        vector._Frame.run = starve_children
+        assert run(job, 2).same_bits(want)
+        assert len(here) == 7 and len(set(here)) == 7, here
+        vector._Frame.run = original
+        assert no_children()
         print("ok")
     """)
 

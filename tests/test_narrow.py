@@ -28,6 +28,7 @@ if not compiled.available():  # pragma: no cover
 
 from ps14.engines import kernel_narrow as kn  # noqa: E402
 from ps14.engines import kernel_sampling as ks  # noqa: E402
+from ps14.engines.kernel_settings import KernelSettings  # noqa: E402
 from tests.strategies import ProgramParts, valid_program_parts  # noqa: E402
 from tests.test_engines import _used, random_constants, random_inputs  # noqa: E402
 
@@ -161,22 +162,20 @@ def test_floor_div_is_exact(r: float, k: int, b: int) -> None:
 # whole kernels
 # ---------------------------------------------------------------------------------------------
 
-def _both(text: str, inputs: dict[str, Any], tex: dict[int, Any], monkeypatch: pytest.MonkeyPatch,
-          wide: bool = THOROUGH, **kw: Any) -> None:
+def _both(text: str, inputs: dict[str, Any], tex: dict[int, Any], wide: bool = THOROUGH, **kw: Any) -> None:
     """The listing's 32-bit kernel is used and gives the numpy engine's bits; with ``wide`` (each
     kernel compiles for seconds, so by default only under PS14_HYPOTHESIS=thorough) the wide
-    kernel, which PS14_LANES=64 selects, too."""
+    kernel, which ``KernelSettings(lanes=64)`` selects, too."""
     job = machine.prepare(text, inputs, kw.get("constants"), tex, None, "r200")
     assert compiled.fusable(job) and compiled.kernel_lanes(job) == 32
     assert "32-bit lanes" in compiled.fused_source(job).splitlines()[0]
     ref = ps14.run(text, inputs, textures=tex, profile="r200", engine="numpy", **kw)
     assert ps14.run(text, inputs, textures=tex, profile="r200", engine="compiled", **kw).same_bits(ref)
-    monkeypatch.setenv("PS14_LANES", "64")
-    assert compiled.kernel_lanes(job) == 64
-    assert "64-bit lanes" in compiled.fused_source(job).splitlines()[0]
+    wide_settings = KernelSettings(lanes=64)
+    assert compiled.kernel_lanes(job, wide_settings) == 64
+    assert "64-bit lanes" in compiled.fused_source(job, settings=wide_settings).splitlines()[0]
     if wide:
-        assert ps14.run(text, inputs, textures=tex, profile="r200", engine="compiled", **kw).same_bits(ref)
-    monkeypatch.delenv("PS14_LANES")
+        assert machine.finish_result(job, compiled.execute(job, settings=wide_settings), "compiled").same_bits(ref)
 
 
 def _coords_2d(n: int) -> np.ndarray:
@@ -191,18 +190,18 @@ def _coords_2d(n: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("filt", ["linear", "point"])
-def test_2d_reads_at_the_edges_of_the_float32_rewrite(filt: str, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_2d_reads_at_the_edges_of_the_float32_rewrite(filt: str) -> None:
     rng = np.random.default_rng(11)
     xs = _coords_2d(8)
     u, v = np.meshgrid(xs, xs[::-1])
     t0 = np.stack([u, v, np.zeros_like(u), np.ones_like(u)], -1).astype(np.float32).astype(np.float64)
     for address in ("wrap", "clamp"):
         tex = {0: ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter=filt, address=address)}
-        _both("ps.1.4\ntexld r0, t0\n", {"t0": t0}, tex, monkeypatch)
+        _both("ps.1.4\ntexld r0, t0\n", {"t0": t0}, tex)
 
 
 @pytest.mark.parametrize("filt", ["linear", "point"])
-def test_cube_reads_at_ties_zeros_and_range_ends(filt: str, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_cube_reads_at_ties_zeros_and_range_ends(filt: str) -> None:
     vals = [0, 1, -1, 2, 4096, -4096, 32767, -32768, 12345, -12345, 3, 7]
     rng = np.random.default_rng(4)
     vecs = [(a, b, c) for a in vals for b in vals[:6] for c in (vals[0], vals[3], vals[6], vals[7])]
@@ -213,10 +212,10 @@ def test_cube_reads_at_ties_zeros_and_range_ends(filt: str, monkeypatch: pytest.
     t0 = t0.reshape(-1, 2, 4) if len(t0) % 2 == 0 else t0[:-1].reshape(-1, 2, 4)
     tex = {2: ps14.texture_cube(rng.integers(0, 256, (6, 8, 8, 4), dtype=np.uint8), filter=filt)}
     text = "ps.1.4\ntexcrd r1.rgb, t0\nphase\ntexld r2, r1\nmov r0, r2\n"
-    _both(text, {"t0": t0}, tex, monkeypatch)
+    _both(text, {"t0": t0}, tex)
 
 
-def test_the_chapter_gets_32_bit_lanes_and_the_same_bits(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_chapter_gets_32_bit_lanes_and_the_same_bits() -> None:
     from ps14.data import chapter_listing
 
     rng = np.random.default_rng(8)
@@ -226,12 +225,11 @@ def test_the_chapter_gets_32_bit_lanes_and_the_same_bits(monkeypatch: pytest.Mon
            3: ps14.texture_2d(rng.integers(0, 256, (16, 16, 4), dtype=np.uint8), filter="linear"),
            2: ps14.texture_cube(rng.integers(0, 256, (6, 8, 8, 4), dtype=np.uint8), filter="linear"),
            4: ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter="linear")}
-    _both(chapter_listing()[0], inputs, tex, monkeypatch)
+    _both(chapter_listing()[0], inputs, tex)
 
 
-def test_uncovered_jobs_get_the_wide_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_uncovered_jobs_get_the_wide_kernel() -> None:
     from ps14.diagnostics import PS14Error
-    from ps14.engines import kernel_hints
 
     rng = np.random.default_rng(2)
     t0 = {"t0": rng.uniform(-2, 2, (3, 5, 4))}
@@ -256,9 +254,8 @@ def test_uncovered_jobs_get_the_wide_kernel(monkeypatch: pytest.MonkeyPatch) -> 
     # float models never get it
     job = machine.prepare("ps.1.4\ntexld r0, t0\n", t0, None, cases["a projective divide"][1], None, "float32")
     assert compiled.kernel_lanes(job) == 64
-    monkeypatch.setenv("PS14_LANES", "16")
-    with pytest.raises(PS14Error, match="PS14_LANES='16'"):
-        kernel_hints.lanes()
+    with pytest.raises(PS14Error, match="lanes=16"):
+        KernelSettings(lanes=16)
 
 
 @FUSED
@@ -290,7 +287,7 @@ def test_axis_sliver_is_where_float64_rounds_to_the_tap_edge() -> None:
 
 
 @pytest.mark.parametrize("case", ["inside", "texcrd clips", "beyond the limit", "infinite"])
-def test_affine_frame_facts_drop_only_clamps_that_cannot_act(case: str, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_affine_frame_facts_drop_only_clamps_that_cannot_act(case: str) -> None:
     # t0 drives a 2-D read, t1 a texcrd; the frame's corner values decide which clamps the kernel
     # keeps (kernel_narrow.affine_facts), and every case gives the numpy engine's bits.
     h, w = 6, 40
@@ -319,7 +316,7 @@ def test_affine_frame_facts_drop_only_clamps_that_cannot_act(case: str, monkeypa
     # the clamping texcrd stays exactly where a read component's frame fails the check
     assert ("'fx_texcoord32'" in src) == (case != "inside")
     assert ("fx_texcoord32_in_range" in src) == (case in ("inside", "texcrd clips"))
-    _both(text, inputs, tex, monkeypatch, wide=THOROUGH or case == "inside")
+    _both(text, inputs, tex, wide=THOROUGH or case == "inside")
 
 
 @pytest.mark.parametrize(("kind", "address"), [("2d", "wrap"), ("2d", "clamp"), ("cube", "clamp")])

@@ -46,13 +46,13 @@ def _job(parts: ProgramParts, seed: int, profile: str, shape: tuple[int, ...], l
 
 @settings(max_examples=60, deadline=None)
 @given(valid_program_parts(max_instructions=6), st.integers(0, 2 ** 32 - 1), st.sampled_from(PROFILES),
-       st.booleans(), st.integers(1, 40), st.integers(1, 3),
+       st.booleans(), st.integers(1, 40),
        st.sampled_from([(6, 10), (5, 7), (13,), (2, 3, 4)]))
-def test_tiles_and_threads_never_change_a_result(parts: ProgramParts, seed: int, profile: str, linear: bool,
-                                                 tile: int, threads: int, shape: tuple[int, ...]) -> None:
+def test_tiles_never_change_a_result(parts: ProgramParts, seed: int, profile: str, linear: bool,
+                                     tile: int, shape: tuple[int, ...]) -> None:
     job = _job(parts, seed, profile, shape, linear)
-    whole = finish_result(job, vector.execute(job, tile=1 << 20, threads=1), "numpy")
-    tiled = finish_result(job, vector.execute(job, tile=tile, threads=threads), "numpy")
+    whole = finish_result(job, vector.execute(job, tile=1 << 20, processes=1), "numpy")
+    tiled = finish_result(job, vector.execute(job, tile=tile, processes=1), "numpy")
     assert whole.same_bits(tiled), parts.text
 
 
@@ -64,7 +64,7 @@ def test_non_finite_inputs_agree_with_the_reference(parts: ProgramParts, seed: i
     job = _job(parts, seed, profile, (4, 4), linear, special=True)
     from ps14.engines import reference
 
-    fast = finish_result(job, vector.execute(job, tile=8, threads=2), "numpy")
+    fast = finish_result(job, vector.execute(job, tile=8, processes=1), "numpy")
     ref = finish_result(job, reference.execute(job), "reference")
     assert fast.same_bits(ref), parts.text
 
@@ -109,7 +109,7 @@ class TestRecording:
 
 
 @pytest.mark.parametrize("profile", PROFILES)
-def test_large_frame_on_threads_matches_one_thread(profile: str) -> None:
+def test_large_frame_in_small_tiles_matches_one_tile(profile: str) -> None:
     # Enough pixels for many tiles of the default size on every worker.
     rng = np.random.default_rng(5)
     src = ("ps.1.4\ntexcrd r1.rgb, t0\ntexcrd r2.rgb, t1\nmad r3.rgb, r1_bx2, r2, r1\ndp3_sat r4, r3, r1\n"
@@ -117,8 +117,8 @@ def test_large_frame_on_threads_matches_one_thread(profile: str) -> None:
     inputs = {"t0": rng.uniform(-2, 2, (64, 300, 4)), "t1": rng.uniform(-2, 2, (64, 300, 4)),
               "v0": rng.uniform(0, 1, (64, 300, 4))}
     job = prepare(src, inputs, None, None, None, profile)
-    one = finish_result(job, vector.execute(job, threads=1), "numpy")
-    many = finish_result(job, vector.execute(job, tile=600, threads=2), "numpy")
+    one = finish_result(job, vector.execute(job, tile=1 << 20, processes=1), "numpy")
+    many = finish_result(job, vector.execute(job, tile=600, processes=1), "numpy")
     assert one.same_bits(many)
     patch = {k: v[:2, :6] for k, v in inputs.items()}
     ref = ps14.run(src, patch, profile=profile, engine="reference")

@@ -66,7 +66,7 @@ slab holds 4-byte slots: LLVM sizes a loop's vectors by the widest type it loads
 over the frame that Affine t# components need no coordinate limit or texcrd clip,
 ``kernel_narrow.affine_facts``, part of the source cache key). A step the twins do not
 cover (a projective divide, mirror addressing, a cube at t# coordinates ...) makes the whole job
-use the wide kernel (:class:`_Wide`); ``$PS14_LANES=64`` asks for it.
+use the wide kernel (:class:`_Wide`); ``KernelSettings(lanes=64)`` asks for it.
 
 The ``prange`` body also asks LLVM for 512-bit vectors on AVX-512 CPUs (a per-function attribute,
 :mod:`ps14.engines.kernel_hints`; numba's process-wide target stays as it is): 1.3x on the chapter.
@@ -107,6 +107,8 @@ from ps14.engines.common import (
     run_slot,
     write_dest,
 )
+from ps14.engines.kernel_settings import DEFAULT as DEFAULT_SETTINGS
+from ps14.engines.kernel_settings import KernelSettings
 from ps14.inputs import Affine, affine_at
 from ps14.job import Job
 from ps14.models import base as model_base
@@ -1051,16 +1053,15 @@ _SOURCES: dict[tuple[Any, ...], str] = {}
 _SOURCES_SIZE = 64
 
 
-def kernel_lanes(job: Job) -> int:
-    """32 when the job may get the 32-bit kernel (``$PS14_LANES``, a model the narrow twins cover
-    and the frame's registers, constants and bump entries in its range), else 64."""
+def kernel_lanes(job: Job, settings: KernelSettings = DEFAULT_SETTINGS) -> int:
+    """32 when the job may get the 32-bit kernel (``settings.lanes`` 32, a model the narrow twins
+    cover and the frame's registers, constants and bump entries in its range), else 64."""
     from ps14.engines import kernel_narrow as kn
-    from ps14.engines.kernel_hints import lanes
 
-    return 32 if lanes() == 32 and kn.model_supported(job.model) and kn.values_fit(job) else 64
+    return 32 if settings.lanes == 32 and kn.model_supported(job.model) and kn.values_fit(job) else 64
 
 
-def fused_source(job: Job, block: int | None = BLOCK) -> str:
+def fused_source(job: Job, block: int | None = BLOCK, settings: KernelSettings = DEFAULT_SETTINGS) -> str:
     """:func:`generate_fused_source`, cached in-process: generating the chapter's source takes about
     10 ms, half a frame of its kernel. The source depends only on what the key holds: the plan's
     steps, the model, ``skip_dead``, which inputs are :class:`Affine`, the live stages' specs
@@ -1068,10 +1069,8 @@ def fused_source(job: Job, block: int | None = BLOCK) -> str:
     input values and texels are run-time arguments."""
     specs = tuple((s, stage_spec_of(job, s)) for s in _live_stages(job))
     kinds = tuple((name, isinstance(job.inputs[name], Affine)) for name in sorted(job.plan.inputs))
-    from ps14.engines.kernel_hints import vector_width
-
-    width = vector_width()
-    lanes = kernel_lanes(job)
+    width = settings.vector_width
+    lanes = kernel_lanes(job, settings)
     from ps14.engines import kernel_narrow as kn
 
     facts = kn.affine_facts(job.inputs, job.model) if lanes == 32 else ()
@@ -1285,9 +1284,9 @@ def _fused_arrays(job: Job, out: EngineOutput, source: str) -> list[Any]:
     return args
 
 
-def execute_fused(job: Job) -> EngineOutput:
+def execute_fused(job: Job, settings: KernelSettings = DEFAULT_SETTINGS) -> EngineOutput:
     """Run a :func:`fusable` job as one kernel call over the whole frame."""
-    source = fused_source(job)
+    source = fused_source(job, settings=settings)
     kernel = load_kernel(job.model, source)
     out = EngineOutput.empty(job)
     kernel(*_fused_arrays(job, out, source))
@@ -1390,13 +1389,15 @@ def _arrays(job: Job, state: MachineState) -> tuple[Any, ...]:
     return np.ascontiguousarray(state.c, dtype=dtype), colors[0], colors[1], bump
 
 
-def execute(job: Job, tile: int = MIN_TILE, fuse: bool = True) -> EngineOutput:
-    """Run a job: one fused kernel when :func:`fusable` (and ``fuse``), else per tile each kernel
-    segment compiled and each texture step by the numpy engine."""
+def execute(job: Job, tile: int = MIN_TILE, fuse: bool = True,
+            settings: KernelSettings = DEFAULT_SETTINGS) -> EngineOutput:
+    """Run a job: one fused kernel when :func:`fusable` (and ``fuse``), generated with
+    ``settings``, else per tile each kernel segment compiled and each texture step by the numpy
+    engine. Neither the tile nor the settings change a result."""
     from ps14.engines import vector
 
     if fuse and fusable(job):
-        return execute_fused(job)
+        return execute_fused(job, settings)
 
     plan_kernels = compile_job(job)
     shape = job.shape

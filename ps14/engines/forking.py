@@ -40,7 +40,7 @@ import signal
 import sys
 import threading
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
 import numpy as np
@@ -50,12 +50,10 @@ from ps14.diagnostics import PS14Error
 
 
 def processes_setting() -> int:
-    """Processes per frame at most: :data:`PROCESSES` where set, else ``$PS14_PROCESSES`` (a
-    whole number >= 1; anything else is a clear error), default the usable CPUs, at most 8. Read
-    for each frame large enough to share (:func:`workers_for`), as other ``PS14_`` settings are
-    read where they apply."""
-    if PROCESSES is not None:
-        return max(1, PROCESSES)
+    """Processes per frame at most, where the caller does not say (``processes=`` of
+    :func:`ps14.run`): ``$PS14_PROCESSES`` (a whole number >= 1; anything else is a clear error),
+    default the usable CPUs, at most 8. Read for each frame large enough to share
+    (:func:`workers_for`)."""
     text = os.environ.get("PS14_PROCESSES", "").strip()
     if text:
         if not text.isdigit() or int(text) < 1:
@@ -68,8 +66,6 @@ def processes_setting() -> int:
     return max(1, min(cpus, 8))
 
 
-#: An override of ``$PS14_PROCESSES`` for this process (None: the environment decides).
-PROCESSES: int | None = None
 #: Frames of fewer tiles run in one process: a tile of 32k pixels takes about 5 ms, the fork and
 #: its page faults a few (measured above), and the child's first tiles refill caches of its own.
 MIN_SPANS = 4
@@ -121,54 +117,79 @@ def shared_empty(shape: tuple[int, ...], dtype: Any) -> NDArray[Any]:
 
 
 def run_shared(items: Sequence[T], run: Callable[[T, bool], None], workers: int) -> list[T]:
-    """``run(item, in_child)`` for every item, ``workers`` processes at once: this one runs items
-    0, k, 2k, ..., child j (forked here) runs j, j + k, ... (interleaved, so that costly parts of a
-    frame are shared out). A child must write its results to shared memory (:func:`shared_empty`);
-    what it changes elsewhere is lost. Returns the items children completed (their results are in
-    that shared memory); where a child does not finish cleanly its items are run here instead
-    (``in_child`` False), so that its exception, if any, is raised here."""
-    if workers <= 1:
+    """``run(item, in_child)`` for every item, ``workers`` processes at once (this one and
+    ``workers - 1`` children forked here). Returns the items children completed (their results are
+    in that shared memory); every other item ran here (``in_child`` False).
+
+    Items are handed out one at a time, in order, to whichever process is free: each process
+    takes the next item from a pipe filled before the fork (a read of one token from a pipe is
+    atomic on Linux). So a process that the machine gives less time (another program busy on
+    the other core) simply completes fewer items, and a frame never waits for a starved child
+    for more than the one item it is on; the results never depend on who ran what.
+
+    A child must write its results to shared memory (:func:`shared_empty`); what it changes
+    elsewhere is lost. It marks each item it completes in a shared array; where a child does not
+    finish cleanly, the item it held is run here instead (``in_child`` False), so that its
+    exception, if any, is raised here."""
+    if workers <= 1 or len(items) < 2:
         for item in items:
             run(item, False)
         return []
+    # Tokens of one or more consecutive items, at most _MAX_TOKENS of them so that the pipe holds
+    # them all before the fork (its default capacity is 64 KiB; a token is 4 bytes).
+    per = -(-len(items) // _MAX_TOKENS)
+    groups = [range(k, min(k + per, len(items))) for k in range(0, len(items), per)]
+    # who[g]: 0 not completed, j the child j (1-based) or `workers` this process completed group g.
+    who = shared_empty((len(groups),), np.uint8)
+    read_end, write_end = os.pipe()
     children: dict[int, int] = {}
-    done: list[T] = []
-    failed: list[int] = []
     try:
+        os.write(write_end, np.arange(len(groups), dtype="<u4").tobytes())
+        os.close(write_end)
+        write_end = -1
         for j in range(1, workers):
             pid = _fork(children, j)
-            if pid is None:  # the fork failed (EAGAIN, ENOMEM): this process runs child j's items
-                failed.append(j)
-            elif pid == 0:  # pragma: no cover - the child's coverage is not collected
+            if pid == 0:  # pragma: no cover - the child's coverage is not collected
                 code = 1
                 try:
                     # No collection here: a cycle's finalizer (a temporary file's, say) would run
                     # in the child too.
                     gc.disable()
-                    for item in items[j::workers]:
-                        run(item, True)
+                    for g in _tokens(read_end):
+                        for i in groups[g]:
+                            run(items[i], True)
+                        who[g] = j
                     code = 0
                 finally:
                     # No atexit handlers, no flushing of buffers the parent also holds.
                     os._exit(code)
-        for item in items[0::workers]:
-            run(item, False)
+            # (pid None: the fork failed, EAGAIN or ENOMEM; the others take its share.)
+        for g in _tokens(read_end):
+            for i in groups[g]:
+                run(items[i], False)
+            who[g] = workers
+        ok: set[int] = set()
         for pid, j in list(children.items()):
             try:
                 _, status = os.waitpid(pid, 0)
-                ok = os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0
+                if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0:
+                    ok.add(j)
             except ChildProcessError:  # reaped by someone else: its work is not known to be done
-                ok = False
+                pass
             del children[pid]
-            if ok:
-                done += items[j::workers]
-            else:
-                failed.append(j)
-        for j in sorted(failed):
-            for item in items[j::workers]:
-                run(item, False)
+        done: list[T] = []
+        for g, j in enumerate(who.tolist()):
+            if j in ok:
+                done += [items[i] for i in groups[g]]
+            elif j != workers:
+                # Held by a child that failed (or completed by a child whose exit is not clean).
+                for i in groups[g]:
+                    run(items[i], False)
         return done
     finally:
+        if write_end >= 0:
+            os.close(write_end)
+        os.close(read_end)
         # Interrupted or failed here: stop and reap the children still running.
         for pid in children:
             try:
@@ -179,6 +200,20 @@ def run_shared(items: Sequence[T], run: Callable[[T, bool], None], workers: int)
                 os.waitpid(pid, 0)
             except ChildProcessError:
                 pass
+
+
+#: Tokens in the pipe of :func:`run_shared` at most (4 bytes each, within a pipe's 64 KiB).
+_MAX_TOKENS = 8192
+
+
+def _tokens(fd: int) -> Iterator[int]:
+    """The group numbers this process takes from the pipe ``fd``, one at a time, until it is empty
+    (every writer closed it before the fork, so an empty read is the end)."""
+    while True:
+        data = os.read(fd, 4)
+        if len(data) < 4:
+            return
+        yield int.from_bytes(data, "little")
 
 
 #: Signals held back while a child is forked and recorded, so that an interrupt cannot leave a
@@ -210,5 +245,5 @@ def _fork(children: dict[int, int], j: int) -> int | None:
         signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
-__all__ = ["PROCESSES", "processes_setting", "MIN_SPANS", "BASELINE_THREADS", "os_threads", "workers_for",
+__all__ = ["processes_setting", "MIN_SPANS", "BASELINE_THREADS", "os_threads", "workers_for",
            "shared_empty", "run_shared"]

@@ -10,56 +10,26 @@ intrinsic below at the top of its ``prange`` body (the function numba outlines a
     AVX-512 parts); ps14's kernels are long integer and float64 chains with few memory operations,
     and measured 1.3x faster with 512-bit vectors on the Rocket Lake benchmark machine
     (BENCHMARKS.md). CPUs without AVX-512 ignore the attribute (the widest legal vector stays 256).
-    ``$PS14_VECTOR_WIDTH`` (``256`` or ``512``, default 512) selects it; the width is part of the
-    generated source, so kernels of either width are cached apart.
+    :attr:`KernelSettings.vector_width` selects it; the width is part of the generated source, so
+    kernels of either width are cached apart.
 
 Lane width
-    ``$PS14_LANES`` (``32`` or ``64``, default 32) says whether a fixed-point job whose values the
-    32-bit twins cover gets the 32-bit kernel (:mod:`ps14.engines.kernel_narrow`) or the int64/
-    float64 one; both give the same bits (tests/test_narrow.py), so this is for comparing them.
+    :attr:`KernelSettings.lanes` says whether a fixed-point job whose values the 32-bit twins cover
+    gets the 32-bit kernel (:mod:`ps14.engines.kernel_narrow`) or the int64/float64 one; both give
+    the same bits (tests/test_narrow.py), so this is for comparing them.
+
+The settings live in :mod:`ps14.engines.kernel_settings` (no numba import), so that they can be
+checked and passed where numba is missing.
 """
 
 from __future__ import annotations
 
-import os
 from typing import Any
 
 from llvmlite import ir
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
-
-from ps14.diagnostics import PS14Error
-
-#: Accepted values of ``$PS14_VECTOR_WIDTH`` (bits).
-WIDTHS = (256, 512)
-#: Accepted values of ``$PS14_LANES`` (bits).
-LANES = (32, 64)
-
-
-def _bits_setting(name: str, choices: tuple[int, ...], default: int) -> int:
-    """An environment setting in bits, one of ``choices`` (``default`` when unset or empty); any
-    other value is a clear error."""
-    text = os.environ.get(name, "").strip()
-    if not text:
-        return default
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value not in choices:
-        raise PS14Error(f"{name}={text!r}: give one of {', '.join(map(str, choices))} (bits)")
-    return value
-
-
-def vector_width() -> int:
-    """The preferred vector width in bits for generated kernels (``$PS14_VECTOR_WIDTH``, default 512)."""
-    return _bits_setting("PS14_VECTOR_WIDTH", WIDTHS, 512)
-
-
-def lanes() -> int:
-    """The narrowest lanes a fused kernel may use (``$PS14_LANES``, default 32)."""
-    return _bits_setting("PS14_LANES", LANES, 32)
 
 
 def _attribute_intrinsic(attribute: str) -> Any:

@@ -7,8 +7,9 @@ derivatives are the same as in one piece); batches in chunks. No per-pixel Pytho
 (or one scalar) per register component, so selectors and write masks move references instead of
 copying pixels, and only the components an instruction writes are computed. The program is traced
 once per job and replayed on every tile. A large frame's tiles are shared out between forked
-processes (:mod:`ps14.engines.forking`), or on request run on a small thread pool
-(:data:`THREADS`, one by default); each writes its own rows of the output.
+processes (:mod:`ps14.engines.forking`); each writes its own rows of the output. (Not threads:
+a tile is hundreds of short numpy calls, and threads pass the GIL back and forth between them
+more than they overlap their loops.)
 
 :func:`new_state` and :func:`run_step` run single steps on a :class:`MachineState` of (6, *P, 4)
 arrays instead (the compiled engine's texture steps between its kernels).
@@ -16,9 +17,7 @@ arrays instead (the compiled engine's texture steps between its kernels).
 
 from __future__ import annotations
 
-import os
 import threading
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -44,27 +43,12 @@ from ps14.inputs import Affine, affine_columns
 from ps14.job import Job
 from ps14.program import ArithStep, PhaseStep, Step, TexStep
 
-
-def _threads_default() -> int:
-    text = os.environ.get("PS14_THREADS", "")
-    return max(1, int(text)) if text.strip().isdigit() else 1
-
-
-#: Worker threads of :func:`execute` (tiles are independent; the count never changes a result):
-#: ``$PS14_THREADS``, default one. Measured on the 2-core machine (chapter, 1024x1024, quiet):
-#: one thread 277-290 ms, two threads 311-462 ms at tiles of 8k-64k pixels. A tile is hundreds of
-#: short numpy calls, and two threads pass the GIL back and forth between them more than they
-#: overlap their loops. With one thread a large frame runs on forked processes instead
-#: (:mod:`ps14.engines.forking`).
-THREADS = _threads_default()
-#: Pixels per tile of :func:`execute` by default (whole rows; never changes a result). Measured on
-#: the 2-core machine (chapter listing, 1024x1024, r200, Affine inputs, skip_dead, best of 8):
-#: 8k pixels 209 ms, 16k 188 ms, 32k 179 ms, 64k 185 ms, 128k 192 ms; the other models and array
-#: inputs also ran fastest at 16k-32k. A tile's fixed cost is its hundred-odd Python calls, and the
-#: sampler works through large tiles in cache-sized slices (``sampler._CHUNK``) anyway.
+#: Pixels per tile of :func:`execute` by default (whole rows; never changes a result): large
+#: enough that a tile's fixed cost, its hundred-odd Python calls, is small beside its work, while
+#: the sampler works through large tiles in cache-sized slices (``sampler._CHUNK``) anyway; every
+#: model ran fastest at 16k-32k pixels (BENCHMARKS.md, "numpy engine tile size").
 TILE = 1 << 15
-_POOLS: dict[int, ThreadPoolExecutor] = {}
-_POOL_LOCK = threading.Lock()
+_PROGRAMS_LOCK = threading.Lock()
 
 
 def _tiles(shape: tuple[int, ...], tile: int) -> list[tuple[slice, ...]]:
@@ -170,7 +154,7 @@ def _program(job: Job) -> Program:
     key = (job.plan.key, model, job.constants.tobytes(), init.tobytes(), job.quads, job.skip_dead,
            tuple(sorted((s, np.asarray(m).tobytes()) for s, m in job.bump.items())),
            tuple(sorted((s, id(tex), id(st)) for s, (tex, st) in job.textures.items())), frozenset(job.inputs))
-    with _POOL_LOCK:
+    with _PROGRAMS_LOCK:
         got = _PROGRAMS.pop(key, None)
         if got is not None:
             _PROGRAMS[key] = got
@@ -178,7 +162,7 @@ def _program(job: Job) -> Program:
     color_dtype = np.asarray(model.color(np.zeros((1, 4)))).dtype
     prog = trace(job.plan, model, job.constants, job.bump, init, Inputs(_t_block, _color, color_dtype),
                  job.textures, job.quads, job.analysis if job.skip_dead else None, output_registers(job))
-    with _POOL_LOCK:
+    with _PROGRAMS_LOCK:
         _PROGRAMS[key] = prog
         while len(_PROGRAMS) > _PROGRAMS_SIZE:
             del _PROGRAMS[next(iter(_PROGRAMS))]
@@ -304,52 +288,32 @@ def _color(ctx: TileContext, index: int, c: int) -> Any:
     return np.asarray(frame.model.color(values)).reshape(ctx.n)
 
 
-def _pool(workers: int) -> ThreadPoolExecutor:
-    """A process-wide pool of ``workers`` threads (made on first use)."""
-    with _POOL_LOCK:
-        pool = _POOLS.get(workers)
-        if pool is None:
-            pool = _POOLS[workers] = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="ps14-tiles")
-        return pool
-
-
-def execute(job: Job, tile: int = TILE, threads: int | None = None, processes: int | None = None) -> EngineOutput:
-    """Run a job tile by tile on planes (see the module docstring), ``threads`` tiles at a time
-    (default :data:`THREADS`) or, with one thread, shared out between ``processes`` forked
-    processes (default :func:`ps14.engines.forking.processes_setting`, where
-    :func:`ps14.engines.forking.workers_for` finds it safe and worth it). Neither the tile size nor
-    the thread or process count changes a result."""
+def execute(job: Job, tile: int = TILE, processes: int | None = None) -> EngineOutput:
+    """Run a job tile by tile on planes (see the module docstring), shared out between up to
+    ``processes`` forked processes (default :func:`ps14.engines.forking.processes_setting`, where
+    :func:`ps14.engines.forking.workers_for` finds it safe and worth it). Neither the tile size
+    nor the process count changes a result."""
     frame = _Frame(job)
     spans = _spans(job.shape, tile) if job.shape else [(0, 1, 0, 0)]
-    threads = THREADS if threads is None else max(1, threads)
-    forks = forking.workers_for(len(spans), processes) if threads <= 1 else 1
+    forks = forking.workers_for(len(spans), processes)
     out = EngineOutput.empty(job)
     flat = out.flat_views()
-    if forks > 1:
-        # Children write to shared staging arrays and this process copies their tiles over, so
-        # that the result is ordinary private memory (a later fork of the caller's own must not
-        # share it). The copy, about 6 MB for the chapter with skip_dead, measured within the noise
-        # of a 100 ms frame.
-        staging = EngineOutput.empty(job, shared=True)
-        shared = staging.flat_views()
-
-        def run(span: tuple[int, int, int, int], in_child: bool) -> None:
-            frame.run(span, shared if in_child else flat)
-
-        for lo, hi, _, _ in forking.run_shared(spans, run, forks):
-            flat.r[:, lo:hi] = shared.r[:, lo:hi]
-            flat.rgba8[lo:hi] = shared.rgba8[lo:hi]
-            flat.killed[lo:hi] = shared.killed[lo:hi]
-            if flat.depth is not None and shared.depth is not None:
-                flat.depth[lo:hi] = shared.depth[lo:hi]
-        return out
-    workers = min(threads, len(spans))
-    if workers <= 1:
+    if forks <= 1:
         for span in spans:
             frame.run(span, flat)
         return out
-    # The first tile runs alone: it fills the textures' sampler caches before threads share them.
-    frame.run(spans[0], flat)
-    for f in [_pool(workers).submit(frame.run, span, flat) for span in spans[1:]]:
-        f.result()
+    # Children write to shared staging arrays and this process copies their tiles over, so that
+    # the result is ordinary private memory (a later fork of the caller's own must not share it).
+    staging = EngineOutput.empty(job, shared=True)
+    shared = staging.flat_views()
+
+    def run(span: tuple[int, int, int, int], in_child: bool) -> None:
+        frame.run(span, shared if in_child else flat)
+
+    for lo, hi, _, _ in forking.run_shared(spans, run, forks):
+        flat.r[:, lo:hi] = shared.r[:, lo:hi]
+        flat.rgba8[lo:hi] = shared.rgba8[lo:hi]
+        flat.killed[lo:hi] = shared.killed[lo:hi]
+        if flat.depth is not None and shared.depth is not None:
+            flat.depth[lo:hi] = shared.depth[lo:hi]
     return out
