@@ -7,6 +7,9 @@ from pathlib import Path
 
 from hypothesis import HealthCheck, settings
 
+# Fixtures of real full and read-only file systems (tmpfs mounts) for the output tests.
+pytest_plugins = ["tests.fsfixtures"]
+
 # The default run stays well under CI's budget; PS14_HYPOTHESIS=thorough explores much more.
 settings.register_profile("default", max_examples=60, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import os
 import struct
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -568,29 +567,15 @@ def encode_dds(data: DdsData) -> bytes:
 
 
 def atomic_write_bytes(path: str | os.PathLike[str], payload: bytes) -> None:
-    """Write ``payload`` to a temporary file beside ``path`` and rename it over ``path``.
+    """Write ``payload`` to ``path`` as part of the active :class:`ps14.outputs.OutputSet` (or a
+    set of its own): checked and renamed into place only when every output succeeded.
 
-    A failure part-way (disk full, interrupt) leaves any existing ``path`` untouched and no
-    partial output. Raises InputError naming ``path`` if the folder is not writable.
+    Raises InputError naming ``path`` if the folder is not writable or the write fails.
     """
-    name = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(name))
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=".", suffix=".tmp" + os.path.splitext(name)[1], dir=folder)
-    except OSError as err:
-        raise InputError(f"{name}: cannot write ({err.strerror or err})") from None
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(payload)
-        os.replace(tmp, name)
-    except BaseException as err:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(err, OSError):
-            raise InputError(f"{name}: cannot write ({err.strerror or err})") from None
-        raise
+    from ps14.outputs import OutputSet
+
+    with OutputSet.join() as outs:
+        outs.write_bytes(path, payload)
 
 
 def write_dds(path: str | os.PathLike[str], data: DdsData) -> None:

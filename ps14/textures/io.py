@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -182,31 +181,17 @@ def read_image(path: str | os.PathLike[str]) -> Image:
 
 
 @contextlib.contextmanager
-def atomic_output(path: str) -> Iterator[str]:
-    """Yield a temporary file name beside ``path`` (same extension); rename it to ``path`` on success.
+def atomic_output(path: str | os.PathLike[str], image: tuple[int, int, int] | None = None) -> Iterator[str]:
+    """Yield a temporary file name beside ``path`` (same extension) for a writer to fill.
 
-    If the body raises, the temporary file is deleted and ``path`` is left as it was, so a failed
-    write never leaves a partial image. The extension is kept so that OpenImageIO picks the same
-    writer for the temporary file.
+    The file is part of the active :class:`ps14.outputs.OutputSet` (or a set of its own), so it is
+    verified (``image``: ``(width, height, channels)`` read back) and renamed into place only when
+    every output of the set succeeded; if the body raises, nothing is left behind.
     """
-    folder = os.path.dirname(os.path.abspath(path))
-    stem = os.path.basename(path)
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{stem}.", suffix=_ext(path), dir=folder)
-    except OSError as err:
-        raise InputError(f"{path}: cannot write ({err.strerror or err})") from None
-    os.close(fd)
-    # mkstemp creates the file 0600; give the result the permissions a plain open() would.
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)
-    try:
-        yield tmp
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    from ps14.outputs import OutputSet
+
+    with OutputSet.join() as outs:
+        yield str(outs.reserve(path, image=image))
 
 
 def _as_hwc(name: str, pixels: NDArray[Any]) -> NDArray[Any]:
@@ -298,7 +283,7 @@ def write_image(path: str | os.PathLike[str], pixels: NDArray[Any], *, half: boo
     if ext in (".jpg", ".jpeg"):
         spec.attribute("Compression", f"jpeg:{int(quality)}")
     _one_thread()
-    with atomic_output(name) as tmp:
+    with atomic_output(name, image=(w, h, c)) as tmp:
         out = oiio.ImageOutput.create(tmp)
         if out is None:
             raise InputError(f"{name}: cannot write ({_oiio_error()})")
