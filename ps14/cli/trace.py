@@ -15,6 +15,7 @@ from ps14.cli.bindings import add_binding_options
 from ps14.cli.values import REGISTERS, add_register_options, register_values
 
 EXAMPLES = """  ps14 trace programs/diffuse_cube_mapping.psh --scene sphere --pixel 40,30
+  ps14 trace toon.psh --t0 0.5,0.5,0,1 --t1 0,0,1,1 --tex 0=ramp.png --cube 1=env.dds --profiles r200
   ps14 trace programs/diffuse_cube_mapping.psh --scene torus --size 96x96 --html torus_trace.html
   ps14 trace my.psh --t0 0.5,0.25,1,1 --v0 1,0,0,1 --c1 0.5,0.5,0.5,1 --profiles r200,swiftshader,ideal
 """
@@ -36,6 +37,8 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--size", metavar="WxH", help=f"frame size of the scene (default {DEFAULT_SIZE})")
     p.add_argument("--html", metavar="FILE",
                    help="write one self-contained HTML page of the frame; clicking a pixel shows its trace")
+    p.add_argument("--wide", action="store_true",
+                   help="one line per instruction and model even beyond 100 columns (default: stack to fit)")
     add_binding_options(p, constants=False)
     add_register_options(p)
     return p
@@ -54,10 +57,25 @@ def run(args: argparse.Namespace) -> int:
     regs = register_values(args)
     framed = bool(args.scene or args.pixel or args.html or args.size)
     if not framed:
-        if args.tex or args.cube or args.sampler:
-            raise InputError("--tex, --cube and --sampler apply to scene traces (--scene/--pixel/--html)")
+        # Given register values: textures come from --tex/--cube alone (there is no scene to take
+        # built-in ones from), and a sampled stage left unbound is named with the flag that binds it.
         shader = load_shader(args.program)
-        print(trace(shader, profiles=profiles, bump=parse_bump(args.bump), **regs).table())  # type: ignore[arg-type]
+        p = plan(shader)
+        tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
+        samplers = parse_samplers(args.sampler)
+        for flag, given in (("--tex", tex), ("--cube", cube)):
+            extra = sorted(set(given) - set(p.stages))
+            if extra:
+                raise InputError(f"{flag} {extra[0]}=...: the listing does not sample stage {extra[0]} "
+                                 f"(it samples {_stages(p.stages)})")
+        unbound = sorted(p.stages - set(tex) - set(cube))
+        if unbound:
+            s = unbound[0]
+            raise InputError(f"{args.program}: texld samples stage {s} but no texture is bound there; bind one "
+                             f"with --tex {s}=FILE (2-D) or --cube {s}=FILE")
+        textures = bind_textures(shader.program.source, p.stages, None, tex, cube, samplers)
+        print(trace(p, profiles=profiles, textures=textures, bump=parse_bump(args.bump),
+                    **regs).table(wide=args.wide))  # type: ignore[arg-type]
         return 0
 
     # A pixel of a scene frame: the scene gives t0-t5 and v0-v1; constants and initial temporaries
@@ -93,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{args.program}: pixel ({pixel[0]}, {pixel[1]}) of the {scene.kind} {width}x{height} frame, {where}")
         named = {**consts, **temps}
         print(trace(p, profiles=profiles, textures=textures, bump=bump, inputs=dict(inputs), pixel=pixel,
-                    **named).table())
+                    **named).table(wide=args.wide))
     if args.html:
         if temps:
             raise InputError(f"--{sorted(temps)[0]}: initial temporaries are for --pixel traces, not --html pages")
@@ -109,6 +127,10 @@ def run(args: argparse.Namespace) -> int:
         write_html(args.html, page)
         print(f"wrote {args.html} ({len(page.text) / 1e6:.2f} MB, {page.traced} pixels traced)")
     return 0
+
+
+def _stages(stages: set[int] | frozenset[int]) -> str:
+    return "stages " + ", ".join(map(str, sorted(stages))) if stages else "no stage"
 
 
 __all__ = ["DEFAULT_SIZE", "REGISTERS", "add_parser", "run"]

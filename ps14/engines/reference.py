@@ -26,14 +26,39 @@ from ps14.engines.common import (
     texture_coords,
     write_dest,
 )
+from ps14.inputs import Affine
 from ps14.job import Job
 from ps14.program import ArithStep, PhaseStep, TexStep
 from ps14.tree import Instruction
 
 
 @dataclass
+class TexRead:
+    """What a texld of one pixel read: for traces (:mod:`ps14.trace`).
+
+    Attributes
+    ----------
+    stage: the texture stage.
+    coords: (G, 3) float64 coordinates of the pixel's group (its 2x2 quad or the pixel alone), in
+        the order the sampler received them; ``index`` is the traced pixel's row.
+    probe: the sampler's record of the call (:class:`ps14.textures.sampler.SampleProbe`).
+    """
+
+    stage: int
+    coords: NDArray[np.float64]
+    index: int
+    probe: Any
+
+
+@dataclass
 class TraceRow:
-    """One instruction's effect on one pixel: what it wrote, in the model's numbers and as floats."""
+    """One instruction's effect on one pixel: what it wrote, in the model's numbers and as floats.
+
+    ``before`` is the pixel's temporaries (6, 4) before the instruction's slot (a co-issued pair
+    reads them as they were before the pair) and ``state`` the pixel's machine state (its t#, v#,
+    c# and bump matrices, which instructions never write): with them a trace re-runs the
+    instruction in exact arithmetic on the same inputs. ``texture`` is set for texld.
+    """
 
     instr: Instruction | None
     label: str
@@ -42,6 +67,9 @@ class TraceRow:
     mask: str
     raw: NDArray[Any] | None
     value: NDArray[np.float64] | None
+    before: NDArray[Any] | None = None
+    state: MachineState | None = None
+    texture: TexRead | None = None
 
 
 @dataclass
@@ -49,8 +77,8 @@ class PixelTrace:
     """The rows of one pixel, in execution order, and its final state."""
 
     rows: list[TraceRow] = field(default_factory=list)
-    killed: bool = False
-    depth: float | None = None
+    killed: Any = False  #: bool (an array of the frame's pixels for a whole-frame group)
+    depth: Any = None  #: float or None (likewise)
 
 
 def _quads(shape: tuple[int, ...], quads: bool) -> list[list[tuple[int, ...]]]:
@@ -64,37 +92,45 @@ def _quads(shape: tuple[int, ...], quads: bool) -> list[list[tuple[int, ...]]]:
 
 
 def _pixel_state(job: Job, idx: tuple[int, ...]) -> MachineState:
+    """The state of one pixel; ``idx = ()`` of an image job is the whole frame (registers of shape
+    (6, h, w, 4)), which :func:`run_group` runs as one group (see there)."""
     model = job.model
     t: list[Any] = [None] * 6
     v: list[Any] = [None] * 2
     for name, arr in job.inputs.items():
-        value = np.asarray(arr[idx], dtype=np.float64)
+        value = np.asarray(arr.array() if isinstance(arr, Affine) and idx == () else arr[idx], dtype=np.float64)
         if name[0] == "t":
             t[int(name[1])] = texcoord_input(value)
         else:
             v[int(name[1])] = model.color(value)
-    r = model.zeros((6, 4))
+    r = model.zeros((6, *job.shape[len(idx):], 4))
     for i, value in job.initial.items():
         r[i] = value
     return MachineState(r=r, t=t, v=v, c=job.constants,
                         killed=np.zeros((), dtype=bool), depth=None, bump=job.bump)
 
 
-def _record(trace: PixelTrace | None, job: Job, ins: Instruction, state: MachineState) -> None:
+def _record(trace: PixelTrace | None, job: Job, ins: Instruction, state: MachineState,
+            before: NDArray[Any] | None = None, texture: TexRead | None = None) -> None:
     if trace is None:
         return
     reg = ins.dest.reg if ins.dest is not None else None
     if reg is not None and reg.file == "r" and ins.opcode not in ("texkill", "texdepth"):
         raw = state.r[reg.index].copy()
         trace.rows.append(TraceRow(ins, str(ins), ins.pos.line, str(reg), ins.dest.mask if ins.dest else "",
-                                   raw, job.model.to_float(raw)))
+                                   raw, job.model.to_float(raw), before, state, texture))
     else:
-        trace.rows.append(TraceRow(ins, str(ins), ins.pos.line, None, "", None, None))
+        trace.rows.append(TraceRow(ins, str(ins), ins.pos.line, None, "", None, None, before, state))
 
 
 def run_group(job: Job, pixels: list[tuple[int, ...]],
-              traces: dict[tuple[int, ...], PixelTrace] | None = None) -> list[MachineState]:
-    """Run the program on a group of pixels (one, or a 2x2 quad) and return their final states."""
+              traces: dict[tuple[int, ...], PixelTrace] | None = None, probe: bool = True) -> list[MachineState]:
+    """Run the program on a group of pixels (one, or a 2x2 quad) and return their final states.
+
+    ``pixels = [()]`` of an image job runs the whole frame as one state of (h, w) arrays (texld
+    then samples the image layout, whose LOD rule is the per-quad one): a trace of it holds every
+    pixel's values, for :mod:`ps14.html_trace`. ``probe``: record the sampler's taps in texld rows.
+    """
     model = job.model
     states = [_pixel_state(job, idx) for idx in pixels]
     tr = [traces.get(idx) if traces is not None else None for idx in pixels]
@@ -104,40 +140,48 @@ def run_group(job: Job, pixels: list[tuple[int, ...]],
             assert ins.dest is not None
             stage = ins.dest.reg.index
             tex, sampler_state = job.textures[stage]
-            from ps14.textures.sampler import sample
+            from ps14.textures.sampler import SampleProbe, sample
 
             coords = np.stack([texture_coords(model, s, ins.sources[0]) for s in states])
+            flat = coords.copy()
             if len(pixels) == 4 and job.quads:
                 coords = coords.reshape(2, 2, 3)
-            texels = sample(tex, coords, model, sampler_state).reshape(len(pixels), 4)
-            for s, texel, t in zip(states, texels, tr, strict=True):
+            elif len(pixels) == 1 and coords.ndim == 4:
+                coords = coords[0]  # a whole frame: the image layout
+            rec = SampleProbe() if probe and any(t is not None for t in tr) else None
+            befores = [None if t is None else s.r.copy() for s, t in zip(states, tr, strict=True)]
+            texels = sample(tex, coords, model, sampler_state, probe=rec).reshape(len(pixels),
+                                                                                 *states[0].r.shape[1:])
+            for k, (s, texel, t) in enumerate(zip(states, texels, tr, strict=True)):
                 write_dest(s.r[stage], ins.dest, texel)
-                _record(t, job, ins, s)
+                _record(t, job, ins, s, befores[k], None if t is None else TexRead(stage, flat, k, rec))
             continue
         for s, t in zip(states, tr, strict=True):
             if isinstance(step, PhaseStep):
                 # The phase marker: r#.rgb persist, r#.a becomes what the model says.
-                s.r[:, 3] = model.at_phase(s.r[:, 3])
+                s.r[..., 3] = model.at_phase(s.r[..., 3])
                 if t is not None:
                     t.rows.append(TraceRow(None, "phase", step.marker.pos.line, None, "", None, None))
             elif isinstance(step, TexStep):
                 ins = step.instr
                 assert ins.dest is not None
+                before = None if t is None else s.r.copy()
                 if step.op == "texcrd":
                     write_dest(s.r[ins.dest.reg.index], ins.dest, texcrd_value(model, s, ins.sources[0]))
                 elif step.op == "texkill":
                     s.killed = s.killed | kill_mask(model, s, ins.dest.reg.file, ins.dest.reg.index)
                 elif step.op == "texdepth":
                     s.depth = depth_value(model, s.r[5])
-                _record(t, job, ins, s)
+                _record(t, job, ins, s, before)
             elif isinstance(step, ArithStep):
+                before = None if t is None else s.r.copy()
                 run_slot(model, s, step.instrs)
                 for ins in step.instrs:
-                    _record(t, job, ins, s)
+                    _record(t, job, ins, s, before)
     for s, t in zip(states, tr, strict=True):
         if t is not None:
-            t.killed = bool(s.killed)
-            t.depth = None if s.depth is None else float(s.depth)
+            t.killed = bool(s.killed) if np.ndim(s.killed) == 0 else np.array(s.killed)
+            t.depth = None if s.depth is None else (float(s.depth) if np.ndim(s.depth) == 0 else np.array(s.depth))
     return states
 
 

@@ -93,6 +93,7 @@ D3D11.3 7.18.8 (texel-space ``u n - 0.5``, point ``floor(u n)``); google/swiftsh
 from __future__ import annotations
 
 import sys
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -116,11 +117,93 @@ _CHUNK = 8192
 
 
 # ---------------------------------------------------------------------------------------------
+# what a call did, for traces
+# ---------------------------------------------------------------------------------------------
+
+@dataclass
+class TapSet:
+    """The taps one level of one :func:`sample` call read, for the pixels of that call.
+
+    Attributes
+    ----------
+    level: the mip level (0 = the largest).
+    sizes: the level's texel counts per axis (u, v[, w]).
+    uvw: the per-axis coordinates of the pixels of this call, (n,) float64 each (cube maps: the
+        face coordinates s, t); a pixel is found by its coordinates (taps depend on nothing else).
+    faces: (n,) cube face numbers 0-5, or None.
+    index: per tap (x fastest: (i0, j0), (i1, j0), (i0, j1), (i1, j1)) the (n,) texel numbers
+        within the level (row-major, faces of a cube level consecutive).
+    border: per tap an (n,) mask of pixels whose tap reads the border colour, or None.
+    weights: per axis the weights of its first and second tap as fractions of 1 (float64, the
+        integer weights divided by their scale in fixed filtering); empty for point sampling.
+    unit: the weights' resolution: ``1/256`` (8 sub-texel bits), ``1/65536`` (SwiftShader) or
+        ``float``.
+    """
+
+    level: int
+    sizes: tuple[int, ...]
+    uvw: list[NDArray[F64]]
+    faces: NDArray[I64] | None
+    index: list[NDArray[I64]]
+    border: list[NDArray[np.bool_] | None]
+    weights: list[tuple[NDArray[F64], NDArray[F64]]]
+    unit: str
+
+
+@dataclass
+class SampleProbe:
+    """A record of what one :func:`sample` call computed: pass ``probe=SampleProbe()``.
+
+    It is filled by the one sampler definition as it runs (the general pipeline: a probed call
+    skips the fast paths, which give the same bits), so a trace shows the addresses, texels and
+    weights that produced its value; ``ps14.trace`` reads it for texld rows.
+
+    Attributes
+    ----------
+    coords: (P, 3) float64 coordinates the call received (flattened).
+    faces: (P,) cube face numbers 0-5 (+X, -X, +Y, -Y, +Z, -Z), or None for 2-D and volume maps.
+    uvw: per axis the (P,) texture coordinates (cube maps: face coordinates s, t in [0, 1]).
+    lod: (P,) the LOD before clamping (0 where it cannot change the result).
+    linear: (P,) whether the pixel was filtered bilinearly (magnification filter where LOD <= 0).
+    mip: (P, 2) the mip level(s) read (the second equals the first without mip blending) and
+        ``mip_weight`` (P,) the weight of the second level.
+    taps: one :class:`TapSet` per level and filter group read.
+    """
+
+    coords: NDArray[F64] | None = None
+    faces: NDArray[I64] | None = None
+    uvw: list[NDArray[F64]] = field(default_factory=list)
+    lod: NDArray[F64] | None = None
+    linear: NDArray[np.bool_] | None = None
+    mip: NDArray[I64] | None = None
+    mip_weight: NDArray[F64] | None = None
+    taps: list[TapSet] = field(default_factory=list)
+
+    def taps_of(self, pixel: int) -> list[tuple[TapSet, int]]:
+        """The tap sets that pixel ``pixel`` (its position in the flattened coordinates) read, each
+        with the pixel's position within it."""
+        found = []
+        want = [u[pixel] for u in self.uvw]
+        face = None if self.faces is None else int(self.faces[pixel])
+        for ts in self.taps:
+            hit = np.ones(ts.uvw[0].shape, dtype=bool)
+            for a, u in enumerate(want):
+                hit &= ts.uvw[a] == u
+            if face is not None and ts.faces is not None:
+                hit &= ts.faces == face
+            where = np.flatnonzero(hit)
+            if where.size and (self.mip is None or ts.level in set(int(m) for m in self.mip[pixel])):
+                found.append((ts, int(where[0])))
+        return found
+
+
+# ---------------------------------------------------------------------------------------------
 # public entry point
 # ---------------------------------------------------------------------------------------------
 
 def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
-           state: SamplerState | None = None, out: NDArray[Any] | None = None) -> NDArray[Any]:
+           state: SamplerState | None = None, out: NDArray[Any] | None = None,
+           probe: SampleProbe | None = None) -> NDArray[Any]:
     """Sample a texture at texture coordinates, in a number model's register representation.
 
     Parameters
@@ -134,6 +217,8 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     out: optional (P, 4) array for the P pixels of ``coords`` in order (any layout, e.g. the
         transpose of component planes; a dtype that holds every value, see :func:`value_range`):
         the result is written there and ``out`` returned.
+    probe: a :class:`SampleProbe` to fill with the faces, coordinates, LODs, texel addresses and
+        weights of this call (for traces; the result is the same bits).
 
     Returns
     -------
@@ -160,10 +245,19 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     fast: _FixedFast | _FloatFast | None = None
     if not uses_lod(texture, st):
         lod: NDArray[F64] | float = 0.0
-        fast = _fast_plan(texture, model, st) if kind in ("fixed", "float") else None
+        fast = _fast_plan(texture, model, st) if kind in ("fixed", "float") and probe is None else None
     else:
         lod = compute_lod(texture, c, st, swiftshader=(kind == "swiftshader"))
     pipe = None if fast is not None else _pipeline(texture, model, st)
+    if probe is not None:
+        assert pipe is not None
+        probe.coords = np.array(flat, dtype=F64)
+        probe.lod = np.broadcast_to(np.asarray(lod, dtype=F64), flat.shape[:1]).copy()
+        try:
+            pipe.probe = probe
+            return _sample_probed(pipe, texture, st, flat, lod, dims, probe).reshape(*lead, 4)
+        finally:
+            pipe.probe = None
     # Every step from here on is elementwise per pixel, so large batches run in slices (see _CHUNK).
     p = flat.shape[0]
     if given is not None and given.shape != (p, 4):
@@ -193,6 +287,21 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
             out[a:a + _CHUNK] = r
     assert out is not None
     return out if given is not None else out.reshape(*lead, 4)
+
+
+def _sample_probed(pipe: _Pipeline, texture: Texture, st: SamplerState, flat: NDArray[F64],
+                   lod: NDArray[F64] | float, dims: int, probe: SampleProbe) -> NDArray[Any]:
+    """:func:`sample`'s general path in one pass, with ``probe`` recording what it reads."""
+    if texture.kind == "cube":
+        face, s, t = cubegeom.select_face(flat[:, :3], st.cube_tie, st.cube_zero_sign)
+        uvw: list[NDArray[F64]] = [s, t]
+        faces: NDArray[I64] | None = face
+    else:
+        uvw = [flat[:, i] for i in range(dims)]
+        faces = None
+    probe.faces = faces
+    probe.uvw = [np.array(u) for u in uvw]
+    return _run(pipe, texture, st, uvw, faces, lod)
 
 
 def sample_many(items: list[tuple[Texture, SamplerState | None, NDArray[Any]]], coords: NDArray[np.floating],
@@ -509,6 +618,12 @@ def _run(pipe: _Pipeline, tex: Texture, st: SamplerState, uvw: list[NDArray[F64]
         l0 = fl.astype(I64)
         l1 = np.minimum(l0 + 1, hi)
         g = clamped - fl
+    probe: SampleProbe | None = pipe.probe
+    if probe is not None:
+        first = np.broadcast_to(l0, (p,))
+        probe.linear = np.broadcast_to(linear, (p,)).copy()
+        probe.mip = np.stack([first, np.broadcast_to(first if l1 is None else l1, (p,))], axis=-1).astype(I64)
+        probe.mip_weight = np.broadcast_to(np.zeros(()) if g is None else g, (p,)).astype(F64)
     if scalar:
         # One plan for the whole batch: no subsetting.
         lin = bool(linear)
@@ -577,6 +692,8 @@ class _Pipeline:
 
     out_dtype: np.dtype[Any]
     round_even_mip = False
+    #: Set by :func:`sample` for the duration of a probed call (pipelines are cached per texture).
+    probe: SampleProbe | None = None
 
     def __init__(self, tex: Texture, model: NumberModel, st: SamplerState):
         self.tex, self.model, self.st = tex, model, st
@@ -661,6 +778,11 @@ class _Pipeline:
             borders.append(mask)
         fracs = [ax.frac if ax.wfrac is None else ax.wfrac for ax in axes if ax.frac is not None or
                  ax.wfrac is not None]
+        if self.probe is not None:
+            scale = 1.0 if sub_bits is None else float(1 << sub_bits)
+            pairs = [(1.0 - np.asarray(f, dtype=F64) / scale, np.asarray(f, dtype=F64) / scale) for f in fracs]
+            self.probe.taps.append(TapSet(lvl, tuple(n), [np.array(u) for u in uvw], faces, idxs, borders, pairs,
+                                          "float" if sub_bits is None else f"1/{1 << sub_bits}"))
         return idxs, borders, fracs
 
 
@@ -1225,6 +1347,7 @@ class _SwiftShader(_Pipeline):
 
     def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
         if self.float_path:
+            self.inner.probe = self.probe
             return self.inner.level(lvl, uvw, faces, linear)
         texels = self._texels16(lvl)
         n = self.sizes(lvl)
@@ -1232,6 +1355,8 @@ class _SwiftShader(_Pipeline):
         for ax in range(self.dims):
             addr = sw_address(uvw[ax], self.modes[ax])
             per_axis.append(_sw_axis(addr, n[ax], self.modes[ax] == "wrap", linear))
+        if self.probe is not None:
+            self._record(lvl, uvw, faces, per_axis, linear)
         if not linear:
             idx = self.flat_index(lvl, [p[0][0] for p in per_axis], faces)
             if self.cls == "s":
@@ -1281,6 +1406,23 @@ class _SwiftShader(_Pipeline):
                 else:
                     c = c & 0xFFFF
         return c
+
+    def _record(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
+                per_axis: list[tuple[list[NDArray[I64]], NDArray[I64] | None]], linear: bool) -> None:
+        """The probe's :class:`TapSet` of a level: tap ``k`` of an axis has weight ``0xFFFF - f0``
+        (first) or ``f0`` (second), in units of 1/65536 (MulHigh products)."""
+        assert self.probe is not None
+        combos: list[tuple[int, ...]] = [(0,) * self.dims]
+        if linear:
+            combos = [(i, j) for j in range(2) for i in range(2)] if self.dims == 2 else \
+                [(i, j, k) for k in range(2) for j in range(2) for i in range(2)]
+        idxs = [self.flat_index(lvl, [per_axis[a][0][cb[a]] for a in range(self.dims)], faces) for cb in combos]
+        weights = []
+        for _, f0 in per_axis:
+            if f0 is not None:
+                weights.append(((0xFFFF - f0) / 65536.0, f0 / 65536.0))
+        self.probe.taps.append(TapSet(lvl, tuple(self.sizes(lvl)), [np.array(u) for u in uvw], faces, idxs,
+                                      [None] * len(idxs), weights, "1/65536"))
 
     def _lanes16(self, lvl: int) -> tuple[NDArray[np.uint64], NDArray[np.uint64]]:
         """The widened texels of a level as two uint64 words of two 32-bit lanes: channels 0, 2 and
