@@ -116,6 +116,9 @@ CODES: dict[str, str] = {
     "V276": "texkill reads an r# written by a texld of the same phase (options.texkill_after_texld = False)",
     # -- malformed programs (only from bytecode or programs built by hand) -----------------------------------
     "V290": "an instruction whose operands do not match the opcode table (count or destination)",
+    # -- run requests (ps14.machine and the engines; ShaderError from a message, no source position) ----------
+    "R000": "a run request that cannot be met: a missing or malformed input, an unbound texture stage, a bad bump "
+            "matrix or initial register, or bytecode framing",
 }
 
 _COMP = "rgba"

@@ -83,3 +83,19 @@ def test_help_shows_an_example(command: str, capsys: pytest.CaptureFixture[str])
 def test_no_command_prints_help_and_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
     assert main([]) == 2
     assert "COMMAND" in capsys.readouterr().out
+
+
+def test_every_code_ps14_can_print_is_listed_by_check_codes(capsys: pytest.CaptureFixture[str]) -> None:
+    import re
+
+    from ps14.cli import main
+
+    root = Path(__file__).resolve().parents[1] / "ps14"
+    raised = set()
+    for path in root.rglob("*.py"):
+        raised |= set(re.findall(r"""["']([PVR][0-9]{3})["']""", path.read_text(encoding="utf-8")))
+    raised -= {"R200"}  # the model's class name, not a code
+    assert "R000" in raised and len(raised) > 50
+    assert main(["check", "--codes"]) == 0
+    listed = {line.split()[0] for line in capsys.readouterr().out.splitlines() if line.strip()}
+    assert raised <= listed, sorted(raised - listed)
