@@ -341,9 +341,12 @@ def own_values(model: NumberModel, job: Job, row: reference.TraceRow) -> NDArray
         mine = texture_coords(model, _state_with(row, row.before), ins.sources[0])
         shift = np.asarray(texture_coords(ideal, exact, ins.sources[0]), dtype=np.float64) - mine
         coords = row.texture.coords + shift
-        shape = (2, 2, 3) if coords.shape[0] == 4 else coords.shape
-        val = sample(tex, coords.reshape(shape), ideal, st).reshape(-1, 4)[row.texture.index]
-        return np.asarray(val, dtype=np.float64)[comps]
+        if coords.ndim == 4:  # a whole frame (ps14.html_trace): the image layout
+            val = sample(tex, coords[0], ideal, st)
+        else:
+            shape = (2, 2, 3) if coords.shape[0] == 4 else coords.shape
+            val = sample(tex, coords.reshape(shape), ideal, st).reshape(-1, 4)[row.texture.index]
+        return np.asarray(val, dtype=np.float64)[..., comps]
     if ins.opcode == "texcrd":
         c = texture_coords(model, _state_with(row, row.before), ins.sources[0])
         return np.asarray(c, dtype=np.float64)[..., [k for k in comps if k < 3]]

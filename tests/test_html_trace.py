@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 
 from ps14.cli.bindings import bind_textures
-from ps14.html_trace import build_html, png_bytes, trace_json, trace_pixels, traced_pixels, write_html
+from ps14.html_trace import build_html, frame_trace, heat, png_bytes, write_html
 from ps14.program import plan
 from ps14.render import render
 from ps14.scenes import ChapterScene, scene_inputs
@@ -37,6 +37,7 @@ from ps14.trace import trace
 ROOT = Path(__file__).resolve().parents[1]
 LISTING = (ROOT / "programs" / "diffuse_cube_mapping.psh").read_text()
 SIZE = 32
+PROFILES = ("r200", "swiftshader", "ideal")
 W3C_ELEMENT = "element-6066-11e4-a52e-4f735466cecf"
 
 
@@ -47,11 +48,9 @@ def page_parts() -> dict[str, Any]:
     p = plan(LISTING)
     textures = bind_textures(LISTING, p.stages, scene)
     frame = render(p, scene, "r200", textures=textures, inputs=inputs)
-    pixels = traced_pixels(SIZE, SIZE)
-    traces = trace_pixels(p, dict(inputs), pixels, ("r200", "ideal"), textures)
-    page = build_html(frame.rgba8, traces, "test page", "r200 vs ideal", frame.shaded)
-    return {"scene": scene, "inputs": inputs, "textures": textures, "frame": frame, "traces": traces,
-            "page": page}
+    ft = frame_trace(p, dict(inputs), PROFILES, textures)
+    page = build_html(ft, "test page", "three models", inputs.mask, frame.rgba8)
+    return {"scene": scene, "inputs": inputs, "textures": textures, "frame": frame, "ft": ft, "page": page}
 
 
 def test_png_round_trip(tmp_path: Path) -> None:
@@ -62,39 +61,48 @@ def test_png_round_trip(tmp_path: Path) -> None:
     assert np.array_equal(read_image(path).pixels, img)
 
 
-def test_traced_pixels_cover_small_frames_and_stay_in_budget() -> None:
-    assert len(traced_pixels(32, 32)) == 1024
-    big = traced_pixels(512, 384, 1000)
-    assert len(big) <= 1000 and len(set(big)) == len(big)
-    assert all(0 <= x < 512 and 0 <= y < 384 for x, y in big)
-    # Whole 2x2 quads: each traced pixel's quad partner is traced too.
-    s = set(big)
-    assert all((x ^ 1, y) in s and (x, y ^ 1) in s for x, y in big)
-
-
-def test_batched_traces_equal_single_pixel_traces(page_parts: dict[str, Any]) -> None:
-    for xy in [(16, 16), (5, 20), (31, 0), (10, 11)]:
-        one = trace(LISTING, ("r200", "ideal"), textures=page_parts["textures"], inputs=dict(page_parts["inputs"]),
-                    pixel=xy)
-        assert page_parts["traces"][xy] == one, xy
+def test_frame_trace_equals_single_pixel_traces(page_parts: dict[str, Any]) -> None:
+    ft = page_parts["ft"]
+    for x, y in [(16, 16), (5, 20), (31, 0), (10, 11)]:
+        one = trace(LISTING, PROFILES, textures=page_parts["textures"], inputs=dict(page_parts["inputs"]),
+                    pixel=(x, y))
+        assert {m: ft.rgba8[m][y, x].tolist() for m in PROFILES} == {m: list(one.rgba8[m]) for m in PROFILES}
+        rows = [r for r in one.rows if r.kind == "instruction" and r.value is not None]
+        for st in ft.steps:
+            for m in st.values:
+                if m not in PROFILES:
+                    continue
+                r = next(r for r in rows if r.line == st.line and r.model == m and r.instruction == st.text)
+                assert tuple(st.values[m][y, x]) == r.value, (st.text, m)
+                if m in st.codes:
+                    assert tuple(int(c) for c in st.codes[m][y, x]) == r.codes
+                assert st.own[m][y, x] == pytest.approx(r.own, abs=1e-9), (st.text, m)
+                assert st.error[m][y, x] == pytest.approx(r.error, abs=1e-9), (st.text, m)
 
 
 def test_page_is_self_contained_and_small(page_parts: dict[str, Any], tmp_path: Path) -> None:
     text = page_parts["page"].text
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:|//)""", text)
     assert "<link" not in text and "@import" not in text
-    m = re.search(r'src="data:image/png;base64,([^"]+)"', text)
+    m = re.search(r'id="image" alt="rendered frame" src="data:image/png;base64,([^"]+)"', text)
     assert m is not None
     png = tmp_path / "frame.png"
     png.write_bytes(base64.b64decode(m.group(1)))
     assert np.array_equal(read_image(png).pixels, page_parts["frame"].rgba8)
-    # 1024 traced pixels: well under the page budget (4096 pixels stay under 5 MB).
-    assert len(text) < 1_500_000
-    data = json.loads(re.search(r'<script id="data" type="application/json">(.*?)</script>', text, re.S).group(1))
-    assert data == json.loads(json.dumps(trace_json(page_parts["traces"], page_parts["frame"].shaded)))
+    assert page_parts["page"].traced == SIZE * SIZE
+    # Every pixel of 32x32 in three models: ~1/16 of a 128x128 page (about 2 MB in two models).
+    assert len(text) < 250_000
     path = tmp_path / "page.html"
     write_html(path, page_parts["page"])
     assert path.read_text(encoding="utf-8") == text
+
+
+def test_heat_map_marks_where_models_differ(page_parts: dict[str, Any]) -> None:
+    ft = page_parts["ft"]
+    d = heat(ft)
+    want = np.max([np.abs(ft.rgba8[m].astype(int) - ft.rgba8["r200"].astype(int)).max(axis=-1)
+                   for m in PROFILES], axis=0)
+    assert np.array_equal(d, want) and d.max() > 0
 
 
 # -- the browser ------------------------------------------------------------------------------------
@@ -157,37 +165,56 @@ def webdriver() -> Iterator[tuple[str, str]]:
         shutil.rmtree(profile, ignore_errors=True)
 
 
-def test_click_shows_the_pixels_trace(page_parts: dict[str, Any], tmp_path: Path,
-                                      webdriver: tuple[str, str]) -> None:
+def _js(base: str, sid: str, script: str) -> Any:
+    return _call(base, "POST", f"/session/{sid}/execute/sync", {"script": script, "args": []})
+
+
+def _click_at(base: str, sid: str, selector: str, fx: float, fy: float) -> None:
+    """Click the point at fractions (fx, fy) of an element's box, in viewport coordinates (the
+    "element" origin is the centre of its visible part, which moves when it is partly scrolled off)."""
+    box = _js(base, sid, f"var e = document.querySelector({selector!r}); e.scrollIntoView(); "
+                         "var r = e.getBoundingClientRect(); return [r.left, r.top, r.width, r.height];")
+    x, y = int(box[0] + fx * box[2]), int(box[1] + fy * box[3])
+    actions = {"actions": [{"type": "pointer", "id": "mouse", "parameters": {"pointerType": "mouse"}, "actions": [
+        {"type": "pointerMove", "duration": 0, "origin": "viewport", "x": x, "y": y},
+        {"type": "pointerDown", "button": 0}, {"type": "pointerUp", "button": 0}]}]}
+    _call(base, "POST", f"/session/{sid}/actions", actions)
+
+
+def test_click_on_the_heat_map_shows_the_trace_and_a_row_lights_its_line(
+        page_parts: dict[str, Any], tmp_path: Path, webdriver: tuple[str, str]) -> None:
     base, sid = webdriver
     path = tmp_path / "trace.html"
     write_html(path, page_parts["page"])
+    _call(base, "POST", f"/session/{sid}/window/rect", {"width": 1400, "height": 800})
     _call(base, "POST", f"/session/{sid}/url", {"url": path.resolve().as_uri()})
-    img = _call(base, "POST", f"/session/{sid}/element", {"using": "css selector", "value": "#image"})[W3C_ELEMENT]
-    rect = _call(base, "GET", f"/session/{sid}/element/{img}/rect")
-    scale = rect["width"] / SIZE
-    x, y = 21, 12  # an object pixel
-    assert page_parts["frame"].shaded[y, x]
-    # Pointer offsets are from the element's centre (W3C WebDriver, "element" origin).
-    dx = int((x + 0.5) * scale - rect["width"] / 2)
-    dy = int((y + 0.5) * scale - rect["height"] / 2)
-    actions = {"actions": [{"type": "pointer", "id": "mouse", "parameters": {"pointerType": "mouse"}, "actions": [
-        {"type": "pointerMove", "duration": 0, "origin": {W3C_ELEMENT: img}, "x": dx, "y": dy},
-        {"type": "pointerDown", "button": 0}, {"type": "pointerUp", "button": 0}]}]}
-    _call(base, "POST", f"/session/{sid}/actions", actions)
-    text = _call(base, "POST", f"/session/{sid}/execute/sync",
-                 {"script": "return document.getElementById('trace').innerText", "args": []})
+    # Three models fit a laptop's 1400-pixel window: nothing scrolls sideways.
+    assert _js(base, sid, "return document.documentElement.scrollWidth") <= 1400
+    ft = page_parts["ft"]
+    d = heat(ft)
+    ys, xs = np.nonzero(d == d.max())
+    x, y = int(xs[0]), int(ys[0])  # where the models differ most
+    _click_at(base, sid, "#heat", (x + 0.5) / SIZE, (y + 0.5) / SIZE)
+    text = ""
+    for _ in range(100):
+        text = _js(base, sid, "return document.getElementById('trace').innerText")
+        if f"pixel ({x}, {y})" in text:
+            break
+        time.sleep(0.05)
     assert f"pixel ({x}, {y})" in text
-    expected = page_parts["traces"][(x, y)]
-    for line in expected.table().splitlines()[2:]:
-        cells = [c.strip() for c in line.split(" | ")]
-        if cells[0] == "output rgba8":
-            assert cells[2] in text  # the r200 output, e.g. (81, 41, 33, 255)
-            continue
-        if cells[1] == "phase":
-            continue
-        assert cells[1] in text  # the instruction
-        assert cells[2] in text and cells[3] in text, cells  # r200 value with codes, ideal value
+    one = trace(LISTING, PROFILES, textures=page_parts["textures"], inputs=dict(page_parts["inputs"]), pixel=(x, y))
+    for r in one.rows:
+        if r.kind == "instruction" and r.value is not None and r.model == "r200":
+            assert r.instruction in text
+            assert "[" + " ".join(str(c) for c in r.codes or ()) + "]" in text
+    assert f"({', '.join(str(v) for v in one.rgba8['r200'])})" in text
+    # Click the row of the mul and find its source line lit.
+    mul = next(r for r in one.rows if r.instruction.startswith("mul r3.xyz"))
+    row = _call(base, "POST", f"/session/{sid}/element",
+                {"using": "css selector", "value": f"tr.step[data-line='{mul.line}']"})[W3C_ELEMENT]
+    _call(base, "POST", f"/session/{sid}/element/{row}/click", {})
+    lit = _js(base, sid, "var e = document.querySelector('#src div.lit'); return e ? e.innerText : null")
+    assert lit is not None and "mul r3.xyz, r4, r3" in lit and lit.strip().startswith(str(mul.line))
 
 
 def test_cli_writes_html(tmp_path: Path) -> None:
@@ -197,7 +224,7 @@ def test_cli_writes_html(tmp_path: Path) -> None:
     assert main(["trace", str(ROOT / "programs" / "diffuse_cube_mapping.psh"), "--size", "16x16",
                  "--html", str(out), "--pixel", "8,8"]) == 0
     text = out.read_text(encoding="utf-8")
-    assert text.startswith("<!DOCTYPE html>") and "data:image/png;base64," in text
+    assert text.startswith("<!DOCTYPE html>") and "data:image/png;base64," in text and '"blob":' in text
     assert not [p for p in os.listdir(out.parent) if p != "t.html"]
 
 
@@ -220,6 +247,7 @@ def test_cli_scene_pixel_trace(capsys: pytest.CaptureFixture[str]) -> None:
     (["--scene", "sphere", "--pixel", "3,3", "--t0", "1,1,1,1"], ["--t0", "scene"]),
     (["--scene", "sphere"], ["--pixel"]),
     (["--pixel", "3,3", "--sampler", "0=filter:bogus"], ["--sampler"]),
+    (["--size", "512x256", "--html", "x.html"], ["256x256", "--size"]),
 ])
 def test_cli_trace_errors(extra: list[str], words: list[str], capsys: pytest.CaptureFixture[str]) -> None:
     from ps14.cli import main

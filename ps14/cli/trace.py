@@ -20,7 +20,7 @@ EXAMPLES = """  ps14 trace programs/diffuse_cube_mapping.psh --scene sphere --pi
   ps14 trace my.psh --t0 0.5,0.25,1,1 --v0 1,0,0,1 --c1 0.5,0.5,0.5,1 --profiles r200,swiftshader,ideal
 """
 
-#: Frame size of ``--scene`` traces: small, so that ``--html`` can trace every pixel.
+#: Frame size of ``--scene`` traces (``--html`` traces every pixel of frames up to 256x256).
 DEFAULT_SIZE = "64x64"
 
 
@@ -86,6 +86,11 @@ def run(args: argparse.Namespace) -> int:
     if not args.pixel and not args.html:
         raise InputError("a scene trace needs --pixel X,Y (or --html FILE for a page of every pixel)")
     width, height = parse_size(args.size or DEFAULT_SIZE)
+    from ps14.html_trace import MAX_PIXELS
+
+    if args.html and width * height > MAX_PIXELS:
+        raise InputError(f"--html traces every pixel and holds at most {MAX_PIXELS} (256x256); --size "
+                         f"{width}x{height} is larger")
     pixel = parse_pixel(args.pixel) if args.pixel else None
     if pixel is not None and not (pixel[0] < width and pixel[1] < height):
         raise InputError(f"--pixel {args.pixel}: outside the {width}x{height} frame (x 0-{width - 1}, "
@@ -115,15 +120,14 @@ def run(args: argparse.Namespace) -> int:
     if args.html:
         if temps:
             raise InputError(f"--{sorted(temps)[0]}: initial temporaries are for --pixel traces, not --html pages")
-        from ps14.html_trace import build_html, pixel_budget, trace_pixels, traced_pixels, write_html
+        from ps14.html_trace import build_html, frame_trace, write_html
         from ps14.render import render
 
-        frame = render(p, scene, profiles[0], textures=textures, inputs=inputs, constants=consts)
-        pixels = traced_pixels(width, height, pixel_budget(p, len(profiles)))
-        traces = trace_pixels(p, dict(inputs), pixels, profiles, textures, consts)
-        page = build_html(frame.rgba8, traces, f"{args.program} on the {scene.kind}, {width}x{height}",
-                          f"models {', '.join(profiles)} (the image is {profiles[0]}); "
-                          f"{len(pixels)} of {width * height} pixels traced", frame.shaded)
+        frame = render(p, scene, profiles[0], textures=textures, inputs=inputs, constants=consts, engine="numpy")
+        ft = frame_trace(p, dict(inputs), profiles, textures, consts, bump)
+        page = build_html(ft, f"{args.program} on the {scene.kind}, {width}x{height}",
+                          f"models {', '.join(profiles)} (the image is {profiles[0]}); every pixel traced: "
+                          "click one, then a row to light its line", inputs.mask, frame.rgba8)
         write_html(args.html, page)
         print(f"wrote {args.html} ({len(page.text) / 1e6:.2f} MB, {page.traced} pixels traced)")
     return 0
