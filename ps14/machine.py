@@ -118,6 +118,8 @@ class PixelResult:
     depth: float | None
     registers: dict[str, tuple[float, float, float, float]]
     raw: dict[str, tuple[Any, ...]] = field(default_factory=dict)
+    #: The name of the model that ran (with ``exact_inputs``: e.g. ``r200(constants=exact12, color_bits=None)``).
+    model: str = ""
 
 
 def _bump_matrix(stage: Any, value: Any) -> NDArray[np.float64]:
@@ -303,9 +305,20 @@ def finish_result(job: Job, out: Any, engine: str) -> Result:
     return Result(out.rgba8, out.killed, out.depth, raw, job.model, engine)
 
 
+def exact_model(profile: str | NumberModel) -> NumberModel:
+    """The model with exact inputs: c# and v# become the nearest register values (s3.12:
+    ``RNE(x * 4096)``, so a value ``q / 4096`` is code q) instead of passing the 8-bit colour and
+    constant paths; the [0, 1] and [-1, 1] input clamps stay (they are D3D's). Float models are
+    exact already. The model's name says so, e.g. ``r200(constants=exact12, color_bits=None)``."""
+    model = get_model(profile)
+    if model.kind != "fixed":
+        return model
+    return replace(model, constants="exact12", color_bits=None)  # type: ignore[call-arg]
+
+
 def run_pixel(program: str | Shader | Plan, profile: str | NumberModel = "r200",
               textures: Mapping[Any, Any] | None = None, bump: Mapping[Any, Any] | None = None,
-              engine: EngineName = "reference", **registers: Any) -> PixelResult:
+              engine: EngineName = "reference", exact_inputs: bool = False, **registers: Any) -> PixelResult:
     """Run a listing on one pixel, registers given by name.
 
     Example
@@ -315,7 +328,14 @@ def run_pixel(program: str | Shader | Plan, profile: str | NumberModel = "r200",
 
     ``t0=(x, y, z, w)``, ``v0=(r, g, b, a)`` set inputs, ``c1=(...)`` constants and ``r2=(...)``
     initial temporaries (see :func:`run`).
+
+    ``exact_inputs=True`` bypasses the 8-bit input expansion of fixed-point models: c# and v# are
+    converted to the nearest register value (:func:`exact_model`), so ``c0=(0.5,) * 4`` is code
+    2048 in r200 (not 2056) and a value ``q / 4096`` is code q exactly. The result says so:
+    ``PixelResult.model`` is the model that ran, named e.g. ``r200(constants=exact12, color_bits=None)``.
     """
+    if exact_inputs:
+        profile = exact_model(profile)
     inputs = {k: v for k, v in registers.items() if k.lower() in INPUT_NAMES}
     consts = {k: v for k, v in registers.items() if k.lower().startswith("c")}
     temps = {k: v for k, v in registers.items() if k.lower().startswith("r")}
@@ -332,5 +352,5 @@ def run_pixel(program: str | Shader | Plan, profile: str | NumberModel = "r200",
 
     return PixelResult(
         tup(res.color), tup(res.rgba8), bool(res.killed), None if res.depth is None else float(res.depth),
-        {k: tup(v) for k, v in res.registers.items()}, {k: tup(v) for k, v in res.raw.items()},
+        {k: tup(v) for k, v in res.registers.items()}, {k: tup(v) for k, v in res.raw.items()}, res.model.name,
     )

@@ -18,7 +18,8 @@ anchor in the class docstring; derive a custom model with :func:`dataclasses.rep
 
 References
 ----------
-spec/numeric-model.md part A and section 12; spec/ps14.md sections 4-7.
+docs/models.md (register formats, input expansion, rounding, clamping per model); docs/reference.md
+(each instruction and modifier).
 """
 
 from __future__ import annotations
@@ -66,6 +67,31 @@ def select(cond: Any, a: Any, b: Any) -> Any:
     return np.where(cond, a, b)
 
 
+def derived_name(model: NumberModel) -> str:
+    """A model's name: its own, or for a model derived from a registered one (same class, any
+    field changed, name left as the registered one's), ``base(field=value, ...)`` over the fields
+    that differ, in field order."""
+    import dataclasses
+    import sys
+
+    name = model.name
+    registry = getattr(sys.modules.get("ps14.models"), "MODELS", None)
+    if not registry:
+        return name  # the registered models themselves are being built
+    base = name.split("(", 1)[0]
+    ref = registry.get(base)
+    if ref is None or type(ref) is not type(model) or (name != base and not name.endswith(")")):
+        return name
+    diffs = []
+    for f in dataclasses.fields(model):
+        if f.name == "name":
+            continue
+        ours, theirs = getattr(model, f.name), getattr(ref, f.name)
+        if ours != theirs:
+            diffs.append(f"{f.name}={ours}")
+    return f"{base}({', '.join(diffs)})" if diffs else base
+
+
 def source_code(modifier: str) -> int:
     """A source modifier name -> its D3DSPSM token code (what the shared ``source`` functions take)."""
     from ps14.isa import SOURCE_MODIFIERS
@@ -98,6 +124,11 @@ class NumberModel:
     kind: ModelKind = "float"
     phase_alpha: Literal["zero", "keep"] = "zero"
 
+    def __post_init__(self) -> None:
+        # A model derived from a registered one with dataclasses.replace carries its differences in
+        # its name ("r200(constants=exact12, color_bits=None)"), so it never calls itself "r200".
+        object.__setattr__(self, "name", derived_name(self))
+
     # -- representation -------------------------------------------------------------------------
     @property
     def dtype(self) -> np.dtype[Any]:
@@ -109,8 +140,27 @@ class NumberModel:
         return np.zeros(shape, dtype=self.dtype)
 
     def to_float(self, x: Array) -> NDArray[np.float64]:
-        """Register values as float64 numbers (for ``Result.registers`` and traces)."""
+        """Register values (the model's representation) -> float64 numbers.
+
+        Fixed-point models divide the integer codes by their 1.0 (s3.12: ``q / 4096``, so code 2056
+        is 0.501953125); float models return the values. Used by ``Result.registers`` and traces.
+        """
         raise NotImplementedError
+
+    def decode(self, x: Array) -> NDArray[np.float64]:
+        """Register representation -> numbers: the same as :meth:`to_float` (the inverse of :meth:`encode`)."""
+        return self.to_float(x)
+
+    def encode(self, values: Any) -> Array:
+        """Numbers -> the nearest register values, exactly, with no input path in between.
+
+        Fixed-point models: ``clamp(RNE(x * 2**frac_bits))`` to the register range (s3.12:
+        [-32768, 32767], i.e. [-8, 8 - 1/4096]), so ``encode(2056 / 4096)`` is code 2056 and
+        ``decode(encode(x)) == x`` for every multiple of 1/4096 in range. Float models: the value in
+        their precision. Unlike :meth:`color` and :meth:`constant` there is no 8-bit step and no
+        [0, 1] or [-1, 1] clamp (docs/models.md, "Input expansion").
+        """
+        return np.asarray(values, dtype=self.dtype)
 
     # -- inputs ---------------------------------------------------------------------------------
     def texcoord(self, t: NDArray[np.float64]) -> Array:
@@ -123,11 +173,24 @@ class NumberModel:
         raise NotImplementedError
 
     def color(self, v: NDArray[np.float64]) -> Array:
-        """v0/v1: interpolated colours (any float) -> register values (saturated to [0, 1])."""
+        """v0/v1: interpolated colours (any float; NaN reads 0) -> register values.
+
+        Saturated to [0, 1] first (D3D). ``r200`` then quantises to 8 bits and expands:
+        ``expand8(round(v * 255))``, so 0.5 becomes 128/255 -> code 2056 (0.501953125), unless
+        ``color_bits=None``; ``swiftshader`` rounds ``v * 4096`` to nearest even; float models keep
+        the value in their precision. See docs/models.md ("Input expansion").
+        """
         raise NotImplementedError
 
     def constant(self, c: NDArray[np.float64]) -> Array:
-        """c#: runtime or ``def`` constants -> register values (clamped to [-1, 1])."""
+        """c#: runtime or ``def`` constants (any float; NaN reads 0) -> register values.
+
+        Clamped to [-1, 1] first (the D3D constant range: ``c0 = 2`` reads as 1, silently).
+        ``r200`` (``constants="signed8"``) then goes through 8 bits: ``sign(c) expand8(round(|c|
+        255))``, so 0.5 becomes code 2056; ``constants="exact12"`` is ``RNE(c * 4096)``.
+        ``swiftshader``: ``floor(4095 c + 0.5)``, so 1.0 is code 4095. Float models: the clamped
+        value. See docs/models.md ("Input expansion").
+        """
         raise NotImplementedError
 
     def bump(self, m: NDArray[np.float64]) -> Array:

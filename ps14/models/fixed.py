@@ -2,7 +2,8 @@
 
 References
 ----------
-spec/numeric-model.md section 12.1 (every step below), sections 1 (R200 facts), 3 (D3D rules), 8.
+docs/models.md (the r200 model, step by step, with worked examples); docs/choices.md (each open
+choice and its anchor).
 """
 
 from __future__ import annotations
@@ -214,7 +215,13 @@ class R200(NumberModel):
         return np.clip(q, self.qmin, self.qmax)
 
     def to_float(self, x: Array) -> NDArray[np.float64]:
+        """Codes -> values ``q / 2**frac_bits`` (s3.12: ``q / 4096``), float64."""
         return np.asarray(x, dtype=np.float64) / self.one
+
+    def encode(self, values: Any) -> Array:
+        """Values -> codes ``clamp(RNE(x * 2**frac_bits), qmin, qmax)`` (see :meth:`NumberModel.encode`)."""
+        x = np.nan_to_num(np.asarray(values, dtype=np.float64), nan=0.0)
+        return self.clamp_s(rne(np.clip(x * self.one, self.qmin, self.qmax)))
 
     # -- inputs ---------------------------------------------------------------------------------
     def expand8(self, v: Array) -> Array:

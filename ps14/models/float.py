@@ -115,6 +115,7 @@ class FloatModel(NumberModel):
     texel_filter: Literal["float", "unorm8"] = "float"
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.texel_filter not in ("float", "unorm8"):
             raise PS14Error(f"model {self.name!r}: texel_filter must be 'float' or 'unorm8', "
                             f"not {self.texel_filter!r}")

@@ -132,6 +132,10 @@ class SwiftShader(R200):
         return sat16(np.rint(x * np.float32(0x1000)).astype(I64))
 
     def constant(self, c: NDArray[np.float64]) -> Array:
+        """``floor(4095 clamp(c, -1, 1) + 0.5)`` in float32 (1.0 is code 4095); with
+        ``constants="exact12"`` (exact inputs, :func:`ps14.run_pixel`) R200's ``RNE(c 4096)``."""
+        if self.constants == "exact12":
+            return R200.constant(self, c)
         x = np.clip(np.nan_to_num(np.asarray(c, dtype=np.float32), nan=0.0), -1.0, 1.0)
         return np.floor(np.float32(4095) * x + np.float32(0.5)).astype(I64)
 
