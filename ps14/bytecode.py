@@ -11,7 +11,8 @@ assembles back to the same tokens, comments aside; anything else is a :class:`Sh
 else, whatever the input. Decoded statements carry the positions of that canonical text (line 1 is
 ``ps.1.4``, statement ``k`` is on line ``k + 2``), so later stages can point at decoded programs.
 
-Token layout (spec/ps14.md section 10, checked against the native encodings quoted there)::
+Token layout (Microsoft's D3D9 shader bytecode documentation: version, instruction, destination
+and source parameter tokens)::
 
     instruction  bits 0-15 opcode, 16-23 controls (0), 24-27 length (0 below 2.0), 28 predicated (0),
                  29 reserved (0), 30 co-issue, 31 zero
@@ -24,7 +25,7 @@ Token layout (spec/ps14.md section 10, checked against the native encodings quot
 
 References
 ----------
-spec/ps14.md sections 1.1, 5 and 10; Wine's d3dcompiler assembler tests (dlls/d3dcompiler_43/tests/asm.c,
+docs/reference.md; Wine's d3dcompiler assembler tests (dlls/d3dcompiler_43/tests/asm.c,
 run against native D3DAssemble); vkd3d-shader libs/vkd3d-shader/d3dbc.c (field definitions).
 """
 

@@ -12,7 +12,7 @@ model's ``finish`` step applies the instruction modifiers and the engine's ``wri
 
 References
 ----------
-spec/ps14.md sections 3-6 and 10 (opcode tokens, slots, phases, modifiers).
+docs/reference.md.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import numpy as np
 Kind = Literal["arith", "tex", "def", "phase", "nop"]
 RegFile = Literal["r", "c", "t", "v"]
 
-#: Register files of ps.1.4 (spec/ps14.md section 2): count, read ports per instruction, and the
+#: Register files of ps.1.4 (docs/reference.md): count, read ports per instruction, and the
 #: D3DSPR register type code used in bytecode tokens (TEMP 0, INPUT 1, CONST 2, TEXTURE 3).
 REGISTER_FILES: dict[str, RegisterFile] = {}
 
@@ -65,7 +65,7 @@ class SourceModifier:
     texture_only: bool = False
 
 
-#: D3DSPSM codes (spec/ps14.md section 5.1). `_db` and `_da` are spelling aliases of DZ and DW.
+#: D3DSPSM codes (docs/reference.md). `_db` and `_da` are spelling aliases of DZ and DW.
 SOURCE_MODIFIERS: dict[str, SourceModifier] = {
     m.name: m
     for m in (

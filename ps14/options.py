@@ -5,7 +5,7 @@ Numeric choices live on the number models (``ps14.models``), sampler choices on 
 
 References
 ----------
-spec/ps14.md section 12 (open questions), sections 1.3, 5, 6 and 8.
+docs/reference.md; docs/choices.md (each open question and its decision).
 """
 
 from __future__ import annotations

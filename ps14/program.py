@@ -7,7 +7,7 @@ coordinate sets, colours and constants. Engines read a plan and never the text.
 
 References
 ----------
-spec/ps14.md sections 1.4, 1.5, 3, 6.
+docs/reference.md
 """
 
 from __future__ import annotations

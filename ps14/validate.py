@@ -20,7 +20,7 @@ range error, not again as an unwritten register), so each problem gives one diag
 
 References
 ----------
-spec/ps14.md sections 1-6 and 8 (the rules), 12 (the open questions, decided in ``ps14.options``).
+docs/reference.md.
 """
 
 from __future__ import annotations
@@ -814,7 +814,7 @@ def validate_program(program: Program, options: LanguageOptions = DEFAULT_OPTION
 
     References
     ----------
-    spec/ps14.md section 8 (rules 1-10), with sections 1-6.
+    docs/reference.md.
     """
     sink = DiagnosticSink(program.source, program.filename)
     layout = _structure(program, sink, options)

@@ -11,7 +11,7 @@ convention of :mod:`ps14.textures.cubegeom`; probe methods store **E / pi** (whi
 
 References
 ----------
-spec/cubemaps.md (conventions: sections 0-2; methods: 3-5; closed-form tests: 8; figures: 0, 9).
+docs/cubemaps.md (conventions, what a diffuse cube map holds).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Brute-force cosine convolution of a light probe, the reference every faster method is checked against.
 
-Each probe texel j is a light of colour ``L_j Omega_j / pi`` in direction ``w_j`` (spec/cubemaps.md
-section 2), so the output holds **E / pi**::
+Each probe texel j is a light of colour ``L_j Omega_j / pi`` in direction ``w_j`` (docs/cubemaps.md),
+so the output holds **E / pi**::
 
     E(n) / pi = (1 / pi) * sum_j L_j * max(0, n . w_j) * Omega_j
 
@@ -11,8 +11,7 @@ by the numerical sum of the weights; the two agree to the O(h^2) quadrature erro
 
 References
 ----------
-spec/cubemaps.md sections 0 (cost 36 Nin^2 Nout^2 taps, quadrature error), 2 (E/pi), 3
-(CubeMapGen's cosine filter and its advice to downsample to <= 64^2 first), 8.1 and 8.4.
+docs/cubemaps.md
 """
 
 from __future__ import annotations
@@ -81,7 +80,7 @@ def diffuse_from_probe_brute(probe: object, size: int = 32, progress: bool = Fal
     negative: ``"error"`` or ``"clamp"`` for negative texels.
     normalize: divide each output by its numerical ``(1/pi) sum_j max(0, n.w_j) Omega_j`` instead of
         by 1, as CubeMapGen does (its ``Sigma / Sigma weight``): the white furnace becomes exact, but
-        the result is no longer the plain Riemann sum whose O(h^2) error spec/cubemaps.md section 8.4
+        the result is no longer the plain Riemann sum whose O(h^2) error docs/cubemaps.md
         quotes. Default False (the plain sum).
 
     Returns
@@ -97,7 +96,7 @@ def diffuse_from_probe_brute(probe: object, size: int = 32, progress: bool = Fal
 
     References
     ----------
-    spec/cubemaps.md sections 0, 2, 3, 8.4.
+    docs/cubemaps.md
     """
     n = check_size(size)
     dirs_in, omega, rad = probe_samples(probe, negative=negative)

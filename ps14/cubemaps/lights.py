@@ -35,7 +35,7 @@ Accumulation models
 
 References
 ----------
-spec/cubemaps.md "What the chapter says" (clear to ambient, add max(0, N.L) per light, 8-bit
+docs/cubemaps.md, "What a diffuse cube map holds" (clear to ambient, add max(0, N.L) per light, 8-bit
 saturating blend), section 2 (a light's colour is already the E/pi-style diffuse term), section 8.2
 and 8.3 (the closed-form single-light and ambient + lights cases). D3DLIGHT9 for the light fields:
 ``Direction`` is the way the light travels; attenuation ``1 / (a0 + a1 d + a2 d^2)``; no light
@@ -285,7 +285,7 @@ def diffuse_from_lights(lights: Light | Iterable[Light], ambient: Sequence[float
     -------
     (6, N, N, 3) float32 or uint8, values at the texel-centre directions of
     :func:`ps14.textures.cubegeom.texel_directions`. Exact for each light at texel centres
-    (spec/cubemaps.md section 8.2).
+    (docs/cubemaps.md).
 
     Notes
     -----
@@ -295,7 +295,7 @@ def diffuse_from_lights(lights: Light | Iterable[Light], ambient: Sequence[float
 
     References
     ----------
-    spec/cubemaps.md "What the chapter says", sections 2, 8.2, 8.3, 9.
+    docs/cubemaps.md ("What a diffuse cube map holds").
     """
     n = check_size(size)
     dirs, cols = light_arrays(lights, center)
@@ -324,7 +324,7 @@ def reflection_from_lights(lights: Light | Iterable[Light], size: int = 32, expo
 
     References
     ----------
-    spec/cubemaps.md "What the chapter says" (figures 1 and 2), section 4 (cmft's cos^p lobes).
+    docs/cubemaps.md; Brennan's figures 1 and 2; cmft's cos^p lobes.
     """
     n = check_size(size)
     try:

@@ -9,7 +9,7 @@ Basis
     ``sin(|m| phi)`` family, ``m > 0`` the ``cos(m phi)`` one, with phi measured from +X towards +Y
     and z the polar axis). The same :func:`sh_basis` is used for projection and evaluation, so
     results are independent of the choice; coefficients exchanged with Sloan/D3DX/cmft/Filament
-    need odd-m coefficients negated (spec/cubemaps.md section 5.1, filament #744).
+    need odd-m coefficients negated (docs/cubemaps.md, filament #744).
 Ordering
     Flat index ``k = l^2 + l + m``: (0,0), (1,-1), (1,0), (1,1), (2,-2), ..., (4,4); ``order`` is
     the number of bands, 3 -> 9 coefficients ("sh9"), 5 -> 25 ("sh25").
@@ -27,9 +27,7 @@ Lat-long probes
 
 References
 ----------
-spec/cubemaps.md section 0 (anchors), 2 (E/pi), 5.1 (R&H: A_l, c1..c5, sign conventions, error
-bounds), 5.2-5.3 (windowing: Hann, Lanczos, Filament's sinc^4), 5.4 (lat-long solid angle),
-8.1, 8.2, 8.4 (closed-form tests).
+docs/cubemaps.md.
 """
 
 from __future__ import annotations
@@ -224,7 +222,7 @@ def project_sh(probe: object, order: int = 3, renormalise: bool = True, negative
 
     References
     ----------
-    spec/cubemaps.md sections 3 (CubeMapGen projection), 4 (cmft), 5.1, 8.1.
+    docs/cubemaps.md
     """
     order = _check_order(order)
     dirs, omega, rad = probe_samples(probe, negative=negative)
@@ -252,7 +250,7 @@ def sh_window(order: int, window: Window | None = None, window_width: float | No
 
     References
     ----------
-    spec/cubemaps.md sections 5.2 (Sloan's Hann and Lanczos windows), 5.3 (Filament).
+    docs/cubemaps.md.
     """
     order = _check_order(order)
     if window is None:
@@ -290,7 +288,7 @@ def irradiance_sh(coeffs: NDArray[np.floating], directions: NDArray[np.floating]
 
     References
     ----------
-    spec/cubemaps.md sections 2, 5.1.
+    docs/cubemaps.md
     """
     c = np.asarray(coeffs, dtype=np.float64)
     if c.ndim != 2:
@@ -331,7 +329,7 @@ def diffuse_from_probe_sh(probe: object, size: int = 32, order: int = 3, window:
     -----
     Errors against the exact cosine convolution: for a single directional light, sh9 is off by up
     to 0.094 of the peak (at the terminator; +6.25 % at the peak, -0.040 behind); sh25 by 0.059.
-    Real probes are far smoother (spec/cubemaps.md sections 0, 5.1, 9).
+    Real probes are far smoother (docs/cubemaps.md).
     """
     n = check_size(size)
     coeffs = project_sh(probe, order, negative=negative)

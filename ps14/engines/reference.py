@@ -1,7 +1,7 @@
 """The reference engine: a deliberately plain per-pixel interpreter, the oracle for tests and the
 source of traces.
 
-It walks the program the way spec/ps14.md section 0 describes it, one pixel at a time: texture
+It walks the program the way docs/reference.md describes it, one pixel at a time: texture
 instructions, arithmetic slots (a co-issued pair reads the registers as they were before it), the
 phase boundary. The only thing it does for several pixels together is texld on an image, where a
 2x2 quad of pixels is sampled as one call so that texture derivatives exist, as on hardware.

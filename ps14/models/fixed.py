@@ -25,7 +25,7 @@ ROUNDING_CODES: dict[str, int] = {"half_up": 0, "trunc": 1, "half_even": 2}
 def round_shift(x: Array, k: int, mode: str) -> Array:
     """Divide integers by ``2**k`` with the given rounding (``k >= 0``).
 
-    ``half_up``: ``(x + 2**(k-1)) >> k``, round half toward +inf (numeric-model.md 12.1 ``rshr``).
+    ``half_up``: ``(x + 2**(k-1)) >> k``, round half toward +inf (docs/models.md, "Rounding").
     ``trunc``: ``x >> k``, toward -inf (what an arithmetic shift does).
     ``half_even``: round half to even.
     """
@@ -144,37 +144,37 @@ class R200(NumberModel):
     Attributes (each an open choice; default, then anchor and alternatives)
     -----------------------------------------------------------------------
     frac_bits: 12. R200 register format "12 bits fractional precision (plus 1 sign bit, 3 range
-        bits)" (xf86-video-ati, numeric-model.md 1.1); SwiftShader also uses 0x1000 = 1.0.
+        bits)" (xf86-video-ati, docs/models.md); SwiftShader also uses 0x1000 = 1.0.
     rounding: ``half_up``: one round-to-nearest per instruction after the output scale (D3D:
         "Multiplication should be supported with a round-to-nearest precision"; the tie rule is a
-        choice, numeric-model.md 12.1). Alternatives ``trunc`` and ``half_even``.
+        choice, docs/models.md). Alternatives ``trunc`` and ``half_even``.
     texel_expand: ``round`` = round(v*4096/255) (D3D UNORM = v/255 plus round-to-nearest;
-        numeric-model.md 8 shows it round-trips with the output rule). Alternative ``replicate``:
+        docs/models.md shows it round-trips with the output rule). Alternative ``replicate``:
         SwiftShader's (v*257)>>4.
     constants: ``signed8``: clamp to [-1, 1], then ``sign(c) * expand8(round(|c| * 255))`` (R200
-        constants are 8-bit, numeric-model.md 1.2; the sign handling is an inference).
+        constants are 8-bit, docs/models.md; the sign handling is an inference).
         ``biased8``: ``2 * expand8(round((c+1)/2 * 255)) - 4096`` (how xf86-video-ati and Wine's
         set_bumpmat encode signed values in [0, 1] constants). ``exact12``: RNE(c * 4096).
     bump_range: 8.0: the bem matrix is quantised like constants but clamped to [-8, 8) instead of
-        [-1, 1] (numeric-model.md 12.1, an inference).
+        [-1, 1] (docs/models.md, an inference).
     color_bits: 8: v0/v1 are saturated, quantised to UNORM8 (round(x*255)), then expanded (R200
-        colour interpolators are "8 bit only", numeric-model.md 1.1). ``None`` keeps full precision.
+        colour interpolators are "8 bit only", docs/models.md). ``None`` keeps full precision.
     texcrd_clamp: ``saturate``: q = clampS(RNE(t*4096)) (D3D10 float->fixed saturates; SwiftShader).
         ``wrap``: two's-complement wrap into 16 bits, one reading of the "special clamp" of the first
         1.4 hardware (texcrd docs; R200 CLAMP_WRAP, UNCONFIRMED).
     clamp_sources: False: source modifiers are exact (no clamp), as Mesa swrast; True clamps to the
         register range after the modifier (SwiftShader-like).
     dependent_scale: 4096: a phase-1 register used as a phase-2 coordinate is q / 4096 exactly
-        (R200 routes registers into the texcoord path, numeric-model.md 1.4; not SwiftShader's 4094).
+        (R200 routes registers into the texcoord path, docs/models.md; not SwiftShader's 4094).
     output_rounding: ``round``: r0 is clamped to [0, 1] after the last instruction (fglrx "does clamp
         the last instructions to 0_1"), then UNORM8 = (255 q + 2048) >> 12 (D3D10 float->UNORM:
         +0.5 and truncate). Alternative ``trunc``: (255 q) >> 12.
     subtexel_bits: 8: bilinear weights ``floor(frac(u*W - 0.5) * 2**F)`` (D3D11's 8 sub-texel bits;
-        D3D10 has 6; the R200 figure is unknown, numeric-model.md 8). Bilinear results are
+        D3D10 has 6; the R200 figure is unknown, docs/models.md). Bilinear results are
         ``round(S * 4096 / (255 * 2**(2F)))`` from the raw 8-bit texels whatever ``texel_expand`` says;
         ``texel_expand`` governs point sampling and colours.
     lod_bits: 8: fraction bits of the LOD that blends two mip levels (D3D11_MIP_LOD_FRACTIONAL_BIT_COUNT
-        = 8; ATI's R3xx used 5 for trilinear, numeric-model.md 8; the R200 figure is unknown).
+        = 8; ATI's R3xx used 5 for trilinear, docs/models.md; the R200 figure is unknown).
     phase_alpha: ``zero`` (see :class:`NumberModel`).
     """
 

@@ -2,7 +2,7 @@
 
 References
 ----------
-spec/numeric-model.md section 12.2 (float32) and part A (ideal).
+docs/models.md (float32 and ideal, with worked examples).
 """
 
 from __future__ import annotations
@@ -83,7 +83,7 @@ def fl_finish(e: Any, scaled: bool, scale: Any, saturate: bool, zero: Any, one: 
 class FloatModel(NumberModel):
     """IEEE float arithmetic, one rounding per operation in ``precision``.
 
-    Attributes (default for ``float32``; anchors in numeric-model.md 12.2)
+    Attributes (default for ``float32``; anchors in docs/models.md)
     ----------
     precision: ``float32`` or ``float64``. float32 has no FMA contraction: ``mad`` is
         round(round(a*b) + c); dp3 sums left to right (Mesa swrast C float code). lrp is

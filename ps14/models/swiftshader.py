@@ -1,9 +1,8 @@
 """The ``swiftshader`` model: SwiftShader's legacy ps_1_x fixed-point pipeline, bit for bit.
 
-Every step below is what numeric-model.md section 4 reads out of google/swiftshader's
-``PixelPipeline.cpp``, ``SamplerCore.cpp`` and ``PixelProcessor.cpp`` (commit 103a69bd6c82), as
-summarised in section 12.3. ps14 claims "bit-exact to the documented model", not to a SwiftShader
-binary.
+Every step below is what google/swiftshader's ``PixelPipeline.cpp``, ``SamplerCore.cpp`` and
+``PixelProcessor.cpp`` (commit 103a69bd6c82) compute, as docs/models.md summarises them. ps14
+claims "bit-exact to the documented model", not to a SwiftShader binary.
 """
 
 from __future__ import annotations
@@ -92,7 +91,8 @@ def sw_finish(e: Any, shift: int, saturate: bool) -> Any:
 class SwiftShader(R200):
     """SwiftShader's Short4 pipeline: 0x1000 = 1.0, saturating 16-bit adds at every step.
 
-    Attributes (anchors: numeric-model.md section 4, subsections in brackets)
+    Attributes (anchors in SwiftShader's sources; the brackets name the part: [4.1] inputs, [4.3]
+    arithmetic, [4.4] modifiers, [4.5] coordinates, [4.6] texels, [4.7] output; docs/models.md)
     ----------
     constants: ``iround(4095 * clamp(c, -1, 1))`` with ``iround(x) = floor(x + 0.5)``, so 1.0 is
         0x0FFF [4.1]. Bump matrix ``iround(4095 * m)``, no clamp but 16-bit [4.1].

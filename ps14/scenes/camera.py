@@ -30,7 +30,7 @@ sampled at screen position ``(x, y)`` exactly, so its NDC is::
 
 Pixel (0, 0) lies at NDC (-1, 1), the top-left corner of the viewport, and the last pixel at
 ``(1 - 2/W, -1 + 2/H)``: the image is offset half a pixel up and left of the frustum's centre
-line, as a D3D9 rasteriser draws it (spec/ps14.md section 9.2: "pixel centers were at integer
+line, as a D3D9 rasteriser draws it (docs/reference.md: "pixel centers were at integer
 locations"; 1:1 texturing needs vertices shifted by -0.5). Pixel ``(W/2, H/2)`` (even sizes) is
 exactly on the view axis.
 
@@ -39,7 +39,7 @@ later, D3D11.3 section 3.3.1), the frame symmetric about the axis.
 
 References
 ----------
-spec/ps14.md section 9.2; D3DX9 documentation of D3DXMatrixLookAtLH and D3DXMatrixPerspectiveFovLH
+docs/reference.md; D3DX9 documentation of D3DXMatrixLookAtLH and D3DXMatrixPerspectiveFovLH
 (the published formulas above).
 """
 

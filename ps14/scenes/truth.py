@@ -75,7 +75,7 @@ def bilinear_wrap(image: F64, uv: F64) -> F64:
     Returns
     -------
     (..., C) float64: texel (i, j) has its centre at ((j + 0.5)/W, (i + 0.5)/H); weights come from
-    ``u W - 0.5`` and ``v H - 0.5`` (spec/ps14.md section 9.2).
+    ``u W - 0.5`` and ``v H - 0.5`` (docs/reference.md).
     """
     img = np.asarray(image, dtype=np.float64)
     h, w = img.shape[:2]

@@ -69,7 +69,8 @@ MODEL_NAMES: tuple[str, ...] = ("r200", "swiftshader", "float32", "ideal")
 FILTERS: tuple[Filter, ...] = ("point", "linear")
 LIGHT_SOURCES: tuple[str, ...] = ("float", "hardware", "sh9", "sh25")
 PROBE_SOURCES: tuple[str, ...] = ("brute", "sh9", "sh25")
-#: The probe of the ``probe`` scene (CC0, ../shared/data/probes) and the face size it is resampled to.
+#: The probe of the ``probe`` scene (CC0, ps14/data/courtyard.exr, see ps14/data/README.md) and the
+#: face size it is resampled to.
 PROBE_NAME = "courtyard"
 PROBE_FACE = 64
 #: The probe is scaled so that its largest irradiance E/pi is this: the 8-bit maps then hold the

@@ -10,8 +10,8 @@ Texel ``i`` of a face of size ``n`` has its centre at ``(i + 0.5) / n``.
 
 References
 ----------
-spec/ps14.md section 9.3 (the face table, from the D3D9 face diagram and ARB_texture_cube_map);
-spec/cubemaps.md sections 0, 1.1, 1.4 (tie rules of each implementation) and 8.
+The D3D9 face diagram and ARB_texture_cube_map (the face table); docs/cubemaps.md (the conventions,
+and why tie rules differ between implementations).
 """
 
 from __future__ import annotations
@@ -193,7 +193,7 @@ def texel_solid_angles(n: int) -> NDArray[np.float64]:
     """(6, n, n) exact solid angle of every texel, in steradians; they sum to 4 pi.
 
     Uses the area element ``A(x, y) = atan2(xy, sqrt(x^2 + y^2 + 1))`` over the texel's corners
-    (spec/cubemaps.md section 0).
+    (docs/cubemaps.md).
     """
     edges = 2.0 * np.arange(n + 1, dtype=np.float64) / n - 1.0
     x0, x1 = edges[None, :-1], edges[None, 1:]

@@ -17,8 +17,8 @@ Channel conventions of the *source* arrays (what :func:`to_rgba` takes) are thos
 
 References
 ----------
-spec/ps14.md 9.1 (missing components: R5G6B5/R8G8B8/L8 -> A = 1; V8U8/V16U16/G16R16/G16R16F/
-G32R32F -> B = A = 1; A8 -> RGB = 0; R16F/R32F -> G = B = A = 1); numeric-model.md 8 (UNORM = v/255).
+docs/reference.md (missing components: R5G6B5/R8G8B8/L8 -> A = 1; V8U8/V16U16/G16R16/G16R16F/
+G32R32F -> B = A = 1; A8 -> RGB = 0; R16F/R32F -> G = B = A = 1); docs/models.md (UNORM = v/255).
 """
 
 from __future__ import annotations

@@ -15,14 +15,14 @@ bottom row -Y, the centre column +Z, ``u = 3/4`` is +X, ``u = 1/4`` is -X and th
 is -Z; longitude grows clockwise seen from above (from +Z towards +X). Reason: a viewer inside the
 sphere facing +Z sees +X on the right, so the panorama reads unmirrored, left to right, as in every
 viewer; it is also the USC/Debevec lat-long convention ("the image centre is forward", spec
-cubemaps.md section 6) with its right-handed forward -Z carried to D3D's forward +Z, so Poly Haven
+docs/cubemaps.md) with its right-handed forward -Z carried to D3D's forward +Z, so Poly Haven
 and USC probes load the right way round.
 
 Angular map (Debevec "light probe", square). With ``a = 2 (col + 0.5)/W - 1`` (right) and
 ``b = 1 - 2 (row + 0.5)/H`` (up), ``r = sqrt(a^2 + b^2)`` <= 1 and ``angle = pi r`` from forward:
 ``direction = (sin(pi r) a / r, sin(pi r) b / r, cos(pi r))``. The centre is forward (+Z), image
 right is +X and image up is +Y, the rim is -Z (backwards). Debevec's page prints a forward formula
-with the centre at -z but an inverse with ``acos(Dz)`` (centre at +z) (cubemaps.md section 6); we take
+with the centre at -z but an inverse with ``acos(Dz)`` (centre at +z) (docs/cubemaps.md); we take
 the printed inverse ``(a, b) = (Dx, Dy) acos(Dz) / (pi sqrt(Dx^2 + Dy^2))`` read in D3D's frame, which
 is also "the centre is straight forward". The centre region then looks the same as the centre of a
 lat-long map. Pixels outside the unit circle are unused.

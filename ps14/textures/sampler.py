@@ -8,7 +8,7 @@ Pipeline
 --------
 1. Geometry. 2-D: (u, v) = coords[..., :2]; volume: (u, v, w); cube: ``cubegeom.select_face``
    with the state's tie rule and zero sign gives (face, s, t), and the face is then an independent
-   2-D texture clamped at its edges (D3D9 has no seamless cube filtering, spec/cubemaps.md 1.3).
+   2-D texture clamped at its edges (D3D9 has no seamless cube filtering, docs/cubemaps.md).
 2. LOD (:func:`compute_lod`). When ``coords`` has image layout (h, w, 3) with h and w even, each
    2x2 quad of pixels (2i..2i+1, 2j..2j+1) shares one LOD computed from coarse derivatives:
    d/dx = top-right - top-left, d/dy = bottom-left - top-left (as SwiftShader's quad sampler and
@@ -52,7 +52,7 @@ Pipeline
      weight ``t & 255`` (:class:`_Unorm8`), integer lerps ``a + floor((w (b - a) + 128) / 256)``
      along u then v, the byte ``/ 255`` in the model dtype; other formats, point taps and mip blends
      as ``float``.
-   * ``swiftshader``: numeric-model.md 4.6 as ``SamplerCore.cpp`` (sampleQuad2D, sample3D,
+   * ``swiftshader``: docs/models.md as ``SamplerCore.cpp`` (sampleQuad2D, sample3D,
      address, offsetSample, sampleFilter) computes it, see :func:`_sw_axis` and :class:`_SwiftShader`:
      coordinates to 0.16 unsigned by truncation; clamp ``int(clamp(u, 0, 65535/65536) 65536)``; wrap
      and border ``int32(u 65536) & 0xFFFF`` (out-of-range and NaN give int32 0x80000000 -> 0);
@@ -85,7 +85,7 @@ general pipeline.
 
 References
 ----------
-spec/ps14.md 9.1-9.3; spec/numeric-model.md 4.6, 8, 12.1 (texel rules); spec/cubemaps.md 1;
+docs/reference.md (texld); docs/models.md (texel rules); docs/cubemaps.md;
 D3D11.3 7.18.8 (texel-space ``u n - 0.5``, point ``floor(u n)``); google/swiftshader
 ``src/Shader/SamplerCore.cpp``.
 """
@@ -1297,7 +1297,7 @@ def _replicate_bits(v: NDArray[I64], n: int) -> NDArray[I64]:
 
 
 class _SwiftShader(_Pipeline):
-    """SwiftShader's Short4 sampler (numeric-model.md 4.6), see the module docstring."""
+    """SwiftShader's Short4 sampler (docs/models.md), see the module docstring."""
 
     round_even_mip = True
 

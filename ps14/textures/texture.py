@@ -13,7 +13,7 @@ Array layouts (level 0 first; row 0 is v = 0, the top of the image):
 
 References
 ----------
-spec/ps14.md 9.1-9.3; D3D9 ``D3DSAMPLERSTATETYPE`` (D3DSAMP_ADDRESSU/V/W, BORDERCOLOR, MAGFILTER,
+docs/reference.md (texld); D3D9 ``D3DSAMPLERSTATETYPE`` (D3DSAMP_ADDRESSU/V/W, BORDERCOLOR, MAGFILTER,
 MINFILTER, MIPFILTER, MIPMAPLODBIAS, MAXMIPLEVEL); D3DX ``D3DX_FILTER_BOX`` for mip generation.
 """
 
@@ -55,7 +55,7 @@ class SamplerState:
         ``mirror``, ``clamp``, ``border`` (taps outside the texture read ``border_color``) or
         ``mirroronce`` (mirror once about 0, then clamp). Applied per axis to every tap index.
         Cube maps ignore them: each face is clamped at its edges (D3D9 has no seamless filtering,
-        spec/cubemaps.md 1.3).
+        docs/cubemaps.md).
     border_color: D3DSAMP_BORDERCOLOR as (r, g, b, a) in [0, 1]. D3D9 holds it as a D3DCOLOR;
         the sampler quantises it to the texture's format like a texel (see ``sampler``).
     mag_filter, min_filter: D3DSAMP_MAGFILTER / MINFILTER: ``point`` (default) or ``linear``.
