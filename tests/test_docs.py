@@ -126,3 +126,28 @@ def test_nothing_cites_paths_outside_the_repository() -> None:
     bad = [x for x in out.splitlines() if "spec/" in x or "numeric-model.md" in x or
            re.search(r"(?<!docs/)cubemaps\.md", x)]
     assert bad == [], bad
+
+
+def test_readme_trace_example_is_real_output(capsys: pytest.CaptureFixture[str]) -> None:
+    import shlex
+
+    from ps14.cli import main
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    block = text.split("<!-- trace-example -->\n```console\n", 1)[1].split("\n```", 1)[0]
+    command, _, shown = block.partition("\n")
+    args = shlex.split(command.removeprefix("$ "))
+    assert args[0] == "ps14"
+    import os
+
+    here = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        assert main(args[1:]) == 0
+    finally:
+        os.chdir(here)
+    out = capsys.readouterr().out
+    assert out.rstrip("\n") == shown.rstrip("\n")
+    # One line per instruction, within 100 columns.
+    assert max(len(x) for x in out.splitlines()) <= 100
+    assert sum(1 for x in out.splitlines() if x[:4].strip().isdigit()) == 5
