@@ -157,3 +157,36 @@ def test_cli_register_trace_names_the_missing_binding(toon: tuple[Path, Path],
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1 and "stage 1" in err and "--tex 1=" in err
     assert "textures=" not in err and "R000" not in err
+
+
+@pytest.mark.parametrize("profile", ["r200", "swiftshader", "float32", "ideal"])
+@pytest.mark.parametrize("kind", ["2d", "cube"])
+def test_a_probed_sample_gives_the_same_bits_and_its_taps_rebuild_the_value(profile: str, kind: str) -> None:
+    from ps14.textures.sampler import SampleProbe, sample
+
+    rng = np.random.default_rng(7)
+    if kind == "2d":
+        tex = ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter="linear")
+        coords = rng.uniform(-0.5, 1.5, (4, 4, 3))
+    else:
+        tex = ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter="linear")
+        coords = rng.normal(size=(4, 4, 3))
+    model = ps14.get_model(profile)
+    plain = sample(tex, coords, model)
+    probe = SampleProbe()
+    probed = sample(tex, coords, model, probe=probe)
+    assert np.array_equal(plain, probed)
+    values = model.to_float(probed.reshape(-1, 4))
+    table = tex.levels[0].reshape(-1, 4).astype(float) / 255
+    for k in range(16):
+        sets = probe.taps_of(k)
+        assert len(sets) == 1
+        ts, j = sets[0]
+        est = np.zeros(4)
+        for t, idx in enumerate(ts.index):
+            w = 1.0
+            for a, (w0, w1) in enumerate(ts.weights):
+                w *= float((w1 if (t >> a) & 1 else w0)[j])
+            est += w * table[int(idx[j])]
+        # Exact for ideal; within the weights' resolution and one code for the fixed models.
+        assert np.allclose(est, values[k], atol=2e-6 if profile == "ideal" else 3 / 256), (k, est, values[k])
