@@ -6,10 +6,10 @@ rule is the per-quad one) and keeps, per model and instruction, what :func:`ps14
 shows for one pixel: the value (codes for the s3.12 models, floats to 1e-5 otherwise), ``err``
 against ``ideal`` and the instruction's ``own`` error (docs/models.md), both in 8-bit steps.
 
-:func:`build_html` packs them as integer planes (int32, each plane differenced along the pixels,
-the bytes of all planes then grouped by significance and deflated, then base64: about 1 MB for
-the chapter's listing at 128x128 in three models) with the frame and a heat map of where the
-models' bytes differ, as PNGs. The page's script inflates the planes in the browser
+:func:`build_html` packs them as integer planes (:func:`pack`: later models as residuals from the
+first, smooth planes differenced along the pixels, bytes grouped by significance, deflated, base64;
+the chapter's listing at 128x128 makes a page of 1.6 MB in r200 and ideal, 2.1 MB with swiftshader
+too) with the frame and a heat map of where the models' bytes differ, as PNGs. The page's script inflates the planes in the browser
 (``DecompressionStream``) and builds the table of a clicked pixel; clicking a row lights the
 instruction's line in the listing shown beside the table. No external resources.
 """
@@ -207,6 +207,11 @@ def _units(x: NDArray[np.float64], unit: int) -> NDArray[np.int64]:
     return np.clip(np.rint(y), -(2 ** 31) + 1, 2 ** 31 - 1).astype(np.int64)
 
 
+def _deflated(q: NDArray[np.int64]) -> int:
+    """The deflated size of one plane as the blob stores it (bytes grouped by significance)."""
+    return len(zlib.compress(np.asarray(q, dtype="<i4").view(np.uint8).reshape(-1, 4).T.tobytes(), 6))
+
+
 def predict(base: NDArray[np.int64], unit: int, base_unit: int) -> NDArray[np.int64]:
     """A plane's prediction from the first model's value in the same step: that value in this
     plane's unit, ``floor(base * unit / base_unit + 1/2)`` (the page computes the same)."""
@@ -228,7 +233,7 @@ def pack(ft: FrameTrace, shaded: NDArray[np.bool_] | None = None) -> dict[str, A
     (the blob leaves it out), else null. Each plane is H*W int32
     in row-major order; ``refs[k]`` is the plane that plane k is a residual from (its value is the
     residual plus :func:`predict` of that plane's value) or -1; kept planes with ``smooth`` set are
-    differenced (x[i] - x[i-1]); the blob holds byte 0 of every value, then byte
+    differenced (x[i] - x[i-1]), whichever form deflates smaller; the blob holds byte 0 of every value, then byte
     1, 2, 3 (little endian), deflated (zlib) and base64.
     """
     h, w = ft.rgba8[ft.profiles[0]].shape[:2]
@@ -238,12 +243,10 @@ def pack(ft: FrameTrace, shaded: NDArray[np.bool_] | None = None) -> dict[str, A
     pred_of: list[NDArray[np.int64]] = []  # per plane the prediction subtracted from it
     base: dict[int, tuple[int, int, int]] = {}  # step -> (first plane, components, unit) of its first model
 
-    owns: list[bool] = []  # per plane: an own-error plane
 
-    def add(q: NDArray[np.int64], own: bool = False) -> None:
+    def add(q: NDArray[np.int64]) -> None:
         planes.append(q)
         refs.append(-1)
-        owns.append(own)
         pred_of.append(np.zeros_like(q))
 
     shown = list(ft.profiles) + ([] if IDEAL in ft.profiles else [IDEAL])
@@ -265,13 +268,12 @@ def pack(ft: FrameTrace, shaded: NDArray[np.bool_] | None = None) -> dict[str, A
                 else:
                     pred_of.append(np.zeros_like(q))
                     refs.append(-1)
-                owns.append(False)
                 planes.append(q)
             if first is None:
                 base[i] = (len(planes) - v.shape[-1], v.shape[-1], scale)
             layout.append([i, n, "v", v.shape[-1], scale, int(fixed)])
             if n in st.own:
-                add(_units(st.own[n], STEP_UNIT).reshape(-1), own=True)
+                add(_units(st.own[n], STEP_UNIT).reshape(-1))
                 layout.append([i, n, "o", 1, STEP_UNIT, 0])
     for n in ft.profiles:
         for c in range(4):
@@ -287,9 +289,11 @@ def pack(ft: FrameTrace, shaded: NDArray[np.bool_] | None = None) -> dict[str, A
     stack = np.stack(kept)
     # Smooth planes (values of the first model, bytes) are differenced along the pixels; residuals
     # and own errors are noise-like, and a difference would only widen them.
-    smooth = np.array([r < 0 and not o for r, c, o in zip(refs, consts, owns, strict=True) if c is None]
-                      or [False], dtype=bool)
-    delta = np.where(smooth[:, None], np.diff(stack, axis=1, prepend=0), stack).astype("<i4")
+    # Each plane is stored as it is or differenced along the pixels, whichever deflates smaller
+    # (smooth values shrink when differenced; residuals and own errors are noise and would grow).
+    diffed = np.diff(stack, axis=1, prepend=0)
+    smooth = np.array([_deflated(d) < _deflated(q) for q, d in zip(stack, diffed, strict=True)], dtype=bool)
+    delta = np.where(smooth[:, None], diffed, stack).astype("<i4")
     shuffled = delta.view(np.uint8).reshape(-1, 4).T.copy()
     blob = base64.b64encode(zlib.compress(shuffled.tobytes(), 9)).decode("ascii")
     steps = [[st.line, st.text, st.register, st.mask] for st in ft.steps]
