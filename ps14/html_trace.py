@@ -9,9 +9,10 @@ against ``ideal`` and the instruction's ``own`` error (docs/models.md), both in 
 :func:`build_html` packs them as integer planes (:func:`pack`: later models as residuals from the
 first, smooth planes differenced along the pixels, bytes grouped by significance, deflated, base64;
 the chapter's listing at 128x128 makes a page of 1.6 MB in r200 and ideal, 2.1 MB with swiftshader
-too) with the frame and a heat map of where the models' bytes differ, as PNGs. The page's script inflates the planes in the browser
-(``DecompressionStream``) and builds the table of a clicked pixel; clicking a row lights the
-instruction's line in the listing shown beside the table. No external resources.
+too) with the frame and a heat map of where the models' bytes differ, as PNGs. The page's script
+inflates the planes in the browser (``DecompressionStream``) and builds the table of a clicked
+pixel; clicking a row lights the instruction's line in the listing shown beside the table. No
+external resources.
 """
 
 from __future__ import annotations

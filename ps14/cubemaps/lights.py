@@ -36,8 +36,8 @@ Accumulation models
 References
 ----------
 docs/cubemaps.md, "What a diffuse cube map holds" (clear to ambient, add max(0, N.L) per light, 8-bit
-saturating blend), section 2 (a light's colour is already the E/pi-style diffuse term), section 8.2
-and 8.3 (the closed-form single-light and ambient + lights cases). D3DLIGHT9 for the light fields:
+saturating blend; a light's colour is already the E/pi-style diffuse term); Brennan, "Diffuse Cube
+Mapping" (ShaderX, 2002). D3DLIGHT9 for the light fields:
 ``Direction`` is the way the light travels; attenuation ``1 / (a0 + a1 d + a2 d^2)``; no light
 beyond ``Range``.
 """

@@ -91,8 +91,9 @@ def sw_finish(e: Any, shift: int, saturate: bool) -> Any:
 class SwiftShader(R200):
     """SwiftShader's Short4 pipeline: 0x1000 = 1.0, saturating 16-bit adds at every step.
 
-    Attributes (anchors in SwiftShader's sources; the brackets name the part: [4.1] inputs, [4.3]
-    arithmetic, [4.4] modifiers, [4.5] coordinates, [4.6] texels, [4.7] output; docs/models.md)
+    Attributes (anchors in SwiftShader's sources, the brackets naming the part: [4.1] input
+    conversion in ``PixelProcessor.cpp``/``PixelPipeline.cpp``, [4.3] arithmetic and [4.4] modifiers
+    in ``PixelPipeline.cpp``, [4.5] coordinates, [4.6] texels in ``SamplerCore.cpp``, [4.7] output)
     ----------
     constants: ``iround(4095 * clamp(c, -1, 1))`` with ``iround(x) = floor(x + 0.5)``, so 1.0 is
         0x0FFF [4.1]. Bump matrix ``iround(4095 * m)``, no clamp but 16-bit [4.1].
