@@ -36,7 +36,7 @@ from ps14.machine import prepare
 from ps14.models import NumberModel, get_model
 from ps14.program import Plan, plan
 from ps14.shader import Shader
-from ps14.trace import IDEAL, as_written, own_values
+from ps14.trace import IDEAL, as_written, input_value, inputs_read, own_values
 
 #: Frames of at most this many pixels can be traced (256 x 256): every pixel is.
 MAX_PIXELS = 256 * 256
@@ -71,7 +71,8 @@ class FrameStep:
     Attributes
     ----------
     line, text, register, mask: the instruction as written and its destination (``register``
-        None for steps that write nothing, e.g. the phase marker).
+        None for steps that write nothing, e.g. the phase marker); the c#/v# inputs the program
+        reads come first, as ``c0 (given)`` steps of line 0 (their conversion into each model).
     values: per model the written components, (h, w, k) float64 (``ideal``'s too, always).
     codes: per fixed-point model the integer codes of them, (h, w, k) int64.
     error, own: per model (h, w) float64 in 8-bit steps (NaN where not defined), as
@@ -158,9 +159,28 @@ def frame_trace(program: str | Shader | Plan, inputs: Mapping[str, Any],
             exact = own_values(model, job, row)
             owns.append(None if exact is None else _largest(v[..., :exact.shape[-1]] - exact))
             row.before = None  # the frame's registers per step are large; the planes above suffice
-        per[model.name] = (pt, vals, codes, errs, owns, model.output(state.r[0])[1], np.asarray(state.killed))
+        per[model.name] = (pt, vals, codes, errs, owns, model.output(state.r[0])[1], np.asarray(state.killed), job)
     first = per[names[0]][0]
     steps = []
+    shape = per[names[0]][7].shape
+    for name in inputs_read(first):
+        # The c#/v# registers as each model converted them: own (= err) is the conversion's error.
+        vals_in: dict[str, NDArray[np.float64]] = {}
+        codes_in: dict[str, NDArray[np.int64]] = {}
+        for n in (*names, IDEAL):
+            if n not in per or n in vals_in:
+                continue
+            raw = input_value(per[n][7], per[n][0], name)
+            if raw is None:
+                continue
+            vals_in[n] = np.broadcast_to(per[n][7].model.to_float(raw), shape + (4,))
+            if per[n][7].model.kind == "fixed":
+                codes_in[n] = np.broadcast_to(np.asarray(raw, dtype=np.int64), shape + (4,))
+        if IDEAL not in vals_in:
+            continue
+        diffs = {n: _largest(v - vals_in[IDEAL]) for n, v in vals_in.items() if n in names}
+        given = "given" if name[0] == "v" or int(name[1]) not in p.defines else "def"
+        steps.append(FrameStep(0, f"{name} ({given})", name, "xyzw", vals_in, codes_in, diffs, dict(diffs)))
     for i, base in enumerate(first.rows):
         ins = base.instr
         text, dest = as_written(ins) if ins is not None else ("phase", None)
@@ -314,13 +334,14 @@ h1 {{ font-size: 15px; font-weight: 600; margin: 0 0 4px; }}
 .marker {{ position: absolute; border: 1px solid #ff0; box-shadow: 0 0 0 1px #000; pointer-events: none;
   display: none; }}
 #keys span {{ display: inline-block; padding: 0 4px; margin-right: 2px; color: #000; }}
-#src {{ flex: 0 0 300px; margin: 0; font: 11px/1.45 ui-monospace, monospace; max-height: calc(100vh - 60px);
+#src {{ flex: 0 0 240px; margin: 0; font: 11px/1.45 ui-monospace, monospace; max-height: calc(100vh - 60px);
   overflow: auto; background: #24262c; padding: 4px; }}
 #src div {{ white-space: pre; }} #src div.lit {{ background: #665c00; color: #fff; }}
 #right {{ flex: 1 1 auto; min-width: 0; max-height: calc(100vh - 60px); overflow: auto; }}
 table {{ border-collapse: collapse; font: 11px/1.3 ui-monospace, monospace; }}
 th, td {{ border: 1px solid #444; padding: 1px 4px; text-align: left; white-space: pre; }}
 th {{ background: #2a2c33; }} td.n {{ text-align: right; }} td.hot {{ color: #ff8a65; }}
+span.codes {{ color: #9aa; }}
 tr.step {{ cursor: pointer; }} tr.step.sel td {{ background: #3a3520; }}
 </style></head><body>
 <h1>{title}</h1>
@@ -360,9 +381,9 @@ tr.step {{ cursor: pointer; }} tr.step.sel td {{ background: #3a3520; }}
     P = {{}};
     var k = 0;
     D.planes.forEach(function (e) {{ P[e[0] + "|" + e[1] + "|" + e[2]] = [k, e[3], e[4], e[5]]; k += e[3]; }});
-    // Plane k's row in the inflated data, or -1 - value for a plane of one value.
+    // Plane k's row in the inflated data, or null for a plane of one value (D.consts[k]).
     var row = [], r = 0;
-    D.consts.forEach(function (c) {{ row.push(c === null ? r++ : -1 - c); }});
+    D.consts.forEach(function (c) {{ row.push(c === null ? r++ : null); }});
     P.row = row;
     P.unit = [];
     D.planes.forEach(function (e) {{ for (var c = 0; c < e[3]; c++) P.unit.push(e[4]); }});
@@ -371,7 +392,7 @@ tr.step {{ cursor: pointer; }} tr.step.sel td {{ background: #3a3520; }}
   }});
   // Plane k at pixel idx: its stored residual plus the prediction from the plane it refers to.
   function value(k, idx) {{
-    var at = P.row[k], q = at < 0 ? -1 - at : P.data[at * N + idx], b = D.refs[k];
+    var at = P.row[k], q = at === null ? D.consts[k] : P.data[at * N + idx], b = D.refs[k];
     if (b < 0) return q;
     return q + Math.floor(value(b, idx) * P.unit[k] / P.unit[b] + 0.5);
   }}
@@ -404,7 +425,7 @@ tr.step {{ cursor: pointer; }} tr.step.sel td {{ background: #3a3520; }}
     var shaded = get(-1, "", "shaded", idx)[0][0];
     var out = ["<div id=\\"pixel\\">pixel (" + x + ", " + y + ")" + (shaded ? "" :
       " (background: the frame shows the scene's background here; the listing still ran)") + "</div>"];
-    out.push("<table><tr><th>line</th><th>instruction</th><th>model</th><th>value</th><th>codes</th>" +
+    out.push("<table><tr><th>line</th><th>instruction</th><th>model</th><th>value<br>[codes]</th>" +
              "<th>err</th><th>own</th></tr>");
     D.steps.forEach(function (st, i) {{
       prof.forEach(function (m, k) {{
@@ -424,16 +445,17 @@ tr.step {{ cursor: pointer; }} tr.step.sel td {{ background: #3a3520; }}
         }}
         var hot = e && Math.abs(e[0][0]) >= e[1];
         out.push("<tr class=\\"step\\" data-line=\\"" + st[0] + "\\" data-step=\\"" + i + "\\">" +
-                 "<td class=\\"n\\">" + (k === 0 ? st[0] : "") + "</td><td>" + (k === 0 ? esc(st[1]) : "") +
-                 "</td><td>" + esc(m) + "</td><td>" + (v ? esc((st[2] || "") + " = " + val) : "") + "</td><td>" +
-                 codes + "</td><td class=\\"n" + (hot ? " hot" : "") + "\\">" + steps8(e) + "</td><td class=\\"n\\">" +
+                 "<td class=\\"n\\">" + (k === 0 && st[0] ? st[0] : "") + "</td><td>" + (k === 0 ? esc(st[1]) : "") +
+                 "</td><td>" + esc(m) + "</td><td>" + (v ? esc(val) : "") +
+                 (codes ? "<br><span class=\\"codes\\">" + codes + "</span>" : "") +
+                 "</td><td class=\\"n" + (hot ? " hot" : "") + "\\">" + steps8(e) + "</td><td class=\\"n\\">" +
                  steps8(o) + "</td></tr>");
       }});
     }});
     prof.forEach(function (m, k) {{
       var c = get(-1, m, "rgba8", idx)[0], kd = get(-1, m, "killed", idx)[0][0];
       out.push("<tr><td></td><td>" + (k === 0 ? "output rgba8" : "") + "</td><td>" + esc(m) + "</td><td>(" +
-               c.join(", ") + ")" + (kd ? " killed" : "") + "</td><td></td><td></td><td></td></tr>");
+               c.join(", ") + ")" + (kd ? " killed" : "") + "</td><td></td><td></td></tr>");
     }});
     out.push("</table>");
     var box = document.getElementById("trace");

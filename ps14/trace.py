@@ -414,12 +414,12 @@ def explain(models: Sequence[NumberModel], per_model: Mapping[str, reference.Pix
     the ``ideal`` run every ``err`` is measured against)."""
     rows: list[Row] = []
     first = per_model[models[0].name]
-    read = _inputs_read(first)
+    read = inputs_read(first)
     for name in read:
         for m in models:
             job = jobs[m.name]
-            ours = _input_value(job, per_model[m.name], name)
-            theirs = _input_value(ideal_job, ideal, name)
+            ours = input_value(job, per_model[m.name], name)
+            theirs = input_value(ideal_job, ideal, name)
             if ours is None or theirs is None:
                 continue
             codes, scale = _codes(m, ours)
@@ -463,7 +463,8 @@ def explain(models: Sequence[NumberModel], per_model: Mapping[str, reference.Pix
     return tuple(rows)
 
 
-def _inputs_read(pt: reference.PixelTrace) -> list[str]:
+def inputs_read(pt: reference.PixelTrace) -> list[str]:
+    """The c# and v# registers the traced instructions read, sorted."""
     names: list[str] = []
     for row in pt.rows:
         if row.instr is None:
@@ -475,7 +476,8 @@ def _inputs_read(pt: reference.PixelTrace) -> list[str]:
     return sorted(names)
 
 
-def _input_value(job: Job, pt: reference.PixelTrace, name: str) -> Any:
+def input_value(job: Job, pt: reference.PixelTrace, name: str) -> Any:
+    """Input register ``name`` (c# or v#) as the model converted it (its representation), or None."""
     state = next((r.state for r in pt.rows if r.state is not None), None)
     if state is None:
         return None
@@ -581,5 +583,5 @@ def side_by_side(names: Sequence[str], per_model: Mapping[str, reference.PixelTr
                  {n: per_model[n].depth for n in names}, source)
 
 
-__all__ = ["IDEAL", "Row", "Tap", "TextureRead", "Trace", "TraceStep", "WIDTH", "as_written", "explain", "legend",
-           "own_values", "side_by_side", "trace"]
+__all__ = ["IDEAL", "Row", "Tap", "TextureRead", "Trace", "TraceStep", "WIDTH", "as_written", "explain", "input_value",
+           "inputs_read", "legend", "own_values", "side_by_side", "trace"]

@@ -67,7 +67,8 @@ def test_frame_trace_equals_single_pixel_traces(page_parts: dict[str, Any]) -> N
         one = trace(LISTING, PROFILES, textures=page_parts["textures"], inputs=dict(page_parts["inputs"]),
                     pixel=(x, y))
         assert {m: ft.rgba8[m][y, x].tolist() for m in PROFILES} == {m: list(one.rgba8[m]) for m in PROFILES}
-        rows = [r for r in one.rows if r.kind == "instruction" and r.value is not None]
+        rows = [r for r in one.rows if r.kind in ("instruction", "input") and r.value is not None]
+        assert any(st.text == "c0 (def)" for st in ft.steps)  # the inputs' conversion rows too
         for st in ft.steps:
             for m in st.values:
                 if m not in PROFILES:
@@ -186,10 +187,10 @@ def test_click_on_the_heat_map_shows_the_trace_and_a_row_lights_its_line(
     base, sid = webdriver
     path = tmp_path / "trace.html"
     write_html(path, page_parts["page"])
-    _call(base, "POST", f"/session/{sid}/window/rect", {"width": 1400, "height": 800})
+    _call(base, "POST", f"/session/{sid}/window/rect", {"width": 1366, "height": 768})
     _call(base, "POST", f"/session/{sid}/url", {"url": path.resolve().as_uri()})
-    # Three models fit a laptop's 1400-pixel window: nothing scrolls sideways.
-    assert _js(base, sid, "return document.documentElement.scrollWidth") <= 1400
+    # Three models fit a laptop's 1366-pixel window: nothing scrolls sideways.
+    assert _js(base, sid, "return document.documentElement.scrollWidth") <= 1366
     ft = page_parts["ft"]
     d = heat(ft)
     ys, xs = np.nonzero(d == d.max())
@@ -203,11 +204,17 @@ def test_click_on_the_heat_map_shows_the_trace_and_a_row_lights_its_line(
         time.sleep(0.05)
     assert f"pixel ({x}, {y})" in text
     one = trace(LISTING, PROFILES, textures=page_parts["textures"], inputs=dict(page_parts["inputs"]), pixel=(x, y))
+    # Every model's value and codes of every input and instruction row, as ps14 trace prints them.
     for r in one.rows:
-        if r.kind == "instruction" and r.value is not None and r.model == "r200":
+        if r.kind in ("instruction", "input") and r.value is not None:
             assert r.instruction in text
-            assert "[" + " ".join(str(c) for c in r.codes or ()) + "]" in text
-    assert f"({', '.join(str(v) for v in one.rgba8['r200'])})" in text
+            assert " ".join(f"{v:+.5f}" for v in r.value) in text, (r.model, r.instruction)
+            if r.codes is not None:
+                assert "[" + " ".join(str(c) for c in r.codes) + "]" in text, (r.model, r.instruction)
+    for m in PROFILES:
+        assert f"({', '.join(str(v) for v in one.rgba8[m])})" in text
+    # The table fits its pane: no sideways scrolling at 1366 pixels with three models.
+    assert _js(base, sid, "var r = document.getElementById('right'); return r.scrollWidth <= r.clientWidth")
     # Click the row of the mul and find its source line lit.
     mul = next(r for r in one.rows if r.instruction.startswith("mul r3.xyz"))
     row = _call(base, "POST", f"/session/{sid}/element",
