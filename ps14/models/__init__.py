@@ -2,7 +2,8 @@
 
 Derive a custom model from one with :func:`dataclasses.replace`, e.g.
 ``replace(get_model("r200"), name="r200-trunc", rounding="trunc")``, and pass it wherever a
-profile name is accepted.
+profile name is accepted. Without a name of its own, a derived model names what differs:
+``replace(get_model("r200"), rounding="trunc").name == "r200(rounding=trunc)"``.
 """
 
 from __future__ import annotations
