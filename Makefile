@@ -18,7 +18,7 @@ demo: $(STAMP)
 	$(BIN)/ps14 demo
 
 lint: $(STAMP)
-	$(BIN)/ruff check ps14 tests benchmarks
+	$(BIN)/ruff check ps14 tests benchmarks examples
 	$(BIN)/mypy
 	$(BIN)/lint-imports
 

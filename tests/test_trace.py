@@ -190,3 +190,23 @@ def test_a_probed_sample_gives_the_same_bits_and_its_taps_rebuild_the_value(prof
             est += w * table[int(idx[j])]
         # Exact for ideal; within the weights' resolution and one code for the fixed models.
         assert np.allclose(est, values[k], atol=2e-6 if profile == "ideal" else 3 / 256), (k, est, values[k])
+
+
+def test_cli_register_trace_refuses_a_texture_for_a_stage_not_sampled(toon: tuple[Path, Path],
+                                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14.cli import main
+
+    prog, ramp = toon
+    assert main(["trace", str(prog), *REGS, "--tex", f"1={ramp}", "--tex", f"3={ramp}"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "--tex 3" in err and "stages 1" in err
+
+
+def test_cli_register_trace_with_a_sampler_setting(toon: tuple[Path, Path], capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14.cli import main
+
+    prog, ramp = toon
+    assert main(["trace", str(prog), *REGS, "--tex", f"1={ramp}", "--sampler", "1=filter:point",
+                 "--profiles", "r200"]) == 0
+    out = capsys.readouterr().out
+    assert "point" in out and "weight 1.00000" in out
