@@ -39,7 +39,7 @@ __version__ = "0.1.0"
 
 def validate(text: str, filename: str = "<string>") -> list[Diagnostic]:
     """Every problem of a listing (syntax and validation), as diagnostics; empty when valid."""
-    from ps14.validate import validate as _validate
+    from ps14.validation import validate as _validate
 
     return _validate(text, filename)
 

@@ -30,6 +30,8 @@ class Diagnostic:
     line, col, end_col: 1-based position of the offending token (0 when not known).
     source_line: the text of that line, for the caret display.
     filename: the listing's name.
+    severity: ``"error"`` (the only kind ps14 reports today).
+    included_from: the include chain, when the listing came through ``#include``.
     """
 
     code: str
@@ -40,6 +42,8 @@ class Diagnostic:
     source_line: str = ""
     filename: str = "<string>"
     severity: str = "error"
+    #: the ``#include`` lines that led to ``filename``, innermost first, as ``(file, line)``
+    included_from: tuple[tuple[str, int], ...] = ()
 
     def render(self) -> str:
         """``file:line:col: error CODE: message``, then the source line and a caret under the token."""
@@ -47,12 +51,13 @@ class Diagnostic:
             where = "" if self.filename.startswith("<") else f"{self.filename}: "
             return f"{where}{self.severity} {self.code}: {self.message}"
         head = f"{self.filename}:{self.line}:{self.col}: {self.severity} {self.code}: {self.message}"
+        chain = "".join(f"\n    included from {name}:{line}" for name, line in self.included_from)
         if not self.source_line:
-            return head
+            return head + chain
         text = self.source_line.rstrip("\n").expandtabs(1)
         width = max(1, self.end_col - self.col) if self.end_col > self.col else 1
         caret = " " * max(0, self.col - 1) + "^" * width
-        return f"{head}\n    {text}\n    {caret}"
+        return f"{head}\n    {text}\n    {caret}{chain}"
 
     def __str__(self) -> str:
         return self.render()

@@ -3,13 +3,16 @@
 The grammar (``grammar.lark``) gives the shape of a line; this module splits opcodes and registers
 into their modifiers against the opcode table, turns lark's errors into :class:`Diagnostic` values
 that name what was expected in words, and reports every syntax error of a listing at once.
-Validation (ranges, phases, slots, read-before-write) is the next stage, ``ps14.validate``.
+Validation (ranges, phases, slots, read-before-write) is the next stage, ``ps14.validation``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
+import os
 import re
+from collections.abc import Mapping, Sequence
 from functools import lru_cache
 from importlib import resources
 
@@ -18,6 +21,7 @@ from lark import Lark, Token, Tree, UnexpectedCharacters, UnexpectedInput, Unexp
 from ps14 import isa
 from ps14.diagnostics import DiagnosticSink, ShaderError
 from ps14.options import DEFAULT_OPTIONS, LanguageOptions
+from ps14.preprocess import SourceMap, needs_preprocessing, preprocess
 from ps14.tree import (
     Define,
     Dest,
@@ -44,6 +48,15 @@ TERMINAL_WORDS = {
 }
 
 _REGISTER_RE = re.compile(r"^([a-z])([0-9]+)$")
+#: The most digits a register or version number is read with (Python's int() refuses thousands of
+#: digits; any number this long is out of range anyway).
+_MAX_DIGITS = 9
+_COMMENT_START_RE = re.compile(r";|//")
+
+
+def _clip(name: str, width: int = 24) -> str:
+    """A name for a message, shortened when it is very long (a register of thousands of digits)."""
+    return name if len(name) <= width else name[:width] + "..."
 _BLOCK_COMMENT_RE = re.compile(r"/\*.*?\*/", re.S)
 
 
@@ -77,15 +90,24 @@ def _words(expected: set[str] | frozenset[str]) -> str:
 class _LineReader:
     """Turns the lark tree of one line into a statement, reporting problems to the sink."""
 
-    def __init__(self, lineno: int, text: str, sink: DiagnosticSink, options: LanguageOptions):
+    def __init__(self, lineno: int, text: str, sink: DiagnosticSink, options: LanguageOptions,
+                 where: _Logical | None = None):
         self.lineno = lineno
         self.text = text
         self.sink = sink
         self.options = options
+        self.where = where
+
+    def span(self, col: int, end_col: int) -> Pos:
+        """The source span of columns ``[col, end_col)`` of the parsed text (a statement continued on
+        the next line maps each part to its own line)."""
+        if self.where is None:
+            return Pos(self.lineno, col, end_col)
+        return self.where.span(col, end_col)
 
     def pos(self, tok: Token, end: Token | None = None) -> Pos:
         last = end if end is not None else tok
-        return Pos(self.lineno, tok.column or 0, last.end_column or (tok.column or 0) + len(tok))
+        return self.span(tok.column or 0, last.end_column or (tok.column or 0) + len(tok))
 
     def error(self, code: str, message: str, pos: Pos) -> None:
         self.sink.add(code, message, pos)
@@ -93,15 +115,21 @@ class _LineReader:
     # -- operands -------------------------------------------------------------------------------
     def register_name(self, tok: Token, name: str) -> Register | None:
         m = _REGISTER_RE.match(name.lower())
+        where = self.span(tok.column or 0, (tok.column or 0) + len(name))
         if not m or m.group(1) not in isa.REGISTER_FILES:
             self.error(
                 "P110",
-                f"'{name}' is not a ps.1.4 register; the register files are r# (temporary), c# (constant), "
+                f"'{_clip(name)}' is not a ps.1.4 register; the register files are r# (temporary), c# (constant), "
                 "t# (texture coordinate) and v# (colour)",
-                Pos(self.lineno, tok.column or 0, (tok.column or 0) + len(name)),
+                where,
             )
             return None
-        return Register(m.group(1), int(m.group(2)), Pos(self.lineno, tok.column or 0, (tok.column or 0) + len(name)))  # type: ignore[arg-type]
+        if len(m.group(2)) > _MAX_DIGITS:
+            # Python refuses to convert very long digit strings, and no register file has such numbers.
+            self.error("P110", f"'{_clip(name)}' has a register number of {len(m.group(2))} digits; ps.1.4 "
+                       "registers are numbered 0 to 7", where)
+            return None
+        return Register(m.group(1), int(m.group(2)), where)  # type: ignore[arg-type]
 
     def selector(self, tree: Tree | None, for_mask: bool) -> tuple[tuple[int, ...] | None, Pos | None]:
         if tree is None:
@@ -216,7 +244,7 @@ class _LineReader:
             hint = f"; did you mean '{close[0]}'?" if close else ""
             self.error("P102", f"'{name}' is not a ps.1.4 instruction{hint} (ps14 ops lists them)", head_pos)
             return None
-        line_pos = Pos(self.lineno, 1, len(self.text.rstrip()) + 1)
+        line_pos = self.span(1, len(self.text.rstrip()) + 1) if self.where is None else self.where.whole()
         if info.kind == "phase" or info.kind == "nop":
             if mods or operands:
                 self.error("P103", f"'{info.name}' takes no modifiers and no operands", head_pos)
@@ -257,7 +285,7 @@ class _LineReader:
     def instruction_modifiers(self, head: Token, name: str, mods: list[str]) -> tuple[int | None, bool]:
         shift, sat, seen_sat = 0, False, False
         for i, m in enumerate(mods):
-            where = Pos(self.lineno, (head.column or 0), (head.column or 0) + len(head))
+            where = self.span(head.column or 0, (head.column or 0) + len(head))
             if m == "sat":
                 if sat:
                     self.error("P107", "_sat is written twice", where)
@@ -301,66 +329,183 @@ class _LineReader:
         assert isinstance(tok, Token)
         nums = re.findall(r"[0-9]+", str(tok))
         kind = str(tok)[:2].lower()
-        major, minor = int(nums[0]), int(nums[1])
+        # A number too long for int() is no version either; the validator names the spelling.
+        major, minor = (int(n) if len(n) <= _MAX_DIGITS else 10 ** _MAX_DIGITS for n in nums[:2])
         if kind == "vs":
             major = -major  # marks a vertex-shader version for the validator's message
         return Version(major, minor, self.pos(tok), str(tok))
 
 
-def parse(text: str, filename: str = "<string>", options: LanguageOptions = DEFAULT_OPTIONS) -> Program:
-    """Parse a ps.1.4 listing.
+class _Logical:
+    """One statement's text, possibly joined from several lines, and where each part came from.
+
+    Microsoft's assembler reads a listing as tokens, with line breaks as blanks (Wine's lexer, which
+    its tests check against native ``D3DAssemble``, counts a newline as white space:
+    ``dlls/d3dcompiler_43/asmshader.l``), so an instruction may continue on the next line after a
+    comma, and a co-issue ``+`` may end the line before the instruction it marks. ps14 joins those
+    lines into one statement and maps every column back to its own line.
+    """
+
+    __slots__ = ("text", "parts", "first", "first_text")
+
+    def __init__(self, first: int, first_text: str):
+        self.text = ""
+        #: (offset in ``text``, line, column of that offset on the line), in order
+        self.parts: list[tuple[int, int, int]] = []
+        self.first = first
+        self.first_text = first_text
+
+    def add(self, piece: str, line: int, col: int) -> None:
+        if self.text:
+            self.text += " "
+        self.parts.append((len(self.text), line, col))
+        self.text += piece
+
+    def locate(self, col: int) -> tuple[int, int]:
+        """(line, column) of 1-based column ``col`` of :attr:`text`."""
+        off = col - 1
+        at, line, start = self.parts[0]
+        for part in self.parts:
+            if part[0] <= off:
+                at, line, start = part
+        return line, start + off - at
+
+    def span(self, col: int, end_col: int) -> Pos:
+        line, c = self.locate(max(col, 1))
+        end_line, e = self.locate(max(end_col - 1, 1))
+        if end_line != line or end_col <= col:
+            e = c if end_col <= col else c + (end_col - col) - 1
+        return Pos(line, c, e + 1)
+
+    def whole(self) -> Pos:
+        return Pos(self.first, 1, len(self.first_text.rstrip()) + 1)
+
+
+def _logical_lines(lines: list[str]) -> list[tuple[int, str, _Logical | None]]:
+    """Statements of a listing: ``(line, text, joined)`` with ``joined`` None for a one-line one."""
+    out: list[tuple[int, str, _Logical | None]] = []
+    pending: _Logical | None = None  # a statement whose last line ended with ','
+    carry: tuple[int, int] | None = None  # (line, column) of a '+' that ended the line before
+    for lineno, line in enumerate(lines, start=1):
+        m = _COMMENT_START_RE.search(line)
+        code = line[:m.start()] if m else line
+        stripped = code.rstrip()
+        if not stripped.strip():
+            continue
+        if stripped.lstrip().startswith("#"):
+            out.append((lineno, line, None))
+            continue
+        trailing_plus = stripped.endswith("+") and not stripped.endswith("++")
+        plus_col = len(stripped)
+        if trailing_plus:
+            code = stripped[:-1] + " "
+        if pending is None and carry is None and not trailing_plus and not stripped.endswith(","):
+            out.append((lineno, line, None))
+            continue
+        if pending is None:
+            pending = _Logical(lineno, line)
+            if carry is not None:
+                pending.add("+", carry[0], carry[1])
+                carry = None
+        if code.strip():
+            pending.add(code.rstrip(), lineno, 1)
+        if trailing_plus:
+            carry = (lineno, plus_col)
+        if stripped.endswith(",") and not trailing_plus:
+            continue
+        if pending.text.strip() not in ("", "+"):
+            out.append((pending.first, pending.text, pending))
+            pending = None
+    if pending is not None and pending.text.strip() not in ("", "+"):
+        out.append((pending.first, pending.text, pending))
+    elif carry is not None:
+        out.append((carry[0], lines[carry[0] - 1], None))  # a lone '+' at the end: the parser reports it
+    return out
+
+
+def parse(text: str, filename: str = "<string>", options: LanguageOptions = DEFAULT_OPTIONS, *,
+          defines: Mapping[str, str | int | float | None] | None = None,
+          include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Program:
+    """Parse a ps.1.4 listing, running the C preprocessor first when it has directives.
 
     Parameters
     ----------
-    text: the listing.
-    filename: used in diagnostics.
+    text: the listing (a UTF-8 byte-order mark at its start is dropped).
+    filename: used in diagnostics, and to find ``#include "..."`` files beside it.
     options: language choices (``ps14.options``).
+    defines: macros defined before the listing (as ``-D NAME=VALUE``); see :mod:`ps14.preprocess`.
+    include_dirs: folders searched by ``#include`` (as ``-I DIR``).
 
     Returns
     -------
-    Program: the statements in order, with positions. Not yet validated.
+    Program: the statements in order, with positions. Not yet validated. When the listing was
+    preprocessed, ``source`` is the preprocessed text and ``origin`` maps it back.
 
     Raises
     ------
-    ShaderError: with every syntax error of the listing, each with its position and a caret.
+    ShaderError: with every syntax error of the listing, each with its position and a caret (at the
+        original file and line of a preprocessed listing).
     """
+    text = text.removeprefix("\ufeff")
+    if not needs_preprocessing(text, defines):
+        return _parse(text, filename, options)
+    return parse_preprocessed(preprocess(text, filename, defines, include_dirs), options)
+
+
+def parse_preprocessed(source_map: SourceMap, options: LanguageOptions = DEFAULT_OPTIONS) -> Program:
+    """Parse text that is already preprocessed (``source_map.text``); diagnostics and the program's
+    ``origin`` map back through ``source_map`` (an effect's ``asm { }`` block uses this)."""
+    try:
+        program = _parse(source_map.text, source_map.filename, options)
+    except ShaderError as err:
+        raise ShaderError(source_map.remap(err.diagnostics)) from None
+    return dataclasses.replace(program, origin=source_map)
+
+
+def _parse(text: str, filename: str, options: LanguageOptions) -> Program:
     sink = DiagnosticSink(text, filename)
     cleaned = _blank_block_comments(text, sink)
     statements: list[Statement] = []
     versions: list[Version] = []
     parser = _parser()
-    for lineno, line in enumerate(cleaned.split("\n"), start=1):
-        if not line.strip():
-            continue
+    original_lines = text.split("\n")
+    for lineno, line, joined in _logical_lines(cleaned.split("\n")):
         if line.lstrip().startswith("#"):
+            # Reached only by a directive the preprocessor passed through (there is none today).
             col = len(line) - len(line.lstrip()) + 1
-            sink.add("P100", "preprocessor directives are not supported; expand #define and #include "
-                     "before assembling", Pos(lineno, col, len(line.rstrip()) + 1))
+            sink.add("P100", "a preprocessor directive after preprocessing", Pos(lineno, col, len(line.rstrip()) + 1))
             continue
         try:
             tree = parser.parse(line)
         except UnexpectedInput as err:
             col = getattr(err, "column", 1) or 1
+            where = joined.span if joined is not None else (lambda c, e, n=lineno: Pos(n, c, e))
             if isinstance(err, UnexpectedCharacters):
                 ch = line[col - 1] if 0 < col <= len(line) else "?"
                 msg = f"unexpected character '{ch}'"
-                span = Pos(lineno, col, col + 1)
+                span = where(col, col + 1)
             elif isinstance(err, UnexpectedToken):
                 tok = err.token
                 if tok.type == "$END":
                     msg = f"the line ends too early; expected {_words(err.expected)}"
                     end = len(line.rstrip()) + 1
-                    span = Pos(lineno, end, end + 1)
+                    span = where(end - 1, end) if joined is not None else Pos(lineno, end, end + 1)
+                    if joined is not None:
+                        span = Pos(span.line, span.end_col, span.end_col + 1)
                 else:
-                    msg = f"unexpected '{tok}'; expected {_words(err.expected)}"
-                    span = Pos(lineno, tok.column or col, tok.end_column or col + 1)
+                    msg = f"unexpected '{_clip(str(tok))}'; expected {_words(err.expected)}"
+                    span = where(tok.column or col, tok.end_column or col + 1)
             else:  # pragma: no cover - lark's other error kinds carry no position we can use
                 msg, span = f"cannot parse this line ({type(err).__name__})", Pos(lineno, 1, 2)
             sink.add("P100", msg, span)
             continue
         if not tree.children:
             continue
-        reader = _LineReader(lineno, text.split("\n")[lineno - 1], sink, options)
+        if joined is None:
+            reader = _LineReader(lineno, original_lines[lineno - 1], sink, options)
+        else:
+            shown = " ".join(original_lines[n - 1].strip() for n in sorted({p[1] for p in joined.parts}))
+            reader = _LineReader(lineno, shown, sink, options, joined)
         node = tree.children[0]
         assert isinstance(node, Tree)
         if node.data == "version":

@@ -6,6 +6,7 @@ It converts to and from D3D9 bytecode and prints as canonical assembly text.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -13,6 +14,7 @@ from pathlib import Path
 from ps14.diagnostics import Diagnostic, ShaderError
 from ps14.options import DEFAULT_OPTIONS, LanguageOptions
 from ps14.parse import parse
+from ps14.preprocess import Defines
 from ps14.tree import Program, format_program
 
 
@@ -62,7 +64,7 @@ class Shader:
 
 
 def _finish(program: Program, validate: bool, options: LanguageOptions) -> Shader:
-    from ps14.validate import validate_program
+    from ps14.validation import validate_program
 
     diags = validate_program(program, options)
     if validate and diags:
@@ -71,30 +73,48 @@ def _finish(program: Program, validate: bool, options: LanguageOptions) -> Shade
 
 
 def assemble(text: str, filename: str | None = None, validate: bool = True,
-             options: LanguageOptions = DEFAULT_OPTIONS) -> Shader:
+             options: LanguageOptions = DEFAULT_OPTIONS, *, defines: Defines | None = None,
+             include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Shader:
     """Parse and validate a ps.1.4 listing.
 
     Parameters
     ----------
-    text: the listing.
-    filename: the name used in diagnostics (``<string>`` if omitted).
+    text: the listing. One with ``#`` directives (or with ``defines``) runs through the C
+        preprocessor first (:mod:`ps14.preprocess`), as Microsoft's assembler does.
+    filename: the name used in diagnostics (``<string>`` if omitted); ``#include "..."`` looks
+        beside it.
     validate: with ``False``, a program that parses but breaks validation rules is still returned
         (with its diagnostics attached), as Microsoft's assembler encodes it with validation skipped.
     options: language choices, see ``ps14.options``.
+    defines: macros defined before the first line, ``{"NAME": "value"}`` (``D3D_SHADER_MACRO``).
+    include_dirs: folders ``#include`` searches, in order.
 
     Raises
     ------
-    ShaderError: carrying every diagnostic.
+    ShaderError: carrying every diagnostic, at the original file and line.
     """
-    return _finish(parse(text, filename or "<string>", options), validate, options)
+    program = parse(text, filename or "<string>", options, defines=defines, include_dirs=include_dirs)
+    return _finish(program, validate, options)
 
 
-def load_shader(path: str | Path, validate: bool = True) -> Shader:
-    """Read a listing (``.psh`` text) or bytecode (binary, or hex text) from a file."""
+def load_shader(path: str | Path, validate: bool = True, *, defines: Defines | None = None,
+                include_dirs: Sequence[str | os.PathLike[str]] = (), technique: str | None = None,
+                pass_name: str | None = None) -> Shader:
+    """Read a listing (``.psh`` text), bytecode (binary, or hex text) or an effect's pass from a file.
+
+    ``defines`` and ``include_dirs`` go to the preprocessor. A ``.fx`` file is an effect: the pixel
+    shader of ``pass_name`` of ``technique`` (default the first of each) is loaded
+    (:func:`ps14.effects.load_effect`).
+    """
     from ps14 import bytecode
     from ps14.diagnostics import InputError, read_bytes
 
     p = Path(path)
+    if p.suffix.lower() == ".fx":
+        from ps14.effects import load_effect
+
+        effect = load_effect(p, defines=defines, include_dirs=include_dirs)
+        return effect.select(technique, pass_name).require_shader(validate)
     data = read_bytes(p)
     if bytecode.looks_like_bytecode(data):
         program = bytecode.decode(data, filename=str(p))
@@ -103,7 +123,9 @@ def load_shader(path: str | Path, validate: bool = True) -> Shader:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
         raise InputError(f"{p}: neither a ps.1.4 listing (not UTF-8 text) nor D3D9 bytecode") from None
-    return assemble(text, str(p), validate)
+    if "\x00" in text:
+        raise InputError(f"{p}: neither a ps.1.4 listing (text with NUL bytes) nor D3D9 bytecode")
+    return assemble(text, str(p), validate, defines=defines, include_dirs=include_dirs)
 
 
 def disassemble(data: bytes | str | Sequence[int]) -> str:

@@ -9,8 +9,12 @@ they print as.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from ps14 import isa
+
+if TYPE_CHECKING:
+    from ps14.preprocess import SourceMap
 
 
 @dataclass(frozen=True)
@@ -148,6 +152,9 @@ class Program:
     versions: tuple[Version, ...] = ()
     source: str = field(default="", compare=False)
     filename: str = field(default="<string>", compare=False)
+    #: for a preprocessed listing, the :class:`ps14.preprocess.SourceMap` from ``source`` back to the
+    #: files it came from (``None`` when ``source`` is the listing as written)
+    origin: SourceMap | None = field(default=None, compare=False, repr=False)
 
     @property
     def version(self) -> Version | None:

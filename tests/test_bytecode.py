@@ -552,7 +552,7 @@ class TestHex:
 
 
 def test_generated_programs_validate() -> None:
-    validate = pytest.importorskip("ps14.validate")
+    validate = pytest.importorskip("ps14.validation")
 
     @given(valid_program_parts())
     @settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -601,7 +601,7 @@ class TestCli:
 
     def test_invalid_shader_exit_1_and_no_partial_output(self, tmp_path: Path,
                                                          capsys: pytest.CaptureFixture[str]) -> None:
-        pytest.importorskip("ps14.validate")
+        pytest.importorskip("ps14.validation")
         src = tmp_path / "bad.psh"
         src.write_text("ps.1.4\ntexld r5, c0\n")
         out = tmp_path / "bad.bin"

@@ -25,7 +25,7 @@ from ps14.diagnostics import Diagnostic, ShaderError
 from ps14.options import DEFAULT_OPTIONS
 from ps14.parse import parse
 from ps14.tree import Define, Instruction, PhaseMarker, Program
-from ps14.validate import validate
+from ps14.validation import validate
 
 ROOT = Path(__file__).resolve().parent.parent
 LISTINGS = sorted((ROOT / "programs").glob("*.psh"))
@@ -178,7 +178,7 @@ SYNTAX_ERRORS = [
     ("ps.1.4\nadd r0, , r1\n", [("P100", 2, 9)]),
     ("ps.1.4\nadd r0 r1, r2\n", [("P100", 2, 8)]),
     ("ps.1.4\nmov r0, c0 $\n", [("P100", 2, 12)]),
-    ("ps.1.4\n#define X 1\n", [("P100", 2, 1)]),
+    ("ps.1.4\n#bogus X 1\n", [("P133", 2, 1)]),
     ("ps.1.4\nmov r0, c0 /* open\n", [("P101", 2, 12)]),
     ("ps.1.4\nmvo r0, r1\n", [("P102", 2, 1)]),
     ("ps.1.4\nphase_x2\n", [("P103", 2, 1)]),

@@ -30,7 +30,7 @@ from ps14.tree import (
     Version,
     format_program,
 )
-from ps14.validate import CODES, validate, validate_program
+from ps14.validation import CODES, validate, validate_program
 
 ROOT = Path(__file__).resolve().parent.parent
 PROGRAMS = ROOT / "programs"

@@ -26,7 +26,7 @@ def check_file(path: Path) -> tuple[int, list[str]]:
     """(status, printed lines) for one file: 0 valid, 1 invalid, 2 unreadable."""
     from ps14 import bytecode
     from ps14.diagnostics import InputError, ShaderError, read_bytes
-    from ps14.validate import validate, validate_program
+    from ps14.validation import validate, validate_program
 
     try:
         data = read_bytes(path)
@@ -50,7 +50,7 @@ def check_file(path: Path) -> tuple[int, list[str]]:
 
 def run(args: argparse.Namespace) -> int:
     if args.codes:
-        from ps14.validate import CODES
+        from ps14.validation import CODES
 
         for code, text in sorted(CODES.items()):
             print(f"{code}  {text}")

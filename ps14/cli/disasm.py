@@ -46,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"{path}: cannot read: {err.strerror or err}") from None
     program = bytecode.decode(data, filename=str(path))
     if args.validate:
-        from ps14.validate import validate_program
+        from ps14.validation import validate_program
 
         diags = validate_program(program, DEFAULT_OPTIONS)
         if diags:

@@ -25,7 +25,8 @@ docs/reference.md.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import os
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from ps14 import isa
@@ -37,7 +38,7 @@ from ps14.tree import Define, Dest, Instruction, PhaseMarker, Pos, Program, Regi
 #: Every diagnostic code ps14 gives for a listing, with the rule it enforces (``ps14 check --codes``).
 CODES: dict[str, str] = {
     # -- syntax (ps14.parse) ---------------------------------------------------------------------
-    "P100": "a line that is not ps.1.4 syntax (unexpected character or token), or a preprocessor directive",
+    "P100": "a line that is not ps.1.4 syntax (unexpected character or token)",
     "P101": "a /* block comment */ without its closing */",
     "P102": "an unknown instruction name",
     "P103": "phase and nop take no modifiers and no operands",
@@ -56,6 +57,10 @@ CODES: dict[str, str] = {
     "P120": "a selector or write mask with letters outside xyzw/rgba or more than four",
     "P121": "a selector or write mask mixing the xyzw and rgba letter sets",
     "P122": "a write mask whose components are repeated or out of x, y, z, w order",
+    "P130": "a preprocessor error: a malformed directive or macro call, an #if expression, an unterminated #if",
+    "P131": "an #error directive that was reached",
+    "P132": "an #include file that is not found or not UTF-8 text",
+    "P133": "an unknown preprocessor directive",
     # -- structure ---------------------------------------------------------------------------------
     "V201": "the listing has no version line; it must start with ps.1.4 (or ps_1_4)",
     "V202": "the version is not ps.1.4 (another pixel-shader version, or a vertex-shader version)",
@@ -821,19 +826,27 @@ def validate_program(program: Program, options: LanguageOptions = DEFAULT_OPTION
     _operands(layout, sink, options)
     _slots(layout, sink, options)
     _dataflow(layout, program, sink, options)
-    return sink.sorted()
+    found = sink.sorted()
+    if program.origin is not None:
+        # Positions in a preprocessed listing's text -> the files and lines the user wrote.
+        return program.origin.remap(found)
+    return found
 
 
 def validate(text: str, filename: str = "<string>",
-             options: LanguageOptions = DEFAULT_OPTIONS) -> list[Diagnostic]:
+             options: LanguageOptions = DEFAULT_OPTIONS, *,
+             defines: Mapping[str, str | int | float | None] | None = None,
+             include_dirs: Sequence[str | os.PathLike[str]] = ()) -> list[Diagnostic]:
     """Parse and validate a listing: syntax errors if it does not parse, else validation problems.
+
+    ``defines`` and ``include_dirs`` go to the preprocessor (:func:`ps14.parse.parse`).
 
     Returns
     -------
     list[Diagnostic]: sorted; empty for a valid listing. Never raises for bad text.
     """
     try:
-        program = parse(text, filename, options)
+        program = parse(text, filename, options, defines=defines, include_dirs=include_dirs)
     except ShaderError as err:
         return list(err.diagnostics)
     return validate_program(program, options)
