@@ -172,6 +172,7 @@ def _make_preprocessor() -> Any:
             self.parents: dict[str, tuple[str, int]] = {}
             self.line_directives: dict[str, list[tuple[int, int, str | None]]] = {}
             self.line_directive = None
+            self.rewrite_paths = []  # token sources stay the absolute paths the texts are kept under
             self.include_tried: list[str] = []
 
         def on_error(self, file: str, line: int, msg: str) -> None:
@@ -251,7 +252,7 @@ _PRE_CLASS: Any = None
 class _Line:
     """One output line being built from tokens."""
 
-    __slots__ = ("key", "chars", "starts", "ends", "pending", "last_end", "comment")
+    __slots__ = ("key", "chars", "starts", "ends", "pending", "last_end", "comment", "expanded")
 
     def __init__(self, key: tuple[str, int]):
         self.key = key
@@ -261,6 +262,7 @@ class _Line:
         self.pending: list[int] = []  # output indices of expanded characters awaiting their span
         self.last_end = 1  # original column after the last unexpanded token
         self.comment = 0  # column of the line's ';' comment, 0 if none
+        self.expanded = False  # a macro was expanded: later columns are mapped, not padded to match
 
 
 def _display(path: str, main_key: str, main_name: str) -> str:
@@ -387,6 +389,7 @@ def preprocess(text: str, filename: str = "<string>", defines: Defines | None = 
             continue
         if expanded:
             ln = get((source, tok.lineno))
+            ln.expanded = True
             if ln.chars and not ln.pending and ln.chars[-1] != " " and _gap_before(_orig_line(ln.key),
                                                                                   ln.last_end + 1):
                 ln.chars.append(" ")
@@ -404,7 +407,7 @@ def preprocess(text: str, filename: str = "<string>", defines: Defines | None = 
         if tok.value == ";" and pre.comment_cols.get(source, {}).get(line - 1) == col - 1:
             ln.comment = len(ln.chars) + 1  # the comment is put back (from here) when the line is finished
         settle(ln, col)
-        if len(ln.chars) < col - 1:
+        if len(ln.chars) < col - 1 and not ln.expanded:
             pad = col - 1 - len(ln.chars)
             for k in range(col - pad, col):
                 ln.chars.append(" ")
@@ -463,7 +466,7 @@ def preprocess(text: str, filename: str = "<string>", defines: Defines | None = 
         if cut is not None:
             # A /* in the comment began a C comment that the preprocessor removed, with what follows.
             comment = original[cut:].split("/*")[0].rstrip()
-            if len(ln.chars) < cut:
+            if len(ln.chars) < cut and not ln.expanded:
                 pad = cut - len(ln.chars)
                 for k in range(cut + 1 - pad, cut + 1):
                     ln.chars.append(" ")

@@ -13,8 +13,8 @@ from pathlib import Path
 
 from ps14.diagnostics import Diagnostic, ShaderError
 from ps14.options import DEFAULT_OPTIONS, LanguageOptions
-from ps14.parse import parse
-from ps14.preprocess import Defines
+from ps14.parse import parse, parse_preprocessed
+from ps14.preprocess import Defines, SourceMap
 from ps14.tree import Program, format_program
 
 
@@ -95,6 +95,13 @@ def assemble(text: str, filename: str | None = None, validate: bool = True,
     """
     program = parse(text, filename or "<string>", options, defines=defines, include_dirs=include_dirs)
     return _finish(program, validate, options)
+
+
+def assemble_preprocessed(source_map: SourceMap, validate: bool = True,
+                          options: LanguageOptions = DEFAULT_OPTIONS) -> Shader:
+    """Assemble text that is already preprocessed (an effect's ``asm { }`` block), its diagnostics
+    mapped back through ``source_map``."""
+    return _finish(parse_preprocessed(source_map, options), validate, options)
 
 
 def load_shader(path: str | Path, validate: bool = True, *, defines: Defines | None = None,

@@ -61,6 +61,9 @@ CODES: dict[str, str] = {
     "P131": "an #error directive that was reached",
     "P132": "an #include file that is not found or not UTF-8 text",
     "P133": "an unknown preprocessor directive",
+    "E300": "an effect pass whose shader is not an asm { } block (HLSL compile, NULL), which ps14 does not run",
+    "E301": "an effect pass that sets no PixelShader",
+    "E302": "an effect file whose technique, pass or state is malformed",
     # -- structure ---------------------------------------------------------------------------------
     "V201": "the listing has no version line; it must start with ps.1.4 (or ps_1_4)",
     "V202": "the version is not ps.1.4 (another pixel-shader version, or a vertex-shader version)",

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ps14 import bytecode
 from ps14.cli import example_help
+from ps14.cli.source import add_source_options
 from ps14.diagnostics import InputError, read_bytes
 from ps14.parse import parse
 from ps14.tree import Program
@@ -22,6 +23,8 @@ EXAMPLES = """\
   ps14 asm programs/diffuse_cube_mapping.psh -o diffuse.bin
   ps14 asm programs/diffuse_cube_mapping.psh --hex
   ps14 asm broken.psh --no-validate -o broken.bin   # encode as D3DAssemble does with validation skipped
+  ps14 asm programs/preprocessed/tinted.psh -D DETAIL=2 -I programs/preprocessed --hex
+  ps14 asm programs/effects/two_techniques.fx --technique Detail --pass Blend --hex
 """
 
 
@@ -37,6 +40,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--no-validate", action="store_true",
                    help="encode a listing that parses but breaks validation rules, as D3DAssemble does "
                    "with D3DCOMPILE_SKIP_VALIDATION")
+    add_source_options(p)
     return p
 
 
@@ -73,19 +77,34 @@ def write_atomic(path: str, data: bytes) -> None:
                 pass
 
 
-def assemble_file(path: str, validate: bool) -> Program:
-    """Parse (and unless ``validate`` is false, validate) a listing file; raises ShaderError."""
+def assemble_file(path: str, validate: bool, args: argparse.Namespace | None = None) -> Program:
+    """Parse (and unless ``validate`` is false, validate) a listing file or an effect's pass;
+    raises ShaderError. ``args`` gives ``-D``/``-U``/``-I`` and ``--technique``/``--pass``."""
+    from ps14.cli.source import defines_of, is_effect, load_effect_of
+
+    if args is None:
+        args = argparse.Namespace(macros=None, include_dirs=None, technique=None, pass_name=None)
+    if is_effect(path):
+        chosen = load_effect_of(args, path).select(args.technique, args.pass_name)
+        if not validate and chosen.pixel_shader is not None and chosen.pixel_shader.source_map is not None:
+            from ps14.parse import parse_preprocessed
+
+            return parse_preprocessed(chosen.pixel_shader.source_map)
+        return chosen.require_shader(validate).program
+    if args.technique or args.pass_name:
+        raise InputError(f"{path}: --technique and --pass select a pass of a .fx effect file")
     text = read_listing(path)
+    defines, dirs = defines_of(args), args.include_dirs or ()
     if not validate:
         # Validation skipped means exactly that: the validator is not consulted at all.
-        return parse(text, path)
+        return parse(text, path, defines=defines, include_dirs=dirs)
     from ps14.shader import assemble
 
-    return assemble(text, path).program
+    return assemble(text, path, defines=defines, include_dirs=dirs).program
 
 
 def run(args: argparse.Namespace) -> int:
-    program = assemble_file(args.file, validate=not args.no_validate)
+    program = assemble_file(args.file, validate=not args.no_validate, args=args)
     tokens = bytecode.encode(program)
     if args.hex or not args.output:
         text = bytecode.format_hex(tokens)

@@ -7,10 +7,14 @@ import sys
 from pathlib import Path
 
 from ps14.cli import example_help
+from ps14.cli.source import add_source_options
 
 EXAMPLES = """  ps14 check programs/*.psh          # prints nothing and exits 0 when all are valid
   ps14 check shader.bin              # D3D9 bytecode (binary or hex text) is validated too
   ps14 check --codes                 # the diagnostic codes and the rule behind each
+  ps14 check programs/preprocessed/tinted.psh -D DETAIL=2    # #include, #if on a -D macro, macros
+  ps14 check -E programs/preprocessed/tinted.psh -D DETAIL=2 # print the preprocessed listing
+  ps14 check programs/effects/two_techniques.fx  # lists techniques and passes, checks each pass
 exit status: 0 all valid, 1 some listing invalid, 2 a file unreadable or bad usage
 """
 
@@ -19,19 +23,29 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = example_help(sub, "check", "validate ps.1.4 listings and print every problem", EXAMPLES)
     p.add_argument("files", nargs="*", metavar="FILE", help="listings (.psh) or bytecode files")
     p.add_argument("--codes", action="store_true", help="list the diagnostic codes and exit")
+    p.add_argument("-E", dest="preprocess_only", action="store_true",
+                   help="print the preprocessed listing (of each pass of an effect) instead of checking")
+    add_source_options(p, effects=False)
     return p
 
 
-def check_file(path: Path) -> tuple[int, list[str]]:
+def check_file(path: Path, args: argparse.Namespace | None = None) -> tuple[int, list[str]]:
     """(status, printed lines) for one file: 0 valid, 1 invalid, 2 unreadable."""
     from ps14 import bytecode
+    from ps14.cli.source import defines_of, is_effect
     from ps14.diagnostics import InputError, ShaderError, read_bytes
     from ps14.validation import validate, validate_program
 
+    args = args or argparse.Namespace(macros=None, include_dirs=None, preprocess_only=False)
     try:
+        if is_effect(str(path)):
+            return check_effect(path, args)
+        defines, dirs = defines_of(args), args.include_dirs or ()
         data = read_bytes(path)
     except InputError as err:
         return 2, [f"ps14: {err}"]
+    except ShaderError as err:
+        return 1, [d.render() for d in err.diagnostics]
     if bytecode.looks_like_bytecode(data):
         try:
             diags = validate_program(bytecode.decode(data, filename=str(path)))
@@ -41,11 +55,55 @@ def check_file(path: Path) -> tuple[int, list[str]]:
         try:
             text = data.decode("utf-8")
         except UnicodeDecodeError:
-            text = ""
-        if not text or "\x00" in text:
             return 2, [f"ps14: {path}: neither a ps.1.4 listing (not UTF-8 text) nor D3D9 bytecode"]
-        diags = validate(text, str(path))
+        if "\x00" in text:
+            return 2, [f"ps14: {path}: neither a ps.1.4 listing (text with NUL bytes) nor D3D9 bytecode"]
+        if getattr(args, "preprocess_only", False):
+            from ps14.preprocess import needs_preprocessing, preprocess
+
+            try:
+                shown = preprocess(text, str(path), defines, dirs).text if needs_preprocessing(text, defines) \
+                    else text.removeprefix("\ufeff")
+            except ShaderError as err:
+                return 1, [d.render() for d in err.diagnostics]
+            return 0, [shown.rstrip("\n")]
+        diags = validate(text, str(path), defines=defines, include_dirs=dirs)
     return (1 if diags else 0), [d.render() for d in diags]
+
+
+def check_effect(path: Path, args: argparse.Namespace) -> tuple[int, list[str]]:
+    """An effect: each technique and pass listed, each pass's asm pixel shader checked."""
+    from ps14.cli.source import load_effect_of
+    from ps14.diagnostics import ShaderError
+
+    effect = load_effect_of(args, str(path))
+    status, out = 0, []
+    if not effect.techniques:
+        return 1, [f"{path}: no technique found (an effect is 'technique NAME {{ pass NAME {{ ... }} }}')"]
+    for tech in effect.techniques:
+        out.append(f"{path}: technique {tech.name} ({len(tech.passes)} pass{'es' if len(tech.passes) != 1 else ''})")
+        for p in tech.passes:
+            ps = p.pixel_shader
+            head = f"  pass {p.name} (line {p.line})"
+            if ps is None or ps.form != "asm":
+                what = "no PixelShader" if ps is None else f"PixelShader = {ps.text}"
+                out.append(f"{head}: skipped, {what} is not an asm block ps14 runs")
+                continue
+            if getattr(args, "preprocess_only", False):
+                out.append(f"{head}:")
+                out.append(ps.text.rstrip("\n"))
+                continue
+            try:
+                ps.assemble()
+            except ShaderError as err:
+                status = 1
+                out.append(f"{head}: invalid")
+                out.extend(d.render() for d in err.diagnostics)
+                continue
+            out.append(f"{head}: valid; {p.summary()}")
+            if p.vertex_shader is not None:
+                out.append(f"    VertexShader = {p.vertex_shader.text[:40]} skipped (ps14 runs pixel shaders)")
+    return status, out
 
 
 def run(args: argparse.Namespace) -> int:
@@ -60,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     status = 0
     for name in args.files:
-        file_status, lines = check_file(Path(name))
+        file_status, lines = check_file(Path(name), args)
         for line in lines:
             print(line, file=sys.stderr if file_status == 2 else sys.stdout)
         status = max(status, file_status)

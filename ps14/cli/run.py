@@ -15,12 +15,15 @@ import time
 
 from ps14.cli import example_help
 from ps14.cli.bindings import add_binding_options
+from ps14.cli.source import add_source_options
 
 EXAMPLES = """  ps14 run programs/diffuse_cube_mapping.psh
   ps14 run programs/diffuse_cube_mapping.psh --scene torus --size 640x480 --profile swiftshader -o torus.png
   ps14 run my.psh --tex 0=bricks.png --cube 1=sky.dds --sampler 0=filter:point,address:clamp --const c1=1,0,0,1
   ps14 run programs/depth_sprite.psh -o sprite.png --depth sprite_depth.exr
   ps14 run my.psh --inputs registers.npz --float out.exr
+  ps14 run programs/preprocessed/tinted.psh -D DETAIL=2 -o tinted.png   # #include, #if on -D, macros
+  ps14 run programs/effects/two_techniques.fx --technique Detail --pass Blend -o blend.png
 """
 
 #: What each output accepts (checked before rendering, so a bad name never costs a render).
@@ -44,6 +47,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         "ready or the frame repays compiling it, else numpy), numpy (vectorised), compiled "
                         "(numba) or reference (per pixel, slow)")
     add_binding_options(p)
+    add_source_options(p)
     p.add_argument("-o", "--out", metavar="FILE",
                    help="8-bit RGBA image (.png, .tga, .bmp; default out/run/PROGRAM.png); the scene's "
                         "background shows off the object and where texkill discarded a pixel")
@@ -79,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     from ps14.program import plan
     from ps14.render import outputs_of, render_inputs, write_outputs
     from ps14.scenes import ChapterScene, load_inputs
-    from ps14.shader import load_shader
+    from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
 
     # Every option is checked before anything runs: a bad value costs no render and writes nothing.
     if args.inputs and (args.scene or args.size):
@@ -102,7 +106,13 @@ def run(args: argparse.Namespace) -> int:
         if not os.path.exists(path):
             raise InputError(f"{path}: no such file")
 
-    shader = load_shader(args.program)
+    loaded = load_source(args, args.program)
+    shader = loaded.shader
+    samplers = merge_samplers(loaded, samplers)
+    constants = merge_constants(loaded, constants)  # type: ignore[arg-type]
+    note = pass_note(loaded, args.program, args.technique)
+    if note:
+        print(note)
     p = plan(shader)
     paths = outputs_of(p, out, args.float, args.depth, args.kill)
     scene = ChapterScene(args.scene or "sphere", width, height)

@@ -12,6 +12,7 @@ import argparse
 
 from ps14.cli import example_help
 from ps14.cli.bindings import add_binding_options
+from ps14.cli.source import add_source_options
 from ps14.cli.values import REGISTERS, add_register_options, register_values
 
 EXAMPLES = """  ps14 trace programs/diffuse_cube_mapping.psh --scene sphere --pixel 40,30
@@ -41,6 +42,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                    help="one line per instruction and model even beyond 100 columns (default: stack to fit)")
     add_binding_options(p, constants=False)
     add_register_options(p)
+    add_source_options(p)
     return p
 
 
@@ -48,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     from ps14.cli.bindings import bind_textures, parse_bump, parse_files, parse_pixel, parse_samplers, parse_size
     from ps14.diagnostics import InputError
     from ps14.program import plan
-    from ps14.shader import load_shader
+    from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.trace import trace
 
     profiles = [s.strip() for s in args.profiles.split(",") if s.strip()]
@@ -59,10 +61,15 @@ def run(args: argparse.Namespace) -> int:
     if not framed:
         # Given register values: textures come from --tex/--cube alone (there is no scene to take
         # built-in ones from), and a sampled stage left unbound is named with the flag that binds it.
-        shader = load_shader(args.program)
+        loaded = load_source(args, args.program)
+        note = pass_note(loaded, args.program, args.technique)
+        if note:
+            print(note)
+        regs = {**merge_constants(loaded, {}), **regs}
+        shader = loaded.shader
         p = plan(shader)
         tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
-        samplers = parse_samplers(args.sampler)
+        samplers = merge_samplers(loaded, parse_samplers(args.sampler))
         for flag, given in (("--tex", tex), ("--cube", cube)):
             extra = sorted(set(given) - set(p.stages))
             if extra:
@@ -104,7 +111,13 @@ def run(args: argparse.Namespace) -> int:
         get_model(name)  # an unknown model fails here, before any work
     from ps14.scenes import ChapterScene, scene_inputs
 
-    shader = load_shader(args.program)
+    loaded = load_source(args, args.program)
+    shader = loaded.shader
+    samplers = merge_samplers(loaded, samplers)
+    note = pass_note(loaded, args.program, args.technique)
+    if note:
+        print(note)
+    regs = {**merge_constants(loaded, {}), **regs}  # type: ignore[dict-item]
     p = plan(shader)
     scene = ChapterScene(args.scene or "sphere", width, height)
     inputs = scene_inputs(scene)
