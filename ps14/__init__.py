@@ -15,6 +15,7 @@ from ps14 import scenes
 from ps14.cubemaps.api import diffuse_cube, diffuse_cube_from_probe, reflection_cube
 from ps14.cubemaps.lights import DirectionalLight, PointLight
 from ps14.diagnostics import Diagnostic, InputError, PS14Error, ShaderError
+from ps14.effects import Effect, load_effect
 from ps14.engines import forking as _forking  # noqa: F401  (its thread baseline is taken at import)
 from ps14.inputs import Affine
 from ps14.machine import PixelResult, Result, run, run_pixel
@@ -49,5 +50,5 @@ __all__ = [
     "MODELS", "NumberModel", "get_model", "LanguageOptions", "Shader", "assemble", "disassemble",
     "load_shader", "validate", "__version__", "SamplerState", "Texture", "load_cube", "load_texture", "save_cube",
     "save_texture", "texture_2d", "texture_cube", "texture_volume", "Trace", "trace", "diffuse_cube",
-    "diffuse_cube_from_probe", "reflection_cube", "DirectionalLight", "PointLight", "scenes",
+    "diffuse_cube_from_probe", "reflection_cube", "DirectionalLight", "PointLight", "scenes", "Effect", "load_effect",
 ]

@@ -79,11 +79,11 @@ def run(args: argparse.Namespace) -> int:
         parse_size,
         stage_summary,
     )
+    from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.diagnostics import InputError
     from ps14.program import plan
     from ps14.render import outputs_of, render_inputs, write_outputs
     from ps14.scenes import ChapterScene, load_inputs
-    from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
 
     # Every option is checked before anything runs: a bad value costs no render and writes nothing.
     if args.inputs and (args.scene or args.size):

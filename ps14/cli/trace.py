@@ -48,9 +48,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from ps14.cli.bindings import bind_textures, parse_bump, parse_files, parse_pixel, parse_samplers, parse_size
+    from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.diagnostics import InputError
     from ps14.program import plan
-    from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.trace import trace
 
     profiles = [s.strip() for s in args.profiles.split(",") if s.strip()]

@@ -1,0 +1,80 @@
+"""Effect files: techniques and passes listed and checked, states applied, diagnostics in the .fx."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import ps14
+from ps14.cli import main
+from ps14.diagnostics import InputError, ShaderError
+from ps14.effects import parse_effect
+
+ROOT = Path(__file__).resolve().parent.parent
+FX = ROOT / "programs" / "effects" / "two_techniques.fx"
+
+
+def test_two_techniques_listed_with_their_passes_and_shaders() -> None:
+    e = ps14.load_effect(FX)
+    assert [(t.name, [p.name for p in t.passes]) for t in e.techniques] == [
+        ("Tinted", ["Base"]), ("Detail", ["Blend", "Compiled"])]
+    base = e.select()
+    assert base.name == "Base" and base.pixel_shader is not None and base.pixel_shader.form == "asm"
+    assert base.samplers == {0: "min:linear,mag:linear,u:clamp,v:clamp"}
+    assert base.constants["c1"] == (1.0, 0.8, 0.6, 1.0)
+    assert "ZEnable" in base.not_applied
+    blend = e.select("Detail", "Blend")
+    assert blend.constants["c2"] == (0.25, 0.25, 0.25, 1.0)
+    compiled = e.select("Detail", "Compiled")
+    assert compiled.pixel_shader is not None and compiled.pixel_shader.form == "compile"
+    with pytest.raises(ShaderError):
+        compiled.require_shader()
+    with pytest.raises(InputError, match="no technique 'Nope'"):
+        e.select("Nope")
+    # The effect's #define reaches the asm block, and the '+' ending a line co-issues.
+    shader = base.require_shader()
+    assert str(shader).splitlines()[2:] == ["mul r0.xyz, r0, c1", "+mov r0.w, r0"]
+
+
+def test_diagnostic_points_into_the_fx_file() -> None:
+    text = FX.read_text().replace("lrp r0, c0, r0, c2", "lrp r0, c0, r0, q2")
+    with pytest.raises(ShaderError) as err:
+        parse_effect(text, "e.fx").select("Detail", "Blend").require_shader()
+    (d,) = err.value.diagnostics
+    line = text.splitlines().index("            lrp r0, c0, r0, q2") + 1
+    assert (d.filename, d.line, d.col, d.source_line.strip()) == ("e.fx", line, 29, "lrp r0, c0, r0, q2")
+
+
+def test_defines_from_the_command_line_reach_the_effect() -> None:
+    text = "technique T { pass P { PixelShader = asm { ps.1.4\n mov r0, SRC\n }; } }\n"
+    assert str(parse_effect(text, defines={"SRC": "v1"}).select().require_shader()).splitlines()[1] == "mov r0, v1"
+
+
+def test_check_lists_and_checks_each_pass(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert main(["check", str(FX)]) == 0
+    out = capsys.readouterr().out
+    assert "technique Tinted (1 pass)" in out and "pass Blend (line 42): valid" in out
+    assert "pass Compiled (line 56): skipped" in out
+    bad = tmp_path / "bad.fx"
+    bad.write_text(FX.read_text().replace("mov r0.a, r0", "mov r0.a, q0"))
+    assert main(["check", str(bad)]) == 1
+    assert "pass Base (line 25): invalid" in capsys.readouterr().out
+
+
+def test_run_a_chosen_pass_writes_the_image(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "blend.png"
+    assert main(["run", str(FX), "--technique", "Detail", "--pass", "Blend", "--size", "16x16", "--engine", "numpy",
+                 "-o", str(out)]) == 0
+    assert out.stat().st_size > 0
+    printed = capsys.readouterr().out
+    assert "pass Blend: applies samplers 0=min:point,mag:point" in printed
+    assert main(["run", str(FX), "--pass", "Nope", "-o", str(tmp_path / "x.png")]) == 2
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_asm_and_trace_take_a_pass(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["asm", str(FX), "--technique", "Detail", "--pass", "Blend", "--hex"]) == 0
+    assert "0xffff0104" in capsys.readouterr().out
+    assert main(["trace", str(FX), "--scene", "sphere", "--pixel", "8,8", "--size", "16x16"]) == 0
+    assert "pass Base" in capsys.readouterr().out

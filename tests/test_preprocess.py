@@ -1,0 +1,116 @@
+"""The C preprocessor before parsing: same bytecode as the hand-expanded listing, diagnostics at the
+original file, line and column (with the include chain), -D/-U/-I and -E on the command line."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+import ps14
+from ps14.cli import main
+from ps14.diagnostics import ShaderError
+
+ROOT = Path(__file__).resolve().parent.parent
+PRE = ROOT / "programs" / "preprocessed"
+
+
+def test_include_if_and_function_macros_give_the_hand_expanded_bytecode() -> None:
+    text = (PRE / "tinted.psh").read_text()
+    got = ps14.assemble(text, str(PRE / "tinted.psh"), defines={"DETAIL": "2"})
+    want = ps14.assemble((PRE / "tinted_expanded.psh").read_text())
+    assert got.to_bytecode() == want.to_bytecode()
+    # Without the -D the #if takes the other branch: a different program.
+    assert ps14.assemble(text, str(PRE / "tinted.psh")).to_bytecode() != want.to_bytecode()
+
+
+def test_error_in_an_included_file_is_reported_there_with_the_chain(tmp_path: Path) -> None:
+    (tmp_path / "common.h").write_text("; helpers\n#define TINT c1\n  mov r1, q7\n")
+    main_psh = tmp_path / "main.psh"
+    main_psh.write_text("ps.1.4\n#include \"common.h\"\nmov r0, TINT\n")
+    with pytest.raises(ShaderError) as err:
+        ps14.load_shader(main_psh)
+    (d,) = err.value.diagnostics
+    assert (Path(d.filename).name, d.line, d.col, d.end_col) == ("common.h", 3, 11, 13)
+    assert d.source_line == "  mov r1, q7"
+    assert [(Path(f).name, n) for f, n in d.included_from] == [("main.psh", 2)]
+    assert "included from" in d.render() and d.render().splitlines()[2] == "              ^^"
+
+
+def test_error_after_directives_keeps_the_original_line_and_the_macro_invocation_span() -> None:
+    text = "ps.1.4\n#define SRC(n) v##n\n#if 1\n\nmov r0, SRC(7)\n#endif\n"
+    diags = ps14.validate(text, "x.psh")
+    assert [(d.code, d.line) for d in diags] == [("V210", 5)]
+    assert diags[0].source_line == "mov r0, SRC(7)"
+    assert (diags[0].col, diags[0].end_col) == (9, 15)
+
+
+def test_error_directive_line_and_missing_include() -> None:
+    with pytest.raises(ShaderError) as err:
+        ps14.assemble("ps.1.4\n#ifndef MODE\n#error give -D MODE\n#endif\nmov r0, v0\n", "e.psh")
+    (d,) = err.value.diagnostics
+    assert (d.code, d.line, d.message) == ("P131", 3, "#error give -D MODE")
+    assert ps14.assemble("ps.1.4\n#ifndef MODE\n#error x\n#endif\nmov r0, v0\n", defines={"MODE": "1"}).valid
+    with pytest.raises(ShaderError) as err:
+        ps14.assemble("ps.1.4\n#include \"nowhere.h\"\nmov r0, v0\n", "m.psh")
+    assert err.value.diagnostics[0].code == "P132" and err.value.diagnostics[0].line == 2
+
+
+def test_line_directive_renames_and_renumbers() -> None:
+    with pytest.raises(ShaderError) as err:
+        ps14.assemble("ps.1.4\n#line 40 \"orig.psh\"\nmov r0, v0\nmov r0, q1\n")
+    d = err.value.diagnostics[0]
+    assert (d.filename, d.line) == ("orig.psh", 41)
+
+
+def test_shader_syntax_survives_the_preprocessor() -> None:
+    """_bx2, .rgb, co-issue, '; it's' comments with quotes, // comments, 1-x and def floats."""
+    body = ("ps.1.4 ; it's \"quoted\" and /* shut */ here\ndef c0, 1.0f, -0.5, .25, 0\ntexld r0, t0 // c\n"
+            "add r0.rgb, r0_bx2, 1-r0 ; x\n+mov r0.a, c0\n")
+    plain = ps14.assemble(body)
+    pre = ps14.assemble("#define UNUSED 1\n" + body)
+    assert plain.to_bytecode() == pre.to_bytecode()
+
+
+def test_no_directive_means_no_preprocessor(monkeypatch: pytest.MonkeyPatch) -> None:
+    import ps14.preprocess as pp
+
+    def boom(*args: object, **kw: object) -> None:
+        raise AssertionError("preprocessed")
+
+    monkeypatch.setattr(pp, "preprocess", boom)
+    monkeypatch.setattr("ps14.parse.preprocess", boom)
+    assert ps14.assemble("ps.1.4\nmov r0, v0 ; #not a directive\n").valid
+
+
+def test_cli_defines_undefines_includes_and_E(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    inc = tmp_path / "inc"
+    inc.mkdir()
+    (inc / "regs.h").write_text("#define OUT r0\n")
+    f = tmp_path / "a.psh"
+    f.write_text("ps.1.4\n#include <regs.h>\n#ifdef BAD\nmov OUT, q0\n#endif\nmov OUT, v0\n")
+    assert main(["check", str(f), "-I", str(inc)]) == 0
+    assert main(["check", str(f), "-I", str(inc), "-D", "BAD"]) == 1
+    assert main(["check", str(f), "-I", str(inc), "-D", "BAD", "-U", "BAD"]) == 0
+    capsys.readouterr()
+    assert main(["check", "-E", str(f), "-I", str(inc)]) == 0
+    assert capsys.readouterr().out.strip().splitlines() == ["ps.1.4", "mov r0, v0"]
+    assert main(["check", str(f)]) == 1  # <regs.h> is searched in -I folders only
+    assert main(["check", str(f), "-D", "1X"]) == 2
+
+
+def test_cli_asm_with_defines(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["asm", str(PRE / "tinted.psh"), "-D", "DETAIL=2", "--hex"]) == 0
+    a = capsys.readouterr().out
+    assert main(["asm", str(PRE / "tinted_expanded.psh"), "--hex"]) == 0
+    assert capsys.readouterr().out == a
+
+
+def test_twenty_thousand_lines_check_quickly() -> None:
+    """Issue 20 asks for linear-time parsing (8,000 lines took 9 s); a generous bound."""
+    body = "ps.1.4\ntexld r0, t0\n" + "; filler comment line\n" * 19_000 + "mov r0, r0\n" * 6
+    t = time.perf_counter()
+    diags = ps14.validate(body)
+    assert time.perf_counter() - t < 3.0
+    assert diags == []
