@@ -291,3 +291,71 @@ def mutated_listing(draw: st.DrawFn) -> str:
 @given(mutated_listing())
 def test_mutated_listings(text: str) -> None:
     _check(text)
+
+
+# ---------------------------------------------------------------------------------------------------
+# line layouts (issue 19) and the parser's escapes (issue 20)
+
+
+def test_coissue_plus_at_the_end_of_the_previous_line() -> None:
+    """Shipped listings end the line before with '+'; Wine's lexer reads line breaks as blanks."""
+    trailing = parse("ps.1.4\nmul r0.rgb, r1, r2 +\nmov r0.a, r1\n")
+    leading = parse("ps.1.4\nmul r0.rgb, r1, r2\n+mov r0.a, r1\n")
+    assert trailing.statements == leading.statements
+    second = trailing.statements[1]
+    assert isinstance(second, Instruction) and second.coissue and second.pos.line == 3
+    # A comment after the '+' and blank lines between do not matter.
+    assert parse("ps.1.4\nmul r0.rgb, r1, r2 + ; pair\n\nmov r0.a, r1\n").statements == leading.statements
+
+
+def test_instruction_continued_after_a_comma() -> None:
+    split = parse("ps.1.4\nmad r0, r1,   ; first two\n   r2, r3\n")
+    assert split.statements == parse("ps.1.4\nmad r0, r1, r2, r3\n").statements
+    ins = split.statements[0]
+    assert isinstance(ins, Instruction)
+    assert (ins.sources[1].pos.line, ins.sources[1].pos.col) == (3, 4)
+    # An error on the continuation line is reported there.
+    with pytest.raises(ShaderError) as err:
+        parse("ps.1.4\nmad r0, r1,\n   r2, q3\n")
+    assert [(d.code, d.line, d.col, d.source_line) for d in err.value.diagnostics] == [("P110", 3, 8, "   r2, q3")]
+
+
+def test_layout_listing_matches_its_one_line_form() -> None:
+    laid_out = parse((ROOT / "programs" / "coissue_layouts.psh").read_text())
+    flat = parse("ps.1.4\ndef c0, 0.5, 0.5, 0.5, 1.0\ntexld r0, t0\nmul r1.rgb, r0, v0\n+mov r1.a, v0\n"
+                 "lrp r0, c0, r1, r0\nadd r0.rgb, r0, r1\n+mov r0.a, r1\n")
+    assert laid_out.statements == flat.statements
+
+
+def test_two_instructions_on_one_line_stay_an_error() -> None:
+    """Not in Microsoft's documentation nor in Wine's native-checked tests: still a diagnostic."""
+    assert _codes("ps.1.4\nmov r0, r1 mov r2, r3\n")[0][0] == "P100"
+
+
+@pytest.mark.parametrize("text", [
+    "ps.1.4\nmov r0, v" + "1" * 5000 + "\n",
+    "ps.1.4\nmov r" + "9" * 5000 + ", v0\n",
+])
+def test_register_number_of_thousands_of_digits_is_a_diagnostic(text: str) -> None:
+    codes = _codes(text)
+    assert codes and codes[0][0] == "P110"
+
+
+def test_version_of_thousands_of_digits_is_a_diagnostic() -> None:
+    diags = validate("ps." + "1" * 5000 + ".4\nmov r0, v0\n")
+    assert diags and diags[0].code.startswith("V2")
+
+
+def test_byte_order_mark_is_accepted() -> None:
+    assert parse("\ufeffps.1.4\nmov r0, v0\n").statements == parse("ps.1.4\nmov r0, v0\n").statements
+    assert validate("\ufeffps.1.4\nmov r0, v0\n") == []
+
+
+def test_validate_stays_the_function_after_submodule_imports() -> None:
+    import importlib
+
+    import ps14
+
+    importlib.import_module("ps14.validation")
+    ps14.assemble("ps.1.4\nmov r0, v0\n")
+    assert callable(ps14.validate) and ps14.validate("ps.1.4\nmov r0, v0\n") == []

@@ -114,3 +114,12 @@ def test_twenty_thousand_lines_check_quickly() -> None:
     diags = ps14.validate(body)
     assert time.perf_counter() - t < 3.0
     assert diags == []
+
+
+def test_empty_listing_is_a_listing_not_unreadable(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Issue 15: an empty .psh is an invalid listing (no version), not 'not UTF-8 text'."""
+    f = tmp_path / "empty.psh"
+    f.write_text("")
+    assert main(["check", str(f)]) == 1
+    out = capsys.readouterr()
+    assert "UTF-8" not in out.out + out.err and "V201" in out.out
