@@ -161,7 +161,7 @@ def _make_preprocessor() -> Any:
     import pcpp
     from pcpp.parser import Action, OutputDirective
 
-    class _Pre(pcpp.Preprocessor):  # type: ignore[misc]
+    class _Pre(pcpp.Preprocessor):
         def __init__(self, blank: bool) -> None:
             super().__init__()
             self.blank = blank
@@ -172,8 +172,8 @@ def _make_preprocessor() -> Any:
             self.parents: dict[str, tuple[str, int]] = {}
             self.line_directives: dict[str, list[tuple[int, int, str | None]]] = {}
             self.line_directive = None
-            self.rewrite_paths = []  # token sources stay the absolute paths the texts are kept under
-            self.include_tried: list[str] = []
+            # Token sources stay the absolute paths the texts are kept under (pcpp shortens them).
+            self.rewrite_paths: list[tuple[str, str]] = []
 
         def on_error(self, file: str, line: int, msg: str) -> None:
             self.problems.append(("P130", msg, file, line, 0))

@@ -105,23 +105,19 @@ def assemble_preprocessed(source_map: SourceMap, validate: bool = True,
 
 
 def load_shader(path: str | Path, validate: bool = True, *, defines: Defines | None = None,
-                include_dirs: Sequence[str | os.PathLike[str]] = (), technique: str | None = None,
-                pass_name: str | None = None) -> Shader:
-    """Read a listing (``.psh`` text), bytecode (binary, or hex text) or an effect's pass from a file.
+                include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Shader:
+    """Read a listing (``.psh`` text) or bytecode (binary, or hex text) from a file.
 
-    ``defines`` and ``include_dirs`` go to the preprocessor. A ``.fx`` file is an effect: the pixel
-    shader of ``pass_name`` of ``technique`` (default the first of each) is loaded
-    (:func:`ps14.effects.load_effect`).
+    ``defines`` and ``include_dirs`` go to the preprocessor. An effect file's pass is loaded with
+    :func:`ps14.load_effect` (``.select(technique, pass).require_shader()``).
     """
     from ps14 import bytecode
     from ps14.diagnostics import InputError, read_bytes
 
     p = Path(path)
     if p.suffix.lower() == ".fx":
-        from ps14.effects import load_effect
-
-        effect = load_effect(p, defines=defines, include_dirs=include_dirs)
-        return effect.select(technique, pass_name).require_shader(validate)
+        raise InputError(f"{p}: an effect file; ps14.load_effect({str(p)!r}).select(technique, pass) gives its "
+                         "passes' shaders")
     data = read_bytes(p)
     if bytecode.looks_like_bytecode(data):
         program = bytecode.decode(data, filename=str(p))

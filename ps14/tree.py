@@ -8,13 +8,18 @@ they print as.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 from ps14 import isa
 
-if TYPE_CHECKING:
-    from ps14.preprocess import SourceMap
+
+class SourceOrigin(Protocol):
+    """Maps diagnostics about a preprocessed listing back to the files it came from
+    (:class:`ps14.preprocess.SourceMap`, a layer above this one)."""
+
+    def remap(self, diagnostics: Iterable[Any]) -> list[Any]: ...
 
 
 @dataclass(frozen=True)
@@ -154,7 +159,7 @@ class Program:
     filename: str = field(default="<string>", compare=False)
     #: for a preprocessed listing, the :class:`ps14.preprocess.SourceMap` from ``source`` back to the
     #: files it came from (``None`` when ``source`` is the listing as written)
-    origin: SourceMap | None = field(default=None, compare=False, repr=False)
+    origin: SourceOrigin | None = field(default=None, compare=False, repr=False)
 
     @property
     def version(self) -> Version | None:

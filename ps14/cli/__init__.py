@@ -17,7 +17,8 @@ from collections.abc import Sequence
 from ps14.diagnostics import InputError, PS14Error, ShaderError
 
 #: Subcommand modules, in the order ``ps14 --help`` lists them.
-COMMANDS: tuple[str, ...] = ("check", "asm", "disasm", "ops", "trace", "cubemap", "texture", "demo", "run", "study")
+COMMANDS: tuple[str, ...] = ("check", "asm", "disasm", "ops", "trace", "cubemap", "texture", "demo", "run", "study",
+                             "extract")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
     loaded = load_source(args, args.program)
     shader = loaded.shader
     samplers = merge_samplers(loaded, samplers)
-    constants = merge_constants(loaded, constants)  # type: ignore[arg-type]
+    constants = merge_constants(loaded, constants)
     note = pass_note(loaded, args.program, args.technique)
     if note:
         print(note)

@@ -117,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
     note = pass_note(loaded, args.program, args.technique)
     if note:
         print(note)
-    regs = {**merge_constants(loaded, {}), **regs}  # type: ignore[dict-item]
+    regs = {**merge_constants(loaded, {}), **regs}
     p = plan(shader)
     scene = ChapterScene(args.scene or "sphere", width, height)
     inputs = scene_inputs(scene)

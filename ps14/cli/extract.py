@@ -1,0 +1,119 @@
+"""``ps14 extract``: pull ps.x.x listings out of C, C++, C# and similar source into ``.psh`` files.
+
+Each listing is written as ``<stem>_<n>.psh`` in ``-o DIR`` with a leading comment naming the source
+file and line. The files are written all or nothing: each goes to a temporary file in the target
+folder, and they are renamed into place only when every one was written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from ps14.cli import example_help
+
+EXAMPLES = """  ps14 extract engine/water.cpp engine/shaders.h -o extracted/
+  ps14 extract tools/Effects.cs                # writes Effects_1.psh, ... in the current folder
+  ps14 check extracted/*.psh
+exit status: 0 listings written, all valid; 1 written, but some do not validate (each named);
+2 no listing found in any input, an unreadable input or an unwritable folder (nothing written)
+"""
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    p = example_help(sub, "extract", "find ps.x.x listings in C/C++/C# source and write them as .psh files",
+                     EXAMPLES, description="Find ps.x.x listings in program source: string literals (adjacent "
+                     "ones joined, escapes such as \\n undone, C# @\"...\" and C++ R\"(...)\" too) and asm { } "
+                     "blocks (not MSVC _asm). Each is written as STEM_N.psh with the source file and line in a "
+                     "leading comment.")
+    p.add_argument("files", nargs="+", metavar="FILE", help="source files to search")
+    p.add_argument("-o", "--out-dir", metavar="DIR", default=".", help="folder for the .psh files (default .)")
+    return p
+
+
+def write_all(files: dict[Path, str]) -> None:
+    """Write every file through a temporary in its folder; rename them only when all were written,
+    and remove every temporary on failure.
+
+    Raises
+    ------
+    InputError: naming the file that could not be written and why.
+    """
+    from ps14.diagnostics import InputError
+
+    temps: list[tuple[str, Path]] = []
+    try:
+        for target, text in files.items():
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+            temps.append((tmp, target))
+            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.chmod(tmp, 0o666 & ~_umask())
+        for tmp, target in temps:
+            os.replace(tmp, target)
+        temps = []
+    except OSError as err:
+        name = temps[-1][1] if temps else next(iter(files), "?")
+        raise InputError(f"{name}: cannot write: {err.strerror or err}") from None
+    finally:
+        for tmp, _ in temps:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def run(args: argparse.Namespace) -> int:
+    from ps14.diagnostics import InputError, read_bytes
+    from ps14.extract import find_listings
+    from ps14.validation import validate
+
+    out_dir = Path(args.out_dir)
+    if not out_dir.is_dir():
+        raise InputError(f"-o {out_dir}: not an existing folder")
+    planned: dict[Path, str] = {}
+    report: list[str] = []
+    empty: list[str] = []
+    counters: dict[str, int] = {}
+    status = 0
+    for name in args.files:
+        data = read_bytes(name)
+        text = data.decode("utf-8", errors="replace")
+        found = find_listings(text)
+        if not found:
+            empty.append(name)
+            continue
+        stem = Path(name).stem
+        for f in found:
+            counters[stem] = counters.get(stem, 0) + 1
+            target = out_dir / f"{stem}_{counters[stem]}.psh"
+            body = f.text if f.text.endswith("\n") else f.text + "\n"
+            what = "string literal" if f.kind == "string" else "asm block"
+            listing = f"; extracted by ps14 extract from {name}:{f.line} ({what})\n" + body
+            planned[target] = listing
+            problems = validate(listing, str(target))
+            verdict = "valid" if not problems else f"{len(problems)} problem{'s' if len(problems) > 1 else ''} " \
+                f"(ps14 check {target})"
+            if problems:
+                status = 1
+            report.append(f"  wrote {target} from {name}:{f.line} ({verdict})")
+    for name in empty:
+        print(f"ps14 extract: {name}: no ps.x.x listing found (string literals and asm {{ }} blocks searched)",
+              file=sys.stderr)
+    if not planned:
+        return 2
+    write_all(planned)
+    for line in report:
+        print(line)
+    return status
