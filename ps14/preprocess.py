@@ -307,6 +307,7 @@ def preprocess(text: str, filename: str = "<string>", defines: Defines | None = 
     pre = _PRE_CLASS(semicolon_comments)
     for d in include_dirs:
         pre.add_path(str(d))
+    pre.rewrite_paths = []  # add_path adds rewrites that would shorten the token sources again
     for name, value in (defines or {}).items():
         pre.define(f"{name} {'' if value is None else value}")
     main_key = os.path.abspath(filename)

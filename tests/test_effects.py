@@ -78,3 +78,42 @@ def test_asm_and_trace_take_a_pass(capsys: pytest.CaptureFixture[str]) -> None:
     assert "0xffff0104" in capsys.readouterr().out
     assert main(["trace", str(FX), "--scene", "sphere", "--pixel", "8,8", "--size", "16x16"]) == 0
     assert "pass Base" in capsys.readouterr().out
+
+
+def _help_examples() -> list[list[str]]:
+    """The examples of check/asm/run --help that use the preprocessor and effect listings."""
+    import shlex
+
+    from ps14.cli import asm, check, run
+
+    out = []
+    for module in (check, asm, run):
+        for line in module.EXAMPLES.splitlines():
+            line = line.split("#")[0].strip()
+            if line.startswith("ps14 ") and ("programs/preprocessed" in line or "programs/effects" in line):
+                out.append(shlex.split(line)[1:])
+    return out
+
+
+@pytest.mark.parametrize("argv", _help_examples(), ids=lambda a: " ".join(a[:2]))
+def test_help_examples_run(argv: list[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(ROOT)
+    argv = list(argv)
+    for path_arg in argv[1:]:
+        if "/" in path_arg and not path_arg.startswith("-") and "=" not in path_arg and path_arg.startswith("programs"):
+            assert (ROOT / path_arg).exists(), path_arg
+    if "-o" in argv:
+        k = argv.index("-o")
+        argv[k + 1] = str(tmp_path / Path(argv[k + 1]).name)
+    if argv[0] == "run":
+        argv += ["--size", "16x16", "--engine", "numpy"]
+    assert main(argv) == 0
+    if "-o" in argv:
+        assert Path(argv[argv.index("-o") + 1]).stat().st_size > 0
+
+
+def test_help_examples_cover_both_kinds() -> None:
+    ex = [" ".join(a) for a in _help_examples()]
+    for command in ("check", "run"):
+        assert any(e.startswith(command) and ".fx" in e for e in ex)
+        assert any(e.startswith(command) and "-D" in e for e in ex)

@@ -15,6 +15,7 @@ EXAMPLES = """  ps14 check programs/*.psh          # prints nothing and exits 0 
   ps14 check programs/preprocessed/tinted.psh -D DETAIL=2    # #include, #if on a -D macro, macros
   ps14 check -E programs/preprocessed/tinted.psh -D DETAIL=2 # print the preprocessed listing
   ps14 check programs/effects/two_techniques.fx  # lists techniques and passes, checks each pass
+  ps14 check programs/effects/two_techniques.fx -D TINT_REG=c3   # -D reaches the effect's asm blocks
 exit status: 0 all valid, 1 some listing invalid, 2 a file unreadable or bad usage
 """
 
