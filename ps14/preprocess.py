@@ -355,11 +355,17 @@ def preprocess(text: str, filename: str = "<string>", defines: Defines | None = 
             return
         src_line = _orig_line(ln.key)
         start = ln.last_end
-        while start < end_col and start - 1 < len(src_line) and src_line[start - 1] in " \t":
+        while start < end_col and start - 1 < len(src_line) and src_line[start - 1] in " \t,)":
             start += 1
         end = end_col
-        while end > start and end - 2 < len(src_line) and src_line[end - 2] in " \t":
+        while end > start and end - 2 < len(src_line) and src_line[end - 2] in " \t,(":
             end -= 1
+        # The ')' that closes an invocation whose arguments kept their own places is not this text's.
+        while end > start and src_line[end - 2:end - 1] == ")" and \
+                src_line[start - 1:end - 1].count(")") > src_line[start - 1:end - 1].count("("):
+            end -= 1
+            while end > start and src_line[end - 2] in " \t,":
+                end -= 1
         for i in ln.pending:
             ln.starts[i], ln.ends[i] = start, max(end, start + 1)
         ln.pending.clear()
@@ -391,6 +397,23 @@ def preprocess(text: str, filename: str = "<string>", defines: Defines | None = 
         if expanded:
             ln = get((source, tok.lineno))
             ln.expanded = True
+            value = str(tok.value)
+            at = tok.lexpos
+            if (source in pre.texts and line_of(source, at) == tok.lineno
+                    and lexed_of(source)[at:at + len(value)] == value):
+                # A macro argument written on this line: it keeps its own place.
+                col = col_of(source, at, tok.lineno)
+                settle(ln, col)
+                if ln.chars and ln.chars[-1] != " " and _gap_before(_orig_line(ln.key), col):
+                    ln.chars.append(" ")
+                    ln.starts.append(col)
+                    ln.ends.append(col)
+                for k, ch in enumerate(value):
+                    ln.chars.append(ch)
+                    ln.starts.append(col + k)
+                    ln.ends.append(col + k + 1)
+                ln.last_end = col + len(value)
+                continue
             if ln.chars and not ln.pending and ln.chars[-1] != " " and _gap_before(_orig_line(ln.key),
                                                                                   ln.last_end + 1):
                 ln.chars.append(" ")

@@ -123,3 +123,12 @@ def test_empty_listing_is_a_listing_not_unreadable(tmp_path: Path, capsys: pytes
     assert main(["check", str(f)]) == 1
     out = capsys.readouterr()
     assert "UTF-8" not in out.out + out.err and "V201" in out.out
+
+
+def test_a_macro_argument_keeps_its_own_place() -> None:
+    """The caret goes under the argument written on the line, not the whole invocation."""
+    text = "ps.1.4\n#define TINT c9\n#define MOD(d, a, b) mul d, a, b\nMOD(r0, v0, TINT)\n"
+    (d,) = ps14.validate(text)
+    assert (d.code, d.line, d.col, d.end_col) == ("V210", 4, 13, 17)
+    (d,) = ps14.validate(text.replace("v0, TINT", "q0, c0"))
+    assert (d.code, d.col, d.end_col) == ("P110", 9, 11)
