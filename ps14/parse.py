@@ -60,6 +60,84 @@ def _clip(name: str, width: int = 24) -> str:
 _BLOCK_COMMENT_RE = re.compile(r"/\*.*?\*/", re.S)
 
 
+# -- the quick path for well-formed lines ---------------------------------------------------------
+# lark's LALR parser costs about 0.3 ms a line, which made checking a 20,000-line listing take
+# seconds; a well-formed line is matched by one regular expression built from the grammar's
+# terminals (the patterns of grammar.lark, VERSION excluded from IDENT as its priority does there)
+# and its tree built directly. Anything else goes to lark, which names the error.
+
+_VERSION_PAT = r"(?i:(?:ps|vs)[._][0-9]+[._][0-9]+)(?![A-Za-z0-9_])"
+_IDENT_PAT = r"(?!" + _VERSION_PAT + r")[A-Za-z_][A-Za-z0-9_]*(?![A-Za-z0-9_])"
+_NUMBER_PAT = r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[fF]?(?![A-Za-z0-9_.])"
+_GAP = r"[ \t\f\r]*"
+_MAX_OPERANDS = 5  # def c#, x, y, z, w
+
+
+def _operand_pattern(k: int) -> str:
+    sel = rf"(?:{_GAP}(?P<dot{k}>\.){_GAP}(?P<sel{k}>{_IDENT_PAT}))?"
+    return (rf"(?:(?P<one{k}>{_NUMBER_PAT}){_GAP}(?P<cneg{k}>-){_GAP}(?P<cid{k}>{_IDENT_PAT})"
+            rf"(?:{_GAP}(?P<cdot{k}>\.){_GAP}(?P<csel{k}>{_IDENT_PAT}))?"
+            rf"|(?:(?P<neg{k}>-){_GAP})?(?P<id{k}>{_IDENT_PAT}){sel}"
+            rf"|(?:(?P<nneg{k}>-){_GAP})?(?P<num{k}>{_NUMBER_PAT}))")
+
+
+_LINE_RE = re.compile(
+    rf"{_GAP}(?:(?P<version>{_VERSION_PAT})"
+    rf"|(?:(?P<plus>\+){_GAP})?(?P<head>{_IDENT_PAT})"
+    + rf"(?:{_GAP}{_operand_pattern(0)}"
+    + "".join(rf"(?:{_GAP},{_GAP}{_operand_pattern(k)}" for k in range(1, _MAX_OPERANDS))
+    + ")?" * _MAX_OPERANDS
+    + rf")?{_GAP}(?P<comment>;.*|//.*)?"
+)
+
+
+def _token(kind: str, m: re.Match[str], group: str) -> Token:
+    """A lark Token for ``group`` of ``m`` on line 1, made without Token.__new__'s argument handling."""
+    start, end = m.span(group)
+    value = m.group(group)
+    tok = str.__new__(Token, value)
+    tok.type, tok.value, tok.start_pos, tok.end_pos = kind, value, start, end
+    tok.line, tok.end_line, tok.column, tok.end_column = 1, 1, start + 1, end + 1
+    return tok
+
+
+def _quick_tree(line: str) -> Tree | None:
+    """The tree lark's parser builds for a well-formed line, or ``None`` (see above)."""
+    m = _LINE_RE.fullmatch(line)
+    if m is None:
+        return None
+    if m.group("version") is not None:
+        return Tree("start", [Tree("version", [_token("VERSION", m, "version")])])
+    if m.group("head") is None:
+        return Tree("start", [])
+    head: list[Token | Tree] = [_token("COISSUE", m, "plus")] if m.group("plus") is not None else []
+    head.append(_token("IDENT", m, "head"))
+    operands: list[Token | Tree] = []
+    groups = m.groupdict()
+    for k in range(_MAX_OPERANDS):
+        if groups[f"one{k}"] is not None:
+            kids: list[Token | Tree] = [_token("NUMBER", m, f"one{k}"), _token("NEG", m, f"cneg{k}"),
+                                        _token("IDENT", m, f"cid{k}")]
+            if groups[f"cdot{k}"] is not None:
+                kids.append(Tree("selector", [_token("DOT", m, f"cdot{k}"), _token("IDENT", m, f"csel{k}")]))
+            operands.append(Tree("complement_register", kids))
+        elif groups[f"id{k}"] is not None:
+            kids = [_token("NEG", m, f"neg{k}")] if groups[f"neg{k}"] is not None else []
+            kids.append(_token("IDENT", m, f"id{k}"))
+            if groups[f"dot{k}"] is not None:
+                kids.append(Tree("selector", [_token("DOT", m, f"dot{k}"), _token("IDENT", m, f"sel{k}")]))
+            operands.append(Tree("plain_register", kids))
+        elif groups[f"num{k}"] is not None:
+            kids = [_token("NEG", m, f"nneg{k}")] if groups[f"nneg{k}"] is not None else []
+            kids.append(_token("NUMBER", m, f"num{k}"))
+            operands.append(Tree("number", kids))
+        else:
+            break
+    if operands:
+        head.append(Tree("operands", operands))
+    return Tree("start", [Tree("statement", head)])
+
+
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
     grammar = resources.files("ps14").joinpath("grammar.lark").read_text()
@@ -107,7 +185,11 @@ class _LineReader:
 
     def pos(self, tok: Token, end: Token | None = None) -> Pos:
         last = end if end is not None else tok
-        return self.span(tok.column or 0, last.end_column or (tok.column or 0) + len(tok))
+        col = tok.column or 0
+        end_col = last.end_column or col + len(tok)
+        if self.where is None:  # the common case, inlined: a listing makes several per line
+            return Pos(self.lineno, col, end_col)
+        return self.where.span(col, end_col)
 
     def error(self, code: str, message: str, pos: Pos) -> None:
         self.sink.add(code, message, pos)
@@ -476,7 +558,8 @@ def _parse(text: str, filename: str, options: LanguageOptions) -> Program:
             sink.add("P100", "a preprocessor directive after preprocessing", Pos(lineno, col, len(line.rstrip()) + 1))
             continue
         try:
-            tree = parser.parse(line)
+            quick = _quick_tree(line)
+            tree = quick if quick is not None else parser.parse(line)
         except UnexpectedInput as err:
             col = getattr(err, "column", 1) or 1
             where = joined.span if joined is not None else (lambda c, e, n=lineno: Pos(n, c, e))

@@ -107,13 +107,23 @@ def test_cli_asm_with_defines(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert capsys.readouterr().out == a
 
 
-def test_twenty_thousand_lines_check_quickly() -> None:
-    """Issue 20 asks for linear-time parsing (8,000 lines took 9 s); a generous bound."""
-    body = "ps.1.4\ntexld r0, t0\n" + "; filler comment line\n" * 19_000 + "mov r0, r0\n" * 6
-    t = time.perf_counter()
-    diags = ps14.validate(body)
-    assert time.perf_counter() - t < 3.0
-    assert diags == []
+def test_twenty_thousand_lines_check_in_linear_time() -> None:
+    """Issue 20: parsing was quadratic (8,000 lines 9 s, 20,000 lines 29 s). Eight times the lines
+    must cost well under the 64 times a quadratic parser needs, and 20,000 lines stay under a
+    generous bound (the machine running the suite may be shared)."""
+
+    def cost(pairs: int) -> float:
+        body = "ps.1.4\ntexld r0, t0 ; base\n" + "add r0.rgb, r0, v0_bx2\n+mov r0.a, -v1.a\n" * pairs
+        t = time.process_time()
+        diags = ps14.validate(body)
+        spent = time.process_time() - t
+        assert [d.code for d in diags] == ["V223"]  # too many arithmetic slots, reported once
+        return spent
+
+    small, large = cost(1_250), cost(10_000)
+    assert large < 24 * small
+    assert large < 10.0
+
 
 
 def test_empty_listing_is_a_listing_not_unreadable(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
