@@ -83,21 +83,21 @@ def test_cli_unwritable_folder_leaves_nothing(tmp_path: Path, capsys: pytest.Cap
 
 def test_a_failed_write_leaves_no_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """All or nothing: the second file failing leaves neither the first nor any temporary."""
-    import tempfile
+    from ps14 import outputs
 
     src = tmp_path / "water.cpp"
     src.write_text(CPP)
     out = tmp_path / "out"
     out.mkdir()
-    real = tempfile.mkstemp
+    real = outputs.OutputSet.write_bytes
     calls: list[int] = []
 
-    def flaky(*args: object, **kw: object) -> tuple[int, str]:
+    def flaky(self: outputs.OutputSet, path: str | os.PathLike[str], data: bytes) -> Path:
         calls.append(1)
         if len(calls) == 2:
-            raise OSError(28, "No space left on device")
-        return real(*args, **kw)  # type: ignore[call-overload, no-any-return]
+            raise ps14.InputError(f"{path}: cannot write (No space left on device)")
+        return real(self, path, data)
 
-    monkeypatch.setattr(tempfile, "mkstemp", flaky)
+    monkeypatch.setattr(outputs.OutputSet, "write_bytes", flaky)
     assert main(["extract", str(src), "-o", str(out)]) == 2
     assert list(out.iterdir()) == []

@@ -2,15 +2,13 @@
 
 Each listing is written as ``<stem>_<n>.psh`` in ``-o DIR`` with a leading comment naming the source
 file and line. The files are written all or nothing: each goes to a temporary file in the target
-folder, and they are renamed into place only when every one was written.
+folder, and they are renamed into place only when every one was written (:class:`ps14.outputs.OutputSet`).
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from ps14.cli import example_help
@@ -30,58 +28,18 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                      "blocks (not MSVC _asm). Each is written as STEM_N.psh with the source file and line in a "
                      "leading comment.")
     p.add_argument("files", nargs="+", metavar="FILE", help="source files to search")
-    p.add_argument("-o", "--out-dir", metavar="DIR", default=".", help="folder for the .psh files (default .)")
+    p.add_argument("-o", "--out-dir", metavar="DIR", default=".",
+                   help="folder for the .psh files (default .; created if missing, like every command's outputs)")
     return p
 
 
-def write_all(files: dict[Path, str]) -> None:
-    """Write every file through a temporary in its folder; rename them only when all were written,
-    and remove every temporary on failure.
-
-    Raises
-    ------
-    InputError: naming the file that could not be written and why.
-    """
-    from ps14.diagnostics import InputError
-
-    temps: list[tuple[str, Path]] = []
-    try:
-        for target, text in files.items():
-            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-            temps.append((tmp, target))
-            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-                fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
-            os.chmod(tmp, 0o666 & ~_umask())
-        for tmp, target in temps:
-            os.replace(tmp, target)
-        temps = []
-    except OSError as err:
-        name = temps[-1][1] if temps else next(iter(files), "?")
-        raise InputError(f"{name}: cannot write: {err.strerror or err}") from None
-    finally:
-        for tmp, _ in temps:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 def run(args: argparse.Namespace) -> int:
-    from ps14.diagnostics import InputError, read_bytes
+    from ps14.diagnostics import read_bytes
     from ps14.extract import find_listings
+    from ps14.outputs import OutputSet
     from ps14.validation import validate
 
     out_dir = Path(args.out_dir)
-    if not out_dir.is_dir():
-        raise InputError(f"-o {out_dir}: not an existing folder")
     planned: dict[Path, str] = {}
     report: list[str] = []
     empty: list[str] = []
@@ -113,7 +71,9 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)
     if not planned:
         return 2
-    write_all(planned)
+    with OutputSet() as outs:
+        for target, listing in planned.items():
+            outs.write_text(target, listing)
     for line in report:
         print(line)
     return status
