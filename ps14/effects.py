@@ -198,6 +198,7 @@ class _Scanner:
 
     def match(self, i: int, open_: str = "{", close: str = "}") -> int:
         """Index just after the bracket that closes the one at ``i``."""
+        opened = i
         depth = 0
         while i < len(self.text):
             c = self.text[i]
@@ -211,7 +212,7 @@ class _Scanner:
                 if depth == 0:
                     return i + 1
             i += 1
-        raise self.error(i - 1 if i else 0, f"'{open_}' without its closing '{close}'")
+        raise self.error(opened, f"'{open_}' without its closing '{close}'")
 
     def statement_end(self, i: int, stop: str = ";") -> int:
         """Index of the ``;`` that ends the statement from ``i`` (braces and strings skipped)."""
@@ -435,6 +436,8 @@ def _pass(sc: _Scanner, name: str, line: int, start: int, end: int, shaders: dic
             states.append(State(key, int(m.group(2)) if m.group(2) else -1, value, sc.orig_line(i)))
         i = stop + 1
     samplers, constants, skipped = _apply(states, sampler_states, parameters)
+    if vs is not None:
+        skipped.append("VertexShader (ps14 runs pixel shaders)")
     return EffectPass(name, line, ps, vs, tuple(states), samplers, constants, tuple(skipped))
 
 

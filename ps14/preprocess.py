@@ -301,8 +301,6 @@ def preprocess(text: str, filename: str = "<string>", defines: Defines | None = 
     global _PRE_CLASS
     if _PRE_CLASS is None:
         _PRE_CLASS = _make_preprocessor()
-    from pcpp.parser import Action, OutputDirective  # noqa: F401  (imported with pcpp above)
-
     text = text.removeprefix("\ufeff")
     pre = _PRE_CLASS(semicolon_comments)
     for d in include_dirs:

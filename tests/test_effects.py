@@ -81,13 +81,13 @@ def test_asm_and_trace_take_a_pass(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def _help_examples() -> list[list[str]]:
-    """The examples of check/asm/run --help that use the preprocessor and effect listings."""
+    """The examples of check/asm/run/trace --help that use the preprocessor and effect listings."""
     import shlex
 
-    from ps14.cli import asm, check, run
+    from ps14.cli import asm, check, run, trace
 
     out = []
-    for module in (check, asm, run):
+    for module in (check, asm, run, trace):
         for line in module.EXAMPLES.splitlines():
             line = line.split("#")[0].strip()
             if line.startswith("ps14 ") and ("programs/preprocessed" in line or "programs/effects" in line):
@@ -117,3 +117,33 @@ def test_help_examples_cover_both_kinds() -> None:
     for command in ("check", "run"):
         assert any(e.startswith(command) and ".fx" in e for e in ex)
         assert any(e.startswith(command) and "-D" in e for e in ex)
+
+
+def test_named_shader_strings_comments_and_includes(tmp_path: Path) -> None:
+    """A top-level PixelShader variable named by a pass, braces inside strings and comments, an
+    #include beside the effect, and an HLSL function with nested braces are all read correctly."""
+    (tmp_path / "consts.fxh").write_text("float4 k : register(c3) = {0.5, 0.5, 0.5, 1};\n")
+    fx = tmp_path / "e.fx"
+    fx.write_text('#include "consts.fxh"\n'
+                  'string note = "a } brace { in a string";\n'
+                  '/* technique Fake { pass X { } } */\n'
+                  'float4 f(float4 c : COLOR) : COLOR { if (c.r > 0) { return c; } return 0; }\n'
+                  'PixelShader psMain = asm { ps.1.4\n mul r0, v0, c3 };\n'
+                  'technique T < string ui = "x"; > { pass P0 { PixelShader = (psMain); AlphaBlendEnable = true; } }\n')
+    e = ps14.load_effect(fx)
+    assert [t.name for t in e.techniques] == ["T"]
+    p = e.select()
+    assert p.constants == {"c3": (0.5, 0.5, 0.5, 1.0)}
+    assert p.not_applied == ("AlphaBlendEnable",)
+    assert str(p.require_shader()).splitlines()[1] == "mul r0, v0, c3"
+
+
+def test_malformed_effect_is_a_diagnostic_at_its_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    fx = tmp_path / "bad.fx"
+    fx.write_text("technique T\n{\n  pass P\n  {\n    PixelShader = asm { ps.1.4 mov r0, v0 };\n")
+    assert main(["check", str(fx)]) == 1
+    assert f"{fx}:2:1: error E302" in capsys.readouterr().out
+    empty = tmp_path / "none.fx"
+    empty.write_text("float4 x = {1, 2, 3, 4};\n")
+    assert main(["check", str(empty)]) == 1
+    assert "no technique found" in capsys.readouterr().out

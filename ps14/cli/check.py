@@ -88,7 +88,8 @@ def check_effect(path: Path, args: argparse.Namespace) -> tuple[int, list[str]]:
             head = f"  pass {p.name} (line {p.line})"
             if ps is None or ps.form != "asm":
                 what = "no PixelShader" if ps is None else f"PixelShader = {ps.text}"
-                out.append(f"{head}: skipped, {what} is not an asm block ps14 runs")
+                vs = f" (and VertexShader = {p.vertex_shader.text})" if p.vertex_shader is not None else ""
+                out.append(f"{head}: skipped, {what}{vs} is not an asm block ps14 runs")
                 continue
             if getattr(args, "preprocess_only", False):
                 out.append(f"{head}:")
@@ -102,8 +103,6 @@ def check_effect(path: Path, args: argparse.Namespace) -> tuple[int, list[str]]:
                 out.extend(d.render() for d in err.diagnostics)
                 continue
             out.append(f"{head}: valid; {p.summary()}")
-            if p.vertex_shader is not None:
-                out.append(f"    VertexShader = {p.vertex_shader.text[:40]} skipped (ps14 runs pixel shaders)")
     return status, out
 
 

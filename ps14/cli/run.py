@@ -110,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     shader = loaded.shader
     samplers = merge_samplers(loaded, samplers)
     constants = merge_constants(loaded, constants)
-    note = pass_note(loaded, args.program, args.technique)
+    note = pass_note(loaded, args.program)
     if note:
         print(note)
     p = plan(shader)

@@ -85,7 +85,7 @@ def load_source(args: argparse.Namespace, path: str, validate: bool = True) -> L
     return Loaded(load_shader(path, validate, defines=defines_of(args), include_dirs=args.include_dirs or ()))
 
 
-def pass_note(loaded: Loaded, path: str, technique: str | None) -> str | None:
+def pass_note(loaded: Loaded, path: str) -> str | None:
     """The line saying which pass runs and what of its states ps14 applies (None for plain files)."""
     p = loaded.effect_pass
     if p is None:

@@ -19,6 +19,7 @@ EXAMPLES = """  ps14 trace programs/diffuse_cube_mapping.psh --scene sphere --pi
   ps14 trace toon.psh --t0 0.5,0.5,0,1 --t1 0,0,1,1 --tex 0=ramp.png --cube 1=env.dds --profiles r200
   ps14 trace programs/diffuse_cube_mapping.psh --scene torus --size 96x96 --html torus_trace.html
   ps14 trace my.psh --t0 0.5,0.25,1,1 --v0 1,0,0,1 --c1 0.5,0.5,0.5,1 --profiles r200,swiftshader,ideal
+  ps14 trace programs/effects/two_techniques.fx --technique Tinted --scene sphere --pixel 30,20
 """
 
 #: Frame size of ``--scene`` traces (``--html`` traces every pixel of frames up to 256x256).
@@ -62,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
         # Given register values: textures come from --tex/--cube alone (there is no scene to take
         # built-in ones from), and a sampled stage left unbound is named with the flag that binds it.
         loaded = load_source(args, args.program)
-        note = pass_note(loaded, args.program, args.technique)
+        note = pass_note(loaded, args.program)
         if note:
             print(note)
         regs = {**merge_constants(loaded, {}), **regs}
@@ -114,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     loaded = load_source(args, args.program)
     shader = loaded.shader
     samplers = merge_samplers(loaded, samplers)
-    note = pass_note(loaded, args.program, args.technique)
+    note = pass_note(loaded, args.program)
     if note:
         print(note)
     regs = {**merge_constants(loaded, {}), **regs}
