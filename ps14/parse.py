@@ -243,7 +243,7 @@ class _LineReader:
             one, _neg, ident = kids
             assert isinstance(one, Token) and isinstance(ident, Token)
             if float(one.rstrip("fF")) != 1.0:
-                self.error("P111", f"'{one}-' is not a source modifier; only '1-' (invert) exists",
+                self.error("P111", f"'{_clip(str(one))}-' is not a source modifier; only '1-' (invert) exists",
                            self.pos(one))
                 return None
             prefix, start = "comp", one

@@ -176,7 +176,8 @@ def _make_preprocessor() -> Any:
             self.rewrite_paths: list[tuple[str, str]] = []
 
         def on_error(self, file: str, line: int, msg: str) -> None:
-            self.problems.append(("P130", msg, file, line, 0))
+            # pcpp's messages quote the expression; a huge one is cut so that the line stays readable.
+            self.problems.append(("P130", msg if len(msg) <= 200 else msg[:200] + "...", file, line, 0))
 
         def on_file_open(self, is_system_include: bool, includepath: str) -> Any:
             with open(includepath, "rb") as fh:  # OSError (not found) makes pcpp try the next folder
@@ -225,13 +226,13 @@ def _make_preprocessor() -> Any:
                                       precedingtoks[0].lexpos if precedingtoks else directive.lexpos))
                 return True
             if name == "line":
-                m = re.fullmatch(r'(\d+)(?:\s+"([^"]*)")?', text)
+                m = re.fullmatch(r'(\d{1,9})(?:\s+"([^"]*)")?', text)
                 if not m:
                     self.problems.append(("P130", f"#line takes a line number and an optional \"file name\", "
-                                          f"got {text!r}", directive.source, directive.lineno, 0))
+                                          f"got {text[:40]!r}", directive.source, directive.lineno, 0))
                     return True
                 self.line_directives.setdefault(directive.source, []).append(
-                    (directive.lineno, int(m.group(1)[:9]), m.group(2)))
+                    (directive.lineno, int(m.group(1)), m.group(2)))
                 return True
             if name in ("pragma", "warning"):
                 return True  # pragmas are hints a C preprocessor may ignore; #warning does not stop assembly

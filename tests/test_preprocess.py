@@ -142,3 +142,10 @@ def test_a_macro_argument_keeps_its_own_place() -> None:
     assert (d.code, d.line, d.col, d.end_col) == ("V210", 4, 13, 17)
     (d,) = ps14.validate(text.replace("v0, TINT", "q0, c0"))
     assert (d.code, d.col, d.end_col) == ("P110", 9, 11)
+
+
+@pytest.mark.parametrize("text", ["#if " + "9" * 5000 + "\n#endif\nps.1.4\nmov r0, v0\n",
+                                  "#line " + "9" * 5000 + "\nps.1.4\nmov r0, v0\n"])
+def test_directive_numbers_of_thousands_of_digits_are_diagnostics(text: str) -> None:
+    diags = ps14.validate(text)
+    assert [d.code for d in diags] == ["P130"] and len(diags[0].message) < 400
