@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import textwrap
 from pathlib import Path
 
 from ps14.cli import example_help
@@ -93,7 +94,7 @@ def check_effect(path: Path, args: argparse.Namespace) -> tuple[int, list[str]]:
                 continue
             if getattr(args, "preprocess_only", False):
                 out.append(f"{head}:")
-                out.append(ps.text.rstrip("\n"))
+                out.append(textwrap.indent(textwrap.dedent(ps.text).strip("\n "), "    "))
                 continue
             try:
                 ps.assemble()
