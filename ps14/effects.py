@@ -455,6 +455,8 @@ def _apply(states: list[State], sampler_states: dict[str, list[State]], paramete
         value = _VALUES.get(st.value.strip().lower())
         if key in ("lodbias", "maxmip"):
             value = st.value.strip().rstrip("fF")
+            if not re.fullmatch(r"-?[0-9]+" if key == "maxmip" else r"-?(?:[0-9]+\.?[0-9]*|\.[0-9]+)", value):
+                value = None  # an expression ps14 does not evaluate: named as not applied
         if key is None or value is None or not 0 <= stage <= 5:
             skipped.append(f"{st.name}[{stage}]" if st.index >= 0 else st.name)
             return

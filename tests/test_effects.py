@@ -147,3 +147,11 @@ def test_malformed_effect_is_a_diagnostic_at_its_line(tmp_path: Path, capsys: py
     empty.write_text("float4 x = {1, 2, 3, 4};\n")
     assert main(["check", str(empty)]) == 1
     assert "no technique found" in capsys.readouterr().out
+
+
+def test_sampler_values_ps14_cannot_read_are_named_not_applied() -> None:
+    e = parse_effect("technique T { pass P { MipMapLodBias[0] = abc; MaxMipLevel[1] = 2; AddressU[2] = Foo;\n"
+                     "PixelShader = asm { ps.1.4\n mov r0, v0 }; } }")
+    p = e.select()
+    assert p.samplers == {1: "maxmip:2"}
+    assert p.not_applied == ("MipMapLodBias[0]", "AddressU[2]")
