@@ -21,6 +21,7 @@ A listing without any directive and without ``defines`` is not preprocessed at a
 from __future__ import annotations
 
 import bisect
+import copy
 import io
 import os
 import re
@@ -218,6 +219,22 @@ def _make_preprocessor() -> Any:
             self.problems.append(("P132", msg, where.source, where.lineno, 0))
             raise OutputDirective(Action.IgnoreAndRemove)
 
+        def on_directive_handle(self, directive: Any, toks: Any, ifpassthru: bool, precedingtoks: Any) -> Any:
+            # pcpp indexes the first argument of these without checking that there is one.
+            self.lastdirective = directive
+            if not any(t.type not in self.t_WS for t in toks) and directive.value in _NEEDS_ARGUMENT:
+                self.problems.append(("P130", f"#{directive.value} needs {_NEEDS_ARGUMENT[directive.value]}",
+                                      directive.source, directive.lineno, 0))
+                if directive.value in ("if", "elif", "ifdef", "ifndef"):
+                    # Keep the #if/#endif nesting: the branch counts as false (or the name as undefined).
+                    filler = copy.copy(directive)
+                    filler.type, filler.value = ((self.t_INTEGER, "0") if directive.value in ("if", "elif")
+                                                 else (self.t_ID, "__ps14_no_name__"))
+                    toks.append(filler)
+                    return True
+                raise OutputDirective(Action.IgnoreAndRemove)
+            return True
+
         def on_directive_unknown(self, directive: Any, toks: Any, ifpassthru: bool, precedingtoks: Any) -> Any:
             name = directive.value
             text = "".join(t.value for t in toks).strip()
@@ -248,6 +265,10 @@ def _make_preprocessor() -> Any:
 
 
 _PRE_CLASS: Any = None
+#: Directives that need an argument, and what it is, for the message when there is none.
+_NEEDS_ARGUMENT = {"define": "a macro name", "undef": "a macro name", "include": "a \"file\" or <file>",
+                   "if": "an expression", "elif": "an expression", "ifdef": "a macro name",
+                   "ifndef": "a macro name"}
 
 
 class _Line:
@@ -313,11 +334,17 @@ def preprocess(text: str, filename: str = "<string>", defines: Defines | None = 
     pre.register(main_key, text)
     pre.parse(pre.blanked[main_key], filename)
     tokens = []
-    while True:
-        tok = pre.token()
-        if tok is None:
-            break
-        tokens.append(tok)
+    try:
+        while True:
+            tok = pre.token()
+            if tok is None:
+                break
+            tokens.append(tok)
+    except Exception as err:  # noqa: BLE001 - a fault of pcpp's on odd input is a diagnostic, not a traceback
+        last = tokens[-1] if tokens else None
+        where = pre.lastdirective or last
+        pre.problems.append(("P130", f"the preprocessor cannot read this ({type(err).__name__}: {err})"[:200],
+                             getattr(where, "source", None) or main_key, getattr(where, "lineno", 1), 0))
 
     # Line starts of the text pcpp lexed for each file (it strips trailing blanks from every line).
     starts_of: dict[str, list[int]] = {}

@@ -7,6 +7,8 @@ import time
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import ps14
 from ps14.cli import main
@@ -149,3 +151,52 @@ def test_a_macro_argument_keeps_its_own_place() -> None:
 def test_directive_numbers_of_thousands_of_digits_are_diagnostics(text: str) -> None:
     diags = ps14.validate(text)
     assert [d.code for d in diags] == ["P130"] and len(diags[0].message) < 400
+
+
+def test_trace_lines_are_the_lines_as_written() -> None:
+    text = (PRE / "tinted.psh").read_text()
+    shader = ps14.assemble(text, str(PRE / "tinted.psh"), defines={"DETAIL": "2"})
+    import numpy as np
+
+    from ps14 import texture_2d
+
+    tex = texture_2d(np.full((1, 1, 4), 128, np.uint8), filter="point")
+    t = ps14.trace(shader, profiles=["r200"], textures={0: tex, 1: tex}, t0=(0.5, 0.5, 0, 1), t1=(0.5, 0.5, 0, 1))
+    lines = text.splitlines()
+    assert [lines[st.line - 1].split(";")[0].strip() for st in t.steps] == [
+        "texld r0, t0", "texld r1, t1", "MODULATE(r0.rgb, r0, BIASED(r1)) +", "mov r0.a, r0",
+        "MODULATE(r0.rgb, r0, TINT)"]
+
+
+@pytest.mark.parametrize("text", ["#define\nps.1.4\nmov r0, v0\n", "#undef\n", "#include\n", "#if\n#endif\n",
+                                  "#ifdef\n#else\n#endif\n", "#ifndef\n#endif\n"])
+def test_directive_without_its_argument_is_a_diagnostic(text: str) -> None:
+    """pcpp indexes the missing argument (IndexError); ps14 reports it at the directive's line."""
+    diags = ps14.validate(text, "d.psh")
+    assert diags[0].code == "P130" and diags[0].line == 1 and "needs" in diags[0].message
+
+
+_PIECES = ["#define A r0", "#define F(x) x##_bx2", "#if A", "#if defined(A)", "#else", "#endif", "#elif 1",
+           "#include \"nope.h\"", "#line 3", "#line x", "#error e", "#undef A", "#pragma x", "#foo", "mov A, v0",
+           "mov r0, F(v0)", "F(", "ps.1.4", ";c's", "// x", "/* a", "*/", "mov r0, \\", "  v1", "+", "\"str",
+           "add r0.rgb, r0, r1 +", "#define G(a,b) a b", "G(mov r0,, v0)", "#if 1/0", "#if (", "\ufeff", "X", "##",
+           "#", "#include <>", "#define", "#if", "technique T {", "pass P {", "PixelShader = asm {", "};", "}"]
+
+
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.sampled_from(_PIECES), max_size=10))
+def test_any_mix_of_directives_gives_diagnostics_never_an_exception(pieces: list[str]) -> None:
+    from ps14.effects import parse_effect
+
+    text = "\n".join(pieces)
+    for d in ps14.validate(text, "f.psh"):
+        d.render()
+    try:
+        effect = parse_effect(text, "e.fx")
+        for tech in effect.techniques:
+            for p in tech.passes:
+                p.summary()
+                if p.pixel_shader is not None and p.pixel_shader.form == "asm":
+                    p.pixel_shader.assemble(validate=False)
+    except ps14.PS14Error as err:
+        str(err)
