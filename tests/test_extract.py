@@ -6,6 +6,8 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import ps14
 from ps14.cli import main
@@ -101,3 +103,14 @@ def test_a_failed_write_leaves_no_file(tmp_path: Path, monkeypatch: pytest.Monke
     monkeypatch.setattr(outputs.OutputSet, "write_bytes", flaky)
     assert main(["extract", str(src), "-o", str(out)]) == 2
     assert list(out.iterdir()) == []
+
+
+_BITS = ['"ps.1.4\\n"', '"', "\\", "\\x", "\\777", 'R"(', ')"', 'R"ab(', '@"', '""', "asm", "{", "}", "asm {",
+         "_asm {", "//", "/*", "*/", "\n", "'", "+", "ps_1_4", "mov r0, v0", " ", 'u8"', 'L"']
+
+
+@given(st.lists(st.sampled_from(_BITS), max_size=16))
+@settings(deadline=None)
+def test_any_source_text_is_searched_without_error(bits: list[str]) -> None:
+    for f in find_listings("".join(bits)):
+        assert f.line >= 1 and f.kind in ("string", "asm")
