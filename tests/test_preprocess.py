@@ -153,19 +153,20 @@ def test_directive_numbers_of_thousands_of_digits_are_diagnostics(text: str) -> 
     assert [d.code for d in diags] == ["P130"] and len(diags[0].message) < 400
 
 
-def test_trace_lines_are_the_lines_as_written() -> None:
-    text = (PRE / "tinted.psh").read_text()
-    shader = ps14.assemble(text, str(PRE / "tinted.psh"), defines={"DETAIL": "2"})
+def test_trace_lines_are_lines_of_the_preprocessed_text(capsys: pytest.CaptureFixture[str]) -> None:
+    """A trace shows the listing as assembled: its line numbers are those of ``ps14 check -E``."""
     import numpy as np
 
     from ps14 import texture_2d
 
+    path = str(PRE / "tinted.psh")
+    shader = ps14.assemble((PRE / "tinted.psh").read_text(), path, defines={"DETAIL": "2"})
     tex = texture_2d(np.full((1, 1, 4), 128, np.uint8), filter="point")
     t = ps14.trace(shader, profiles=["r200"], textures={0: tex, 1: tex}, t0=(0.5, 0.5, 0, 1), t1=(0.5, 0.5, 0, 1))
-    lines = text.splitlines()
-    assert [lines[st.line - 1].split(";")[0].strip() for st in t.steps] == [
-        "texld r0, t0", "texld r1, t1", "MODULATE(r0.rgb, r0, BIASED(r1)) +", "mov r0.a, r0",
-        "MODULATE(r0.rgb, r0, TINT)"]
+    assert main(["check", "-E", path, "-D", "DETAIL=2"]) == 0
+    shown = capsys.readouterr().out.splitlines()
+    assert [shown[st.line - 1].split(";")[0].strip() for st in t.steps] == [
+        "texld r0, t0", "texld r1, t1", "mul r0.rgb, r0, r1_bx2 +", "mov r0.a, r0", "mul r0.rgb, r0, c1"]
 
 
 @pytest.mark.parametrize("text", ["#define\nps.1.4\nmov r0, v0\n", "#undef\n", "#include\n", "#if\n#endif\n",
