@@ -7,35 +7,73 @@ float models for comparison (``float32``, ``ideal``).
 >>> import ps14
 >>> ps14.run_pixel("ps.1.4\\nmov r0, v0", v0=(0.5, 0.25, 1.0, 1.0)).rgba8
 (128, 64, 255, 255)
+
+The public names are imported on first use (module ``__getattr__``), so a tool that needs only
+part of the package (``ps14 check`` in an editor or a pre-commit hook) does not pay for the scene,
+the samplers' image I/O or numba.
 """
 
 from __future__ import annotations
 
-from ps14 import scenes
-from ps14.cubemaps.api import diffuse_cube, diffuse_cube_from_probe, reflection_cube
-from ps14.cubemaps.lights import DirectionalLight, PointLight
-from ps14.diagnostics import Diagnostic, InputError, PS14Error, ShaderError
-from ps14.effects import Effect, load_effect
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from ps14.diagnostics import ArgumentError, Diagnostic, InputError, PS14Error, ShaderError
 from ps14.engines import forking as _forking  # noqa: F401  (its thread baseline is taken at import)
-from ps14.inputs import Affine
-from ps14.machine import PixelResult, Result, run, run_pixel
-from ps14.models import MODELS, NumberModel, get_model
-from ps14.options import LanguageOptions
-from ps14.shader import Shader, assemble, disassemble, load_shader
-from ps14.textures import (
-    SamplerState,
-    Texture,
-    load_cube,
-    load_texture,
-    save_cube,
-    save_texture,
-    texture_2d,
-    texture_cube,
-    texture_volume,
-)
-from ps14.trace import Trace, trace
+
+if TYPE_CHECKING:
+    from ps14 import scenes
+    from ps14.cubemaps.api import diffuse_cube, diffuse_cube_from_probe, reflection_cube
+    from ps14.cubemaps.lights import DirectionalLight, PointLight
+    from ps14.effects import Effect, load_effect
+    from ps14.inputs import Affine
+    from ps14.machine import PixelResult, Result, run, run_pixel
+    from ps14.models import MODELS, NumberModel, get_model
+    from ps14.options import LanguageOptions
+    from ps14.shader import Shader, assemble, disassemble, load_shader
+    from ps14.textures import (
+        SamplerState,
+        Texture,
+        load_cube,
+        load_texture,
+        save_cube,
+        save_texture,
+        texture_2d,
+        texture_cube,
+        texture_volume,
+    )
+    from ps14.trace import Trace, trace
 
 __version__ = "0.1.0"
+
+#: Where each lazily imported public name lives (``""``: the name is a submodule of ps14).
+_LAZY: dict[str, str] = {
+    "scenes": "",
+    **dict.fromkeys(("diffuse_cube", "diffuse_cube_from_probe", "reflection_cube"), "ps14.cubemaps.api"),
+    **dict.fromkeys(("DirectionalLight", "PointLight"), "ps14.cubemaps.lights"),
+    **dict.fromkeys(("Effect", "load_effect"), "ps14.effects"),
+    "Affine": "ps14.inputs",
+    **dict.fromkeys(("PixelResult", "Result", "run", "run_pixel"), "ps14.machine"),
+    **dict.fromkeys(("MODELS", "NumberModel", "get_model"), "ps14.models"),
+    "LanguageOptions": "ps14.options",
+    **dict.fromkeys(("Shader", "assemble", "disassemble", "load_shader"), "ps14.shader"),
+    **dict.fromkeys(("SamplerState", "Texture", "load_cube", "load_texture", "save_cube", "save_texture",
+                     "texture_2d", "texture_cube", "texture_volume"), "ps14.textures"),
+    **dict.fromkeys(("Trace", "trace"), "ps14.trace"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    where = _LAZY.get(name)
+    if where is None:
+        raise AttributeError(f"module 'ps14' has no attribute {name!r}")
+    value = importlib.import_module(f"ps14.{name}") if where == "" else getattr(importlib.import_module(where), name)
+    globals()[name] = value  # later lookups are plain module attributes
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
 
 
 def validate(text: str, filename: str = "<string>") -> list[Diagnostic]:
@@ -46,9 +84,9 @@ def validate(text: str, filename: str = "<string>") -> list[Diagnostic]:
 
 
 __all__ = [
-    "Affine", "Diagnostic", "InputError", "PS14Error", "ShaderError", "PixelResult", "Result", "run", "run_pixel",
-    "MODELS", "NumberModel", "get_model", "LanguageOptions", "Shader", "assemble", "disassemble",
-    "load_shader", "validate", "__version__", "SamplerState", "Texture", "load_cube", "load_texture", "save_cube",
-    "save_texture", "texture_2d", "texture_cube", "texture_volume", "Trace", "trace", "diffuse_cube",
+    "Affine", "ArgumentError", "Diagnostic", "InputError", "PS14Error", "ShaderError", "PixelResult", "Result",
+    "run", "run_pixel", "MODELS", "NumberModel", "get_model", "LanguageOptions", "Shader", "assemble",
+    "disassemble", "load_shader", "validate", "__version__", "SamplerState", "Texture", "load_cube", "load_texture",
+    "save_cube", "save_texture", "texture_2d", "texture_cube", "texture_volume", "Trace", "trace", "diffuse_cube",
     "diffuse_cube_from_probe", "reflection_cube", "DirectionalLight", "PointLight", "scenes", "Effect", "load_effect",
 ]

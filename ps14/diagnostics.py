@@ -80,6 +80,12 @@ class InputError(PS14Error):
     """Bad non-shader input: an image, a data file, an argument; the message names it and says why."""
 
 
+class ArgumentError(InputError, TypeError):
+    """An argument of the wrong type or value passed to a public function; the message names the
+    argument and the call that takes what was meant (e.g. ``textures={0: ps14.texture_2d(array)}``).
+    A ``TypeError`` too, so code that catches the built-in error for a wrong type still does."""
+
+
 def read_bytes(path: str | os.PathLike[str]) -> bytes:
     """A file's bytes, or an :class:`InputError` naming the file and the reason."""
     try:

@@ -122,7 +122,8 @@ def test_inputs_file_lacking_a_register(tmp_path: Path, capsys: pytest.CaptureFi
     npz = tmp_path / "regs.npz"
     save_inputs(npz, {"t0": np.zeros((4, 4, 4))})
     npz_files = {"regs.npz"}
-    assert main(["run", str(CHAPTER), "--inputs", str(npz), "-o", str(tmp_path / "o.png")]) == 1
+    # A request the listing's inputs do not meet is bad input (exit 2), not an invalid listing.
+    assert main(["run", str(CHAPTER), "--inputs", str(npz), "-o", str(tmp_path / "o.png")]) == 2
     err = capsys.readouterr().err
     assert "t1" in err and "Traceback" not in err
     assert set(_files(tmp_path)) == npz_files

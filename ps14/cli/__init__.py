@@ -1,9 +1,21 @@
 """The ``ps14`` command line: a thin dispatcher over one module per subcommand.
 
 Each subcommand module defines ``add_parser(subparsers) -> argparse.ArgumentParser`` and
-``run(args) -> int``. Errors that ps14 raises on purpose (``PS14Error``) are printed as their
-message, without a traceback, and give exit code 2 for unreadable input or bad usage, 1 otherwise
-unless the subcommand says more.
+``run(args) -> int``. Only the chosen subcommand's module is imported and its parser built (the
+others are listed by their one-line summary), so ``ps14 check`` imports what checking needs and
+nothing of the scene, the image I/O or numba.
+
+Exit status, the same for every subcommand (:func:`exit_code`):
+
+- 0: success;
+- 1: the listing is invalid (a :class:`~ps14.ShaderError` carrying the listing's or bytecode's
+  diagnostics, or ``ps14 check`` finding one);
+- 2: bad usage or input: a bad option (argparse), an unreadable or bad file, an argument ps14
+  cannot honour, a run request the listing's inputs do not meet (``R000``), any other
+  :class:`~ps14.PS14Error`;
+- 130: interrupted (Ctrl-C); 141: the reader of the output went away (``| head``).
+
+Errors that ps14 raises on purpose are printed as their message, without a traceback.
 """
 
 from __future__ import annotations
@@ -12,38 +24,80 @@ import argparse
 import importlib
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
-from ps14.diagnostics import InputError, PS14Error, ShaderError
+from ps14.diagnostics import PS14Error, ShaderError
 
-#: Subcommand modules, in the order ``ps14 --help`` lists them.
-COMMANDS: tuple[str, ...] = ("check", "asm", "disasm", "ops", "trace", "cubemap", "texture", "demo", "run", "study",
-                             "extract")
+#: Subcommands (each the module ``ps14.cli.NAME``) with the one-line summary ``ps14 --help`` lists, in
+#: that order; each module's parser takes its summary from here.
+SUMMARIES: dict[str, str] = {
+    "check": "validate ps.1.4 listings and print every problem",
+    "asm": "assemble a ps.1.4 listing into D3D9 bytecode",
+    "disasm": "print the ps.1.4 listing of D3D9 bytecode",
+    "ops": "list the ps.1.4 instructions (the opcode table)",
+    "trace": "print every instruction's result for one pixel, per number model",
+    "cubemap": "build diffuse and reflection cube maps from lights or a probe",
+    "texture": "convert textures between layouts and formats, describe files",
+    "demo": "render the chapter's listing on the built-in scene into a folder of images",
+    "run": "run a listing over a frame of the built-in scene and save the image",
+    "study": "time and measure every method against float64 truth; stability sweeps",
+    "extract": "find ps.x.x listings in C/C++/C# source and write them as .psh files",
+}
+COMMANDS: tuple[str, ...] = tuple(SUMMARIES)
+#: Exit status of each outcome (module docstring).
+EXIT_OK, EXIT_INVALID, EXIT_USAGE = 0, 1, 2
 
 
 class _Parser(argparse.ArgumentParser):
     """argparse that exits with 2 and one line on bad usage (its default), examples kept verbatim."""
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(full: Iterable[str] = COMMANDS) -> argparse.ArgumentParser:
+    """The ``ps14`` parser; the subcommands in ``full`` get their whole parser (importing their
+    module), the others only their name and summary (enough for ``ps14 --help``)."""
+    from ps14 import __version__
+
     parser = _Parser(
         prog="ps14",
         description="Assemble, validate and run Direct3D pixel shader 1.4 listings.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  ps14 demo\n  ps14 check programs/*.psh\n  ps14 run programs/diffuse_cube_mapping.psh\n",
     )
+    parser.add_argument("--version", action="version", version=f"ps14 {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    chosen = set(full)
     for name in COMMANDS:
-        module = importlib.import_module(f"ps14.cli.{name}")
-        p = module.add_parser(sub)
-        p.set_defaults(_run=module.run)
+        if name in chosen:
+            module = importlib.import_module(f"ps14.cli.{name}")
+            p = module.add_parser(sub)
+            p.set_defaults(_run=module.run)
+        else:
+            sub.add_parser(name, help=SUMMARIES[name], add_help=False)
     return parser
+
+
+def chosen_command(argv: Sequence[str]) -> str | None:
+    """The subcommand ``argv`` names: its first word that is not an option (the top-level parser
+    has only flags), or None."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word if word in SUMMARIES else None
+    return None
+
+
+def exit_code(err: PS14Error) -> int:
+    """The exit status of an error (module docstring): 1 when a listing is invalid, else 2."""
+    if isinstance(err, ShaderError) and any(d.code != "R000" for d in err.diagnostics):
+        return EXIT_INVALID
+    return EXIT_USAGE
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``ps14`` console script; returns the exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    command = chosen_command(words)
+    parser = build_parser(() if command is None else (command,))
+    args = parser.parse_args(words)
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2
@@ -51,13 +105,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args._run(args))
     except ShaderError as err:
         print(err, file=sys.stderr)
-        return 1
-    except InputError as err:
-        print(f"ps14: {err}", file=sys.stderr)
-        return 2
+        return exit_code(err)
     except PS14Error as err:
         print(f"ps14: {err}", file=sys.stderr)
-        return 1
+        return exit_code(err)
     except KeyboardInterrupt:
         print("ps14: interrupted", file=sys.stderr)
         return 130
@@ -68,9 +119,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 141
 
 
-def example_help(sub: argparse._SubParsersAction, name: str, summary: str, examples: str,
+def example_help(sub: argparse._SubParsersAction, name: str, summary: str | None, examples: str,
                  description: str = "") -> argparse.ArgumentParser:
-    """Add a subcommand parser whose ``--help`` ends with its examples."""
+    """Add a subcommand parser whose ``--help`` ends with its examples; ``summary`` None takes the
+    top-level subcommand's from :data:`SUMMARIES`."""
+    summary = SUMMARIES[name] if summary is None else summary
     return sub.add_parser(
         name, help=summary, description=description or summary,
         epilog="examples:\n" + examples, formatter_class=argparse.RawDescriptionHelpFormatter,

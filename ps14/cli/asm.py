@@ -29,7 +29,7 @@ EXAMPLES = """\
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    p = example_help(sub, "asm", "assemble a ps.1.4 listing into D3D9 bytecode", EXAMPLES,
+    p = example_help(sub, "asm", None, EXAMPLES,
                      description="Assemble a ps.1.4 listing into the DWORD stream Microsoft's assembler "
                      "writes. With -o the binary goes to a file (written whole or not at all); with --hex, "
                      "or without -o, a hex listing with the assembly of each instruction in a comment is "

@@ -22,7 +22,7 @@ exit status: 0 all valid, 1 some listing invalid, 2 a file unreadable or bad usa
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    p = example_help(sub, "check", "validate ps.1.4 listings and print every problem", EXAMPLES)
+    p = example_help(sub, "check", None, EXAMPLES)
     p.add_argument("files", nargs="*", metavar="FILE", help="listings (.psh) or bytecode files")
     p.add_argument("--codes", action="store_true", help="list the diagnostic codes and exit")
     p.add_argument("-E", dest="preprocess_only", action="store_true",

@@ -95,7 +95,7 @@ def _add_light_options(p: argparse.ArgumentParser) -> argparse._ArgumentGroup:
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register ``ps14 cubemap`` and its actions; returns the ``cubemap`` parser."""
-    p = example_help(sub, "cubemap", "build diffuse and reflection cube maps from lights or a probe", EXAMPLES)
+    p = example_help(sub, "cubemap", None, EXAMPLES)
     actions = p.add_subparsers(dest="action", metavar="ACTION")
 
     d = example_help(actions, "diffuse", "diffuse (irradiance) cube map from lights or a light probe",

@@ -28,7 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     from ps14.render import DEMO_AMPLIFY, DEMO_SIZE
     from ps14.scenes.objects import OBJECT_KINDS
 
-    p = example_help(sub, "demo", "render the chapter's listing on the built-in scene into a folder of images",
+    p = example_help(sub, "demo", None,
                      EXAMPLES)
     p.add_argument("--object", default="sphere", choices=OBJECT_KINDS, help="the bumpy object (default sphere)")
     p.add_argument("--size", default=f"{DEMO_SIZE[0]}x{DEMO_SIZE[1]}", metavar="WxH",

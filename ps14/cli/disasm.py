@@ -26,7 +26,7 @@ EXAMPLES = """\
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    p = example_help(sub, "disasm", "print the ps.1.4 listing of D3D9 bytecode", EXAMPLES,
+    p = example_help(sub, "disasm", None, EXAMPLES,
                      description="Decode ps_1_4 bytecode (a binary file, or hex text such as a C array or "
                      "the output of 'ps14 asm --hex') and print its canonical listing, which 'ps14 check' "
                      "accepts when the bytecode is valid.")

@@ -22,7 +22,7 @@ exit status: 0 listings written, all valid; 1 written, but some do not validate 
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    p = example_help(sub, "extract", "find ps.x.x listings in C/C++/C# source and write them as .psh files",
+    p = example_help(sub, "extract", None,
                      EXAMPLES, description="Find ps.x.x listings in program source: string literals (adjacent "
                      "ones joined, escapes such as \\n undone, C# @\"...\" and C++ R\"(...)\" too) and asm { } "
                      "blocks (not MSVC _asm). Each is written as STEM_N.psh with the source file and line in a "

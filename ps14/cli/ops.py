@@ -9,7 +9,7 @@ from ps14.cli import example_help
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    return example_help(sub, "ops", "list the ps.1.4 instructions (the opcode table)", "  ps14 ops\n")
+    return example_help(sub, "ops", None, "  ps14 ops\n")
 
 
 def run(args: argparse.Namespace) -> int:

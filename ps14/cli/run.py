@@ -35,7 +35,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     from ps14.models import MODELS
     from ps14.scenes.objects import OBJECT_KINDS
 
-    p = example_help(sub, "run", "run a listing over a frame of the built-in scene and save the image", EXAMPLES)
+    p = example_help(sub, "run", None, EXAMPLES)
     p.add_argument("program", metavar="FILE", help="a ps.1.4 listing or bytecode file")
     p.add_argument("--scene", choices=OBJECT_KINDS, default=None,
                    help="the object whose per-pixel inputs t0-t5, v0, v1 the listing reads (default sphere)")

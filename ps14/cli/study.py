@@ -12,7 +12,7 @@ EXAMPLES = """  ps14 study --quick -o out/study
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
-    p = example_help(sub, "study", "time and measure every method against float64 truth; stability sweeps",
+    p = example_help(sub, "study", None,
                      EXAMPLES)
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--quick", action="store_true", help="small frame and few face sizes (under a minute)")

@@ -57,7 +57,7 @@ EXAMPLES = """  ps14 texture info sky.exr
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register ``ps14 texture`` and its actions; returns the ``texture`` parser."""
-    p = example_help(sub, "texture", "convert textures between layouts and formats, describe files", EXAMPLES)
+    p = example_help(sub, "texture", None, EXAMPLES)
     actions = p.add_subparsers(dest="action", metavar="ACTION")
     c = example_help(actions, "convert", "convert between images, cube layouts, six faces and DDS files",
                      CONVERT_EXAMPLES)

@@ -29,7 +29,7 @@ DEFAULT_SIZE = "64x64"
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     from ps14.scenes.objects import OBJECT_KINDS
 
-    p = example_help(sub, "trace", "print every instruction's result for one pixel, per number model", EXAMPLES)
+    p = example_help(sub, "trace", None, EXAMPLES)
     p.add_argument("program", metavar="FILE", help="a ps.1.4 listing or bytecode file")
     p.add_argument("--profiles", default="r200,ideal",
                    help="comma-separated number models, the first is the baseline (default r200,ideal)")
