@@ -18,7 +18,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-from ps14.diagnostics import ArgumentError, Diagnostic, InputError, PS14Error, ShaderError
+from ps14.diagnostics import ArgumentError, Diagnostic, InputError, PS14Error, ShaderError, Unavailable
 from ps14.engines import forking as _forking  # noqa: F401  (its thread baseline is taken at import)
 
 if TYPE_CHECKING:
@@ -84,7 +84,8 @@ def validate(text: str, filename: str = "<string>") -> list[Diagnostic]:
 
 
 __all__ = [
-    "Affine", "ArgumentError", "Diagnostic", "InputError", "PS14Error", "ShaderError", "PixelResult", "Result",
+    "Affine", "ArgumentError", "Diagnostic", "InputError", "PS14Error", "ShaderError", "Unavailable", "PixelResult",
+    "Result",
     "run", "run_pixel", "MODELS", "NumberModel", "get_model", "LanguageOptions", "Shader", "assemble",
     "disassemble", "load_shader", "validate", "__version__", "SamplerState", "Texture", "load_cube", "load_texture",
     "save_cube", "save_texture", "texture_2d", "texture_cube", "texture_volume", "Trace", "trace", "diffuse_cube",

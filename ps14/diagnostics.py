@@ -80,6 +80,11 @@ class InputError(PS14Error):
     """Bad non-shader input: an image, a data file, an argument; the message names it and says why."""
 
 
+class Unavailable(InputError):
+    """A request that needs an optional package which is not installed (numba for the compiled
+    engine, matplotlib for the study's charts); the message names the package and how to get it."""
+
+
 class ArgumentError(InputError, TypeError):
     """An argument of the wrong type or value passed to a public function; the message names the
     argument and the call that takes what was meant (e.g. ``textures={0: ps14.texture_2d(array)}``).

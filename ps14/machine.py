@@ -7,6 +7,8 @@ what comes back in a :class:`Result` that is the same whichever engine produced 
 
 from __future__ import annotations
 
+import logging
+import sys
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
@@ -16,7 +18,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ps14.diagnostics import PS14Error, ShaderError
+from ps14.diagnostics import PS14Error, ShaderError, Unavailable
 from ps14.inputs import INPUT_NAMES, Affine, constant_table, input_array
 from ps14.job import Job
 from ps14.models import NumberModel, get_model
@@ -24,20 +26,15 @@ from ps14.program import Plan, plan
 from ps14.shader import Shader
 
 if TYPE_CHECKING:
-    pass
+    from ps14.engines.cost import Choice, KernelState
 
 EngineName = Literal["auto", "numpy", "reference", "compiled"]
-#: Engines by name; ``auto`` picks the fastest available (see :func:`choose_engine`).
+#: Engines by name; ``auto`` picks the one expected to finish first (see :func:`choose_engine`).
 ENGINES: tuple[str, ...] = ("numpy", "reference", "compiled", "auto")
 DEFAULT_ENGINE: EngineName = "auto"
-#: ``auto`` runs the compiled engine for jobs of at least this many pixels when the job's kernels
-#: are ready (compiled in this process or in numba's disk cache): below it, loading them and the
-#: thread dispatch cost more than they save.
-AUTO_COMPILE_PIXELS = 1 << 16
-#: ... and compiles them first only for jobs of at least this many pixels: a cold compile of a
-#: chapter-sized listing takes 7-18 s on the 2-core machine, which the numpy engine's ~0.3 us per
-#: pixel only repays around this size (a 2048x2048 frame); smaller jobs then run the numpy engine.
-AUTO_COLD_COMPILE_PIXELS = 1 << 22
+#: Where ps14 reports what it does on the way (``auto``'s choice at DEBUG, a kernel compile about to
+#: start at INFO); the CLI prints it on stderr (``-v`` adds DEBUG).
+log = logging.getLogger("ps14")
 #: Pixels per tile of the compiled engine's per-segment path (the numpy engine has its own,
 #: :data:`ps14.engines.vector.TILE`): small enough that a tile's registers stay in the CPU caches
 #: (measured fastest on the 2-core CI machine); the tile size never changes a result (tiles are
@@ -215,10 +212,11 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     textures: ``{stage: texture}`` or ``{stage: (texture, sampler_state)}`` for the stages sampled.
     bump: ``{stage: (M00, M01, M10, M11)}`` bump-environment matrices for bem.
     profile: number model name (``r200``, ``swiftshader``, ``float32``, ``ideal``) or a model.
-    engine: ``auto`` (default: ``compiled`` for large jobs the fused kernel runs when numba is
-        installed, else ``numpy``; :func:`choose_engine`),
-        ``numpy`` (vectorised), ``compiled`` (numba kernels, multi-threaded; falls back to numpy with
-        a warning when numba is missing) or ``reference`` (per pixel, slow, the oracle). Every engine
+    engine: ``auto`` (default: the engine expected to give the result first, counting the time to
+        load or compile a kernel; :func:`choose_engine`, :mod:`ps14.engines.cost`),
+        ``numpy`` (vectorised), ``compiled`` (numba kernels, multi-threaded; an
+        :class:`EngineUnavailable` error when numba is missing) or ``reference`` (per pixel, slow,
+        the oracle). Every engine
         gives the same bits; ``Result.engine`` names the one that ran.
     tile: pixels per tile of the numpy and compiled engines (never changes the result); default
         each engine's own (:data:`ps14.engines.vector.TILE`, :data:`DEFAULT_TILE`).
@@ -237,6 +235,7 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     Raises
     ------
     ShaderError: invalid program, missing or malformed inputs, unbound texture stages.
+    EngineUnavailable: ``engine="compiled"`` without numba.
     """
     if processes is not None and (isinstance(processes, bool) or not isinstance(processes, int) or processes < 1):
         raise PS14Error(f"processes={processes!r}: give a whole number of processes, 1 or more")
@@ -259,32 +258,61 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     return finish_result(job, out, name)
 
 
+class EngineUnavailable(Unavailable):
+    """An engine asked for by name that cannot run here (the compiled engine without numba)."""
+
+
 def choose_engine(engine: str, job: Job | None = None) -> str:
-    """The engine that runs: ``auto`` -> ``compiled`` when numba imports, the job runs as one fused
-    kernel (:func:`ps14.engines.compiled.fusable`) and its kernel is compiled in this process, or is
-    in the disk cache and the job has :data:`AUTO_COMPILE_PIXELS`, or the job is big enough to repay
-    a compile (:data:`AUTO_COLD_COMPILE_PIXELS`); else ``numpy``. A job the fused kernel cannot run
-    (SwiftShader's model, mip chains that need a LOD, volumes, float formats under r200) goes to
-    ``numpy``: the compiled engine's per-segment path is slower there (chapter at 512x512: SwiftShader
-    170 ms against numpy 110 ms; r200 with trilinear mip chains 297 ms against 237 ms).
-    ``compiled`` without numba -> ``numpy`` (warned once per process)."""
+    """The engine that runs.
+
+    ``numpy`` and ``reference`` run as asked; ``compiled`` runs when numba is installed and is an
+    :class:`EngineUnavailable` error otherwise (an explicit request is never quietly replaced).
+    ``auto`` runs the engine with the shorter expected time to the result
+    (:mod:`ps14.engines.cost`, :func:`auto_choice`), reports its choice on the ``ps14`` logger
+    (DEBUG) and, when numba is missing where the compiled engine would have been faster, says so
+    once per process (a ``RuntimeWarning``).
+    """
     if engine not in ENGINES:
         raise PS14Error(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
     if engine in ("numpy", "reference"):
         return engine
-    from ps14.engines.compiled import available, fusable, is_compiled
-
-    if not available():
-        _warn_no_numba()
-        return "numpy"
     if engine == "compiled" or job is None:
-        return "compiled"
-    if not fusable(job):
+        from ps14.engines.compiled import available
+
+        if available():
+            return "compiled"
+        if engine == "compiled":
+            raise EngineUnavailable("engine 'compiled' needs numba, which is not installed: pip install "
+                                    "'ps14[compiled]', or use engine 'numpy' (or 'auto', which falls back to it)")
         return "numpy"
+    choice = auto_choice(job)
+    log.debug("engine auto -> %s: %s", choice.engine, choice.reason)
+    if choice.fallback:
+        _warn_no_numba()
+    return choice.engine
+
+
+def auto_choice(job: Job) -> Choice:
+    """``auto``'s :class:`~ps14.engines.cost.Choice` for a job: finds what :func:`ps14.engines.cost.choose`
+    needs (numba, fusability, the kernel's state), importing numba only when the answer depends on it."""
+    from ps14.engines.cost import COSTS, Choice, choose, numba_installed
+
     pixels = int(np.prod(job.shape))
-    if pixels >= AUTO_COLD_COMPILE_PIXELS or is_compiled(job):
-        return "compiled"
-    return "compiled" if pixels >= AUTO_COMPILE_PIXELS and is_compiled(job, disk=True) else "numpy"
+    if not numba_installed():
+        return choose(pixels, numba=False, fusable=True, kernel=None, costs=COSTS)
+    if COSTS.numpy_wins_anyway(pixels) and "ps14.engines.compiled" not in sys.modules:
+        # No kernel can be compiled in this process yet, and numpy beats loading one from disk.
+        return Choice("numpy", f"expected numpy {COSTS.seconds('numpy', pixels):.2f} s, less than loading a "
+                               f"compiled kernel ({COSTS.load_s:.1f} s) for {pixels} pixels")
+    from ps14.engines import compiled
+
+    if not compiled.available():
+        return choose(pixels, numba=False, fusable=compiled.fusable(job), kernel=None, costs=COSTS)
+    if not compiled.fusable(job):
+        return choose(pixels, numba=True, fusable=False, kernel=None, costs=COSTS)
+    state: KernelState = ("ready" if compiled.is_compiled(job) else
+                          "cached" if compiled.is_compiled(job, disk=True) else "cold")
+    return choose(pixels, numba=True, fusable=True, kernel=state, costs=COSTS)
 
 
 _warned: list[bool] = []
@@ -293,8 +321,8 @@ _warned: list[bool] = []
 def _warn_no_numba() -> None:
     if not _warned:
         _warned.append(True)
-        warnings.warn("numba is not installed: ps14 runs the numpy engine (pip install 'ps14[compiled]' for "
-                      "the compiled one)", RuntimeWarning, stacklevel=3)
+        warnings.warn("numba is not installed: engine auto runs the numpy engine, where the compiled one would "
+                      "be faster (pip install 'ps14[compiled]')", RuntimeWarning, stacklevel=4)
 
 
 def finish_result(job: Job, out: Any, engine: str) -> Result:

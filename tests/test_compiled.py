@@ -8,6 +8,7 @@ PS14_HYPOTHESIS=thorough explores more.
 
 from __future__ import annotations
 
+import logging
 import os
 import warnings
 from pathlib import Path
@@ -20,6 +21,7 @@ from hypothesis import strategies as st
 
 import ps14
 from ps14 import machine
+from ps14.engines import cost
 from ps14.models import MODELS
 from tests.strategies import ProgramParts, random_textures, valid_program_parts
 from tests.test_engines import _used, random_constants, random_inputs
@@ -126,8 +128,8 @@ def test_engine_names_and_auto_choice(monkeypatch: pytest.MonkeyPatch, tmp_path:
     assert small.engine in ("numpy", "compiled")
     with pytest.raises(ps14.PS14Error):
         ps14.run("ps.1.4\nmov r0, v0", {"v0": (1, 1, 1, 1)}, engine="turbo")  # type: ignore[arg-type]
-    # An empty disk cache and a listing no kernel exists for: auto runs numpy below the cold-compile
-    # size, compiled once the kernel is compiled in-process, or loadable from disk for a large job.
+    # An empty disk cache and a listing no kernel exists for: auto runs numpy for a 256x256 frame
+    # (far less than a compile or a load from disk), compiled once the kernel is in this process.
     monkeypatch.setenv("PS14_KERNEL_CACHE", str(tmp_path))
     text = "ps.1.4\ndef c5, 0.3125, 0.1875, 0.0625, 1\nmul r0, v0, c5"
     frame, tiny = {"v0": np.zeros((256, 256, 4))}, {"v0": np.zeros((4, 4))}
@@ -135,27 +137,90 @@ def test_engine_names_and_auto_choice(monkeypatch: pytest.MonkeyPatch, tmp_path:
     assert ps14.run(text, frame, engine="compiled").engine == "compiled"
     assert ps14.run(text, frame, engine="auto").engine == "compiled"  # compiled in this process
     monkeypatch.setattr(compiled, "_KERNELS", {})
-    assert ps14.run(text, tiny, engine="auto").engine == "numpy"  # too small to load kernels for
+    assert ps14.run(text, tiny, engine="auto").engine == "numpy"
+    # On disk only: loading it (about 2.4 s) costs far more than numpy's 256x256 frame ...
+    assert ps14.run(text, frame, engine="auto").engine == "numpy"
+    # ... unless loading is cheap against the frame's numpy time.
+    monkeypatch.setattr(cost, "COSTS", cost.CostModel(load_s=1e-6, compile_s=1e6))
     assert ps14.run(text, frame, engine="auto").engine == "compiled"  # loaded from the disk cache
     monkeypatch.setenv("PS14_KERNEL_CACHE", str(tmp_path / "other"))
     monkeypatch.setattr(compiled, "_KERNELS", {})
-    monkeypatch.setattr(machine, "AUTO_COLD_COMPILE_PIXELS", 256 * 256)
-    assert ps14.run(text, frame, engine="auto").engine == "compiled"  # big enough to compile for
+    assert ps14.run(text, frame, engine="auto").engine == "numpy"  # a compile does not pay
+    monkeypatch.setattr(cost, "COSTS", cost.CostModel(compile_s=1e-6))
+    assert ps14.run(text, frame, engine="auto").engine == "compiled"  # ... unless it does
     # A job the fused kernel cannot run (SwiftShader's model) goes to numpy, whose tiles beat the
     # per-segment path, even with its kernels compiled.
     assert ps14.run(text, frame, profile="swiftshader", engine="compiled").engine == "compiled"
     assert ps14.run(text, frame, profile="swiftshader", engine="auto").engine == "numpy"
 
 
-def test_without_numba_the_numpy_engine_runs_and_says_so_once(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(compiled, "numba", None)
+def test_auto_rule_is_expected_time_to_result() -> None:
+    c = cost.CostModel(numpy_s_per_pixel=1e-6, compiled_s_per_pixel=1e-7, load_s=2.0, compile_s=20.0)
+    # 256x256: numpy 0.066 s; a load 2.0 s, a compile 20 s: numpy unless the kernel is in the process.
+    px = 256 * 256
+    assert cost.choose(px, numba=True, fusable=True, kernel="ready", costs=c).engine == "compiled"
+    assert cost.choose(px, numba=True, fusable=True, kernel="cached", costs=c).engine == "numpy"
+    assert cost.choose(px, numba=True, fusable=True, kernel="cold", costs=c).engine == "numpy"
+    # The crossovers: a load repays from 2.0 / 0.9e-6 pixels, a compile from 20 / 0.9e-6.
+    assert cost.choose(2_300_000, numba=True, fusable=True, kernel="cached", costs=c).engine == "compiled"
+    assert cost.choose(2_200_000, numba=True, fusable=True, kernel="cached", costs=c).engine == "numpy"
+    assert cost.choose(23_000_000, numba=True, fusable=True, kernel="cold", costs=c).engine == "compiled"
+    assert cost.choose(22_000_000, numba=True, fusable=True, kernel="cold", costs=c).engine == "numpy"
+    assert cost.choose(10**9, numba=True, fusable=False, kernel=None, costs=c).engine == "numpy"
+    gone = cost.choose(10**9, numba=False, fusable=True, kernel=None, costs=c)
+    assert gone.engine == "numpy" and gone.fallback and "numba is not installed" in gone.reason
+    assert not cost.choose(px, numba=False, fusable=True, kernel=None, costs=c).fallback
+    reason = cost.choose(px, numba=True, fusable=True, kernel="cached", costs=c).reason
+    assert "numpy 0.07 s" in reason and "compiled 2.01 s" in reason and "disk cache" in reason
+    assert c.numpy_wins_anyway(px) and not c.numpy_wins_anyway(10**8)
+
+
+def test_auto_says_what_it_chose_with_verbose(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    from ps14.cli import main
+
+    listing = Path(__file__).resolve().parents[1] / "programs" / "diffuse_cube_mapping.psh"
+    assert main(["run", str(listing), "--size", "32x32", "-v", "-o", str(tmp_path / "o.png")]) == 0
+    err = capsys.readouterr().err
+    assert "ps14: engine auto -> numpy: expected numpy" in err and "1024 pixels" in err
+    assert main(["run", str(listing), "--size", "32x32", "-o", str(tmp_path / "o.png")]) == 0
+    assert "engine auto" not in capsys.readouterr().err
+
+
+def test_a_compile_says_so_before_it_starts(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                            caplog: pytest.LogCaptureFixture) -> None:
+    monkeypatch.setenv("PS14_KERNEL_CACHE", str(tmp_path))
+    monkeypatch.setattr(compiled, "_KERNELS", {})
+    text = "ps.1.4\ndef c5, 0.3125, 0.1875, 0.0625, 0.5\nmul r0, v0, c5"
+    with caplog.at_level(logging.INFO, logger="ps14"):
+        ps14.run(text, {"v0": np.zeros((4, 4, 4))}, engine="compiled")
+        ps14.run(text, {"v0": np.zeros((4, 4, 4))}, engine="compiled")  # in the process now: no message
+    said = [r.getMessage() for r in caplog.records if "compiling" in r.getMessage()]
+    assert len(said) == 1 and "fused kernel for the r200 model (one-time" in said[0] and str(tmp_path) in said[0]
+
+
+def test_without_numba_compiled_is_an_error_and_auto_falls_back(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                                                capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setattr(compiled, "numba", None)  # what compiled.available() checks
     monkeypatch.setattr(machine, "_warned", [])
+    with pytest.raises(machine.EngineUnavailable, match="needs numba"):
+        ps14.run("ps.1.4\nmov r0, v0", {"v0": (0.5, 0, 0, 1)}, engine="compiled")
+    assert issubclass(machine.EngineUnavailable, ps14.PS14Error)
+    big = {"v0": np.zeros((64, 64, 4))}
+    monkeypatch.setattr(cost, "COSTS", cost.CostModel(compile_s=1e-6))  # compiled would win here
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        a = ps14.run("ps.1.4\nmov r0, v0", {"v0": (0.5, 0, 0, 1)}, engine="compiled")
-        b = ps14.run("ps.1.4\nmov r0, v0", {"v0": (0.5, 0, 0, 1)}, engine="auto")
+        a = ps14.run("ps.1.4\nmov r0, v0", big, engine="auto")
+        b = ps14.run("ps.1.4\nmov r0, v0", big, engine="auto")
     assert a.engine == b.engine == "numpy"
-    assert sum("numba is not installed" in str(w.message) for w in caught) == 1
+    assert sum("numba is not installed" in str(w.message) for w in caught) == 1  # said once
+    # The command line: one line, exit 2, nothing written.
+    from ps14.cli import main
+
+    listing = Path(__file__).resolve().parents[1] / "programs" / "diffuse_cube_mapping.psh"
+    assert main(["run", str(listing), "--engine", "compiled", "--size", "8x8", "-o", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("ps14: engine 'compiled' needs numba"), err
+    assert not list(tmp_path.iterdir())
 
 
 def test_kernels_are_cached_in_process() -> None:

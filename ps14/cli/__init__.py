@@ -21,10 +21,14 @@ Errors that ps14 raises on purpose are printed as their message, without a trace
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import logging
 import os
 import sys
-from collections.abc import Iterable, Sequence
+import warnings
+from collections.abc import Iterable, Iterator, Sequence
+from typing import TextIO
 
 from ps14.diagnostics import PS14Error, ShaderError
 
@@ -101,6 +105,35 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2
+    with _reporting(bool(getattr(args, "verbose", False))):
+        return _run(args)
+
+
+@contextlib.contextmanager
+def _reporting(verbose: bool) -> Iterator[None]:
+    """While a subcommand runs: the ``ps14`` logger (a compile about to start; with ``verbose`` what
+    ``auto`` chose) and warnings each as one ``ps14: ...`` line on stderr."""
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("ps14: %(message)s"))
+    logger = logging.getLogger("ps14")
+    old_level = logger.level
+    logger.addHandler(handler)
+    logger.setLevel(logging.DEBUG if verbose else logging.INFO)
+
+    def show(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+             file: TextIO | None = None, line: str | None = None) -> None:
+        print(f"ps14: warning: {message}", file=sys.stderr)
+
+    try:
+        with warnings.catch_warnings():
+            warnings.showwarning = show
+            yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(old_level)
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         return int(args._run(args))
     except ShaderError as err:
@@ -123,11 +156,34 @@ def example_help(sub: argparse._SubParsersAction, name: str, summary: str | None
                  description: str = "") -> argparse.ArgumentParser:
     """Add a subcommand parser whose ``--help`` ends with its examples; ``summary`` None takes the
     top-level subcommand's from :data:`SUMMARIES`."""
+    top = summary is None
     summary = SUMMARIES[name] if summary is None else summary
-    return sub.add_parser(
+    p = sub.add_parser(
         name, help=summary, description=description or summary,
         epilog="examples:\n" + examples, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    if top:
+        p.add_argument("-v", "--verbose", action="store_true",
+                       help="say what ps14 decides on the way (e.g. which engine auto runs, and why)")
+    return p
+
+
+
+
+def add_engine_option(p: argparse.ArgumentParser) -> None:
+    """``--engine``, as ``run`` and ``demo`` take it."""
+    p.add_argument("--engine", default="auto", choices=("auto", "numpy", "compiled", "reference"),
+                   help="auto (default: the engine expected to give the result first, counting a compiled "
+                        "kernel's load from the disk cache (~2.4 s) or compile (~20 s); -v says which and why), "
+                        "numpy (vectorised), compiled (numba; an error without it) or reference (per pixel, slow)")
+
+
+def check_engine(name: str) -> None:
+    """Fail before any work when ``--engine`` names an engine that cannot run here."""
+    from ps14.machine import choose_engine
+
+    if name == "compiled":
+        choose_engine(name)
 
 
 if __name__ == "__main__":  # pragma: no cover

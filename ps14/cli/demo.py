@@ -12,7 +12,7 @@ import argparse
 import os
 import sys
 
-from ps14.cli import example_help
+from ps14.cli import add_engine_option, check_engine, example_help
 from ps14.cli.bindings import parse_size
 
 EXAMPLES = """  ps14 demo
@@ -35,10 +35,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                    help=f"frame size in pixels (default {DEMO_SIZE[0]}x{DEMO_SIZE[1]})")
     p.add_argument("--profile", default="r200", choices=list(MODELS),
                    help="number model of the main frames (default r200); ideal is always rendered too")
-    p.add_argument("--engine", default="auto", choices=("auto", "numpy", "compiled", "reference"),
-                   help="auto (default: compiled when the job runs as one fused kernel and that kernel is "
-                        "ready or the frame repays compiling it, else numpy), numpy (vectorised), compiled "
-                        "(numba) or reference (per pixel, slow)")
+    add_engine_option(p)
     p.add_argument("--probe", metavar="FILE",
                    help="light both cube maps from a probe (lat-long, angular, cross, DDS, EXR, HDR) "
                         "instead of the four lights")
@@ -61,6 +58,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"{args.probe}: no such probe file")
     if not 1 <= args.amplify <= 255:
         raise InputError(f"--amplify: give a factor from 1 to 255, got {args.amplify}")
+    check_engine(args.engine)
     scene = ChapterScene(args.object, width, height)
 
     def report(step: str, seconds: float) -> None:

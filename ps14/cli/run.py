@@ -13,7 +13,7 @@ import argparse
 import os
 import time
 
-from ps14.cli import example_help
+from ps14.cli import add_engine_option, check_engine, example_help
 from ps14.cli.bindings import add_binding_options
 from ps14.cli.source import add_source_options
 
@@ -42,10 +42,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--inputs", metavar="FILE", help="input registers from an .npz or .exr file instead of the scene")
     p.add_argument("--size", metavar="WxH", help="frame size of the scene (default 256x256)")
     p.add_argument("--profile", default="r200", choices=list(MODELS), help="number model (default r200)")
-    p.add_argument("--engine", default="auto", choices=("auto", "numpy", "compiled", "reference"),
-                   help="auto (default: compiled when the job runs as one fused kernel and that kernel is "
-                        "ready or the frame repays compiling it, else numpy), numpy (vectorised), compiled "
-                        "(numba) or reference (per pixel, slow)")
+    add_engine_option(p)
     add_binding_options(p)
     add_source_options(p)
     p.add_argument("-o", "--out", metavar="FILE",
@@ -102,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
         _check_ext(args.depth, (".png", ".exr"), "--depth")
     if args.kill:
         _check_ext(args.kill, EIGHT_BIT, "--kill")
+    check_engine(args.engine)
     for path in list(tex.values()) + list(cube.values()) + ([args.inputs] if args.inputs else []):
         if not os.path.exists(path):
             raise InputError(f"{path}: no such file")

@@ -1330,6 +1330,11 @@ def on_disk(source: str) -> bool:
         return False
 
 
+def source_is_fused(source: str) -> bool:
+    """Whether a generated source is a fused kernel's (:func:`fused_source`) rather than a segment's."""
+    return "def kernel(R, C, V0, V1, B):" not in source
+
+
 def load_kernel(model: NumberModel, source: str) -> Any:
     """The compiled kernel of a generated source (in-process cache, then numba's disk cache)."""
     key = (model, source)
@@ -1339,6 +1344,12 @@ def load_kernel(model: NumberModel, source: str) -> Any:
             return got
         name = _module_name(source)
         path = cache_dir() / f"{name}.py"
+        if not on_disk(source):
+            from ps14.machine import log
+
+            what = "fused kernel" if source_is_fused(source) else "kernel of one segment"
+            log.info("compiling the compiled engine's %s for the %s model (one-time, typically 5-30 s and "
+                     "up to minutes on a busy machine; cached in %s)", what, model.name, path.parent)
         if not path.exists() or path.read_text() != source:
             tmp = path.with_suffix(f".{os.getpid()}.tmp")
             tmp.write_text(source)

@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -21,6 +22,21 @@ MODEL_MARKERS = {"r200": "o", "swiftshader": "s", "float32": "^", "ideal": "D"}
 MODEL_STYLES = {"r200": "-", "swiftshader": "--", "float32": "-.", "ideal": ":"}
 SOURCE_COLOURS = {"float": "tab:blue", "hardware": "tab:orange", "sh9": "tab:green", "sh25": "tab:red",
                   "brute": "tab:purple"}
+
+
+def require_chart_library() -> None:
+    """Raise :class:`~ps14.diagnostics.Unavailable` unless matplotlib can be imported: the study
+    checks it before its work starts, so a missing library costs no run."""
+    if not chart_library_installed():
+        from ps14.diagnostics import Unavailable
+
+        raise Unavailable("the study draws its charts with matplotlib, which is not installed: "
+                          "pip install 'ps14[charts]'")
+
+
+def chart_library_installed() -> bool:
+    """Whether matplotlib can be imported (looked up, not imported)."""
+    return importlib.util.find_spec("matplotlib") is not None
 
 
 def _plt() -> Any:

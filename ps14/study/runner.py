@@ -550,11 +550,16 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
     Files: ``study.csv`` (one row per method), ``lights_cost.csv``, ``sweeps.csv`` (every sweep point),
     ``boundaries.csv`` (measured against recorded), ``claims.csv``, and the PNG/SVG charts of
     :mod:`ps14.study.charts`.
+
+    Raises
+    ------
+    Unavailable: matplotlib is not installed (checked first).
     """
     from tqdm import tqdm
 
     from ps14.study import charts, sweeps
 
+    charts.require_chart_library()  # before any work: a missing library must not cost a whole run
     cfg = cfg or StudyConfig()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
