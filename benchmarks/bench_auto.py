@@ -19,16 +19,19 @@ import argparse
 import json
 import os
 import platform
-import shlex
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from cmdline import command_line  # noqa: E402
 
 CHILD = r"""
 import json, sys, time
+from cmdline import command_line  # noqa: E402
+
 from ps14.data import chapter_listing
 from ps14.scenes import ChapterScene, chapter_textures, scene_inputs
 import ps14
@@ -60,9 +63,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--cold", action="store_true", help="also time a compile into an empty kernel cache")
     args = ap.parse_args()
-    script = Path(sys.argv[0]).resolve()
-    shown = script.relative_to(ROOT) if script.is_relative_to(ROOT) else Path(script.name)
-    print(f"`{shlex.join(['python', shown.as_posix(), *sys.argv[1:]])}` on {platform.machine()}, "
+    print(f"`{command_line()}` on {platform.machine()}, "
           f"{os.cpu_count()} cores")
     print()
     print("| frame | numpy us/pixel | compiled us/pixel (warm) | load s (disk cache) | compile s (cold) |")

@@ -24,6 +24,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from cmdline import command_line  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -57,7 +58,7 @@ def main() -> None:
     args = ap.parse_args()
     import numba
 
-    print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
+    print(f"`{command_line()}` on {platform.machine()}, {os.cpu_count()} cores, "
           f"numpy {np.__version__}, numba {numba.__version__} ({numba.get_num_threads()} threads); the numpy engine "
           "on one process here (it forks only while numba has started no threads: bench_peers and bench_engines "
           "time it first, on two)\n")

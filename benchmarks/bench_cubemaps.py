@@ -22,7 +22,6 @@ import argparse
 import math
 import os
 import platform
-import shlex
 import sys
 import time
 from collections.abc import Callable
@@ -30,6 +29,7 @@ from functools import partial
 from pathlib import Path
 
 import numpy as np
+from cmdline import command_line  # noqa: E402
 
 from ps14.cubemaps import (
     DirectionalLight,
@@ -132,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
         args.repeat = 1
 
     given = sys.argv[1:] if argv is None else argv
-    cmd = " ".join(shlex.quote(a) for a in [Path(sys.argv[0]).as_posix(), *given])
+    cmd = command_line([sys.argv[0], *given])
     print(f"Command: `python {cmd}`\n")
     print(f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
           f"Python {platform.python_version()}, numpy {np.__version__}; times are the best of "

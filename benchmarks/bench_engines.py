@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from cmdline import command_line  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -106,7 +107,7 @@ def main() -> None:
     from ps14.engines import forking, vector
 
     procs = forking.workers_for(len(vector._spans((size, size), vector.TILE)))
-    print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
+    print(f"`{command_line()}` on {platform.machine()}, {os.cpu_count()} cores, "
           f"numpy {np.__version__}, numpy engine on up to {procs} process(es) a frame\n")
     print("| listing | profile | numpy ms/frame | numpy Mpixel/s | reference Mpixel/s | numpy / reference | "
           "compiled ms/frame | peak MB |")

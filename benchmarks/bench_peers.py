@@ -52,6 +52,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from cmdline import command_line, shown_path  # noqa: E402
 from numpy.typing import NDArray
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -482,8 +483,8 @@ def main() -> int:
         return next((t for r, t, _ in rows if r == name), None)
 
     lp, sp = speed("llvmpipe"), speed("softpipe")
-    print(f"`{' '.join([Path(sys.executable).name, *sys.argv])}` on {platform.machine()}, {os.cpu_count()} cores, "
-          f"numpy {np.__version__}, {size}x{size}, listing {args.listing}\n")
+    print(f"`{command_line()}` on {platform.machine()}, {os.cpu_count()} cores, "
+          f"numpy {np.__version__}, {size}x{size}, listing {shown_path(args.listing)}\n")
     for d, p in peers.items():
         if "skip" in p:
             print(f"- {d}: {p['skip']}")

@@ -16,12 +16,11 @@ Usage: ``python benchmarks/bench_sampling.py [--size 1024] [--repeat 3] [--tile 
 from __future__ import annotations
 
 import argparse
-import shlex
-import sys
 import time
 from collections.abc import Callable
 
 import numpy as np
+from cmdline import command_line  # noqa: E402
 
 from ps14.models import MODELS, NumberModel, get_model
 from ps14.textures.sampler import sample
@@ -56,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     phi = (i + 0.5) / n * np.pi
     dirs = np.stack([np.sin(phi) * np.cos(theta), np.cos(phi), np.sin(phi) * np.sin(theta)], -1)
 
-    print(f"Command: `{shlex.join([sys.executable.rsplit('/', 1)[-1], *sys.argv])}`  ")
+    print(f"Command: `{command_line()}`  ")
     rows = max(2, (args.tile // n) & ~1) if args.tile else n
     tiling = f"tiles of {rows} rows" if rows < n else "one call"
     print(f"Frame {n}x{n} ({tiling}); 2-D texture 256x256 A8R8G8B8; cube 32x32 X8R8G8B8; ms per Mpixel, "

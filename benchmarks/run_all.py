@@ -25,6 +25,7 @@ SCRIPTS = {
     "cubemaps": ("Diffuse cube-map builds: lights, face sizes, brute force against SH", ["bench_cubemaps.py"]),
     "compiled": ("Compiled engine against the numpy engine", ["bench_compiled.py"]),
     "peers": ("Peers: Mesa llvmpipe and softpipe through GL_ATI_fragment_shader", ["bench_peers.py"]),
+    "auto": ("Cost model of --engine auto", ["bench_auto.py", "--cold"]),
 }
 
 

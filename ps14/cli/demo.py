@@ -17,7 +17,7 @@ from ps14.cli.bindings import parse_size
 
 EXAMPLES = """  ps14 demo
   ps14 demo --object torus --size 1024x768 -o out/torus
-  ps14 demo --probe my_probe.exr --method sh25
+  ps14 demo --probe ps14/data/courtyard.exr --method sh25
   ps14 demo --profile swiftshader --engine reference --size 64x64
 """
 
