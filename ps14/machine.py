@@ -141,9 +141,16 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
             textures: Mapping[Any, Any] | None, bump: Mapping[Any, Any] | None,
             profile: str | NumberModel, initial: Mapping[str, Any] | None = None) -> Job:
     """Validate and convert a run request; every problem is a :class:`ShaderError` naming it."""
+    from ps14 import arguments
+
+    inputs = arguments.mapping("inputs", inputs, "{'t0': array, 'v0': (r, g, b, a)}")
+    constants = arguments.mapping("constants", constants, "{'c0': (x, y, z, w)}")
+    textures = arguments.mapping("textures", textures, "{0: ps14.texture_2d(array)}")
+    bump = arguments.mapping("bump", bump, "{1: (M00, M01, M10, M11)}")
+    initial = arguments.mapping("initial", initial, "{'r1': (x, y, z, w)}")
     p = program if isinstance(program, Plan) else plan(program)
     model = get_model(profile)
-    given = {str(k).lower(): v for k, v in (inputs or {}).items()}
+    given = {str(k).lower(): v for k, v in inputs.items()}
     unknown = sorted(set(given) - set(INPUT_NAMES))
     if unknown:
         raise ShaderError(f"unknown input {', '.join(unknown)}; inputs are t0-t5 and v0-v1")
@@ -168,19 +175,18 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
         arrays[name] = np.broadcast_to(a, shape + (4,))
     consts = constant_table(model, constants, p.defines)
     bound: dict[int, tuple[Any, Any]] = {}
-    for key, value in (textures or {}).items():
+    for key, value in textures.items():
         stage = _stage_index(key, "texture stage")
-        tex, state = value if isinstance(value, tuple) else (value, getattr(value, "sampler", None))
-        bound[stage] = (tex, state)
+        bound[stage] = arguments.texture(stage, value)
     absent = sorted(p.stages - set(bound))
     if absent:
         raise ShaderError(f"the program samples texture stage {', '.join(map(str, absent))} (texld r#) but no "
                           "texture is bound there; pass textures={stage: texture}")
-    mats = {_stage_index(k, "bump matrix stage"): _bump_matrix(k, v) for k, v in (bump or {}).items()}
+    mats = {_stage_index(k, "bump matrix stage"): _bump_matrix(k, v) for k, v in bump.items()}
     bump_q = {s: tuple(model.bump(mats.get(s, np.zeros(4)))) for s in p.bem_stages}
     quads = len(shape) == 2 and shape[0] % 2 == 0 and shape[1] % 2 == 0
     start: dict[int, Any] = {}
-    for key, value in (initial or {}).items():
+    for key, value in initial.items():
         name = str(key).lower()
         if len(name) != 2 or name[0] != "r" or not name[1].isdigit() or int(name[1]) > 5:
             raise ShaderError(f"initial register {key!r}: only temporaries r0-r5 can be preset")
@@ -237,8 +243,12 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     ShaderError: invalid program, missing or malformed inputs, unbound texture stages.
     EngineUnavailable: ``engine="compiled"`` without numba.
     """
-    if processes is not None and (isinstance(processes, bool) or not isinstance(processes, int) or processes < 1):
-        raise PS14Error(f"processes={processes!r}: give a whole number of processes, 1 or more")
+    from ps14.arguments import whole_number
+
+    if processes is not None:
+        processes = whole_number("processes", processes)
+    if tile is not None:
+        tile = whole_number("tile", tile)
     job = prepare(program, inputs, constants, textures, bump, profile, initial)
     if skip_dead:
         job = replace(job, skip_dead=True)

@@ -92,7 +92,14 @@ def assemble(text: str, filename: str | None = None, validate: bool = True,
     Raises
     ------
     ShaderError: carrying every diagnostic, at the original file and line.
+    ArgumentError: ``text`` is not a string (bytecode goes to :func:`disassemble` or :func:`load_shader`).
     """
+    if not isinstance(text, str):
+        from ps14.diagnostics import ArgumentError
+
+        hint = ("for D3D9 bytecode use ps14.disassemble(data), or ps14.load_shader(path) for a file"
+                if isinstance(text, (bytes, bytearray, memoryview)) else "e.g. ps14.assemble('ps.1.4\\nmov r0, v0')")
+        raise ArgumentError(f"assemble takes the listing as text, not {type(text).__name__}; {hint}")
     program = parse(text, filename or "<string>", options, defines=defines, include_dirs=include_dirs)
     return _finish(program, validate, options)
 

@@ -85,7 +85,7 @@ def reflection_cube(lights: Light | Iterable[Light] = (), size: int = 32, expone
                     probe: Any = None, format: str = "X8R8G8B8", exposure: float = 1.0, filter: str = "linear",
                     center: Sequence[float] = (0.0, 0.0, 0.0), **sampler: Any) -> Texture:
     """The matching reflection map: each light a highlight lobe colour*max(0, r.l)^exponent, or a
-    probe (path, lat-long array or (6, M, M, C) faces) resampled to ``size`` with filtering."""
+    probe (path, texture, lat-long array or (6, M, M, C) faces) resampled to ``size`` with filtering."""
     if probe is not None:
         faces: NDArray[Any] = _probe_faces(probe, size)
     else:
@@ -114,13 +114,16 @@ def _probe_values(probe: Any, size: int | None) -> NDArray[np.float64]:
     if isinstance(probe, (str, os.PathLike)):
         faces, _ = layouts.read_cube(probe, "auto", size)
     else:
-        arr = np.asarray(probe)
+        arr = _probe_array(probe)
         if arr.ndim == 4:
+            if arr.shape[0] != 6 or arr.shape[1] != arr.shape[2] or arr.shape[1] < 1:
+                raise InputError(f"probe: cube faces must be (6, N, N, C) (+X -X +Y -Y +Z -Z), got shape {arr.shape}")
             faces = arr if size is None or arr.shape[1] == size else layouts.resample_cube(arr, size)
         elif arr.ndim == 3:
             faces = layouts.cube_from_image(arr, "auto", size)
         else:
-            raise InputError(f"probe: expected a file, an (H, W, C) map or (6, N, N, C) faces, got shape {arr.shape}")
+            raise InputError(f"probe: expected a file, a texture (ps14.load_cube / load_texture), an (H, W, C) map "
+                             f"or (6, N, N, C) faces, got {type(probe).__name__} of shape {arr.shape}")
     raw = np.asarray(faces)
     f = raw[..., :3].astype(np.float64)
     if raw.dtype == np.uint8:
@@ -131,6 +134,19 @@ def _probe_values(probe: Any, size: int | None) -> NDArray[np.float64]:
     return f
 
 
+def _probe_array(probe: Any) -> NDArray[Any]:
+    """A probe given in memory as an array: a :class:`~ps14.Texture` (a cube from
+    :func:`ps14.load_cube`, a lat-long map from :func:`ps14.load_texture`) as the values its level 0
+    means (floats as they are, UNORM texels in [0, 1]); anything else as ``np.asarray``."""
+    if isinstance(probe, Texture):
+        from ps14.textures.formats import get_format, unit_values
+
+        if probe.kind == "volume":
+            raise InputError("probe: a volume texture is no light probe; give a cube map or a lat-long image")
+        return unit_values(get_format(probe.format), probe.levels[0])
+    return np.asarray(probe)
+
+
 def diffuse_cube_from_probe(probe: Any, size: int = 32, method: str = "sh9", exposure: float = 1.0,
                             format: str = "X8R8G8B8", filter: str = "linear", input_size: int | None = 64,
                             report: bool = False, **options: Any) -> Texture | tuple[Texture, ClipReport | None]:
@@ -138,8 +154,9 @@ def diffuse_cube_from_probe(probe: Any, size: int = 32, method: str = "sh9", exp
 
     Parameters
     ----------
-    probe: a file any cube layout loads (equirectangular, angular, cross, DDS, EXR or HDR), a lat-long
-        array or (6, M, M, C) faces, in linear radiance.
+    probe: a file any cube layout loads (equirectangular, angular, cross, DDS, EXR or HDR), a texture
+        :func:`ps14.load_cube` or :func:`ps14.load_texture` returned, a lat-long array or (6, M, M, C)
+        faces, in linear radiance.
     size: output face size. method: ``brute``, ``sh9`` or ``sh25``.
     exposure: scale before quantising into an 8-bit format.
     input_size: the probe is resampled to faces of this size first (brute force is O(N_in^2 N_out^2));

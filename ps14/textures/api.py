@@ -43,7 +43,9 @@ def load_texture(path: PathLike, filter: Any = "linear", address: Any = "wrap", 
     ------
     InputError: missing, unreadable, truncated or unsupported file, naming it.
     """
-    p = Path(path)
+    from ps14.arguments import path as path_argument
+
+    p = Path(path_argument("load_texture", path, "ps14.load_texture('bricks.png')"))
     if p.suffix.lower() == ".dds":
         data = dds.read_dds(p)
         makers: dict[str, Any] = {"2d": texture_2d, "cube": texture_cube, "volume": texture_volume}
@@ -71,6 +73,10 @@ def load_cube(path: PathLike | Sequence[PathLike], layout: Any = "auto", size: i
     options: ``rotate_y_degrees`` and ``flip_u`` orient lat-long and angular maps; other keywords
         are sampler-state fields.
     """
+    from ps14.arguments import path as path_argument
+
+    if not isinstance(path, (list, tuple)):
+        path_argument("load_cube", path, "ps14.load_cube('sky.exr') or six face files")
     orient = {k: options.pop(k) for k in ("rotate_y_degrees", "flip_u", "supersample") if k in options}
     faces, info = layouts.read_cube(path, layout, size, **orient)
     if info.is_float:
@@ -98,7 +104,15 @@ def save_texture(tex: Texture, path: PathLike) -> None:
     DDS output is A8R8G8B8 for 8-bit unsigned textures and A32B32G32R32F otherwise (the RGBA values
     the texture samples, missing channels filled).
     """
-    p = Path(path)
+    from ps14.arguments import path as path_argument
+
+    if not isinstance(tex, Texture):
+        from ps14.diagnostics import ArgumentError
+
+        hint = ("save_texture(texture, path): the texture first, then the path" if isinstance(tex, (str, os.PathLike))
+                else "save_texture(ps14.texture_2d(array), path), or save_cube(faces, path) for (6, N, N, C) faces")
+        raise ArgumentError(f"save_texture takes a ps14.Texture, not {type(tex).__name__}; {hint}")
+    p = Path(path_argument("save_texture", path, "ps14.save_texture(texture, 'out.png')"))
     if p.suffix.lower() == ".dds":
         levels = [texture_pixels(tex, i) for i in range(len(tex.levels))]
         fmt = "A8R8G8B8" if levels[0].dtype == np.uint8 else "A32B32G32R32F"

@@ -20,6 +20,7 @@ MINFILTER, MIPFILTER, MIPMAPLODBIAS, MAXMIPLEVEL); D3DX ``D3DX_FILTER_BOX`` for 
 from __future__ import annotations
 
 import dataclasses
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal, get_args
@@ -96,12 +97,14 @@ class SamplerState:
         if len(bc) != 4 or not all(np.isfinite(bc)):
             raise PS14Error(f"border_color must be 4 finite numbers (r, g, b, a), got {self.border_color!r}")
         object.__setattr__(self, "border_color", bc)
-        if not np.isfinite(self.lod_bias):
-            raise PS14Error(f"lod_bias must be finite, got {self.lod_bias!r}")
-        object.__setattr__(self, "lod_bias", float(self.lod_bias))
-        if int(self.max_mip_level) != self.max_mip_level or self.max_mip_level < 0:
-            raise PS14Error(f"max_mip_level must be a level index >= 0, got {self.max_mip_level!r}")
-        object.__setattr__(self, "max_mip_level", int(self.max_mip_level))
+        from ps14 import arguments
+
+        object.__setattr__(self, "lod_bias", arguments.finite_number("lod_bias", self.lod_bias))
+        level = self.max_mip_level
+        if isinstance(level, numbers.Real) and not isinstance(level, bool) and float(level).is_integer():
+            level = int(level)  # 2.0 is level 2
+        object.__setattr__(self, "max_mip_level", arguments.whole_number("max_mip_level (a mip level index)",
+                                                                         level, minimum=0))
 
     def replace(self, **changes: Any) -> SamplerState:
         """A copy with some fields changed; also accepts the shorthands ``filter`` (min + mag),
