@@ -45,6 +45,7 @@ from ps14.data import chapter_listing
 from ps14.machine import EngineName, Result, run
 from ps14.program import Plan
 from ps14.scenes import ChapterScene, ground_truth, scene_inputs
+from ps14.scenes.objects import FRAME_SIZE
 from ps14.scenes.truth import GroundTruth
 from ps14.shader import Shader
 from ps14.textures.io import to_uint8
@@ -54,8 +55,9 @@ from ps14.textures.texture import Texture, texture_2d, texture_cube
 REFLECTION_STAGE, DIFFUSE_STAGE = 2, 4
 #: The frames :func:`render_terms` makes.
 TERMS = ("final", "diffuse", "specular")
-#: The demo's default frame size, and the amplification of its difference image.
-DEMO_SIZE = (512, 512)
+#: The demo's default frame size (that of ``ps14 run`` and ``trace``), and the amplification of its
+#: difference image.
+DEMO_SIZE = FRAME_SIZE
 DEMO_AMPLIFY = 16
 #: Face size of the reflection map made from a probe (the diffuse map uses the scene's cube_size):
 #: a reflection shows the environment sharply, so it needs more texels than the chapter's 32.

@@ -127,3 +127,65 @@ def test_inputs_file_lacking_a_register(tmp_path: Path, capsys: pytest.CaptureFi
     err = capsys.readouterr().err
     assert "t1" in err and "Traceback" not in err
     assert set(_files(tmp_path)) == npz_files
+
+
+def test_scene_contract_in_help(capsys: pytest.CaptureFixture[str]) -> None:
+    """``ps14 run --help`` and the README give the register table and the ``; Stages:`` names."""
+    from ps14.cli.bindings import SCENE_REGISTERS, STAGE_NAMES
+
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    out = capsys.readouterr().out
+    readme = (ROOT / "README.md").read_text()
+    for reg, what in SCENE_REGISTERS:
+        assert f"  {reg:6} {what}" in out
+        assert f"| `{reg}` | {what} |" in readme, reg
+    for _, pattern, _, what in STAGE_NAMES:
+        assert what in out and what in readme
+        for word in filter(None, pattern.split("|")):
+            assert word.replace("colou?r", "colour") in readme
+
+
+def test_scene_registers_hold_what_the_table_says() -> None:
+    """The constant components the table states (w of t0-t5, z of t0, alpha of v0/v1)."""
+    from ps14.scenes import ChapterScene, scene_inputs
+
+    inputs = scene_inputs(ChapterScene("sphere", 16, 16))
+    on = inputs.mask
+    assert np.all(inputs["t0"][on][:, 2:] == (0, 1))
+    for name in ("t1", "t2", "t3", "t4", "t5"):
+        assert np.all(inputs[name][on][:, 3] == 0), name
+    assert np.allclose(np.linalg.norm(inputs["t5"][on][:, :3], axis=-1), 1)
+    for name in ("v0", "v1"):
+        assert np.all(inputs[name][on][:, 3] == 1) and inputs[name][on].min() >= 0 and inputs[name][on].max() <= 1
+
+
+def test_warnings_for_unread_bindings_and_built_in_stand_ins(tmp_path: Path,
+                                                            capsys: pytest.CaptureFixture[str]) -> None:
+    ramp = tmp_path / "ramp.png"
+    from ps14.textures.io import write_image
+
+    write_image(ramp, np.zeros((4, 4, 4), dtype=np.uint8))
+    listing = tmp_path / "two.psh"
+    listing.write_text("; Stages: 0 = spotlight cookie (2D)\nps.1.4\ntexld r0, t0\ntexld r1, t0\n"
+                       "mul r0, r0, r1\n")
+    code = main(["run", str(listing), "--size", "8x8", "--tex", f"3={ramp}", "--sampler", "4=filter:point",
+                 "--bump", "2=1,0,0,1", "-o", str(tmp_path / "o.png")])
+    err = capsys.readouterr().err.splitlines()
+    assert code == 0
+    assert any("--tex 3=...: no instruction of the listing samples stage 3 (it samples 0, 1)" in e for e in err)
+    assert any("--sampler 4=..." in e for e in err) and any("--bump 2=...: no bem" in e for e in err)
+    assert any("stage 0 ('spotlight cookie (2D)')" in e and "built-in checker" in e for e in err)
+    assert any("stage 1: not in the listing's" in e and "base map" in e for e in err)
+    assert all(e.startswith("ps14: warning: ") for e in err) and len(err) == 5, err
+    # Nothing to say about the chapter's listing on its own scene.
+    assert main(["run", str(CHAPTER), "--size", "8x8", "-o", str(tmp_path / "c.png")]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_projective_spotlight_says_why_it_is_black(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    spot = ROOT / "programs" / "projective_spotlight.psh"
+    assert main(["run", str(spot), "--size", "8x8", "-o", str(tmp_path / "s.png")]) == 0
+    err = capsys.readouterr().err
+    assert "line 13: t1_dw.xyw divides by t1.w, which the built-in scene holds at 0" in err
+    assert "--inputs FILE" in err

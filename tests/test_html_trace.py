@@ -249,7 +249,7 @@ def test_cli_scene_pixel_trace(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 @pytest.mark.parametrize("extra, words", [
-    (["--pixel", "70,3"], ["outside the 64x64 frame"]),
+    (["--pixel", "270,3"], ["outside the 256x256 frame"]),
     (["--pixel", "3"], ["--pixel", "X,Y"]),
     (["--scene", "sphere", "--pixel", "3,3", "--t0", "1,1,1,1"], ["--t0", "scene"]),
     (["--scene", "sphere"], ["--pixel"]),

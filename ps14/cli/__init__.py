@@ -170,6 +170,11 @@ def example_help(sub: argparse._SubParsersAction, name: str, summary: str | None
 
 
 
+def warn(message: str) -> None:
+    """One ``ps14: warning: ...`` line on stderr: the run goes on, but not as the user may expect."""
+    print(f"ps14: warning: {message}", file=sys.stderr)
+
+
 def add_engine_option(p: argparse.ArgumentParser) -> None:
     """``--engine``, as ``run`` and ``demo`` take it."""
     p.add_argument("--engine", default="auto", choices=("auto", "numpy", "compiled", "reference"),

@@ -188,23 +188,66 @@ def parse_stages(source: str) -> dict[int, StageInfo]:
     return out
 
 
+#: The words of a ``; Stages:`` description that pick a built-in map, in the order they are tried:
+#: ``(kind of stage or None for any, pattern, built-in map, what the map is)``. The first match wins;
+#: a 2-D stage that matches none gets the checker (with a warning), a stage missing from the header
+#: the base map. ``ps14 run --help`` and the README list this table (:func:`stages_help`).
+STAGE_NAMES: tuple[tuple[str | None, str, str, str], ...] = (
+    ("cube", r"diffuse", "diffuse", "the scene's diffuse (irradiance) cube map, from its lights"),
+    ("cube", r"", "reflection", "the scene's reflection cube map, from its lights"),
+    ("volume", r"", "volume", "a 3-D checker"),
+    ("2d", r"du/dv|dudv", "dudv", "a V8U8 du/dv map made from the normal map (for bem)"),
+    ("2d", r"normal map", "normal", "the scene's bump normal map"),
+    ("2d", r"base map|colou?r map|sprite colou?r|scene colou?r|image|grass", "base",
+     "the scene's base map, gloss in alpha"),
+)
+#: What a 2-D stage whose description matches no :data:`STAGE_NAMES` pattern gets.
+FALLBACK = "checker"
+
+
 def stage_default(info: StageInfo | None) -> str:
-    """Which built-in map a stage gets: ``normal``, ``dudv``, ``base``, ``checker``, ``reflection``,
-    ``diffuse`` (cube maps) or ``volume`` (a volume checker)."""
+    """Which built-in map a stage gets (:data:`STAGE_NAMES`): ``normal``, ``dudv``, ``base``,
+    ``checker``, ``reflection``, ``diffuse`` (cube maps) or ``volume`` (a volume checker)."""
     if info is None:
         return "base"
     low = info.description.lower()
-    if info.kind == "cube":
-        return "diffuse" if "diffuse" in low else "reflection"
-    if info.kind == "volume":
-        return "volume"
-    if "du/dv" in low or "dudv" in low:
-        return "dudv"
-    if "normal map" in low:
-        return "normal"
-    if re.search(r"base map|colou?r map|sprite colou?r|scene colou?r|image|grass", low):
-        return "base"
-    return "checker"
+    for kind, pattern, name, _ in STAGE_NAMES:
+        if kind == info.kind and re.search(pattern, low):
+            return name
+    return FALLBACK
+
+
+#: What the built-in scene gives each input register (the user's summary of
+#: :func:`ps14.scenes.scene_inputs`; tests check the constant components it states).
+SCENE_REGISTERS: tuple[tuple[str, str], ...] = (
+    ("t0", "(u, v, 0, 1): texture coordinates of the object (normal and base maps, wrapped)"),
+    ("t1-t3", "rows of the tangent frame M = [T B N]: t1 = (T.x, B.x, N.x, 0), t2 = (T.y, B.y, N.y, 0), "
+              "t3 = (T.z, B.z, N.z, 0)"),
+    ("t4", "eye vector, surface to eye (world space, length eye_scale), w = 0"),
+    ("t5", "unit vector to light 0 in tangent space (T.l, B.l, N.l, 0)"),
+    ("v0", "per-pixel diffuse colour of the lights, saturated, alpha 1"),
+    ("v1", "specular colour of light 0, saturated, alpha 1"),
+)
+
+
+def scene_help() -> str:
+    """The scene contract: what each input register holds and the ``; Stages:`` vocabulary, as
+    plain-text lines for ``ps14 run --help`` (the README holds the same tables)."""
+    lines = ["the built-in scene (--scene) gives every input register, per pixel of the object:"]
+    lines += [f"  {reg:6} {what}" for reg, what in SCENE_REGISTERS]
+    lines += ["  off the object: t0 = (0, 0, 0, 1), t1-t3 identity rows, v0 = v1 = (0, 0, 0, 1); the image shows",
+              "  the background there",
+              "",
+              'the listing\'s "; Stages:" comment (e.g. "; Stages: 0 = normal map (2D), 2 = reflection cube map")',
+              'picks the built-in texture of each sampled stage; "cube" in a description makes it a cube map,',
+              '"volume" a volume, else 2-D; the first match wins:']
+    for kind, pattern, _, what in STAGE_NAMES:
+        words = ", ".join(f'"{w.replace("colou?r", "colour")}"' for w in pattern.split("|")) if pattern else "any"
+        lines.append(f"  {kind} {words}: {what}")
+    lines += [f"  2d, any other words: a {FALLBACK} (with a warning)",
+              "  a sampled stage the comment does not list: the base map (with a warning)",
+              "--tex / --cube replace a stage's texture; one for a stage the listing never samples is warned about"]
+    return "\n".join(lines)
 
 
 @functools.lru_cache(maxsize=4)
@@ -261,6 +304,63 @@ def default_textures(source: str, stages: Iterable[int], scene: Any) -> dict[int
     return {s: default_texture(k, scene, cubes) for s, k in sorted(wanted.items())}
 
 
+def binding_warnings(source: str, stages: Iterable[int], tex: Mapping[int, str] | None = None,
+                     cube: Mapping[int, str] | None = None, samplers: Mapping[int, str] | None = None,
+                     bump: Mapping[int, Any] | None = None, bem_stages: Iterable[int] = ()) -> list[str]:
+    """One line for each thing a user would not expect of a run's textures: a ``--tex``, ``--cube``
+    or ``--sampler`` for a stage no instruction samples, a ``--bump`` for a stage no bem reads
+    (``bem_stages``): each changes nothing; and the built-in stand-ins (:data:`FALLBACK`, or the
+    base map for a stage the header does not list)."""
+    sampled = sorted(set(stages))
+    where = f"it samples {', '.join(map(str, sampled))}" if sampled else "it samples no texture"
+    out = []
+    for option, given in (("--tex", tex), ("--cube", cube), ("--sampler", samplers), ("--bump", bump)):
+        if option == "--bump":
+            # A bump matrix is read by bem (of the stage it names), not by texld.
+            for stage in sorted(set(given or {}) - set(bem_stages)):
+                out.append(f"--bump {stage}=...: no bem of the listing reads the matrix of stage {stage}; "
+                           "the option changes nothing")
+            continue
+        for stage in sorted(set(given or {}) - set(sampled)):
+            out.append(f"{option} {stage}=...: no instruction of the listing samples stage {stage} ({where}); "
+                       "the option changes nothing")
+    info = parse_stages(source)
+    bound = set(tex or {}) | set(cube or {})
+    checker = [s for s in sampled if s not in bound and s in info and stage_default(info[s]) == FALLBACK]
+    if checker:
+        named = ", ".join(f"{s} ({info[s].description!r})" for s in checker)
+        out.append(f"stage {named}: the \"; Stages:\" comment names no map ps14 knows, so it gets a built-in "
+                   f"{FALLBACK} (the names it knows: ps14 run --help); bind a file with --tex STAGE=FILE")
+    unlisted = [s for s in sampled if s not in bound and s not in info]
+    if unlisted:
+        out.append(f"stage {', '.join(map(str, unlisted))}: not in the listing's \"; Stages:\" comment, so it gets "
+                   "the built-in base map; bind a file with --tex STAGE=FILE")
+    return out
+
+
+def divide_by_zero_hints(plan: Any, inputs: Mapping[str, Any], mask: Any) -> list[str]:
+    """A hint for each projective divide (``_dz``/``_dw`` of texld/texcrd) by an input component the
+    built-in scene holds at 0 over the whole object (t1-t5 have w = 0, t0 has z = 0): the listing
+    expects coordinates the scene does not give, and its image shows the divide's saturated value."""
+    from ps14.program import TexStep
+
+    out = []
+    for step in plan.steps:
+        if not isinstance(step, TexStep):
+            continue
+        for src in step.instr.sources:
+            if src.modifier not in ("dz", "dw") or src.reg.file != "t":
+                continue
+            name, comp = f"t{src.reg.index}", src.swizzle[2]
+            values = np.asarray(inputs[name])[..., comp]
+            if values.shape == np.shape(mask) and not np.any(values[mask]):
+                where = f"line {step.instr.pos.line}: " if step.instr.pos.line > 0 else ""  # bytecode has none
+                out.append(f"{where}{src} divides by {name}.{'xyzw'[comp]}, which the built-in scene holds at 0 on "
+                           f"the whole object (see the register table in ps14 run --help): what the listing computes "
+                           f"from it means nothing here; give the coordinates it expects with --inputs FILE")
+    return out
+
+
 def bind_textures(source: str, stages: Iterable[int], scene: Any, tex: Mapping[int, str] | None = None,
                   cube: Mapping[int, str] | None = None, samplers: Mapping[int, str] | None = None,
                   ) -> dict[int, Any]:
@@ -305,7 +405,8 @@ def stage_summary(source: str, stages: Sequence[int], tex: Mapping[int, str], cu
 
 
 __all__ = [
-    "MAX_SIDE", "StageInfo", "add_binding_options", "bind_textures", "default_texture", "default_textures",
+    "FALLBACK", "MAX_SIDE", "STAGE_NAMES", "StageInfo", "add_binding_options", "bind_textures", "binding_warnings",
+    "SCENE_REGISTERS", "default_texture", "default_textures", "divide_by_zero_hints", "scene_help",
     "parse_constants", "parse_files", "parse_pixel", "parse_samplers", "parse_size", "parse_stage",
     "parse_stages", "split_assignment", "stage_default", "stage_summary",
 ]

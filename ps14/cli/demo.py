@@ -32,7 +32,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                      EXAMPLES)
     p.add_argument("--object", default="sphere", choices=OBJECT_KINDS, help="the bumpy object (default sphere)")
     p.add_argument("--size", default=f"{DEMO_SIZE[0]}x{DEMO_SIZE[1]}", metavar="WxH",
-                   help=f"frame size in pixels (default {DEMO_SIZE[0]}x{DEMO_SIZE[1]})")
+                   help=f"frame size in pixels (default {DEMO_SIZE[0]}x{DEMO_SIZE[1]}, as run and trace)")
     p.add_argument("--profile", default="r200", choices=list(MODELS),
                    help="number model of the main frames (default r200); ideal is always rendered too")
     add_engine_option(p)

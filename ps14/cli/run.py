@@ -32,15 +32,17 @@ FLOAT = (".exr",)
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    from ps14.cli.bindings import scene_help
     from ps14.models import MODELS
-    from ps14.scenes.objects import OBJECT_KINDS
+    from ps14.scenes.objects import FRAME_SIZE, OBJECT_KINDS
 
-    p = example_help(sub, "run", None, EXAMPLES)
+    p = example_help(sub, "run", None, EXAMPLES + "\n" + scene_help() + "\n")
     p.add_argument("program", metavar="FILE", help="a ps.1.4 listing or bytecode file")
     p.add_argument("--scene", choices=OBJECT_KINDS, default=None,
                    help="the object whose per-pixel inputs t0-t5, v0, v1 the listing reads (default sphere)")
     p.add_argument("--inputs", metavar="FILE", help="input registers from an .npz or .exr file instead of the scene")
-    p.add_argument("--size", metavar="WxH", help="frame size of the scene (default 256x256)")
+    p.add_argument("--size", metavar="WxH", help=f"frame size of the scene (default {FRAME_SIZE[0]}x{FRAME_SIZE[1]}, "
+                                                 "as trace and demo)")
     p.add_argument("--profile", default="r200", choices=list(MODELS), help="number model (default r200)")
     add_engine_option(p)
     add_binding_options(p)
@@ -67,8 +69,11 @@ def _check_ext(path: str, allowed: tuple[str, ...], option: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ps14.cli import warn
     from ps14.cli.bindings import (
         bind_textures,
+        binding_warnings,
+        divide_by_zero_hints,
         parse_bump,
         parse_constants,
         parse_files,
@@ -79,13 +84,14 @@ def run(args: argparse.Namespace) -> int:
     from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.diagnostics import InputError
     from ps14.program import plan
-    from ps14.render import outputs_of, render_inputs, write_outputs
-    from ps14.scenes import ChapterScene, load_inputs
+    from ps14.render import outputs_of, render, render_inputs, write_outputs
+    from ps14.scenes import ChapterScene, load_inputs, scene_inputs
+    from ps14.scenes.objects import FRAME_SIZE
 
     # Every option is checked before anything runs: a bad value costs no render and writes nothing.
     if args.inputs and (args.scene or args.size):
         raise InputError("--inputs gives the registers and their size; drop --scene and --size")
-    width, height = parse_size(args.size) if args.size else (256, 256)
+    width, height = parse_size(args.size) if args.size else FRAME_SIZE
     tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
     samplers = parse_samplers(args.sampler)
     constants = parse_constants(args.const)
@@ -117,9 +123,19 @@ def run(args: argparse.Namespace) -> int:
     regs = load_inputs(args.inputs) if args.inputs else None
     source = shader.program.source
     textures = bind_textures(source, p.stages, scene, tex, cube, samplers)
+    hints = binding_warnings(source, p.stages, tex, cube, samplers, bump, p.bem_stages)
+    scene_regs = None if regs is not None else scene_inputs(scene)
+    if scene_regs is not None:
+        hints += divide_by_zero_hints(p, scene_regs, scene_regs.mask)
+    for hint in hints:
+        warn(f"{args.program}: {hint}")
     t = time.perf_counter()
-    frame = render_inputs(p, scene, args.profile, args.engine, textures=textures, inputs=regs, constants=constants,
-                          bump=bump)
+    if scene_regs is not None:
+        frame = render(p, scene, args.profile, args.engine, textures=textures, inputs=scene_regs,
+                       constants=constants, bump=bump)
+    else:
+        frame = render_inputs(p, scene, args.profile, args.engine, textures=textures, inputs=regs,
+                              constants=constants, bump=bump)
     seconds = time.perf_counter() - t
     written = write_outputs(frame, paths)
     h, w = frame.rgba8.shape[:2]

@@ -14,6 +14,7 @@ from ps14.cli import example_help
 from ps14.cli.bindings import add_binding_options
 from ps14.cli.source import add_source_options
 from ps14.cli.values import REGISTERS, add_register_options, register_values
+from ps14.scenes.objects import FRAME_SIZE
 
 EXAMPLES = """  ps14 trace programs/diffuse_cube_mapping.psh --scene sphere --pixel 40,30
   ps14 trace toon.psh --t0 0.5,0.5,0,1 --t1 0,0,1,1 --tex 0=ramp.png --cube 1=env.dds --profiles r200
@@ -22,8 +23,10 @@ EXAMPLES = """  ps14 trace programs/diffuse_cube_mapping.psh --scene sphere --pi
   ps14 trace programs/effects/two_techniques.fx --technique Tinted --scene sphere --pixel 30,20
 """
 
-#: Frame size of ``--scene`` traces (``--html`` traces every pixel of frames up to 256x256).
-DEFAULT_SIZE = "64x64"
+#: Frame size of ``--scene`` traces without ``--size``: that of ``ps14 run`` and ``ps14 demo``
+#: (:data:`ps14.scenes.objects.FRAME_SIZE`), so ``--pixel`` points at a pixel of their images;
+#: ``--html`` traces every pixel of frames up to this size.
+DEFAULT_SIZE = f"{FRAME_SIZE[0]}x{FRAME_SIZE[1]}"
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -36,7 +39,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--scene", choices=OBJECT_KINDS, default=None,
                    help="trace a pixel of a frame of this object (default sphere with --pixel or --html)")
     p.add_argument("--pixel", metavar="X,Y", help="the pixel of the scene's frame to trace")
-    p.add_argument("--size", metavar="WxH", help=f"frame size of the scene (default {DEFAULT_SIZE})")
+    p.add_argument("--size", metavar="WxH",
+                   help=f"frame size of the scene (default {DEFAULT_SIZE}, as run and demo: --pixel X,Y is a "
+                        "pixel of their images)")
     p.add_argument("--html", metavar="FILE",
                    help="write one self-contained HTML page of the frame; clicking a pixel shows its trace")
     p.add_argument("--wide", action="store_true",
@@ -123,6 +128,12 @@ def run(args: argparse.Namespace) -> int:
     scene = ChapterScene(args.scene or "sphere", width, height)
     inputs = scene_inputs(scene)
     textures = bind_textures(shader.program.source, p.stages, scene, tex, cube, samplers)
+    from ps14.cli import warn
+    from ps14.cli.bindings import binding_warnings, divide_by_zero_hints
+
+    for hint in (binding_warnings(shader.program.source, p.stages, tex, cube, samplers, bump, p.bem_stages)
+                 + divide_by_zero_hints(p, inputs, inputs.mask)):
+        warn(f"{args.program}: {hint}")
     consts = {k: v for k, v in regs.items() if k[0] == "c"}
     temps = {k: v for k, v in regs.items() if k[0] == "r"}
     if pixel is not None:

@@ -46,6 +46,10 @@ from ps14.scenes.camera import CENTRE_OFFSET, Camera, Rays
 Vec3 = tuple[float, float, float]
 ObjectKind = Literal["sphere", "torus", "quad"]
 OBJECT_KINDS: tuple[str, ...] = ("sphere", "torus", "quad")
+#: The frame ``ps14 run``, ``ps14 trace`` and ``ps14 demo`` draw without ``--size`` (width, height):
+#: one size for all three, so a ``--pixel`` of ``trace`` is a pixel of the image ``run`` or ``demo``
+#: just made.
+FRAME_SIZE: tuple[int, int] = (256, 256)
 
 F64 = NDArray[np.float64]
 
@@ -397,5 +401,5 @@ def make_object(kind: str) -> Sphere | Torus | Quad:
     raise InputError(f"unknown scene object {kind!r}; valid objects: {', '.join(OBJECT_KINDS)}")
 
 
-__all__ = ["Hit", "OBJECT_KINDS", "ObjectKind", "Quad", "SceneObject", "Sphere", "Torus",
+__all__ = ["FRAME_SIZE", "Hit", "OBJECT_KINDS", "ObjectKind", "Quad", "SceneObject", "Sphere", "Torus",
            "frame_from_derivatives", "make_object"]
