@@ -299,3 +299,18 @@ def test_convert_bad_inputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
         src, *opts = extra
         assert_bad(capsys, ["texture", "convert", src, out, *opts], *needles, output=out)
     assert_bad(capsys, ["texture", "convert", png, tmp_path / "missing" / "o.png"], "does not exist")
+
+
+def test_convert_reports_clipping_and_takes_exposure(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    probe = Path(__file__).resolve().parents[1] / "ps14" / "data" / "courtyard.exr"
+    code, out, _ = ps14(capsys, "texture", "convert", probe, tmp_path / "view.png")
+    assert code == 0 and "exposure 1: 8.92% of texel channels clipped at 1.0 (peak 54.844)" in out, out
+    code, out, _ = ps14(capsys, "texture", "convert", probe, tmp_path / "dim.png", "--exposure", "0.01")
+    assert code == 0 and "exposure 0.01: nothing clipped" in out, out
+    dim = read_image(tmp_path / "dim.png").pixels
+    assert dim.dtype == np.uint8 and 0 < dim.max() < 255
+    code, out, _ = ps14(capsys, "texture", "convert", probe, tmp_path / "same.exr", "--exposure", "2")
+    assert code == 0 and "clipped" not in out
+    assert np.allclose(read_image(tmp_path / "same.exr").pixels, 2 * read_image(probe).pixels, rtol=1e-3)
+    assert_bad(capsys, ["texture", "convert", probe, tmp_path / "x.png", "--exposure", "0"], "--exposure",
+               output=tmp_path / "x.png")

@@ -109,3 +109,15 @@ def test_help_examples_run(commands: tuple[str, ...], tmp_path: Path, monkeypatc
         assert code == 0, (words, out, err)
         ran += 1
     assert ran >= len(commands), f"only {ran} examples of {commands} ran"
+
+
+def test_shipped_probe_is_as_its_readme_says() -> None:
+    import numpy as np
+
+    from ps14.textures import io
+
+    text = (ROOT / "ps14" / "data" / "README.md").read_text()
+    pixels = np.asarray(io.read_image(ROOT / "ps14" / "data" / "courtyard.exr").pixels, dtype=np.float64)
+    assert pixels.shape == (512, 1024, 3) and "1024x512" in text
+    assert f"-{abs(pixels.min()):.5f}".rstrip("0") in text.replace("\n", " ")  # -0.00016
+    assert f"to {pixels.max():.0f}" in text.replace("\n", " ")  # 55

@@ -39,6 +39,7 @@ CONVERT_EXAMPLES = """  ps14 texture convert sky.exr sky_cross.png --layout hcro
   ps14 texture convert 'sky_{face}.png' sky.exr --layout latlong          # six files -> lat-long
   ps14 texture convert albedo.png albedo.dds --mips                       # 2-D DDS with a mip chain
   ps14 texture convert bump.exr bump.dds --format A16B16G16R16F
+  ps14 texture convert sky.exr view.png --exposure 0.25                   # HDR -> 8-bit, clipping reported
 cube mode: on when the input is a DDS cube or a {face} pattern, or with --cube, --in-layout or
   --layout; face patterns use {face} (posx..negz), {short} (px..nz), {name} (+X..-Z) or {index} (0-5)
 exit status: 0 written, 2 bad input or usage (nothing written)
@@ -73,6 +74,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     c.add_argument("--format", default=None, type=str.upper, metavar="D3DFMT",
                    help=f"DDS output format: {', '.join(CONVERTIBLE)} (default from the data)")
     c.add_argument("--mips", action="store_true", help="DDS output: generate the full box-filtered mip chain")
+    c.add_argument("--exposure", type=float, default=None, metavar="E",
+                   help="scale the values before storing (default 1); 8-bit outputs clip at 1.0 after it, and "
+                        "the share of clipped channels is reported")
     i = example_help(actions, "info", "describe a texture file: kind, size, format, channels, mips, range",
                      INFO_EXAMPLES)
     i.add_argument("file", metavar="FILE", help="image, DDS file or six-face pattern")
@@ -246,6 +250,32 @@ def write_pixels(out: str, px: Pixels, layout: str | None, fmt: str | None, mips
     return f"cube map, {chosen}"
 
 
+def eight_bit_output(out: str, fmt: str | None, level: NDArray[Any]) -> bool:
+    """Whether ``out`` stores 8-bit channels (an 8-bit image file, or a DDS of an 8-bit format)."""
+    if out.lower().endswith(".dds") and "{" not in out:
+        return CONVERTIBLE.get(fmt or _default_format(level), ("f", ""))[0] == "u8"
+    return os.path.splitext(out.replace("{", "").replace("}", ""))[1].lower() not in (".exr", ".hdr")
+
+
+def exposed(px: Pixels, out: str, fmt: str | None, exposure: float | None) -> tuple[Pixels, Any]:
+    """``px`` scaled by ``exposure`` (8-bit input read as v / 255 first), and the
+    :class:`~ps14.cubemaps.api.ClipReport` of storing float values in an 8-bit ``out`` (None when
+    nothing is quantised from floats: float output, or 8-bit in and out at exposure 1)."""
+    from ps14.cubemaps.api import ClipReport
+
+    levels = px.levels
+    if exposure is not None and exposure != 1.0:
+        levels = [(lv.astype(np.float32) / np.float32(255.0) if lv.dtype == np.uint8 else lv) * np.float32(exposure)
+                  for lv in levels]
+        px = Pixels(px.kind, levels, px.channels, px.describe)
+    if levels[0].dtype == np.uint8 or not eight_bit_output(out, fmt, levels[0]):
+        return px, None
+    values = np.concatenate([np.asarray(lv, dtype=np.float64).reshape(-1) for lv in levels])
+    finite = values[np.isfinite(values)]
+    over = float(np.mean(values > 1.0)) if values.size else 0.0
+    return px, ClipReport(1.0 if exposure is None else float(exposure), over, float(finite.max(initial=0.0)))
+
+
 # ----------------------------------------------------------------------------------------------
 # Describing
 
@@ -329,11 +359,14 @@ def run(args: argparse.Namespace) -> int:
     folder = Path(out).parent
     if not folder.is_dir():
         raise InputError(f"{out}: the folder {folder} does not exist")
+    if args.exposure is not None and not (np.isfinite(args.exposure) and args.exposure > 0):
+        raise InputError(f"--exposure must be a finite number > 0, got {args.exposure}")
     cube = bool(args.cube or args.in_layout is not None or args.layout is not None or "{" in out)
     px = read_pixels(src, cube, args.in_layout or "auto", args.size)
+    px, clip = exposed(px, out, args.format, args.exposure)
     what = write_pixels(out, px, args.layout, args.format, args.mips)
     shape = px.levels[0].shape
     size = {"cube": f"{shape[2]}x{shape[1]} per face", "2d": f"{shape[1]}x{shape[0]}",
             "volume": f"{shape[2]}x{shape[1]}x{shape[0]}"}[px.kind]
-    print(f"wrote {out}: {what} ({size}) from {src} ({px.describe})")
+    print(f"wrote {out}: {what} ({size}) from {src} ({px.describe})" + (f"; {clip}" if clip is not None else ""))
     return 0
