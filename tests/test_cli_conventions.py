@@ -104,3 +104,29 @@ def test_public_names_are_lazy_but_all_there() -> None:
     assert set(ps14.__all__) <= set(dir(ps14))
     with pytest.raises(AttributeError):
         ps14.no_such_name  # noqa: B018
+
+
+def test_progress_bars_only_on_a_terminal_or_asked(capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14 import progress
+
+    list(progress.each(range(3), 3, "counting"))  # stderr is captured: no terminal, no bar
+    assert "counting" not in capsys.readouterr().err
+    with progress.policy(True):
+        list(progress.each(range(3), 3, "counting"))
+        list(progress.each(range(3), 3, "hidden", hide=True))
+    err = capsys.readouterr().err
+    assert "counting" in err and "hidden" not in err
+    with progress.policy(False):
+        assert not progress.enabled()
+
+
+def test_progress_option_shows_the_reference_engine_bar(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14 import progress
+
+    monkeypatch.setattr(progress, "MIN_PIXELS", 1)  # the 8x8 frame counts as large
+    argv = ["run", str(CHAPTER), "--engine", "reference", "--size", "8x8", "-o", str(tmp_path / "o.png")]
+    assert main([*argv, "--progress"]) == 0
+    assert "reference engine" in capsys.readouterr().err
+    assert main(argv) == 0
+    assert "reference engine" not in capsys.readouterr().err

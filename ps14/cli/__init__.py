@@ -105,7 +105,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2
-    with _reporting(bool(getattr(args, "verbose", False))):
+    from ps14 import progress
+
+    show = True if getattr(args, "progress", False) else False if getattr(args, "no_progress", False) else None
+    with _reporting(bool(getattr(args, "verbose", False))), progress.policy(show):
         return _run(args)
 
 
@@ -165,6 +168,8 @@ def example_help(sub: argparse._SubParsersAction, name: str, summary: str | None
     if top:
         p.add_argument("-v", "--verbose", action="store_true",
                        help="say what ps14 decides on the way (e.g. which engine auto runs, and why)")
+        p.add_argument("--progress", action="store_true",
+                       help="progress bars on stderr for long steps even when it is not a terminal")
     return p
 
 

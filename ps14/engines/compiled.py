@@ -80,6 +80,7 @@ module named by its hash, so a later process loads the machine code instead of c
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import os
@@ -1289,7 +1290,8 @@ def execute_fused(job: Job, settings: KernelSettings = DEFAULT_SETTINGS) -> Engi
     source = fused_source(job, settings=settings)
     kernel = load_kernel(job.model, source)
     out = EngineOutput.empty(job)
-    kernel(*_fused_arrays(job, out, source))
+    with first_call(source):
+        kernel(*_fused_arrays(job, out, source))
     return out
 
 
@@ -1330,6 +1332,21 @@ def on_disk(source: str) -> bool:
         return False
 
 
+#: Generated sources whose kernel is compiled by its first call (numba compiles on the first call
+#: for the argument types): that call shows a ticking bar (:func:`first_call`).
+_COLD: set[str] = set()
+
+
+def first_call(source: str) -> Any:
+    """A context for a kernel call: a :func:`ps14.progress.ticking` bar when the call compiles."""
+    if source not in _COLD:
+        return contextlib.nullcontext()
+    from ps14 import progress
+
+    _COLD.discard(source)
+    return progress.ticking("compiling the kernel (one-time)")
+
+
 def source_is_fused(source: str) -> bool:
     """Whether a generated source is a fused kernel's (:func:`fused_source`) rather than a segment's."""
     return "def kernel(R, C, V0, V1, B):" not in source
@@ -1347,6 +1364,7 @@ def load_kernel(model: NumberModel, source: str) -> Any:
         if not on_disk(source):
             from ps14.machine import log
 
+            _COLD.add(source)
             what = "fused kernel" if source_is_fused(source) else "kernel of one segment"
             log.info("compiling the compiled engine's %s for the %s model (one-time, typically 5-30 s and "
                      "up to minutes on a busy machine; cached in %s)", what, model.name, path.parent)
@@ -1423,7 +1441,8 @@ def execute(job: Job, tile: int = MIN_TILE, fuse: bool = True,
         consts, v0, v1, bump = _arrays(job, state)
         for seg, kernel in plan_kernels:
             if kernel is not None:
-                kernel(r_flat, consts, v0, v1, bump)
+                with first_call(kernel_source(job, seg)) if _COLD else contextlib.nullcontext():
+                    kernel(r_flat, consts, v0, v1, bump)
             else:
                 vector.run_step(job, state, job.plan.steps[seg.start], live)
         views.store(idx, state, job.model)

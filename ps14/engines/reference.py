@@ -187,8 +187,13 @@ def run_group(job: Job, pixels: list[tuple[int, ...]],
 
 def execute(job: Job) -> EngineOutput:
     """Run a job pixel by pixel (texld of an even-sided image by 2x2 quads)."""
+    from ps14 import progress
+
     out = EngineOutput.empty(job)
-    for group in _quads(job.shape, job.quads):
-        for idx, s in zip(group, run_group(job, group), strict=True):
-            out.store(idx, s, job.model)
+    pixels = int(np.prod(job.shape, dtype=np.int64))
+    with progress.bar(pixels, "reference engine", "pixel", hide=pixels < progress.MIN_PIXELS) as bar:
+        for group in _quads(job.shape, job.quads):
+            for idx, s in zip(group, run_group(job, group), strict=True):
+                out.store(idx, s, job.model)
+            bar.update(len(group))
     return out

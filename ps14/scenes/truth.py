@@ -121,10 +121,15 @@ def cosine_convolution(faces: F64, normals: F64) -> F64:
     flat = normals.reshape(-1, 3)
     out = np.zeros((flat.shape[0], 3))
     rows = max(1, _BLOCK // w.shape[0])
-    for r0 in range(0, flat.shape[0], rows):
-        cos = flat[r0:r0 + rows] @ w.T
-        np.maximum(cos, 0.0, out=cos)
-        out[r0:r0 + rows] = cos @ lw
+    from ps14 import progress
+
+    with progress.bar(flat.shape[0], "ground truth (cosine convolution)", "pixel",
+                      hide=flat.shape[0] * w.shape[0] < progress.MIN_PIXELS * 4096) as bar:
+        for r0 in range(0, flat.shape[0], rows):
+            cos = flat[r0:r0 + rows] @ w.T
+            np.maximum(cos, 0.0, out=cos)
+            out[r0:r0 + rows] = cos @ lw
+            bar.update(min(rows, flat.shape[0] - r0))
     return out.reshape(*normals.shape[:-1], 3)
 
 

@@ -555,8 +555,7 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
     ------
     Unavailable: matplotlib is not installed (checked first).
     """
-    from tqdm import tqdm
-
+    from ps14 import progress as bars
     from ps14.study import charts, sweeps
 
     charts.require_chart_library()  # before any work: a missing library must not cost a whole run
@@ -568,7 +567,7 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
     n_methods = len(cfg.sizes) * len(cfg.filters) * len(cfg.models) * (len(cfg.light_sources)
                                                                         + len(cfg.probe_sources))
     total = n_methods + len(cfg.models) + len(cfg.light_counts) + len(sweeps.SWEEPS) + 2
-    with tqdm(total=total, desc="ps14 study", unit="step", disable=not progress) as bar:
+    with bars.bar(total, "ps14 study", "step", hide=not progress) as bar:
         def step() -> None:
             bar.update(1)
 
