@@ -19,3 +19,10 @@ settings.load_profile(os.environ.get("PS14_HYPOTHESIS", "default"))
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("PS14_SHARED", ROOT.parent / "shared"))
+
+
+def missing_shared(*parts: str) -> str:
+    """The skip reason of a test that needs ``SHARED/parts``: it names the folder, since a clone of
+    the repository alone has no shared data folder beside it."""
+    return (f"needs {SHARED.joinpath(*parts)}: the project's shared data folder beside the repository "
+            "(or $PS14_SHARED), which a clone alone does not have")

@@ -13,8 +13,6 @@ from ps14.render import chapter_listing, light_textures, render_terms
 from ps14.scenes import ChapterScene, scene_inputs
 from ps14.textures.io import read_image
 
-from .conftest import SHARED
-
 FILES = {"final.png", "diffuse.png", "specular.png", "ideal.png", "difference_x16.png", "diffuse_cube.png",
          "reflection_cube.png", "summary.txt"}
 
@@ -55,9 +53,8 @@ def test_terms_add_up_to_the_frame() -> None:
     assert frames["specular"].rgba8[m][:, :3].max() > 0 and frames["diffuse"].rgba8[m][:, :3].max() > 0
 
 
-@pytest.mark.skipif(not (SHARED / "data" / "probes" / "courtyard.exr").exists(), reason="probes not present")
 def test_demo_with_probe(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    probe = SHARED / "data" / "probes" / "courtyard.exr"
+    probe = Path(__file__).resolve().parents[1] / "ps14" / "data" / "courtyard.exr"  # shipped: never skipped
     assert main(["demo", "--size", "16x16", "--probe", str(probe), "-o", str(tmp_path)]) == 0
     assert {p.name for p in tmp_path.iterdir()} == FILES
     assert "probe" in (tmp_path / "summary.txt").read_text()

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +35,7 @@ from ps14.cubemaps import (
 from ps14.diagnostics import InputError
 from ps14.textures.cubegeom import texel_directions, texel_solid_angles
 from ps14.textures.layouts import latlong_directions, latlong_solid_angles
+from tests.conftest import SHARED, missing_shared
 
 
 def _hemisphere_sky(n: int) -> np.ndarray:
@@ -474,12 +474,7 @@ def test_method_table() -> None:
 # --------------------------------------------------------------------------------- real probes
 
 
-def _shared() -> Path:
-    env = os.environ.get("PS14_SHARED")
-    return Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
-
-
-PROBES = sorted((_shared() / "data" / "probes").glob("*.exr"))
+PROBES = sorted((SHARED / "data" / "probes").glob("*.exr"))
 
 
 def _latlong_to_cube(img: np.ndarray, m: int) -> np.ndarray:
@@ -512,7 +507,7 @@ MEASURED = {
 }
 
 
-@pytest.mark.skipif(not PROBES, reason=f"shared probes not found under {_shared()} (set PS14_SHARED)")
+@pytest.mark.skipif(not PROBES, reason=missing_shared("data", "probes", "*.exr"))
 @pytest.mark.parametrize("path", PROBES, ids=lambda p: p.stem)
 def test_real_probe_sh_against_brute(path: Path) -> None:
     oiio = pytest.importorskip("OpenImageIO")

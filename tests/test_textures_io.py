@@ -18,16 +18,13 @@ import pytest
 from ps14.diagnostics import InputError
 from ps14.textures import cubegeom, dds, layouts
 from ps14.textures.io import Image, read_image, write_image
+from tests.conftest import SHARED, missing_shared
 
 RNG = np.random.default_rng(1234)
 
 
 def _shared() -> Path | None:
-    here = Path(__file__).resolve().parents[2] / "shared"
-    if here.is_dir():
-        return here
-    env = os.environ.get("PS14_SHARED")
-    return Path(env) if env and Path(env).is_dir() else None
+    return SHARED if SHARED.is_dir() else None
 
 
 def _smooth_rgb(h: int = 32, w: int = 48) -> np.ndarray:
@@ -143,7 +140,7 @@ def test_truncated_file(tmp_path: Path, ext: str) -> None:
 def test_truncated_real_probe(tmp_path: Path) -> None:
     shared = _shared()
     if shared is None:
-        pytest.skip("shared data folder not found (set PS14_SHARED)")
+        pytest.skip(missing_shared("data", "probes", "studio.exr"))
     data = (shared / "data" / "probes" / "studio.exr").read_bytes()
     cut = tmp_path / "studio_cut.exr"
     cut.write_bytes(data[: len(data) * 2 // 3])
@@ -520,10 +517,10 @@ def test_uint8_latlong_stays_uint8() -> None:
 def test_real_probes_load_as_cube_maps() -> None:
     shared = _shared()
     if shared is None:
-        pytest.skip("shared data folder not found next to the repo (set PS14_SHARED)")
+        pytest.skip(missing_shared("data", "probes"))
     probes = sorted((shared / "data" / "probes").glob("*.exr"))
     if not probes:
-        pytest.skip(f"no probes in {shared / 'data' / 'probes'}")
+        pytest.skip(missing_shared("data", "probes", "*.exr"))
     omega = cubegeom.texel_solid_angles(32)[..., None]
     for p in probes:
         faces, info = layouts.read_cube(p, size=32)
