@@ -348,10 +348,11 @@ class ErrorStats:
                 f"(8-bit steps over {self.pixels} object pixels)")
 
 
-def error_vs_truth(frame: Frame, truth: GroundTruth) -> ErrorStats:
+def error_vs_truth(frame: Frame, truth: GroundTruth, where: NDArray[np.bool_] | None = None) -> ErrorStats:
     """Per object pixel the largest r, g, b difference ``|rgba8 - 255 truth|``; its mean, 99th
-    percentile and maximum over the object pixels (0 pixels: all zero)."""
-    m = truth.mask
+    percentile and maximum over the object pixels (only those of ``where`` when given; 0 pixels:
+    all zero)."""
+    m = truth.mask if where is None else truth.mask & where
     d = np.abs(frame.rgba8[..., :3].astype(np.float64) - 255.0 * truth.color)[m].max(axis=-1, initial=0.0)
     if d.size == 0:
         return ErrorStats(0.0, 0.0, 0.0, 0)
@@ -444,6 +445,21 @@ def demo(scene: ChapterScene, profile: str = "r200", engine: EngineName = "numpy
     truth = ground_truth(scene)
     step("ground truth (float64)", t)
     out.errors = {profile: error_vs_truth(frames["final"], truth), "ideal": error_vs_truth(ideal, truth)}
+    clip_note: list[str] = []
+    if probe is not None:
+        # The truth reflects the probe's full radiance; the 8-bit reflection map every model reads
+        # holds at most 1. Where the reflected radiance exceeds 1 all models show the same clipping
+        # error, which says nothing about the models: the pixels where it fits measure them.
+        fits = truth.specular.max(axis=-1) <= 1.0
+        over = float(np.mean(~fits[truth.mask])) if truth.mask.any() else 0.0
+        out.errors[f"{profile} (in range)"] = error_vs_truth(frames["final"], truth, fits)
+        out.errors["ideal (in range)"] = error_vs_truth(ideal, truth, fits)
+        clip_note = [f"the truth reflects the probe's full radiance, the 8-bit reflection map at most 1: on the "
+                     f"{100 * over:.1f}% of object pixels whose reflected radiance exceeds 1 every model shows",
+                     "the same clipping error; \"(in range)\" is the error over the other pixels, where the "
+                     "models differ:",
+                     f"  {profile + ' (in range)':<20} {out.errors[f'{profile} (in range)']}",
+                     f"  {'ideal (in range)':<20} {out.errors['ideal (in range)']}"]
     out.images = {
         "final.png": frames["final"].rgba8,
         "diffuse.png": frames["diffuse"].rgba8,
@@ -454,19 +470,22 @@ def demo(scene: ChapterScene, profile: str = "r200", engine: EngineName = "numpy
     out.cubes = {"diffuse_cube.png": _cube_faces(tex[DIFFUSE_STAGE]),
                  "reflection_cube.png": _cube_faces(tex[REFLECTION_STAGE])}
     diff = np.abs(frames["final"].rgba8[..., :3].astype(np.int32) - ideal.rgba8[..., :3].astype(np.int32))
-    lighting = (f"probe {os.fspath(probe)} x {lit.exposure:.4g} (diffuse map peak {PROBE_PEAK}; reflection map "
-                f"{PROBE_REFLECTION_SIZE}^2 per face, {100 * lit.clipped:.2f}% of its texel channels saturate at 1, "
-                f"where the truth is brighter by design; diffuse map by {method})" if probe is not None else
+    refl_n, diff_n = tex[REFLECTION_STAGE].levels[0].shape[1], tex[DIFFUSE_STAGE].levels[0].shape[1]
+    lighting = (f"probe {os.fspath(probe)} x {lit.exposure:.4g} (diffuse map peak {PROBE_PEAK}, by {method}; "
+                f"{100 * lit.clipped:.2f}% of the reflection map's texel channels saturate at 1)"
+                if probe is not None else
                 f"{len(scene.lights)} lights + ambient {scene.ambient} (cube maps built from them, "
                 f"{scene.accumulate} accumulation)")
     lines = [
         "ps14 demo: programs/diffuse_cube_mapping.psh on the built-in scene",
         f"object {scene.kind}, {scene.width}x{scene.height} pixels, profile {profile}, engine {engine}",
-        f"lighting: {lighting}; cube maps {scene.cube_size}^2 per face",
+        f"lighting: {lighting}",
+        f"cube maps: reflection {refl_n}^2 per face, diffuse {diff_n}^2 per face",
         "",
         "error of the final frame against the float64 ground truth (per pixel the worst of r, g, b):",
         f"  {profile:<12} {out.errors[profile]}",
         f"  {'ideal':<12} {out.errors['ideal']}",
+        *clip_note,
         f"{profile} vs ideal: {int(np.count_nonzero(diff.max(axis=-1)))} pixels differ, largest "
         f"{int(diff.max(initial=0))} steps; difference_x{amplify}.png shows |{profile} - ideal| x {amplify}",
         "",

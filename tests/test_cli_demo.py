@@ -57,7 +57,22 @@ def test_demo_with_probe(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     probe = Path(__file__).resolve().parents[1] / "ps14" / "data" / "courtyard.exr"  # shipped: never skipped
     assert main(["demo", "--size", "16x16", "--probe", str(probe), "-o", str(tmp_path)]) == 0
     assert {p.name for p in tmp_path.iterdir()} == FILES
-    assert "probe" in (tmp_path / "summary.txt").read_text()
+    summary = (tmp_path / "summary.txt").read_text()
+    assert "probe" in summary
+    # One statement of the face sizes, each map's own.
+    assert summary.count("^2 per face") == 2 and "cube maps: reflection 128^2 per face, diffuse 32^2 per face" in summary
+    # The reflection map's 8-bit clipping is the same for every model: the in-range error is reported apart.
+    assert "r200 (in range)" in summary and "ideal (in range)" in summary
+
+
+def test_probe_error_in_range_excludes_clipped_reflections() -> None:
+    from ps14.render import demo
+    from ps14.scenes import ChapterScene
+
+    probe = Path(__file__).resolve().parents[1] / "ps14" / "data" / "courtyard.exr"
+    frames = demo(ChapterScene("sphere", 24, 24), "r200", "numpy", probe=probe)
+    full, fits = frames.errors["r200"], frames.errors["r200 (in range)"]
+    assert 0 < fits.pixels < full.pixels and fits.p99 < full.p99
 
 
 @pytest.mark.parametrize("extra, words", [

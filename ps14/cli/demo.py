@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"  {'total':<40} {total:7.3f} s")
     print("error against the float64 ground truth (per pixel the worst of r, g, b):")
     for name, stats in frames.errors.items():
-        print(f"  {name:<12} {stats}")
+        print(f"  {name:<20} {stats}")
     print(f"wrote {len(paths)} files to {args.out}{os.sep}: {', '.join(os.path.basename(p) for p in paths)}")
     sys.stdout.flush()
     return 0
