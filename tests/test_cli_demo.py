@@ -60,7 +60,8 @@ def test_demo_with_probe(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     summary = (tmp_path / "summary.txt").read_text()
     assert "probe" in summary
     # One statement of the face sizes, each map's own.
-    assert summary.count("^2 per face") == 2 and "cube maps: reflection 128^2 per face, diffuse 32^2 per face" in summary
+    assert summary.count("^2 per face") == 2
+    assert "cube maps: reflection 128^2 per face, diffuse 32^2 per face" in summary
     # The reflection map's 8-bit clipping is the same for every model: the in-range error is reported apart.
     assert "r200 (in range)" in summary and "ideal (in range)" in summary
 
