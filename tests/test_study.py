@@ -94,3 +94,41 @@ def test_cli_study_registered() -> None:
     assert "study" in COMMANDS
     args = build_parser().parse_args(["study", "--quick", "-o", "x"])
     assert args.quick and args.output == "x"
+
+
+def test_lights_cost_warms_up_before_timing(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each count runs one untimed pass before the timed ones: the first run of a setup prepares its
+    textures, which would be charged to the smallest count alone and move the crossover."""
+    passes: list[object] = []
+    real_run = runner.run
+
+    def counting(*args: object, **kwargs: object) -> object:
+        if kwargs.get("constants"):  # a multipass pass (the cube-map render sets no constants)
+            passes.append(args[0])
+        return real_run(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(runner, "run", counting)
+    runner.lights_cost([1, 3], frame=8, repeat=1)
+    assert len(passes) == (1 + 1) + (1 + 3)  # a warm-up pass, then N passes, per count
+
+
+def test_chart_labels_of_close_front_points_are_merged() -> None:
+    from ps14.study.charts import front_labels
+
+    times, errs = [40.0, 41.0, 100.0, 1000.0], [7.0, 6.9, 2.0, 1.9]
+    got = front_labels([0, 1, 2, 3], times, errs, ["a", "b", "c", "d"])
+    assert got == [(0, ["a", "b"]), (2, ["c"]), (3, ["d"])]
+
+
+def test_study_needs_matplotlib_before_it_starts(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14.cli import main
+    from ps14.study import charts
+
+    monkeypatch.setattr(charts, "chart_library_installed", lambda: False)
+    started: list[bool] = []
+    monkeypatch.setattr(runner, "chapter_plan", lambda: started.append(True))
+    assert main(["study", "--quick", "-o", str(tmp_path / "s")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "matplotlib, which is not installed" in err[0] and "ps14[charts]" in err[0]
+    assert not started and not (tmp_path / "s").exists()

@@ -15,10 +15,11 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = example_help(sub, "study", None,
                      EXAMPLES)
     mode = p.add_mutually_exclusive_group()
-    mode.add_argument("--quick", action="store_true", help="small frame and few face sizes (under a minute)")
+    mode.add_argument("--quick", action="store_true",
+                      help="64x64 frame, faces 8-32 (a few minutes on a 2-core machine; docs/study.md has a timing)")
     mode.add_argument("--medium", action="store_true", help="frame 128, faces up to 128")
     p.add_argument("-o", "--output", metavar="DIR", default="out/study", help="where CSVs and charts go")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar (by default one shows on a terminal)")
     return p
 
 

@@ -88,10 +88,12 @@ def pareto_chart(out: Path, methods: Sequence[MethodResult]) -> None:
         fy = [errs[i] for i in front]
         ax.step(fx + [max(times) * 1.5], fy + [fy[-1]], where="post", color="black", lw=1.4, zorder=4)
         ax.scatter(fx, fy, s=90, facecolors="none", edgecolors="black", linewidths=1.6, zorder=5)
-        for k, i in enumerate(front):
-            m = numpy_ms[i]
-            ax.annotate(f"{m.model} {m.source} {m.size} {m.filter}", (times[i], errs[i]), fontsize=7,
-                        xytext=(6, 4 + 7 * (k % 2)), textcoords="offset points", zorder=6)
+        for k, (i, names) in enumerate(front_labels(front, times, errs,
+                                                     [f"{m.model} {m.source} {m.size} {m.filter}" for m in numpy_ms])):
+            # Alternately above and below the front, so neighbouring labels do not overprint.
+            ax.annotate("\n".join(names), (times[i], errs[i]), fontsize=7, xytext=(7, 5 if k % 2 == 0 else -9),
+                        textcoords="offset points", va="bottom" if k % 2 == 0 else "top", zorder=6,
+                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8})
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("time per frame: diffuse-map build + render (ms, log)")
@@ -110,6 +112,21 @@ def pareto_chart(out: Path, methods: Sequence[MethodResult]) -> None:
     _save(fig, out, "pareto")
 
 
+def front_labels(front: Sequence[int], times: Sequence[float], errs: Sequence[float], names: Sequence[str],
+                 near: float = 0.06) -> list[tuple[int, list[str]]]:
+    """The Pareto front's labels with points closer than ``near`` decades on both (log) axes merged
+    into one label of several lines: ``[(index of the labelled point, names)]`` in front order."""
+    out: list[tuple[int, list[str]]] = []
+    for i in front:
+        if out:
+            j = out[-1][0]
+            if (abs(math.log10(times[i] / times[j])) < near and abs(math.log10(errs[i] / errs[j])) < near):
+                out[-1][1].append(names[i])
+                continue
+        out.append((i, [names[i]]))
+    return out
+
+
 def face_size_chart(out: Path, methods: Sequence[MethodResult], model: str = "r200") -> None:
     """Diffuse p99, diffuse max and specular p99 against face size, per source and filter (one model)."""
     plt = _plt()
@@ -122,15 +139,23 @@ def face_size_chart(out: Path, methods: Sequence[MethodResult], model: str = "r2
         for scene in ("lights", "probe"):
             if term == "specular" and scene == "probe":
                 continue  # the probe's reflection map is the probe itself, whatever the diffuse face size
-            for source in sorted({m.source for m in ms if m.scene == scene}):
+            sources = sorted({m.source for m in ms if m.scene == scene})
+            if term == "specular":
+                # The specular term reads the reflection map alone: every diffuse source gives the
+                # same line, so one is drawn, labelled for what it is.
+                sources = sources[:1]
+            for source in sources:
                 for filt, ls in (("linear", "-"), ("point", "--")):
                     pts = sorted((m.size, getattr(m.errors[term], stat)) for m in ms
                                  if (m.scene, m.source, m.filter) == (scene, source, filt))
                     if not pts:
                         continue
+                    label = (f"{scene}: reflection map, {filt}" if term == "specular"
+                             else f"{scene}: {source}, {filt}")
                     ax.plot([p[0] for p in pts], [p[1] for p in pts], ls, marker="o", ms=3.5,
-                            color=SOURCE_COLOURS.get(source, "grey"), alpha=0.9 if scene == "lights" else 0.6,
-                            lw=1.6 if scene == "lights" else 1.0, label=f"{scene}: {source}, {filt}")
+                            color="black" if term == "specular" else SOURCE_COLOURS.get(source, "grey"),
+                            alpha=0.9 if scene == "lights" else 0.6, lw=1.6 if scene == "lights" else 1.0,
+                            label=label)
         ax.axvline(32, color="black", lw=1, ls=":")
         ax.text(32, 0.98, " 32x32 (chapter)", transform=ax.get_xaxis_transform(), fontsize=8, va="top")
         ax.axhline(1.0, color="grey", lw=1, ls=":")
@@ -141,7 +166,14 @@ def face_size_chart(out: Path, methods: Sequence[MethodResult], model: str = "r2
         ax.set_ylabel("error (8-bit steps, log)")
         ax.set_title(f"{title} [{model}]", fontsize=10)
         ax.grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=7, ncol=2, loc="upper right")
+    # One legend for all three panels, below them: inside a panel it covers lines, and the specular
+    # panel's lines (the lights sources) are labelled by the same entries.
+    labels: dict[str, Any] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            labels.setdefault(label, handle)
+    fig.legend(list(labels.values()), list(labels), loc="lower center", ncol=6, fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, -0.1))
     _save(fig, out, "face_size")
 
 
@@ -193,6 +225,18 @@ def _split(series: str, name: str) -> tuple[str, str]:
 SEAM_SHOWN = ("r200", "swiftshader")
 
 
+def seam_spread(res: SweepResult, models: Sequence[str]) -> float:
+    """The largest difference between ``models``' cube-seam series and r200's at the same point."""
+    worst = 0.0
+    for name, ys in res.series.items():
+        model, rest = name.split(" ", 1)
+        base = res.series.get(f"r200 {rest}")
+        if model in models and base is not None:
+            worst = max([worst, *(abs(a - b) for a, b in zip(ys, base, strict=True)
+                                  if not (math.isnan(a) or math.isnan(b)))])
+    return worst
+
+
 def sweep_chart(out: Path, res: SweepResult) -> None:
     """One chart for one sweep: a panel per series group, thresholds dashed, boundaries marked."""
     plt = _plt()
@@ -225,6 +269,10 @@ def sweep_chart(out: Path, res: SweepResult) -> None:
         if res.name == "cube_seam":
             ax.axhline(res.thresholds[names[0]], color="black", lw=0.9, ls="--", label="threshold")
             ax.axvline(0, color="grey", lw=0.8)
+            hidden = sorted({k.split()[0] for k in res.series} - set(SEAM_SHOWN))
+            if hidden:
+                ax.text(0.01, 0.99, f"{', '.join(hidden)}: within {seam_spread(res, hidden):.2f} step of r200 "
+                        "(not drawn; sweeps.csv)", transform=ax.transAxes, fontsize=7, va="top")
         if res.name == "sh_ringing" and panel == "min":
             ax.axhline(0, color="black", lw=0.9, ls="--", label="zero (negative lobes below)")
         if res.log_x:

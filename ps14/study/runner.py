@@ -486,6 +486,11 @@ def lights_cost(counts: Sequence[int], frame: int = 128, size: int = 32, max_pas
         inputs = dict(setup.inputs)
         acc = np.floor(255.0 * np.clip(setup.truth.base * np.asarray(sc.ambient), 0, 1) + 0.5).astype(np.int64)
         measured = n if max_passes is None else min(n, max_passes)
+        # One untimed pass first: a setup's first run prepares its textures' sampler tables, which
+        # would otherwise be charged to the smallest N alone (19.8 ms at N = 1 against 11.7 at N = 2).
+        warm = {**inputs, "t5": tangent_light(setup.inputs, dirs[0])} if n else inputs
+        run(dot3, warm, constants={"c1": (*cols[0], 1.0)} if n else None, textures=setup.textures,
+            profile=model, engine="numpy")
         spent = 0.0
         for k in range(n):
             inputs["t5"] = tangent_light(setup.inputs, dirs[k])
