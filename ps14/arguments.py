@@ -1,7 +1,9 @@
 """Checks of what a caller passes to the public functions, each failing with an
 :class:`~ps14.diagnostics.ArgumentError` that names the argument and the call that takes what was
 probably meant (``textures={0: ps14.texture_2d(array)}``), instead of an ``AttributeError`` from
-deep inside. One definition per kind of argument, shared by every function that takes it.
+deep inside. One definition per kind of argument, shared by every function that takes it (a
+``textures={stage: ...}`` entry is checked by :func:`ps14.textures.texture.stage_binding`, beside
+the types it takes).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from typing import Any
 from ps14.diagnostics import ArgumentError
 
 
-def _kind(value: Any) -> str:
+def describe(value: Any) -> str:
     """A short description of a value for a message: ``a numpy array of shape (4, 4, 3)``."""
     shape = getattr(value, "shape", None)
     if shape is not None and type(value).__module__.startswith("numpy"):
@@ -36,32 +38,8 @@ def mapping(name: str, value: Any, example: str) -> Mapping[Any, Any]:
     if value is None:
         return {}
     if not isinstance(value, Mapping):
-        raise ArgumentError(f"{name}: give a mapping such as {example}, not {_kind(value)}")
+        raise ArgumentError(f"{name}: give a mapping such as {example}, not {describe(value)}")
     return value
-
-
-def texture(stage: int, value: Any) -> tuple[Any, Any]:
-    """A ``textures={stage: ...}`` entry -> ``(texture, sampler_state or None)``.
-
-    Takes a :class:`~ps14.Texture` (what ``texture_2d``/``texture_cube``/``texture_volume``,
-    ``load_texture`` and ``load_cube`` return) or a ``(texture, sampler_state)`` pair.
-    """
-    from ps14.textures.texture import SamplerState, Texture
-
-    if isinstance(value, Texture):
-        return value, value.sampler
-    if isinstance(value, tuple) and len(value) == 2 and isinstance(value[0], Texture):
-        if value[1] is not None and not isinstance(value[1], SamplerState):
-            raise ArgumentError(f"textures={{{stage}: (texture, state)}}: the state must be a ps14.SamplerState, "
-                                f"not {_kind(value[1])}")
-        return value[0], value[1]
-    if type(value).__module__.startswith("numpy") or isinstance(value, list):
-        hint = f"use textures={{{stage}: ps14.texture_2d(array)}} (or texture_cube / texture_volume)"
-    elif isinstance(value, (str, os.PathLike)):
-        hint = f"load the file first: textures={{{stage}: ps14.load_texture({os.fspath(value)!r})}} (or load_cube)"
-    else:
-        hint = f"give a ps14.Texture or a (texture, ps14.SamplerState) pair, e.g. {{{stage}: ps14.texture_2d(array)}}"
-    raise ArgumentError(f"textures={{{stage}: ...}}: got {_kind(value)}; {hint}")
 
 
 def whole_number(name: str, value: Any, minimum: int = 1) -> int:
@@ -81,8 +59,8 @@ def finite_number(name: str, value: Any) -> float:
 def path(name: str, value: Any, call: str) -> str | os.PathLike[str]:
     """A file path (str or ``os.PathLike``), else an error showing ``call``."""
     if not isinstance(value, (str, os.PathLike)):
-        raise ArgumentError(f"{name}: give a file path, e.g. {call}, not {_kind(value)}")
+        raise ArgumentError(f"{name}: give a file path, e.g. {call}, not {describe(value)}")
     return value
 
 
-__all__ = ["finite_number", "mapping", "path", "texture", "whole_number"]
+__all__ = ["describe", "finite_number", "mapping", "path", "whole_number"]

@@ -7,7 +7,6 @@ what comes back in a :class:`Result` that is the same whichever engine produced 
 
 from __future__ import annotations
 
-import logging
 import sys
 import warnings
 from collections.abc import Mapping
@@ -23,6 +22,7 @@ from ps14.inputs import INPUT_NAMES, Affine, constant_table, input_array
 from ps14.job import Job
 from ps14.models import NumberModel, get_model
 from ps14.program import Plan, plan
+from ps14.progress import log as progress_log
 from ps14.shader import Shader
 
 if TYPE_CHECKING:
@@ -32,9 +32,8 @@ EngineName = Literal["auto", "numpy", "reference", "compiled"]
 #: Engines by name; ``auto`` picks the one expected to finish first (see :func:`choose_engine`).
 ENGINES: tuple[str, ...] = ("numpy", "reference", "compiled", "auto")
 DEFAULT_ENGINE: EngineName = "auto"
-#: Where ps14 reports what it does on the way (``auto``'s choice at DEBUG, a kernel compile about to
-#: start at INFO); the CLI prints it on stderr (``-v`` adds DEBUG).
-log = logging.getLogger("ps14")
+#: Where ps14 reports what it does on the way (:data:`ps14.progress.log`).
+log = progress_log
 #: Pixels per tile of the compiled engine's per-segment path (the numpy engine has its own,
 #: :data:`ps14.engines.vector.TILE`): small enough that a tile's registers stay in the CPU caches
 #: (measured fastest on the 2-core CI machine); the tile size never changes a result (tiles are
@@ -142,6 +141,7 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
             profile: str | NumberModel, initial: Mapping[str, Any] | None = None) -> Job:
     """Validate and convert a run request; every problem is a :class:`ShaderError` naming it."""
     from ps14 import arguments
+    from ps14.textures.texture import stage_binding
 
     inputs = arguments.mapping("inputs", inputs, "{'t0': array, 'v0': (r, g, b, a)}")
     constants = arguments.mapping("constants", constants, "{'c0': (x, y, z, w)}")
@@ -177,7 +177,7 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
     bound: dict[int, tuple[Any, Any]] = {}
     for key, value in textures.items():
         stage = _stage_index(key, "texture stage")
-        bound[stage] = arguments.texture(stage, value)
+        bound[stage] = stage_binding(stage, value)
     absent = sorted(p.stages - set(bound))
     if absent:
         raise ShaderError(f"the program samples texture stage {', '.join(map(str, absent))} (texld r#) but no "

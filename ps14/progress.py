@@ -1,5 +1,9 @@
-"""Progress bars for the steps that can run for more than a few seconds (a kernel compile, the
-reference engine on a large frame, an HTML trace, a probe's ground truth, the study).
+"""What ps14 says on the way: the ``ps14`` logger (:data:`log`) and progress bars for the steps
+that can run for more than a few seconds (a kernel compile, the reference engine on a large
+frame, an HTML trace, a probe's ground truth, the study).
+
+:data:`log` gets ``auto``'s engine choice at DEBUG and a kernel compile about to start at INFO;
+the command line prints INFO and above on stderr, and DEBUG with ``-v``.
 
 Bars go to stderr, and by default only when stderr is a terminal (a log file or a pipe gets
 none); the command line's ``--progress`` shows them anyway and ``--no-progress`` never
@@ -10,6 +14,7 @@ engine from forking (:mod:`ps14.engines.forking`).
 from __future__ import annotations
 
 import contextlib
+import logging
 import sys
 import threading
 import time
@@ -20,6 +25,9 @@ if TYPE_CHECKING:
     from tqdm import tqdm
 
 T = TypeVar("T")
+
+#: The ``ps14`` logger (module docstring).
+log = logging.getLogger("ps14")
 
 #: The active setting: None (a bar when stderr is a terminal), True (always) or False (never).
 _SHOW: list[bool | None] = [None]
@@ -89,4 +97,4 @@ def ticking(desc: str) -> Iterator[None]:
             b.set_postfix_str(f"{time.perf_counter() - start:.1f} s")
 
 
-__all__ = ["MIN_PIXELS", "bar", "each", "enabled", "policy", "ticking"]
+__all__ = ["MIN_PIXELS", "log", "bar", "each", "enabled", "policy", "ticking"]

@@ -1362,7 +1362,7 @@ def load_kernel(model: NumberModel, source: str) -> Any:
         name = _module_name(source)
         path = cache_dir() / f"{name}.py"
         if not on_disk(source):
-            from ps14.machine import log
+            from ps14.progress import log
 
             _COLD.add(source)
             what = "fused kernel" if source_is_fused(source) else "kernel of one segment"

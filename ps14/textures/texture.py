@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal, get_args
@@ -466,5 +467,30 @@ def texture_volume(array: NDArray[Any], format: str | None = None, filter: Filte
     return _make("volume", src, format, filter, address, mips, sampler_fields, "volume texture")
 
 
-__all__ = ["SamplerState", "Texture", "AddressMode", "FilterMode", "MipFilter", "TextureKind",
+def stage_binding(stage: int, value: Any) -> tuple[Texture, SamplerState | None]:
+    """A ``textures={stage: ...}`` entry -> ``(texture, sampler_state or None)``.
+
+    Takes a :class:`~ps14.Texture` (what ``texture_2d``/``texture_cube``/``texture_volume``,
+    ``load_texture`` and ``load_cube`` return) or a ``(texture, sampler_state)`` pair.
+    """
+    from ps14.arguments import describe
+    from ps14.diagnostics import ArgumentError
+
+    if isinstance(value, Texture):
+        return value, value.sampler
+    if isinstance(value, tuple) and len(value) == 2 and isinstance(value[0], Texture):
+        if value[1] is not None and not isinstance(value[1], SamplerState):
+            raise ArgumentError(f"textures={{{stage}: (texture, state)}}: the state must be a ps14.SamplerState, "
+                                f"not {describe(value[1])}")
+        return value[0], value[1]
+    if type(value).__module__.startswith("numpy") or isinstance(value, list):
+        hint = f"use textures={{{stage}: ps14.texture_2d(array)}} (or texture_cube / texture_volume)"
+    elif isinstance(value, (str, os.PathLike)):
+        hint = f"load the file first: textures={{{stage}: ps14.load_texture({os.fspath(value)!r})}} (or load_cube)"
+    else:
+        hint = f"give a ps14.Texture or a (texture, ps14.SamplerState) pair, e.g. {{{stage}: ps14.texture_2d(array)}}"
+    raise ArgumentError(f"textures={{{stage}: ...}}: got {describe(value)}; {hint}")
+
+
+__all__ = ["SamplerState", "Texture", "stage_binding", "AddressMode", "FilterMode", "MipFilter", "TextureKind",
            "texture_2d", "texture_cube", "texture_volume", "generate_mips"]
