@@ -53,8 +53,10 @@ def test_bad_usage_exits_2(argv: list[str], capsys: pytest.CaptureFixture[str]) 
 def test_unmet_inputs_exit_2_and_invalid_listing_exits_1(tmp_path: Path,
                                                          capsys: pytest.CaptureFixture[str]) -> None:
     # t1 is read but the trace gives only t0: bad input, not a bad listing.
-    code, _, err = run_cli(capsys, "trace", CHAPTER, "--t0", "0.5,0.5,0,1")
-    assert code == 2 and "t1" in err
+    reads_t1 = tmp_path / "t1.psh"
+    reads_t1.write_text("ps.1.4\ntexcrd r0.rgb, t1\n")
+    code, _, err = run_cli(capsys, "trace", reads_t1, "--t0", "0.5,0.5,0,1")
+    assert code == 2 and "t1" in err, err
     bad = tmp_path / "bad.psh"
     bad.write_text("ps.1.4\nmov r0, t0\n")
     for argv in (["check", bad], ["trace", bad, "--t0", "0,0,0,1"], ["asm", bad, "-o", tmp_path / "b.bin"]):
