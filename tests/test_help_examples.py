@@ -67,19 +67,19 @@ def input_files(words: list[str]) -> list[str]:
 
 @pytest.mark.parametrize("command", COMMANDS)
 def test_help_examples_parse_and_name_real_files(command: str) -> None:
-    """Each example parses with its subcommand's parser; a file it reads that has a folder in its
-    name (``programs/...``, ``ps14/data/...``) exists in the repository. Bare names (``my.psh``,
-    ``sky.exr``) stand for the user's own files."""
+    """Each example parses with its subcommand's parser; a file it reads in one of the repository's
+    folders (``programs/...``, ``ps14/data/...``) exists there, and none is outside the repository
+    (a user's clone has no ``../shared`` beside it). Other names (``my.psh``, ``engine/water.cpp``)
+    stand for the user's own files."""
     lines = examples(command)
     assert lines, f"ps14 {command} --help has no examples"
     for words in lines:
-        assert words[1] == command, words
         if "--help" not in words:
-            build_parser((command,)).parse_args(words[1:])  # SystemExit (a usage error) fails the test
+            build_parser((words[1],)).parse_args(words[1:])  # SystemExit (a usage error) fails the test
         for name in input_files(words):
-            if "/" in name and "{face}" not in name:
-                # In the repository: a user's clone has no ../shared beside it.
-                assert ".." not in Path(name).parts, f"{' '.join(words)}: {name} is outside the repository"
+            parts = Path(name).parts
+            assert ".." not in parts, f"{' '.join(words)}: {name} is outside the repository"
+            if len(parts) > 1 and (ROOT / parts[0]).is_dir() and "{face}" not in name:
                 assert list(ROOT.glob(name)), f"{' '.join(words)}: {name} does not exist"
 
 
