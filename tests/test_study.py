@@ -8,26 +8,27 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ps14.study import runner
+from ps14.cubemaps import diffuse_from_lights, reflection_from_lights
+from ps14.study import common, runner
 from ps14.study.runner import StudyConfig
 
 
 @pytest.fixture(scope="module")
-def setup() -> runner.Setup:
-    return runner.make_setup("lights", 32)
+def setup() -> common.Setup:
+    return common.make_setup("lights", 32)
 
 
-def _textures(setup: runner.Setup, size: int = 32, source: str = "float") -> dict[int, object]:
+def _textures(setup: common.Setup, size: int = 32, source: str = "float") -> dict[int, object]:
     sc = setup.scene
-    refl = runner.reflection_from_lights(sc.lights, size, sc.exponent, sc.reflection_ambient, "float", sc.center)
-    diff = runner.lights_diffuse(source, sc.lights, sc.ambient, size, sc.center)
-    return {**setup.textures, 2: runner.cube_texture(refl), 4: runner.cube_texture(diff)}
+    refl = reflection_from_lights(sc.lights, size, sc.exponent, sc.reflection_ambient, "float", sc.center)
+    diff = common.lights_diffuse(source, sc.lights, sc.ambient, size, sc.center)
+    return {**setup.textures, 2: common.cube_texture(refl), 4: common.cube_texture(diff)}
 
 
-def test_terms_add_up_to_the_colour(setup: runner.Setup) -> None:
+def test_terms_add_up_to_the_colour(setup: common.Setup) -> None:
     """Black cubes isolate the terms: diffuse-only + specular-only = the full listing (unsaturated, ideal)."""
-    prog = runner.chapter_plan()
-    out = runner.render_terms(prog, setup.inputs, _textures(setup), "ideal")  # type: ignore[arg-type]
+    prog = common.chapter_plan()
+    out = common.render_terms(prog, setup.inputs, _textures(setup), "ideal")  # type: ignore[arg-type]
     m = setup.truth.mask
     total = out["diffuse"][..., :3] + out["specular"][..., :3]
     unsat = m & (total.max(axis=-1) < 0.999)
@@ -35,9 +36,9 @@ def test_terms_add_up_to_the_colour(setup: runner.Setup) -> None:
     np.testing.assert_allclose(out["color"][..., :3][unsat], total[unsat], atol=1e-9)
 
 
-def test_float_map_is_close_to_truth(setup: runner.Setup) -> None:
-    prog = runner.chapter_plan()
-    stats = runner.term_stats(runner.render_terms(prog, setup.inputs, _textures(setup, 64), "ideal"),  # type: ignore[arg-type]
+def test_float_map_is_close_to_truth(setup: common.Setup) -> None:
+    prog = common.chapter_plan()
+    stats = common.term_stats(common.render_terms(prog, setup.inputs, _textures(setup, 64), "ideal"),  # type: ignore[arg-type]
                               setup.truth)
     assert stats["diffuse"].p99 < 1.5 and stats["diffuse"].max < 4
     assert stats["color"].mean < stats["color"].p99 <= stats["color"].max
@@ -47,28 +48,28 @@ def test_error_stats_units() -> None:
     truth = np.zeros((2, 2, 3))
     out = truth.copy()
     out[0, 0, 1] = 2 / 255
-    st = runner.error_stats(out, truth, np.ones((2, 2), bool))
+    st = common.error_stats(out, truth, np.ones((2, 2), bool))
     assert st.max == pytest.approx(2.0) and st.mean == pytest.approx(0.5)
 
 
 def test_pareto_front() -> None:
     times = [1.0, 2.0, 3.0, 0.5, 2.5]
     errors = [5.0, 3.0, 4.0, 9.0, 1.0]
-    assert runner.pareto_front(times, errors) == [3, 0, 1, 4]
+    assert common.pareto_front(times, errors) == [3, 0, 1, 4]
 
 
 def test_lights_cost_and_crossover() -> None:
     pts = runner.lights_cost([1, 8], frame=16, max_passes=2, repeat=1)
     assert [p.passes_measured for p in pts] == [1, 2]
     assert all(p.cube_s > 0 and p.multipass_s > 0 for p in pts)
-    fake = [runner.CostPoint(1, 1.0, 1.0, 1.0, 1, 0, 0), runner.CostPoint(10, 1.0, 1.0, 10.0, 10, 0, 0)]
+    fake = [common.CostPoint(1, 1.0, 1.0, 1.0, 1, 0, 0), common.CostPoint(10, 1.0, 1.0, 10.0, 10, 0, 0)]
     assert runner.crossover(fake) == pytest.approx(2.0)
 
 
 def test_dim_lights_vanish_in_hardware_accumulation() -> None:
     """1024 lights sharing a total colour of ~0.9 are each below half an 8-bit step: the map is only ambient."""
-    lights = runner.random_lights(1024)
-    faces = runner.diffuse_from_lights(lights, (0.05, 0.05, 0.07), 8, "hardware")
+    lights = common.random_lights(1024)
+    faces = diffuse_from_lights(lights, (0.05, 0.05, 0.07), 8, "hardware")
     assert faces.max() <= round(0.07 * 255)
 
 

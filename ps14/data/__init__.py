@@ -3,9 +3,10 @@ without the source checkout or the project's shared data folder (see README.md h
 
 from __future__ import annotations
 
-import os
 from importlib import resources
 from pathlib import Path
+
+from ps14.diagnostics import InputError
 
 #: The repository's listings folder, when ps14 runs from a source checkout.
 PROGRAMS = Path(__file__).resolve().parents[2] / "programs"
@@ -26,10 +27,10 @@ def chapter_listing() -> tuple[str, str]:
 
 
 def probe_path(name: str = "courtyard") -> Path:
-    """A light probe by name: the copy shipped here (courtyard), else the project's shared probes
-    folder (``$PS14_SHARED/data/probes``, or ``../shared`` beside the checkout)."""
+    """A light probe shipped with ps14, by name (``courtyard``, CC0; ``ps14/data/README.md``);
+    any other probe is a file path the caller gives."""
     own = shipped(f"{name}.exr")
-    if own.exists():
-        return own
-    shared = Path(os.environ.get("PS14_SHARED", Path(__file__).resolve().parents[3] / "shared"))
-    return shared / "data" / "probes" / f"{name}.exr"
+    if not own.exists():
+        raise InputError(f"no light probe named {name!r} ships with ps14 (courtyard does); give the path of "
+                         f"a probe file instead")
+    return own

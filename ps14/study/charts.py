@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from ps14.study.runner import CostPoint, MethodResult
+    from ps14.study.common import CostPoint, MethodResult
     from ps14.study.sweeps import SweepResult
 
 MODEL_MARKERS = {"r200": "o", "swiftshader": "s", "float32": "^", "ideal": "D"}
@@ -64,7 +64,7 @@ def pareto_chart(out: Path, methods: Sequence[MethodResult]) -> None:
     """Error p99 (:data:`PARETO_TERM`) against (diffuse-map build + frame) time, per scene, front labelled."""
     from matplotlib.lines import Line2D
 
-    from ps14.study.runner import pareto_front
+    from ps14.study.common import pareto_front
 
     plt = _plt()
     scenes = [s for s in ("lights", "probe") if any(m.scene == s for m in methods)]

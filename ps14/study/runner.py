@@ -35,48 +35,47 @@ from __future__ import annotations
 import csv
 import math
 import time
-from collections.abc import Callable, Iterable, Sequence
-from dataclasses import asdict, dataclass, field, replace
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from ps14 import data
 from ps14.cubemaps import (
     diffuse_from_lights,
-    diffuse_from_probe_brute,
-    diffuse_from_probe_sh,
-    irradiance_sh,
     reflection_from_lights,
-    sh_from_lights,
 )
 from ps14.cubemaps.api import to_unorm8
-from ps14.cubemaps.lights import DirectionalLight, Light
 from ps14.machine import run
 from ps14.program import Plan, plan
-from ps14.scenes import ChapterScene, GroundTruth, SceneInputs, ground_truth, scene_inputs
-from ps14.textures.cubegeom import texel_directions
-from ps14.textures.texture import Texture, texture_2d, texture_cube
-
-F64 = NDArray[np.float64]
-Filter = Literal["point", "linear"]
-Term = Literal["color", "diffuse", "specular"]
-TERMS: tuple[Term, ...] = ("color", "diffuse", "specular")
-
-MODEL_NAMES: tuple[str, ...] = ("r200", "swiftshader", "float32", "ideal")
-FILTERS: tuple[Filter, ...] = ("point", "linear")
-LIGHT_SOURCES: tuple[str, ...] = ("float", "hardware", "sh9", "sh25")
-PROBE_SOURCES: tuple[str, ...] = ("brute", "sh9", "sh25")
-#: The probe of the ``probe`` scene (CC0, ps14/data/courtyard.exr, see ps14/data/README.md) and the
-#: face size it is resampled to.
-PROBE_NAME = "courtyard"
-PROBE_FACE = 64
-#: The probe is scaled so that its largest irradiance E/pi is this: the 8-bit maps then hold the
-#: diffuse term unclipped, and only the direct view of the sun saturates the reflection map.
-PROBE_PEAK = 0.85
-
+from ps14.render import black_cube
+from ps14.scenes import ChapterScene
+from ps14.study.common import (
+    FILTERS,
+    LIGHT_SOURCES,
+    MODEL_NAMES,
+    PROBE_SOURCES,
+    CostPoint,
+    Filter,
+    MethodResult,
+    Setup,
+    chapter_plan,
+    cube_texture,
+    error_stats,
+    lights_diffuse,
+    load_probe,
+    make_setup,
+    probe_diffuse,
+    random_lights,
+    render,
+    render_terms,
+    tangent_light,
+    term_stats,
+    term_truth,
+    timed,
+)
+from ps14.textures.texture import Texture
 
 #: Per-light multipass diffuse lighting of the same object (one pass per light, blended additively):
 #: ``base * colour * saturate(n_map . l_tangent)``, the dot3 listing of the era with the light vector
@@ -93,218 +92,19 @@ mul r0.rgb, r2, r3      ; * base
 """
 
 
-def chapter_listing() -> str:
-    """The chapter's listing text (:func:`ps14.data.chapter_listing`)."""
-    return data.chapter_listing()[0]
-
-
-def chapter_plan() -> Plan:
-    """The executable plan of the chapter's listing (parsed once per call; cache it yourself)."""
-    return plan(chapter_listing())
-
-
 # -- error statistics -------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class ErrorStats:
-    """Error of one term over the object's pixels, in 8-bit steps (1/255).
-
-    Attributes
-    ----------
-    mean, p99, max: of the per-pixel largest channel error.
-    """
-
-    mean: float
-    p99: float
-    max: float
-
-
-def error_stats(out: F64, truth: F64, mask: NDArray[np.bool_]) -> ErrorStats:
-    """:class:`ErrorStats` of ``out`` against ``truth`` ((H, W, 3) in [0, 1]) over ``mask``."""
-    err = np.abs(out[..., :3] - truth[..., :3])[mask].max(axis=-1) * 255.0
-    if err.size == 0:
-        return ErrorStats(0.0, 0.0, 0.0)
-    return ErrorStats(float(err.mean()), float(np.percentile(err, 99)), float(err.max()))
-
-
-def term_truth(truth: GroundTruth, term: Term) -> F64:
-    """The float64 value each rendered term is compared with (module docstring)."""
-    if term == "color":
-        return truth.color
-    if term == "diffuse":
-        return np.clip(truth.base * truth.diffuse, 0.0, 1.0)
-    return np.clip(truth.gloss[..., None] * truth.specular, 0.0, 1.0)
-
-
-def term_stats(outputs: dict[Term, F64], truth: GroundTruth) -> dict[Term, ErrorStats]:
-    """Error statistics of each rendered term against its truth."""
-    return {t: error_stats(v, term_truth(truth, t), truth.mask) for t, v in outputs.items()}
 
 
 # -- textures -----------------------------------------------------------------------------------------
 
 
-def cube_texture(faces: NDArray[Any], filter: Filter = "linear") -> Texture:
-    """A cube texture from (6, N, N, 3) uint8 or float faces (alpha appended), clamped at face edges."""
-    one = 255 if faces.dtype == np.uint8 else 1.0
-    alpha = np.full((*faces.shape[:-1], 1), one, dtype=faces.dtype)
-    return texture_cube(np.concatenate([faces, alpha], axis=-1), filter=filter, address="clamp")
-
-
-_BLACK: list[Texture] = []
-
-
-def black_cube() -> Texture:
-    """A 1x1 black cube: binding it removes a term from the listing's output (cached)."""
-    if not _BLACK:
-        _BLACK.append(texture_cube(np.zeros((6, 1, 1, 4), dtype=np.uint8), filter="point", address="clamp"))
-    return _BLACK[0]
-
-
-def static_textures(scene: ChapterScene) -> dict[int, Texture]:
-    """Stages 0 (normal map) and 3 (base map with gloss), bilinear and wrapped as in the chapter scene."""
-    return {0: texture_2d(scene.normal_texels(), filter="linear", address="wrap"),
-            3: texture_2d(scene.base_texels(), filter="linear", address="wrap")}
-
-
-def term_textures(textures: dict[int, Texture], term: Term) -> dict[int, Texture]:
-    """The textures with stage 2 (``diffuse``) or stage 4 (``specular``) replaced by :func:`black_cube`."""
-    out = dict(textures)
-    if term == "diffuse":
-        out[2] = black_cube()
-    elif term == "specular":
-        out[4] = black_cube()
-    return out
-
-
-def render(program: Plan, inputs: SceneInputs | dict[str, F64], textures: dict[int, Texture], model: str,
-           term: Term = "color", engine: Literal["numpy", "reference"] = "numpy") -> F64:
-    """``Result.color`` (H, W, 4) of the listing with one term isolated (module docstring)."""
-    return run(program, inputs, textures=term_textures(textures, term), profile=model, engine=engine).color
-
-
-def render_terms(program: Plan, inputs: SceneInputs | dict[str, F64], textures: dict[int, Texture], model: str,
-                 terms: Iterable[Term] = TERMS) -> dict[Term, F64]:
-    """:func:`render` for each of ``terms``."""
-    return {t: render(program, inputs, textures, model, t) for t in terms}
-
-
 # -- diffuse and reflection maps per source ------------------------------------------------------------
-
-
-def lights_diffuse(source: str, lights: Sequence[Light], ambient: Sequence[float], size: int,
-                   centre: Sequence[float]) -> NDArray[Any]:
-    """Diffuse map faces of the ``lights`` scene for ``source`` (module docstring)."""
-    if source in ("float", "hardware"):
-        return diffuse_from_lights(lights, ambient, size, source, centre)  # type: ignore[arg-type]
-    order = {"sh9": 3, "sh25": 5}[source]
-    coeffs = sh_from_lights(lights, ambient, order, centre)
-    return to_unorm8(irradiance_sh(coeffs, texel_directions(size)))[0]
-
-
-def probe_diffuse(source: str, env: F64, size: int) -> NDArray[np.uint8]:
-    """Diffuse map faces of the ``probe`` scene for ``source``, stored 8-bit."""
-    if source == "brute":
-        faces = diffuse_from_probe_brute(env, size)
-    else:
-        faces = diffuse_from_probe_sh(env, size, order={"sh9": 3, "sh25": 5}[source])
-    return to_unorm8(faces)[0]
-
-
-def load_probe(name: str = PROBE_NAME, face: int = PROBE_FACE) -> F64:
-    """The study's probe as (6, face, face, 3) float64 radiance, scaled to :data:`PROBE_PEAK`."""
-    from ps14.scenes.chapter import _reduced_environment
-    from ps14.textures import layouts
-
-    faces, _ = layouts.read_cube(str(data.probe_path(name)), "auto", face)
-    env = np.clip(np.asarray(faces, dtype=np.float64)[..., :3], 0.0, None)  # lossy EXR: tiny negatives
-    peak = float(diffuse_from_probe_brute(_reduced_environment(env), 8).max())
-    return env * (PROBE_PEAK / peak)
 
 
 # -- timing -------------------------------------------------------------------------------------------
 
 
-def timed(fn: Callable[..., Any], *args: Any, repeat: int = 3, budget: float = 1.0, **kwargs: Any,
-          ) -> tuple[Any, float]:
-    """``(fn(*args, **kwargs), seconds)``: the fastest of up to ``repeat`` calls, fewer when one call takes
-    longer than ``budget`` seconds (a slow build is timed once: its noise is small against itself)."""
-    best = math.inf
-    value: Any = None
-    for k in range(max(1, repeat)):
-        t0 = time.perf_counter()
-        value = fn(*args, **kwargs)
-        dt = time.perf_counter() - t0
-        best = min(best, dt)
-        if k == 0 and dt > budget:
-            break
-    return value, best
-
-
 # -- the method study ---------------------------------------------------------------------------------
-
-
-@dataclass
-class Setup:
-    """One scene of the study with everything computed once: inputs, truth, static textures.
-
-    Attributes
-    ----------
-    kind: ``"lights"`` or ``"probe"``.
-    scene: the :class:`~ps14.scenes.ChapterScene` (its environment set for ``probe``).
-    inputs, truth: :func:`~ps14.scenes.scene_inputs` and :func:`~ps14.scenes.ground_truth`.
-    textures: stages 0 and 3.
-    env: the probe (``probe`` only).
-    """
-
-    kind: str
-    scene: ChapterScene
-    inputs: SceneInputs
-    truth: GroundTruth
-    textures: dict[int, Texture]
-    env: F64 | None = None
-
-
-def make_setup(kind: str, frame: int, env: F64 | None = None, **scene_fields: Any) -> Setup:
-    """A :class:`Setup` of the sphere at ``frame`` x ``frame`` pixels (``kind`` lights or probe)."""
-    scene = ChapterScene("sphere", width=frame, height=frame, environment=env, **scene_fields)
-    return Setup(kind, scene, scene_inputs(scene), ground_truth(scene), static_textures(scene), env)
-
-
-@dataclass
-class MethodResult:
-    """One method's timings (seconds) and errors (8-bit steps), a row of ``study.csv``."""
-
-    scene: str
-    source: str
-    model: str
-    engine: str
-    size: int
-    filter: str
-    build_s: float
-    reflection_s: float
-    frame_s: float
-    pixels: int
-    errors: dict[str, ErrorStats] = field(default_factory=dict)
-    note: str = ""
-
-    @property
-    def total_s(self) -> float:
-        """Diffuse-map build plus one frame: what the method costs per frame when rebuilt every frame."""
-        return self.build_s + self.frame_s
-
-    @property
-    def label(self) -> str:
-        return f"{self.model} {self.source} {self.size} {self.filter}" + (" ref" if self.engine != "numpy" else "")
-
-    def row(self) -> dict[str, Any]:
-        out: dict[str, Any] = {k: v for k, v in asdict(self).items() if k != "errors"}
-        out["total_s"] = self.total_s
-        for term, st in self.errors.items():
-            for k, v in asdict(st).items():
-                out[f"{term}_{k}"] = v
-        return out
 
 
 @dataclass(frozen=True)
@@ -408,59 +208,12 @@ def measure_reference(setup: Setup, cfg: StudyConfig, program: Plan, numpy_rows:
     return out
 
 
-def pareto_front(times: Sequence[float], errors: Sequence[float]) -> list[int]:
-    """Indices of the Pareto-optimal points (no other point is both faster and at least as accurate),
-    ordered by time."""
-    order = sorted(range(len(times)), key=lambda i: (times[i], errors[i]))
-    front: list[int] = []
-    best = math.inf
-    for i in order:
-        if errors[i] < best:
-            front.append(i)
-            best = errors[i]
-    return front
-
-
 # -- cost against the number of lights ------------------------------------------------------------------
-
-
-def random_lights(count: int, total: Sequence[float] = (0.9, 0.85, 0.8), seed: int = 7) -> tuple[Light, ...]:
-    """``count`` directional lights from random directions (seeded) sharing a fixed total colour, so the
-    truth stays the same brightness whatever the count."""
-    rng = np.random.default_rng(seed)
-    d = rng.normal(size=(count, 3))
-    colour = tuple(float(c) / count for c in total)
-    return tuple(DirectionalLight(tuple(v), colour) for v in d)  # type: ignore[arg-type]
-
-
-def tangent_light(inputs: SceneInputs | dict[str, F64], l_world: F64) -> F64:
-    """(H, W, 4) t5 for one unit world vector towards a light: ``(T.l, B.l, N.l, 0)`` from the rows t1-t3
-    (the vertex shader's job on hardware, so multipass timings leave it out)."""
-    t5 = np.zeros_like(inputs["t1"])
-    t5[..., :3] = sum(inputs[f"t{row + 1}"][..., :3] * l_world[row] for row in range(3))
-    return t5
 
 
 def _hardware_cube(scene: ChapterScene, size: int) -> Texture:
     """The chapter's per-frame work for the diffuse map: build it (8-bit blend per light) and bind it."""
     return cube_texture(diffuse_from_lights(scene.lights, scene.ambient, size, "hardware", scene.center))
-
-
-@dataclass
-class CostPoint:
-    """One light count of the cost experiment (seconds per frame; errors in 8-bit steps, diffuse term)."""
-
-    lights: int
-    cube_build_s: float
-    cube_frame_s: float
-    multipass_s: float
-    passes_measured: int
-    cube_p99: float
-    multipass_p99: float
-
-    @property
-    def cube_s(self) -> float:
-        return self.cube_build_s + self.cube_frame_s
 
 
 def lights_cost(counts: Sequence[int], frame: int = 128, size: int = 32, max_passes: int | None = None,
@@ -604,8 +357,5 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
     return StudyResult(methods, cost, sweep_results, claims, time.perf_counter() - t_start)
 
 
-__all__ = ["DOT3_PASS_LISTING", "TERMS", "CostPoint", "ErrorStats", "MethodResult", "Setup",
-           "StudyConfig", "StudyResult", "black_cube", "chapter_listing", "chapter_plan", "crossover",
-           "cube_texture", "error_stats", "lights_cost", "load_probe", "make_setup", "measure_scene",
-           "pareto_front", "random_lights", "render", "render_terms", "run_study", "term_stats", "term_textures",
-           "term_truth", "timed", "write_csv"]
+__all__ = ["DOT3_PASS_LISTING", "StudyConfig", "StudyResult", "crossover", "lights_cost", "measure_scene",
+           "run_study", "write_csv"]

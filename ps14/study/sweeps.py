@@ -8,7 +8,7 @@ the parameter for log-spaced grids) between the two grid points around the cross
 ``inf`` in the table) means it never passes within the grid.
 
 Unless a sweep says otherwise the metric is the 99th percentile, over the object's pixels, of the
-per-pixel largest channel error in 8-bit steps (:func:`ps14.study.runner.error_stats`), and the
+per-pixel largest channel error in 8-bit steps (:func:`ps14.study.common.error_stats`), and the
 threshold is **the metric at the benign end plus 2 steps**: a boundary is where the sweep makes
 things visibly worse than the model's own baseline, not where it is already worse than float64.
 
@@ -31,7 +31,7 @@ from ps14.cubemaps.lights import DirectionalLight, Light, PointLight
 from ps14.machine import run
 from ps14.program import plan
 from ps14.scenes import DEFAULT_LIGHTS, ChapterScene, scene_inputs
-from ps14.study.runner import (
+from ps14.study.common import (
     MODEL_NAMES,
     Setup,
     chapter_listing,
