@@ -516,14 +516,11 @@ def build_html(ft: FrameTrace, title: str, subtitle: str = "", shaded: NDArray[n
 
 
 def write_html(path: str | os.PathLike[str], page: Page) -> None:
-    """Write the page atomically (a failure leaves no partial file)."""
-    from ps14.textures.io import atomic_output
+    """Write the page atomically, checked (a failure leaves no partial file)."""
+    from ps14.outputs import OutputSet
 
-    name = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(name))
-    os.makedirs(folder, exist_ok=True)
-    with atomic_output(name) as tmp, open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(page.text)
+    with OutputSet.join() as outs:
+        outs.write_text(path, page.text)
 
 
 __all__ = ["DISPLAY_WIDTH", "FrameStep", "FrameTrace", "MAX_PIXELS", "Page", "build_html", "frame_trace", "heat",

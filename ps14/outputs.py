@@ -300,6 +300,30 @@ class OutputSet:
                 raise InputError(f"{p.target}: cannot write ({problem}; is the disk full?)")
 
 
+def check_folder(path: str | os.PathLike[str]) -> None:
+    """Early check of an output folder, before a long computation: InputError when ``path`` or one
+    of its parents exists as something other than a folder (a missing folder is fine: it is
+    created when the files are written)."""
+    name = Path(os.fspath(path))
+    f = Path(os.path.abspath(name))
+    while not f.exists() and f.parent != f:
+        f = f.parent
+    if f.exists() and not f.is_dir():
+        raise InputError(f"{name}: {f} is a file, not a folder" if f != Path(os.path.abspath(name))
+                         else f"{name}: is a file, not a folder")
+
+
+def check_target(path: str | os.PathLike[str]) -> None:
+    """Early check of an output file, before a long computation: InputError when it is an existing
+    folder or a parent is a file (the same rules :meth:`OutputSet.reserve` applies)."""
+    name = Path(os.fspath(path))
+    if os.fspath(path) == "":
+        raise InputError("an output file name is empty")
+    if name.is_dir():
+        raise InputError(f"{name}: is a folder; give a file name")
+    check_folder(name.parent if str(name.parent) else ".")
+
+
 def _fsync_folder(folder: Path) -> None:
     """Make the renames durable; file systems that cannot fsync a folder are left as they are."""
     try:
@@ -359,4 +383,4 @@ def _check_image(tmp: Path, shape: ImageShape) -> str:
     return ""
 
 
-__all__ = ["ImageShape", "OutputSet"]
+__all__ = ["ImageShape", "OutputSet", "check_folder", "check_target"]

@@ -31,6 +31,7 @@ Error figures
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 import time
@@ -305,33 +306,142 @@ def _image(a: NDArray[Any], channels: bool = True) -> NDArray[Any]:
 
 
 def write_outputs(frame: Frame, paths: Mapping[str, str]) -> list[tuple[str, str]]:
-    """Write a frame's files (:func:`outputs_of`), each atomically, folders created; returns
-    ``[(description, path)]``. Depth is 1.0 (the cleared depth buffer) where nothing was drawn."""
+    """Write a frame's files (:func:`outputs_of`), all or none (:class:`ps14.outputs.OutputSet`),
+    folders created; returns ``[(description, path)]``. Depth is 1.0 (the cleared depth buffer)
+    where nothing was drawn."""
+    from ps14.outputs import OutputSet
     from ps14.textures.io import write_image
 
     written: list[tuple[str, str]] = []
-    res = frame.result
-    for kind in OUTPUT_KINDS:
-        path = paths.get(kind)
-        if not path:
-            continue
-        folder = os.path.dirname(os.path.abspath(path))
-        os.makedirs(folder, exist_ok=True)
-        if kind == "rgba8":
-            write_image(path, _image(frame.rgba8))
-            written.append(("8-bit rgba", path))
-        elif kind == "float":
-            write_image(path, _image(frame.color.astype(np.float32)))
-            written.append(("float rgba", path))
-        elif kind == "depth":
-            d = np.ones(res.killed.shape) if res.depth is None else np.where(frame.shaded, res.depth, 1.0)
-            write_image(path, _image(d.astype(np.float32), channels=False))
-            written.append(("texdepth depth", path))
-        else:
-            k = np.where(res.killed & frame.mask, 255, 0).astype(np.uint8)
-            write_image(path, _image(k, channels=False))
-            written.append(("texkill mask, 255 = discarded", path))
+    with OutputSet.join():
+        for kind in OUTPUT_KINDS:
+            path = paths.get(kind)
+            if not path:
+                continue
+            write_image(path, _image(_kind_pixels(kind, frame), channels=kind in ("rgba8", "float")))
+            written.append((_KIND_FILES[kind][0], path))
     return written
+
+
+#: Pixels per band of :func:`render_to_files` (a frame is built, run and written this many pixels
+#: at a time): the scene's per-pixel geometry, the eight input registers and the run's outputs
+#: take about 1.5 KiB a pixel at peak, so a band of 2^19 pixels stays under 1 GiB whatever the
+#: frame size (BENCHMARKS.md, "Peak memory of ps14 run").
+BAND_PIXELS = 1 << 19
+
+
+def bands(width: int, height: int, band_pixels: int = BAND_PIXELS) -> list[tuple[int, int]]:
+    """Row bands ``[(y0, y1), ...]`` covering a ``width`` x ``height`` frame, each about
+    ``band_pixels`` pixels (at least one row).
+
+    A band gives the same bits as the whole frame: every input is computed per pixel, and the 2x2
+    quads that give texture derivatives (:func:`ps14.run`: an image with even sides) stay as they
+    are: when the frame has even sides every band has an even number of rows (whole quads); when
+    its width is even but its height odd (no quads) every band has an odd number of rows (no
+    quads either); with an odd width no image has quads.
+    """
+    rows = max(1, int(band_pixels) // max(1, width))
+    if rows >= height:
+        return [(0, height)]
+    if width % 2 == 0 and height % 2 == 0:
+        step = max(2, rows - rows % 2)
+        return [(y, min(y + step, height)) for y in range(0, height, step)]
+    if width % 2 == 0:
+        # An odd number of odd heights sums to the odd height.
+        n = -(-height // rows)
+        n += 1 - n % 2
+        base = height // n
+        base -= 1 - base % 2
+        heights = [base] * n
+        extra = (height - base * n) // 2  # even remainder, spread two rows at a time
+        for i in range(extra):
+            heights[i % n] += 2
+        out, y = [], 0
+        for h in heights:
+            out.append((y, y + h))
+            y += h
+        return out
+    return [(y, min(y + rows, height)) for y in range(0, height, rows)]
+
+
+@dataclass(frozen=True)
+class FilesSummary:
+    """What :func:`render_to_files` did: the engine that ran, pixels texkill discarded, files written
+    as ``[(description, path)]``."""
+
+    engine: str
+    killed: int
+    written: list[tuple[str, str]]
+
+
+#: Description, channels and dtype of each output kind's file (:func:`write_outputs`).
+_KIND_FILES: dict[str, tuple[str, int, Any]] = {
+    "rgba8": ("8-bit rgba", 4, np.uint8),
+    "float": ("float rgba", 4, np.float32),
+    "depth": ("texdepth depth", 1, np.float32),
+    "kill": ("texkill mask, 255 = discarded", 1, np.uint8),
+}
+
+
+def _kind_pixels(kind: str, frame: Frame) -> NDArray[Any]:
+    """The pixels of one output kind of a (band of a) frame; depth is 1.0 where nothing was drawn."""
+    res = frame.result
+    if kind == "rgba8":
+        return frame.rgba8
+    if kind == "float":
+        return frame.color.astype(np.float32)
+    if kind == "depth":
+        d = np.ones(res.killed.shape) if res.depth is None else np.where(frame.shaded, res.depth, 1.0)
+        return d.astype(np.float32)
+    return np.where(res.killed & frame.mask, 255, 0).astype(np.uint8)
+
+
+def render_to_files(listing: str | Shader | Plan, scene: ChapterScene, paths: Mapping[str, str],
+                    profile: str = "r200", engine: EngineName = "numpy", *,
+                    textures: Mapping[int, Any] | None = None, constants: Mapping[str, Any] | None = None,
+                    bump: Mapping[int, Any] | None = None, band_pixels: int = BAND_PIXELS) -> FilesSummary:
+    """:func:`render` of ``scene`` straight into files, band by band of rows (:func:`bands`), so that
+    memory stays bounded by the band whatever the frame size: each band's scene inputs are built,
+    run (only r0 kept) and composited, and its rows streamed into every output file
+    (:class:`ps14.textures.io.ImageWriter`). The files are the same bits as :func:`render` and
+    :func:`write_outputs` give; they are written all or none (:class:`ps14.outputs.OutputSet`).
+
+    Parameters
+    ----------
+    paths: ``{kind: path}`` of :func:`outputs_of` (``.dds`` is refused: it cannot stream).
+    engine: as for :func:`ps14.run`; ``auto`` is decided once, for the whole frame.
+    band_pixels: pixels per band (never changes a result).
+    """
+    from ps14.machine import choose_engine, prepare
+    from ps14.outputs import OutputSet
+    from ps14.textures.io import ImageWriter
+
+    tex = textures if textures is not None else light_textures(scene)
+    w, h = scene.width, scene.height
+    plan_bands = bands(w, h, band_pixels)
+    killed = 0
+    name = ""
+    # The writers close (ExitStack) before the set verifies and renames the files.
+    with OutputSet.join() as outs, contextlib.ExitStack() as stack:
+        writers = {}
+        for kind in OUTPUT_KINDS:
+            if paths.get(kind):
+                _, channels, dtype = _KIND_FILES[kind]
+                writers[kind] = stack.enter_context(ImageWriter(paths[kind], w, h, channels, dtype, outs))
+        for y0, y1 in plan_bands:
+            regs = scene_inputs(scene, (y0, y1))
+            if not name:
+                # ``auto`` looks at the job's size: decide it for the whole frame, not a band.
+                job = prepare(listing, regs, constants, tex, bump, profile)
+                name = choose_engine(engine, dataclasses.replace(job, shape=(h, w)))
+            result = run(listing, regs, constants, tex, bump, profile, name, skip_dead=True)  # type: ignore[arg-type]
+            frame = composite(result, regs.mask, regs.background)
+            killed += int(result.killed.sum())
+            for kind, writer in writers.items():
+                writer.write_rows(y0, _kind_pixels(kind, frame))
+            del regs, result, frame
+    written = [(_KIND_FILES[kind][0], paths[kind]) for kind in OUTPUT_KINDS if paths.get(kind)]
+    return FilesSummary(name, killed, written)
 
 
 @dataclass(frozen=True)
@@ -505,14 +615,21 @@ def demo(scene: ChapterScene, profile: str = "r200", engine: EngineName = "numpy
 
 
 def write_demo(frames: DemoFrames, folder: str | os.PathLike[str], progress: Progress | None = None) -> list[str]:
-    """Write the demo's files into ``folder`` (created if needed), each atomically; returns the paths.
+    """Write the demo's files into ``folder`` (created if needed), all or none
+    (:class:`ps14.outputs.OutputSet`); returns the paths.
 
     ``summary.txt`` is written last, with the timings of every step including these writes.
     """
-    from ps14.textures.io import atomic_output, write_image
+    from ps14.outputs import OutputSet
+
+    with OutputSet() as outs:
+        return _write_demo(frames, folder, outs, progress)
+
+
+def _write_demo(frames: DemoFrames, folder: str | os.PathLike[str], outs: Any, progress: Progress | None) -> list[str]:
+    from ps14.textures.io import write_image
     from ps14.textures.layouts import write_cube
 
-    os.makedirs(folder, exist_ok=True)
     paths: list[str] = []
     for name, pixels in frames.images.items():
         t = time.perf_counter()
@@ -534,8 +651,7 @@ def write_demo(frames: DemoFrames, folder: str | os.PathLike[str], progress: Pro
     text = frames.summary + "\n" + "\n".join(f"  {name:<36} {dt:7.3f}" for name, dt in frames.timings)
     text += f"\n  {'total':<36} {total:7.3f}\n"
     path = os.path.join(folder, "summary.txt")
-    with atomic_output(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(text)
+    outs.write_text(path, text)
     paths.append(path)
     return paths
 

@@ -30,7 +30,7 @@ import warnings
 from collections.abc import Iterable, Iterator, Sequence
 from typing import TextIO
 
-from ps14.diagnostics import PS14Error, ShaderError
+from ps14.diagnostics import InputError, PS14Error, ShaderError
 
 #: Subcommands (each the module ``ps14.cli.NAME``) with the one-line summary ``ps14 --help`` lists, in
 #: that order; each module's parser takes its summary from here.
@@ -109,7 +109,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     show = True if getattr(args, "progress", False) else False if getattr(args, "no_progress", False) else None
     with _reporting(bool(getattr(args, "verbose", False))), progress.policy(show):
-        return _run(args)
+        return _run(parser, args)
 
 
 @contextlib.contextmanager
@@ -136,8 +136,9 @@ def _reporting(verbose: bool) -> Iterator[None]:
         logger.setLevel(old_level)
 
 
-def _run(args: argparse.Namespace) -> int:
+def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
     try:
+        refuse_empty(parser, args)
         return int(args._run(args))
     except ShaderError as err:
         print(err, file=sys.stderr)
@@ -153,6 +154,30 @@ def _run(args: argparse.Namespace) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
+
+
+def _actions(parser: argparse.ArgumentParser, args: argparse.Namespace) -> list[argparse.Action]:
+    """The actions of ``parser`` and of the subcommand parsers that ``args`` went through."""
+    found: list[argparse.Action] = []
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            chosen = getattr(args, action.dest, None) if action.dest != argparse.SUPPRESS else None
+            if chosen in action.choices:
+                found += _actions(action.choices[chosen], args)
+        else:
+            found.append(action)
+    return found
+
+
+def refuse_empty(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """InputError for an option or argument given as an empty string (``-o ''``, ``--size ''``):
+    an empty value is a mistake in a script, not a request for the default."""
+    for action in _actions(parser, args):
+        value = getattr(args, action.dest, None)
+        values = value if isinstance(value, list) else [value]
+        if any(isinstance(v, str) and not v.strip() for v in values):
+            name = "/".join(action.option_strings) or action.metavar or action.dest
+            raise InputError(f"{name}: the value is empty")
 
 
 def example_help(sub: argparse._SubParsersAction, name: str, summary: str | None, examples: str,

@@ -7,9 +7,7 @@ unwritable file or bad usage.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from ps14 import bytecode
@@ -57,24 +55,13 @@ def read_listing(path: str) -> str:
 
 
 def write_atomic(path: str, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and a rename, so that a
-    failure never leaves a partial output (and an existing file is replaced whole or kept)."""
-    target = Path(path)
-    tmp_name = None
-    try:
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp_name, target)
-        tmp_name = None
-    except OSError as err:
-        raise InputError(f"{target}: cannot write: {err.strerror or err}") from None
-    finally:
-        if tmp_name is not None:
-            try:
-                os.unlink(tmp_name)
-            except OSError:
-                pass
+    """Write ``data`` to ``path`` through a checked temporary file and a rename
+    (:class:`ps14.outputs.OutputSet`), so that a failure never leaves a partial output (and an
+    existing file is replaced whole or kept); the file gets the mode the umask gives."""
+    from ps14.outputs import OutputSet
+
+    with OutputSet.join() as outs:
+        outs.write_bytes(path, data)
 
 
 def assemble_file(path: str, validate: bool, args: argparse.Namespace | None = None) -> Program:

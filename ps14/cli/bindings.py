@@ -28,10 +28,10 @@ from numpy.typing import NDArray
 
 from ps14.cli.values import parse_vector
 from ps14.diagnostics import InputError, PS14Error
+from ps14.limits import MAX_DIGITS, MAX_FRAME_SIDE
 
-#: The largest frame side accepted by ``--size`` (a 8192 x 8192 frame of float64 registers is
-#: already several GiB; a larger request is a typo far more often than a wish).
-MAX_SIDE = 8192
+#: The largest frame side accepted by ``--size`` (:data:`ps14.limits.MAX_FRAME_SIDE`).
+MAX_SIDE = MAX_FRAME_SIDE
 #: Checker texture: size and squares per side.
 CHECKER_SIZE, CHECKER_SQUARES = 64, 8
 
@@ -40,9 +40,13 @@ CHECKER_SIZE, CHECKER_SQUARES = 64, 8
 
 def parse_size(text: str, what: str = "--size") -> tuple[int, int]:
     """``"640x480"`` -> ``(640, 480)`` (width, height), each 1..:data:`MAX_SIDE`."""
-    m = re.fullmatch(r"\s*(\d+)\s*[xX\u00d7]\s*(\d+)\s*", text or "")
+    if text is None or not text.strip():
+        raise InputError(f"{what}: the value is empty; expected WIDTHxHEIGHT such as 256x256")
+    m = re.fullmatch(r"\s*(\d+)\s*[xX\u00d7]\s*(\d+)\s*", text)
     if not m:
-        raise InputError(f"{what}: expected WIDTHxHEIGHT such as 256x256, got {text!r}")
+        raise InputError(f"{what}: expected WIDTHxHEIGHT such as 256x256, got {text[:40]!r}")
+    if max(len(m.group(1).lstrip("0")), len(m.group(2).lstrip("0"))) > MAX_DIGITS:
+        raise InputError(f"{what}: width and height must be 1 to {MAX_SIDE} pixels, got {text.strip()[:40]}")
     w, h = int(m.group(1)), int(m.group(2))
     if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
         raise InputError(f"{what}: width and height must be 1 to {MAX_SIDE} pixels, got {w}x{h}")

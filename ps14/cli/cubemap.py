@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -24,6 +23,8 @@ from ps14.cli import example_help
 from ps14.cli.lightfile import LIGHT_SYNTAX, load_lights, parse_light, parse_vec3
 from ps14.cubemaps.lights import Accumulate
 from ps14.diagnostics import InputError
+from ps14.limits import check_face
+from ps14.outputs import OutputSet
 
 #: Cube layouts of image outputs (DDS outputs are always a DDS cube).
 LAYOUTS: tuple[str, ...] = ("hcross", "vcross", "hstrip", "vstrip", "latlong", "angular", "faces")
@@ -141,9 +142,6 @@ def _check_output(args: argparse.Namespace) -> tuple[str, str, str | None]:
     if ext not in WRITE_EXTENSIONS:
         raise InputError(f"{out}: cannot write type {ext or '(no extension)'!r}; use "
                          f"{' '.join(e for e in WRITE_EXTENSIONS)}")
-    folder = Path(out).parent
-    if not folder.is_dir():
-        raise InputError(f"{out}: the folder {folder} does not exist")
     if ext == ".dds":
         if "{" in out:
             raise InputError(f"{out}: a DDS cube is one file; use {{face}} with an image type")
@@ -217,6 +215,8 @@ def _probe_diffuse(args: argparse.Namespace) -> NDArray[Any]:
     input_size = 64 if args.input_size is None else args.input_size
     if input_size < 0:
         raise InputError(f"--input-size must be >= 1 (or 0 to keep the probe's resolution), got {input_size}")
+    if input_size:
+        check_face(input_size, "--input-size")
     probe = str(args.probe)
     try:
         tex = diffuse_cube_from_probe(probe, size=args.size, method=method, format="A32B32G32R32F",
@@ -311,7 +311,8 @@ def run(args: argparse.Namespace) -> int:
             faces = reflection_from_lights(lights, size=args.size, exponent=exponent, ambient=ambient,
                                            accumulate=accumulate, center=_center(args))
         source = f"{len(lights)} light{'s' if len(lights) != 1 else ''}"
-    report = write_faces(out, np.asarray(faces), layout, dds_format, exposure)
+    with OutputSet():
+        report = write_faces(out, np.asarray(faces), layout, dds_format, exposure)
     where = f"DDS {dds_format}" if dds_format else layout
     print(f"wrote {out}: {args.action} cube map {args.size}x{args.size} from {source} ({where})")
     print(f"  {report}")

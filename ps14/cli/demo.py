@@ -50,15 +50,19 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     from ps14.diagnostics import InputError
+    from ps14.limits import DEMO_BYTES_PER_PIXEL, check_frame
+    from ps14.outputs import check_folder
     from ps14.render import demo, write_demo
     from ps14.scenes import ChapterScene
 
     width, height = parse_size(args.size)
+    check_frame(f"--size {args.size}", width, height, DEMO_BYTES_PER_PIXEL)
     if args.probe is not None and not os.path.isfile(args.probe):
         raise InputError(f"{args.probe}: no such probe file")
     if not 1 <= args.amplify <= 255:
         raise InputError(f"--amplify: give a factor from 1 to 255, got {args.amplify}")
     check_engine(args.engine)
+    check_folder(args.out)  # a file in the way is an error before the render, not after
     scene = ChapterScene(args.object, width, height)
 
     def report(step: str, seconds: float) -> None:

@@ -119,10 +119,15 @@ def _parse_file(path: Path, text: str) -> object:
             return json.loads(text)
         except json.JSONDecodeError as err:
             raise InputError(f"{path}:{err.lineno}:{err.colno}: not valid JSON ({err.msg})") from None
+        except RecursionError:
+            # The decoder recurses per level of nesting; a light file needs three levels.
+            raise InputError(f"{path}: not valid JSON (lists or objects nested too deeply)") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise InputError(f"{path}: not valid TOML ({err})") from None
+    except RecursionError:
+        raise InputError(f"{path}: not valid TOML (arrays or tables nested too deeply)") from None
 
 
 def load_lights(path: str | os.PathLike[str]) -> LightSet:

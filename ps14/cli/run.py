@@ -10,6 +10,7 @@ programs with texdepth / texkill, named beside ``-o`` when not given.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import time
 
@@ -83,15 +84,16 @@ def run(args: argparse.Namespace) -> int:
     )
     from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.diagnostics import InputError
+    from ps14.outputs import OutputSet, check_target
     from ps14.program import plan
-    from ps14.render import outputs_of, render, render_inputs, write_outputs
+    from ps14.render import outputs_of, render_inputs, render_to_files, write_outputs
     from ps14.scenes import ChapterScene, load_inputs, scene_inputs
     from ps14.scenes.objects import FRAME_SIZE
 
     # Every option is checked before anything runs: a bad value costs no render and writes nothing.
-    if args.inputs and (args.scene or args.size):
+    if args.inputs and (args.scene or args.size is not None):
         raise InputError("--inputs gives the registers and their size; drop --scene and --size")
-    width, height = parse_size(args.size) if args.size else FRAME_SIZE
+    width, height = parse_size(args.size) if args.size is not None else FRAME_SIZE
     tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
     samplers = parse_samplers(args.sampler)
     constants = parse_constants(args.const)
@@ -119,31 +121,43 @@ def run(args: argparse.Namespace) -> int:
         print(note)
     p = plan(shader)
     paths = outputs_of(p, out, args.float, args.depth, args.kill)
+    for path in paths.values():
+        check_target(path)  # a folder in the way is an error before the render
     scene = ChapterScene(args.scene or "sphere", width, height)
     regs = load_inputs(args.inputs) if args.inputs else None
     source = shader.program.source
     textures = bind_textures(source, p.stages, scene, tex, cube, samplers)
     hints = binding_warnings(source, p.stages, tex, cube, samplers, bump, p.bem_stages)
-    scene_regs = None if regs is not None else scene_inputs(scene)
-    if scene_regs is not None:
-        hints += divide_by_zero_hints(p, scene_regs, scene_regs.mask)
+    if regs is None:
+        # The hint reads where the scene holds a divisor at 0; a small frame of the same scene shows
+        # it (the scene's registers are the same functions of the surface at any size), so the
+        # full frame is never built whole.
+        probe = dataclasses.replace(scene, width=min(scene.width, 64), height=min(scene.height, 64))
+        probe_regs = scene_inputs(probe)
+        hints += divide_by_zero_hints(p, probe_regs, probe_regs.mask)
     for hint in hints:
         warn(f"{args.program}: {hint}")
     t = time.perf_counter()
-    if scene_regs is not None:
-        frame = render(p, scene, args.profile, args.engine, textures=textures, inputs=scene_regs,
-                       constants=constants, bump=bump)
+    # Every file is written, checked and renamed together, or none is (a failed --float, --depth or
+    # --kill leaves no -o file either).
+    if regs is None:
+        # The scene is built, run and written band by band: memory stays bounded at any --size.
+        done = render_to_files(p, scene, paths, args.profile, args.engine, textures=textures, constants=constants,
+                               bump=bump)
+        engine, killed, written, (w, h) = done.engine, done.killed, done.written, (width, height)
     else:
-        frame = render_inputs(p, scene, args.profile, args.engine, textures=textures, inputs=regs,
-                              constants=constants, bump=bump)
+        with OutputSet():
+            frame = render_inputs(p, scene, args.profile, args.engine, textures=textures, inputs=regs,
+                                  constants=constants, bump=bump)
+            written = write_outputs(frame, paths)
+        engine, killed = frame.result.engine, int(frame.result.killed.sum())
+        h, w = frame.rgba8.shape[:2]
     seconds = time.perf_counter() - t
-    written = write_outputs(frame, paths)
-    h, w = frame.rgba8.shape[:2]
     where = f"inputs {args.inputs}" if args.inputs else f"scene {scene.kind}"
-    print(f"{args.program}: {w}x{h} {where}, profile {args.profile}, engine {frame.result.engine}, {seconds:.2f} s; "
-          f"{stage_summary(source, sorted(p.stages), tex, cube)}")
-    if frame.result.killed.any():
-        print(f"  texkill discarded {int(frame.result.killed[frame.shaded | frame.result.killed].sum())} pixels")
+    print(f"{args.program}: {w}x{h} {where}, profile {args.profile}, engine {engine}, {seconds:.2f} s "
+          f"(render and write); {stage_summary(source, sorted(p.stages), tex, cube)}")
+    if killed:
+        print(f"  texkill discarded {killed} pixels")
     for kind, path in written:
         print(f"  wrote {path} ({kind})")
     return 0

@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import os
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -20,6 +19,8 @@ from numpy.typing import NDArray
 
 from ps14.cli import example_help
 from ps14.diagnostics import InputError
+from ps14.limits import check_face
+from ps14.outputs import OutputSet
 
 IN_LAYOUTS: tuple[str, ...] = ("auto", "hcross", "vcross", "hstrip", "vstrip", "latlong", "angular")
 OUT_LAYOUTS: tuple[str, ...] = ("hcross", "vcross", "hstrip", "vstrip", "latlong", "angular", "faces", "dds")
@@ -351,20 +352,18 @@ def run(args: argparse.Namespace) -> int:
         for line in describe(str(args.file)):
             print(line)
         return 0
-    if args.size is not None and args.size < 1:
-        raise InputError(f"--size must be >= 1 texel per face edge, got {args.size}")
+    if args.size is not None:
+        check_face(args.size, "--size")
     src, out = str(args.input), str(args.output)
     if args.format is not None and args.format not in CONVERTIBLE:
         raise InputError(f"--format {args.format}: supported: {', '.join(CONVERTIBLE)}")
-    folder = Path(out).parent
-    if not folder.is_dir():
-        raise InputError(f"{out}: the folder {folder} does not exist")
     if args.exposure is not None and not (np.isfinite(args.exposure) and args.exposure > 0):
         raise InputError(f"--exposure must be a finite number > 0, got {args.exposure}")
     cube = bool(args.cube or args.in_layout is not None or args.layout is not None or "{" in out)
     px = read_pixels(src, cube, args.in_layout or "auto", args.size)
     px, clip = exposed(px, out, args.format, args.exposure)
-    what = write_pixels(out, px, args.layout, args.format, args.mips)
+    with OutputSet():
+        what = write_pixels(out, px, args.layout, args.format, args.mips)
     shape = px.levels[0].shape
     size = {"cube": f"{shape[2]}x{shape[1]} per face", "2d": f"{shape[1]}x{shape[0]}",
             "volume": f"{shape[2]}x{shape[1]}x{shape[0]}"}[px.kind]

@@ -63,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     if not profiles:
         raise InputError("--profiles: give at least one number model, e.g. r200,ideal")
     regs = register_values(args)
-    framed = bool(args.scene or args.pixel or args.html or args.size)
+    framed = bool(args.scene or args.pixel or args.html or args.size is not None)
     if not framed:
         # Given register values: textures come from --tex/--cube alone (there is no scene to take
         # built-in ones from), and a sampled stage left unbound is named with the flag that binds it.
@@ -96,14 +96,21 @@ def run(args: argparse.Namespace) -> int:
     clash = sorted(k for k in regs if k[0] in "tv")
     if clash:
         raise InputError(f"--{clash[0]}: the scene gives the inputs t0-t5 and v0-v1; drop it or drop --scene")
+    if args.html:
+        from ps14.outputs import check_target
+
+        check_target(args.html)  # a folder or a file in the way is an error before any work
     if not args.pixel and not args.html:
         raise InputError("a scene trace needs --pixel X,Y (or --html FILE for a page of every pixel)")
-    width, height = parse_size(args.size or DEFAULT_SIZE)
+    width, height = parse_size(args.size if args.size is not None else DEFAULT_SIZE)
     from ps14.html_trace import MAX_PIXELS
+    from ps14.limits import WHOLE_FRAME_BYTES_PER_PIXEL, check_frame
 
     if args.html and width * height > MAX_PIXELS:
         raise InputError(f"--html traces every pixel and holds at most {MAX_PIXELS} (256x256); --size "
                          f"{width}x{height} is larger")
+    # The frame is rendered whole (and, with --pixel alone, its scene inputs built whole).
+    check_frame(f"--size {args.size}", width, height, WHOLE_FRAME_BYTES_PER_PIXEL)
     pixel = parse_pixel(args.pixel) if args.pixel else None
     if pixel is not None and not (pixel[0] < width and pixel[1] < height):
         raise InputError(f"--pixel {args.pixel}: outside the {width}x{height} frame (x 0-{width - 1}, "

@@ -83,12 +83,13 @@ def _vec3(value: object, what: str, *, nonnegative: bool = False) -> Vec3:
 
 
 def check_size(size: object, what: str = "size") -> int:
-    """Validate a cube face size (texels per edge): an integer >= 1. Returns it as ``int``."""
+    """Validate a cube face size (texels per edge): an integer 1 to :data:`ps14.limits.MAX_FACE`.
+    Returns it as ``int``."""
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)):
         raise InputError(f"{what} must be a positive integer (texels per face edge), got {size!r}")
-    if size < 1:
-        raise InputError(f"{what} must be >= 1 texel per face edge, got {size}")
-    return int(size)
+    from ps14.limits import check_face
+
+    return check_face(int(size), what)
 
 
 @dataclass(frozen=True)

@@ -170,16 +170,19 @@ class Camera:
         return np.array([[xs, 0, 0, 0], [0, ys, 0, 0], [0, 0, zf / (zf - zn), 1],
                          [0, 0, -zn * zf / (zf - zn), 0]], dtype=np.float64)
 
-    def screen_points(self, width: int, height: int) -> NDArray[np.float64]:
-        """(H, W, 2) screen positions (pixels, y down) at which each pixel is sampled."""
+    def screen_points(self, width: int, height: int, rows: tuple[int, int] | None = None) -> NDArray[np.float64]:
+        """(H, W, 2) screen positions (pixels, y down) at which each pixel is sampled; with
+        ``rows=(y0, y1)`` only the rows y0 .. y1 - 1 of the frame, ((y1 - y0), W, 2)."""
         w, h = _frame(width, height)
+        y0, y1 = _rows(rows, h)
         off = CENTRE_OFFSET[self.pixel_centres]
         xs = np.arange(w, dtype=np.float64) + off
-        ys = np.arange(h, dtype=np.float64) + off
+        ys = np.arange(y0, y1, dtype=np.float64) + off
         return np.stack(np.broadcast_arrays(xs[None, :], ys[:, None]), axis=-1)
 
-    def rays(self, width: int, height: int) -> Rays:
-        """Per-pixel primary rays of a ``width`` x ``height`` frame.
+    def rays(self, width: int, height: int, rows: tuple[int, int] | None = None) -> Rays:
+        """Per-pixel primary rays of a ``width`` x ``height`` frame, or of its rows ``y0 .. y1 - 1``
+        with ``rows=(y0, y1)`` (each ray the same bits as in the whole frame's).
 
         The NDC of each sample point (module docstring) is unprojected with the inverse of the
         projection's x and y scales: the view-space direction is ``(ndc_x / xs, ndc_y / ys, 1)``.
@@ -189,7 +192,7 @@ class Camera:
         :class:`Rays`: (H, W, 3) unit directions and the screen and NDC sample points.
         """
         w, h = _frame(width, height)
-        screen = self.screen_points(w, h)
+        screen = self.screen_points(w, h, rows)
         ndc = np.empty_like(screen)
         ndc[..., 0] = 2.0 * screen[..., 0] / w - 1.0
         ndc[..., 1] = 1.0 - 2.0 * screen[..., 1] / h
@@ -199,6 +202,16 @@ class Camera:
         vy = ndc[..., 1:2] / p[1, 1]
         d = _normalize(vx * x + vy * y + z)
         return Rays(np.asarray(self.eye, dtype=np.float64), d, screen, ndc, self, w, h)
+
+
+def _rows(rows: tuple[int, int] | None, height: int) -> tuple[int, int]:
+    """``(y0, y1)`` checked against a frame of ``height`` rows (default every row)."""
+    if rows is None:
+        return 0, height
+    y0, y1 = (int(r) for r in rows)
+    if not 0 <= y0 < y1 <= height:
+        raise InputError(f"rows {y0}..{y1} are not a band of a frame of {height} rows")
+    return y0, y1
 
 
 def _frame(width: int, height: int) -> tuple[int, int]:

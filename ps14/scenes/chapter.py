@@ -259,9 +259,9 @@ class ChapterScene:
         """(H, W, 4) uint8 base map (gloss in alpha) in use."""
         return self.base_map if self.base_map is not None else _default_base_map()
 
-    def rays(self) -> Rays:
-        """The frame's primary rays."""
-        return self.camera.rays(self.width, self.height)
+    def rays(self, rows: tuple[int, int] | None = None) -> Rays:
+        """The frame's primary rays (``rows=(y0, y1)``: of those rows only)."""
+        return self.camera.rays(self.width, self.height, rows)
 
     def hit(self, rays: Rays | None = None) -> Hit:
         """The object's per-pixel intersection."""
@@ -308,11 +308,13 @@ class SceneInputs(dict[str, F64]):
         raise KeyError(key)
 
 
-def background(width: int, height: int) -> F64:
-    """(H, W, 4) vertical gradient from :data:`BACKGROUND_TOP` to :data:`BACKGROUND_BOTTOM`, alpha 1."""
-    s = ((np.arange(height, dtype=np.float64) + 0.5) / height)[:, None, None]
+def background(width: int, height: int, rows: tuple[int, int] | None = None) -> F64:
+    """(H, W, 4) vertical gradient from :data:`BACKGROUND_TOP` to :data:`BACKGROUND_BOTTOM`, alpha 1
+    (``rows=(y0, y1)``: those rows of it only)."""
+    y0, y1 = (0, height) if rows is None else rows
+    s = ((np.arange(y0, y1, dtype=np.float64) + 0.5) / height)[:, None, None]
     rgb = (1.0 - s) * np.asarray(BACKGROUND_TOP) + s * np.asarray(BACKGROUND_BOTTOM)
-    out = np.ones((height, width, 4))
+    out = np.ones((y1 - y0, width, 4))
     out[..., :3] = rgb
     return out
 
@@ -328,18 +330,22 @@ def eye_vectors(scene: ChapterScene, hit: Hit, rays: Rays) -> F64:
     return np.where(hit.mask[..., None], e, -rays.directions)
 
 
-def scene_inputs(scene: ChapterScene) -> SceneInputs:
+def scene_inputs(scene: ChapterScene, rows: tuple[int, int] | None = None) -> SceneInputs:
     """Per-pixel values of every input register t0-t5, v0, v1 (module docstring), plus mask/background.
 
     Off the object (``mask`` False) the registers hold finite, harmless values: t0 = (0, 0, 0, 1),
     t1-t3 the identity rows, t4 = ``eye_scale`` times the reversed ray, t5 = (0, 0, 1, 0),
     v0 = v1 = (0, 0, 0, 1). Composite with ``background`` there.
 
+    ``rows=(y0, y1)``: the rows y0 .. y1 - 1 only, ((y1 - y0), W, 4) arrays with the same values as
+    those rows of the whole frame's (every value is computed per pixel), so that a frame can be
+    built band by band.
+
     Returns
     -------
     :class:`SceneInputs` of (H, W, 4) float64 arrays.
     """
-    rays = scene.rays()
+    rays = scene.rays(rows)
     hit = scene.hit(rays)
     mask = hit.mask
     h, w = mask.shape
@@ -381,7 +387,7 @@ def scene_inputs(scene: ChapterScene) -> SceneInputs:
     regs["v1"] = vec4(np.where(m3, np.clip(spec, 0.0, 1.0), 0.0), 1.0)
     out = SceneInputs(regs)
     out.mask = mask
-    out.background = background(w, h)
+    out.background = background(w, scene.height, rows)
     return out
 
 

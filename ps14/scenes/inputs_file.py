@@ -190,9 +190,14 @@ def save_inputs(path: str | os.PathLike[str], inputs: Mapping[str, object], *, h
         raise InputError(f"{name}: unsupported inputs file type {ext or '(none)'!r}; use .npz or .exr")
     arrays = _prepare(name, dict(inputs.items()))
     if ext == ".npz":
-        with atomic_output(name) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **arrays)  # type: ignore[arg-type]
+        import io
+
+        from ps14.outputs import OutputSet
+
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)  # type: ignore[arg-type]
+        with OutputSet.join() as outs:
+            outs.write_bytes(name, buf.getvalue())
         return
     shape = next(iter(arrays.values())).shape[:-1]
     if len(shape) != 2:
@@ -206,7 +211,7 @@ def save_inputs(path: str | os.PathLike[str], inputs: Mapping[str, object], *, h
     spec.channelnames = tuple(f"{reg}.{_WRITE_COMPONENTS[c]}" for reg, c in channels)
     # No channel may be taken as alpha: every component is plain data.
     spec.alpha_channel = -1
-    with atomic_output(name) as tmp:
+    with atomic_output(name, image=(w, h, len(channels))) as tmp:
         out = oiio.ImageOutput.create(tmp)
         if out is None:
             raise InputError(f"{name}: cannot write EXR ({oiio.geterror().strip()})")

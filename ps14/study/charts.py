@@ -49,8 +49,17 @@ def _plt() -> Any:
 
 
 def _save(fig: Any, out: Path, name: str) -> None:
-    fig.savefig(out / f"{name}.png", dpi=110, bbox_inches="tight")
-    fig.savefig(out / f"{name}.svg", bbox_inches="tight")
+    """Both files of a chart, as part of the study's :class:`ps14.outputs.OutputSet` (rendered in
+    memory, then written and checked with the study's other files)."""
+    import io
+
+    from ps14.outputs import OutputSet
+
+    with OutputSet.join() as outs:
+        for ext, options in ((".png", {"dpi": 110}), (".svg", {})):
+            buf = io.BytesIO()
+            fig.savefig(buf, format=ext[1:], bbox_inches="tight", **options)
+            outs.write_bytes(out / f"{name}{ext}", buf.getvalue())
     _plt().close(fig)
 
 

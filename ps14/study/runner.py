@@ -290,15 +290,22 @@ class StudyResult:
 
 
 def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
-    """Rows of dicts as CSV (the union of their keys, in first-seen order)."""
+    """Rows of dicts as CSV (the union of their keys, in first-seen order), as part of the active
+    :class:`ps14.outputs.OutputSet` (or a set of its own)."""
+    import io
+
+    from ps14.outputs import OutputSet
+
     keys: list[str] = []
     for r in rows:
         keys.extend(k for k in r if k not in keys)
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=keys)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    fh = io.StringIO(newline="")
+    w = csv.DictWriter(fh, fieldnames=keys)
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    with OutputSet.join() as outs:
+        outs.write_text(path, fh.getvalue())
 
 
 def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study", progress: bool = True,
@@ -314,12 +321,13 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
     Unavailable: matplotlib is not installed (checked first).
     """
     from ps14 import progress as bars
+    from ps14.outputs import OutputSet, check_folder
     from ps14.study import charts, sweeps
 
     charts.require_chart_library()  # before any work: a missing library must not cost a whole run
     cfg = cfg or StudyConfig()
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    check_folder(out)  # before the long run: a file in the way is an error now, not at the end
     t_start = time.perf_counter()
     program = chapter_plan()
     n_methods = len(cfg.sizes) * len(cfg.filters) * len(cfg.models) * (len(cfg.light_sources)
@@ -347,12 +355,13 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
         claims = sweeps.reflection_variants(frame=cfg.sweep_frame)
         step()
         bar.set_postfix_str("charts")
-        write_csv(out / "study.csv", [m.row() for m in methods])
-        write_csv(out / "lights_cost.csv", [{**asdict(p), "cube_s": p.cube_s} for p in cost])
-        write_csv(out / "sweeps.csv", [row for res in sweep_results.values() for row in res.rows()])
-        write_csv(out / "boundaries.csv", sweeps.boundary_rows(sweep_results))
-        write_csv(out / "claims.csv", claims["rows"])
-        charts.write_all(out, methods, cost, sweep_results, crossover(cost))
+        with OutputSet():  # every CSV and chart, or none
+            write_csv(out / "study.csv", [m.row() for m in methods])
+            write_csv(out / "lights_cost.csv", [{**asdict(p), "cube_s": p.cube_s} for p in cost])
+            write_csv(out / "sweeps.csv", [row for res in sweep_results.values() for row in res.rows()])
+            write_csv(out / "boundaries.csv", sweeps.boundary_rows(sweep_results))
+            write_csv(out / "claims.csv", claims["rows"])
+            charts.write_all(out, methods, cost, sweep_results, crossover(cost))
         step()
     return StudyResult(methods, cost, sweep_results, claims, time.perf_counter() - t_start)
 

@@ -27,6 +27,8 @@ import OpenImageIO as oiio
 from numpy.typing import NDArray
 
 from ps14.diagnostics import InputError
+from ps14.limits import check_image
+from ps14.outputs import OutputSet
 from ps14.textures import dds
 
 #: Extensions :func:`read_image` accepts, lower case with the dot.
@@ -130,6 +132,9 @@ def _read_oiio(name: str) -> Image:
             raise InputError(f"{name}: has {nch} channels; images must have 1 to 4")
         base = spec.format.basetype
         is_float = base != oiio.UINT8
+        # The header's size is checked before read_image allocates it: a damaged or hostile header
+        # may declare any size.
+        check_image(name, int(spec.width), int(spec.height), nch, 4 if is_float else 1)
         pixels = inp.read_image(0, 0, 0, nch, "float" if is_float else "uint8")
         # Truncated JPEGs still return (garbage-filled) pixels, so the error flag is what counts.
         if pixels is None or inp.has_error:
@@ -188,8 +193,6 @@ def atomic_output(path: str | os.PathLike[str], image: tuple[int, int, int] | No
     verified (``image``: ``(width, height, channels)`` read back) and renamed into place only when
     every output of the set succeeded; if the body raises, nothing is left behind.
     """
-    from ps14.outputs import OutputSet
-
     with OutputSet.join() as outs:
         yield str(outs.reserve(path, image=image))
 
@@ -217,6 +220,106 @@ def to_uint8(pixels: NDArray[Any]) -> NDArray[np.uint8]:
         v = np.nan_to_num(arr.astype(np.float64), nan=0.0)
         return np.rint(np.clip(v, 0.0, 1.0) * 255.0).astype(np.uint8)
     return np.clip(arr, 0, 255).astype(np.uint8)
+
+
+def _file_type(name: str, ext: str, dtype: np.dtype[Any], channels: int, half: bool | None) -> str:
+    """OpenImageIO's pixel type of an image file of ``ext`` holding pixels of ``dtype`` (see
+    :func:`write_image`); InputError for a channel count the format cannot hold."""
+    if ext in _EIGHT_BIT:
+        if ext in (".jpg", ".jpeg") and channels not in (1, 3):
+            raise InputError(f"{name}: JPEG takes 1 or 3 channels, got {channels}")
+        return "uint16" if ext == ".png" and dtype == np.uint16 else "uint8"
+    if ext == ".hdr":
+        if channels != 3:
+            raise InputError(f"{name}: Radiance HDR takes exactly 3 channels (RGB), got {channels}")
+        return "float"
+    if ext == ".exr":
+        use_half = (dtype == np.float16) if half is None else half
+        return "half" if use_half else "float"
+    raise InputError(f"{name}: cannot write image type {ext or '(no extension)'!r} band by band; "
+                     f"supported: {' '.join(e for e in WRITE_EXTENSIONS if e != '.dds')}")
+
+
+def _encode(arr: NDArray[Any], typ: str) -> NDArray[Any]:
+    """Pixels as the file's type: 8-bit by :func:`to_uint8`, uint16 as is, floats converted."""
+    if typ == "uint8":
+        return np.ascontiguousarray(to_uint8(arr))
+    if typ == "uint16":
+        return np.ascontiguousarray(arr, dtype=np.uint16)
+    return np.ascontiguousarray(arr, dtype=np.float16 if typ == "half" else np.float32)
+
+
+class ImageWriter:
+    """An image file written band by band of rows (OpenImageIO scanlines), so that no whole-frame
+    array is needed; part of an :class:`ps14.outputs.OutputSet`, which verifies the file (header
+    read back) and renames it into place with the set's other files.
+
+    Use as a context manager: leaving it closes the file; an error inside abandons it (the set then
+    removes it). Rows must be written in order, each band ``(rows, width, channels)`` (or
+    ``(rows, width)`` for one channel) of ``dtype`` values as :func:`write_image` takes them.
+
+    Raises
+    ------
+    InputError: ``"<path>: <reason>"`` for a type that cannot stream (``.dds``), a channel count the
+        format cannot hold, an unwritable target, or a writer failure.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], width: int, height: int, channels: int,
+                 dtype: Any, outs: OutputSet, *, half: bool | None = None, quality: int = 95) -> None:
+        self.name = os.fspath(path)
+        self.width, self.height, self.channels = int(width), int(height), int(channels)
+        ext = _ext(self.name)
+        self._typ = _file_type(self.name, ext, np.dtype(dtype), self.channels, half)
+        spec = oiio.ImageSpec(self.width, self.height, self.channels, self._typ)
+        # The pixels are straight (unassociated) alpha; without this the writers would divide by alpha.
+        spec.attribute("oiio:UnassociatedAlpha", 1)
+        if ext in (".jpg", ".jpeg"):
+            spec.attribute("Compression", f"jpeg:{int(quality)}")
+        _one_thread()
+        self._tmp = str(outs.reserve(self.name, image=(self.width, self.height, self.channels)))
+        out = oiio.ImageOutput.create(self._tmp)
+        if out is None:
+            raise InputError(f"{self.name}: cannot write ({_oiio_error()})")
+        if not out.open(self._tmp, spec):
+            reason = _oiio_error(out)
+            out.close()
+            raise InputError(f"{self.name}: cannot write ({reason})")
+        self._out: Any = out
+        self._next = 0
+
+    def write_rows(self, y0: int, rows: NDArray[Any]) -> None:
+        """Write rows ``y0 .. y0 + len(rows) - 1`` (the next ones in order)."""
+        band = np.asarray(rows)
+        if band.ndim == 2:
+            band = band[:, :, None]
+        if y0 != self._next or band.shape[1:] != (self.width, self.channels) or y0 + band.shape[0] > self.height:
+            raise ValueError(f"{self.name}: rows {y0}+{band.shape[0]} of shape {band.shape[1:]} do not continue "
+                             f"the {self.width}x{self.height}x{self.channels} image at row {self._next}")
+        if not self._out.write_scanlines(y0, y0 + band.shape[0], 0, _encode(band, self._typ)):
+            raise InputError(f"{self.name}: cannot write ({_oiio_error(self._out)})")
+        self._next = y0 + band.shape[0]
+
+    def close(self) -> None:
+        """Finish the file; InputError when rows are missing or the writer reports a failure."""
+        out, self._out = self._out, None
+        if out is None:
+            return
+        ok = out.close()
+        if self._next != self.height:
+            raise InputError(f"{self.name}: cannot write (only {self._next} of {self.height} rows given)")
+        if not ok:
+            raise InputError(f"{self.name}: cannot write ({_oiio_error(out)})")
+
+    def __enter__(self) -> ImageWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: Any) -> None:
+        if exc_type is None:
+            self.close()
+        elif self._out is not None:
+            out, self._out = self._out, None
+            with contextlib.suppress(Exception):
+                out.close()
 
 
 def write_image(path: str | os.PathLike[str], pixels: NDArray[Any], *, half: bool | None = None,
@@ -259,37 +362,5 @@ def write_image(path: str | os.PathLike[str], pixels: NDArray[Any], *, half: boo
         dds.write_dds(name, dds.DdsData("2d", fmt, [arr]))
         return
     h, w, c = arr.shape
-    if ext in _EIGHT_BIT:
-        if ext == ".png" and arr.dtype == np.uint16:
-            data: NDArray[Any] = arr
-            typ = "uint16"
-        else:
-            data = to_uint8(arr)
-            typ = "uint8"
-        if ext in (".jpg", ".jpeg") and c not in (1, 3):
-            raise InputError(f"{name}: JPEG takes 1 or 3 channels, got {c}")
-    elif ext == ".hdr":
-        if c != 3:
-            raise InputError(f"{name}: Radiance HDR takes exactly 3 channels (RGB), got {c}")
-        data = arr.astype(np.float32)
-        typ = "float"
-    else:  # .exr
-        use_half = (arr.dtype == np.float16) if half is None else half
-        data = arr.astype(np.float16 if use_half else np.float32)
-        typ = "half" if use_half else "float"
-    spec = oiio.ImageSpec(w, h, c, typ)
-    # The pixels are straight (unassociated) alpha; without this the writers would divide by alpha.
-    spec.attribute("oiio:UnassociatedAlpha", 1)
-    if ext in (".jpg", ".jpeg"):
-        spec.attribute("Compression", f"jpeg:{int(quality)}")
-    _one_thread()
-    with atomic_output(name, image=(w, h, c)) as tmp:
-        out = oiio.ImageOutput.create(tmp)
-        if out is None:
-            raise InputError(f"{name}: cannot write ({_oiio_error()})")
-        ok = out.open(tmp, spec)
-        ok = ok and out.write_image(np.ascontiguousarray(data))
-        reason = "" if ok else _oiio_error(out)
-        ok = out.close() and ok
-        if not ok:
-            raise InputError(f"{name}: cannot write ({reason or _oiio_error(out)})")
+    with OutputSet.join() as outs, ImageWriter(name, w, h, c, arr.dtype, outs, half=half, quality=quality) as out:
+        out.write_rows(0, arr)
