@@ -265,8 +265,14 @@ def write_faces(out: str, faces: NDArray[Any], layout: str, dds_format: str | No
         report = f"8-bit hardware accumulation: {100 * saturated:.2f}% of texel channels saturated at 255"
         data = faces.astype(np.float32) / np.float32(255.0) if float_out else faces
     elif float_out:
-        data = np.asarray(faces, dtype=np.float32) * np.float32(exposure)
-        peak = float(data.max(initial=0.0))
+        # Scaled in float64 first: a float32 file cannot hold what overflows float32, and an
+        # exposure that gets there is refused rather than stored as inf.
+        scaled = np.asarray(faces, dtype=np.float64) * exposure
+        peak = float(scaled.max(initial=0.0))
+        if peak > float(np.finfo(np.float32).max):
+            raise InputError(f"--exposure {exposure:g}: the scaled map peaks at {peak:.4g}, beyond the largest "
+                             f"float32 value ({float(np.finfo(np.float32).max):.4g}) a float file holds")
+        data = scaled.astype(np.float32)
         over = float(np.mean(data > 1.0))
         report = (f"float output, values kept (exposure {exposure:g}, peak {peak:.3f}; "
                   f"{100 * over:.2f}% of texel channels above 1.0 would clip in 8 bits)")

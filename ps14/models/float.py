@@ -129,7 +129,10 @@ class FloatModel(NumberModel):
         return np.dtype(self.precision)
 
     def _f(self, x: Any) -> Array:
-        return np.asarray(x, dtype=self.dtype)
+        # A value beyond the precision's range rounds to +-inf, as IEEE conversion does; that is the
+        # model's answer, not a problem to warn about.
+        with np.errstate(over="ignore"):
+            return np.asarray(x, dtype=self.dtype)
 
     def to_float(self, x: Array) -> NDArray[np.float64]:
         return np.asarray(x, dtype=np.float64)
