@@ -354,6 +354,9 @@ def test_bad_option_combinations(tmp_path: Path, capsys: pytest.CaptureFixture[s
 def test_bad_outputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     light = ["--light", "dir:0,1,0"]
     assert_bad(capsys, ["cubemap", "diffuse", *light, "-o", tmp_path / "o.xyz"], "o.xyz", output=tmp_path / "o.xyz")
-    missing = tmp_path / "no" / "o.png"
-    assert_bad(capsys, ["cubemap", "diffuse", *light, "-o", missing], "does not exist")
+    # A missing folder is created (README, "Output files"), and removed again when the command fails.
+    missing = tmp_path / "no" / "o.xyz"
+    assert_bad(capsys, ["cubemap", "diffuse", *light, "-o", missing], "o.xyz")
     assert not missing.parent.exists()
+    (tmp_path / "afile").write_text("")
+    assert_bad(capsys, ["cubemap", "diffuse", *light, "-o", tmp_path / "afile" / "o.png"], "is a file, not a folder")

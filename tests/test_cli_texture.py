@@ -298,7 +298,9 @@ def test_convert_bad_inputs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     for extra, out, needles in cases:
         src, *opts = extra
         assert_bad(capsys, ["texture", "convert", src, out, *opts], *needles, output=out)
-    assert_bad(capsys, ["texture", "convert", png, tmp_path / "missing" / "o.png"], "does not exist")
+    # A missing folder is created (README, "Output files"); a file in its place is an error.
+    (tmp_path / "afile").write_text("")
+    assert_bad(capsys, ["texture", "convert", png, tmp_path / "afile" / "o.png"], "is a file, not a folder")
 
 
 def test_convert_reports_clipping_and_takes_exposure(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
