@@ -141,3 +141,23 @@ def test_no_warnings_reach_stderr(capsys: pytest.CaptureFixture[str], tmp_path: 
         assert code == 0, err
         code, out, err = ps14(capsys, "texture", "info", tmp_path / "nan.dds")
         assert code == 0 and "NaN or inf" in out, err
+
+
+def test_damaged_png_is_one_line_on_the_real_stderr(tmp_path: Path) -> None:
+    """libpng prints its own error line on descriptor 2; the reader mutes it (a child process, so the
+    real descriptor is what is checked)."""
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    from ps14.textures.io import write_image
+
+    png = tmp_path / "t.png"
+    write_image(png, np.random.default_rng(0).integers(0, 256, (32, 32, 4), dtype=np.uint8))
+    png.write_bytes(png.read_bytes()[:300])
+    done = subprocess.run([sys.executable, "-c", "import sys; from ps14.cli import main; sys.exit(main(sys.argv[1:]))",
+                           "texture", "info", str(png)], capture_output=True, text=True,
+                          env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.strip().splitlines() == [done.stderr.strip()] and done.stderr.startswith("ps14: "), done.stderr

@@ -116,7 +116,37 @@ def _one_thread() -> None:
 _ONE_THREAD = False
 
 
+@contextlib.contextmanager
+def _c_stderr_muted() -> Iterator[None]:
+    """File descriptor 2 pointed at /dev/null for the duration: libpng prints its own
+    ``libpng error: ...`` line there before OpenImageIO reports the same reason, which ps14 then
+    puts in its one-line error; without this a damaged PNG would print two lines."""
+    import sys
+
+    try:
+        sys.stderr.flush()
+        saved = os.dup(2)
+    except (OSError, ValueError):  # no real descriptor 2 (embedded use): nothing to mute
+        yield
+        return
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(devnull, 2)
+        finally:
+            os.close(devnull)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
 def _read_oiio(name: str) -> Image:
+    with _c_stderr_muted():
+        return _read_oiio_loud(name)
+
+
+def _read_oiio_loud(name: str) -> Image:
     _one_thread()
     # Keep alpha as stored: texture texels are not premultiplied, and OpenImageIO would otherwise
     # premultiply PNG/TGA colour by alpha on reading.
