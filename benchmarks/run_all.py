@@ -24,6 +24,7 @@ SCRIPTS = {
     "sampling": ("Sampling cost per Mpixel, per model and filter", ["bench_sampling.py"]),
     "cubemaps": ("Diffuse cube-map builds: lights, face sizes, brute force against SH", ["bench_cubemaps.py"]),
     "compiled": ("Compiled engine against the numpy engine", ["bench_compiled.py"]),
+    "memory": ("Peak memory of ps14 run against the frame size", ["bench_memory.py"]),
     "peers": ("Peers: Mesa llvmpipe and softpipe through GL_ATI_fragment_shader", ["bench_peers.py"]),
     "auto": ("Cost model of --engine auto", ["bench_auto.py", "--cold"]),
 }
