@@ -366,7 +366,8 @@ def _check_image(tmp: Path, shape: ImageShape) -> str:
                 return "the file is truncated"
     inp = oiio.ImageInput.open(str(tmp))
     if inp is None:
-        oiio.geterror()
+        with contextlib.suppress(UnicodeDecodeError):
+            oiio.geterror()  # cleared: the reason is that it does not read back
         return "the file does not read back"
     try:
         spec = inp.spec()
@@ -376,7 +377,8 @@ def _check_image(tmp: Path, shape: ImageShape) -> str:
         if trailer is None:
             row = inp.read_scanline(height - 1, 0, "float")
             if row is None or inp.has_error:
-                inp.geterror()
+                with contextlib.suppress(UnicodeDecodeError):
+                    inp.geterror()
                 return "the file is truncated"
     finally:
         inp.close()

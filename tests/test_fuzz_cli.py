@@ -62,3 +62,19 @@ def test_known_hostile_lines_end_cleanly() -> None:
         prepare_folder(folder)
         codes = [check_clean(case, folder, _existing(folder))[0] for case in cases]
     assert codes == [2, 2, 2, 2, 2, 0, 2], codes
+
+
+def test_exr_header_bytes_that_are_not_utf8() -> None:
+    """Found by the fuzz run: OpenImageIO's message quotes the damaged attribute type name, which is
+    not UTF-8, and its Python binding raised UnicodeDecodeError out of the error path."""
+    from tests.fuzzing import _valid_bytes
+
+    data = bytearray(_valid_bytes(".exr"))
+    at = data.find(b"screenWindowWidth\x00float") + len(b"screenWindowWidth\x00")
+    data[at] = 0x80
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        (folder / "d.exr").write_bytes(bytes(data))
+        for case in image_cases(".exr", "d.exr"):
+            code, err = check_clean(case, folder, _existing(folder))
+            assert code == 2 and "d.exr" in err, err

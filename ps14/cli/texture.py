@@ -283,10 +283,7 @@ def exposed(px: Pixels, out: str, fmt: str | None, exposure: float | None) -> tu
 
 def _range_text(level: NDArray[Any], names: tuple[str, ...]) -> str:
     """Per-channel value range in D3D values (8-bit channels / 255), with the non-finite count."""
-    # Signalling NaNs (half or float bit patterns a file may hold) raise the invalid flag when
-    # widened; they count as NaN here like any other.
-    with np.errstate(invalid="ignore"):
-        x = level.astype(np.float64) / (255.0 if level.dtype == np.uint8 else 1.0)
+    x = level.astype(np.float64) / (255.0 if level.dtype == np.uint8 else 1.0)
     flat = x.reshape(-1, x.shape[-1])
     bad = int(np.count_nonzero(~np.isfinite(flat).all(axis=1)))
     parts = []

@@ -102,12 +102,19 @@ def _load_npz(name: str) -> dict[str, F64]:
 def _load_exr(name: str) -> dict[str, F64]:
     import OpenImageIO as oiio
 
+    from ps14.limits import check_image
+    from ps14.textures.io import _oiio_error
+
     inp = oiio.ImageInput.open(name)
     if inp is None:
-        raise InputError(f"{name}: cannot read as an image ({oiio.geterror().strip() or 'unknown error'})")
+        raise InputError(f"{name}: cannot read as an image ({_oiio_error()})")
     try:
         spec = inp.spec()
-        names = [str(c) for c in spec.channelnames]
+        try:
+            names = [str(c) for c in spec.channelnames]
+        except UnicodeDecodeError:
+            raise InputError(f"{name}: cannot decode, the channel names are damaged (not UTF-8)") from None
+        check_image(name, int(spec.width), int(spec.height), int(spec.nchannels), 4)
         pixels = inp.read_image(0, 0, 0, spec.nchannels, "float")
         if pixels is None or inp.has_error:
             raise InputError(f"{name}: cannot decode, the file is damaged or truncated")
@@ -182,7 +189,7 @@ def save_inputs(path: str | os.PathLike[str], inputs: Mapping[str, object], *, h
     ------
     InputError: ``"<path>: <reason>"`` for bad names, shapes or values, or an unwritable path.
     """
-    from ps14.textures.io import atomic_output
+    from ps14.textures.io import _oiio_error, atomic_output
 
     name = os.fspath(path)
     ext = _ext(name)
@@ -214,10 +221,10 @@ def save_inputs(path: str | os.PathLike[str], inputs: Mapping[str, object], *, h
     with atomic_output(name, image=(w, h, len(channels))) as tmp:
         out = oiio.ImageOutput.create(tmp)
         if out is None:
-            raise InputError(f"{name}: cannot write EXR ({oiio.geterror().strip()})")
+            raise InputError(f"{name}: cannot write EXR ({_oiio_error()})")
         try:
             if not out.open(tmp, spec) or not out.write_image(data):
-                raise InputError(f"{name}: cannot write EXR ({out.geterror().strip()})")
+                raise InputError(f"{name}: cannot write EXR ({_oiio_error(out)})")
         finally:
             out.close()
 

@@ -179,8 +179,14 @@ class FormatInfo:
         lead = raw.shape[:-1]
         if self.is_float:
             ftype = "<f2" if self.float_bits == 16 else "<f4"
-            vals = raw.reshape(-1).view(ftype).reshape(*lead, len(self.channels))
-            return vals.astype(np.float32)
+            vals = raw.reshape(-1).view(ftype).reshape(*lead, len(self.channels)).astype(np.float32)
+            # Signalling NaNs in the file are quieted (the quiet bit set, sign and payload kept), as
+            # a hardware half/float load does (IEEE 754-2008 6.2); left signalling, every later
+            # widening of the texel would raise the invalid flag.
+            nan = np.isnan(vals)
+            if nan.any():
+                vals.view(np.uint32)[nan] |= np.uint32(0x00400000)
+            return vals
         word = np.zeros(lead, dtype=np.uint32)
         for i in range(self.bytes_per_pixel):
             word |= raw[..., i].astype(np.uint32) << np.uint32(8 * i)

@@ -91,9 +91,14 @@ def _check_readable(name: str) -> None:
 def _oiio_error(inp: object | None = None) -> str:
     """OpenImageIO's message for the last failure, first line only (the rest repeats it)."""
     text = ""
-    if inp is not None:
-        text = str(inp.geterror())  # type: ignore[attr-defined]
-    text = text or str(oiio.geterror())
+    try:
+        if inp is not None:
+            text = str(inp.geterror())  # type: ignore[attr-defined]
+        text = text or str(oiio.geterror())
+    except UnicodeDecodeError:
+        # The message quotes bytes of a damaged header that are not UTF-8 (OpenImageIO hands it
+        # over as UTF-8 text); the reason is then the damage itself.
+        return "the file's header is damaged"
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
     return lines[0] if lines else "unknown decode error"
 
@@ -169,7 +174,10 @@ def _read_oiio_loud(name: str) -> Image:
         # Truncated JPEGs still return (garbage-filled) pixels, so the error flag is what counts.
         if pixels is None or inp.has_error:
             raise InputError(f"{name}: cannot decode, the file is damaged or truncated ({_oiio_error(inp)})")
-        names = tuple(str(c) for c in spec.channelnames)
+        try:
+            names = tuple(str(c) for c in spec.channelnames)
+        except UnicodeDecodeError:
+            raise InputError(f"{name}: cannot decode, the channel names are damaged (not UTF-8)") from None
     finally:
         inp.close()
     arr = np.asarray(pixels)
@@ -348,7 +356,9 @@ class ImageWriter:
             self.close()
         elif self._out is not None:
             out, self._out = self._out, None
-            with contextlib.suppress(Exception):
+            # An abandoned PNG makes libpng print "No IDATs written" on descriptor 2; the error
+            # that abandoned it is what the user sees.
+            with contextlib.suppress(Exception), _c_stderr_muted():
                 out.close()
 
 
