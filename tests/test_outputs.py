@@ -140,3 +140,12 @@ def test_read_only(readonly_dir: Path) -> None:
         with pytest.raises(InputError, match=r"x\.txt: cannot .*Read-only file system"), OutputSet() as outs:
             outs.write_text(target, "x")
     assert leftovers(readonly_dir) == []
+
+
+def test_six_face_files_are_all_or_none(tmp_path: Path) -> None:
+    from ps14.textures.layouts import write_cube
+
+    (tmp_path / "s_negz.png").mkdir()  # the last face's name is taken by a folder
+    with pytest.raises(InputError, match="s_negz.png: is a folder"):
+        write_cube(tmp_path / "s_{face}.png", np.zeros((6, 2, 2, 3), np.uint8), "faces")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s_negz.png"]

@@ -750,8 +750,11 @@ def write_cube(path: str | os.PathLike[str], faces: NDArray[Any], layout: CubeLa
         dds.write_dds(name, dds.DdsData("cube", fmt, levels))
         return
     if layout == "faces":
-        for p, face in zip(face_paths(name), f, strict=True):
-            write_image(p, face, half=half)
+        from ps14.outputs import OutputSet
+
+        with OutputSet.join():  # the six files, or none
+            for p, face in zip(face_paths(name), f, strict=True):
+                write_image(p, face, half=half)
         return
     if layout == "latlong":
         image = cube_to_latlong(f, width or 4 * n, rotate_y_degrees=rotate_y_degrees, flip_u=flip_u)
