@@ -23,18 +23,21 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 CHILD = """
-import sys
+import resource, sys
 from ps14.cli import main
 code = main(sys.argv[1:])
 for line in open('/proc/self/status'):
     if line.startswith('VmHWM'):
         print('VMHWM', int(line.split()[1]))
+print('WORKER', resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
 sys.exit(code)
 """
 
 
-def measure(program: str, size: int, engine: str, limit_gb: float, extra: list[str]) -> tuple[float, float, str]:
-    """(peak MiB, seconds, note) of one ``ps14 run`` at ``size`` x ``size``."""
+def measure(program: str, size: int, engine: str, limit_gb: float,
+            extra: list[str]) -> tuple[float, float, float, str]:
+    """(peak MiB, largest forked worker's peak MiB, seconds, note) of one ``ps14 run`` at ``size`` x
+    ``size``."""
     limit = int(limit_gb * (1 << 30))
 
     def cap() -> None:
@@ -47,8 +50,9 @@ def measure(program: str, size: int, engine: str, limit_gb: float, extra: list[s
                               preexec_fn=cap, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
         seconds = time.perf_counter() - t
     peak = next((int(ln.split()[1]) for ln in done.stdout.splitlines() if ln.startswith("VMHWM")), 0)
+    worker = next((int(ln.split()[1]) for ln in done.stdout.splitlines() if ln.startswith("WORKER")), 0)
     note = "" if done.returncode == 0 else f"exit {done.returncode}: {done.stderr.strip().splitlines()[-1:]}"
-    return peak / 1024, seconds, note
+    return peak / 1024, worker / 1024, seconds, note
 
 
 def main() -> int:
@@ -63,13 +67,14 @@ def main() -> int:
     extra = ["--float", "FLOAT"] if args.float else []
     print(f"`PYTHONPATH=. python benchmarks/bench_memory.py --sizes {args.sizes} --engine {args.engine}"
           f"{' --float' if args.float else ''}` ({args.program}; peak resident memory of the process)\n")
-    print("| frame | pixels | peak memory | time (s) | note |")
-    print("|---|---|---|---|---|")
+    print("| frame | pixels | peak memory | largest worker (shares the parent's pages) | time (s) | note |")
+    print("|---|---|---|---|---|---|")
     for n in sizes:
         with tempfile.TemporaryDirectory() as tmp:
             ex = [str(Path(tmp) / "f.exr") if a == "FLOAT" else a for a in extra]
-            peak, seconds, note = measure(args.program, n, args.engine, args.limit_gb, ex)
-        print(f"| {n}x{n} | {n * n / 1e6:.1f} M | {peak:.0f} MiB | {seconds:.0f} | {note} |", flush=True)
+            peak, worker, seconds, note = measure(args.program, n, args.engine, args.limit_gb, ex)
+        print(f"| {n}x{n} | {n * n / 1e6:.1f} M | {peak:.0f} MiB | {worker:.0f} MiB | {seconds:.0f} | {note} |",
+              flush=True)
     return 0
 
 
