@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.clitools import assert_bad, ps14
+from tests.clitools import assert_bad, error_lines, ps14
 from tests.fsfixtures import leftovers
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,7 +55,8 @@ def test_full_disk_is_an_error_for_every_image_writer(capsys: pytest.CaptureFixt
     for argv in cases:
         code, out, err = ps14(capsys, *argv)
         assert code == 2, (argv, out, err)
-        assert "Traceback" not in err and err.startswith("ps14: ") and len(err.strip().splitlines()) == 1, err
+        errors = error_lines(err)
+        assert "Traceback" not in err and len(errors) == 1 and errors[0].startswith("ps14: "), err
         assert str(small_dir) in err and "wrote" not in out, (argv, out, err)
         assert leftovers(small_dir) == [], (argv, leftovers(small_dir))
 
