@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import sys
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 from typing import TYPE_CHECKING, Any, Literal
@@ -26,11 +26,10 @@ from ps14.progress import log as progress_log
 from ps14.shader import Shader
 
 if TYPE_CHECKING:
+    from ps14.engines.common import EngineOutput
     from ps14.engines.cost import Choice, KernelState
 
 EngineName = Literal["auto", "numpy", "reference", "compiled"]
-#: Engines by name; ``auto`` picks the one expected to finish first (see :func:`choose_engine`).
-ENGINES: tuple[str, ...] = ("numpy", "reference", "compiled", "auto")
 DEFAULT_ENGINE: EngineName = "auto"
 #: Where ps14 reports what it does on the way (:data:`ps14.progress.log`).
 log = progress_log
@@ -253,19 +252,35 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     if skip_dead:
         job = replace(job, skip_dead=True)
     name = choose_engine(engine, job)
-    if name == "numpy":
-        from ps14.engines import vector
+    return finish_result(job, EXECUTORS[name](job, tile, processes), name)
 
-        out = vector.execute(job, tile=vector.TILE if tile is None else tile, processes=processes)
-    elif name == "reference":
-        from ps14.engines import reference
 
-        out = reference.execute(job)
-    else:
-        from ps14.engines.compiled import execute as run_compiled
+def _numpy(job: Job, tile: int | None, processes: int | None) -> EngineOutput:
+    from ps14.engines import vector
 
-        out = run_compiled(job, tile=DEFAULT_TILE if tile is None else tile)
-    return finish_result(job, out, name)
+    return vector.execute(job, tile=vector.TILE if tile is None else tile, processes=processes)
+
+
+def _reference(job: Job, tile: int | None, processes: int | None) -> EngineOutput:
+    from ps14.engines import reference
+
+    return reference.execute(job)
+
+
+def _compiled(job: Job, tile: int | None, processes: int | None) -> EngineOutput:
+    from ps14.engines.compiled import execute
+
+    return execute(job, tile=DEFAULT_TILE if tile is None else tile)
+
+
+#: The engines, by name: each runs a job with a tile size and a process count (None: its own
+#: defaults; an engine ignores what it has no use for). Every engine gives the same bits.
+#: (Imported when first used: the compiled engine imports numba.)
+EXECUTORS: dict[str, Callable[[Job, int | None, int | None], EngineOutput]] = {
+    "numpy": _numpy, "reference": _reference, "compiled": _compiled}
+#: Engine names a caller can give: the executors, and ``auto``, which picks the one expected to
+#: finish first (:func:`choose_engine`).
+ENGINES: tuple[str, ...] = (*EXECUTORS, "auto")
 
 
 class EngineUnavailable(Unavailable):
