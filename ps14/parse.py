@@ -57,6 +57,8 @@ _COMMENT_START_RE = re.compile(r";|//")
 def _clip(name: str, width: int = 24) -> str:
     """A name for a message, shortened when it is very long (a register of thousands of digits)."""
     return name if len(name) <= width else name[:width] + "..."
+
+
 _BLOCK_COMMENT_RE = re.compile(r"/\*.*?\*/", re.S)
 
 
@@ -64,7 +66,8 @@ _BLOCK_COMMENT_RE = re.compile(r"/\*.*?\*/", re.S)
 # lark's LALR parser costs about 0.3 ms a line, which made checking a 20,000-line listing take
 # seconds; a well-formed line is matched by one regular expression built from the grammar's
 # terminals (the patterns of grammar.lark, VERSION excluded from IDENT as its priority does there)
-# and its tree built directly. Anything else goes to lark, which names the error.
+# and read straight into the :class:`_Line` that lark's tree converts to, with no tree in between.
+# Anything else goes to lark, which names the error.
 
 _VERSION_PAT = r"(?i:(?:ps|vs)[._][0-9]+[._][0-9]+)(?![A-Za-z0-9_])"
 _IDENT_PAT = r"(?!" + _VERSION_PAT + r")[A-Za-z_][A-Za-z0-9_]*(?![A-Za-z0-9_])"
@@ -91,51 +94,122 @@ _LINE_RE = re.compile(
 )
 
 
-def _token(kind: str, m: re.Match[str], group: str) -> Token:
-    """A lark Token for ``group`` of ``m`` on line 1, made without Token.__new__'s argument handling."""
-    start, end = m.span(group)
-    value = m.group(group)
-    tok = str.__new__(Token, value)
-    tok.type, tok.value, tok.start_pos, tok.end_pos = kind, value, start, end
-    tok.line, tok.end_line, tok.column, tok.end_column = 1, 1, start + 1, end + 1
-    return tok
+#: A token of a line: its text, 1-based column and exclusive end column (lark's ``column`` and
+#: ``end_column``).
+_Tok = tuple[str, int, int]
+#: An operand: its kind ("plain_register", "complement_register" or "number", the grammar's rule
+#: names), the token before the name or number ('-', or the '1' of '1-'), the register name or
+#: number, and the selector's '.' and letters.
+_Operand = tuple[str, _Tok | None, _Tok, tuple[_Tok, _Tok] | None]
 
 
-def _quick_tree(line: str) -> Tree | None:
-    """The tree lark's parser builds for a well-formed line, or ``None`` (see above)."""
+class _Line:
+    """The syntax of one line, as the grammar shapes it: a version, a statement or nothing.
+
+    Both readers of a line produce it, lark's parser (:func:`_from_lark`) and the quick scanner
+    (:func:`_quick_line`); :class:`_LineReader` builds the statement from it, so there is one
+    definition of how a statement is built.
+    """
+
+    __slots__ = ("version", "plus", "head", "operands")
+
+    def __init__(self, version: _Tok | None = None, plus: _Tok | None = None, head: _Tok | None = None,
+                 operands: tuple[_Operand, ...] = ()):
+        self.version, self.plus, self.head, self.operands = version, plus, head, operands
+
+    def _key(self) -> tuple[object, ...]:
+        return (self.version, self.plus, self.head, self.operands)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, _Line) and self._key() == other._key()
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"_Line{self._key()!r}"
+
+
+def _tok(t: Token) -> _Tok:
+    col = t.column or 0
+    return (str(t), col, t.end_column or col + len(t))
+
+
+def _from_lark(tree: Tree) -> _Line:
+    """The :class:`_Line` of lark's tree for a line (``start``)."""
+    if not tree.children:
+        return _Line()
+    node = tree.children[0]
+    assert isinstance(node, Tree)
+    if node.data == "version":
+        tok = node.children[0]
+        assert isinstance(tok, Token)
+        return _Line(version=_tok(tok))
+    kids = list(node.children)
+    plus = None
+    first = kids[0]
+    if isinstance(first, Token) and first.type == "COISSUE":
+        plus = _tok(first)
+        kids.pop(0)
+    head = kids.pop(0)
+    assert isinstance(head, Token)
+    operands: list[_Operand] = []
+    for op in (kids[0].children if kids and isinstance(kids[0], Tree) else []):
+        assert isinstance(op, Tree)
+        parts = list(op.children)
+        sel: tuple[_Tok, _Tok] | None = None
+        if parts and isinstance(parts[-1], Tree):
+            dot, letters = parts.pop().children
+            assert isinstance(dot, Token) and isinstance(letters, Token)
+            sel = (_tok(dot), _tok(letters))
+        toks = [_tok(p) for p in parts if isinstance(p, Token)]
+        if op.data == "complement_register":
+            operands.append((op.data, toks[0], toks[2], sel))  # the '-' of '1-' is implied
+        else:
+            operands.append((str(op.data), toks[0] if len(toks) == 2 else None, toks[-1], sel))
+    return _Line(plus=plus, head=_tok(head), operands=tuple(operands))
+
+
+def _group_numbers(k: int) -> tuple[int, ...]:
+    """Group numbers of operand ``k``'s pieces in :data:`_LINE_RE` (see :func:`_operand_pattern`)."""
+    return tuple(_LINE_RE.groupindex[f"{name}{k}"]
+                 for name in ("one", "cid", "cdot", "csel", "neg", "id", "dot", "sel", "nneg", "num"))
+
+
+_OPERAND_GROUPS = tuple(_group_numbers(k) for k in range(_MAX_OPERANDS))
+_VERSION_GROUP, _PLUS_GROUP, _HEAD_GROUP = (_LINE_RE.groupindex[n] for n in ("version", "plus", "head"))
+
+
+def _quick_line(line: str) -> _Line | None:
+    """The :class:`_Line` of a well-formed line, as lark's tree gives it, or ``None`` (see above)."""
     m = _LINE_RE.fullmatch(line)
     if m is None:
         return None
-    if m.group("version") is not None:
-        return Tree("start", [Tree("version", [_token("VERSION", m, "version")])])
-    if m.group("head") is None:
-        return Tree("start", [])
-    head: list[Token | Tree] = [_token("COISSUE", m, "plus")] if m.group("plus") is not None else []
-    head.append(_token("IDENT", m, "head"))
-    operands: list[Token | Tree] = []
-    groups = m.groupdict()
-    for k in range(_MAX_OPERANDS):
-        if groups[f"one{k}"] is not None:
-            kids: list[Token | Tree] = [_token("NUMBER", m, f"one{k}"), _token("NEG", m, f"cneg{k}"),
-                                        _token("IDENT", m, f"cid{k}")]
-            if groups[f"cdot{k}"] is not None:
-                kids.append(Tree("selector", [_token("DOT", m, f"cdot{k}"), _token("IDENT", m, f"csel{k}")]))
-            operands.append(Tree("complement_register", kids))
-        elif groups[f"id{k}"] is not None:
-            kids = [_token("NEG", m, f"neg{k}")] if groups[f"neg{k}"] is not None else []
-            kids.append(_token("IDENT", m, f"id{k}"))
-            if groups[f"dot{k}"] is not None:
-                kids.append(Tree("selector", [_token("DOT", m, f"dot{k}"), _token("IDENT", m, f"sel{k}")]))
-            operands.append(Tree("plain_register", kids))
-        elif groups[f"num{k}"] is not None:
-            kids = [_token("NEG", m, f"nneg{k}")] if groups[f"nneg{k}"] is not None else []
-            kids.append(_token("NUMBER", m, f"num{k}"))
-            operands.append(Tree("number", kids))
+    g = (None, *m.groups())  # indexed by group number, as m.regs is
+    r = m.regs
+    if g[_VERSION_GROUP] is not None:
+        s, e = r[_VERSION_GROUP]
+        return _Line(version=(line[s:e], s + 1, e + 1))
+    if g[_HEAD_GROUP] is None:
+        return _Line()
+
+    def tok(i: int) -> _Tok:
+        s, e = r[i]
+        return (g[i], s + 1, e + 1)  # type: ignore[return-value]
+
+    operands: list[_Operand] = []
+    for one, cid, cdot, csel, neg, ident, dot, sel, nneg, num in _OPERAND_GROUPS:
+        if g[ident] is not None:
+            operands.append(("plain_register", tok(neg) if g[neg] is not None else None, tok(ident),
+                             (tok(dot), tok(sel)) if g[dot] is not None else None))
+        elif g[num] is not None:
+            operands.append(("number", tok(nneg) if g[nneg] is not None else None, tok(num), None))
+        elif g[one] is not None:
+            operands.append(("complement_register", tok(one), tok(cid),
+                             (tok(cdot), tok(csel)) if g[cdot] is not None else None))
         else:
             break
-    if operands:
-        head.append(Tree("operands", operands))
-    return Tree("start", [Tree("statement", head)])
+    return _Line(plus=tok(_PLUS_GROUP) if g[_PLUS_GROUP] is not None else None, head=tok(_HEAD_GROUP),
+                 operands=tuple(operands))
 
 
 @lru_cache(maxsize=1)
@@ -165,8 +239,49 @@ def _words(expected: set[str] | frozenset[str]) -> str:
     return " or ".join(names) if names else "nothing more"
 
 
+# Register names, selectors and masks repeat throughout a listing: what each spelling means is worked
+# out once (the caches are bounded, as a listing may spell thousands of different names).
+
+@lru_cache(maxsize=4096)
+def _register_parts(lowered: str) -> tuple[str, int] | None:
+    """(file, index) of a register name in lower case, or ``None`` when it is none
+    (:meth:`_LineReader.register_name` says why)."""
+    m = _REGISTER_RE.match(lowered)
+    if not m or m.group(1) not in isa.REGISTER_FILES or len(m.group(2)) > _MAX_DIGITS:
+        return None
+    return m.group(1), int(m.group(2))
+
+
+@lru_cache(maxsize=4096)
+def _selector_parts(letters: str, for_mask: bool) -> tuple[int, ...] | str:
+    """Component indices of a selector's (or, ``for_mask``, a write mask's) letters in lower case, or
+    the code of what is wrong with them: P120 (not component letters, or more than four), P121 (the
+    xyzw and rgba sets mixed), P122 (a mask naming a component twice or out of order)."""
+    if len(letters) > 4 or any(c not in isa.COMPONENT_LETTERS for c in letters):
+        return "P120"
+    if set(letters) & set("xyzw") and set(letters) & set("rgba"):
+        return "P121"
+    comps = tuple(isa.COMPONENT_LETTERS[c] for c in letters)
+    if for_mask and (list(comps) != sorted(set(comps))):
+        return "P122"
+    return comps
+
+
+@lru_cache(maxsize=256)
+def _swizzle(comps: tuple[int, ...]) -> tuple[int, int, int, int]:
+    """A selector's four component indices: the last letter repeats (``.xy`` reads x, y, y, y)."""
+    a, b, c, d = (list(comps) + [comps[-1]] * 4)[:4]
+    return (a, b, c, d)
+
+
+@lru_cache(maxsize=256)
+def _mask(comps: tuple[int, ...]) -> str:
+    """A write mask's text over ``xyzw``."""
+    return "".join(isa.XYZW[c] for c in comps)
+
+
 class _LineReader:
-    """Turns the lark tree of one line into a statement, reporting problems to the sink."""
+    """Turns the :class:`_Line` of one line into a statement, reporting problems to the sink."""
 
     def __init__(self, lineno: int, text: str, sink: DiagnosticSink, options: LanguageOptions,
                  where: _Logical | None = None):
@@ -183,21 +298,23 @@ class _LineReader:
             return Pos(self.lineno, col, end_col)
         return self.where.span(col, end_col)
 
-    def pos(self, tok: Token, end: Token | None = None) -> Pos:
-        last = end if end is not None else tok
-        col = tok.column or 0
-        end_col = last.end_column or col + len(tok)
+    def pos(self, tok: _Tok, end: _Tok | None = None) -> Pos:
+        """The span from the start of ``tok`` to the end of ``end`` (default ``tok``)."""
+        end_col = end[2] if end is not None else tok[2]
         if self.where is None:  # the common case, inlined: a listing makes several per line
-            return Pos(self.lineno, col, end_col)
-        return self.where.span(col, end_col)
+            return Pos(self.lineno, tok[1], end_col)
+        return self.where.span(tok[1], end_col)
 
     def error(self, code: str, message: str, pos: Pos) -> None:
         self.sink.add(code, message, pos)
 
     # -- operands -------------------------------------------------------------------------------
-    def register_name(self, tok: Token, name: str) -> Register | None:
+    def register_name(self, tok: _Tok, name: str) -> Register | None:
+        where = self.span(tok[1], tok[1] + len(name))
+        parts = _register_parts(name.lower())
+        if parts is not None:
+            return Register(parts[0], parts[1], where)  # type: ignore[arg-type]
         m = _REGISTER_RE.match(name.lower())
-        where = self.span(tok.column or 0, (tok.column or 0) + len(name))
         if not m or m.group(1) not in isa.REGISTER_FILES:
             self.error(
                 "P110",
@@ -206,60 +323,49 @@ class _LineReader:
                 where,
             )
             return None
-        if len(m.group(2)) > _MAX_DIGITS:
-            # Python refuses to convert very long digit strings, and no register file has such numbers.
-            self.error("P110", f"'{_clip(name)}' has a register number of {len(m.group(2))} digits; ps.1.4 "
-                       "registers are numbered 0 to 7", where)
-            return None
-        return Register(m.group(1), int(m.group(2)), where)  # type: ignore[arg-type]
+        # Python refuses to convert very long digit strings, and no register file has such numbers.
+        self.error("P110", f"'{_clip(name)}' has a register number of {len(m.group(2))} digits; ps.1.4 "
+                   "registers are numbered 0 to 7", where)
+        return None
 
-    def selector(self, tree: Tree | None, for_mask: bool) -> tuple[tuple[int, ...] | None, Pos | None]:
-        if tree is None:
+    def selector(self, sel: tuple[_Tok, _Tok] | None, for_mask: bool) -> tuple[tuple[int, ...] | None, Pos | None]:
+        if sel is None:
             return None, None
-        dot, ident = tree.children
-        assert isinstance(dot, Token) and isinstance(ident, Token)
-        letters = ident.lower()
-        pos = self.pos(dot, ident)
-        if len(letters) > 4 or any(c not in isa.COMPONENT_LETTERS for c in letters):
+        dot, tok = sel
+        ident = tok[0]
+        pos = self.pos(dot, tok)
+        comps = _selector_parts(ident.lower(), for_mask)
+        if comps == "P120":
             self.error("P120", f"'.{ident}' is not a selector or write mask; use letters from xyzw or rgba, "
                        "at most four", pos)
             return None, pos
-        if set(letters) & set("xyzw") and set(letters) & set("rgba"):
+        if comps == "P121":
             self.error("P121", f"'.{ident}' mixes the xyzw and rgba letter sets; use one set", pos)
             return None, pos
-        comps = tuple(isa.COMPONENT_LETTERS[c] for c in letters)
-        if for_mask and (list(comps) != sorted(set(comps))):
+        if comps == "P122":
             self.error("P122", f"write mask '.{ident}' must name each component once, in the order "
                        "x, y, z, w (r, g, b, a)", pos)
             return None, pos
+        assert isinstance(comps, tuple)
         return comps, pos
 
-    def source(self, tree: Tree) -> tuple[Register, str, Tree | None, Pos, bool] | None:
-        """Register, modifier name, selector subtree, position and whether '-'/'1-' was written."""
-        kids = list(tree.children)
-        sel = kids.pop() if kids and isinstance(kids[-1], Tree) else None
+    def source(self, op: _Operand) -> tuple[Register, str, tuple[_Tok, _Tok] | None, Pos, bool] | None:
+        """Register, modifier name, selector, position and whether '-'/'1-' was written."""
+        kind, before, ident, sel = op
         prefix = "none"
-        if tree.data == "complement_register":
-            one, _neg, ident = kids
-            assert isinstance(one, Token) and isinstance(ident, Token)
-            if float(one.rstrip("fF")) != 1.0:
-                self.error("P111", f"'{_clip(str(one))}-' is not a source modifier; only '1-' (invert) exists",
-                           self.pos(one))
+        start = ident
+        if kind == "complement_register":
+            assert before is not None
+            if float(before[0].rstrip("fF")) != 1.0:
+                self.error("P111", f"'{_clip(before[0])}-' is not a source modifier; only '1-' (invert) exists",
+                           self.pos(before))
                 return None
-            prefix, start = "comp", one
-        else:
-            if len(kids) == 2:
-                neg, ident = kids
-                assert isinstance(neg, Token)
-                prefix, start = "neg", neg
-            else:
-                (ident,) = kids
-                assert isinstance(ident, Token)
-                start = ident
-        assert isinstance(ident, Token) and isinstance(start, Token)
-        name, *suffixes = str(ident).split("_")
+            prefix, start = "comp", before
+        elif before is not None:
+            prefix, start = "neg", before
+        name, *suffixes = ident[0].split("_")
         reg = self.register_name(ident, name)
-        pos = self.pos(start, sel.children[1] if sel is not None else ident)  # type: ignore[arg-type]
+        pos = self.pos(start, sel[1] if sel is not None else ident)
         if reg is None:
             return None
         if len(suffixes) > 1 or (suffixes and suffixes[0].lower() not in isa.SOURCE_SUFFIXES):
@@ -282,19 +388,19 @@ class _LineReader:
             modifier = base
         return reg, modifier, sel, pos, prefix != "none"
 
-    def operand_source(self, tree: Tree) -> Source | None:
-        got = self.source(tree)
+    def operand_source(self, op: _Operand) -> Source | None:
+        got = self.source(op)
         if got is None:
             return None
         reg, modifier, sel, pos, _ = got
         comps, sel_pos = self.selector(sel, for_mask=False)
         if sel is not None and comps is None:
             return None
-        swizzle = isa.IDENTITY if comps is None else tuple((list(comps) + [comps[-1]] * 4)[:4])
-        return Source(reg, modifier, swizzle, pos, sel_pos)  # type: ignore[arg-type]
+        swizzle = isa.IDENTITY if comps is None else _swizzle(comps)
+        return Source(reg, modifier, swizzle, pos, sel_pos)
 
-    def operand_dest(self, tree: Tree) -> Dest | None:
-        got = self.source(tree)
+    def operand_dest(self, op: _Operand) -> Dest | None:
+        got = self.source(op)
         if got is None:
             return None
         reg, modifier, sel, pos, _ = got
@@ -305,20 +411,17 @@ class _LineReader:
         comps, mask_pos = self.selector(sel, for_mask=True)
         if sel is not None and comps is None:
             return None
-        mask = "xyzw" if comps is None else "".join(isa.XYZW[c] for c in comps)
+        mask = "xyzw" if comps is None else _mask(comps)
         return Dest(reg, mask, pos, mask_pos)
 
     # -- statements -----------------------------------------------------------------------------
-    def statement(self, tree: Tree) -> Statement | None:
-        kids = list(tree.children)
-        coissue = False
-        if isinstance(kids[0], Token) and kids[0].type == "COISSUE":
-            coissue = True
-            kids.pop(0)
-        head = kids.pop(0)
-        assert isinstance(head, Token)
-        operands: list[Tree] = list(kids[0].children) if kids and isinstance(kids[0], Tree) else []
-        name, *mods = str(head).lower().split("_")
+    def statement(self, line: _Line) -> Statement | None:
+        """The statement of a line that has one (``line.head`` set)."""
+        coissue = line.plus is not None
+        head = line.head
+        assert head is not None
+        operands = line.operands
+        name, *mods = head[0].lower().split("_")
         info = isa.OPCODES.get(name)
         head_pos = self.pos(head)
         if info is None:
@@ -350,12 +453,10 @@ class _LineReader:
                        f"{str(info.n_src) + ' source' + ('s' if info.n_src > 1 else '') if info.n_src else ''}),"
                        f" not {len(operands)}", head_pos)
             return None
-        if any(t.data == "number" for t in operands):
-            bad = next(t for t in operands if t.data == "number")
-            first = bad.children[0]
-            assert isinstance(first, Token)
+        bad = next((op for op in operands if op[0] == "number"), None)
+        if bad is not None:
             self.error("P106", f"'{info.name}' takes registers, not numbers; put the value in a constant with "
-                       "def", self.pos(first, bad.children[-1]))  # type: ignore[arg-type]
+                       "def", self.pos(bad[1] or bad[2], bad[2]))
             return None
         dest = self.operand_dest(operands[0]) if info.has_dest else None
         srcs = [self.operand_source(t) for t in operands[int(info.has_dest):]]
@@ -364,10 +465,10 @@ class _LineReader:
         return Instruction(info.name, dest, tuple(s for s in srcs if s is not None), shift, sat, coissue,
                            head_pos, self.text)
 
-    def instruction_modifiers(self, head: Token, name: str, mods: list[str]) -> tuple[int | None, bool]:
+    def instruction_modifiers(self, head: _Tok, name: str, mods: list[str]) -> tuple[int | None, bool]:
         shift, sat, seen_sat = 0, False, False
         for i, m in enumerate(mods):
-            where = self.span(head.column or 0, (head.column or 0) + len(head))
+            where = self.span(head[1], head[1] + len(head[0]))
             if m == "sat":
                 if sat:
                     self.error("P107", "_sat is written twice", where)
@@ -389,33 +490,30 @@ class _LineReader:
         del seen_sat
         return shift, sat
 
-    def define(self, head: Token, operands: list[Tree], line_pos: Pos, bad_mods: bool) -> Define | None:
+    def define(self, head: _Tok, operands: tuple[_Operand, ...], line_pos: Pos, bad_mods: bool) -> Define | None:
         if bad_mods:
             self.error("P108", "def takes no modifiers and is never co-issued", self.pos(head))
             return None
-        if len(operands) != 5 or operands[0].data == "number" or any(t.data != "number" for t in operands[1:]):
+        if len(operands) != 5 or operands[0][0] == "number" or any(op[0] != "number" for op in operands[1:]):
             self.error("P109", "def is written 'def c#, x, y, z, w' with four numbers", line_pos)
             return None
         dest = self.operand_dest(operands[0])
         if dest is None:
             return None
         values = []
-        for t in operands[1:]:
-            toks = [c for c in t.children if isinstance(c, Token)]
-            text = "".join(str(c) for c in toks).rstrip("fF")
-            values.append(float(text))
+        for _kind, neg, num, _sel in operands[1:]:
+            values.append(float(((neg[0] if neg is not None else "") + num[0]).rstrip("fF")))
         return Define(dest.reg, (values[0], values[1], values[2], values[3]), line_pos, self.text, dest.mask)
 
-    def version(self, tree: Tree) -> Version:
-        tok = tree.children[0]
-        assert isinstance(tok, Token)
-        nums = re.findall(r"[0-9]+", str(tok))
-        kind = str(tok)[:2].lower()
+    def version(self, tok: _Tok) -> Version:
+        spelling = tok[0]
+        nums = re.findall(r"[0-9]+", spelling)
+        kind = spelling[:2].lower()
         # A number too long for int() is no version either; the validator names the spelling.
         major, minor = (int(n) if len(n) <= _MAX_DIGITS else 10 ** _MAX_DIGITS for n in nums[:2])
         if kind == "vs":
             major = -major  # marks a vertex-shader version for the validator's message
-        return Version(major, minor, self.pos(tok), str(tok))
+        return Version(major, minor, self.pos(tok), spelling)
 
 
 class _Logical:
@@ -558,8 +656,8 @@ def _parse(text: str, filename: str, options: LanguageOptions) -> Program:
             sink.add("P100", "a preprocessor directive after preprocessing", Pos(lineno, col, len(line.rstrip()) + 1))
             continue
         try:
-            quick = _quick_tree(line)
-            tree = quick if quick is not None else parser.parse(line)
+            quick = _quick_line(line)
+            form = quick if quick is not None else _from_lark(parser.parse(line))
         except UnexpectedInput as err:
             col = getattr(err, "column", 1) or 1
             where = joined.span if joined is not None else (lambda c, e, n=lineno: Pos(n, c, e))
@@ -582,19 +680,17 @@ def _parse(text: str, filename: str, options: LanguageOptions) -> Program:
                 msg, span = f"cannot parse this line ({type(err).__name__})", Pos(lineno, 1, 2)
             sink.add("P100", msg, span)
             continue
-        if not tree.children:
+        if form.version is None and form.head is None:
             continue
         if joined is None:
             reader = _LineReader(lineno, original_lines[lineno - 1], sink, options)
         else:
             shown = " ".join(original_lines[n - 1].strip() for n in sorted({p[1] for p in joined.parts}))
             reader = _LineReader(lineno, shown, sink, options, joined)
-        node = tree.children[0]
-        assert isinstance(node, Tree)
-        if node.data == "version":
-            versions.append(reader.version(node))
+        if form.version is not None:
+            versions.append(reader.version(form.version))
             continue
-        stmt = reader.statement(node)
+        stmt = reader.statement(form)
         if stmt is not None:
             statements.append(stmt)
     if sink.items:

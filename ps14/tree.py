@@ -22,7 +22,7 @@ class SourceOrigin(Protocol):
     def remap(self, diagnostics: Iterable[Any]) -> list[Any]: ...
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Pos:
     """A source span on one line: 1-based ``line``, ``col`` and exclusive ``end_col``."""
 
@@ -35,7 +35,7 @@ class Pos:
         return Pos(0, 0, 0)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Register:
     """A register reference such as ``r0`` or ``c7``: its file letter and index."""
 
@@ -47,7 +47,7 @@ class Register:
         return f"{self.file}{self.index}"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Source:
     """A source operand: register, source modifier (an ``isa.SOURCE_MODIFIERS`` name) and the
     swizzle as four component indices (identity ``(0, 1, 2, 3)`` when no selector is written)."""
@@ -64,7 +64,7 @@ class Source:
         return f"{mod.prefix}{self.reg}{mod.suffix}{format_swizzle(self.swizzle)}"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Dest:
     """A destination: register and write mask as a sorted string over ``xyzw``."""
 
@@ -81,7 +81,7 @@ class Dest:
         return tuple(isa.XYZW.index(c) for c in self.mask)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Instruction:
     """An instruction: opcode, instruction modifiers, operands and co-issue flag."""
 
@@ -107,7 +107,7 @@ class Instruction:
         return head + (" " + ", ".join(ops) if ops else "")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Define:
     """``def c#, f0, f1, f2, f3``: the four floats exactly as written (float32 bits in bytecode)."""
 
@@ -122,7 +122,7 @@ class Define:
         return f"def {self.reg}{mask}, " + ", ".join(_format_float(v) for v in self.values)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class PhaseMarker:
     """The ``phase`` marker."""
 
@@ -136,7 +136,7 @@ class PhaseMarker:
 Statement = Instruction | Define | PhaseMarker
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Version:
     """The version line: major and minor numbers and the spelling used (``ps.1.4`` or ``ps_1_4``)."""
 
@@ -146,7 +146,7 @@ class Version:
     spelling: str = field(default="ps.1.4", compare=False)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Program:
     """A parsed (not necessarily valid) program.
 

@@ -361,10 +361,11 @@ def test_validate_stays_the_function_after_submodule_imports() -> None:
     assert callable(ps14.validate) and ps14.validate("ps.1.4\nmov r0, v0\n") == []
 
 
-def test_quick_line_trees_are_larks_trees() -> None:
-    """The scanner that replaces lark on well-formed lines builds exactly lark's tree (token types,
-    text and columns), for every line of the repository's listings and a few awkward spellings."""
-    from ps14.parse import _parser, _quick_tree
+def test_quick_lines_are_larks_lines() -> None:
+    """The scanner that replaces lark on well-formed lines reads exactly what lark's tree gives (token
+    text and columns, operand kinds), for every line of the repository's listings and a few awkward
+    spellings."""
+    from ps14.parse import _from_lark, _parser, _quick_line
 
     lines = {line for path in sorted((ROOT / "programs").rglob("*.psh")) for line in path.read_text().split("\n")
              if not line.lstrip().startswith("#")}
@@ -372,16 +373,15 @@ def test_quick_line_trees_are_larks_trees() -> None:
               "mov r0, 1 - r1", "  texld r0, t0_dw.xyw // x", "phase", "", "   ; only a comment"}
     seen = 0
     for line in sorted(lines):
-        quick = _quick_tree(line)
+        quick = _quick_line(line)
         if quick is None:
             continue
         seen += 1
-        lark_tree = _parser().parse(line)
-        assert quick == lark_tree, line
-        q_toks = [(t.type, str(t), t.column, t.end_column) for t in quick.scan_values(lambda v: True)]
-        l_toks = [(t.type, str(t), t.column, t.end_column) for t in lark_tree.scan_values(lambda v: True)]
-        assert q_toks == l_toks, line
+        assert quick == _from_lark(_parser().parse(line)), line
     assert seen > 200
+    # the comparison sees every piece: a different column or operand kind is a difference
+    assert _quick_line("mov r0, 1-r1") != _from_lark(_parser().parse("mov r0,  1-r1"))
+    assert _quick_line("mov r0, -r1") != _quick_line("mov r0, 1-r1")
 
 
 _PIECES = ["mov", "add_x2_sat", "r0", "r1_bx2", "t0_dw", "c7", "v1", "ps.1.4", "ps_1_4", "vs_1_1", "1", "1.5f",
@@ -390,19 +390,17 @@ _PIECES = ["mov", "add_x2_sat", "r0", "r1_bx2", "t0_dw", "c7", "v1", "ps.1.4", "
 
 @settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.sampled_from(_PIECES), max_size=12))
-def test_quick_tree_agrees_with_lark_on_random_lines(pieces: list[str]) -> None:
+def test_quick_line_agrees_with_lark_on_random_lines(pieces: list[str]) -> None:
     from lark import UnexpectedInput
 
-    from ps14.parse import _parser, _quick_tree
+    from ps14.parse import _from_lark, _parser, _quick_line
 
     line = "".join(pieces)
-    quick = _quick_tree(line)
+    quick = _quick_line(line)
     if quick is None:
         return
     try:
         lark_tree = _parser().parse(line)
     except UnexpectedInput:
         pytest.fail(f"quick path accepts {line!r}, lark does not")
-    assert quick == lark_tree
-    assert [(t.type, t.column, t.end_column) for t in quick.scan_values(lambda v: True)] == \
-        [(t.type, t.column, t.end_column) for t in lark_tree.scan_values(lambda v: True)]
+    assert quick == _from_lark(lark_tree)
