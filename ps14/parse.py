@@ -8,11 +8,13 @@ Validation (ranges, phases, slots, read-before-write) is the next stage, ``ps14.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import difflib
+import gc
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from functools import lru_cache
 from importlib import resources
 
@@ -429,7 +431,6 @@ class _LineReader:
             hint = f"; did you mean '{close[0]}'?" if close else ""
             self.error("P102", f"'{name}' is not a ps.1.4 instruction{hint} (ps14 ops lists them)", head_pos)
             return None
-        line_pos = self.span(1, len(self.text.rstrip()) + 1) if self.where is None else self.where.whole()
         if info.kind == "phase" or info.kind == "nop":
             if mods or operands:
                 self.error("P103", f"'{info.name}' takes no modifiers and no operands", head_pos)
@@ -444,6 +445,7 @@ class _LineReader:
         if shift is None:
             return None
         if info.kind == "def":
+            line_pos = self.span(1, len(self.text.rstrip()) + 1) if self.where is None else self.where.whole()
             return self.define(head, operands, line_pos, bool(mods) or coissue)
         want = int(info.has_dest) + info.n_src
         if len(operands) != want:
@@ -453,22 +455,30 @@ class _LineReader:
                        f"{str(info.n_src) + ' source' + ('s' if info.n_src > 1 else '') if info.n_src else ''}),"
                        f" not {len(operands)}", head_pos)
             return None
-        bad = next((op for op in operands if op[0] == "number"), None)
-        if bad is not None:
-            self.error("P106", f"'{info.name}' takes registers, not numbers; put the value in a constant with "
-                       "def", self.pos(bad[1] or bad[2], bad[2]))
-            return None
+        for op in operands:
+            if op[0] == "number":
+                self.error("P106", f"'{info.name}' takes registers, not numbers; put the value in a constant "
+                           "with def", self.pos(op[1] or op[2], op[2]))
+                return None
         dest = self.operand_dest(operands[0]) if info.has_dest else None
-        srcs = [self.operand_source(t) for t in operands[int(info.has_dest):]]
-        if (info.has_dest and dest is None) or any(s is None for s in srcs):
+        failed = info.has_dest and dest is None
+        srcs: list[Source] = []
+        for op in operands[1:] if info.has_dest else operands:
+            src = self.operand_source(op)
+            if src is None:
+                failed = True  # the other operands are still read, so that each reports its problems
+            else:
+                srcs.append(src)
+        if failed:
             return None
-        return Instruction(info.name, dest, tuple(s for s in srcs if s is not None), shift, sat, coissue,
-                           head_pos, self.text)
+        return Instruction(info.name, dest, tuple(srcs), shift, sat, coissue, head_pos, self.text)
 
     def instruction_modifiers(self, head: _Tok, name: str, mods: list[str]) -> tuple[int | None, bool]:
         shift, sat, seen_sat = 0, False, False
+        if not mods:
+            return shift, sat
+        where = self.span(head[1], head[1] + len(head[0]))
         for i, m in enumerate(mods):
-            where = self.span(head[1], head[1] + len(head[0]))
             if m == "sat":
                 if sat:
                     self.error("P107", "_sat is written twice", where)
@@ -642,7 +652,31 @@ def parse_preprocessed(source_map: SourceMap, options: LanguageOptions = DEFAULT
     return dataclasses.replace(program, origin=source_map)
 
 
+@contextlib.contextmanager
+def _collector_paused() -> Iterator[None]:
+    """Pause Python's cycle collector, if it runs, while a listing's statements are built.
+
+    The statements hold no reference cycles, yet each of the collector's passes walks all of them
+    as they accumulate: with it running, a 20,000-line listing parses in about 1.5x the time
+    (``benchmarks/bench_parse.py``). It runs again on leaving, also on an error, unless it was
+    already off.
+    """
+    was_on = gc.isenabled()
+    if was_on:
+        gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
+
+
 def _parse(text: str, filename: str, options: LanguageOptions) -> Program:
+    with _collector_paused():
+        return _parse_lines(text, filename, options)
+
+
+def _parse_lines(text: str, filename: str, options: LanguageOptions) -> Program:
     sink = DiagnosticSink(text, filename)
     cleaned = _blank_block_comments(text, sink)
     statements: list[Statement] = []

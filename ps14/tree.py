@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any, Protocol
 
 from ps14 import isa
@@ -78,7 +79,8 @@ class Dest:
 
     @property
     def components(self) -> tuple[int, ...]:
-        return tuple(isa.XYZW.index(c) for c in self.mask)
+        """The component indices the mask writes, in order (``"xw"`` -> ``(0, 3)``)."""
+        return _mask_components(self.mask)
 
 
 @dataclass(frozen=True, slots=True)
@@ -172,6 +174,11 @@ class Program:
     @property
     def defines(self) -> tuple[Define, ...]:
         return tuple(s for s in self.statements if isinstance(s, Define))
+
+
+@lru_cache(maxsize=256)
+def _mask_components(mask: str) -> tuple[int, ...]:
+    return tuple(isa.XYZW.index(c) for c in mask)
 
 
 def format_swizzle(sw: tuple[int, int, int, int]) -> str:

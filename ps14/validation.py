@@ -28,6 +28,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 from ps14 import isa
 from ps14.diagnostics import Diagnostic, DiagnosticSink, ShaderError
@@ -184,9 +185,18 @@ class _Layout:
     marker_index: int | None
 
 
+#: Registers of each file (a lookup per operand, so a flat table).
+_COUNTS: dict[str, int] = {f: rf.count for f, rf in isa.REGISTER_FILES.items()}
+#: Read-port limits per file: of one instruction (V214) and of a co-issued pair (V215).
+_READ_PORTS: dict[str, int] = {f: rf.read_ports for f, rf in isa.REGISTER_FILES.items()}
+_PAIR_READ_PORTS: dict[str, int] = {f: isa.COISSUE_READ_PORTS for f in isa.REGISTER_FILES}
+#: Every swizzle a Source may hold: four component indices 0-3.
+_SWIZZLES = frozenset((a, b, c, d) for a in range(4) for b in range(4) for c in range(4) for d in range(4))
+_SHIFTS = frozenset((0, *isa.SHIFT_TEXT))
+
+
 def _in_range(reg: Register) -> bool:
-    rf = isa.REGISTER_FILES.get(reg.file)
-    return rf is not None and 0 <= reg.index < rf.count
+    return 0 <= reg.index < _COUNTS.get(reg.file, 0)
 
 
 def _comps(indices: Iterable[int]) -> str:
@@ -227,15 +237,23 @@ def _well_formed(ins: Instruction) -> bool:
     and the later passes rely on it (known opcode, operand count, files, modifiers, components).
     """
     info = isa.OPCODES.get(ins.opcode)
-    if info is None or len(ins.sources) != info.n_src or ins.shift not in (0, *isa.SHIFT_TEXT):
+    if info is None or len(ins.sources) != info.n_src or ins.shift not in _SHIFTS:
         return False
-    if (ins.dest is not None) != (info.has_dest and info.kind != "nop"):
+    dest = ins.dest
+    if (dest is not None) != (info.has_dest and info.kind != "nop"):
         return False
-    regs = [s.reg for s in ins.sources] + ([ins.dest.reg] if ins.dest is not None else [])
-    return (all(r.file in isa.REGISTER_FILES for r in regs)
-            and all(s.modifier in isa.SOURCE_MODIFIERS and len(s.swizzle) == 4
-                    and all(c in range(4) for c in s.swizzle) for s in ins.sources)
-            and (ins.dest is None or (bool(ins.dest.mask) and set(ins.dest.mask) <= set(isa.XYZW))))
+    for s in ins.sources:
+        sw = s.swizzle
+        if (s.reg.file not in _COUNTS or s.modifier not in isa.SOURCE_MODIFIERS
+                or not (sw in _SWIZZLES if isinstance(sw, tuple) else len(sw) == 4 and all(c in range(4) for c in sw))):
+            return False
+    return dest is None or (dest.reg.file in _COUNTS and _mask_ok(dest.mask))
+
+
+@lru_cache(maxsize=256)
+def _mask_ok(mask: str) -> bool:
+    """Whether a write mask is a non-empty string over ``xyzw``."""
+    return bool(mask) and set(mask) <= set(isa.XYZW)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -391,8 +409,7 @@ def _operands(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions) -
                     else:
                         bem_at = ins
             if info.kind != "nop" and ins.opcode not in (_TEX_KILL, _TEX_DEPTH):
-                _read_ports(ins.sources, {f: rf.read_ports for f, rf in isa.REGISTER_FILES.items()}, "V214",
-                            f"{ins.opcode} reads", sink)
+                _read_ports(ins.sources, _READ_PORTS, "V214", f"{ins.opcode} reads", sink)
             if issue.phase not in info.phases:
                 allowed = " and ".join(f"phase {p}" for p in sorted(info.phases))
                 where = _phase_name(issue.phase, layout.has_phase)
@@ -402,8 +419,8 @@ def _operands(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions) -
         if len(issue.instrs) == 2:
             _pair_masks(issue.instrs[0], issue.instrs[1], sink, options)
             both = issue.instrs[0].sources + issue.instrs[1].sources
-            _read_ports(both, {f: isa.COISSUE_READ_PORTS for f in isa.REGISTER_FILES}, "V215",
-                        "this co-issued pair reads", sink, skip=len(issue.instrs[0].sources))
+            _read_ports(both, _PAIR_READ_PORTS, "V215", "this co-issued pair reads", sink,
+                        skip=len(issue.instrs[0].sources))
 
 
 def _dest_is_temp(dest: Dest, sink: DiagnosticSink, what: str) -> bool:

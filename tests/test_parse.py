@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import re
+import time
 from datetime import timedelta
 from pathlib import Path
 
@@ -404,3 +405,35 @@ def test_quick_line_agrees_with_lark_on_random_lines(pieces: list[str]) -> None:
     except UnexpectedInput:
         pytest.fail(f"quick path accepts {line!r}, lark does not")
     assert quick == _from_lark(lark_tree)
+
+
+_LONG_PATTERN = ["mul r0, r0, c0", "add r1, r0, c0 ; comment", "dp3_sat r2.rgb, r0_bx2, c0", "+mov r2.a, c0.b",
+                 "mad_x2 r3, 1-r1, c0, -r2 // why"]
+
+
+def _long_listing(lines: int) -> str:
+    body = "\n".join(_LONG_PATTERN[i % len(_LONG_PATTERN)] for i in range(lines))
+    return "ps.1.4\ndef c0, 1.0, 0.5, 0.25f, -1\ntexcrd r0.rgb, t0\n" + body + "\n"
+
+
+def _check_cpu_seconds(lines: int, rounds: int) -> float:
+    """Best CPU time (process_time, not wall time: the machine may be shared) of validating the listing."""
+    text = _long_listing(lines)
+    best = float("inf")
+    for _ in range(rounds):
+        t = time.process_time()
+        diags = validate(text)
+        best = min(best, time.process_time() - t)
+        # the limit is reported once, not once per instruction over it (as Microsoft's assembler does)
+        assert [(d.code, d.line) for d in diags] == [("V272", 4), ("V223", 14)]
+    return best
+
+
+def test_twenty_thousand_lines_check_in_bounded_linear_time() -> None:
+    """Issue 20: a 20,000-line listing checks in under a second on a quiet machine. The bound here has
+    margin for a loaded one (measured: 0.6-1.2 s of CPU on this project's shared 2-core machine with
+    other jobs running; benchmarks/bench_parse.py), and 8x the lines costs at most 12x the time."""
+    small = _check_cpu_seconds(2_500, rounds=3)
+    large = _check_cpu_seconds(20_000, rounds=2)
+    assert large < 3.0
+    assert large < 12 * small

@@ -124,7 +124,7 @@ def test_twenty_thousand_lines_check_in_linear_time() -> None:
 
     small, large = cost(1_250), cost(10_000)
     assert large < 24 * small
-    assert large < 10.0
+    assert large < 4.0
 
 
 
