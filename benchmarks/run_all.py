@@ -27,6 +27,7 @@ SCRIPTS = {
     "memory": ("Peak memory of ps14 run against the frame size", ["bench_memory.py"]),
     "peers": ("Peers: Mesa llvmpipe and softpipe through GL_ATI_fragment_shader", ["bench_peers.py"]),
     "auto": ("Cost model of --engine auto", ["bench_auto.py", "--cold"]),
+    "parsing": ("Parsing and checking 20,000-line listings (CPU seconds)", ["bench_parse.py"]),
 }
 
 
