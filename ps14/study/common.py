@@ -61,7 +61,8 @@ LIGHT_SOURCES: tuple[str, ...] = ("float", "hardware", "sh9", "sh25")
 PROBE_SOURCES: tuple[str, ...] = ("brute", "sh9", "sh25")
 
 
-#: The probe of the ``probe`` scene (CC0, ../shared/data/probes) and the face size it is resampled to.
+#: The probe of the ``probe`` scene (CC0, ps14/data/courtyard.exr, see ps14/data/README.md) and the
+#: face size it is resampled to.
 PROBE_NAME = "courtyard"
 
 
