@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.diagnostics import PS14Error, ShaderError, Unavailable
+from ps14.engines.common import quiet_floats
 from ps14.inputs import INPUT_NAMES, Affine, constant_table, input_array
 from ps14.job import Job
 from ps14.models import NumberModel, get_model
@@ -46,7 +47,12 @@ def _same(a: Any, b: Any) -> bool:
         return a is None and b is None
     a, b = np.asarray(a), np.asarray(b)
     if a.dtype.kind == "f":
-        return a.shape == b.shape and a.dtype == b.dtype and bool(np.array_equal(a.view(np.uint8), b.view(np.uint8)))
+        if a.shape != b.shape or a.dtype != b.dtype:
+            return False
+        # Unsigned integers of the item's own size: a view that changed the item size would fail on
+        # a 0-d array (one pixel) and on arrays whose last axis is not contiguous.
+        bits = np.dtype(f"u{a.dtype.itemsize}")
+        return bool(np.array_equal(a.view(bits), b.view(bits)))
     return bool(np.array_equal(a, b))
 
 
@@ -248,6 +254,15 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         processes = whole_number("processes", processes)
     if tile is not None:
         tile = whole_number("tile", tile)
+    with quiet_floats():  # hostile inputs give the models' documented IEEE results, not warnings
+        return _run(program, inputs, constants, textures, bump, profile, engine, tile, initial, skip_dead,
+                    processes)
+
+
+def _run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, constants: Mapping[Any, Any] | None,
+         textures: Mapping[Any, Any] | None, bump: Mapping[Any, Any] | None, profile: str | NumberModel,
+         engine: EngineName, tile: int | None, initial: Mapping[str, Any] | None, skip_dead: bool,
+         processes: int | None) -> Result:
     job = prepare(program, inputs, constants, textures, bump, profile, initial)
     if skip_dead:
         job = replace(job, skip_dead=True)
@@ -347,7 +362,7 @@ def _warn_no_numba() -> None:
     if not _warned:
         _warned.append(True)
         warnings.warn("numba is not installed: engine auto runs the numpy engine, where the compiled one would "
-                      "be faster (pip install 'ps14[compiled]')", RuntimeWarning, stacklevel=4)
+                      "be faster (pip install 'ps14[compiled]')", RuntimeWarning, stacklevel=5)
 
 
 def finish_result(job: Job, out: Any, engine: str) -> Result:

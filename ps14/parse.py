@@ -12,6 +12,7 @@ import contextlib
 import dataclasses
 import difflib
 import gc
+import math
 import os
 import re
 from collections.abc import Iterator, Mapping, Sequence
@@ -212,6 +213,16 @@ def _quick_line(line: str) -> _Line | None:
             break
     return _Line(plus=tok(_PLUS_GROUP) if g[_PLUS_GROUP] is not None else None, head=tok(_HEAD_GROUP),
                  operands=tuple(operands))
+
+
+#: The largest finite float32; a def value rounds to it or below, or to infinity.
+_FLOAT32_MAX = (2.0 - 2.0 ** -23) * 2.0 ** 127
+
+
+def _finite_float32(value: float) -> bool:
+    """Whether ``value`` rounds to a finite float32 (round to nearest: overflow happens from
+    FLT_MAX plus half an ulp on, 2**128 - 2**103)."""
+    return math.isfinite(value) and abs(value) < 2.0 ** 128 - 2.0 ** 103
 
 
 @lru_cache(maxsize=1)
@@ -512,7 +523,15 @@ class _LineReader:
             return None
         values = []
         for _kind, neg, num, _sel in operands[1:]:
-            values.append(float(((neg[0] if neg is not None else "") + num[0]).rstrip("fF")))
+            text = ((neg[0] if neg is not None else "") + num[0]).rstrip("fF")
+            values.append(float(text))
+            if not _finite_float32(values[-1]):
+                # Bytecode holds def values as float32 and the decoder refuses infinities (B314).
+                self.error("P116", f"def value {text} is beyond the float32 range (largest magnitude "
+                           f"{_FLOAT32_MAX:.7g}); bytecode stores def values as float32",
+                           self.pos(neg if neg is not None else num, num))
+        if any(not _finite_float32(v) for v in values):
+            return None
         return Define(dest.reg, (values[0], values[1], values[2], values[3]), line_pos, self.text, dest.mask)
 
     def version(self, tok: _Tok) -> Version:

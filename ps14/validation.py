@@ -55,6 +55,7 @@ CODES: dict[str, str] = {
     "P113": "invert '1-' combined with another source modifier",
     "P114": "negate '-' combined with a modifier other than _bias, _bx2 or _x2",
     "P115": "a source modifier on a destination register",
+    "P116": "a def value beyond the float32 range (bytecode stores def values as float32)",
     "P120": "a selector or write mask with letters outside xyzw/rgba or more than four",
     "P121": "a selector or write mask mixing the xyzw and rgba letter sets",
     "P122": "a write mask whose components are repeated or out of x, y, z, w order",

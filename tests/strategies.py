@@ -33,6 +33,11 @@ rule is kept by how each operand is chosen, never by filtering. What they contai
   never pair). The second half never reads a component the first half writes, so a pair means the
   same under "simultaneous" and sequential semantics.
 * r0 written in full (xyzw) at the end; texdepth is not generated.
+
+Hostile values (:data:`HOSTILE_VALUES`, :func:`hostile_floats`, :func:`hostile_array`, and
+``random_textures(..., hostile=True)``) are what no documented range admits -- NaN, infinities,
+float32 overflow, denormals, and values just outside the ranges the models clamp to -- for the tests
+that every engine gives the same bits on any input.
 """
 
 from __future__ import annotations
@@ -358,15 +363,59 @@ def valid_programs(**kwargs: Any) -> st.SearchStrategy[str]:
     return valid_program_parts(**kwargs).map(lambda parts: parts.text)
 
 
-def random_textures(parts: ProgramParts, seed: int, linear: bool) -> dict[int, ps14.Texture]:
-    """A random 2-D (8x8) or cube (4x4) RGBA8 texture, point or bilinear, on every sampled stage."""
+def random_textures(parts: ProgramParts | Any, seed: int, linear: bool, hostile: bool = False,
+                    cubes: frozenset[int] | None = None) -> dict[int, ps14.Texture]:
+    """A random 2-D (8x8) or cube (4x4) RGBA8 texture, point or bilinear, on every sampled stage
+    (``parts.stages``: a :class:`ProgramParts` or a :class:`~ps14.program.Plan`).
+
+    ``hostile``: most stages get a float texture (A32B32G32R32F, or A16B16G16R16F where 1e30
+    overflows to inf) whose texels are :func:`hostile_array` values, and 2-D stages any address
+    mode. ``cubes``: stages that must be cube maps (the others then 2-D), else drawn at random.
+    """
     rng = np.random.default_rng(seed + 7)
     f: Any = "linear" if linear else "point"
     out: dict[int, ps14.Texture] = {}
     for s in sorted(parts.stages):
-        if rng.integers(2):
-            out[s] = ps14.texture_cube(rng.integers(0, 256, (6, 4, 4, 4), dtype=np.uint8), filter=f)
+        cube = bool(rng.integers(2)) if cubes is None else s in cubes
+        shape = (6, 4, 4, 4) if cube else (8, 8, 4)
+        if hostile and rng.random() < 0.75:
+            with np.errstate(over="ignore"):  # 1e39 is inf in float32, as a float texture holds it
+                data: Any = hostile_array(rng, shape).astype(np.float32)
+            fmt: Any = str(rng.choice(["A32B32G32R32F", "A16B16G16R16F"]))
         else:
-            out[s] = ps14.texture_2d(rng.integers(0, 256, (8, 8, 4), dtype=np.uint8), filter=f,
-                                     address=rng.choice(["wrap", "clamp", "mirror"]))
+            data, fmt = rng.integers(0, 256, shape, dtype=np.uint8), None
+        modes = ["wrap", "clamp", "mirror"] + (["border", "mirroronce"] if hostile else [])
+        if cube:
+            out[s] = ps14.texture_cube(data, format=fmt, filter=f)
+        else:
+            out[s] = ps14.texture_2d(data, format=fmt, filter=f, address=rng.choice(modes))
+    return out
+
+
+#: Inputs no documented range admits, and the edges of the ranges the models clamp or limit to:
+#: NaN, infinities, beyond float32 (1e39), float32's largest and smallest (denormal) magnitudes,
+#: float64 denormals, just outside the colour [0, 1], constant [-1, 1], texcrd [-8, 8] and s3.12
+#: ranges, the coordinate limit 2**20 (common.COORD_LIMIT) and half steps of 2**-12.
+HOSTILE_VALUES: tuple[float, ...] = (
+    float("nan"), float("inf"), float("-inf"), 1e30, -1e30, 1e39, -1e39, 3.4028234663852886e38,
+    -3.4028234663852886e38, 2.0 ** -149, -(2.0 ** -149), 1e-40, 5e-324, -5e-324, 0.0, -0.0,
+    1.0 + 2.0 ** -23, -(1.0 + 2.0 ** -23), -(2.0 ** -24), 8.0 + 2.0 ** -20, -(8.0 + 2.0 ** -20),
+    8.0 - 2.0 ** -12, -8.0 - 2.0 ** -12, 2.0 ** 20, 2.0 ** 20 + 1.0, -(2.0 ** 21), 0.5 / 4096, 255.5 / 255,
+)
+
+
+def hostile_floats(width: int = 64) -> st.SearchStrategy[float]:
+    """Single hostile values: one of :data:`HOSTILE_VALUES`, or any float of ``width`` bits
+    (NaN and infinities included)."""
+    return st.one_of(st.sampled_from(HOSTILE_VALUES),
+                     st.floats(allow_nan=True, allow_infinity=True, width=width))  # type: ignore[arg-type]
+
+
+def hostile_array(rng: np.random.Generator, shape: tuple[int, ...], span: float = 2.0,
+                  fraction: float = 0.5) -> np.ndarray:
+    """float64 values uniform in [-span, span] with a ``fraction`` of them replaced by
+    :data:`HOSTILE_VALUES` (NaN, infinities, overflow, denormals, range edges)."""
+    out = rng.uniform(-span, span, shape)
+    pick = rng.random(shape) < fraction
+    out[pick] = rng.choice(np.array(HOSTILE_VALUES), int(pick.sum()))
     return out

@@ -24,7 +24,7 @@ from ps14 import machine
 from ps14.engines import cost
 from ps14.models import MODELS
 from tests.strategies import ProgramParts, random_textures, valid_program_parts
-from tests.test_engines import _used, random_constants, random_inputs
+from tests.test_engines import _used, random_bump, random_constants, random_inputs
 
 compiled = pytest.importorskip("ps14.engines.compiled")
 if not compiled.available():  # pragma: no cover
@@ -41,13 +41,14 @@ PORTS = settings(max_examples=1000 if THOROUGH else 150, deadline=None)
 
 
 def _run_all(parts: ProgramParts, seed: int, profile: str, shape: tuple[int, ...], wide: bool, linear: bool,
-             **extra: object) -> tuple[ps14.Result, ps14.Result]:
-    inputs = _used(parts, random_inputs(seed, shape, wide))
-    bump = {s: tuple(np.random.default_rng(seed).uniform(-2, 2, 4)) for s in parts.bem_stages}
-    kw = dict(constants=random_constants(seed), bump=bump, profile=profile,
-              textures=random_textures(parts, seed, linear), **extra)
-    fast = ps14.run(parts.text, inputs, engine="compiled", **kw)  # type: ignore[arg-type]
-    ref = ps14.run(parts.text, inputs, engine="numpy", **kw)  # type: ignore[arg-type]
+             hostile: bool = False, **extra: object) -> tuple[ps14.Result, ps14.Result]:
+    inputs = _used(parts, random_inputs(seed, shape, wide, hostile))
+    kw = dict(constants=random_constants(seed, hostile), bump=random_bump(parts, seed, hostile), profile=profile,
+              textures=random_textures(parts, seed, linear, hostile), **extra)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # hostile inputs give values, not warnings
+        fast = ps14.run(parts.text, inputs, engine="compiled", **kw)  # type: ignore[arg-type]
+        ref = ps14.run(parts.text, inputs, engine="numpy", **kw)  # type: ignore[arg-type]
     assert fast.engine == "compiled"
     return fast, ref
 
@@ -69,7 +70,33 @@ def test_programs_with_textures_agree(parts: ProgramParts, seed: int, profile: s
     assert fast.same_bits(ref), parts.text
 
 
-def test_against_the_reference_engine_in_every_model() -> None:
+@FEW
+@given(valid_program_parts(), st.integers(0, 2 ** 32 - 1), st.sampled_from(PROFILES), st.booleans())
+def test_programs_agree_on_hostile_inputs(parts: ProgramParts, seed: int, profile: str, linear: bool) -> None:
+    # NaN, infinities, overflow, denormals and range edges in every input, constant and float texel.
+    fast, ref = _run_all(parts, seed, profile, (4, 6), True, linear, hostile=True)
+    assert fast.same_bits(ref), parts.text
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+@pytest.mark.parametrize("w", [np.inf, -np.inf, np.nan, 1e-30, 0.0])
+def test_projective_divide_of_non_finite_and_tiny_w(profile: str, w: float) -> None:
+    # t# is made finite at input (NaN -> 0, inf -> 2**20), then divided, then limited again:
+    # 0.5 / 2**20 for w = inf, the divide-by-zero rule's 1.0 for NaN and 0, 2**20 for 1e-30.
+    text = "ps.1.4\ntexcrd r0.rg, t0_da.rga\ntexld r1, t1_dw.xyw\nmov r0.ba, r1"
+    inputs = {"t0": [[0.5, 0.25, 0, w]], "t1": [[0.3, 0.6, 0, w]]}
+    tex = {1: ps14.texture_2d(np.arange(3 * 5 * 4, dtype=np.uint8).reshape(3, 5, 4), filter="linear")}
+    res = {e: ps14.run(text, inputs, textures=tex, profile=profile, engine=e)  # type: ignore[arg-type]
+           for e in ("reference", "numpy", "compiled")}
+    assert res["compiled"].same_bits(res["reference"]) and res["numpy"].same_bits(res["reference"])
+    lim = 2.0 ** 20
+    wf = 0.0 if w != w else min(max(float(np.float32(w)), -lim), lim)
+    q = 1.0 if wf == 0 else min(max(0.5 / wf, -lim), lim)
+    want = {"float32": float(np.float32(min(max(q, -8.0), 8.0))), "ideal": q,
+            "r200": min(max(round(q * 4096), -32768), 32767) / 4096}
+    if profile in want:
+        assert res["reference"].registers["r0"][0, 0] == want[profile]
+
     text = ("ps.1.4\ndef c1, 0.5, -0.25, 1, 0.75\ntexld r1, t0\ntexcrd r2.rgb, t1\nmad_x2 r3.rgb, r1_bx2, r2, c1\n"
             "dp3_sat r4, r3, r1\nphase\ntexld r5, r3\ncmp r0.rgb, r3, r5, r4\n+lrp r0.a, r4.b, c1, v0")
     rng = np.random.default_rng(3)
@@ -248,7 +275,7 @@ def test_compiled_skipping_dead_work_keeps_the_guaranteed_outputs(parts: Program
 from dataclasses import replace  # noqa: E402
 
 from ps14.engines import kernel_sampling as ks  # noqa: E402
-from ps14.engines.common import EngineOutput  # noqa: E402
+from ps14.engines.common import EngineOutput, depth_ratio, divide, finite_coord  # noqa: E402
 from ps14.models.float import FLOAT32, IDEAL  # noqa: E402
 from ps14.textures import cubegeom, sampler  # noqa: E402
 from ps14.textures import dds as dds_formats  # noqa: E402
@@ -349,9 +376,28 @@ def test_conversion_ports_are_the_models(xs: list[float]) -> None:
             got = [fn(v) for v in r]
             assert np.array([g[0] for g in got]).tobytes() == want_c.tobytes()
             assert [int(g[1]) for g in got] == want_b.tolist()
-    for fn in _both(ks.coord_limit):
-        want = np.clip(np.nan_to_num(x, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
+    want = np.clip(np.nan_to_num(x, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
+    assert np.asarray(finite_coord(x)).tobytes() == want.tobytes()
+    with np.errstate(over="ignore"):
+        t32 = x.astype(np.float32).astype(np.float64)
+    want_t = np.clip(np.nan_to_num(t32, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
+    for fn, inp in zip(_both(finite_coord), _both(ks.input_t), strict=True):
         assert np.array([fn(v) for v in xs]).tobytes() == want.tobytes()
+        assert np.array([inp(v) for v in xs]).tobytes() == want_t.tobytes()  # common.texcoord_input
+
+
+@PORTS
+@given(st.lists(st.tuples(values, values), min_size=1, max_size=8))
+def test_divide_and_depth_are_the_same_compiled(pairs: list[tuple[float, float]]) -> None:
+    # The shared steps run on arrays in the numpy engine and compiled on scalars in the kernels.
+    num, den = (np.array(c, dtype=np.float64) for c in zip(*pairs, strict=True))
+    with np.errstate(all="ignore"):
+        want_q, want_d = np.asarray(divide(num, den)), np.asarray(depth_ratio(num, den))
+    assert np.all(want_q[den == 0] == 1.0) and np.all((want_d >= 0) & (want_d <= 1))
+    for q, d in zip(_both(divide), _both(depth_ratio), strict=True):
+        with np.errstate(all="ignore"):  # the Python form computes on numpy scalars
+            assert np.array([q(a, b) for a, b in pairs]).tobytes() == want_q.tobytes()
+            assert np.array([d(a, b) for a, b in pairs]).tobytes() == want_d.tobytes()
 
 
 @PORTS

@@ -28,6 +28,7 @@ if not compiled.available():  # pragma: no cover
 
 from ps14.engines import kernel_narrow as kn  # noqa: E402
 from ps14.engines import kernel_sampling as ks  # noqa: E402
+from ps14.engines.common import finite_coord  # noqa: E402
 from ps14.engines.kernel_settings import KernelSettings  # noqa: E402
 from tests.strategies import ProgramParts, valid_program_parts  # noqa: E402
 from tests.test_engines import _used, random_constants, random_inputs  # noqa: E402
@@ -129,7 +130,7 @@ specials32 = st.sampled_from([0.0, -0.0, np.nan, np.inf, -np.inf, 2.0 ** 20, -(2
                  st.floats(-9, 9, width=32), st.integers(-40000, 40000).map(lambda k: (k + 0.5) / 4096)))
 def test_input_and_texcrd_twins_are_the_ports(x: float) -> None:
     f = np.float32(x)
-    wide = ks.coord_limit(np.float64(f))
+    wide = finite_coord(np.float64(f))
     lim = compiled.scalar_kernel(kn.coord_limit32)(f)
     assert np.float64(lim).tobytes() == np.float64(wide).tobytes() or (np.isnan(wide) and np.isnan(lim))
     q = compiled.scalar_kernel(kn.fx_texcoord32)(lim, ONE, QMIN, QMAX)

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14 import isa
-from ps14.models.base import Array, NumberModel
+from ps14.models.base import Array, NumberModel, clip, select
 from ps14.tree import Dest, Instruction, Source
 
 #: Texture coordinates are finite everywhere past the input: a NaN interpolant reads as 0 and
@@ -30,14 +30,54 @@ from ps14.tree import Dest, Instruction, Source
 #: yet exact in float64 addressing maths. Float models' registers used as coordinates get the
 #: same treatment.
 COORD_LIMIT = float(2 ** 20)
+#: How :func:`ps14.engines.compiled.scalar_kernel` compiles the shared steps below: no Python
+#: zero-division checks (every division here is guarded by a test of its divisor).
+NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
+
+
+def quiet_floats() -> Any:
+    """numpy's error handling for engine work (a context manager): overflow, invalid and divide
+    ignored. The float models compute IEEE results on purpose (an overflow is +-inf, inf - inf is
+    NaN; the documented rules take it from there: range clamps, NaN -> 0 at coordinates and output)
+    and the conversions of hostile inputs saturate, so numpy's RuntimeWarnings would only report the
+    documented behaviour, once per tile. ``ps14.machine.run`` enters it around the whole job (numpy
+    keeps this state per thread; the numpy engine's forked workers inherit it)."""
+    return np.errstate(over="ignore", invalid="ignore", divide="ignore")
+
+
+# -- shared steps of texture coordinates and texdepth ----------------------------------------------
+# Written with operators and ps14.models.base's ``clip``/``select``, so that the same function body
+# runs on arrays here (numpy and reference engines) and, compiled by numba with those helpers bound
+# to their scalar twins, on one pixel's scalars in the compiled engine (ps14.engines.compiled).
+
+def finite_coord(x: Any) -> Any:
+    """A coordinate made finite: NaN -> 0, then limited to +-:data:`COORD_LIMIT` (infinities
+    included). What every t# interpolant gets at input, and every coordinate after a divide or
+    read from a float register (arrays or one scalar, float64)."""
+    return clip(select(x != x, 0.0, x), -COORD_LIMIT, COORD_LIMIT)
+
+
+def divide(num: Any, den: Any) -> Any:
+    """x/d with the documented zero rule: ``x' = 1.0`` when the divisor is 0 (spec 5.3 [M19]).
+    A quotient of finite operands may still overflow to +-inf (or be NaN from inf/inf when a float
+    register is the coordinate); :func:`texture_coords` makes it finite afterwards."""
+    zero = den == 0
+    return select(zero, 1.0, num / select(zero, 1.0, den))
+
+
+def depth_ratio(r: Any, g: Any) -> Any:
+    """texdepth's value from r5.r and r5.g as float64: r / g, 1.0 where g is 0 or the quotient
+    is NaN, clamped to [0, 1] (spec 4, 12.10, 12.12)."""
+    d = divide(r, g)
+    return clip(select(d != d, 1.0, d), 0.0, 1.0)
 
 
 def texcoord_input(a: NDArray[Any]) -> NDArray[np.float64]:
     """Interpolated texture coordinates as the machine holds them: float32 precision (the
-    interpolators' on every implementation), widened to float64, made finite (:data:`COORD_LIMIT`)."""
-    x = np.asarray(a, dtype=np.float32).astype(np.float64)
-    np.nan_to_num(x, copy=False, nan=0.0, posinf=COORD_LIMIT, neginf=-COORD_LIMIT)
-    return np.clip(x, -COORD_LIMIT, COORD_LIMIT, out=x)
+    interpolators' on every implementation), widened to float64, made finite (:func:`finite_coord`)."""
+    with np.errstate(over="ignore"):  # beyond float32 is +-inf, which finite_coord limits
+        x = np.asarray(a, dtype=np.float32).astype(np.float64)
+    return np.asarray(finite_coord(x))
 
 
 @dataclass
@@ -286,12 +326,6 @@ def write_dest(target: Array, dest: Dest, value: Array) -> None:
         target[..., comps] = np.broadcast_to(value, target.shape[:-1] + (len(comps),))
 
 
-def _divide(num: NDArray[np.float64], den: NDArray[np.float64]) -> NDArray[np.float64]:
-    """x/d with the documented zero rule: ``x' = 1.0`` when the divisor is 0 (spec 5.3 [M19])."""
-    safe = np.where(den == 0, 1.0, den)
-    return np.where(den == 0, 1.0, num / safe)
-
-
 def texture_coords(model: NumberModel, state: MachineState, src: Source) -> NDArray[np.float64]:
     """The (*P, 3) float64 coordinates a texld/texcrd source gives: selector, then _dz/_dw divide.
 
@@ -305,16 +339,19 @@ def texture_coords(model: NumberModel, state: MachineState, src: Source) -> NDAr
     x = raw if src.reg.file == "t" else model.coord(raw)
     if src.modifier in ("dz", "dw"):
         d = x[..., 2] if src.modifier == "dz" else x[..., 3]
-        xyz = np.stack([_divide(x[..., 0], d), _divide(x[..., 1], d), np.ones_like(d)], axis=-1)
-        finite = finite and model.kind == "fixed"  # x/d of finite floats can overflow
+        with np.errstate(over="ignore", invalid="ignore"):  # made finite below
+            xyz = np.stack([divide(x[..., 0], d), divide(x[..., 1], d), np.ones_like(d)], axis=-1)
+        # x/d of finite values overflows for a tiny divisor: a t# with w = 1e-30, or (float models)
+        # a register; only a fixed-point register divided by another (|x| <= 8, |d| >= 2**-12)
+        # stays small.
+        finite = src.reg.file == "r" and model.kind == "fixed"
     elif src.swizzle == isa.SEL_XYW:
         xyz = x[..., [0, 1, 3]]
     else:
         xyz = x[..., :3]  # a view: callers only read coordinates
     if finite:
         return xyz
-    return np.clip(np.nan_to_num(xyz, nan=0.0, posinf=COORD_LIMIT, neginf=-COORD_LIMIT),
-                   -COORD_LIMIT, COORD_LIMIT)
+    return np.asarray(finite_coord(xyz))
 
 
 def texcrd_value(model: NumberModel, state: MachineState, src: Source) -> Array:
@@ -333,6 +370,6 @@ def kill_mask(model: NumberModel, state: MachineState, reg_file: str, index: int
 def depth_value(model: NumberModel, r5: Array) -> NDArray[np.float64]:
     """texdepth: r5.r / r5.g, 1.0 where r5.g is 0, clamped to [0, 1] (spec 4, 12.10, 12.12)."""
     x = model.to_float(r5)
-    g = x[..., 1]
-    d = np.where(g == 0, 1.0, x[..., 0] / np.where(g == 0, 1.0, g))
-    return np.clip(np.nan_to_num(d, nan=1.0), 0.0, 1.0)
+    with np.errstate(over="ignore", invalid="ignore"):  # inf/inf and overflow: the rule's NaN and clamp
+        return np.asarray(depth_ratio(x[..., 0], x[..., 1]))
+

@@ -98,6 +98,7 @@ import numpy as np
 
 from ps14 import isa
 from ps14.analysis import slot_instructions
+from ps14.engines import common
 from ps14.engines.common import (
     COORD_LIMIT,
     EngineOutput,
@@ -679,10 +680,15 @@ class _FusedTracer:
                 else:
                     out.append(self.call(self.kn.coord_limit32, [e], (), "float32"))
             return out
+        # common.texture_coords: t# (finite at input, ks.input_t) and fixed-point registers need no
+        # limit, except after a divide (only a fixed-point register's quotient stays small).
+        finite = src.reg.file == "t" or self.fixed
         if src.modifier in ("dz", "dw"):
             d = xs[2] if src.modifier == "dz" else xs[3]
-            xyz = [self.call(ks.divide, [xyz[0], d]), self.call(ks.divide, [xyz[1], d]), Expr(self.em.literal(1.0))]
-        return [self.call(ks.coord_limit, [e]) for e in xyz]
+            xyz = [self.call(common.divide, [xyz[0], d]), self.call(common.divide, [xyz[1], d]),
+                   Expr(self.em.literal(1.0))]
+            finite = src.reg.file == "r" and self.fixed
+        return xyz if finite else [self.call(common.finite_coord, [e]) for e in xyz]
 
     def _coord32(self, q: Any) -> Expr:
         """``fx_coord32`` of a register component, after checking its bounds allow it."""
@@ -780,7 +786,7 @@ class _FusedTracer:
     def texdepth(self, a: Expr, b: Expr) -> None:
         if self.lanes32:
             raise _Wide("texdepth divides in float64")
-        self.dep = self.call(self.ks.depth, [a, b]).code
+        self.dep = self.call(common.depth_ratio, [a, b]).code
 
     def output(self, r0: Sequence[Any]) -> list[str]:
         m, ks, em = self.model, self.ks, self.em

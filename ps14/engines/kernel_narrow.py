@@ -23,9 +23,11 @@ checks each one against its wide original by hypothesis on those domains, edge v
   the (sign-extended) operands. Register values are in ``[qmin, qmax]``; texels in ``[-one, one]``.
   :func:`twin_of` picks cheaper forms where the bounds allow: :func:`fx_mul16` for int16-range
   factors, :func:`fx_round32` for a finish whose clamp cannot bite.
-- t# inputs: the model's t# value *is* a float32 (``kernel_sampling.input_t``), so it is kept as
-  float32; :func:`coord_limit32` and :func:`fx_texcoord32` then compute in float32 what the wide
-  ports compute in float64 on the same value: the limits and the scale ``one`` (a power of two,
+- t# inputs: the model's t# value *is* a float32 made finite (``kernel_sampling.input_t``), so it
+  is kept as float32 and made finite where a coordinate is formed (the only use of a t# besides
+  texkill's sign test, which the limit does not change; divides take the wide kernel):
+  :func:`coord_limit32` and :func:`fx_texcoord32` then compute in float32 what the wide
+  steps compute in float64 on the same value: the limits and the scale ``one`` (a power of two,
   ``|t| <= 2^20`` so ``t * one <= 2^32``) are exact in float32, so every step is.
   Over a frame of :class:`~ps14.inputs.Affine` inputs, :func:`affine_facts` proves for
   which components both steps are the identity (``fx_texcoord32_in_range`` then remains).
@@ -208,12 +210,13 @@ _LIMIT32 = np.float32(COORD_LIMIT)
 
 
 def input32(x: Any) -> Any:
-    """``kernel_sampling.input_t`` kept as the float32 it is."""
+    """``kernel_sampling.input_t`` kept as the float32 it is, before the limit (which
+    :func:`coord_limit32` applies where the value becomes a coordinate)."""
     return np.float32(x)
 
 
 def coord_limit32(x: Any) -> Any:
-    """``kernel_sampling.coord_limit`` of a float32 (NaN -> 0, then +-2^20: exact in float32)."""
+    """``common.finite_coord`` of a float32 (NaN -> 0, then +-2^20: exact in float32)."""
     x = np.float32(0.0) if x != x else x
     t = -_LIMIT32 if x < -_LIMIT32 else x
     return _LIMIT32 if t > _LIMIT32 else t
@@ -242,7 +245,7 @@ def affine_facts(inputs: dict[str, Any], model: Any) -> tuple[tuple[str, int, bo
     the frame's values are finite and within the coordinate limit, they are within the texcrd range
     ``[qmin, qmax] / one``, ``k``: where they are, texcrd's integers are within ``[-2^k, 2^k]``).
     ``f32((a + dx x) + dy y)`` is monotone in x and in y (each rounding is), so its extremes over
-    the image are at the four corners: checking those proves the kernel's ``coord_limit`` (and
+    the image are at the four corners: checking those proves the kernel's ``coord_limit32`` (and
     texcrd's clip and NaN test) the identity on every pixel, and bounds ``rint(t one)`` by the
     rounded extremes. The bound is kept as a power of two, so that a moving scene keeps its
     kernel (these facts are part of the source's cache key) while its ranges stay in a bucket.

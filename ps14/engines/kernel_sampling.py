@@ -7,7 +7,9 @@ in numpy form in :mod:`ps14.engines.common`, the models and :mod:`ps14.textures.
 array idioms (``np.stack``, masks, ``nan_to_num``, row gathers, packed lanes) that have no scalar
 meaning. Rewriting those modules around scalar helpers would touch the numpy engine's hot paths
 (the lead's and the sampler's owners' code), so this module holds **scalar ports** instead, one
-function per numpy step, each naming the function it ports. Their bit-exactness is established by
+function per numpy step, each naming the function it ports. (The coordinate limit, the
+``_dz``/``_dw`` divide and texdepth's ratio are not ported: they are shared steps of
+:mod:`ps14.engines.common` that the compiled kernels call themselves.) Their bit-exactness is established by
 ``tests/test_compiled.py``: property tests over random values (NaN, infinities, signed zeros),
 random textures of every supported format, random coordinates and random sampler states compare
 each port, run as Python *and* compiled by numba, against the numpy function it ports.
@@ -30,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from ps14.engines.common import COORD_LIMIT
+from ps14.engines.common import finite_coord
 
 #: Scalars of the ports: Python, numpy or (compiled) numba integers and floats alike.
 Int = Any
@@ -55,8 +57,9 @@ LIM = float(2 ** 31)
 # ---------------------------------------------------------------------------------------------
 
 def input_t(x: Float) -> Float:
-    """A t# component: the float32 interpolant, widened (``vector.new_state``)."""
-    return np.float64(np.float32(x))
+    """A t# component: ``common.texcoord_input`` of one value (the float32 interpolant, widened,
+    made finite by the shared ``common.finite_coord``)."""
+    return finite_coord(np.float64(np.float32(x)))
 
 
 def nan_zero(x: Any) -> Any:
@@ -118,27 +121,9 @@ def fx_to_float(q: Int, one: Int) -> Float:
     return np.float64(q) / one
 
 
-def divide(num: Float, den: Float) -> Float:
-    """``common._divide``: ``num / den``, 1.0 where the divisor is 0."""
-    return 1.0 if den == 0 else num / den
-
-
-def coord_limit(x: Float) -> Float:
-    """The last step of ``common.texture_coords``: NaN -> 0, then +-COORD_LIMIT."""
-    return clip_twin(nan_zero(x), -COORD_LIMIT, COORD_LIMIT)
-
-
 def negative(x: Any) -> bool:
     """``NumberModel.negative`` and t#'s test in ``common.kill_mask``: strictly below zero."""
     return x < 0
-
-
-def depth(x0: Float, x1: Float) -> Float:
-    """``common.depth_value`` from r5.r and r5.g as floats."""
-    d = 1.0 if x1 == 0 else x0 / x1
-    if d != d:
-        d = 1.0
-    return clip_twin(d, 0.0, 1.0)
 
 
 def fx_output(q: Int, one: Int, add: Int, frac_bits: Int) -> tuple[Float, Int]:

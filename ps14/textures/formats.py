@@ -153,7 +153,8 @@ def to_rgba(fmt: TexelFormat, data: NDArray[Any], what: str = "texture") -> NDAr
     if fmt.is_float:
         if a.dtype.kind != "f":
             raise InputError(f"{what}: format {fmt.name} takes float data, got {a.dtype}")
-        vals: NDArray[Any] = a.astype(np.float16 if fmt.float_bits == 16 else np.float32).astype(np.float32)
+        with np.errstate(over="ignore"):  # beyond the format's range is +-inf, as the format stores it
+            vals: NDArray[Any] = a.astype(np.float16 if fmt.float_bits == 16 else np.float32).astype(np.float32)
         one: float | int = 1.0
     else:
         if a.dtype.kind not in "iub":
