@@ -19,7 +19,7 @@ from ps14.cli import main
 from ps14.diagnostics import ShaderError
 from ps14.parse import parse
 from ps14.tree import Define, Instruction, format_program
-from tests.strategies import valid_program_parts, valid_programs
+from tests.strategies import hostile_floats, valid_program_parts, valid_programs
 
 ROOT = Path(__file__).resolve().parent.parent
 PROGRAMS = sorted((ROOT / "programs").rglob("*.psh"))
@@ -626,3 +626,32 @@ class TestCli:
             main([command, "--help"])
         assert exit_.value.code == 0
         assert f"examples:\n  ps14 {command}" in capsys.readouterr().out
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.one_of(hostile_floats(), st.floats(3.4e38, 3.5e38), st.integers(-(10 ** 40), 10 ** 40).map(float)))
+def test_def_values_the_assembler_takes_are_values_the_decoder_takes(value: float) -> None:
+    # float32 holds def values: an overflow (1e39 -> inf) is P116 at the number, not bytecode that
+    # the decoder refuses (B314); every value it takes round-trips through the bytecode.
+    if value != value or value in (float("inf"), float("-inf")):
+        return  # the text has no spelling for NaN or an infinity (a name there is P110)
+    number = repr(value)
+    line = f"def c0, 0.5, {number}, 0, 0"
+    try:
+        program = parse(f"ps.1.4\n{line}\nmov r0, c0\n")
+    except ShaderError as err:
+        (diag,) = err.diagnostics
+        assert diag.code == "P116" and abs(value) > 3.4e38
+        assert (diag.line, diag.col, diag.end_col) == (2, line.index(number) + 1,
+                                                                   line.index(number) + 1 + len(number))
+        return
+    decoded = bytecode.decode(bytecode.encode(program))
+    assert format_program(decoded) == format_program(program)
+
+
+def test_def_overflow_is_a_diagnostic_at_the_value() -> None:
+    with pytest.raises(ShaderError) as err:
+        parse("ps.1.4\ndef c0, 1e39, 0, -1E39, 0\nmov r0, c0\n")
+    got = [(d.code, d.line, d.col, d.end_col) for d in err.value.diagnostics]
+    assert got == [("P116", 2, 9, 13), ("P116", 2, 18, 23)]
+    parse("ps.1.4\ndef c0, 3.4028234e38, 0, 0, 0\nmov r0, c0\n")  # float32's largest is fine

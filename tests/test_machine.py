@@ -388,3 +388,14 @@ class TestRunErrors:
         assert np.isfinite(res.color).all()
         ref = ps14.run(src, {"t0": t0, "v0": (np.nan, 1, 1, 1)}, profile=profile, engine="reference")
         assert res.same_bits(ref)
+
+
+@pytest.mark.parametrize("engine", ["reference", "numpy", "compiled"])
+def test_same_bits_on_one_pixel(engine: str) -> None:
+    # One pixel: depth is a 0-d array, which a comparison through a uint8 view refused (ValueError).
+    text = "ps.1.4\ntexcrd r5.rgb, t0\ntexdepth r5\nmov r0, v0"
+    one = ps14.run(text, {"t0": (0.5, 0.25, 0, 1), "v0": (1, 0.5, 0, 1)}, engine=engine)  # type: ignore[arg-type]
+    assert one.depth is not None and one.depth.shape == () and float(one.depth) == 1.0
+    other = ps14.run(text, {"t0": (0.125, 0.25, 0, 1), "v0": (1, 0.5, 0, 1)}, engine="reference")
+    assert one.same_bits(one) and not one.same_bits(other)
+    assert one.same_bits(ps14.run(text, {"t0": (0.5, 0.25, 0, 1), "v0": (1, 0.5, 0, 1)}, engine="reference"))
