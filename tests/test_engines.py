@@ -4,6 +4,7 @@ random valid programs and random inputs, in every model; and the tile size never
 from __future__ import annotations
 
 import warnings
+from typing import Any
 
 import numpy as np
 from hypothesis import given
