@@ -366,9 +366,20 @@ def _warn_no_numba() -> None:
 
 
 def finish_result(job: Job, out: Any, engine: str) -> Result:
-    """An engine's output -> :class:`Result`; killed pixels read 0 (the framebuffer keeps its value)."""
+    """An engine's output -> :class:`Result`; killed pixels read 0 (the framebuffer keeps its value),
+    and a NaN in a float model's registers is the canonical quiet NaN.
+
+    Which NaN an operation on NaNs returns (sign and payload) IEEE 754 leaves open (2019, sections
+    6.2.3 and 6.3; x86 returns its first NaN operand, or the negative default NaN for an invalid
+    operation), and numpy's loops and compiled code may order a commutative operation's operands
+    either way. No model gives NaN bits a meaning -- comparisons, texkill, coordinates, texdepth and
+    the output treat every NaN alike -- so the registers report one NaN (docs/choices.md), and every
+    engine gives the same bits.
+    """
     if out.killed.any():
         out.rgba8[out.killed] = 0
+    if out.r.dtype.kind == "f":
+        np.copyto(out.r, np.array(np.nan, dtype=out.r.dtype), where=np.isnan(out.r))
     raw = {f"r{i}": out.r[i] for i in range(out.r.shape[0])}
     return Result(out.rgba8, out.killed, out.depth, raw, job.model, engine)
 

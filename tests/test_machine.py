@@ -399,3 +399,15 @@ def test_same_bits_on_one_pixel(engine: str) -> None:
     other = ps14.run(text, {"t0": (0.125, 0.25, 0, 1), "v0": (1, 0.5, 0, 1)}, engine="reference")
     assert one.same_bits(one) and not one.same_bits(other)
     assert one.same_bits(ps14.run(text, {"t0": (0.5, 0.25, 0, 1), "v0": (1, 0.5, 0, 1)}, engine="reference"))
+
+
+@pytest.mark.parametrize("engine", ["reference", "numpy", "compiled"])
+def test_nan_in_registers_is_the_canonical_nan(engine: str) -> None:
+    # t0 = 1e30 is limited to 2**20; squared six times it overflows float64 to inf, and inf - inf
+    # is the invalid operation's default NaN (negative on x86). Results report the canonical quiet
+    # NaN, whichever engine ran.
+    text = "ps.1.4\ntexcrd r1.rgb, t0\n" + "mul r1.rgb, r1, r1\n" * 6 + "sub r2.rgb, r1, r1\nmov r0.rgb, r2\n+mov r0.a, r1.b"
+    res = ps14.run(text, {"t0": np.full((2, 4), 1e30)}, profile="ideal", engine=engine)  # type: ignore[arg-type]
+    r2 = res.raw["r2"][:, :3]
+    assert np.isnan(r2).all() and (r2.view(np.uint64) == 0x7FF8000000000000).all()
+    assert (res.rgba8[:, :3] == 0).all()
