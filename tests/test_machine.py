@@ -406,7 +406,8 @@ def test_nan_in_registers_is_the_canonical_nan(engine: str) -> None:
     # t0 = 1e30 is limited to 2**20; squared six times it overflows float64 to inf, and inf - inf
     # is the invalid operation's default NaN (negative on x86). Results report the canonical quiet
     # NaN, whichever engine ran.
-    text = "ps.1.4\ntexcrd r1.rgb, t0\n" + "mul r1.rgb, r1, r1\n" * 6 + "sub r2.rgb, r1, r1\nmov r0.rgb, r2\n+mov r0.a, r1.b"
+    text = ("ps.1.4\ntexcrd r1.rgb, t0\n" + "mul r1.rgb, r1, r1\n" * 6
+            + "sub r2.rgb, r1, r1\nmov r0.rgb, r2\n+mov r0.a, r1.b")
     res = ps14.run(text, {"t0": np.full((2, 4), 1e30)}, profile="ideal", engine=engine)  # type: ignore[arg-type]
     r2 = res.raw["r2"][:, :3]
     assert np.isnan(r2).all() and (r2.view(np.uint64) == 0x7FF8000000000000).all()
