@@ -1,6 +1,6 @@
 """Translate a ps.1.4 program into GL_ATI_fragment_shader calls (the OpenGL twin of ps.1.4).
 
-:func:`translate` turns a listing (text, :class:`ps14.Shader`, :class:`ps14.tree.Program` or plan)
+:func:`translate` turns a listing (text, :class:`ps14.Shader`, :class:`ps14.tree.ParsedListing` or plan)
 into a :class:`Translation`: the exact sequence of ``gl*ATI`` calls, as plain data, that defines the
 same shader between ``glBeginFragmentShaderATI`` and ``glEndFragmentShaderATI``. It needs no GL
 context (the enum values are the registry's, written out below), so the mapping can be unit-tested
@@ -58,7 +58,7 @@ from typing import Any
 
 from ps14.program import ArithStep, PhaseStep, Plan, TexStep, plan
 from ps14.shader import Shader, assemble
-from ps14.tree import Instruction, Program, Source, format_program
+from ps14.tree import Instruction, ParsedListing, Source, format_program
 
 # -- enum values (OpenGL registry gl.xml; identical to PyOpenGL's OpenGL.raw.GL.ATI.fragment_shader) --
 GL_NONE = 0
@@ -378,10 +378,10 @@ class _Pass:
 
 # -- the translation ----------------------------------------------------------------------------------
 
-def _as_plan(program: str | Shader | Program | Plan) -> Plan:
+def _as_plan(program: str | Shader | ParsedListing | Plan) -> Plan:
     if isinstance(program, Plan):
         return program
-    if isinstance(program, Program):
+    if isinstance(program, ParsedListing):
         # Through canonical text so that it is validated like any listing.
         return plan(assemble(format_program(program), program.filename))
     return plan(program)
@@ -424,7 +424,7 @@ def _needs_carry(ariths: Sequence[ArithStep], routed: set[int]) -> set[int]:
     return need
 
 
-def translate(program: str | Shader | Program | Plan, constants: Mapping[Any, Sequence[float]] | None = None,
+def translate(program: str | Shader | ParsedListing | Plan, constants: Mapping[Any, Sequence[float]] | None = None,
               strict: bool = True) -> Translation:
     """A ps.1.4 program as GL_ATI_fragment_shader calls (see the module docstring for the mapping).
 

@@ -46,9 +46,9 @@ from ps14.tree import (
     Define,
     Dest,
     Instruction,
+    ParsedListing,
     PhaseMarker,
     Pos,
-    Program,
     Register,
     Source,
     Statement,
@@ -202,7 +202,7 @@ def encode_statement(stmt: Statement, filename: str = "<string>") -> list[int]:
     return tokens
 
 
-def encode(program: Program) -> list[int]:
+def encode(program: ParsedListing) -> list[int]:
     """The DWORD stream Microsoft's assembler writes for a ps_1_4 program.
 
     Statements are encoded in program order (defs where they are written), whether or not the program
@@ -504,8 +504,8 @@ def _as_tokens(data: bytes | bytearray | memoryview | str | Sequence[int], filen
     return tokens
 
 
-def decode(data: bytes | str | Sequence[int], filename: str = "<bytecode>") -> Program:
-    """D3D9 bytecode -> :class:`~ps14.tree.Program`.
+def decode(data: bytes | str | Sequence[int], filename: str = "<bytecode>") -> ParsedListing:
+    """D3D9 bytecode -> :class:`~ps14.tree.ParsedListing`.
 
     Parameters
     ----------
@@ -514,7 +514,7 @@ def decode(data: bytes | str | Sequence[int], filename: str = "<bytecode>") -> P
 
     Returns
     -------
-    Program: the statements, each carrying the position and text of its line in the canonical listing
+    ParsedListing: the statements, each carrying the position and text of its line in the canonical listing
         (``format_program`` of the result, whose line 1 is ``ps.1.4``); ``source`` is that listing.
         Comment tokens are skipped. The program is decoded, not validated.
 
@@ -527,7 +527,7 @@ def decode(data: bytes | str | Sequence[int], filename: str = "<bytecode>") -> P
         tokens = _as_tokens(data, filename)
         statements = [c.stmt for c in _Reader(tokens, filename).walk() if c.stmt is not None]
         placed = tuple(place(s, k + 2) for k, s in enumerate(statements))
-        program = Program(placed, (Version(1, 4, Pos(1, 1, 7), "ps.1.4"),), filename=filename)
+        program = ParsedListing(placed, (Version(1, 4, Pos(1, 1, 7), "ps.1.4"),), filename=filename)
         return replace(program, source=format_program(program))
     except ShaderError:
         raise

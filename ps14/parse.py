@@ -1,4 +1,4 @@
-"""Text -> :class:`ps14.tree.Program`.
+"""Text -> :class:`ps14.tree.ParsedListing`.
 
 The grammar (``grammar.lark``) gives the shape of a line; this module splits opcodes and registers
 into their modifiers against the opcode table, turns lark's errors into :class:`Diagnostic` values
@@ -29,9 +29,9 @@ from ps14.tree import (
     Define,
     Dest,
     Instruction,
+    ParsedListing,
     PhaseMarker,
     Pos,
-    Program,
     Register,
     Source,
     Statement,
@@ -634,7 +634,7 @@ def _logical_lines(lines: list[str]) -> list[tuple[int, str, _Logical | None]]:
 
 def parse(text: str, filename: str = "<string>", options: LanguageOptions = DEFAULT_OPTIONS, *,
           defines: Mapping[str, str | int | float | None] | None = None,
-          include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Program:
+          include_dirs: Sequence[str | os.PathLike[str]] = ()) -> ParsedListing:
     """Parse a ps.1.4 listing, running the C preprocessor first when it has directives.
 
     Parameters
@@ -647,7 +647,7 @@ def parse(text: str, filename: str = "<string>", options: LanguageOptions = DEFA
 
     Returns
     -------
-    Program: the statements in order, with positions. Not yet validated. When the listing was
+    ParsedListing: the statements in order, with positions. Not yet validated. When the listing was
     preprocessed, ``source`` is the preprocessed text and ``origin`` maps it back.
 
     Raises
@@ -661,7 +661,7 @@ def parse(text: str, filename: str = "<string>", options: LanguageOptions = DEFA
     return parse_preprocessed(preprocess(text, filename, defines, include_dirs), options)
 
 
-def parse_preprocessed(source_map: SourceMap, options: LanguageOptions = DEFAULT_OPTIONS) -> Program:
+def parse_preprocessed(source_map: SourceMap, options: LanguageOptions = DEFAULT_OPTIONS) -> ParsedListing:
     """Parse text that is already preprocessed (``source_map.text``); diagnostics and the program's
     ``origin`` map back through ``source_map`` (an effect's ``asm { }`` block uses this)."""
     try:
@@ -690,12 +690,12 @@ def _collector_paused() -> Iterator[None]:
             gc.enable()
 
 
-def _parse(text: str, filename: str, options: LanguageOptions) -> Program:
+def _parse(text: str, filename: str, options: LanguageOptions) -> ParsedListing:
     with _collector_paused():
         return _parse_lines(text, filename, options)
 
 
-def _parse_lines(text: str, filename: str, options: LanguageOptions) -> Program:
+def _parse_lines(text: str, filename: str, options: LanguageOptions) -> ParsedListing:
     sink = DiagnosticSink(text, filename)
     cleaned = _blank_block_comments(text, sink)
     statements: list[Statement] = []
@@ -748,4 +748,4 @@ def _parse_lines(text: str, filename: str, options: LanguageOptions) -> Program:
             statements.append(stmt)
     if sink.items:
         raise ShaderError(sink.sorted())
-    return Program(tuple(statements), tuple(versions), text, filename)
+    return ParsedListing(tuple(statements), tuple(versions), text, filename)

@@ -1,6 +1,6 @@
 """The assembled shader: :class:`Shader`, :func:`assemble`, :func:`disassemble`.
 
-A :class:`Shader` wraps a parsed :class:`~ps14.tree.Program`, normally one that passed validation.
+A :class:`Shader` wraps a parsed :class:`~ps14.tree.ParsedListing`, normally one that passed validation.
 It converts to and from D3D9 bytecode and prints as canonical assembly text.
 """
 
@@ -15,7 +15,7 @@ from ps14.diagnostics import Diagnostic, ShaderError
 from ps14.options import DEFAULT_OPTIONS, LanguageOptions
 from ps14.parse import parse, parse_preprocessed
 from ps14.preprocess import Defines, SourceMap
-from ps14.tree import Program, format_program
+from ps14.tree import ParsedListing, format_program
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,7 @@ class Shader:
     diagnostics: validation problems, when it was assembled with ``validate=False`` (else empty).
     """
 
-    program: Program
+    program: ParsedListing
     diagnostics: tuple[Diagnostic, ...] = field(default=(), compare=False)
 
     @property
@@ -63,7 +63,7 @@ class Shader:
         return format_program(self.program)
 
 
-def _finish(program: Program, validate: bool, options: LanguageOptions) -> Shader:
+def _finish(program: ParsedListing, validate: bool, options: LanguageOptions) -> Shader:
     from ps14.validation import validate_program
 
     diags = validate_program(program, options)

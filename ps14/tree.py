@@ -1,7 +1,7 @@
 """The parsed program: frozen, typed dataclasses that carry their source positions.
 
 The parser (``ps14.parse``) and the bytecode decoder (``ps14.bytecode``) both produce a
-:class:`Program`; the validator reads it; :func:`format_program` prints the canonical text.
+:class:`ParsedListing`; the validator reads it; :func:`format_program` prints the canonical text.
 Positions are 1-based line and column; decoded programs carry the position of the canonical text
 they print as.
 """
@@ -149,8 +149,9 @@ class Version:
 
 
 @dataclass(frozen=True, slots=True)
-class Program:
-    """A parsed (not necessarily valid) program.
+class ParsedListing:
+    """A parsed listing (not necessarily valid): its statements with their positions, the tree
+    the validator reads and the bytecode encoder writes.
 
     ``versions`` holds every version line met (a valid program has exactly one, first).
     """
@@ -203,7 +204,7 @@ def _format_float(v: float) -> str:
     return text
 
 
-def format_program(program: Program) -> str:
+def format_program(program: ParsedListing) -> str:
     """The canonical assembly text of a program: one statement a line, ``ps.1.4`` first."""
     lines = ["ps.1.4"]
     lines += [str(s) for s in program.statements]

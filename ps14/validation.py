@@ -1,4 +1,4 @@
-"""Every ps.1.4 rule a parsed :class:`~ps14.tree.Program` must follow, reported all at once.
+"""Every ps.1.4 rule a parsed :class:`~ps14.tree.ParsedListing` must follow, reported all at once.
 
 The validator makes four passes over the statements, each reading the opcode table in
 ``ps14.isa`` for counts, phases, slots, read ports and pairing:
@@ -34,7 +34,7 @@ from ps14 import isa
 from ps14.diagnostics import Diagnostic, DiagnosticSink, ShaderError
 from ps14.options import DEFAULT_OPTIONS, LanguageOptions
 from ps14.parse import parse
-from ps14.tree import Define, Dest, Instruction, PhaseMarker, Pos, Program, Register, Source
+from ps14.tree import Define, Dest, Instruction, ParsedListing, PhaseMarker, Pos, Register, Source
 
 #: Every diagnostic code ps14 gives for a listing, with the rule it enforces (``ps14 check --codes``).
 CODES: dict[str, str] = {
@@ -261,7 +261,7 @@ def _mask_ok(mask: str) -> bool:
 # pass 1: structure
 
 
-def _structure(program: Program, sink: DiagnosticSink, options: LanguageOptions) -> _Layout:
+def _structure(program: ParsedListing, sink: DiagnosticSink, options: LanguageOptions) -> _Layout:
     """Version line, defs, phase markers, phase numbers and co-issue grouping (spec 1.1, 1.4, 1.5, 6)."""
     versions = program.versions
     statements = program.statements
@@ -699,7 +699,7 @@ def _components_read(ins: Instruction, src: Source) -> tuple[int, ...]:
     return tuple(sw[c] for c in ins.dest.components)  # per-component ops read what they write
 
 
-def _dataflow(layout: _Layout, program: Program, sink: DiagnosticSink, options: LanguageOptions) -> None:
+def _dataflow(layout: _Layout, program: ParsedListing, sink: DiagnosticSink, options: LanguageOptions) -> None:
     """Read-before-write per component (spec 2, 2.1, 4 and rule 8.4), and r0 as the output."""
     temps = _Temps()
     phase1: list[set[int]] | None = None  # what each r# held at the phase marker
@@ -825,7 +825,7 @@ def _unwritten_message(code: str, reg: Register, comps: list[int], first_half_wr
 # entry points
 
 
-def validate_program(program: Program, options: LanguageOptions = DEFAULT_OPTIONS) -> list[Diagnostic]:
+def validate_program(program: ParsedListing, options: LanguageOptions = DEFAULT_OPTIONS) -> list[Diagnostic]:
     """Check a parsed program against every ps.1.4 rule.
 
     Parameters

@@ -1,7 +1,7 @@
 """Hypothesis strategies for random VALID ps.1.4 programs, for any test that needs them.
 
 ``valid_programs()`` draws listing text; ``valid_program_parts()`` draws a :class:`ProgramParts` with
-the :class:`~ps14.tree.Program` and what it uses (the texture stages it samples, the t# it reads, its
+the :class:`~ps14.tree.ParsedListing` and what it uses (the texture stages it samples, the t# it reads, its
 bem stage, whether it reads v#), so that an engine test knows what to bind. Both take the same
 keyword arguments, e.g.::
 
@@ -54,8 +54,8 @@ from ps14.tree import (
     Define,
     Dest,
     Instruction,
+    ParsedListing,
     PhaseMarker,
-    Program,
     Register,
     Source,
     Statement,
@@ -92,7 +92,7 @@ class ProgramParts:
     uses_texkill: whether it has a texkill.
     """
 
-    program: Program
+    program: ParsedListing
     text: str
     has_phase: bool
     stages: frozenset[int]
@@ -353,7 +353,7 @@ def valid_program_parts(draw: Any, *, textures: bool = True, phases: bool = True
                                    + [Source(Register("v", v)) for v in range(N_COLORS)]))
         s.uses_colors |= src.reg.file == "v"
         stmts.append(Instruction("mov", Dest(Register("r", 0), missing), (src,)))
-    program = Program(tuple(stmts))
+    program = ParsedListing(tuple(stmts))
     return ProgramParts(program, format_program(program), has_phase, frozenset(s.stages),
                         frozenset(s.texcoords), frozenset(s.bem_stages), s.uses_colors, s.uses_texkill)
 

@@ -25,7 +25,7 @@ from ps14 import isa
 from ps14.diagnostics import Diagnostic, ShaderError
 from ps14.options import DEFAULT_OPTIONS
 from ps14.parse import parse
-from ps14.tree import Define, Instruction, PhaseMarker, Program
+from ps14.tree import Define, Instruction, ParsedListing, PhaseMarker
 from ps14.validation import validate
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -243,7 +243,7 @@ def _check(text: str) -> None:
     except ShaderError as err:
         assert err.diagnostics and all(isinstance(d, Diagnostic) for d in err.diagnostics)
     else:
-        assert isinstance(prog, Program)
+        assert isinstance(prog, ParsedListing)
     diags = validate(text)
     assert isinstance(diags, list) and all(isinstance(d, Diagnostic) and d.code for d in diags)
     for d in diags:

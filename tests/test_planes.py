@@ -78,7 +78,7 @@ def test_coordinate_fast_path_is_texcoord_input() -> None:
     assert np.array_equal(texcoord_input(x).view(np.uint64), x.astype(np.float64).view(np.uint64))
 
 
-def _program(text: str, profile: str = "r200", **inputs: Any) -> planes.Program:
+def _program(text: str, profile: str = "r200", **inputs: Any) -> planes.CallGraph:
     shape = (4,)
     given = {k: np.broadcast_to(np.asarray(v, dtype=np.float64), shape + (4,)) for k, v in inputs.items()}
     return vector._Frame(prepare(text, given, None, None, None, profile)).program

@@ -22,9 +22,9 @@ from ps14.tree import (
     Define,
     Dest,
     Instruction,
+    ParsedListing,
     PhaseMarker,
     Pos,
-    Program,
     Register,
     Source,
     Version,
@@ -87,7 +87,7 @@ def test_canonical_text_of_valid_program_is_valid(path: Path) -> None:
     assert validate(canonical, "<canonical>") == []
 
 
-def _corpus() -> list[Program]:
+def _corpus() -> list[ParsedListing]:
     return [parse(p.read_text(), str(p)) for p in VALID]
 
 
@@ -253,14 +253,14 @@ def test_malformed_program_from_bytecode_does_not_raise() -> None:
     reg = Register("r", 0, Pos(2, 5, 7))
     bad = Instruction("add", Dest(reg, "xyzw", Pos(2, 5, 7)), (Source(Register("c", 0)),), pos=Pos(2, 1, 4))
     nodest = Instruction("mov", None, (Source(Register("c", 0)),), pos=Pos(3, 1, 4))
-    prog = Program((bad, nodest), (Version(1, 4, Pos(1, 1, 7)),), "ps.1.4\nadd r0, c0\nmov c0\n")
+    prog = ParsedListing((bad, nodest), (Version(1, 4, Pos(1, 1, 7)),), "ps.1.4\nadd r0, c0\nmov c0\n")
     assert [(d.code, d.line) for d in validate_program(prog)] == [("V290", 2), ("V275", 3), ("V290", 3)]
 
 
 def test_program_without_positions() -> None:
     # decoded programs may carry no positions at all; still every rule applies
     src = Source(Register("r", 1))
-    prog = Program((Instruction("mov", Dest(Register("r", 0)), (src,)), PhaseMarker(), PhaseMarker()),
+    prog = ParsedListing((Instruction("mov", Dest(Register("r", 0)), (src,)), PhaseMarker(), PhaseMarker()),
                    (Version(1, 4),))
     assert [d.code for d in validate_program(prog)] == ["V208", "V270"]
 
@@ -318,6 +318,6 @@ def test_out_of_table_values_do_not_raise() -> None:
                        pos=Pos(4, 1, 4)),
            Instruction("mov", Dest(Register("q", 0)), (Source(Register("c", 0)),),  # type: ignore[arg-type]
                        pos=Pos(5, 1, 4))]
-    prog = Program(tuple(odd), (Version(1, 4, Pos(1, 1, 7)),))
+    prog = ParsedListing(tuple(odd), (Version(1, 4, Pos(1, 1, 7)),))
     assert [(d.code, d.line) for d in validate_program(prog)] == [
         ("V290", 2), ("V290", 3), ("V290", 4), ("V275", 5), ("V290", 5)]

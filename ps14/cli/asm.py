@@ -15,7 +15,7 @@ from ps14.cli import example_help
 from ps14.cli.source import add_source_options
 from ps14.diagnostics import InputError, read_bytes
 from ps14.parse import parse
-from ps14.tree import Program
+from ps14.tree import ParsedListing
 
 EXAMPLES = """\
   ps14 asm programs/diffuse_cube_mapping.psh -o diffuse.bin
@@ -64,7 +64,7 @@ def write_atomic(path: str, data: bytes) -> None:
         outs.write_bytes(path, data)
 
 
-def assemble_file(path: str, validate: bool, args: argparse.Namespace | None = None) -> Program:
+def assemble_file(path: str, validate: bool, args: argparse.Namespace | None = None) -> ParsedListing:
     """Parse (and unless ``validate`` is false, validate) a listing file or an effect's pass;
     raises ShaderError. ``args`` gives ``-D``/``-U``/``-I`` and ``--technique``/``--pass``."""
     from ps14.cli.source import defines_of, is_effect, load_effect_of

@@ -27,7 +27,7 @@ is dropped; a plane is released after its last read. Operands are converted to t
 model dtype where the model's methods convert them (``source``, ``lift``, ``mul``, ``finish``) and
 where the reference engine's registers (arrays of the model dtype) would cast a written value.
 
-Replaying (:meth:`Program.run`) is then one Python call per recorded call and tile.
+Replaying (:meth:`CallGraph.run`) is then one Python call per recorded call and tile.
 """
 
 from __future__ import annotations
@@ -113,8 +113,10 @@ class TileContext:
 
 
 @dataclass
-class Program:
-    """A straight-line program over slots; slot :data:`CTX` holds the tile context.
+class CallGraph:
+    """The calls a plan makes on one tile, traced once per job with the number model: a straight-line
+    sequence of primitive calls over slots, which the numpy engine replays on every tile; slot
+    :data:`CTX` holds the tile context.
 
     Attributes
     ----------
@@ -272,7 +274,7 @@ class Recorder(SymbolicModel):
     #: The primitives whose model methods convert their operands to the model dtype.
     CONVERTS = frozenset({"source", "lift", "mul", "finish"})
 
-    def __init__(self, model: NumberModel, prog: Program):
+    def __init__(self, model: NumberModel, prog: CallGraph):
         self.model, self.prog = model, prog
         self.dtype = np.dtype(model.dtype)
         self._ufuncs: dict[tuple[Any, ...], Any] = {}
@@ -472,7 +474,7 @@ class Inputs:
 
 
 def trace(plan: Plan, model: NumberModel, constants: NDArray[Any], bump: dict[int, Any], initial: NDArray[Any],
-          inputs: Inputs, textures: dict[int, Any], quads: bool, live: Any, keep: int) -> Program:
+          inputs: Inputs, textures: dict[int, Any], quads: bool, live: Any, keep: int) -> CallGraph:
     """Record the program of a plan (see the module docstring).
 
     ``initial``: (6, 4) starting registers in the model dtype; ``live``: an
@@ -480,7 +482,7 @@ def trace(plan: Plan, model: NumberModel, constants: NDArray[Any], bump: dict[in
     registers (r0..) are stored.
     """
     dtype = np.dtype(model.dtype)
-    prog = Program(dtype)
+    prog = CallGraph(dtype)
     rec: Any = Recorder(model, prog)
     r = np.empty((6, 4), dtype=object)
     for i, c in np.ndindex(6, 4):
@@ -632,7 +634,7 @@ def _fits(bounds: tuple[int, int] | None) -> bool:
     return bounds is not None and _I32_MIN <= bounds[0] and bounds[1] <= _I32_MAX
 
 
-def narrow(prog: Program, model: NumberModel) -> None:
+def narrow(prog: CallGraph, model: NumberModel) -> None:
     """Compute in int32 the calls of ``prog.nodes`` where that gives the int64 results exactly.
 
     Applies to a fixed-point model that names its *monotone* shared primitives

@@ -38,7 +38,7 @@ from ps14.engines.common import (
     texture_coords,
     write_dest,
 )
-from ps14.engines.planes import Inputs, Program, TileContext, trace
+from ps14.engines.planes import CallGraph, Inputs, TileContext, trace
 from ps14.inputs import Affine, affine_columns
 from ps14.job import Job
 from ps14.program import ArithStep, PhaseStep, Step, TexStep
@@ -138,11 +138,11 @@ def _spans(shape: tuple[int, ...], tile: int) -> list[tuple[int, int, int, int]]
 
 
 #: Traced programs by what they depend on (:func:`_program`), most recent last.
-_PROGRAMS: dict[tuple[Any, ...], Program] = {}
+_PROGRAMS: dict[tuple[Any, ...], CallGraph] = {}
 _PROGRAMS_SIZE = 64
 
 
-def _program(job: Job) -> Program:
+def _program(job: Job) -> CallGraph:
     """The traced program of a job (:func:`ps14.engines.planes.trace`), cached: tracing costs a few
     milliseconds, more than running a small job. A program depends on the plan's steps, the model,
     the constants, bump matrices and initial registers (folded into it), the textures bound (held
