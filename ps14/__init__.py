@@ -42,7 +42,7 @@ if TYPE_CHECKING:
         texture_cube,
         texture_volume,
     )
-    from ps14.trace import Trace, trace
+    from ps14.tracing import Trace, trace
 
 __version__ = "0.1.0"
 
@@ -59,7 +59,7 @@ _LAZY: dict[str, str] = {
     **dict.fromkeys(("Shader", "assemble", "disassemble", "load_shader"), "ps14.shader"),
     **dict.fromkeys(("SamplerState", "Texture", "load_cube", "load_texture", "save_cube", "save_texture",
                      "texture_2d", "texture_cube", "texture_volume"), "ps14.textures"),
-    **dict.fromkeys(("Trace", "trace"), "ps14.trace"),
+    **dict.fromkeys(("Trace", "trace"), "ps14.tracing"),
 }
 
 

@@ -2,7 +2,7 @@
 
 :func:`frame_trace` runs the reference engine once per model over the whole frame (one state of
 (h, w) arrays, :func:`ps14.engines.reference.run_group`; texld samples the image layout, whose LOD
-rule is the per-quad one) and keeps, per model and instruction, what :func:`ps14.trace.trace`
+rule is the per-quad one) and keeps, per model and instruction, what :func:`ps14.tracing.trace`
 shows for one pixel: the value (codes for the s3.12 models, floats to 1e-5 otherwise), ``err``
 against ``ideal`` and the instruction's ``own`` error (docs/models.md), both in 8-bit steps.
 
@@ -36,7 +36,7 @@ from ps14.machine import prepare
 from ps14.models import NumberModel, get_model
 from ps14.program import Plan, plan
 from ps14.shader import Shader
-from ps14.trace import IDEAL, as_written, input_value, inputs_read, own_values
+from ps14.tracing import IDEAL, as_written, input_value, inputs_read, own_values
 
 #: Frames of at most this many pixels can be traced (256 x 256): every pixel is.
 MAX_PIXELS = 256 * 256
@@ -76,7 +76,7 @@ class FrameStep:
     values: per model the written components, (h, w, k) float64 (``ideal``'s too, always).
     codes: per fixed-point model the integer codes of them, (h, w, k) int64.
     error, own: per model (h, w) float64 in 8-bit steps (NaN where not defined), as
-        :class:`ps14.trace.Row`.
+        :class:`ps14.tracing.Row`.
     """
 
     line: int
@@ -112,7 +112,7 @@ def frame_trace(program: str | Shader | Plan, inputs: Mapping[str, Any],
                 constants: Mapping[str, Any] | None = None, bump: Mapping[Any, Any] | None = None) -> FrameTrace:
     """Trace every pixel of an image (inputs ``{"t0": (H, W, k), ...}``) in each model.
 
-    The per-pixel results equal :func:`ps14.trace.trace` ``(..., inputs, pixel=(x, y))``'s rows
+    The per-pixel results equal :func:`ps14.tracing.trace` ``(..., inputs, pixel=(x, y))``'s rows
     (``tests/test_html_trace.py`` checks it).
     """
     p = program if isinstance(program, Plan) else plan(program)

@@ -3,7 +3,7 @@
 :func:`assert_pixel` runs a listing on one pixel and compares its output with what the test
 expects: framebuffer bytes (``rgba8``), or register values (``values``, compared in 8-bit steps or
 in the model's codes). On a mismatch the ``AssertionError`` message holds the expected and actual
-numbers and the per-instruction trace of that pixel (:func:`ps14.trace.trace`: value, codes, error
+numbers and the per-instruction trace of that pixel (:func:`ps14.tracing.trace`: value, codes, error
 against ``ideal`` and each instruction's own error), so a failing test says which instruction
 lost the precision.
 
@@ -86,7 +86,7 @@ def assert_pixel(program: str | Shader, *, rgba8: Sequence[int] | None = None, v
             problems.append(f"{register} {tuple(float(x) for x in got_v)} != expected {tuple(want_v.tolist())} "
                             f"(differences in 8-bit steps: {diff}; tolerance {unit})")
     if problems:
-        from ps14.trace import trace
+        from ps14.tracing import trace
 
         table = trace(program, (model,), textures=textures, bump=bump, **registers).table()
         raise AssertionError(f"in model {model.name}: " + "; ".join(problems) + "\ntrace of the pixel:\n" + table)

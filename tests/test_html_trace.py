@@ -1,4 +1,4 @@
-"""The HTML trace page: its data agree with ``ps14.trace.trace``, it is self-contained, and in a real
+"""The HTML trace page: its data agree with ``ps14.tracing.trace``, it is self-contained, and in a real
 headless Chromium a click on a pixel shows that pixel's trace.
 
 The browser test drives Debian's ``chromium`` through ``chromedriver`` with the W3C WebDriver HTTP
@@ -32,7 +32,7 @@ from ps14.program import plan
 from ps14.render import render
 from ps14.scenes import ChapterScene, scene_inputs
 from ps14.textures.io import read_image
-from ps14.trace import trace
+from ps14.tracing import trace
 
 ROOT = Path(__file__).resolve().parents[1]
 LISTING = (ROOT / "programs" / "diffuse_cube_mapping.psh").read_text()

@@ -437,3 +437,24 @@ def test_twenty_thousand_lines_check_in_bounded_linear_time() -> None:
     large = _check_cpu_seconds(20_000, rounds=2)
     assert large < 3.0
     assert large < 12 * small
+
+
+def test_no_public_name_is_shadowed_by_a_submodule() -> None:
+    # Importing a submodule binds its name on the package: a submodule named like a public
+    # function (ps14/trace.py once, beside ps14.trace) would replace the function for everyone.
+    import importlib
+    import pkgutil
+    import types
+
+    import ps14
+
+    for info in pkgutil.walk_packages(ps14.__path__, "ps14."):
+        if info.name == "ps14.__main__":  # runs the command line
+            continue
+        try:
+            importlib.import_module(info.name)
+        except ImportError:  # an optional dependency (numba) that is not installed
+            continue
+    modules = {name for name in ps14.__all__ if isinstance(getattr(ps14, name), types.ModuleType)}
+    assert modules == {"scenes"}, modules
+    assert callable(ps14.trace) and callable(ps14.validate)

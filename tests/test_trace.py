@@ -12,7 +12,7 @@ import ps14
 from ps14.diagnostics import PS14Error
 from ps14.html_trace import png_bytes
 from ps14.program import plan
-from ps14.trace import WIDTH, Row, trace
+from ps14.tracing import WIDTH, Row, trace
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTER = ROOT / "programs" / "diffuse_cube_mapping.psh"

@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.diagnostics import InputError
     from ps14.program import plan
-    from ps14.trace import trace
+    from ps14.tracing import trace
 
     profiles = [s.strip() for s in args.profiles.split(",") if s.strip()]
     if not profiles:

@@ -34,7 +34,7 @@ from ps14.tree import Instruction
 
 @dataclass
 class TexRead:
-    """What a texld of one pixel read: for traces (:mod:`ps14.trace`).
+    """What a texld of one pixel read: for traces (:mod:`ps14.tracing`).
 
     Attributes
     ----------

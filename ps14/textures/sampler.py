@@ -156,7 +156,7 @@ class SampleProbe:
 
     It is filled by the one sampler definition as it runs (the general pipeline: a probed call
     skips the fast paths, which give the same bits), so a trace shows the addresses, texels and
-    weights that produced its value; ``ps14.trace`` reads it for texld rows.
+    weights that produced its value; ``ps14.tracing`` reads it for texld rows.
 
     Attributes
     ----------
