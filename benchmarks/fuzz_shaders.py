@@ -24,19 +24,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-import ps14  # noqa: E402
-from ps14.diagnostics import ShaderError  # noqa: E402
-from tests.shader_fuzzing import LISTINGS, check_bytecode, check_listing, mutate_bytecode, mutate_listing  # noqa: E402
-
-
-def _streams() -> list[bytes]:
-    out = []
-    for text in LISTINGS:
-        try:
-            out.append(ps14.assemble(text).to_bytecode())
-        except ShaderError:
-            pass
-    return out
+from tests.shader_fuzzing import (  # noqa: E402
+    LISTINGS,
+    check_bytecode,
+    check_listing,
+    mutate_bytecode,
+    mutate_listing,
+    seed_streams,
+)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -50,7 +45,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--show", type=int, default=5, help="failures printed in full per part (default 5)")
     args = ap.parse_args(argv)
     rng = random.Random(args.seed)
-    streams = _streams()
+    streams = list(seed_streams())
     rows: list[tuple[str, Counter[str], float]] = []
     failures: list[tuple[str, str, str]] = []
     parts = [("listings", args.listings), ("bytecode", args.bytecode)]

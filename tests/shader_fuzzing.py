@@ -60,6 +60,17 @@ PROFILES = ("r200", "swiftshader", "float32", "ideal")
 _B_POSITION = re.compile(r"token \d+|\bbytes?\b|DWORD")
 
 
+def seed_streams() -> tuple[bytes, ...]:
+    """The seeds' bytecode: every listing of :data:`LISTINGS` that assembles."""
+    out = []
+    for text in LISTINGS:
+        try:
+            out.append(ps14.assemble(text).to_bytecode())
+        except ShaderError:
+            pass
+    return tuple(out)
+
+
 def mutate_listing(rng: random.Random, text: str, long_numbers: bool = False) -> str:
     """``text`` after 1-5 random edits: fragments inserted, spans deleted or replaced, lines
     duplicated, dropped or swapped, digit runs changed, case changed. ``long_numbers``: digit runs

@@ -18,23 +18,20 @@ from hypothesis import strategies as st
 
 import ps14
 from ps14.diagnostics import Diagnostic, ShaderError
-from tests.shader_fuzzing import LISTINGS, _positioned, check_bytecode, check_listing, mutate_bytecode, mutate_listing
+from tests.shader_fuzzing import (
+    LISTINGS,
+    _positioned,
+    check_bytecode,
+    check_listing,
+    mutate_bytecode,
+    mutate_listing,
+    seed_streams,
+)
 
 THOROUGH = os.environ.get("PS14_HYPOTHESIS") == "thorough"
 
 
-def _streams() -> tuple[bytes, ...]:
-    """The seeds' bytecode: every listing that assembles."""
-    out = []
-    for text in LISTINGS:
-        try:
-            out.append(ps14.assemble(text).to_bytecode())
-        except ShaderError:
-            pass
-    return tuple(out)
-
-
-STREAMS = _streams()
+STREAMS = seed_streams()
 
 
 @settings(max_examples=2000 if THOROUGH else 120, deadline=None)
