@@ -168,7 +168,8 @@ def test_a_failing_child_is_rerun_and_an_error_reaches_the_caller() -> None:
 def test_tiles_go_to_whichever_process_is_free() -> None:
     # The rule that keeps two processes from being slower than one when the machine gives a child
     # little time (another program busy on the other core): tiles are handed out one at a time, so
-    # a starved child completes only the tile it holds while this process runs all the others.
+    # a starved child holds one tile while this process runs all the others; and this process then
+    # waits for that tile only about as long as one of its own takes before running it itself.
     _run("""
         import time
         rng = np.random.default_rng(4)
@@ -188,7 +189,7 @@ def test_tiles_go_to_whichever_process_is_free() -> None:
 
         vector._Frame.run = starve_children
         assert run(job, 2).same_bits(want)
-        assert len(here) == 7 and len(set(here)) == 7, here
+        assert sorted(here) == list(range(8)), here  # the starved child's tile too: not waited for
         vector._Frame.run = original
         assert no_children()
         print("ok")

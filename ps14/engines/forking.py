@@ -39,6 +39,7 @@ import os
 import signal
 import sys
 import threading
+import time
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
@@ -124,13 +125,16 @@ def run_shared(items: Sequence[T], run: Callable[[T, bool], None], workers: int)
     Items are handed out one at a time, in order, to whichever process is free: each process
     takes the next item from a pipe filled before the fork (a read of one token from a pipe is
     atomic on Linux). So a process that the machine gives less time (another program busy on
-    the other core) simply completes fewer items, and a frame never waits for a starved child
-    for more than the one item it is on; the results never depend on who ran what.
+    the other core) simply completes fewer items; and when the pipe is empty this process waits for
+    the items children still hold about as long as it takes for one of its own, then runs what is
+    still open itself and stops the children. So a starved or failed child never holds a frame up
+    for longer than about one item of this process's own, and the results never depend on who ran
+    what.
 
     A child must write its results to shared memory (:func:`shared_empty`); what it changes
-    elsewhere is lost. It marks each item it completes in a shared array; where a child does not
-    finish cleanly, the item it held is run here instead (``in_child`` False), so that its
-    exception, if any, is raised here."""
+    elsewhere is lost. It marks each item it completes in a shared array; an item a child held
+    without completing runs here (``in_child`` False), so that its exception, if any, is raised
+    here."""
     if workers <= 1 or len(items) < 2:
         for item in items:
             run(item, False)
@@ -164,42 +168,59 @@ def run_shared(items: Sequence[T], run: Callable[[T, bool], None], workers: int)
                     # No atexit handlers, no flushing of buffers the parent also holds.
                     os._exit(code)
             # (pid None: the fork failed, EAGAIN or ENOMEM; the others take its share.)
+        t0, ran = time.perf_counter(), 0
         for g in _tokens(read_end):
             for i in groups[g]:
                 run(items[i], False)
             who[g] = workers
-        ok: set[int] = set()
-        for pid, j in list(children.items()):
-            try:
-                _, status = os.waitpid(pid, 0)
-                if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0:
-                    ok.add(j)
-            except ChildProcessError:  # reaped by someone else: its work is not known to be done
-                pass
-            del children[pid]
-        done: list[T] = []
-        for g, j in enumerate(who.tolist()):
-            if j in ok:
-                done += [items[i] for i in groups[g]]
-            elif j != workers:
-                # Held by a child that failed (or completed by a child whose exit is not clean).
+            ran += 1
+        # The pipe is empty: what is left are the groups children hold. Wait for them about as long
+        # as this process takes for a group of its own, then run what is still open here: a child
+        # the machine starves (another program busy on its core) never holds the frame up for
+        # longer than that, nor does one that failed (its open group runs here, raising its error).
+        mine: set[int] = set()
+        if children:
+            deadline = time.perf_counter() + (time.perf_counter() - t0) / max(ran, 1)
+            while time.perf_counter() < deadline and not who.all():
+                time.sleep(0.0002)
+            for g in np.flatnonzero(who == 0).tolist():
                 for i in groups[g]:
                     run(items[i], False)
+                mine.add(g)
+        # Every group is complete: stop the children (one may still be on a group run here again),
+        # then read what they marked; their exit makes their writes visible here.
+        _stop(children)
+        done: list[T] = []
+        for g, j in enumerate(who.tolist()):
+            if g in mine or j == workers:
+                continue
+            if j == 0:  # (cannot happen: every open group ran here above)
+                for i in groups[g]:
+                    run(items[i], False)
+            else:
+                done += [items[i] for i in groups[g]]
         return done
     finally:
         if write_end >= 0:
             os.close(write_end)
         os.close(read_end)
         # Interrupted or failed here: stop and reap the children still running.
-        for pid in children:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
-            try:
-                os.waitpid(pid, 0)
-            except ChildProcessError:
-                pass
+        _stop(children)
+
+
+def _stop(children: dict[int, int]) -> None:
+    """Kill and reap every child in ``children`` (emptied): a child that already exited is reaped,
+    one reaped by another waiter is forgotten."""
+    for pid in list(children):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        try:
+            os.waitpid(pid, 0)
+        except ChildProcessError:
+            pass
+        del children[pid]
 
 
 #: Tokens in the pipe of :func:`run_shared` at most (4 bytes each, within a pipe's 64 KiB).
