@@ -4,7 +4,8 @@ Run:  .venv/bin/python benchmarks/bench_forking.py [--size 1024] [--rounds 5]
 
 The chapter listing (``programs/diffuse_cube_mapping.psh``) at ``--size`` squared, r200, Affine
 inputs, ``skip_dead``, bilinear 256x256 2-D maps and 32x32 cubes (``bench_engines.textures``). Each round
-times one frame with ``processes=1`` and one with ``processes=2``, alternately, so that drift in the
+times one frame with ``processes=1``, one with ``processes=2`` and one with the default (as many
+as :func:`ps14.engines.forking.spare_cores` finds), alternately, so that drift in the
 machine's speed touches both columns alike; the "busy" rows run the same rounds while a child
 process spins on the CPU (``--hogs`` of them, default one: on a 2-core machine, the second core).
 Prints a markdown table (best and median ms per frame, and the ratio of two processes over one)
@@ -62,7 +63,7 @@ def main() -> None:
     listing = (ROOT / "programs" / "diffuse_cube_mapping.psh").read_text()
     feed, tex = planes(args.size), textures(linear=True)
 
-    def frame(processes: int) -> float:
+    def frame(processes: int | None) -> float:
         t = time.perf_counter()
         ps14.run(listing, feed, textures=tex, engine="numpy", skip_dead=True, processes=processes)
         return time.perf_counter() - t
@@ -77,23 +78,25 @@ def main() -> None:
             p.start()
         try:
             time.sleep(0.5 if hogs else 0.0)
-            times: dict[int, list[float]] = {1: [], 2: []}
+            times: dict[int | None, list[float]] = {1: [], 2: [], None: []}
             for _ in range(args.rounds):
-                for n in (1, 2):
+                for n in (1, 2, None):
                     times[n].append(frame(n))
         finally:
             for p in procs:
                 p.kill()
                 p.join()
-        one, two = (statistics.median(times[n]) for n in (1, 2))
-        rows.append((label, min(times[1]), one, min(times[2]), two, two / one))
+        one, two, auto = (statistics.median(times[n]) for n in (1, 2, None))
+        rows.append((label, min(times[1]), one, min(times[2]), two, two / one, auto / one))
     print(f"`python benchmarks/bench_forking.py --size {args.size} --rounds {args.rounds} --hogs {args.hogs}` "
           f"({platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
           f"numpy {np.__version__})\n")
-    print("| machine | 1 process best / median (ms) | 2 processes best / median (ms) | 2 over 1 (medians) |")
-    print("|---|---:|---:|---:|")
-    for label, b1, m1, b2, m2, ratio in rows:
-        print(f"| {label} | {b1 * 1e3:.0f} / {m1 * 1e3:.0f} | {b2 * 1e3:.0f} / {m2 * 1e3:.0f} | {ratio:.2f} |")
+    print("| machine | 1 process best / median (ms) | 2 processes best / median (ms) | 2 over 1 (medians) | "
+          "default (spare cores) over 1 |")
+    print("|---|---:|---:|---:|---:|")
+    for label, b1, m1, b2, m2, ratio, auto in rows:
+        print(f"| {label} | {b1 * 1e3:.0f} / {m1 * 1e3:.0f} | {b2 * 1e3:.0f} / {m2 * 1e3:.0f} | {ratio:.2f} | "
+              f"{auto:.2f} |")
 
 
 if __name__ == "__main__":

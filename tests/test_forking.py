@@ -254,3 +254,36 @@ def test_a_bad_process_count_is_a_clear_error(value: str, tmp_path: Path, monkey
                         "--size", "512x256", "--engine", "numpy", "-o", out)
     assert code != 0 and "PS14_PROCESSES" in err and "Traceback" not in err, err
     assert len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_spare_cores_count_idle_cores_and_this_process_own() -> None:
+    from ps14.engines import forking
+
+    # (wall s, own CPU s, idle jiffies, all jiffies) over one second of a 2-core machine
+    start = (0.0, 0.0, 0, 0)
+    assert forking.spare_from(start, (1.0, 1.0, 100, 200), 2) == 2.0  # this process on one core, one idle
+    assert forking.spare_from(start, (1.0, 1.0, 0, 200), 2) == 1.0  # another program keeps the other busy
+    assert forking.spare_from(start, (1.0, 2.0, 0, 200), 2) == 2.0  # both cores this process's own
+    assert forking.spare_from(start, (0.01, 0.0, 1, 2), 2) is None  # too short to tell
+    assert forking.cpu_sample() is not None
+
+
+def test_the_default_process_count_follows_the_spare_cores(monkeypatch: pytest.MonkeyPatch) -> None:
+    from ps14.engines import forking
+
+    monkeypatch.delenv("PS14_PROCESSES", raising=False)
+    monkeypatch.setattr(forking, "processes_setting", lambda: 2)
+    monkeypatch.setattr(forking, "os_threads", lambda: forking.BASELINE_THREADS)
+    monkeypatch.setattr(forking.threading, "active_count", lambda: 1)
+    monkeypatch.setattr(forking, "spare_cores", lambda cpus: 1.1)
+    assert forking.workers_for(10) == 1  # the other core is taken: one process
+    assert forking.workers_for(10, 2) == 2  # an explicit count is honoured
+    monkeypatch.setenv("PS14_PROCESSES", "2")
+    assert forking.workers_for(10) == 2  # and so is the setting
+    monkeypatch.delenv("PS14_PROCESSES")
+    monkeypatch.setattr(forking, "spare_cores", lambda cpus: 1.6)  # a child got half of a busy core
+    assert forking.workers_for(10) == 1
+    monkeypatch.setattr(forking, "spare_cores", lambda cpus: 1.8)
+    assert forking.workers_for(10) == 2
+    monkeypatch.setattr(forking, "spare_cores", lambda cpus: None)  # unknown: as many as set
+    assert forking.workers_for(10) == 2

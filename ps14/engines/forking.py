@@ -97,15 +97,67 @@ def workers_for(spans: int, processes: int | None = None) -> int:
     SIGCHLD is ignored, which reaps them unasked)."""
     if spans < MIN_SPANS or not sys.platform.startswith("linux") or not hasattr(os, "fork"):
         return 1  # (before the setting: small jobs, a pixel at a time say, skip reading it)
+    chosen = processes is not None or bool(os.environ.get("PS14_PROCESSES", "").strip())
     want = processes_setting() if processes is None else max(1, processes)
     if want <= 1:
         return 1
+    if not chosen:
+        # Nobody asked for a number: take as many processes as the machine has had cores to spare
+        # (a second process on a core another program keeps busy only adds the fork's cost). A
+        # core counts when three quarters of it were spare: a child sharing its core with another
+        # program still runs half the time, which must not read as a free core.
+        spare = spare_cores(want)
+        if spare is not None:
+            want = max(1, min(want, int(spare + 0.25)))
+            if want <= 1:
+                return 1
     now = os_threads()
     if now is None or BASELINE_THREADS is None or now > BASELINE_THREADS or threading.active_count() != 1:
         return 1
     if signal.getsignal(signal.SIGCHLD) == signal.SIG_IGN:
         return 1
     return min(want, spans // 2)
+
+
+def cpu_sample() -> tuple[float, float, int, int] | None:
+    """(wall seconds, this process's CPU seconds with its reaped children's, idle jiffies, all
+    jiffies) now, from ``/proc/stat``; None where that is not readable (not Linux)."""
+    try:
+        with open("/proc/stat", "rb") as f:
+            fields = [int(v) for v in f.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+    if len(fields) < 5:
+        return None
+    t = os.times()
+    own = t.user + t.system + t.children_user + t.children_system
+    return time.perf_counter(), own, fields[3] + fields[4], sum(fields)
+
+
+def spare_from(before: tuple[float, float, int, int], after: tuple[float, float, int, int],
+               cpus: int) -> float | None:
+    """Cores this process had to spare between two :func:`cpu_sample` readings: the machine's idle
+    share times ``cpus``, plus the cores this process itself kept busy (it would have them again);
+    None over less than 20 ms (``/proc/stat`` counts in 10 ms jiffies)."""
+    wall, total = after[0] - before[0], after[3] - before[3]
+    if wall < 0.02 or total <= 0:
+        return None
+    return (after[2] - before[2]) / total * cpus + (after[1] - before[1]) / wall
+
+
+#: The last :func:`cpu_sample` (taken at import, then at every frame :func:`spare_cores` judges).
+_LAST_SAMPLE: list[tuple[float, float, int, int]] = []
+
+
+def spare_cores(cpus: int) -> float | None:
+    """:func:`spare_from` over the time since the previous call (since ``import ps14`` at first),
+    for a machine of ``cpus`` usable cores; None where unknown."""
+    now = cpu_sample()
+    if now is None:
+        return None
+    before = _LAST_SAMPLE[0] if _LAST_SAMPLE else None
+    _LAST_SAMPLE[:] = [now]
+    return None if before is None else spare_from(before, now, cpus)
 
 
 def shared_empty(shape: tuple[int, ...], dtype: Any) -> NDArray[Any]:
@@ -266,5 +318,9 @@ def _fork(children: dict[int, int], j: int) -> int | None:
         signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
+_first = cpu_sample()
+if _first is not None:
+    _LAST_SAMPLE.append(_first)
+
 __all__ = ["processes_setting", "MIN_SPANS", "BASELINE_THREADS", "os_threads", "workers_for",
-           "shared_empty", "run_shared"]
+           "shared_empty", "run_shared", "cpu_sample", "spare_from", "spare_cores"]
