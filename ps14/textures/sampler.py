@@ -264,13 +264,7 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
         raise InputError(f"sample: out must have shape {(p, 4)}, got {given.shape}")
     for a in range(0, p, _CHUNK):
         part = flat[a:a + _CHUNK] if p > _CHUNK else flat
-        if texture.kind == "cube":
-            face, s, t = cubegeom.select_face(part[:, :3], st.cube_tie, st.cube_zero_sign)
-            uvw: list[NDArray[F64]] = [s, t]
-            faces: NDArray[I64] | None = face
-        else:
-            uvw = [part[:, i] for i in range(dims)]
-            faces = None
+        uvw, faces = _face_coords(texture, st, part, dims)
         dest = None if out is None else out[a:a + _CHUNK]
         if fast is not None:
             r = fast.run(uvw, faces, dest)
@@ -289,16 +283,21 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     return out if given is not None else out.reshape(*lead, 4)
 
 
+def _face_coords(texture: Texture, st: SamplerState, coords: NDArray[F64],
+                 dims: int) -> tuple[list[NDArray[F64]], NDArray[I64] | None]:
+    """The per-axis coordinates a read addresses, and for a cube its faces: (n, 3) direction
+    vectors go through :func:`ps14.textures.cubegeom.select_face` (face, s, t); 2-D and volume
+    coordinates are the first ``dims`` columns as given."""
+    if texture.kind == "cube":
+        face, s, t = cubegeom.select_face(coords[:, :3], st.cube_tie, st.cube_zero_sign)
+        return [s, t], face
+    return [coords[:, i] for i in range(dims)], None
+
+
 def _sample_probed(pipe: _Pipeline, texture: Texture, st: SamplerState, flat: NDArray[F64],
                    lod: NDArray[F64] | float, dims: int, probe: SampleProbe) -> NDArray[Any]:
     """:func:`sample`'s general path in one pass, with ``probe`` recording what it reads."""
-    if texture.kind == "cube":
-        face, s, t = cubegeom.select_face(flat[:, :3], st.cube_tie, st.cube_zero_sign)
-        uvw: list[NDArray[F64]] = [s, t]
-        faces: NDArray[I64] | None = face
-    else:
-        uvw = [flat[:, i] for i in range(dims)]
-        faces = None
+    uvw, faces = _face_coords(texture, st, flat, dims)
     probe.faces = faces
     probe.uvw = [np.array(u) for u in uvw]
     return _run(pipe, texture, st, uvw, faces, lod)
