@@ -123,6 +123,12 @@ class PixelResult:
     model: str = ""
 
 
+#: Texture formats a sampler family does not decode, by ``NumberModel.filter_kind``: the SwiftShader
+#: sampler's signed path widens 8-bit and 16-bit channels only, and the mixed bump-luminance formats
+#: (signed U, V of 5 or 8 bits, unsigned L) are neither (docs/choices.md, "Bump-luminance formats").
+UNMODELLED_FORMATS: dict[str, tuple[str, ...]] = {"swiftshader": ("X8L8V8U8", "L6V5U5")}
+
+
 def _bump_matrix(stage: Any, value: Any) -> NDArray[np.float64]:
     m = np.asarray(value, dtype=np.float64)
     if m.shape == (2, 2):
@@ -183,6 +189,11 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
     for key, value in textures.items():
         stage = _stage_index(key, "texture stage")
         bound[stage] = stage_binding(stage, value)
+    for stage, (tex, _) in bound.items():
+        if tex.format in UNMODELLED_FORMATS.get(model.filter_kind, ()):
+            raise ShaderError(f"texture stage {stage}: the {model.name} model's sampler does not decode {tex.format} "
+                              f"(how SwiftShader converts the bump-luminance formats is not modelled); use "
+                              f"profile r200, float32 or ideal for it")
     absent = sorted(p.stages - set(bound))
     if absent:
         raise ShaderError(f"the program samples texture stage {', '.join(map(str, absent))} (texld r#) but no "

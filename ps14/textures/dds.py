@@ -18,10 +18,11 @@ File layout (Microsoft "DDS file layout for textures, cube maps and volumes")
 Channel order in the arrays
 ---------------------------
 ``R,G,B,A`` for colour formats (``X8R8G8B8``/``R5G6B5``/``R8G8B8`` give ``R,G,B``), ``L`` for L8/L16,
-``L,A`` for A8L8, ``A`` for A8, ``U,V`` for V8U8/V16U16, ``U,V,W,Q`` for Q8W8V8U8, ``R`` / ``R,G`` /
-``R,G,B,A`` for the float formats. Unpacked integer dtypes: uint8 (channels of at most 8 bits,
-including the 1/4/5/6-bit fields of the 16-bit packed formats), uint16 (9-16 bits), int8 / int16
-for the signed (bump) formats, float32 for the float formats (half values are widened exactly).
+``L,A`` for A8L8, ``A`` for A8, ``U,V`` for V8U8/V16U16, ``U,V,W,Q`` for Q8W8V8U8, ``U,V,L`` for
+X8L8V8U8/L6V5U5, ``R`` / ``R,G`` / ``R,G,B,A`` for the float formats. Unpacked integer dtypes: uint8
+(channels of at most 8 bits, including the 1/4/5/6-bit fields of the 16-bit packed formats), uint16
+(9-16 bits), int8 / int16 for the signed (bump) formats (int16 where an unsigned 8-bit luminance
+shares the pixel: X8L8V8U8), float32 for the float formats (half values are widened exactly).
 
 The float formats are stored with their D3DFMT value as a numeric FourCC (111 R16F, 112 G16R16F,
 113 A16B16G16R16F, 114 R32F, 115 G32R32F, 116 A32B32G32R32F), as D3DX and DirectXTex write them.
@@ -62,6 +63,7 @@ DDPF_ALPHA = 0x2
 DDPF_FOURCC = 0x4
 DDPF_RGB = 0x40
 DDPF_LUMINANCE = 0x20000
+DDPF_BUMPLUMINANCE = 0x40000
 DDPF_BUMPDUDV = 0x80000
 # dwCaps / dwCaps2
 DDSCAPS_COMPLEX = 0x8
@@ -91,7 +93,11 @@ class FormatInfo:
     channels: channel names in array order, e.g. ``("R", "G", "B", "A")``.
     masks: integer formats: each channel's bit mask within the little-endian pixel word, in
         ``channels`` order (empty for float formats).
-    signed: integer channels are two's complement (the bump-map formats V8U8, Q8W8V8U8, V16U16).
+    signed: integer channels are two's complement (the bump-map formats V8U8, Q8W8V8U8, V16U16,
+        and the U, V of X8L8V8U8 and L6V5U5).
+    unsigned: the channels of a signed format that are unsigned nevertheless: the luminance ``L``
+        of the mixed bump-luminance formats X8L8V8U8 and L6V5U5 (D3DFORMAT: "luminance ... unsigned";
+        DirectXTex ``DDSPF_X8L8V8U8``/``DDSPF_L6V5U5``).
     float_bits: 0 for integer formats, 16 (half) or 32 (float) for the float formats.
     pf_flags: ``DDS_PIXELFORMAT.dwFlags`` written for this format (``DDPF_FOURCC`` for floats).
     unused_mask: bits present in the pixel but in no channel (the X of ``X8R8G8B8``); the writer
@@ -107,6 +113,7 @@ class FormatInfo:
     float_bits: int = 0
     pf_flags: int = 0
     unused_mask: int = 0
+    unsigned: tuple[str, ...] = ()
     _shifts: tuple[int, ...] = field(init=False, repr=False, compare=False)
     _widths: tuple[int, ...] = field(init=False, repr=False, compare=False)
 
@@ -143,7 +150,9 @@ class FormatInfo:
             return np.dtype(np.float32)
         widest = max(self._widths)
         if self.signed:
-            return np.dtype(np.int8 if widest <= 8 else np.int16)
+            # An unsigned channel of n bits needs n + 1 bits of a signed integer.
+            need = max(w + (ch in self.unsigned) for ch, w in zip(self.channels, self._widths, strict=True))
+            return np.dtype(np.int8 if need <= 8 else np.int16)
         return np.dtype(np.uint8 if widest <= 8 else np.uint16)
 
     @property
@@ -151,14 +160,20 @@ class FormatInfo:
         """Largest raw value of each integer channel (``2**w - 1``, or ``2**(w-1) - 1`` if signed)."""
         if self.is_float:
             raise ValueError(f"{self.name} is a float format; it has no integer range")
-        return tuple((1 << (w - 1)) - 1 if self.signed else (1 << w) - 1 for w in self._widths)
+        return tuple((1 << (w - 1)) - 1 if s else (1 << w) - 1
+                     for w, s in zip(self._widths, self.channel_signed, strict=True))
 
     @property
     def min_values(self) -> tuple[int, ...]:
         """Smallest raw value of each integer channel (0, or ``-2**(w-1)`` if signed)."""
         if self.is_float:
             raise ValueError(f"{self.name} is a float format; it has no integer range")
-        return tuple(-(1 << (w - 1)) if self.signed else 0 for w in self._widths)
+        return tuple(-(1 << (w - 1)) if s else 0 for w, s in zip(self._widths, self.channel_signed, strict=True))
+
+    @property
+    def channel_signed(self) -> tuple[bool, ...]:
+        """Whether each channel, in :attr:`channels` order, is two's complement."""
+        return tuple(self.signed and ch not in self.unsigned for ch in self.channels)
 
     def unpack(self, raw: NDArray[np.uint8]) -> NDArray[Any]:
         """Split raw pixel bytes into channels.
@@ -191,9 +206,10 @@ class FormatInfo:
         for i in range(self.bytes_per_pixel):
             word |= raw[..., i].astype(np.uint32) << np.uint32(8 * i)
         out = np.empty((*lead, len(self.channels)), dtype=self.dtype)
+        signs = self.channel_signed
         for c, (mask, shift, width) in enumerate(zip(self.masks, self._shifts, self._widths, strict=True)):
             v = ((word & np.uint32(mask)) >> np.uint32(shift)).astype(np.int64)
-            if self.signed:
+            if signs[c]:
                 # Two's complement of a ``width``-bit field.
                 v = np.where(v >= (1 << (width - 1)), v - (1 << width), v)
             out[..., c] = v
@@ -248,9 +264,10 @@ class FormatInfo:
 
 
 def _fmt(name: str, d3dfmt: int, bits: int, channels: str, masks: tuple[int, ...] = (), *,
-         signed: bool = False, float_bits: int = 0, pf_flags: int = 0, unused: int = 0) -> FormatInfo:
+         signed: bool = False, float_bits: int = 0, pf_flags: int = 0, unused: int = 0,
+         unsigned: str = "") -> FormatInfo:
     return FormatInfo(name, d3dfmt, bits, tuple(channels.split(",")), masks, signed, float_bits,
-                      pf_flags, unused)
+                      pf_flags, unused, tuple(unsigned.split(",")) if unsigned else ())
 
 
 _RGBA = DDPF_RGB | DDPF_ALPHAPIXELS
@@ -277,6 +294,12 @@ FORMATS: dict[str, FormatInfo] = {f.name: f for f in (
     _fmt("Q8W8V8U8", 63, 32, "U,V,W,Q", (0x000000FF, 0x0000FF00, 0x00FF0000, 0xFF000000), signed=True,
          pf_flags=DDPF_BUMPDUDV),
     _fmt("V16U16", 64, 32, "U,V", (0x0000FFFF, 0xFFFF0000), signed=True, pf_flags=DDPF_BUMPDUDV),
+    # The bump-luminance formats: signed U, V and an unsigned L (D3DFORMAT; the masks and the
+    # DDPF_BUMPLUMINANCE flag as DirectXTex's DDS.h writes them, L in the B mask field).
+    _fmt("L6V5U5", 61, 16, "U,V,L", (0x001F, 0x03E0, 0xFC00), signed=True, unsigned="L",
+         pf_flags=DDPF_BUMPLUMINANCE),
+    _fmt("X8L8V8U8", 62, 32, "U,V,L", (0x000000FF, 0x0000FF00, 0x00FF0000), signed=True, unsigned="L",
+         pf_flags=DDPF_BUMPLUMINANCE, unused=0xFF000000),
     _fmt("R16F", 111, 16, "R", float_bits=16, pf_flags=DDPF_FOURCC),
     _fmt("G16R16F", 112, 32, "R,G", float_bits=16, pf_flags=DDPF_FOURCC),
     _fmt("A16B16G16R16F", 113, 64, "R,G,B,A", float_bits=16, pf_flags=DDPF_FOURCC),
@@ -339,22 +362,26 @@ class CompressedDdsError(InputError):
 
 
 _MASK_FIELD = {"R": 0, "G": 1, "B": 2, "A": 3, "L": 0, "U": 0, "V": 1, "W": 2, "Q": 3}
+#: Where the bump-luminance formats keep L: the B field (DirectXTex ``DDSPF_L6V5U5``, ``DDSPF_X8L8V8U8``).
+_BUMP_LUMINANCE_FIELD = 2
 
 
 def _mask_fields(f: FormatInfo) -> tuple[int, int, int, int]:
     """The (R, G, B, A) mask fields of ``DDS_PIXELFORMAT`` for an integer format.
 
-    L goes in the R field and the bump channels U, V, W, Q in R, G, B, A, as D3DX writes them.
+    L goes in the R field (in B for the bump-luminance formats) and the bump channels U, V, W, Q in
+    R, G, B, A, as D3DX writes them.
     """
     fields = [0, 0, 0, 0]
     for ch, mask in zip(f.channels, f.masks, strict=True):
-        fields[_MASK_FIELD[ch]] = mask
+        bump_l = ch == "L" and f.pf_flags & DDPF_BUMPLUMINANCE
+        fields[_BUMP_LUMINANCE_FIELD if bump_l else _MASK_FIELD[ch]] = mask
     return fields[0], fields[1], fields[2], fields[3]
 
 
 def _pf_class(flags: int) -> int:
-    """The pixel-format family bit of ``dwFlags``: BUMPDUDV, LUMINANCE, RGB, or ALPHA-only."""
-    for bit in (DDPF_BUMPDUDV, DDPF_LUMINANCE, DDPF_RGB, DDPF_ALPHA):
+    """The pixel-format family bit of ``dwFlags``: BUMPDUDV, BUMPLUMINANCE, LUMINANCE, RGB, or ALPHA-only."""
+    for bit in (DDPF_BUMPDUDV, DDPF_BUMPLUMINANCE, DDPF_LUMINANCE, DDPF_RGB, DDPF_ALPHA):
         if flags & bit:
             return bit
     return 0

@@ -13,7 +13,14 @@ clamped to -1 (D3D9/D3D10 SNORM rule), and lets the fixed-point bilinear filter 
 integer sum with one rounding (the divisor is per channel).
 
 Channel conventions of the *source* arrays (what :func:`to_rgba` takes) are those of
-:mod:`ps14.textures.dds`: ``R,G,B[,A]``, ``L``, ``L,A``, ``A``, ``U,V``, ``U,V,W,Q``, ``R[,G]``.
+:mod:`ps14.textures.dds`: ``R,G,B[,A]``, ``L``, ``L,A``, ``A``, ``U,V``, ``U,V,W,Q``, ``U,V,L``,
+``R[,G]``.
+
+The bump-luminance formats X8L8V8U8 and L6V5U5 hold signed U, V and an unsigned L: U, V -> R, G and
+L -> B, A = 1 (D3DFORMAT; the texbeml luminance is the blue channel, Microsoft Learn "texbeml - ps").
+Their L is stored as SNORM of one more bit with the raw value unchanged: an n-bit unsigned L is the
+(n+1)-bit SNORM code with divisor ``2**n - 1``, so it means ``L / (2**n - 1)``, its UNORM value,
+exactly; every channel of these formats then decodes by the one SNORM rule below.
 
 References
 ----------
@@ -90,9 +97,12 @@ def _build(info: dds.FormatInfo) -> TexelFormat:
     # Where each source channel lands in RGBA.
     targets: dict[str, tuple[int, ...]] = {"R": (0,), "G": (1,), "B": (2,), "A": (3,), "U": (0,), "V": (1,),
                                            "W": (2,), "Q": (3,), "L": (0, 1, 2)}
-    for name, width in zip(src, widths, strict=True):
+    if info.signed:
+        targets["L"] = (2,)  # the luminance of a bump-luminance format is its B (module docstring)
+    for name, width, chan_signed in zip(src, widths, info.channel_signed, strict=True):
         for c in targets[name]:
-            bits[c] = width
+            # An unsigned channel of a signed format: SNORM of one more bit (module docstring).
+            bits[c] = width + (info.signed and not chan_signed)
             present[c] = True
     return TexelFormat(info.name, kind, (bits[0], bits[1], bits[2], bits[3]),
                        (present[0], present[1], present[2], present[3]), src, info.dtype,
@@ -174,7 +184,10 @@ def to_rgba(fmt: TexelFormat, data: NDArray[Any], what: str = "texture") -> NDAr
     names = fmt.source
     filled = [False] * 4
     for i, name in enumerate(names):
-        if name == "L":
+        if name == "L" and fmt.signed:
+            out[..., 2] = vals[..., i]  # bump luminance -> B (module docstring)
+            filled[2] = True
+        elif name == "L":
             for c in (0, 1, 2):
                 out[..., c] = vals[..., i]
                 filled[c] = True
