@@ -130,13 +130,16 @@ UNMODELLED_FORMATS: dict[str, tuple[str, ...]] = {"swiftshader": ("X8L8V8U8", "L
 
 
 def _bump_matrix(stage: Any, value: Any) -> NDArray[np.float64]:
-    m = np.asarray(value, dtype=np.float64)
+    """A stage's bump-environment state -> six floats (M00, M01, M10, M11, LSCALE, LOFFSET)."""
+    m = np.asarray(value, dtype=np.float64) if not isinstance(value, str) else np.zeros(0)
     if m.shape == (2, 2):
         # D3DTSS_BUMPENVMAT00, 01, 10, 11 as a 2x2 matrix [[M00, M01], [M10, M11]].
         m = m.reshape(4)
-    if m.shape != (4,) or not np.all(np.isfinite(m)):
-        raise ShaderError(f"bump matrix of stage {stage}: give four finite numbers (M00, M01, M10, M11) or a "
-                          f"2x2 matrix, not {value!r}")
+    if m.shape == (4,):
+        m = np.concatenate([m, np.zeros(2)])  # D3D's default luminance scale and offset: 0, 0
+    if m.shape != (6,) or not np.all(np.isfinite(m)):
+        raise ShaderError(f"bump matrix of stage {stage}: give four finite numbers (M00, M01, M10, M11), a 2x2 "
+                          f"matrix, or six (and texbeml's BUMPENVLSCALE, BUMPENVLOFFSET), not {value!r}")
     return m
 
 
@@ -147,9 +150,22 @@ def _stage_index(key: Any, what: str) -> int:
     return int(text)
 
 
+def _projection(projected: Mapping[Any, Any]) -> tuple[tuple[int, int], ...]:
+    """``{stage: count}`` -> sorted ``(stage, count)`` pairs, checked (D3DTTFF_COUNT3 or 4)."""
+    out = []
+    for key, count in projected.items():
+        stage = _stage_index(key, "projected stage")
+        if count not in (3, 4) or isinstance(count, bool):
+            raise ShaderError(f"projected={{{key!r}: {count!r}}}: give the stage's D3DTTFF_COUNTn, 3 (divide x, y "
+                              "by z) or 4 (by w)")
+        out.append((stage, int(count)))
+    return tuple(sorted(out))
+
+
 def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, constants: Mapping[Any, Any] | None,
             textures: Mapping[Any, Any] | None, bump: Mapping[Any, Any] | None,
-            profile: str | NumberModel, initial: Mapping[str, Any] | None = None) -> Job:
+            profile: str | NumberModel, initial: Mapping[str, Any] | None = None,
+            projected: Mapping[Any, Any] | None = None) -> Job:
     """Validate and convert a run request; every problem is a :class:`ShaderError` naming it."""
     from ps14 import arguments
     from ps14.textures.texture import stage_binding
@@ -159,7 +175,15 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
     textures = arguments.mapping("textures", textures, "{0: ps14.texture_2d(array)}")
     bump = arguments.mapping("bump", bump, "{1: (M00, M01, M10, M11)}")
     initial = arguments.mapping("initial", initial, "{'r1': (x, y, z, w)}")
-    p = program if isinstance(program, Plan) else plan(program)
+    projected = arguments.mapping("projected", projected, "{1: 4}")
+    proj = _projection(projected)
+    if isinstance(program, Plan):
+        if proj and proj != program.projected:
+            raise ShaderError("projected= changes the program: pass the listing (or Shader), not a plan made "
+                              "without it")
+        p = program
+    else:
+        p = plan(program, proj)
     model = get_model(profile)
     given = {str(k).lower(): v for k, v in inputs.items()}
     unknown = sorted(set(given) - set(INPUT_NAMES))
@@ -199,18 +223,28 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
         raise ShaderError(f"the program samples texture stage {', '.join(map(str, absent))} (texld r#) but no "
                           "texture is bound there; pass textures={stage: texture}")
     mats = {_stage_index(k, "bump matrix stage"): _bump_matrix(k, v) for k, v in bump.items()}
-    bump_q = {s: tuple(model.bump(mats.get(s, np.zeros(4)))) for s in p.bem_stages}
+    bump_q = {s: tuple(model.bump(mats.get(s, np.zeros(6))[:4])) for s in p.bem_stages}
+    for slot, pairs in p.luminance.items():
+        # texbeml's (BUMPENVLSCALE, BUMPENVLOFFSET) in the bump slots the lowering chose (D3D's
+        # defaults are 0, 0), converted like bump matrices.
+        entries = np.zeros(4)
+        for pair, stage in pairs.items():
+            at = 0 if pair == "x" else 2
+            entries[at:at + 2] = mats.get(stage, np.zeros(6))[4:]
+        bump_q[slot] = tuple(model.bump(entries))
     quads = len(shape) == 2 and shape[0] % 2 == 0 and shape[1] % 2 == 0
     start: dict[int, Any] = {}
+    temporaries = [n for n in p.registers if n[0] == "r"]
     for key, value in initial.items():
         name = str(key).lower()
-        if len(name) != 2 or name[0] != "r" or not name[1].isdigit() or int(name[1]) > 5:
-            raise ShaderError(f"initial register {key!r}: only temporaries r0-r5 can be preset")
+        if name not in temporaries:
+            raise ShaderError(f"initial register {key!r}: only temporaries {', '.join(sorted(temporaries))} can be "
+                              "preset")
         vec = np.asarray(input_array(name, value), dtype=np.float64)
         if vec.shape != (4,):
             raise ShaderError(f"initial register {name}: give one to four numbers")
         # Converted like texcrd data: the nearest register value (s3.12 saturated in fixed models).
-        start[int(name[1])] = model.texcoord(vec[None])[0]
+        start[p.registers.index(name)] = model.texcoord(vec[None])[0]
     return Job(p, model, tuple(shape), arrays, consts, bump_q, bound, quads, start)
 
 
@@ -219,8 +253,8 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         bump: Mapping[Any, Any] | None = None, profile: str | NumberModel = "r200",
         engine: EngineName = DEFAULT_ENGINE, tile: int | None = None,
         initial: Mapping[str, Any] | None = None, skip_dead: bool = False,
-        processes: int | None = None) -> Result:
-    """Run a ps.1.4 listing over many pixels.
+        processes: int | None = None, projected: Mapping[Any, Any] | None = None) -> Result:
+    """Run a ps.1.x listing over many pixels (ps.1.1-1.3 run lowered to ps.1.4 steps, :mod:`ps14.lowering`).
 
     Parameters
     ----------
@@ -232,7 +266,11 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         with even sides gives textures their 2x2-quad derivatives.
     constants: ``{"c0": (x, y, z, w), ...}`` runtime constants (a ``def`` overrides them).
     textures: ``{stage: texture}`` or ``{stage: (texture, sampler_state)}`` for the stages sampled.
-    bump: ``{stage: (M00, M01, M10, M11)}`` bump-environment matrices for bem.
+    bump: ``{stage: (M00, M01, M10, M11)}`` bump-environment matrices for bem, texbem and texbeml;
+        ``(M00, M01, M10, M11, LSCALE, LOFFSET)`` adds texbeml's luminance scale and offset (D3D's
+        BUMPENVLSCALE, BUMPENVLOFFSET; default 0, 0).
+    projected: ``{stage: 3 | 4}``: ps.1.1-1.3 stages whose D3DTTFF_PROJECTED flag is set, with their
+        D3DTTFF_COUNTn: ``tex``, ``texbem``, ``texbeml`` of the stage divide x, y by z (3) or w (4).
     profile: number model name (``r200``, ``swiftshader``, ``float32``, ``ideal``) or a model.
     engine: ``auto`` (default: the engine expected to give the result first, counting the time to
         load or compile a kernel; :func:`choose_engine`, :mod:`ps14.engines.cost`),
@@ -267,14 +305,14 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
         tile = whole_number("tile", tile)
     with quiet_floats():  # hostile inputs give the models' documented IEEE results, not warnings
         return _run(program, inputs, constants, textures, bump, profile, engine, tile, initial, skip_dead,
-                    processes)
+                    processes, projected)
 
 
 def _run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, constants: Mapping[Any, Any] | None,
          textures: Mapping[Any, Any] | None, bump: Mapping[Any, Any] | None, profile: str | NumberModel,
          engine: EngineName, tile: int | None, initial: Mapping[str, Any] | None, skip_dead: bool,
-         processes: int | None) -> Result:
-    job = prepare(program, inputs, constants, textures, bump, profile, initial)
+         processes: int | None, projected: Mapping[Any, Any] | None = None) -> Result:
+    job = prepare(program, inputs, constants, textures, bump, profile, initial, projected)
     if skip_dead:
         job = replace(job, skip_dead=True)
     name = choose_engine(engine, job)
@@ -391,7 +429,7 @@ def finish_result(job: Job, out: Any, engine: str) -> Result:
         out.rgba8[out.killed] = 0
     if out.r.dtype.kind == "f":
         np.copyto(out.r, np.array(np.nan, dtype=out.r.dtype), where=np.isnan(out.r))
-    raw = {f"r{i}": out.r[i] for i in range(out.r.shape[0])}
+    raw = {job.plan.registers[i]: out.r[i] for i in range(out.r.shape[0])}
     return Result(out.rgba8, out.killed, out.depth, raw, job.model, engine)
 
 
@@ -408,7 +446,8 @@ def exact_model(profile: str | NumberModel) -> NumberModel:
 
 def run_pixel(program: str | Shader | Plan, profile: str | NumberModel = "r200",
               textures: Mapping[Any, Any] | None = None, bump: Mapping[Any, Any] | None = None,
-              engine: EngineName = "reference", exact_inputs: bool = False, **registers: Any) -> PixelResult:
+              engine: EngineName = "reference", exact_inputs: bool = False,
+              projected: Mapping[Any, Any] | None = None, **registers: Any) -> PixelResult:
     """Run a listing on one pixel, registers given by name.
 
     Example
@@ -432,7 +471,7 @@ def run_pixel(program: str | Shader | Plan, profile: str | NumberModel = "r200",
     other = sorted(set(registers) - set(inputs) - set(consts) - set(temps))
     if other:
         raise ShaderError(f"unknown register {', '.join(other)}; give t0-t5, v0-v1, c0-c7 or r0-r5 (initial)")
-    res = run(program, inputs, consts, textures, bump, profile, engine, initial=temps)
+    res = run(program, inputs, consts, textures, bump, profile, engine, initial=temps, projected=projected)
     if res.color.shape != (4,):
         raise ShaderError(f"run_pixel takes one value per register; the inputs have pixel shape "
                           f"{res.color.shape[:-1]}: use ps14.run for batches")

@@ -5,6 +5,10 @@ before the pair), marks the phase boundary as a step of its own, folds the ``def
 last ``def`` of a register wins, spec 1.4) and records what the program reads: texture stages,
 coordinate sets, colours and constants. Engines read a plan and never the text.
 
+A ps.1.1-1.3 listing is lowered into the same steps (:mod:`ps14.lowering`): its texture
+instructions become coordinate reads, arithmetic and dependent texture reads of the ps.1.4 machine,
+its registers machine temporaries (:attr:`Plan.registers` names them as the listing does).
+
 References
 ----------
 docs/reference.md
@@ -12,13 +16,18 @@ docs/reference.md
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Iterable
+from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
 from typing import Any
 
+from ps14 import lowering
 from ps14.diagnostics import ShaderError
 from ps14.shader import Shader, assemble
 from ps14.tree import Instruction, PhaseMarker
+
+#: The machine temporaries' names in a ps.1.4 listing.
+MACHINE_NAMES: tuple[str, ...] = ("r0", "r1", "r2", "r3", "r4", "r5")
 
 
 @dataclass(frozen=True)
@@ -77,15 +86,35 @@ class Plan:
     steps: texture steps, arithmetic slots and the phase step, in order.
     defines: ``{c#: (x, y, z, w)}`` after folding (floats exactly as written; the model clamps and
         quantises them like runtime constants).
+    registers: the listing's name of each machine temporary r0-r5 (a ps.1.1-1.3 listing's t0 is
+        r4, :data:`ps14.lowering.MACHINE_REGISTER`).
+    projected: ``((stage, count), ...)``: the D3DTTFF_PROJECTED stages the lowering divided for.
+    luminance: ``{slot: {pair: stage}}``: machine bump slots holding texbeml luminance pairs
+        (:func:`ps14.lowering.luminance_slots`).
     """
 
     shader: Shader
     steps: tuple[Step, ...]
     defines: dict[int, tuple[float, float, float, float]]
+    registers: tuple[str, ...] = MACHINE_NAMES
+    projected: tuple[tuple[int, int], ...] = ()
+    luminance: dict[int, dict[str, int]] = field(default_factory=dict)
 
     @cached_property
     def instructions(self) -> tuple[Instruction, ...]:
-        return self.shader.program.instructions
+        """The machine instructions of the steps, in order (a ps.1.4 listing's own)."""
+        out: list[Instruction] = []
+        for s in self.steps:
+            if isinstance(s, TexStep):
+                out.append(s.instr)
+            elif isinstance(s, ArithStep):
+                out.extend(s.instrs)
+        return tuple(out)
+
+    @property
+    def lowered(self) -> bool:
+        """Whether the listing is ps.1.1-1.3 (its steps are a lowering, :mod:`ps14.lowering`)."""
+        return self.registers != MACHINE_NAMES
 
     @cached_property
     def key(self) -> StepsKey:
@@ -138,28 +167,43 @@ class Plan:
         return any(isinstance(s, PhaseStep) for s in self.steps)
 
 
-def plan(program: str | Shader) -> Plan:
+def plan(program: str | Shader, projected: Iterable[tuple[int, int]] = ()) -> Plan:
     """Resolve a listing (text or :class:`Shader`) into a :class:`Plan`.
+
+    ``projected``: ``(stage, count)`` pairs of the texture stages whose D3DTTFF_PROJECTED flag is
+    set, with their D3DTTFF_COUNTn (3: divide by z, 4: by w): what ``tex``, ``texbem`` and
+    ``texbeml`` of a ps.1.1-1.3 listing divide by (ps.1.4 divides with ``_dz``/``_dw`` instead).
 
     Raises
     ------
     ShaderError: if the program does not pass validation (an engine trusts a validated program).
     """
+    proj = tuple(sorted((int(s), int(c)) for s, c in projected))
     if isinstance(program, str):
-        return _plan_of_text(program)
-    return _plan_of_shader(program)
+        return _plan_of_text(program, proj)
+    return _plan_of_shader(program, proj)
 
 
 @lru_cache(maxsize=64)
-def _plan_of_text(text: str) -> Plan:
+def _plan_of_text(text: str, projected: tuple[tuple[int, int], ...] = ()) -> Plan:
     # Plans are immutable; assembling a listing costs a few ms, as much as a small frame's run,
     # and ps14.run is often called again and again with the same text.
-    return _plan_of_shader(assemble(text))
+    return _plan_of_shader(assemble(text), projected)
 
 
-def _plan_of_shader(shader: Shader) -> Plan:
+def _is_lowered(shader: Shader) -> bool:
+    v = shader.program.version
+    return v is not None and v.major == 1 and v.minor < 4
+
+
+def _plan_of_shader(shader: Shader, projected: tuple[tuple[int, int], ...] = ()) -> Plan:
     if not shader.valid:
         raise ShaderError(list(shader.diagnostics))
+    if _is_lowered(shader):
+        return _lowered_plan(shader, projected)
+    if projected:
+        raise ShaderError("projected= applies to ps.1.1-1.3 listings (the stage's D3DTTFF_PROJECTED); a ps.1.4 "
+                          "listing divides with texld's _dz/_dw itself")
     steps: list[Step] = []
     defines: dict[int, tuple[float, float, float, float]] = {}
     phase = 1 if any(isinstance(s, PhaseMarker) for s in shader.program.statements) else 2
@@ -179,3 +223,25 @@ def _plan_of_shader(shader: Shader) -> Plan:
         else:
             defines[stmt.reg.index] = stmt.values
     return Plan(shader, tuple(steps), defines)
+
+
+def _lowered_plan(shader: Shader, projected: tuple[tuple[int, int], ...]) -> Plan:
+    """The plan of a ps.1.1-1.3 listing (:mod:`ps14.lowering`): no phase marker, every step phase 2."""
+    proj = dict(projected)
+    steps: list[Step] = []
+    defines: dict[int, tuple[float, float, float, float]] = {}
+    for stmt in shader.program.statements:
+        if isinstance(stmt, Instruction):
+            if stmt.opcode in lowering.TEXTURE_OPCODES:
+                for ins in lowering.lower_texture(stmt, proj):
+                    steps.append(TexStep(ins, 2) if ins.info.kind == "tex" else ArithStep((ins,), 2))
+            elif stmt.info.kind == "arith":
+                ins = lowering.lower_arithmetic(stmt)
+                if stmt.coissue and steps and isinstance(steps[-1], ArithStep):
+                    steps[-1] = ArithStep(steps[-1].instrs + (ins,), 2)
+                else:
+                    steps.append(ArithStep((ins,), 2))
+        elif not isinstance(stmt, PhaseMarker):
+            defines[stmt.reg.index] = stmt.values
+    return Plan(shader, tuple(steps), defines, lowering.LISTING_NAMES, projected,
+                lowering.luminance_slots(shader.program.instructions))

@@ -90,14 +90,27 @@ def parse_constants(items: Iterable[str] | None) -> dict[str, tuple[float, ...]]
 
 
 def parse_bump(items: Iterable[str] | None) -> dict[int, tuple[float, ...]]:
-    """Repeated ``--bump STAGE=M00,M01,M10,M11`` -> ``{stage: matrix}`` (bem's D3DTSS_BUMPENVMATxx)."""
+    """Repeated ``--bump STAGE=M00,M01,M10,M11[,LSCALE,LOFFSET]`` -> ``{stage: state}`` (D3DTSS_BUMPENVMATxx,
+    and texbeml's D3DTSS_BUMPENVLSCALE and BUMPENVLOFFSET)."""
     out: dict[int, tuple[float, ...]] = {}
     for item in items or ():
         key, value = split_assignment(item, "--bump", "STAGE=M00,M01,M10,M11 such as 1=0.5,0,0,0.5")
         vec = parse_vector(value, f"--bump {item}")
-        if len(vec) != 4:
-            raise InputError(f"--bump {item}: give the four matrix entries M00,M01,M10,M11")
+        if len(vec) not in (4, 6):
+            raise InputError(f"--bump {item}: give the four matrix entries M00,M01,M10,M11 (and, for texbeml, "
+                             "the luminance scale and offset: six numbers)")
         out[parse_stage(key, f"--bump {item}")] = vec
+    return out
+
+
+def parse_projected(items: Iterable[str] | None) -> dict[int, int]:
+    """Repeated ``--projected STAGE=3|4`` -> ``{stage: count}`` (D3DTTFF_PROJECTED with D3DTTFF_COUNT3 or 4)."""
+    out: dict[int, int] = {}
+    for item in items or ():
+        key, value = split_assignment(item, "--projected", "STAGE=COUNT such as 1=4")
+        if value.strip() not in ("3", "4"):
+            raise InputError(f"--projected {item}: give the stage's coordinate count, 3 (divide by z) or 4 (by w)")
+        out[parse_stage(key, f"--projected {item}")] = int(value)
     return out
 
 
@@ -134,8 +147,12 @@ def add_binding_options(p: argparse.ArgumentParser, constants: bool = True) -> N
                    help="bind a cube map file (DDS cube, cross, strip, lat-long, ...) to a stage; repeatable")
     p.add_argument("--sampler", action="append", metavar="STAGE=SETTINGS",
                    help="sampler state of a stage, e.g. 0=filter:point,address:clamp,mip:none; repeatable")
-    p.add_argument("--bump", action="append", metavar="STAGE=M00,M01,M10,M11",
-                   help="bump-environment matrix of a stage, for bem (default all 0); repeatable")
+    p.add_argument("--bump", action="append", metavar="STAGE=M00,M01,M10,M11[,LSCALE,LOFFSET]",
+                   help="bump-environment matrix of a stage, for bem/texbem (default all 0), and texbeml's "
+                        "luminance scale and offset; repeatable")
+    p.add_argument("--projected", action="append", metavar="STAGE=3|4",
+                   help="ps.1.1-1.3: the stage's D3DTTFF_PROJECTED with COUNT3 (tex divides by z) or COUNT4 "
+                        "(by w); repeatable")
     if constants:
         p.add_argument("--const", action="append", metavar="cN=R,G,B,A",
                        help="a runtime constant (a def in the listing overrides it); repeatable")

@@ -78,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
         parse_bump,
         parse_constants,
         parse_files,
+        parse_projected,
         parse_samplers,
         parse_size,
         stage_summary,
@@ -98,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
     samplers = parse_samplers(args.sampler)
     constants = parse_constants(args.const)
     bump = parse_bump(args.bump)
+    projected = parse_projected(args.projected)
     stem = os.path.splitext(os.path.basename(args.program))[0]
     out = args.out or os.path.join("out", "run", f"{stem}.png")
     _check_ext(out, EIGHT_BIT, "-o")
@@ -119,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
     note = pass_note(loaded, args.program)
     if note:
         print(note)
-    p = plan(shader)
+    p = plan(shader, projected.items())
     paths = outputs_of(p, out, args.float, args.depth, args.kill)
     for path in paths.values():
         check_target(path)  # a folder in the way is an error before the render

@@ -53,7 +53,15 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ps14.cli.bindings import bind_textures, parse_bump, parse_files, parse_pixel, parse_samplers, parse_size
+    from ps14.cli.bindings import (
+        bind_textures,
+        parse_bump,
+        parse_files,
+        parse_pixel,
+        parse_projected,
+        parse_samplers,
+        parse_size,
+    )
     from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.diagnostics import InputError
     from ps14.program import plan
@@ -73,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
             print(note)
         regs = {**merge_constants(loaded, {}), **regs}
         shader = loaded.shader
-        p = plan(shader)
+        p = plan(shader, parse_projected(args.projected).items())
         tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
         samplers = merge_samplers(loaded, parse_samplers(args.sampler))
         for flag, given in (("--tex", tex), ("--cube", cube)):
@@ -131,7 +139,7 @@ def run(args: argparse.Namespace) -> int:
     if note:
         print(note)
     regs = {**merge_constants(loaded, {}), **regs}
-    p = plan(shader)
+    p = plan(shader, parse_projected(args.projected).items())
     scene = ChapterScene(args.scene or "sphere", width, height)
     inputs = scene_inputs(scene)
     textures = bind_textures(shader.program.source, p.stages, scene, tex, cube, samplers)

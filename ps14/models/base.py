@@ -237,6 +237,12 @@ class NumberModel:
         """``1 - a`` in source scale (lrp's blend complement)."""
         return self._call("comp", a)
 
+    def quotient(self, x: Array, y: Array) -> Array:
+        """``x / y`` of two values in the exact scale, as a source value (the ratio of texm3x3spec's
+        reflection, :mod:`ps14.lowering`); 0 where ``y`` is 0. Fixed-point models round to nearest
+        (ties away from zero) and clamp to the register range."""
+        return self._call("quotient", x, y)
+
     def gt_half(self, a: Array) -> NDArray[np.bool_]:
         return np.asarray(self._call("gt_half", a))
 

@@ -96,6 +96,20 @@ def fx_comp(a: Any, one: int) -> Any:
     return one - a
 
 
+def fx_quotient(x: Any, y: Any, frac_bits: int, qmin: int, qmax: int) -> Any:
+    """round(x * 2**frac_bits / y), ties away from zero, 0 where y is 0, clamped to [qmin, qmax]:
+    the ratio of two values of one scale as a source value (exact integers: |x| of a dp3 of s3.12
+    values stays below 2**33, so x << frac_bits fits int64)."""
+    zero = y == 0
+    d = select(zero, 1, y)
+    n = x << frac_bits
+    an = select(n < 0, -n, n)
+    ad = select(d < 0, -d, d)
+    q = (an + an + ad) // (ad + ad)
+    q = select((n < 0) != (d < 0), -q, q)
+    return clip(select(zero, 0, q), qmin, qmax)
+
+
 def fx_gt_half(a: Any, one: int) -> Any:
     return a > (one >> 1)
 
@@ -335,7 +349,7 @@ class R200(NumberModel):
         table: dict[str, KernelCall] = {
             "lift": (fx_lift, (self.frac_bits,)), "mul": (fx_mul, ()), "add": (fx_add, ()),
             "sub": (fx_sub, ()), "comp": (fx_comp, (one,)), "gt_half": (fx_gt_half, (one,)),
-            "ge_zero": (fx_ge_zero, ()),
+            "ge_zero": (fx_ge_zero, ()), "quotient": (fx_quotient, (self.frac_bits, self.qmin, self.qmax)),
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 

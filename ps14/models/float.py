@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.diagnostics import PS14Error
-from ps14.models.base import Array, FilterKind, KernelCall, NumberModel, clip, source_code
+from ps14.models.base import Array, FilterKind, KernelCall, NumberModel, clip, select, source_code
 
 # -- shared primitives (arrays here, one pixel's float scalars in the compiled engine) -------------
 # Every constant arrives typed in the model's precision (``one``, ``half``, ``two``, bounds), so a
@@ -58,6 +58,12 @@ def fl_sub(x: Any, y: Any) -> Any:
 
 def fl_comp(a: Any, one: Any) -> Any:
     return one - a
+
+
+def fl_quotient(x: Any, y: Any, zero: Any, one: Any) -> Any:
+    """x / y in the model precision, 0 where y is 0 (see ``NumberModel.quotient``)."""
+    z = y == 0
+    return select(z, zero, x / select(z, one, y))
 
 
 def fl_gt_half(a: Any) -> Any:
@@ -171,6 +177,7 @@ class FloatModel(NumberModel):
         table: dict[str, KernelCall] = {
             "lift": (fl_lift, ()), "mul": (fl_mul, ()), "add": (fl_add, ()), "sub": (fl_sub, ()),
             "comp": (fl_comp, (f(1.0),)), "gt_half": (fl_gt_half, ()), "ge_zero": (fl_ge_zero, ()),
+            "quotient": (fl_quotient, (f(0), f(1))),
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 
