@@ -1,9 +1,11 @@
-"""D3D9 shader bytecode for ps_1_4: :func:`encode`, :func:`decode` and hex text.
+"""D3D9 shader bytecode for ps_1_1 to ps_1_4: :func:`encode`, :func:`decode` and hex text.
 
-The token stream is the one Microsoft's assembler writes for ``ps_1_4`` (D3DAssemble with or without
-D3DCOMPILE_SKIP_VALIDATION): the version token, one instruction token per statement followed by its
-parameter tokens, and the end token. ps_1_x instruction tokens carry no length, so the decoder takes
-each instruction's operand count from the opcode table (``ps14.isa``); nothing here re-lists opcodes.
+The token stream is the one Microsoft's assembler writes for ``ps_1_1``-``ps_1_4`` (D3DAssemble with or
+without D3DCOMPILE_SKIP_VALIDATION): the version token (0xFFFF0101 ... 0xFFFF0104), one instruction token
+per statement followed by its parameter tokens, and the end token. ps_1_x instruction tokens carry no
+length, so the decoder takes each instruction's operand count from the opcode table of the version
+(``ps14.isa``: tex and texld share a code, so do texcoord and texcrd); nothing here re-lists opcodes.
+In ps_1_1-1_3 a texture instruction's destination is a texture register (type 3), t(m).
 
 The decoder accepts exactly the streams whose canonical text (:func:`ps14.tree.format_program`)
 assembles back to the same tokens, comments aside; anything else is a :class:`ShaderError` with a
@@ -106,7 +108,7 @@ DECODE_ERRORS: dict[str, str] = {
     "B300": "empty input: no tokens at all",
     "B301": "byte length is not a multiple of 4 (bytecode is a sequence of 32-bit little-endian DWORDs)",
     "B302": "hex text that is not a list of DWORDs",
-    "B303": "the first token is not the ps_1_4 version token 0xFFFF0104",
+    "B303": "the first token is not a ps_1_1 to ps_1_4 version token (0xFFFF0101 to 0xFFFF0104)",
     "B304": "unknown opcode",
     "B305": "the stream ends inside an instruction or comment",
     "B306": "no end token 0x0000FFFF",
@@ -119,7 +121,7 @@ DECODE_ERRORS: dict[str, str] = {
     "B313": "a write mask that the text cannot express (empty, or partial on def)",
     "B314": "a def value that the text cannot express (infinity or NaN)",
     "B315": "a token that is not an integer in 0 .. 0xFFFFFFFF",
-    "B320": "a program that cannot be encoded as ps_1_4 (wrong version, bad register, missing operand)",
+    "B320": "a program that cannot be encoded as ps_1_1-1_4 (wrong version, bad register, missing operand)",
 }
 
 
@@ -186,9 +188,9 @@ def encode_statement(stmt: Statement, filename: str = "<string>") -> list[int]:
     if isinstance(stmt, Define):
         return [isa.OPCODES["def"].token, encode_dest(stmt.reg, stmt.mask, filename=filename)] + [
             float_bits(v) for v in stmt.values]
-    info = isa.OPCODES.get(stmt.opcode)
+    info = isa.ALL_OPCODES.get(stmt.opcode)
     if info is None or info.kind in ("def", "phase"):
-        raise _fail("B320", f"'{stmt.opcode}' is not an instruction that ps_1_4 encodes", filename)
+        raise _fail("B320", f"'{stmt.opcode}' is not an instruction that ps_1_x encodes", filename)
     head = info.token | (isa.COISSUE_BIT if stmt.coissue else 0)
     tokens = [head]
     if info.has_dest:
@@ -203,7 +205,7 @@ def encode_statement(stmt: Statement, filename: str = "<string>") -> list[int]:
 
 
 def encode(program: ParsedListing) -> list[int]:
-    """The DWORD stream Microsoft's assembler writes for a ps_1_4 program.
+    """The DWORD stream Microsoft's assembler writes for a ps_1_1-1_4 program.
 
     Statements are encoded in program order (defs where they are written), whether or not the program
     passes validation, as D3DAssemble does with D3DCOMPILE_SKIP_VALIDATION (e.g. ``texld r5, c0``,
@@ -215,7 +217,8 @@ def encode(program: ParsedListing) -> list[int]:
 
     Returns
     -------
-    list[int]: the tokens, version ``0xFFFF0104`` first and end ``0x0000FFFF`` last.
+    list[int]: the tokens, the version (``0xFFFF0104`` for ps_1_4, ``0xFFFF0101`` for ps_1_1 ...) first and
+    end ``0x0000FFFF`` last.
 
     Raises
     ------
@@ -223,11 +226,12 @@ def encode(program: ParsedListing) -> list[int]:
         modifier that has no ps_1_4 encoding.
     """
     version = program.version
-    if version is not None and (version.major, version.minor) != (1, 4):
+    if version is not None and (version.major != 1 or version.minor not in isa.VERSIONS):
         kind = "vs" if version.major < 0 else "ps"
-        raise _fail("B320", f"the listing declares {kind}_{abs(version.major)}_{version.minor}; ps14 encodes "
-                    "only ps_1_4", program.filename)
-    tokens = [isa.VERSION_TOKEN]
+        minor = "x" if version.minor < 0 else version.minor
+        raise _fail("B320", f"the listing declares {kind}_{abs(version.major)}_{minor}; ps14 encodes "
+                    "ps_1_1, ps_1_2, ps_1_3 and ps_1_4", program.filename)
+    tokens = [program.rules.version_token]
     for stmt in program.statements:
         tokens += encode_statement(stmt, program.filename)
     tokens.append(isa.END_TOKEN)
@@ -255,6 +259,8 @@ class _Reader:
     def __init__(self, tokens: list[int], filename: str):
         self.tokens = tokens
         self.filename = filename
+        #: the minor version of the stream (its version token says; 4 until it is read)
+        self.minor = 4
 
     def error(self, code: str, index: int, what: str) -> ShaderError:
         value = self.tokens[index] if 0 <= index < len(self.tokens) else None
@@ -263,8 +269,10 @@ class _Reader:
 
     def version(self) -> None:
         tok = self.tokens[0]
-        if tok == isa.VERSION_TOKEN:
-            return
+        for rules in isa.VERSIONS.values():
+            if tok == rules.version_token:
+                self.minor = rules.minor
+                return
         word, major, minor = tok >> 16, (tok >> 8) & 0xFF, tok & 0xFF
         if word == PIXEL_VERSION_WORD:
             what = f"this is ps_{major}_{minor} bytecode"
@@ -272,7 +280,12 @@ class _Reader:
             what = f"this is vertex shader bytecode (vs_{major}_{minor})"
         else:
             what = "this is not a shader version token"
-        raise self.error("B303", 0, f"expected the ps_1_4 version token 0xffff0104; {what}")
+        raise self.error("B303", 0, f"expected a ps_1_1 to ps_1_4 version token (0xffff0101 to 0xffff0104, "
+                         f"ps_1_4's is 0xffff0104); {what}")
+
+    @property
+    def name(self) -> str:
+        return f"ps_1_{self.minor}"
 
     def register(self, index: int, role: str) -> Register:
         tok = self.tokens[index]
@@ -281,13 +294,13 @@ class _Reader:
                              "instruction before it missing an operand?")
         if tok & (RELATIVE_BIT | PARAM_RESERVED_MASK):
             raise self.error("B309", index, f"{role} token has relative addressing or reserved bits 13-15 "
-                             "set; ps_1_4 has neither")
+                             f"set; {self.name} has neither")
         kind = ((tok & REGTYPE_LOW_MASK) >> REGTYPE_LOW_SHIFT) | (
             ((tok & REGTYPE_HIGH_MASK) >> REGTYPE_HIGH_SHIFT) << 3)
         letter = isa.REGISTER_TYPE_BY_TOKEN.get(kind)
         if letter is None:
             known = ", ".join(f"{rf.token_type} ({rf.letter}#)" for rf in isa.REGISTER_FILES.values())
-            raise self.error("B308", index, f"register type {kind} in a {role} token; ps_1_4 has types "
+            raise self.error("B308", index, f"register type {kind} in a {role} token; {self.name} has types "
                              f"{known}")
         return Register(letter, tok & REG_INDEX_MASK)
 
@@ -301,13 +314,13 @@ class _Reader:
         mask = "".join(c for c in isa.XYZW if bits & _MASK_BITS[c])
         resmod = (tok & RESULTMOD_MASK) >> RESULTMOD_SHIFT
         if resmod not in (0, RESULTMOD_SATURATE):
-            raise self.error("B310", index, f"result modifier {resmod:#x} (bits 20-23); ps_1_4 has only "
+            raise self.error("B310", index, f"result modifier {resmod:#x} (bits 20-23); {self.name} has only "
                              f"saturate ({RESULTMOD_SATURATE:#x})")
         nibble = (tok & SHIFT_MASK) >> SHIFT_SHIFT
         shift = nibble - 16 if nibble >= 8 else nibble
         if shift != 0 and shift not in isa.SHIFT_TEXT:
             codes = ", ".join(f"_{t}={s & 0xF:#x}" for s, t in sorted(isa.SHIFT_TEXT.items()))
-            raise self.error("B310", index, f"shift {nibble:#x} (bits 24-27); ps_1_4 has {codes}")
+            raise self.error("B310", index, f"shift {nibble:#x} (bits 24-27); {self.name} has {codes}")
         return Dest(reg, mask), shift, bool(resmod)
 
     def source(self, index: int) -> Source:
@@ -316,7 +329,7 @@ class _Reader:
         code = (tok & SRCMOD_MASK) >> SRCMOD_SHIFT
         mod = isa.SOURCE_MODIFIER_BY_TOKEN.get(code)
         if mod is None:
-            raise self.error("B311", index, f"source modifier {code} (bits 24-27); ps_1_4 has codes 0-"
+            raise self.error("B311", index, f"source modifier {code} (bits 24-27); {self.name} has codes 0-"
                              f"{max(isa.SOURCE_MODIFIER_BY_TOKEN)}")
         sw = (tok & SWIZZLE_MASK) >> SWIZZLE_SHIFT
         swizzle = ((sw >> 0) & 3, (sw >> 2) & 3, (sw >> 4) & 3, (sw >> 6) & 3)
@@ -363,15 +376,15 @@ class _Reader:
             raise self.error("B312", i, "expected an instruction token (bit 31 clear), found a parameter "
                              "token; does the instruction before it have too many operands?")
         opcode = tok & OPCODE_MASK
-        info = isa.OPCODE_BY_TOKEN.get(opcode)
+        table = isa.opcode_by_token(self.minor)
+        info = table.get(opcode)
         if info is None or opcode == isa.END_TOKEN:
-            names = ", ".join(f"{o.name} {o.token:#x}" for o in sorted(isa.OPCODE_BY_TOKEN.values(),
-                                                                      key=lambda o: o.token))
-            raise self.error("B304", i, f"unknown opcode {opcode:#06x}; ps_1_4 has {names}")
+            names = ", ".join(f"{o.name} {o.token:#x}" for o in sorted(table.values(), key=lambda o: o.token))
+            raise self.error("B304", i, f"unknown opcode {opcode:#06x}; {self.name} has {names}")
         extra = tok & (OPCODE_CONTROLS_MASK | LENGTH_MASK | PREDICATED_BIT | INSTRUCTION_RESERVED_MASK)
         if extra:
-            raise self.error("B312", i, f"bits {extra:#010x} set in the instruction token; ps_1_4 uses only "
-                             "the opcode (bits 0-15) and co-issue (bit 30)")
+            raise self.error("B312", i, f"bits {extra:#010x} set in the instruction token; {self.name} uses "
+                             "only the opcode (bits 0-15) and co-issue (bit 30)")
         coissue = bool(tok & isa.COISSUE_BIT)
         if coissue and info.kind in ("def", "phase", "nop"):
             raise self.error("B312", i, f"co-issue bit on '{info.name}'; only instructions with operands "
@@ -515,7 +528,8 @@ def decode(data: bytes | str | Sequence[int], filename: str = "<bytecode>") -> P
     Returns
     -------
     ParsedListing: the statements, each carrying the position and text of its line in the canonical listing
-        (``format_program`` of the result, whose line 1 is ``ps.1.4``); ``source`` is that listing.
+        (``format_program`` of the result, whose line 1 is the version, ``ps.1.4`` ...); ``source`` is that
+        listing.
         Comment tokens are skipped. The program is decoded, not validated.
 
     Raises
@@ -525,9 +539,12 @@ def decode(data: bytes | str | Sequence[int], filename: str = "<bytecode>") -> P
     """
     try:
         tokens = _as_tokens(data, filename)
-        statements = [c.stmt for c in _Reader(tokens, filename).walk() if c.stmt is not None]
+        reader = _Reader(tokens, filename)
+        statements = [c.stmt for c in reader.walk() if c.stmt is not None]
         placed = tuple(place(s, k + 2) for k, s in enumerate(statements))
-        program = ParsedListing(placed, (Version(1, 4, Pos(1, 1, 7), "ps.1.4"),), filename=filename)
+        name = isa.VERSIONS[reader.minor].name
+        program = ParsedListing(placed, (Version(1, reader.minor, Pos(1, 1, len(name) + 1), name),),
+                                filename=filename)
         return replace(program, source=format_program(program))
     except ShaderError:
         raise
@@ -608,8 +625,10 @@ def format_hex(tokens: Sequence[int]) -> str:
     """
     toks = _as_tokens(tokens, "<tokens>")
     reader = _Reader(toks, "<tokens>")
-    rows: list[tuple[list[int], str]] = [([toks[0]], "ps.1.4")] if toks else []
+    rows: list[tuple[list[int], str]] = []
     for chunk in reader.walk():
+        if not rows:
+            rows.append(([toks[0]], isa.VERSIONS[reader.minor].name))
         words = toks[chunk.start:chunk.end]
         if chunk.stmt is None:
             rows.append((words, f"comment, {len(words) - 1} DWORD(s)"))

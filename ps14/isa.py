@@ -1,8 +1,11 @@
-"""The ps.1.4 instruction set: the one table that every stage reads.
+"""The ps.1.x instruction set (ps.1.1, 1.2, 1.3 and 1.4): the one table that every stage reads.
 
 The parser uses it to recognise opcodes and modifiers, the validator for phases, slots, operand
 counts and pairing, the bytecode encoder and decoder for token codes and operand counts, the engines
 for each instruction's semantics, and ``ps14 ops`` for its listing. Nothing here is listed twice.
+Each instruction names the versions that have it (:attr:`OpInfo.versions`), and :data:`VERSIONS`
+holds what differs between the versions: register files, slots, modifiers, write masks and
+selectors (:class:`VersionRules`).
 
 Semantics are written once over "values of the number model": each arithmetic body receives the
 model (an object with the primitive operations ``lift``, ``mul``, ``add``, ``comp``, ``gt_half``,
@@ -140,6 +143,15 @@ class OpInfo:
         for componentwise ops, which read (through the selector) just the components they write.
         A componentwise body works on any number of components; the others return the full
         four-vector or one value replicated to every written component.
+    versions: the minor version numbers of the ps.1.x versions that have the instruction (1 to 4).
+    src_files: for the ps.1.1-1.3 texture instructions, the register files each source may name
+        (``t`` for the earlier result, ``c`` for texm3x3spec's eye ray); empty for the others.
+    matrix: for the texm3x2*/texm3x3* instructions, (rows, final): the sequence's number of rows and
+        whether this is its last instruction (the pads come first, on consecutive t registers).
+    bx2_from: for the ps.1.1-1.3 texture instructions with a source, the first minor version in which
+        that source may take ``_bx2`` (``None``: never).
+    writes: whether the destination receives a value that later instructions may read (the pads and
+        texm3x2depth leave their t# without one; texkill only tests).
     """
 
     name: str
@@ -153,30 +165,49 @@ class OpInfo:
     summary: str
     semantic: Semantic | None = field(default=None, compare=False)
     reads: tuple[int, ...] | None = None
+    versions: frozenset[int] = frozenset({1, 2, 3, 4})
+    src_files: tuple[tuple[RegFile, ...], ...] = ()
+    matrix: tuple[int, bool] | None = None
+    bx2_from: int | None = None
+    writes: bool = True
 
 
+#: Every instruction of every version ps14 takes, by name (the names differ across versions: ps.1.4's texld
+#: and texcrd are tex and texcoord in ps.1.1-1.3).
+ALL_OPCODES: dict[str, OpInfo] = {}
+#: The instructions of ps.1.4, by name and by D3DSIO code (:func:`opcodes_for` gives another version's).
 OPCODES: dict[str, OpInfo] = {}
 OPCODE_BY_TOKEN: dict[int, OpInfo] = {}
 
 BOTH = frozenset({1, 2})
 PHASE2 = frozenset({2})
 PHASE1 = frozenset({1})
+#: Minor version numbers: every ps.1.x version ps14 takes, ps.1.4 alone, ps.1.1-1.3, 1.2 on, 1.2-1.3.
+ALL_VERSIONS = frozenset({1, 2, 3, 4})
+PS14_ONLY = frozenset({4})
+PS1X = frozenset({1, 2, 3})
+FROM_12 = frozenset({2, 3, 4})
+PS12_13 = frozenset({2, 3})
 
 
 def _register(info: OpInfo) -> OpInfo:
-    OPCODES[info.name] = info
-    OPCODE_BY_TOKEN[info.token] = info
+    ALL_OPCODES[info.name] = info
+    if 4 in info.versions:
+        OPCODES[info.name] = info
+        OPCODE_BY_TOKEN[info.token] = info
     return info
 
 
 def op(
     name: str, token: int, n_src: int, summary: str, *, slots: int = 1,
     phases: frozenset[int] = BOTH, can_coissue: bool = True, reads: tuple[int, ...] | None = None,
+    versions: frozenset[int] = frozenset({1, 2, 3, 4}),
 ) -> Callable[[Semantic], Semantic]:
     """Register an arithmetic instruction next to its body."""
 
     def deco(fn: Semantic) -> Semantic:
-        _register(OpInfo(name, token, "arith", n_src, True, slots, phases, can_coissue, summary, fn, reads))
+        _register(OpInfo(name, token, "arith", n_src, True, slots, phases, can_coissue, summary, fn, reads,
+                         versions))
         return fn
 
     return deco
@@ -220,7 +251,7 @@ def _dp3(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
 
 
 @op("dp4", 0x09, 2, "d = s0 . s1 over four components, replicated (not co-issued)", can_coissue=False,
-    reads=(0, 1, 2, 3))
+    reads=(0, 1, 2, 3), versions=FROM_12)
 def _dp4(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     a, b = s
     acc = m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
@@ -233,18 +264,18 @@ def _lrp(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return m.add(m.mul(a, b), m.mul(m.comp(a), c))
 
 
-@op("cnd", 0x50, 3, "d.c = s0.c > 0.5 ? s1.c : s2.c (per component in 1.4)")
+@op("cnd", 0x50, 3, "d.c = s0.c > 0.5 ? s1.c : s2.c (per component in 1.4; s0 is r0.a in 1.1-1.3)")
 def _cnd(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return m.where(m.gt_half(s[0]), m.lift(s[1]), m.lift(s[2]))
 
 
-@op("cmp", 0x58, 3, "d.c = s0.c >= 0 ? s1.c : s2.c")
+@op("cmp", 0x58, 3, "d.c = s0.c >= 0 ? s1.c : s2.c", versions=FROM_12)
 def _cmp(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return m.where(m.ge_zero(s[0]), m.lift(s[1]), m.lift(s[2]))
 
 
 @op("bem", 0x59, 2, "d.r = s0.r + M00*s1.r + M10*s1.g; d.g = s0.g + M01*s1.r + M11*s1.g (phase 1, .rg)",
-    slots=2, phases=PHASE1, can_coissue=False, reads=(0, 1))
+    slots=2, phases=PHASE1, can_coissue=False, reads=(0, 1), versions=PS14_ONLY)
 def _bem(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     a, b = s
     assert env.bump is not None, "bem needs the bump matrix of its stage"
@@ -261,19 +292,125 @@ def rg_result(r: Any, g: Any) -> Any:
 
 
 for _info in (
-    OpInfo("texcrd", 0x40, "tex", 1, True, 0, BOTH, False, "d.rgb = coordinates of t# (no [0,1] clamp)"),
-    OpInfo("texkill", 0x41, "tex", 0, True, 0, PHASE2, False, "discard the pixel if any of x, y, z < 0"),
+    OpInfo("texcrd", 0x40, "tex", 1, True, 0, BOTH, False, "d.rgb = coordinates of t# (no [0,1] clamp)",
+           versions=PS14_ONLY),
+    OpInfo("texkill", 0x41, "tex", 0, True, 0, PHASE2, False, "discard the pixel if any of x, y, z < 0",
+           writes=False),
     OpInfo("texld", 0x42, "tex", 1, True, 0, BOTH, False,
-           "d = sample(stage of d, coordinates from t# or phase-1 r#)"),
-    OpInfo("texdepth", 0x57, "tex", 0, True, 0, PHASE2, False, "depth = r5.r / r5.g (1.0 if r5.g = 0); r5 only"),
+           "d = sample(stage of d, coordinates from t# or phase-1 r#)", versions=PS14_ONLY),
+    OpInfo("texdepth", 0x57, "tex", 0, True, 0, PHASE2, False, "depth = r5.r / r5.g (1.0 if r5.g = 0); r5 only",
+           versions=PS14_ONLY),
     OpInfo("nop", 0x00, "nop", 0, False, 0, BOTH, False, "no operation; 0 slots"),
     OpInfo("def", 0x51, "def", 0, True, 0, BOTH, False, "def c#, f0, f1, f2, f3: a shader-local constant"),
-    OpInfo("phase", 0xFFFD, "phase", 0, False, 0, BOTH, False, "the phase marker between phase 1 and phase 2"),
+    OpInfo("phase", 0xFFFD, "phase", 0, False, 0, BOTH, False, "the phase marker between phase 1 and phase 2",
+           versions=PS14_ONLY),
 ):
     _register(_info)
 
+
+def _tex1x(name: str, token: int, summary: str, sources: tuple[tuple[RegFile, ...], ...] = (), *,
+           versions: frozenset[int] = PS1X, matrix: tuple[int, bool] | None = None, bx2_from: int | None = None,
+           writes: bool = True) -> None:
+    """Register a ps.1.1-1.3 texture instruction: its destination is t(m), the register of stage m."""
+    _register(OpInfo(name, token, "tex", len(sources), True, 0, PHASE2, False, summary, None, None, versions,
+                     sources, matrix, bx2_from, writes))
+
+
+# The ps.1.1-1.3 texture instructions (D3DSIO_* codes of the public D3D9 enumeration; docs/reference.md).
+_T: tuple[RegFile, ...] = ("t",)
+_tex1x("tex", 0x42, "t(m) = sample(stage m, texture coordinates m)")
+_tex1x("texcoord", 0x40, "t(m) = (u, v, w, 1) of texture coordinates m, clamped to [0, 1]")
+_tex1x("texbem", 0x43, "t(m) = sample(stage m, uv + bump matrix(m) * t(n).rg)", (_T,))
+_tex1x("texbeml", 0x44, "texbem, then scaled by the luminance t(n).b * scale(m) + offset(m)", (_T,))
+_tex1x("texreg2ar", 0x45, "t(m) = sample(stage m, (t(n).a, t(n).r))", (_T,))
+_tex1x("texreg2gb", 0x46, "t(m) = sample(stage m, (t(n).g, t(n).b))", (_T,))
+_tex1x("texreg2rgb", 0x52, "t(m) = sample(stage m, t(n).rgb)", (_T,), versions=PS12_13, bx2_from=2)
+_tex1x("texm3x2pad", 0x47, "first row of a 3x2 matrix: u = texcoord(m) . t(n).rgb (no sample)", (_T,),
+       matrix=(2, False), bx2_from=1, writes=False)
+_tex1x("texm3x2tex", 0x48, "second row: v = texcoord(m+1) . t(n).rgb; t(m+1) = sample(stage m+1, (u, v))",
+       (_T,), matrix=(2, True), bx2_from=1)
+_tex1x("texm3x2depth", 0x54, "second row: w = texcoord(m+1) . t(n).rgb; depth = u / w (1.0 if w = 0)",
+       (_T,), versions=frozenset({3}), matrix=(2, True), bx2_from=1, writes=False)
+_tex1x("texm3x3pad", 0x49, "a row of a 3x3 matrix: texcoord(m) . t(n).rgb (no sample)", (_T,),
+       matrix=(3, False), bx2_from=1, writes=False)
+_tex1x("texm3x3tex", 0x4A, "third row; t(m+2) = sample(stage m+2, the product vector)", (_T,),
+       matrix=(3, True), bx2_from=1)
+_tex1x("texm3x3spec", 0x4C, "third row; t(m+2) = sample(stage m+2, the product N reflecting the eye ray c#)",
+       (_T, ("c",)), matrix=(3, True), bx2_from=1)
+_tex1x("texm3x3vspec", 0x4D, "third row; t(m+2) = sample(stage m+2, N reflecting the eye ray in the q's)",
+       (_T,), matrix=(3, True), bx2_from=1)
+_tex1x("texm3x3", 0x56, "third row; t(m+2) = (the product vector, 1), no sample", (_T,), versions=PS12_13,
+       matrix=(3, True), bx2_from=1)
+_tex1x("texdp3", 0x55, "t(m) = texcoord(m) . t(n).rgb, replicated (no sample)", (_T,), versions=PS12_13,
+       bx2_from=2)
+_tex1x("texdp3tex", 0x53, "t(m) = sample(stage m, (texcoord(m) . t(n).rgb, 0))", (_T,), versions=PS12_13,
+       bx2_from=2)
+
+
+def opcodes_for(minor: int) -> dict[str, OpInfo]:
+    """The instructions of ps.1.``minor``, by name."""
+    return {name: info for name, info in ALL_OPCODES.items() if minor in info.versions}
+
+
+def opcode_by_token(minor: int) -> dict[int, OpInfo]:
+    """The instructions of ps.1.``minor``, by D3DSIO code (tex and texld share 0x42, texcoord and
+    texcrd 0x40: the version token says which)."""
+    return _BY_TOKEN[minor]
+
+
+def versions_text(versions: frozenset[int]) -> str:
+    """``ps.1.1-1.3``, ``ps.1.4``, ``ps.1.2-1.4``, ``ps.1.3``: the versions of an instruction in words."""
+    lo, hi = min(versions), max(versions)
+    return f"ps.1.{lo}" if lo == hi else f"ps.1.{lo}-1.{hi}"
+
+
+@dataclass(frozen=True)
+class VersionRules:
+    """What one pixel-shader version allows (docs/reference.md, "ps.1.1, 1.2 and 1.3").
+
+    Attributes
+    ----------
+    minor: the minor version number (major is 1).
+    registers: the register files: count, read ports per instruction, bytecode type, writability.
+    tex_slots: texture instructions per phase (ps.1.1-1.3 have one phase).
+    arith_slots: arithmetic slots per phase.
+    shifts: the instruction shifts (log2 of the scale) the version has, 0 included.
+    source_modifiers: the arithmetic source modifiers (:data:`SOURCE_MODIFIERS` names).
+    masks: the destination write masks of arithmetic instructions (``None``: any).
+    texture_dest: the register file a texture instruction writes (``r`` in 1.4, ``t`` in 1.1-1.3).
+    """
+
+    minor: int
+    registers: dict[str, RegisterFile]
+    tex_slots: int
+    arith_slots: int
+    shifts: frozenset[int]
+    source_modifiers: frozenset[str]
+    masks: frozenset[str] | None
+    texture_dest: RegFile
+
+    @property
+    def name(self) -> str:
+        return f"ps.1.{self.minor}"
+
+    @property
+    def version_token(self) -> int:
+        return (PIXEL_VERSION_WORD << 16) | 0x0100 | self.minor
+
+
+def _files(t_ports: int) -> dict[str, RegisterFile]:
+    return {rf.letter: rf for rf in (
+        RegisterFile("r", 2, 2, 0, "temporary", True),
+        RegisterFile("v", 2, 2, 1, "colour input", False),
+        RegisterFile("c", 8, 2, 2, "constant", False),
+        # t# hold texture results (or coordinates) and are temporaries for arithmetic in 1.1-1.3
+        RegisterFile("t", 4, t_ports, 3, "texture", True),
+    )}
+
+
 #: Bytecode framing tokens (spec 10).
 VERSION_TOKEN = 0xFFFF0104
+PIXEL_VERSION_WORD = 0xFFFF
 END_TOKEN = 0x0000FFFF
 COMMENT_OPCODE = 0xFFFE
 COISSUE_BIT = 0x40000000
@@ -282,5 +419,25 @@ TEX_SLOTS_PER_PHASE = 6
 ARITH_SLOTS_PER_PHASE = 8
 #: At most this many `_dz` reads per shader (spec 5.3).
 MAX_DZ = 2
-#: Across a co-issued pair at most this many distinct registers of one file may be read (spec 2).
+#: Across a co-issued pair at most this many distinct registers of one file may be read (spec 2), in
+#: every ps.1.x version.
 COISSUE_READ_PORTS = 3
+
+_ALL_SOURCE_MODIFIERS = frozenset(m.name for m in SOURCE_MODIFIERS.values() if not m.texture_only)
+#: ps.1.1-1.3 have the shifts _x2 _x4 _d2 and no scale-by-two source modifier _x2 (both are ps.1.4's).
+_SHIFTS_1X = frozenset({0, 1, 2, -1})
+_MODIFIERS_1X = _ALL_SOURCE_MODIFIERS - {"x2", "x2neg"}
+_MASKS_1X = frozenset({"xyzw", "xyz", "w"})
+
+#: The versions ps14 takes, by minor number. Register counts and read ports from Microsoft's "ps_1_1__ps_1_2__
+#: ps_1_3__ps_1_4 Registers" page (t# read ports: 2 in 1.1, 3 in 1.2 and 1.3, 1 in 1.4).
+VERSIONS: dict[int, VersionRules] = {
+    1: VersionRules(1, _files(2), 4, 8, _SHIFTS_1X, _MODIFIERS_1X, _MASKS_1X, "t"),
+    2: VersionRules(2, _files(3), 4, 8, _SHIFTS_1X, _MODIFIERS_1X, _MASKS_1X, "t"),
+    3: VersionRules(3, _files(3), 4, 8, _SHIFTS_1X, _MODIFIERS_1X, _MASKS_1X, "t"),
+    4: VersionRules(4, REGISTER_FILES, TEX_SLOTS_PER_PHASE, ARITH_SLOTS_PER_PHASE,
+                    frozenset({0, *SHIFT_TEXT}), _ALL_SOURCE_MODIFIERS, None, "r"),
+}
+PS14 = VERSIONS[4]
+_BY_TOKEN: dict[int, dict[int, OpInfo]] = {
+    minor: {info.token: info for info in ALL_OPCODES.values() if minor in info.versions} for minor in VERSIONS}

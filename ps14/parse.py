@@ -46,7 +46,7 @@ TERMINAL_WORDS = {
     "DOT": "'.'",
     "COMMA": "','",
     "COISSUE": "'+'",
-    "VERSION": "the version line 'ps.1.4'",
+    "VERSION": "a version line such as 'ps.1.4'",
     "$END": "the end of the line",
 }
 
@@ -72,7 +72,7 @@ _BLOCK_COMMENT_RE = re.compile(r"/\*.*?\*/", re.S)
 # and read straight into the :class:`_Line` that lark's tree converts to, with no tree in between.
 # Anything else goes to lark, which names the error.
 
-_VERSION_PAT = r"(?i:(?:ps|vs)[._][0-9]+[._][0-9]+)(?![A-Za-z0-9_])"
+_VERSION_PAT = r"(?i:(?:ps|vs)[._][0-9]+[._](?:[0-9]+|x|sw))(?![A-Za-z0-9_])"
 _IDENT_PAT = r"(?!" + _VERSION_PAT + r")[A-Za-z_][A-Za-z0-9_]*(?![A-Za-z0-9_])"
 _NUMBER_PAT = r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[fF]?(?![A-Za-z0-9_.])"
 _GAP = r"[ \t\f\r]*"
@@ -297,12 +297,14 @@ class _LineReader:
     """Turns the :class:`_Line` of one line into a statement, reporting problems to the sink."""
 
     def __init__(self, lineno: int, text: str, sink: DiagnosticSink, options: LanguageOptions,
-                 where: _Logical | None = None):
+                 where: _Logical | None = None, minor: int = 4):
         self.lineno = lineno
         self.text = text
         self.sink = sink
         self.options = options
         self.where = where
+        #: the version the line follows (the minor number of ps.1.x): its instructions and register files
+        self.minor = minor
 
     def span(self, col: int, end_col: int) -> Pos:
         """The source span of columns ``[col, end_col)`` of the parsed text (a statement continued on
@@ -331,14 +333,15 @@ class _LineReader:
         if not m or m.group(1) not in isa.REGISTER_FILES:
             self.error(
                 "P110",
-                f"'{_clip(name)}' is not a ps.1.4 register; the register files are r# (temporary), c# (constant), "
+                f"'{_clip(name)}' is not a {isa.VERSIONS[self.minor].name} register; the register files are "
+                "r# (temporary), c# (constant), "
                 "t# (texture coordinate) and v# (colour)",
                 where,
             )
             return None
         # Python refuses to convert very long digit strings, and no register file has such numbers.
-        self.error("P110", f"'{_clip(name)}' has a register number of {len(m.group(2))} digits; ps.1.4 "
-                   "registers are numbered 0 to 7", where)
+        self.error("P110", f"'{_clip(name)}' has a register number of {len(m.group(2))} digits; "
+                   f"{isa.VERSIONS[self.minor].name} registers are numbered 0 to 7", where)
         return None
 
     def selector(self, sel: tuple[_Tok, _Tok] | None, for_mask: bool) -> tuple[tuple[int, ...] | None, Pos | None]:
@@ -435,12 +438,11 @@ class _LineReader:
         assert head is not None
         operands = line.operands
         name, *mods = head[0].lower().split("_")
-        info = isa.OPCODES.get(name)
+        ops = _opcodes(self.minor)
+        info = ops.get(name)
         head_pos = self.pos(head)
         if info is None:
-            close = difflib.get_close_matches(name, list(isa.OPCODES), n=1)
-            hint = f"; did you mean '{close[0]}'?" if close else ""
-            self.error("P102", f"'{name}' is not a ps.1.4 instruction{hint} (ps14 ops lists them)", head_pos)
+            self.error("P102", _unknown_opcode(name, self.minor), head_pos)
             return None
         if info.kind == "phase" or info.kind == "nop":
             if mods or operands:
@@ -536,13 +538,47 @@ class _LineReader:
 
     def version(self, tok: _Tok) -> Version:
         spelling = tok[0]
-        nums = re.findall(r"[0-9]+", spelling)
         kind = spelling[:2].lower()
-        # A number too long for int() is no version either; the validator names the spelling.
-        major, minor = (int(n) if len(n) <= _MAX_DIGITS else 10 ** _MAX_DIGITS for n in nums[:2])
+        # A number too long for int() is no version either; the validator names the spelling. The
+        # minors 'x' and 'sw' (ps_2_x, vs_2_sw) read as -1: versions ps14 does not take.
+        major, minor = (int(n) if n.isdigit() and len(n) <= _MAX_DIGITS else
+                        (10 ** _MAX_DIGITS if n.isdigit() else -1) for n in re.split(r"[._]", spelling)[1:3])
         if kind == "vs":
             major = -major  # marks a vertex-shader version for the validator's message
         return Version(major, minor, self.pos(tok), spelling)
+
+
+@lru_cache(maxsize=8)
+def _opcodes(minor: int) -> dict[str, isa.OpInfo]:
+    return isa.opcodes_for(minor)
+
+
+def _unknown_opcode(name: str, minor: int) -> str:
+    """The P102 message: an instruction of another version says which versions have it, and every
+    unknown name gets the nearest instruction of this version."""
+    version = isa.VERSIONS[minor].name
+    close = difflib.get_close_matches(name, list(_opcodes(minor)), n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else ""
+    other = isa.ALL_OPCODES.get(name)
+    if other is not None:
+        return (f"'{name}' is a {isa.versions_text(other.versions)} instruction, not {version}{hint} "
+                f"(ps14 ops --version {version[3:]} lists them)")
+    return f"'{name}' is not a {version} instruction{hint} (ps14 ops lists them)"
+
+
+def unsupported_version(v: Version) -> str | None:
+    """Why ps14 does not take the version ``v`` (``None`` for ps.1.1-1.4): the one diagnostic such a
+    listing gets, naming the version first."""
+    if v.major == 1 and v.minor in isa.VERSIONS:
+        return None
+    taken = "ps14 runs pixel shaders ps.1.1, ps.1.2, ps.1.3 and ps.1.4 (also spelled ps_1_1 ...)"
+    if v.major < 0:
+        return f"'{v.spelling}' is a vertex-shader version; {taken}"
+    if v.major == 1 and v.minor == 0:
+        return f"'{v.spelling}' (pixel shader 1.0) is not supported; {taken}: write ps.1.1"
+    minor = "x" if v.minor < 0 else v.minor
+    return (f"'{v.spelling}' is pixel shader {v.major}.{minor}, which ps14 does not run; {taken}. "
+            "The rest of the listing is not checked")
 
 
 class _Logical:
@@ -635,7 +671,7 @@ def _logical_lines(lines: list[str]) -> list[tuple[int, str, _Logical | None]]:
 def parse(text: str, filename: str = "<string>", options: LanguageOptions = DEFAULT_OPTIONS, *,
           defines: Mapping[str, str | int | float | None] | None = None,
           include_dirs: Sequence[str | os.PathLike[str]] = ()) -> ParsedListing:
-    """Parse a ps.1.4 listing, running the C preprocessor first when it has directives.
+    """Parse a ps.1.1-1.4 listing, running the C preprocessor first when it has directives.
 
     Parameters
     ----------
@@ -701,6 +737,7 @@ def _parse_lines(text: str, filename: str, options: LanguageOptions) -> ParsedLi
     statements: list[Statement] = []
     versions: list[Version] = []
     parser = _parser()
+    minor = 4  # the version the statements follow: ps.1.4 until a version line says otherwise
     original_lines = text.split("\n")
     for lineno, line, joined in _logical_lines(cleaned.split("\n")):
         if line.lstrip().startswith("#"):
@@ -736,12 +773,19 @@ def _parse_lines(text: str, filename: str, options: LanguageOptions) -> ParsedLi
         if form.version is None and form.head is None:
             continue
         if joined is None:
-            reader = _LineReader(lineno, original_lines[lineno - 1], sink, options)
+            reader = _LineReader(lineno, original_lines[lineno - 1], sink, options, minor=minor)
         else:
             shown = " ".join(original_lines[n - 1].strip() for n in sorted({p[1] for p in joined.parts}))
-            reader = _LineReader(lineno, shown, sink, options, joined)
+            reader = _LineReader(lineno, shown, sink, options, joined, minor)
         if form.version is not None:
-            versions.append(reader.version(form.version))
+            version = reader.version(form.version)
+            versions.append(version)
+            if len(versions) == 1 and unsupported_version(version) is not None:
+                # The rest is another language: the validator gives the one diagnostic about the version
+                # (V202), not one per instruction that ps.1.x does not have.
+                break
+            if len(versions) == 1:
+                minor = version.minor
             continue
         stmt = reader.statement(form)
         if stmt is not None:

@@ -99,7 +99,7 @@ class Instruction:
 
     @property
     def info(self) -> isa.OpInfo:
-        return isa.OPCODES[self.opcode]
+        return isa.ALL_OPCODES[self.opcode]
 
     def __str__(self) -> str:
         name = self.opcode + (f"_{isa.SHIFT_TEXT[self.shift]}" if self.shift else "") + (
@@ -140,7 +140,8 @@ Statement = Instruction | Define | PhaseMarker
 
 @dataclass(frozen=True, slots=True)
 class Version:
-    """The version line: major and minor numbers and the spelling used (``ps.1.4`` or ``ps_1_4``)."""
+    """The version line: major and minor numbers and the spelling used (``ps.1.4`` or ``ps_1_4``, ``ps.1.1``
+    ...; a vertex-shader version has a negative ``major``)."""
 
     major: int
     minor: int
@@ -167,6 +168,18 @@ class ParsedListing:
     @property
     def version(self) -> Version | None:
         return self.versions[0] if self.versions else None
+
+    @property
+    def minor(self) -> int:
+        """The minor number of the ps.1.x version the statements follow: that of the first version line,
+        4 (ps.1.4) without one or for a version ps14 does not take (which the validator reports)."""
+        v = self.version
+        return v.minor if v is not None and v.major == 1 and v.minor in isa.VERSIONS else 4
+
+    @property
+    def rules(self) -> isa.VersionRules:
+        """The :class:`ps14.isa.VersionRules` of :attr:`minor`."""
+        return isa.VERSIONS[self.minor]
 
     @property
     def instructions(self) -> tuple[Instruction, ...]:
@@ -205,7 +218,8 @@ def _format_float(v: float) -> str:
 
 
 def format_program(program: ParsedListing) -> str:
-    """The canonical assembly text of a program: one statement a line, ``ps.1.4`` first."""
-    lines = ["ps.1.4"]
+    """The canonical assembly text of a program: one statement a line, its version (``ps.1.4``, ``ps.1.1``
+    ...) first."""
+    lines = [program.rules.name]
     lines += [str(s) for s in program.statements]
     return "\n".join(lines) + "\n"

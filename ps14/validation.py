@@ -33,7 +33,7 @@ from functools import lru_cache
 from ps14 import isa
 from ps14.diagnostics import Diagnostic, DiagnosticSink, ShaderError
 from ps14.options import DEFAULT_OPTIONS, LanguageOptions
-from ps14.parse import parse
+from ps14.parse import parse, unsupported_version
 from ps14.tree import Define, Dest, Instruction, ParsedListing, PhaseMarker, Pos, Register, Source
 
 #: Every diagnostic code ps14 gives for a listing, with the rule it enforces (``ps14 check --codes``).
@@ -110,6 +110,17 @@ CODES: dict[str, str] = {
     "V256": "_dz/_db used more than twice in the shader",
     "V258": "an r# written by two texture instructions in one phase (options.repeated_texture_dest = False)",
     "V259": "texdepth names a register other than r5",
+    # -- ps.1.1-1.3 ------------------------------------------------------------------------------------------
+    "V246": "an instruction modifier ps.1.1-1.3 do not have (_x8 _d4 _d8 are ps.1.4's)",
+    "V247": "a ps.1.1-1.3 arithmetic write mask other than .rgb, .a or .rgba",
+    "V248": "the scale-by-two source modifier _x2 in ps.1.1-1.3 (ps.1.4 only)",
+    "V263": "a ps.1.1-1.3 cnd whose condition is not r0.a",
+    "V264": "a t# written by two texture instructions (ps.1.1-1.3: each t# is one stage's result)",
+    "V265": "a ps.1.1-1.3 texture instruction reading t(n) with n not below its own t(m)",
+    "V266": "a selector on a ps.1.1-1.3 texture instruction's source",
+    "V267": "a texm3x2*/texm3x3* instruction outside its sequence (pads first, one after the other)",
+    "V268": "a texm3x2/texm3x3 sequence on registers that are not consecutive, or reading different t(n)",
+    "V269": "a read of a t# that texm3x2pad, texm3x3pad or texm3x2depth leaves without a value",
     # -- bem -------------------------------------------------------------------------------------------------
     "V260": "more than one bem in the shader",
     "V261": "a bem write mask other than .rg (.xy)",
@@ -196,8 +207,11 @@ _SWIZZLES = frozenset((a, b, c, d) for a in range(4) for b in range(4) for c in 
 _SHIFTS = frozenset((0, *isa.SHIFT_TEXT))
 
 
-def _in_range(reg: Register) -> bool:
-    return 0 <= reg.index < _COUNTS.get(reg.file, 0)
+def _in_range(reg: Register, rules: isa.VersionRules | None = None) -> bool:
+    if rules is None:
+        return 0 <= reg.index < _COUNTS.get(reg.file, 0)
+    rf = rules.registers.get(reg.file)
+    return rf is not None and 0 <= reg.index < rf.count
 
 
 def _comps(indices: Iterable[int]) -> str:
@@ -231,14 +245,14 @@ def _is_replicate(sw: tuple[int, int, int, int]) -> bool:
     return len(set(sw)) == 1
 
 
-def _well_formed(ins: Instruction) -> bool:
-    """Whether an instruction fits the opcode table and the tree's value ranges.
+def _well_formed(ins: Instruction, minor: int = 4) -> bool:
+    """Whether an instruction fits the opcode table of ps.1.``minor`` and the tree's value ranges.
 
     The parser only builds such instructions; a bytecode decoder or a hand-built program may not,
     and the later passes rely on it (known opcode, operand count, files, modifiers, components).
     """
-    info = isa.OPCODES.get(ins.opcode)
-    if info is None or len(ins.sources) != info.n_src or ins.shift not in _SHIFTS:
+    info = isa.ALL_OPCODES.get(ins.opcode)
+    if info is None or minor not in info.versions or len(ins.sources) != info.n_src or ins.shift not in _SHIFTS:
         return False
     dest = ins.dest
     if (dest is not None) != (info.has_dest and info.kind != "nop"):
@@ -275,16 +289,14 @@ def _structure(program: ParsedListing, sink: DiagnosticSink, options: LanguageOp
             sink.add("V203", f"a second version line ('{v.spelling}'); a listing has exactly one, 'ps.1.4', "
                      "first", v.pos)
             continue
-        if v.major < 0:
-            sink.add("V202", f"'{v.spelling}' is a vertex-shader version; this is a pixel shader 1.4 "
-                     "assembler: write 'ps.1.4' (or 'ps_1_4')", v.pos)
-        elif (v.major, v.minor) != (1, 4):
-            sink.add("V202", f"'{v.spelling}' is pixel shader {v.major}.{v.minor}; only ps.1.4 (ps_1_4) is "
-                     "accepted", v.pos)
+        why = unsupported_version(v)
+        if why is not None:
+            sink.add("V202", why, v.pos)
         if 0 < first_line < v.pos.line:
             sink.add("V204", "the version line must come first; a statement precedes it on line "
                      f"{first_line}", v.pos)
 
+    minor = program.minor
     has_phase = any(isinstance(s, PhaseMarker) for s in statements)
     phase = 1 if has_phase else 2
     issues: list[_Issue] = []
@@ -312,7 +324,7 @@ def _structure(program: ParsedListing, sink: DiagnosticSink, options: LanguageOp
             prev = None
             continue
         seen_instruction = True
-        if not _well_formed(stmt):
+        if not _well_formed(stmt, minor):
             sink.add("V290", f"this '{stmt.opcode}' does not match the opcode table (operand count, "
                      "destination, register files, modifiers or components); re-encode it", stmt.pos)
             prev = None
@@ -381,13 +393,13 @@ def _coissue_ok(ins: Instruction, prev: Instruction | None, issues: list[_Issue]
 # pass 2: operands
 
 
-def _range(reg: Register, sink: DiagnosticSink) -> bool:
+def _range(reg: Register, sink: DiagnosticSink, rules: isa.VersionRules = isa.PS14) -> bool:
     """Report an out-of-range register; True when it is in range."""
-    if _in_range(reg):
+    if _in_range(reg, rules):
         return True
-    rf = isa.REGISTER_FILES[reg.file]
+    rf = rules.registers[reg.file]
     sink.add("V210", f"{reg}: no such {rf.name} register; {rf.letter}0-{rf.letter}{rf.count - 1} exist in "
-             "ps.1.4", reg.pos)
+             f"{rules.name}", reg.pos)
     return False
 
 
@@ -566,24 +578,24 @@ def _mask_letters(mask: str) -> str:
 
 
 def _read_ports(sources: tuple[Source, ...], limits: dict[str, int], code: str, what: str,
-                sink: DiagnosticSink, skip: int = 0) -> None:
+                sink: DiagnosticSink, skip: int = 0, rules: isa.VersionRules = isa.PS14) -> None:
     """Distinct registers per file against ``limits``; reports at the first source over the limit.
 
     ``skip`` sources at the start are counted but never reported on (for a pair: the first half,
-    which its own per-instruction check already covered).
+    which its own per-instruction check already covered). ``rules`` gives the register files.
     """
     seen: dict[str, list[int]] = {}
     reported: set[str] = set()
     for k, src in enumerate(sources):
         reg = src.reg
-        if not _in_range(reg):
+        if not _in_range(reg, rules):
             continue
         regs = seen.setdefault(reg.file, [])
         if reg.index not in regs:
             regs.append(reg.index)
         if len(regs) > limits[reg.file] and reg.file not in reported and k >= skip:
             reported.add(reg.file)
-            rf = isa.REGISTER_FILES[reg.file]
+            rf = rules.registers[reg.file]
             names = ", ".join(f"{reg.file}{i}" for i in regs)
             sink.add(code, f"{what} {len(regs)} different {rf.name} registers ({names}); at most "
                      f"{limits[reg.file]} may be read" + (" per instruction" if code == "V214" else
@@ -617,8 +629,10 @@ def _arith_slots(issue: _Issue) -> int:
     return 1 if len(issue.instrs) == 2 else issue.first.info.slots
 
 
-def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions) -> None:
-    """Per phase: 6 texture + 8 arithmetic slots, texture before arithmetic (spec 1.5, 1.6)."""
+def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions,
+           rules: isa.VersionRules = isa.PS14) -> None:
+    """Per phase: 6 texture + 8 arithmetic slots, texture before arithmetic (spec 1.5, 1.6); ps.1.1-1.3
+    have one phase of 4 texture and 8 arithmetic slots."""
     tex_total: dict[int, int] = {}
     arith_total: dict[int, int] = {}
     for issue in layout.issues:
@@ -633,17 +647,19 @@ def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions) -> N
     tex_dests: dict[tuple[int, int], Instruction] = {}
     for issue in layout.issues:
         ins, p = issue.first, issue.phase
-        where = _phase_name(p, layout.has_phase)
+        where = _phase_name(p, layout.has_phase) if rules.minor == 4 else "this shader"
+        room = "a phase" if rules.minor == 4 else f"a {rules.name} shader"
         if ins.info.kind == "tex":
             tex_n[p] = tex_n.get(p, 0) + 1
             if arith_n.get(p, 0) and ("order", p) not in reported:
                 reported.add(("order", p))
-                sink.add("V221", f"{ins.opcode} follows an arithmetic instruction in {where}; each phase "
-                         "runs its texture instructions first, then its arithmetic: move it up", ins.pos)
-            if tex_n[p] > isa.TEX_SLOTS_PER_PHASE and ("tex", p) not in reported:
+                sink.add("V221", f"{ins.opcode} follows an arithmetic instruction in {where}; "
+                         + ("each phase runs" if rules.minor == 4 else f"a {rules.name} shader runs")
+                         + " its texture instructions first, then its arithmetic: move it up", ins.pos)
+            if tex_n[p] > rules.tex_slots and ("tex", p) not in reported:
                 reported.add(("tex", p))
                 sink.add("V222", f"{where} has {tex_total[p]} texture instructions; at most "
-                         f"{isa.TEX_SLOTS_PER_PHASE} fit in a phase", ins.pos)
+                         f"{rules.tex_slots} fit in {room}", ins.pos)
             if (ins.opcode in (_TEX_LD, _TEX_CRD) and not options.repeated_texture_dest
                     and ins.dest is not None and ins.dest.reg.file == "r" and _in_range(ins.dest.reg)):
                 key = (p, ins.dest.reg.index)
@@ -655,10 +671,11 @@ def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions) -> N
                     tex_dests[key] = ins
         elif ins.info.kind == "arith":
             arith_n[p] = arith_n.get(p, 0) + _arith_slots(issue)
-            if arith_n[p] > isa.ARITH_SLOTS_PER_PHASE and ("arith", p) not in reported:
+            if arith_n[p] > rules.arith_slots and ("arith", p) not in reported:
                 reported.add(("arith", p))
                 sink.add("V223", f"{where} uses {arith_total[p]} arithmetic slots; at most "
-                         f"{isa.ARITH_SLOTS_PER_PHASE} fit in a phase (bem takes 2, a co-issued pair 1)",
+                         f"{rules.arith_slots} fit in {room} "
+                         + ("(bem takes 2, a co-issued pair 1)" if rules.minor == 4 else "(a co-issued pair takes 1)"),
                          ins.pos)
 
 
@@ -822,11 +839,257 @@ def _unwritten_message(code: str, reg: Register, comps: list[int], first_half_wr
 
 
 # ---------------------------------------------------------------------------------------------------
+# ps.1.1, ps.1.2 and ps.1.3: operands and read before write (structure and slots are shared above)
+
+def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink) -> None:
+    """Registers, destinations, modifiers, selectors, texture sources, texm3x* sequences and read ports
+    of a ps.1.1-1.3 shader (docs/reference.md, "ps.1.1, 1.2 and 1.3")."""
+    ports = {f: rf.read_ports for f, rf in rules.registers.items()}
+    pair_ports = {f: isa.COISSUE_READ_PORTS for f in rules.registers}
+    tex_dests: dict[int, Instruction] = {}
+    for issue in layout.issues:
+        for ins in issue.instrs:
+            info = ins.info
+            if info.kind == "tex":
+                _texture_1x(ins, rules, tex_dests, sink)
+            elif info.kind == "arith":
+                _arith_1x(ins, rules, sink)
+            if info.kind != "nop":
+                _read_ports(ins.sources, ports, "V214", f"{ins.opcode} reads", sink, rules=rules)
+        if len(issue.instrs) == 2:
+            _pair_masks(issue.instrs[0], issue.instrs[1], sink, DEFAULT_OPTIONS)
+            both = issue.instrs[0].sources + issue.instrs[1].sources
+            _read_ports(both, pair_ports, "V215", "this co-issued pair reads", sink,
+                        skip=len(issue.instrs[0].sources), rules=rules)
+    _matrix_sequences([i for issue in layout.issues for i in issue.instrs if i.info.kind == "tex"], sink)
+
+
+def _shift_names(shifts: Iterable[int]) -> str:
+    return " ".join(f"_{isa.SHIFT_TEXT[s]}" for s in sorted(shifts, reverse=True) if s)
+
+
+def _arith_1x(ins: Instruction, rules: isa.VersionRules, sink: DiagnosticSink) -> None:
+    """A ps.1.1-1.3 arithmetic instruction: destination r# or t#, the masks .rgb .a .rgba, the shifts
+    _x2 _x4 _d2, no _x2 source modifier, the selectors .a and (writing .a only) .b, cnd's r0.a."""
+    dest = ins.dest
+    assert dest is not None
+    if _range(dest.reg, sink, rules):
+        rf = rules.registers[dest.reg.file]
+        if not rf.writable:
+            sink.add("V211", f"{dest.reg} cannot be written: {rf.name} registers are read-only; an arithmetic "
+                     f"instruction of {rules.name} writes a temporary r0-r{rules.registers['r'].count - 1} or a "
+                     f"texture register t0-t{rules.registers['t'].count - 1}", dest.reg.pos)
+        elif rules.masks is not None and dest.mask not in rules.masks:
+            sink.add("V247", f"'.{_mask_letters(dest.mask)}' is not a {rules.name} write mask; arithmetic "
+                     "instructions write .rgb, .a or all of .rgba (no mask)", _mask_pos(dest))
+    if ins.shift not in rules.shifts:
+        sink.add("V246", f"_{isa.SHIFT_TEXT[ins.shift]} is a ps.1.4 instruction modifier; {rules.name} has "
+                 f"{_shift_names(rules.shifts)} and _sat", ins.pos)
+    for src in ins.sources:
+        if not _range(src.reg, sink, rules):
+            continue
+        mod = isa.SOURCE_MODIFIERS[src.modifier]
+        if mod.texture_only:
+            sink.add("V243", f"{mod.suffix} is a ps.1.4 texld/texcrd modifier; {rules.name} arithmetic sources "
+                     "take -, 1-, _bias, _bx2", _modifier_pos(src))
+        elif src.modifier not in rules.source_modifiers:
+            sink.add("V248", f"'{_without_selector(src)}': the scale-by-two source modifier _x2 is ps.1.4 "
+                     f"only; in {rules.name} use an _x2 instruction modifier, or _bx2 for 2 * (x - 0.5)",
+                     _modifier_pos(src))
+        sw = src.swizzle
+        if sw != isa.IDENTITY and sw != (3, 3, 3, 3):
+            at = src.selector_pos or src.pos
+            if sw == (2, 2, 2, 2) and dest.mask != "w":
+                sink.add("V244", f"'{_written(sink, src.pos, src)}': in {rules.name} the blue replicate .b "
+                         "reads only into an instruction that writes .a alone", at)
+            elif sw != (2, 2, 2, 2):
+                sink.add("V244", f"'{_written(sink, src.pos, src)}': {rules.name} arithmetic sources take no "
+                         "selector, the alpha replicate .a, or (writing .a alone) the blue replicate .b", at)
+    if ins.opcode == "cnd":
+        cond = ins.sources[0]
+        if cond.reg != Register("r", 0) or cond.swizzle != (3, 3, 3, 3):
+            sink.add("V263", f"cnd's condition in {rules.name} is r0.a (d = r0.a > 0.5 ? s1 : s2); write "
+                     f"'cnd {dest}, r0.a, ...' instead of '{_written(sink, cond.pos, cond)}'", cond.pos)
+
+
+def _texture_1x(ins: Instruction, rules: isa.VersionRules, tex_dests: dict[int, Instruction],
+                sink: DiagnosticSink) -> None:
+    """A ps.1.1-1.3 texture instruction: t(m) names its stage, each t(m) is the result of one texture
+    instruction, sources are earlier t(n) (and texm3x3spec's c#), whole registers, only _bx2 where the
+    version allows it, and no instruction modifier or write mask."""
+    info = ins.info
+    dest = ins.dest
+    assert dest is not None
+    if ins.shift or ins.saturate:
+        sink.add("V241", f"texture instructions take no instruction modifier; write '{ins.opcode}' without "
+                 f"{_shift_names(rules.shifts)} _sat", ins.pos)
+    if dest.mask != "xyzw":
+        sink.add("V253", f"{ins.opcode} names a whole texture register and takes no write mask; write "
+                 f"'{dest.reg}'", _mask_pos(dest))
+    dest_t = False
+    if _range(dest.reg, sink, rules):
+        if dest.reg.file != "t":
+            sink.add("V211", f"{ins.opcode} names a texture register t0-t{rules.registers['t'].count - 1} (its "
+                     f"stage and result), not {dest.reg}", dest.reg.pos)
+        else:
+            dest_t = True
+            if ins.opcode != "texkill":
+                first = tex_dests.setdefault(dest.reg.index, ins)
+                if first is not ins:
+                    sink.add("V264", f"{dest.reg} already took the result of '{first.opcode}' on line "
+                             f"{first.pos.line}; each t# is written by one texture instruction (its stage's)",
+                             dest.reg.pos)
+    for k, src in enumerate(ins.sources):
+        files = info.src_files[k]
+        if not _range(src.reg, sink, rules):
+            continue
+        if src.reg.file not in files:
+            allowed = " or ".join(f"{f}#" for f in files)
+            what = "an earlier texture result t(n)" if files == ("t",) else "a constant holding the eye ray"
+            sink.add("V250", f"{ins.opcode} source {k} cannot be {src.reg}; it must be {allowed} ({what})",
+                     src.reg.pos)
+            continue
+        if src.modifier != "none":
+            bx2 = info.bx2_from
+            if src.modifier == "bx2" and bx2 is not None and rules.minor >= bx2 and files == ("t",):
+                pass
+            elif src.modifier == "bx2" and bx2 is not None and files == ("t",):
+                sink.add("V242", f"'{_written(sink, src.pos, src)}': _bx2 on a {ins.opcode} source needs "
+                         f"ps.1.{bx2} or later", _modifier_pos(src))
+            else:
+                extra = " except _bx2" if bx2 is not None and files == ("t",) else ""
+                sink.add("V242", f"'{_written(sink, src.pos, src)}': {ins.opcode} takes no source "
+                         f"modifier{extra} in {rules.name}", _modifier_pos(src))
+        if src.swizzle != isa.IDENTITY:
+            sink.add("V266", f"'{_written(sink, src.pos, src)}': a texture instruction reads a whole register; "
+                     f"remove the selector", src.selector_pos or src.pos)
+        if dest_t and src.reg.file == "t" and src.reg.index >= dest.reg.index:
+            sink.add("V265", f"{ins.opcode} {dest.reg} reads {src.reg}; a texture instruction reads the result "
+                     f"of an earlier stage, so the source is a lower register than t{dest.reg.index}",
+                     src.reg.pos)
+
+
+def _matrix_sequences(tex: list[Instruction], sink: DiagnosticSink) -> None:
+    """texm3x2pad then texm3x2tex/depth; texm3x3pad twice then texm3x3tex/spec/vspec/texm3x3: one after the
+    other, on consecutive t registers, all reading the same t(n) (docs/reference.md)."""
+    k = 0
+    while k < len(tex):
+        ins = tex[k]
+        matrix = ins.info.matrix
+        if matrix is None:
+            k += 1
+            continue
+        rows, final = matrix
+        pad = f"texm3x{rows}pad"
+        if final:
+            sink.add("V267", f"{ins.opcode} is the last row of a 3x{rows} matrix; it follows "
+                     + ("a texm3x2pad" if rows == 2 else "two texm3x3pad") + " on the registers just below "
+                     f"its own, e.g. {_sequence_example(rows, ins.opcode)}", ins.pos)
+            k += 1
+            continue
+        seq = [ins]
+        j = k + 1
+        while len(seq) < rows and j < len(tex) and tex[j].info.matrix == (rows, len(seq) == rows - 1):
+            seq.append(tex[j])
+            j += 1
+        if len(seq) < rows:
+            at = tex[j] if j < len(tex) else seq[-1]
+            sink.add("V267", f"the {pad} on line {ins.pos.line} begins a 3x{rows} matrix, which takes "
+                     f"{rows} texture instructions one after the other: {_sequence_example(rows)}", at.pos)
+            k = j
+            continue
+        base, src = seq[0].dest, seq[0].sources[0].reg
+        assert base is not None
+        for step, x in enumerate(seq[1:], start=1):
+            assert x.dest is not None
+            if x.dest.reg.index != base.reg.index + step:
+                sink.add("V268", f"{x.opcode} writes {x.dest.reg}; row {step + 1} of the matrix begun on "
+                         f"line {seq[0].pos.line} writes t{base.reg.index + step} (consecutive registers)",
+                         x.dest.reg.pos)
+            if x.sources[0].reg != src:
+                sink.add("V268", f"{x.opcode} reads {x.sources[0].reg}; every row of the matrix begun on "
+                         f"line {seq[0].pos.line} reads the same vector, {src}", x.sources[0].reg.pos)
+        k = j
+
+
+def _sequence_example(rows: int, last: str | None = None) -> str:
+    if rows == 2:
+        return f"'texm3x2pad t1, t0' then '{last or 'texm3x2tex'} t2, t0'"
+    return f"'texm3x3pad t1, t0', 'texm3x3pad t2, t0', then '{last or 'texm3x3tex'} t3, t0'"
+
+
+#: Why a ps.1.1-1.3 register holds no value when read: never written, or the destination of an
+#: instruction that leaves it without one (a pad row, texm3x2depth).
+_NO_RESULT = "V269"
+
+
+def _dataflow_1x(layout: _Layout, program: ParsedListing, rules: isa.VersionRules, sink: DiagnosticSink) -> None:
+    """Read before write per component of r# and t# in ps.1.1-1.3 (t# take their value from a texture
+    instruction, or from arithmetic), and r0 as the output."""
+    state: dict[tuple[str, int], list[str | None]] = {
+        (f, i): [_NEVER] * 4 for f in ("r", "t") for i in range(rules.registers[f].count)}
+    leaver: dict[int, Instruction] = {}
+    r0_written = False
+    for issue in layout.issues:
+        first_writes: set[tuple[str, int, int]] = set()
+        writes: list[tuple[Register, tuple[int, ...], str | None]] = []
+        for half, ins in enumerate(issue.instrs):
+            tex = ins.info.kind == "tex"
+            for src in ins.sources:
+                reg = src.reg
+                key = (reg.file, reg.index)
+                if key not in state:
+                    continue
+                comps = (0, 1, 2) if tex else _components_read(ins, src)
+                missing: dict[str, list[int]] = {}
+                for c in comps:
+                    why = state[key][c]
+                    if why is not None:
+                        missing.setdefault(why, []).append(c)
+                for code, lanes in missing.items():
+                    if code == _NO_RESULT:
+                        by = leaver[reg.index]
+                        sink.add("V269", f"{reg} holds no value: '{by.opcode}' on line {by.pos.line} computes a "
+                                 "row of a matrix (or the depth) and writes no colour to it", src.pos)
+                        continue
+                    msg = _unwritten_message(code, reg, lanes, half == 1 and any(
+                        (reg.file, reg.index, c) in first_writes for c in lanes))
+                    if reg.file == "t":
+                        msg += (f"; a t# takes its value from its stage's texture instruction (e.g. 'tex "
+                                f"{reg}') or from arithmetic")
+                    sink.add(code, msg, src.pos)
+            dest = ins.dest
+            if dest is None or not _in_range(dest.reg, rules) or dest.reg.file not in ("r", "t"):
+                continue
+            if tex:
+                if ins.opcode == "texkill" or dest.reg.file != "t":
+                    continue
+                if not ins.info.writes:
+                    leaver[dest.reg.index] = ins
+                    writes.append((dest.reg, (0, 1, 2, 3), _NO_RESULT))
+                    continue
+                writes.append((dest.reg, (0, 1, 2, 3), None))
+            else:
+                writes.append((dest.reg, dest.components, None))
+            first_writes |= {(dest.reg.file, dest.reg.index, c) for c in dest.components}
+        # both halves of a pair read before either writes
+        for reg, written, why in writes:
+            for c in written:
+                state[(reg.file, reg.index)][c] = why
+            r0_written = r0_written or (reg.file == "r" and reg.index == 0 and why is None)
+    if not r0_written:
+        last = program.statements[-1].pos if program.statements else (
+            program.version.pos if program.version else Pos(1, 1, 1))
+        sink.add("V275", "r0 is never written; the value of r0 at the end of the shader is the pixel "
+                 "colour, so write it (e.g. 'mov r0, t0' after 'tex t0')", last)
+
+
+# ---------------------------------------------------------------------------------------------------
 # entry points
 
 
 def validate_program(program: ParsedListing, options: LanguageOptions = DEFAULT_OPTIONS) -> list[Diagnostic]:
-    """Check a parsed program against every ps.1.4 rule.
+    """Check a parsed program against every rule of its version (ps.1.1, 1.2, 1.3 or 1.4).
 
     Parameters
     ----------
@@ -844,9 +1107,18 @@ def validate_program(program: ParsedListing, options: LanguageOptions = DEFAULT_
     """
     sink = DiagnosticSink(program.source, program.filename)
     layout = _structure(program, sink, options)
-    _operands(layout, sink, options)
-    _slots(layout, sink, options)
-    _dataflow(layout, program, sink, options)
+    version = program.version
+    if version is not None and unsupported_version(version) is not None:
+        pass  # one diagnostic for the version (V202): its instructions are another language's
+    elif program.minor == 4:
+        _operands(layout, sink, options)
+        _slots(layout, sink, options)
+        _dataflow(layout, program, sink, options)
+    else:
+        rules = program.rules
+        _operands_1x(layout, rules, sink)
+        _slots(layout, sink, options, rules)
+        _dataflow_1x(layout, program, rules, sink)
     found = sink.sorted()
     if program.origin is not None:
         # Positions in a preprocessed listing's text -> the files and lines the user wrote.

@@ -330,8 +330,9 @@ class TestEncode:
         assert asm("ps.1.4\ntexld r0, t1_da.rga\n") == asm("ps.1.4\ntexld r0, t1_dw.xyw\n")
 
     def test_other_versions_are_refused(self) -> None:
-        with pytest.raises(ShaderError, match="B320.*ps_1_3"):
-            asm("ps.1.3\nmov r0, r1\n")
+        # ps_1_1-1_3 encode (tests/test_ps1x_asm.py); ps_2_0 and vertex shaders do not.
+        with pytest.raises(ShaderError, match="B320.*ps_2_0"):
+            asm("ps.2.0\nmov r0, r1\n")
         with pytest.raises(ShaderError, match="B320.*vs_1_1"):
             asm("vs.1.1\nmov r0, r1\n")
 
@@ -356,7 +357,7 @@ class TestDecodeErrors:
         ("// nothing\n", "B300", "no hex"),
         (b"\x04\x01\xff\xff\xff", "B301", "5 bytes"),
         ("0xffff0104, banana", "B302", "'banana'"),
-        ([0xFFFF0103, END], "B303", "ps_1_3"),
+        ([0xFFFF0100, END], "B303", "ps_1_0"),
         ([0xFFFE0101, END], "B303", "vs_1_1"),
         ([0xFFFF0200, END], "B303", "ps_2_0"),
         ([0x12345678, END], "B303", "not a shader version"),
