@@ -39,9 +39,9 @@ from ps14.tree import Define, Dest, Instruction, ParsedListing, PhaseMarker, Pos
 #: Every diagnostic code ps14 gives for a listing, with the rule it enforces (``ps14 check --codes``).
 CODES: dict[str, str] = {
     # -- syntax (ps14.parse) ---------------------------------------------------------------------
-    "P100": "a line that is not ps.1.4 syntax (unexpected character or token)",
+    "P100": "a line that is not ps.1.x syntax (unexpected character or token)",
     "P101": "a /* block comment */ without its closing */",
-    "P102": "an unknown instruction name",
+    "P102": "an instruction name that is unknown, or not of the listing's version (tex is ps.1.1-1.3, texld ps.1.4)",
     "P103": "phase and nop take no modifiers and no operands",
     "P104": "phase and nop cannot be co-issued with '+'",
     "P105": "an instruction with the wrong number of operands",
@@ -67,8 +67,8 @@ CODES: dict[str, str] = {
     "E301": "an effect pass that sets no PixelShader",
     "E302": "an effect file whose technique, pass or state is malformed",
     # -- structure ---------------------------------------------------------------------------------
-    "V201": "the listing has no version line; it must start with ps.1.4 (or ps_1_4)",
-    "V202": "the version is not ps.1.4 (another pixel-shader version, or a vertex-shader version)",
+    "V201": "the listing has no version line; it must start with ps.1.4 (or ps_1_4), ps.1.1, ps.1.2 or ps.1.3",
+    "V202": "a version ps14 does not run (ps.1.0, ps.2.0 and later, vs.*): one diagnostic, the rest is not checked",
     "V203": "more than one version line",
     "V204": "the version line is not the first statement",
     "V205": "def after an instruction or the phase marker; defs come right after the version",
@@ -77,16 +77,18 @@ CODES: dict[str, str] = {
     "V208": "a second phase marker; ps.1.4 has two phases, so one marker at most",
     "V209": "a phase marker with no instruction before it (options.empty_phase1 = False only)",
     # -- registers ---------------------------------------------------------------------------------
-    "V210": "a register index outside r0-r5, c0-c7, t0-t5, v0-v1",
-    "V211": "a destination that is not a temporary r# (texkill may also name a t#)",
+    "V210": "a register index outside r0-r5, c0-c7, t0-t5, v0-v1 (ps.1.1-1.3: r0-r1, c0-c7, t0-t3, v0-v1)",
+    "V211": "a destination that is not a temporary r# (texkill may also name a t#); in ps.1.1-1.3 arithmetic "
+            "writes r# or t# and texture instructions name a t#",
     "V212": "a texture-coordinate register t# as an arithmetic source (only texld, texcrd, texkill read t#)",
     "V213": "a colour register v# in phase 1 (v0 and v1 exist only in phase 2)",
-    "V214": "an instruction reads more distinct registers of one file than it has ports (r 3, c 2, t 1, v 2)",
+    "V214": "an instruction reads more distinct registers of one file than it has ports (r 3, c 2, t 1, v 2; "
+            "ps.1.1: r 2, c 2, t 2, v 2; ps.1.2-1.3: t 3)",
     "V215": "a co-issued pair reads more than 3 distinct registers of one file",
     # -- phases, order and slots -----------------------------------------------------------------------
     "V220": "an instruction outside its phase (texkill and texdepth phase 2 only, bem phase 1 only)",
     "V221": "a texture instruction after an arithmetic instruction of the same phase",
-    "V222": "more than 6 texture instructions in a phase",
+    "V222": "more than 6 texture instructions in a phase (more than 4 in a ps.1.1-1.3 shader)",
     "V223": "more than 8 arithmetic slots in a phase (bem 2, a co-issued pair 1, nop 0)",
     # -- co-issue ----------------------------------------------------------------------------------------
     "V230": "a '+' instruction that does not follow a lone arithmetic instruction of the same phase",
@@ -96,15 +98,19 @@ CODES: dict[str, str] = {
     # -- modifiers and selectors ---------------------------------------------------------------------------
     "V240": "a source modifier on a constant c# (ps.1.4 allows none)",
     "V241": "an instruction modifier (_x2 ... _sat) on a texture instruction",
-    "V242": "a source modifier other than _dz/_dw on a texld or texcrd source",
+    "V242": "a source modifier other than _dz/_dw on a texld or texcrd source (ps.1.1-1.3: other than _bx2 where "
+            "the version allows it)",
     "V243": "_dz/_db or _dw/_da on an arithmetic source (texld and texcrd only)",
-    "V244": "an arithmetic source selector other than none or a replicate .r .g .b .a",
+    "V244": "an arithmetic source selector other than none or a replicate .r .g .b .a (ps.1.1-1.3: .a, or .b "
+            "into .a alone)",
     "V245": "a selector on a constant c# (options.constant_selectors = False only)",
     # -- texture instructions ----------------------------------------------------------------------------
-    "V250": "a texld source that is not t# or r#, or a texcrd source that is not t#",
+    "V250": "a texld source that is not t# or r#, or a texcrd source that is not t# (ps.1.1-1.3: a texture "
+            "instruction source that is not t#, or texm3x3spec's eye ray not c#)",
     "V251": "a texld with an r# source in phase 1 (dependent reads are phase 2 only)",
     "V252": "a texld/texcrd source not in the closed list of forms (spec 1.3, texld and texcrd rows of 4)",
-    "V253": "a write mask on texld, texkill or texdepth (they name a whole register)",
+    "V253": "a write mask on texld, texkill or texdepth, or on a ps.1.1-1.3 texture instruction (they name a whole "
+            "register)",
     "V254": "a texcrd write mask other than .rgb (.xyz), or .rg (.xy) with t(n)_dw.xyw",
     "V255": "a t(n) read with .xyz in one place and .xyw in another (no selector counts as .xyz)",
     "V256": "_dz/_db used more than twice in the shader",

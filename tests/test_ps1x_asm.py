@@ -9,6 +9,8 @@ asm.c has no ps_1_2_test; ps.1.2 is covered by the rules below and the round tri
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -303,10 +305,10 @@ def _ps1x_programs(draw: st.DrawFn) -> str:
             m += 3
             continue
         else:
-            lines.append(f"{kind} t{m}, t{draw(st.integers(0, m - 1))}")
+            lines.append(f"{kind} t{m}, {draw(st.sampled_from([w for w in written if w.startswith('t')]))}")
         written.append(f"t{m}")
         m += 1
-    sources = [w for w in written if not (w.startswith("t") and f"t{w[1:]}" not in written)]
+    sources = list(written)  # the pads' and texm3x2depth's registers hold no value
     ops = _ARITH_1X[1] + (_ARITH_1X[2] if minor >= 2 else [])
     for _ in range(draw(st.integers(0, 4))):
         op = draw(st.sampled_from(ops))
@@ -332,3 +334,48 @@ def test_round_trip_assemble_encode_disassemble(text: str) -> None:
     assert validate(format_program(decoded)) == []
     assert assemble(format_program(decoded)).to_tokens() == tokens
     assert decoded.statements == parse(text).statements
+
+
+# -- the command line ---------------------------------------------------------------------------------
+
+def test_ops_lists_one_version(capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14.cli import main
+
+    assert main(["ops", "--version", "ps_1_1"]) == 0
+    out = capsys.readouterr().out
+    names = {line.split()[0] for line in out.splitlines()[2:]}
+    assert names == set(isa.opcodes_for(1))
+    assert out.startswith("ps.1.1: registers r0-r1") and "t0-t3 (2 read ports)" in out
+    assert main(["ops"]) == 0
+    out = capsys.readouterr().out
+    assert all(name in out for name in isa.ALL_OPCODES) and "ps.1.2-1.3" in out
+
+
+def test_ops_refuses_an_unknown_version(capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14.cli import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["ops", "--version", "2.0"])
+    assert exit_info.value.code == 2 and "1.1, 1.2, 1.3 or 1.4" in capsys.readouterr().err
+
+
+def test_check_codes_lists_the_ps1x_rules(capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14.cli import main
+
+    assert main(["check", "--codes"]) == 0
+    out = capsys.readouterr().out
+    for code in ("V246", "V247", "V248", "V263", "V264", "V265", "V266", "V267", "V268", "V269"):
+        assert f"{code}  " in out
+
+
+def test_disasm_of_ps13_bytecode(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14.cli import main
+
+    text, tokens = WINE_PS_1_3[19]  # texm3x3spec
+    path = tmp_path / "spec.bin"
+    path.write_bytes(bytecode.to_bytes(tokens))
+    assert main(["disasm", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert out == "ps.1.3\ntex t0\ntexm3x3pad t1, t0\ntexm3x3pad t2, t0\ntexm3x3spec t3, t0, c0\n"
+    assert main(["disasm", str(path), "--hex"]) == 0
+    assert "0x0000004c, 0xb00f0003, 0xb0e40000, 0xa0e40000" in capsys.readouterr().out

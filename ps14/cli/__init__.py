@@ -35,10 +35,10 @@ from ps14.diagnostics import InputError, PS14Error, ShaderError
 #: Subcommands (each the module ``ps14.cli.NAME``) with the one-line summary ``ps14 --help`` lists, in
 #: that order; each module's parser takes its summary from here.
 SUMMARIES: dict[str, str] = {
-    "check": "validate ps.1.4 listings and print every problem",
+    "check": "validate ps.1.1-1.4 listings and print every problem",
     "asm": "assemble a ps.1.4 listing into D3D9 bytecode",
-    "disasm": "print the ps.1.4 listing of D3D9 bytecode",
-    "ops": "list the ps.1.4 instructions (the opcode table)",
+    "disasm": "print the ps.1.1-1.4 listing of D3D9 bytecode",
+    "ops": "list the ps.1.1-1.4 instructions (the opcode table)",
     "trace": "print every instruction's result for one pixel, per number model",
     "cubemap": "build diffuse and reflection cube maps from lights or a probe",
     "texture": "convert textures between layouts and formats, describe files",

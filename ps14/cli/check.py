@@ -57,9 +57,9 @@ def check_file(path: Path, args: argparse.Namespace | None = None) -> tuple[int,
         try:
             text = data.decode("utf-8")
         except UnicodeDecodeError:
-            return 2, [f"ps14: {path}: neither a ps.1.4 listing (not UTF-8 text) nor D3D9 bytecode"]
+            return 2, [f"ps14: {path}: neither a ps.1.x listing (not UTF-8 text) nor D3D9 bytecode"]
         if "\x00" in text:
-            return 2, [f"ps14: {path}: neither a ps.1.4 listing (text with NUL bytes) nor D3D9 bytecode"]
+            return 2, [f"ps14: {path}: neither a ps.1.x listing (text with NUL bytes) nor D3D9 bytecode"]
         if getattr(args, "preprocess_only", False):
             from ps14.preprocess import needs_preprocessing, preprocess
 

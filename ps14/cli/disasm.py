@@ -1,4 +1,4 @@
-"""``ps14 disasm``: D3D9 bytecode (binary or hex text) -> the canonical ps.1.4 listing.
+"""``ps14 disasm``: D3D9 bytecode (binary or hex text) -> the canonical ps.1.1-1.4 listing.
 
 Exit codes: 0 decoded (and, with ``--validate``, valid), 1 malformed bytecode or (with
 ``--validate``) an invalid shader, 2 unreadable or unwritable file or bad usage.
@@ -27,7 +27,7 @@ EXAMPLES = """\
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = example_help(sub, "disasm", None, EXAMPLES,
-                     description="Decode ps_1_4 bytecode (a binary file, or hex text such as a C array or "
+                     description="Decode ps_1_1 to ps_1_4 bytecode (a binary file, or hex text such as a C array or "
                      "the output of 'ps14 asm --hex') and print its canonical listing, which 'ps14 check' "
                      "accepts when the bytecode is valid.")
     p.add_argument("file", metavar="FILE", help="binary bytecode or hex text")
