@@ -152,6 +152,8 @@ class OpInfo:
         that source may take ``_bx2`` (``None``: never).
     writes: whether the destination receives a value that later instructions may read (the pads and
         texm3x2depth leave their t# without one; texkill only tests).
+    masks_1x: the write masks the instruction allows in ps.1.1-1.3 when it allows fewer than the
+        version's (dp3 runs in the vector pipe there: .rgb or all four).
     """
 
     name: str
@@ -170,6 +172,7 @@ class OpInfo:
     matrix: tuple[int, bool] | None = None
     bx2_from: int | None = None
     writes: bool = True
+    masks_1x: frozenset[str] | None = None
 
 
 #: Every instruction of every version ps14 takes, by name (the names differ across versions: ps.1.4's texld
@@ -201,13 +204,13 @@ def _register(info: OpInfo) -> OpInfo:
 def op(
     name: str, token: int, n_src: int, summary: str, *, slots: int = 1,
     phases: frozenset[int] = BOTH, can_coissue: bool = True, reads: tuple[int, ...] | None = None,
-    versions: frozenset[int] = frozenset({1, 2, 3, 4}),
+    versions: frozenset[int] = frozenset({1, 2, 3, 4}), masks_1x: frozenset[str] | None = None,
 ) -> Callable[[Semantic], Semantic]:
     """Register an arithmetic instruction next to its body."""
 
     def deco(fn: Semantic) -> Semantic:
         _register(OpInfo(name, token, "arith", n_src, True, slots, phases, can_coissue, summary, fn, reads,
-                         versions))
+                         versions, masks_1x=masks_1x))
         return fn
 
     return deco
@@ -243,7 +246,8 @@ def _mul(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return m.mul(s[0], s[1])
 
 
-@op("dp3", 0x08, 2, "d = s0.x*s1.x + s0.y*s1.y + s0.z*s1.z, replicated", reads=(0, 1, 2))
+@op("dp3", 0x08, 2, "d = s0.x*s1.x + s0.y*s1.y + s0.z*s1.z, replicated (1.1-1.3: .rgb or .rgba)",
+    reads=(0, 1, 2), masks_1x=frozenset({"xyz", "xyzw"}))
 def _dp3(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     a, b = s
     acc = m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))

@@ -118,7 +118,7 @@ CODES: dict[str, str] = {
     "V259": "texdepth names a register other than r5",
     # -- ps.1.1-1.3 ------------------------------------------------------------------------------------------
     "V246": "an instruction modifier ps.1.1-1.3 do not have (_x8 _d4 _d8 are ps.1.4's)",
-    "V247": "a ps.1.1-1.3 arithmetic write mask other than .rgb, .a or .rgba",
+    "V247": "a ps.1.1-1.3 arithmetic write mask other than .rgb, .a or .rgba (dp3: .rgb or .rgba)",
     "V248": "the scale-by-two source modifier _x2 in ps.1.1-1.3 (ps.1.4 only)",
     "V263": "a ps.1.1-1.3 cnd whose condition is not r0.a",
     "V264": "a t# written by two texture instructions (ps.1.1-1.3: each t# is one stage's result)",
@@ -888,6 +888,11 @@ def _arith_1x(ins: Instruction, rules: isa.VersionRules, sink: DiagnosticSink) -
         elif rules.masks is not None and dest.mask not in rules.masks:
             sink.add("V247", f"'.{_mask_letters(dest.mask)}' is not a {rules.name} write mask; arithmetic "
                      "instructions write .rgb, .a or all of .rgba (no mask)", _mask_pos(dest))
+        elif ins.info.masks_1x is not None and dest.mask not in ins.info.masks_1x:
+            allowed = " or ".join("all of .rgba (no mask)" if m == "xyzw" else f".{_mask_letters(m)}"
+                                  for m in sorted(ins.info.masks_1x, key=len))
+            sink.add("V247", f"{ins.opcode} runs in the vector pipe in {rules.name}: it writes {allowed}, not "
+                     f"'.{_mask_letters(dest.mask)}'", _mask_pos(dest))
     if ins.shift not in rules.shifts:
         sink.add("V246", f"_{isa.SHIFT_TEXT[ins.shift]} is a ps.1.4 instruction modifier; {rules.name} has "
                  f"{_shift_names(rules.shifts)} and _sat", ins.pos)

@@ -200,6 +200,7 @@ INVALID_1X = [
     ("ps.1.1\ntex t0\ntexbem t1, -t0\nmov r0, t1\n", "V242"),
     ("ps.1.1\ntex t0\ntex_x2 t1\nmov r0, t1\n", "V241"),
     ("ps.1.1\ntex t0.rgb\nmov r0, t0\n", "V253"),
+    ("ps.1.1\ntex t0\nmov r0, t0\ndp3 r0.a, t0, v0\n", "V247"),  # dp3 is a vector-pipe instruction
     ("ps.1.1\ntex t0\nmov r0, t0.g\n", "V244"),
     ("ps.1.1\ntex t0\nmov r0, t0.b\n", "V244"),  # .b only into .a
     ("ps.1.1\ntex t0\nmov r0, t0.xyzw\nmov r0, t0.wzyx\n", "V244"),
