@@ -154,6 +154,9 @@ class OpInfo:
         texm3x2depth leave their t# without one; texkill only tests).
     masks_1x: the write masks the instruction allows in ps.1.1-1.3 when it allows fewer than the
         version's (dp3 runs in the vector pipe there: .rgb or all four).
+    slots_1x, max_1x, distinct_dest_1x: the ps.1.2-1.3 limits of dp4 and cmp: arithmetic slots taken
+        (``None``: as :attr:`slots`), uses per shader, and whether the destination must differ from
+        every source register.
     """
 
     name: str
@@ -173,6 +176,9 @@ class OpInfo:
     bx2_from: int | None = None
     writes: bool = True
     masks_1x: frozenset[str] | None = None
+    slots_1x: int | None = None
+    max_1x: int | None = None
+    distinct_dest_1x: bool = False
 
 
 #: Every instruction of every version ps14 takes, by name (the names differ across versions: ps.1.4's texld
@@ -205,12 +211,14 @@ def op(
     name: str, token: int, n_src: int, summary: str, *, slots: int = 1,
     phases: frozenset[int] = BOTH, can_coissue: bool = True, reads: tuple[int, ...] | None = None,
     versions: frozenset[int] = frozenset({1, 2, 3, 4}), masks_1x: frozenset[str] | None = None,
+    slots_1x: int | None = None, max_1x: int | None = None, distinct_dest_1x: bool = False,
 ) -> Callable[[Semantic], Semantic]:
     """Register an arithmetic instruction next to its body."""
 
     def deco(fn: Semantic) -> Semantic:
         _register(OpInfo(name, token, "arith", n_src, True, slots, phases, can_coissue, summary, fn, reads,
-                         versions, masks_1x=masks_1x))
+                         versions, masks_1x=masks_1x, slots_1x=slots_1x, max_1x=max_1x,
+                         distinct_dest_1x=distinct_dest_1x))
         return fn
 
     return deco
@@ -254,8 +262,9 @@ def _dp3(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return _splat(m, acc)
 
 
-@op("dp4", 0x09, 2, "d = s0 . s1 over four components, replicated (not co-issued)", can_coissue=False,
-    reads=(0, 1, 2, 3), versions=FROM_12)
+# ps.1.2-1.3 limits of dp4 and cmp: Microsoft Learn, "dp4 - ps" and "cmp - ps".
+@op("dp4", 0x09, 2, "d = s0 . s1 over four components, replicated (not co-issued; 1.2-1.3: 2 slots, 4 at most)",
+    can_coissue=False, reads=(0, 1, 2, 3), versions=FROM_12, slots_1x=2, max_1x=4)
 def _dp4(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     a, b = s
     acc = m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
@@ -273,7 +282,8 @@ def _cnd(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return m.where(m.gt_half(s[0]), m.lift(s[1]), m.lift(s[2]))
 
 
-@op("cmp", 0x58, 3, "d.c = s0.c >= 0 ? s1.c : s2.c", versions=FROM_12)
+@op("cmp", 0x58, 3, "d.c = s0.c >= 0 ? s1.c : s2.c (1.2-1.3: 3 at most, d not a source)", versions=FROM_12,
+    max_1x=3, distinct_dest_1x=True)
 def _cmp(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return m.where(m.ge_zero(s[0]), m.lift(s[1]), m.lift(s[2]))
 

@@ -89,7 +89,7 @@ CODES: dict[str, str] = {
     "V220": "an instruction outside its phase (texkill and texdepth phase 2 only, bem phase 1 only)",
     "V221": "a texture instruction after an arithmetic instruction of the same phase",
     "V222": "more than 6 texture instructions in a phase (more than 4 in a ps.1.1-1.3 shader)",
-    "V223": "more than 8 arithmetic slots in a phase (bem 2, a co-issued pair 1, nop 0)",
+    "V223": "more than 8 arithmetic slots in a phase (bem 2, a co-issued pair 1, nop 0; ps.1.2-1.3 dp4 2)",
     # -- co-issue ----------------------------------------------------------------------------------------
     "V230": "a '+' instruction that does not follow a lone arithmetic instruction of the same phase",
     "V231": "a co-issued instruction that never pairs (texture instructions, bem, dp4)",
@@ -120,6 +120,8 @@ CODES: dict[str, str] = {
     "V246": "an instruction modifier ps.1.1-1.3 do not have (_x8 _d4 _d8 are ps.1.4's)",
     "V247": "a ps.1.1-1.3 arithmetic write mask other than .rgb, .a or .rgba (dp3: .rgb or .rgba)",
     "V248": "the scale-by-two source modifier _x2 in ps.1.1-1.3 (ps.1.4 only)",
+    "V249": "a fifth dp4 or fourth cmp in a ps.1.2-1.3 shader",
+    "V257": "a ps.1.2-1.3 cmp whose destination is also one of its sources",
     "V263": "a ps.1.1-1.3 cnd whose condition is not r0.a",
     "V264": "a t# written by two texture instructions (ps.1.1-1.3: each t# is one stage's result)",
     "V265": "a ps.1.1-1.3 texture instruction reading t(n) with n not below its own t(m)",
@@ -630,9 +632,13 @@ def _pair_masks(a: Instruction, b: Instruction, sink: DiagnosticSink, options: L
 # pass 3: slots and order
 
 
-def _arith_slots(issue: _Issue) -> int:
-    """Arithmetic slots of an issue: a co-issued pair takes one (spec 1.6; only 1-slot ops pair)."""
-    return 1 if len(issue.instrs) == 2 else issue.first.info.slots
+def _arith_slots(issue: _Issue, rules: isa.VersionRules = isa.PS14) -> int:
+    """Arithmetic slots of an issue: a co-issued pair takes one (spec 1.6; only 1-slot ops pair); in
+    ps.1.2-1.3 a dp4 takes two."""
+    if len(issue.instrs) == 2:
+        return 1
+    info = issue.first.info
+    return info.slots_1x if rules.minor != 4 and info.slots_1x is not None else info.slots
 
 
 def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions,
@@ -646,7 +652,7 @@ def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions,
         if info.kind == "tex":
             tex_total[issue.phase] = tex_total.get(issue.phase, 0) + 1
         elif info.kind == "arith":
-            arith_total[issue.phase] = arith_total.get(issue.phase, 0) + _arith_slots(issue)
+            arith_total[issue.phase] = arith_total.get(issue.phase, 0) + _arith_slots(issue, rules)
     tex_n: dict[int, int] = {}
     arith_n: dict[int, int] = {}
     reported: set[tuple[str, int]] = set()
@@ -676,12 +682,13 @@ def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions,
                 else:
                     tex_dests[key] = ins
         elif ins.info.kind == "arith":
-            arith_n[p] = arith_n.get(p, 0) + _arith_slots(issue)
+            arith_n[p] = arith_n.get(p, 0) + _arith_slots(issue, rules)
             if arith_n[p] > rules.arith_slots and ("arith", p) not in reported:
                 reported.add(("arith", p))
                 sink.add("V223", f"{where} uses {arith_total[p]} arithmetic slots; at most "
                          f"{rules.arith_slots} fit in {room} "
-                         + ("(bem takes 2, a co-issued pair 1)" if rules.minor == 4 else "(a co-issued pair takes 1)"),
+                         + ("(bem takes 2, a co-issued pair 1)" if rules.minor == 4
+                            else "(dp4 takes 2, a co-issued pair 1)"),
                          ins.pos)
 
 
@@ -853,6 +860,7 @@ def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink)
     ports = {f: rf.read_ports for f, rf in rules.registers.items()}
     pair_ports = {f: isa.COISSUE_READ_PORTS for f in rules.registers}
     tex_dests: dict[int, Instruction] = {}
+    uses: dict[str, int] = {}
     for issue in layout.issues:
         for ins in issue.instrs:
             info = ins.info
@@ -860,6 +868,10 @@ def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink)
                 _texture_1x(ins, rules, tex_dests, sink)
             elif info.kind == "arith":
                 _arith_1x(ins, rules, sink)
+                uses[ins.opcode] = uses.get(ins.opcode, 0) + 1
+                if info.max_1x is not None and uses[ins.opcode] == info.max_1x + 1:
+                    sink.add("V249", f"this is {ins.opcode} number {info.max_1x + 1}; a {rules.name} shader may use "
+                             f"{ins.opcode} at most {info.max_1x} times", ins.pos)
             if info.kind != "nop":
                 _read_ports(ins.sources, ports, "V214", f"{ins.opcode} reads", sink, rules=rules)
         if len(issue.instrs) == 2:
@@ -916,6 +928,9 @@ def _arith_1x(ins: Instruction, rules: isa.VersionRules, sink: DiagnosticSink) -
             elif sw != (2, 2, 2, 2):
                 sink.add("V244", f"'{_written(sink, src.pos, src)}': {rules.name} arithmetic sources take no "
                          "selector, the alpha replicate .a, or (writing .a alone) the blue replicate .b", at)
+    if ins.info.distinct_dest_1x and any(src.reg == dest.reg for src in ins.sources):
+        sink.add("V257", f"{ins.opcode} in {rules.name} cannot write a register it reads; write {dest.reg}'s "
+                 "result to another register", dest.reg.pos)
     if ins.opcode == "cnd":
         cond = ins.sources[0]
         if cond.reg != Register("r", 0) or cond.swizzle != (3, 3, 3, 3):

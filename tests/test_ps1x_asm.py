@@ -165,12 +165,13 @@ VALID_1X = [
     "ps.1.1\ntex t0\ntexm3x2pad t1, t0\ntexm3x2tex t2, t0\nmul_x2 r0, t2, t0.a\n",
     "ps.1.1\ntexkill t0\nmov r0, v0\n",
     "ps.1.1\ntex t0\nmul r1.a, t0.b, v0.b\nmov r0, t0\nmov_d2 r0.a, r1.a\nnop\n",
-    "ps.1.2\ntex t0\ntexreg2rgb t1, t0_bx2\ndp4 r0, t1, c0\ncmp r0, r0, t1, c1\n",
+    "ps.1.2\ntex t0\ntexreg2rgb t1, t0_bx2\ndp4 r1, t1, c0\ncmp r0, r1, t1, c1\n",
     "ps.1.2\ntex t0\ntexdp3 t1, t0\ntexdp3tex t2, t0\nlrp r0, t1, t2, v0\n",
     "ps.1.2\ntex t0\ntexm3x3pad t1, t0\ntexm3x3pad t2, t0\ntexm3x3 t3, t0\nmov t3, t3\nmov r0, t3\n",
     "ps.1.3\ntex t0\ntexm3x2pad t1, t0\ntexm3x2depth t2, t0\nmov r0, t0\n",
     "ps.1.3\ntex t0\ntex t1\ntex t2\ntex t3\nmad r0, t0, t1, t2\nmul r1, t3, v1\nadd r0, r0, r1\n",
     "ps.1.3\ntex t0\ndp3_sat r0, t0_bx2, v0_bx2\n",
+    "ps.1.3\n" + "dp4 r0, v0, c0\n" * 4,
 ]
 
 
@@ -210,6 +211,9 @@ INVALID_1X = [
     ("ps.1.1\ntex t0\ntex t1\ntex t2\ntex t3\ntexcoord t3\nmov r0, t0\n", "V264"),
     ("ps.1.1\ntex t0\nmov r0, t0\ntex t1\n", "V221"),
     ("ps.1.1\n" + "mov r0, v0\n" * 9, "V223"),
+    ("ps.1.2\n" + "dp4 r0, v0, c0\n" * 4 + "mov r0, v0\n", "V223"),  # dp4 takes two slots in 1.2-1.3
+    ("ps.1.3\n" + "dp4 r0, v0, c0\n" * 5, "V249"),
+    ("ps.1.2\nmov r0, v0\ncmp r0, r0, v0, v1\n", "V257"),
     ("ps.1.1\nmov r0, t0\n", "V270"),
     ("ps.1.1\ntex t0\nmov r0.rgb, t0\nmov r0.a, r0\n", "V270"),
     ("ps.1.1\ntex t1\nmov r1, t1\n", "V275"),
@@ -311,10 +315,11 @@ def _ps1x_programs(draw: st.DrawFn) -> str:
         m += 1
     sources = list(written)  # the pads' and texm3x2depth's registers hold no value
     ops = _ARITH_1X[1] + (_ARITH_1X[2] if minor >= 2 else [])
-    for _ in range(draw(st.integers(0, 4))):
+    for _ in range(draw(st.integers(0, 3))):  # three dp4 (two slots each) and the movs still fit in 8
         op = draw(st.sampled_from(ops))
         n = isa.ALL_OPCODES[op].n_src
-        picked = [draw(st.sampled_from(["c0", "c1", "v0"])) if k else draw(st.sampled_from(sources))
+        first = [s for s in sources if s != "r1"] if op == "cmp" else sources  # cmp may not read its dest
+        picked = [draw(st.sampled_from(["c0", "c1", "v0"])) if k else draw(st.sampled_from(first))
                   for k in range(n)]
         mod = draw(st.sampled_from(["", "_bx2", "_bias"]))
         shift = draw(st.sampled_from(["", "_x2", "_x4", "_d2", "_sat", "_x2_sat"]))
