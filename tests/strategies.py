@@ -419,3 +419,78 @@ def hostile_array(rng: np.random.Generator, shape: tuple[int, ...], span: float 
     pick = rng.random(shape) < fraction
     out[pick] = rng.choice(np.array(HOSTILE_VALUES), int(pick.sum()))
     return out
+
+
+# -- ps.1.1-1.3 listings ----------------------------------------------------------------------------
+
+#: The texture instructions a ps.1.1-1.3 listing may use, by the first minor version that has them.
+PS1X_TEXTURE_OPS: dict[str, int] = {
+    "tex": 1, "texcoord": 1, "texbem": 1, "texbeml": 1, "texreg2ar": 1, "texreg2gb": 1, "texreg2rgb": 2,
+    "texdp3tex": 2, "texdp3": 2, "texm3x2tex": 1, "texm3x2depth": 3, "texm3x3tex": 1, "texm3x3spec": 1,
+    "texm3x3vspec": 1, "texm3x3": 2}
+PS1X_ARITH_OPS: dict[str, int] = {"mov": 1, "add": 1, "sub": 1, "mul": 1, "mad": 1, "lrp": 1, "dp3": 1, "cnd": 1,
+                                  "dp4": 2, "cmp": 2}
+
+
+@st.composite
+def ps1x_programs(draw: Any) -> str:
+    """A valid ps.1.1-1.3 listing (checked with the validator; invalid draws are rejected):
+    texture instructions over t0-t3 in order (every kind the version has, texkill included),
+    then up to four arithmetic instructions on r0, r1 and the t# registers written, then r0."""
+    from hypothesis import assume
+
+    from ps14.validation import validate
+
+    minor = draw(st.sampled_from([1, 2, 3]))
+    lines = [f"ps.1.{minor}", "def c1, " + ", ".join(draw(st.lists(
+        st.sampled_from(["0", "0.5", "-1", "1", "0.25", "-0.75"]), min_size=4, max_size=4)))]
+    values: list[str] = []  # t# registers holding a value
+    m = 0
+    while m < 4 and (m == 0 or draw(st.booleans())):
+        kinds = [k for k, v in PS1X_TEXTURE_OPS.items() if v <= minor and (m > 0 or k in ("tex", "texcoord"))]
+        kinds = [k for k in kinds if not k.startswith("texm3x2") or m + 1 < 4]
+        kinds = [k for k in kinds if not k.startswith("texm3x3") or m + 2 < 4]
+        kind = draw(st.sampled_from(kinds))
+        src = draw(st.sampled_from(values)) if values else "t0"
+        bx2 = "_bx2" if draw(st.booleans()) else ""
+        if kind in ("tex", "texcoord"):
+            lines.append(f"{kind} t{m}")
+            values.append(f"t{m}")
+        elif kind.startswith("texm3x2"):
+            lines += [f"texm3x2pad t{m}, {src}{bx2}", f"{kind} t{m + 1}, {src}{bx2}"]
+            if kind == "texm3x2tex":
+                values.append(f"t{m + 1}")
+            m += 1
+        elif kind.startswith("texm3x3"):
+            eye = ", c1" if kind == "texm3x3spec" else ""
+            lines += [f"texm3x3pad t{m}, {src}{bx2}", f"texm3x3pad t{m + 1}, {src}{bx2}",
+                      f"{kind} t{m + 2}, {src}{bx2}{eye}"]
+            values.append(f"t{m + 2}")
+            m += 2
+        else:
+            lines.append(f"{kind} t{m}, {src}")
+            values.append(f"t{m}")
+        m += 1
+    if draw(st.booleans()):
+        lines.append(f"texkill t{draw(st.integers(0, 3))}")
+    sources = values + ["v0", "c0", "c1"]
+    written: list[str] = []
+    for _ in range(draw(st.integers(0, 4))):
+        op = draw(st.sampled_from([k for k, v in PS1X_ARITH_OPS.items() if v <= minor]))
+        n = 3 if op in ("mad", "lrp", "cnd", "cmp") else 1 if op == "mov" else 2
+        pool = sources + written
+        srcs = [draw(st.sampled_from(pool)) for _ in range(n)]
+        if op == "cnd":
+            if "r0" not in written:
+                continue
+            srcs[0] = "r0.a"
+        mod = draw(st.sampled_from(["", "_bx2", "_bias"])) if srcs[0] != "r0.a" else ""
+        shift = draw(st.sampled_from(["", "_x2", "_d2", "_sat"]))
+        dest = draw(st.sampled_from(["r0", "r1"] + values))
+        lines.append(f"{op}{shift} {dest}, {srcs[0]}{mod}" + "".join(f", {s}" for s in srcs[1:]))
+        if dest not in written and dest not in values:
+            written.append(dest)
+    lines.append(f"mov r0, {draw(st.sampled_from(sources + written))}")
+    text = "\n".join(lines) + "\n"
+    assume(not validate(text))
+    return text

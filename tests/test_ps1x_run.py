@@ -1,0 +1,162 @@
+"""Running ps.1.1-1.3 listings: the lowering's semantics (ps14.lowering) and the same bits from the
+reference, numpy and compiled engines on random valid ps.1.1-1.3 programs."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import ps14
+from ps14.diagnostics import ShaderError
+from ps14.program import plan
+from ps14.validation import validate
+from tests.strategies import ps1x_programs, random_textures
+from tests.test_engines import random_inputs
+
+PROFILES = ("r200", "swiftshader", "float32", "ideal")
+THOROUGH = os.environ.get("PS14_HYPOTHESIS") == "thorough"
+
+
+def _bump(p: ps14.Plan, seed: int) -> dict[int, tuple[float, ...]]:
+    rng = np.random.default_rng(seed)
+    return {s: tuple(rng.uniform(-1.5, 1.5, 6)) for s in (1, 2, 3)}
+
+
+def _run(text: str, seed: int, profile: str, engine: str) -> ps14.Result:
+    p = plan(text)
+    inputs = random_inputs(seed, (4, 4), wide=seed % 2 == 1)
+    rng = np.random.default_rng(seed)
+    projected = {int(s): int(rng.choice([3, 4])) for s in range(4) if rng.random() < 0.3}
+    return ps14.run(text, inputs, {"c0": tuple(rng.uniform(-1.2, 1.2, 4))},
+                    random_textures(p, seed, linear=seed % 2 == 0), _bump(p, seed), profile=profile,
+                    engine=engine, projected=projected)  # type: ignore[arg-type]
+
+
+@given(ps1x_programs(), st.integers(0, 2**16), st.sampled_from(PROFILES))
+@settings(max_examples=40, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+def test_reference_and_numpy_agree_on_random_ps1x_programs(text: str, seed: int, profile: str) -> None:
+    ref, fast = _run(text, seed, profile, "reference"), _run(text, seed, profile, "numpy")
+    assert fast.same_bits(ref), text
+
+
+@given(ps1x_programs(), st.integers(0, 2**16), st.sampled_from(PROFILES))
+@settings(max_examples=2000 if THOROUGH else 2, suppress_health_check=[HealthCheck.too_slow,
+                                                                        HealthCheck.filter_too_much])
+def test_compiled_agrees_on_random_ps1x_programs(text: str, seed: int, profile: str) -> None:
+    # Each example compiles kernels (seconds each here): two by default, all under thorough.
+    pytest.importorskip("numba")
+    ref, comp = _run(text, seed, profile, "reference"), _run(text, seed, profile, "compiled")
+    assert comp.engine == "compiled" and comp.same_bits(ref), text
+
+
+def test_the_strategy_knows_every_texture_instruction() -> None:
+    # Every ps.1.1-1.3 texture instruction of the opcode table is one the strategy draws (the pads
+    # come with their sequences, texkill after the others), in the versions that have it.
+    from ps14 import isa
+    from tests.strategies import PS1X_TEXTURE_OPS
+
+    names = set(PS1X_TEXTURE_OPS) | {"texm3x2pad", "texm3x3pad", "texkill"}
+    table = {n for n, i in isa.ALL_OPCODES.items() if i.kind == "tex" and 4 not in i.versions} | {"texkill"}
+    assert table <= names, table - names
+    for name, first in PS1X_TEXTURE_OPS.items():
+        assert min(isa.ALL_OPCODES[name].versions) == first, name
+
+
+# -- semantics -------------------------------------------------------------------------------------
+
+def test_results_name_the_listing_registers() -> None:
+    got = ps14.run_pixel("ps.1.1\ntexcoord t0\ntexcoord t2\nmov r1, t2\nmov r0, t0\n", profile="ideal",
+                         t0=(0.25, -3.0, 2.0, 0.5), t2=(0.5, 0.5, 0.5, 7.0))
+    assert set(got.registers) == {"r0", "r1", "t0", "t1", "t2", "t3"}
+    # texcoord: u, v, w clamped to [0, 1], alpha 1 (Microsoft Learn, texcoord: "UVW1").
+    assert got.registers["t0"] == (0.25, 0.0, 1.0, 1.0) == got.registers["r0"]
+    assert got.registers["r1"] == (0.5, 0.5, 0.5, 1.0)
+
+
+def test_initial_registers_use_the_listing_names() -> None:
+    got = ps14.run_pixel("ps.1.1\nmov r0, v0\n", profile="ideal", v0=(1, 1, 1, 1), r1=(0.5, 0.5, 0.5, 0.5))
+    assert got.registers["r1"] == (0.5,) * 4
+    with pytest.raises(ShaderError, match="only temporaries r0, r1"):
+        ps14.run("ps.1.1\nmov r0, v0\n", {"v0": (1, 1, 1, 1)}, initial={"r4": (1, 1, 1, 1)})
+
+
+def _gradient() -> ps14.Texture:
+    # texel (x, y) of a 16x16 map holds (16 x, 16 y, 0, 255): a point sample names its coordinates.
+    y, x = np.mgrid[0:16, 0:16]
+    return ps14.texture_2d(np.stack([x * 16, y * 16, np.zeros_like(x), np.full_like(x, 255)], -1).astype(np.uint8),
+                           filter="point", address="clamp")
+
+
+def _uv(rgba8: tuple[int, ...]) -> tuple[float, float]:
+    return (rgba8[0] / 16 + 0.5) / 16, (rgba8[1] / 16 + 0.5) / 16
+
+
+def test_texreg2ar_and_gb_sample_at_register_channels() -> None:
+    src = np.array([[[40, 200, 120, 250]]], dtype=np.uint8)  # r, g, b, a
+    tex = {0: ps14.texture_2d(src, filter="point"), 1: _gradient(), 2: _gradient()}
+    for engine in ("reference", "numpy"):
+        got = ps14.run_pixel("ps.1.1\ntex t0\ntexreg2ar t1, t0\ntexreg2gb t2, t0\nmov r0, t1\nmov r1, t2\n",
+                             profile="ideal", engine=engine, textures=tex, t0=(0.5, 0.5))  # type: ignore[arg-type]
+        ar = got.registers["t1"]
+        gb = got.registers["t2"]
+        assert (int(ar[0] * 255 + 0.5) // 16, int(ar[1] * 255 + 0.5) // 16) == (250 * 16 // 255, 40 * 16 // 255)
+        assert (int(gb[0] * 255 + 0.5) // 16, int(gb[1] * 255 + 0.5) // 16) == (200 * 16 // 255, 120 * 16 // 255)
+
+
+def test_texm3x3_texdp3_and_texm3x2depth_values() -> None:
+    normal = np.array([[[255, 128, 0, 255]]], dtype=np.uint8)
+    n = np.array([255, 128, 0]) / 255
+    rows = {"t1": (0.5, 0.25, -1.0, 0.3), "t2": (0.0, 1.0, 0.5, 0.6), "t3": (2.0, 0.0, 0.0, 0.9)}
+    tex = {0: ps14.texture_2d(normal, filter="point")}
+    got = ps14.run_pixel("ps.1.2\ntex t0\ntexm3x3pad t1, t0\ntexm3x3pad t2, t0\ntexm3x3 t3, t0\nmov r0, t3\n",
+                         profile="ideal", textures=tex, t0=(0.5, 0.5), **rows)
+    want = [float(np.dot(rows[f"t{i}"][:3], n)) for i in (1, 2, 3)] + [1.0]
+    assert np.allclose(got.registers["t3"], want, rtol=0, atol=1e-12)
+    got = ps14.run_pixel("ps.1.2\ntex t0\ntexdp3 t1, t0\nmov r0, t1\n", profile="ideal", textures=tex,
+                         t0=(0.5, 0.5), t1=rows["t1"])
+    assert np.allclose(got.registers["t1"], [np.dot(rows["t1"][:3], n)] * 4, rtol=0, atol=1e-12)
+    got = ps14.run_pixel("ps.1.3\ntex t0\ntexm3x2pad t1, t0\ntexm3x2depth t2, t0\nmov r0, t0\n", profile="ideal",
+                         textures=tex, t0=(0.5, 0.5), t1=(0.125, 0.25, 0.0, 0.0), t2=rows["t2"])
+    z, w = np.dot((0.125, 0.25, 0.0), n), np.dot(rows["t2"][:3], n)
+    assert got.depth == pytest.approx(z / w, abs=1e-12)
+
+
+def test_texm3x3spec_reflects_the_eye_vector() -> None:
+    # N = (0, 0, 1) from an identity matrix, E = (1, 0, 1): R = 2 N (N.E) / (N.N) - E = (-1, 0, 1),
+    # which selects the +Z face near its -X edge... read through a cube whose faces are flat colours.
+    faces = np.zeros((6, 2, 2, 4), np.uint8)
+    for f in range(6):
+        faces[f] = (40 * f, 0, 0, 255)
+    tex = {0: ps14.texture_2d(np.array([[[128, 128, 255, 255]]], np.uint8), filter="point"),
+           3: ps14.texture_cube(faces, filter="point")}
+    text = ("ps.1.1\ndef c0, 1, 0, -0.25, 0\ntex t0\ntexm3x3pad t1, t0_bx2\ntexm3x3pad t2, t0_bx2\n"
+            "texm3x3spec t3, t0_bx2, c0\nmov r0, t3\n")
+    rows = {"t1": (1, 0, 0, 0), "t2": (0, 1, 0, 0), "t3": (0, 0, 1, 0)}
+    for profile in ("ideal", "r200"):
+        got = ps14.run_pixel(text, profile=profile, textures=tex, t0=(0.5, 0.5), **rows)
+        # N = (1/255, 1/255, 1) (bx2 of 128, 128, 255), E = (1, 0, -0.25): R.x = 2 N.x k - 1 < 0 and
+        # R.z = 2 k + 0.25 with k = N.E / N.N, about -0.25: |R.x| ~ 1 > |R.z|: the -X face (1).
+        assert got.rgba8[0] == 40, (profile, got.rgba8)
+
+
+def test_texbeml_scales_by_the_luminance() -> None:
+    bump = ps14.texture_2d(np.array([[[0, 0, 128]]], dtype=np.int16), format="X8L8V8U8", filter="point")
+    white = ps14.texture_2d(np.full((2, 2, 4), 255, np.uint8), filter="point")
+    text = "ps.1.1\ntex t0\ntexbeml t1, t0\nmov r0, t1\n"
+    for scale, offset in ((1.0, 0.0), (0.5, 0.25), (0.0, 0.0)):
+        got = ps14.run_pixel(text, profile="ideal", textures={0: bump, 1: white}, t0=(0.5, 0.5), t1=(0.5, 0.5),
+                             bump={1: (0, 0, 0, 0, scale, offset)})
+        assert got.registers["t1"] == pytest.approx((128 / 255 * scale + offset,) * 4, abs=1e-12)
+    # D3D's default luminance scale and offset are 0: black.
+    got = ps14.run_pixel(text, profile="ideal", textures={0: bump, 1: white}, t0=(0.5, 0.5), t1=(0.5, 0.5),
+                         bump={1: (0, 0, 0, 0)})
+    assert got.registers["t1"] == (0.0,) * 4
+
+
+def test_lowering_opcodes_are_not_a_language() -> None:
+    for text in ("ps.1.4\none r0\n", "ps.1.1\nreflect r0, v0, v1\n", "ps.1.4\nlum r0, v0\n"):
+        assert validate(text), text
