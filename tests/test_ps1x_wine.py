@@ -70,9 +70,10 @@ def _texbem_textures() -> dict[int, ps14.Texture]:
 @pytest.mark.parametrize("projected", [False, True])
 def test_wine_texbem_test(profile: str, engine: str, projected: bool) -> None:
     # The 128x128-pixel quad (-+128/640, -+128/480 in NDC) is centred at (320, 240) with texture
-    # coordinates 0..1 (v up, as the vertices have it); Wine reads (320 -+ 32, 240) and (320, 240 -+ 32), expecting white: the
-    # displacement times BUMPENVMAT (0, 0.5, -0.5, 0) of stage 1 lands on the spot. The second pass
-    # sets D3DTTFF_COUNT4 | PROJECTED on stage 1 with coordinates (128 u, 128 v, 0, 128): the same.
+    # coordinates 0..1 (v up, as the vertices have it); Wine reads (320 -+ 32, 240) and
+    # (320, 240 -+ 32), expecting white: the displacement times BUMPENVMAT (0, 0.5, -0.5, 0) of
+    # stage 1 lands on the spot. The second pass sets D3DTTFF_COUNT4 | PROJECTED on stage 1 with
+    # coordinates (128 u, 128 v, 0, 128): the same.
     pixels = [(320 - 32, 240), (320 + 32, 240), (320, 240 - 32), (320, 240 + 32)]
     uv = np.array([((x + 0.5 - 256) / 128, (304 - (y + 0.5)) / 128) for x, y in pixels])
     t0 = np.concatenate([uv, np.zeros((4, 1)), np.ones((4, 1))], axis=1)
