@@ -174,13 +174,16 @@ class Trace:
     depth: dict[str, float | None]
     source: str
     rows: tuple[Row, ...] = ()
+    #: The listing's name of each machine temporary r0-r5 (``Plan.registers``): a ps.1.1-1.3
+    #: listing's steps are its lowering (:mod:`ps14.lowering`), on the machine's registers.
+    registers: tuple[str, ...] = ("r0", "r1", "r2", "r3", "r4", "r5")
 
     def table(self, wide: bool = False) -> str:
         """The trace as text (what ``ps14 trace`` prints): a legend, then per instruction one line
         per model. Within :data:`WIDTH` columns the instruction and the first model share a line;
         where that does not fit (or ``wide`` is False and it would not), each instruction gets a
         line of its own with its models stacked under it. ``wide`` keeps one line per model."""
-        return "\n".join(legend(self.profiles) + _layout(self.rows, wide))
+        return "\n".join(legend(self.profiles, self.registers) + _layout(self.rows, wide))
 
     def _repr_html_(self) -> str:
         head = ["line", "instruction", "model", "register", "value", "codes", "err", "own"]
@@ -193,13 +196,18 @@ class Trace:
                                          cells[0], cells[1], cells[2], cells[3]])
                        + "</tr>" + (f"<tr><td></td><td colspan='7'><small>{tex}</small></td></tr>" if tex else ""))
         out.append("</tbody></table>")
-        return "<div>" + "<br>".join(html.escape(x) for x in legend(self.profiles)) + "</div>" + "".join(out)
+        return ("<div>" + "<br>".join(html.escape(x) for x in legend(self.profiles, self.registers)) + "</div>"
+                + "".join(out))
 
 
-def legend(profiles: Sequence[str]) -> list[str]:
-    """The lines explaining the table's columns for these models (each under :data:`WIDTH`)."""
+def legend(profiles: Sequence[str], registers: Sequence[str] = ("r0", "r1", "r2", "r3", "r4", "r5")) -> list[str]:
+    """The lines explaining the table's columns for these models (each under :data:`WIDTH`), and
+    for a ps.1.1-1.3 listing which machine register holds which of its registers."""
     fixed = [p for p in profiles if get_model(p).kind == "fixed"]
     out = []
+    if tuple(registers) != ("r0", "r1", "r2", "r3", "r4", "r5"):
+        names = ", ".join(f"r{i} = {n}" for i, n in enumerate(registers) if n != f"r{i}")
+        out.append(f"ps.1.1-1.3 run as ps.1.4 steps (docs/reference.md); machine {names}")
     if fixed:
         out.append(f"codes [..]: {', '.join(fixed)}: s3.12 integers, value = code/4096; float models: the float")
         if any(get_model(p).filter_kind == "swiftshader" for p in fixed):
@@ -563,7 +571,7 @@ def trace(program: str | Shader | Plan, profiles: Sequence[str | NumberModel] = 
     ideal8 = tuple(int(c) for c in get_model(IDEAL).output(ideal_r0)[1])
     tr = side_by_side(names, per_model, outputs, p.shader.program.source)
     rows = explain(models, per_model, jobs, ideal_pt, ideal_job, outputs, ideal8, finals)
-    return Trace(tr.profiles, tr.steps, tr.rgba8, tr.killed, tr.depth, tr.source, rows)
+    return Trace(tr.profiles, tr.steps, tr.rgba8, tr.killed, tr.depth, tr.source, rows, p.registers)
 
 
 def side_by_side(names: Sequence[str], per_model: Mapping[str, reference.PixelTrace],

@@ -95,7 +95,7 @@ def parse_bump(items: Iterable[str] | None) -> dict[int, tuple[float, ...]]:
     out: dict[int, tuple[float, ...]] = {}
     for item in items or ():
         key, value = split_assignment(item, "--bump", "STAGE=M00,M01,M10,M11 such as 1=0.5,0,0,0.5")
-        vec = parse_vector(value, f"--bump {item}")
+        vec = parse_vector(value, f"--bump {item}", most=6)
         if len(vec) not in (4, 6):
             raise InputError(f"--bump {item}: give the four matrix entries M00,M01,M10,M11 (and, for texbeml, "
                              "the luminance scale and offset: six numbers)")

@@ -9,14 +9,14 @@ from ps14.diagnostics import InputError
 REGISTERS = [f"t{i}" for i in range(6)] + ["v0", "v1"] + [f"c{i}" for i in range(8)] + [f"r{i}" for i in range(6)]
 
 
-def parse_vector(text: str, what: str) -> tuple[float, ...]:
-    """``"1,0.5,0,1"`` -> floats; 1 to 4 finite numbers, else an InputError saying so."""
+def parse_vector(text: str, what: str, most: int = 4) -> tuple[float, ...]:
+    """``"1,0.5,0,1"`` -> floats; 1 to ``most`` finite numbers, else an InputError saying so."""
     try:
         vals = tuple(float(x) for x in text.split(","))
     except ValueError:
-        raise InputError(f"{what}: expected 1 to 4 comma-separated numbers, got {text!r}") from None
-    if not 1 <= len(vals) <= 4:
-        raise InputError(f"{what}: expected 1 to 4 comma-separated numbers, got {len(vals)}")
+        raise InputError(f"{what}: expected 1 to {most} comma-separated numbers, got {text!r}") from None
+    if not 1 <= len(vals) <= most:
+        raise InputError(f"{what}: expected 1 to {most} comma-separated numbers, got {len(vals)}")
     return vals
 
 
