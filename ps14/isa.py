@@ -157,6 +157,8 @@ class OpInfo:
     slots_1x, max_1x, distinct_dest_1x: the ps.1.2-1.3 limits of dp4 and cmp: arithmetic slots taken
         (``None``: as :attr:`slots`), uses per shader, and whether the destination must differ from
         every source register.
+    claims_source: whether only instructions of the same kind may read the source register afterwards
+        (texbem and texbeml: Microsoft Learn, "texbem - ps").
     """
 
     name: str
@@ -179,6 +181,7 @@ class OpInfo:
     slots_1x: int | None = None
     max_1x: int | None = None
     distinct_dest_1x: bool = False
+    claims_source: bool = False
 
 
 #: Every instruction of every version ps14 takes, by name (the names differ across versions: ps.1.4's texld
@@ -324,20 +327,23 @@ for _info in (
 
 def _tex1x(name: str, token: int, summary: str, sources: tuple[tuple[RegFile, ...], ...] = (), *,
            versions: frozenset[int] = PS1X, matrix: tuple[int, bool] | None = None, bx2_from: int | None = None,
-           writes: bool = True) -> None:
+           writes: bool = True, claims_source: bool = False) -> None:
     """Register a ps.1.1-1.3 texture instruction: its destination is t(m), the register of stage m."""
     _register(OpInfo(name, token, "tex", len(sources), True, 0, PHASE2, False, summary, None, None, versions,
-                     sources, matrix, bx2_from, writes))
+                     sources, matrix, bx2_from, writes, claims_source=claims_source))
 
 
 # The ps.1.1-1.3 texture instructions (D3DSIO_* codes of the public D3D9 enumeration; docs/reference.md).
+# _bx2 on a source: ps.1.1 only on the texm3x* rows, ps.1.2-1.3 on every source (docs/choices.md).
 _T: tuple[RegFile, ...] = ("t",)
 _tex1x("tex", 0x42, "t(m) = sample(stage m, texture coordinates m)")
 _tex1x("texcoord", 0x40, "t(m) = (u, v, w, 1) of texture coordinates m, clamped to [0, 1]")
-_tex1x("texbem", 0x43, "t(m) = sample(stage m, uv + bump matrix(m) * t(n).rg)", (_T,))
-_tex1x("texbeml", 0x44, "texbem, then scaled by the luminance t(n).b * scale(m) + offset(m)", (_T,))
-_tex1x("texreg2ar", 0x45, "t(m) = sample(stage m, (t(n).a, t(n).r))", (_T,))
-_tex1x("texreg2gb", 0x46, "t(m) = sample(stage m, (t(n).g, t(n).b))", (_T,))
+_tex1x("texbem", 0x43, "t(m) = sample(stage m, uv + bump matrix(m) * t(n).rg)", (_T,), bx2_from=2,
+       claims_source=True)
+_tex1x("texbeml", 0x44, "texbem, then scaled by the luminance t(n).b * scale(m) + offset(m)", (_T,), bx2_from=2,
+       claims_source=True)
+_tex1x("texreg2ar", 0x45, "t(m) = sample(stage m, (t(n).a, t(n).r))", (_T,), bx2_from=2)
+_tex1x("texreg2gb", 0x46, "t(m) = sample(stage m, (t(n).g, t(n).b))", (_T,), bx2_from=2)
 _tex1x("texreg2rgb", 0x52, "t(m) = sample(stage m, t(n).rgb)", (_T,), versions=PS12_13, bx2_from=2)
 _tex1x("texm3x2pad", 0x47, "first row of a 3x2 matrix: u = texcoord(m) . t(n).rgb (no sample)", (_T,),
        matrix=(2, False), bx2_from=1, writes=False)

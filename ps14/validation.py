@@ -129,6 +129,7 @@ CODES: dict[str, str] = {
     "V267": "a texm3x2*/texm3x3* instruction outside its sequence (pads first, one after the other)",
     "V268": "a texm3x2/texm3x3 sequence on registers that are not consecutive, or reading different t(n)",
     "V269": "a read of a t# that texm3x2pad, texm3x3pad or texm3x2depth leaves without a value",
+    "V277": "a read of a t# that a texbem or texbeml read, by another kind of instruction",
     # -- bem -------------------------------------------------------------------------------------------------
     "V260": "more than one bem in the shader",
     "V261": "a bem write mask other than .rg (.xy)",
@@ -1055,6 +1056,7 @@ def _dataflow_1x(layout: _Layout, program: ParsedListing, rules: isa.VersionRule
     state: dict[tuple[str, int], list[str | None]] = {
         (f, i): [_NEVER] * 4 for f in ("r", "t") for i in range(rules.registers[f].count)}
     leaver: dict[int, Instruction] = {}
+    claimed: dict[int, Instruction] = {}  # t(n) read by a texbem/texbeml: only their kind reads it again
     r0_written = False
     for issue in layout.issues:
         first_writes: set[tuple[str, int, int]] = set()
@@ -1066,6 +1068,12 @@ def _dataflow_1x(layout: _Layout, program: ParsedListing, rules: isa.VersionRule
                 key = (reg.file, reg.index)
                 if key not in state:
                     continue
+                if reg.file == "t" and reg.index in claimed and not ins.info.claims_source:
+                    by = claimed[reg.index]
+                    sink.add("V277", f"{reg} was read by '{by.opcode}' on line {by.pos.line}; after that only "
+                             "texbem and texbeml may read it: read another register here", src.pos)
+                if reg.file == "t" and ins.info.claims_source:
+                    claimed.setdefault(reg.index, ins)
                 comps = (0, 1, 2) if tex else _components_read(ins, src)
                 missing: dict[str, list[int]] = {}
                 for c in comps:

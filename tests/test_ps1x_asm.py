@@ -172,6 +172,7 @@ VALID_1X = [
     "ps.1.3\ntex t0\ntex t1\ntex t2\ntex t3\nmad r0, t0, t1, t2\nmul r1, t3, v1\nadd r0, r0, r1\n",
     "ps.1.3\ntex t0\ndp3_sat r0, t0_bx2, v0_bx2\n",
     "ps.1.3\n" + "dp4 r0, v0, c0\n" * 4,
+    "ps.1.2\ntex t0\ntexbem t1, t0_bx2\ntexbeml t2, t0\nmul r0, t1, t2\n",
 ]
 
 
@@ -197,7 +198,8 @@ INVALID_1X = [
     ("ps.1.1\ntex t0\ntexkill r0\nmov r0, t0\n", "V211"),
     ("ps.1.1\ntex t0\ntexbem t1, c0\nmov r0, t1\n", "V250"),
     ("ps.1.1\ntex t0\ntex t1\ntex t2\ntexm3x3spec t3, t0, t1\nmov r0, t3\n", "V250"),
-    ("ps.1.1\ntex t0\ntexbem t1, t0_bx2\nmov r0, t1\n", "V242"),
+    ("ps.1.1\ntex t0\ntexbem t1, t0_bx2\nmov r0, t1\n", "V242"),  # _bx2 here from ps.1.2 on
+    ("ps.1.1\ntex t0\ntexbem t1, t0\nadd r0, t1, t0\n", "V277"),  # Microsoft Learn, texbem - ps
     ("ps.1.1\ntex t0\ntexbem t1, -t0\nmov r0, t1\n", "V242"),
     ("ps.1.1\ntex t0\ntex_x2 t1\nmov r0, t1\n", "V241"),
     ("ps.1.1\ntex t0.rgb\nmov r0, t0\n", "V253"),
@@ -292,11 +294,12 @@ def _ps1x_programs(draw: st.DrawFn) -> str:
         if m + 2 < n_tex:
             kinds.append("m3x3")
         kind = draw(st.sampled_from(kinds))
+        vec = draw(st.sampled_from([w for w in written if w.startswith("t")]))  # a matrix's vector
         if kind in ("tex", "texcoord"):
             lines.append(f"{kind} t{m}")
         elif kind == "m3x2":
             last = draw(st.sampled_from(["texm3x2tex"] + (["texm3x2depth"] if minor == 3 else [])))
-            lines += [f"texm3x2pad t{m}, t0", f"{last} t{m + 1}, t0"]
+            lines += [f"texm3x2pad t{m}, {vec}", f"{last} t{m + 1}, {vec}"]
             if last == "texm3x2tex":
                 written.append(f"t{m + 1}")
             m += 2
@@ -304,13 +307,17 @@ def _ps1x_programs(draw: st.DrawFn) -> str:
         elif kind == "m3x3":
             last = draw(st.sampled_from(["texm3x3tex", "texm3x3vspec", "texm3x3spec c0"]))
             mod = draw(st.sampled_from(["", "_bx2"]))
-            final = f"texm3x3spec t{m + 2}, t0{mod}, c0" if last.endswith("c0") else f"{last} t{m + 2}, t0{mod}"
-            lines += [f"texm3x3pad t{m}, t0{mod}", f"texm3x3pad t{m + 1}, t0{mod}", final]
+            final = (f"texm3x3spec t{m + 2}, {vec}{mod}, c0" if last.endswith("c0")
+                     else f"{last} t{m + 2}, {vec}{mod}")
+            lines += [f"texm3x3pad t{m}, {vec}{mod}", f"texm3x3pad t{m + 1}, {vec}{mod}", final]
             written.append(f"t{m + 2}")
             m += 3
             continue
         else:
-            lines.append(f"{kind} t{m}, {draw(st.sampled_from([w for w in written if w.startswith('t')]))}")
+            src = draw(st.sampled_from([w for w in written if w.startswith("t")]))
+            lines.append(f"{kind} t{m}, {src}")
+            if kind == "texbem":
+                written.remove(src)  # only texbem/texbeml read it again (V277)
         written.append(f"t{m}")
         m += 1
     sources = list(written)  # the pads' and texm3x2depth's registers hold no value
