@@ -1,4 +1,5 @@
-"""Every ps.1.4 rule a parsed :class:`~ps14.tree.ParsedListing` must follow, reported all at once.
+"""Every rule a parsed :class:`~ps14.tree.ParsedListing` must follow, reported all at once: ps.1.4's,
+and ps.1.1-1.3's (:func:`_operands_1x`, :func:`_dataflow_1x`, with the structure and slot passes shared).
 
 The validator makes four passes over the statements, each reading the opcode table in
 ``ps14.isa`` for counts, phases, slots, read ports and pairing:
@@ -13,6 +14,11 @@ The validator makes four passes over the statements, each reading the opcode tab
 4. **read before write** (:func:`_dataflow`): per-component tracking of r0-r5 across the phase
    marker, texcrd's undefined components, co-issued pairs, texdepth's retirement of r5, and r0 as
    the output.
+
+A ps.1.1-1.3 listing takes passes 1 and 3 as they are (one phase, its version's slot counts) and
+passes 2 and 4 of its own: t# as the stages' results, the texm3x* sequences, the version's masks,
+selectors and modifiers, cnd's r0.a, and read before write of r0-r1 and t0-t3. A version ps14 does
+not take stops after pass 1 with its one diagnostic (V202).
 
 A later pass skips operands an earlier pass already rejected (an ``r6`` is reported once, as a
 range error, not again as an unwritten register), so each problem gives one diagnostic.
