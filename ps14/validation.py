@@ -962,8 +962,8 @@ def _texture_1x(ins: Instruction, rules: isa.VersionRules, tex_dests: dict[int, 
     dest_t = False
     if _range(dest.reg, sink, rules):
         if dest.reg.file != "t":
-            sink.add("V211", f"{ins.opcode} names a texture register t0-t{rules.registers['t'].count - 1} (its "
-                     f"stage and result), not {dest.reg}", dest.reg.pos)
+            sink.add("V211", f"{ins.opcode} cannot name {dest.reg}: a {rules.name} texture instruction names a "
+                     f"texture register t0-t{rules.registers['t'].count - 1} (its stage and result)", dest.reg.pos)
         else:
             dest_t = True
             if ins.opcode != "texkill":
