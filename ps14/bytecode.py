@@ -625,10 +625,9 @@ def format_hex(tokens: Sequence[int]) -> str:
     """
     toks = _as_tokens(tokens, "<tokens>")
     reader = _Reader(toks, "<tokens>")
-    rows: list[tuple[list[int], str]] = []
-    for chunk in reader.walk():
-        if not rows:
-            rows.append(([toks[0]], isa.VERSIONS[reader.minor].name))
+    chunks = list(reader.walk())  # reads the version token first
+    rows: list[tuple[list[int], str]] = [([toks[0]], isa.VERSIONS[reader.minor].name)]
+    for chunk in chunks:
         words = toks[chunk.start:chunk.end]
         if chunk.stmt is None:
             rows.append((words, f"comment, {len(words) - 1} DWORD(s)"))

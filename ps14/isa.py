@@ -122,6 +122,9 @@ class OpEnv:
 
 Semantic = Callable[[Any, Sequence[Any], OpEnv], Any]
 
+#: The minor version numbers of every ps.1.x version ps14 takes (the major is 1).
+ALL_VERSIONS = frozenset({1, 2, 3, 4})
+
 
 @dataclass(frozen=True)
 class OpInfo:
@@ -172,7 +175,7 @@ class OpInfo:
     summary: str
     semantic: Semantic | None = field(default=None, compare=False)
     reads: tuple[int, ...] | None = None
-    versions: frozenset[int] = frozenset({1, 2, 3, 4})
+    versions: frozenset[int] = ALL_VERSIONS
     src_files: tuple[tuple[RegFile, ...], ...] = ()
     matrix: tuple[int, bool] | None = None
     bx2_from: int | None = None
@@ -194,8 +197,7 @@ OPCODE_BY_TOKEN: dict[int, OpInfo] = {}
 BOTH = frozenset({1, 2})
 PHASE2 = frozenset({2})
 PHASE1 = frozenset({1})
-#: Minor version numbers: every ps.1.x version ps14 takes, ps.1.4 alone, ps.1.1-1.3, 1.2 on, 1.2-1.3.
-ALL_VERSIONS = frozenset({1, 2, 3, 4})
+#: Minor version numbers: ps.1.4 alone, ps.1.1-1.3, 1.2 on, 1.2-1.3 (ALL_VERSIONS: every one).
 PS14_ONLY = frozenset({4})
 PS1X = frozenset({1, 2, 3})
 FROM_12 = frozenset({2, 3, 4})
@@ -213,7 +215,7 @@ def _register(info: OpInfo) -> OpInfo:
 def op(
     name: str, token: int, n_src: int, summary: str, *, slots: int = 1,
     phases: frozenset[int] = BOTH, can_coissue: bool = True, reads: tuple[int, ...] | None = None,
-    versions: frozenset[int] = frozenset({1, 2, 3, 4}), masks_1x: frozenset[str] | None = None,
+    versions: frozenset[int] = ALL_VERSIONS, masks_1x: frozenset[str] | None = None,
     slots_1x: int | None = None, max_1x: int | None = None, distinct_dest_1x: bool = False,
 ) -> Callable[[Semantic], Semantic]:
     """Register an arithmetic instruction next to its body."""

@@ -146,6 +146,10 @@ def test_disassembly_names_the_version() -> None:
     assert bytecode.format_hex(tokens).split("\n")[0].endswith("// ps.1.3")
 
 
+def test_hex_listing_of_an_empty_program_names_its_version() -> None:
+    assert bytecode.format_hex([0xFFFF0102, END]) == "0xffff0102,  // ps.1.2\n0x0000ffff   // end\n"
+
+
 def test_both_spellings() -> None:
     for spelling in ("ps.1.2", "ps_1_2", "PS_1_2"):
         shader = assemble(f"{spelling}\ntex t0\ntexdp3tex t1, t0_bx2\nmov r0, t1\n")
