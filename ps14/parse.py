@@ -576,7 +576,7 @@ def unsupported_version(v: Version) -> str | None:
         return f"'{v.spelling}' is a vertex-shader version; {taken}"
     if v.major == 1 and v.minor == 0:
         return f"'{v.spelling}' (pixel shader 1.0) is not supported; {taken}: write ps.1.1"
-    minor = "x" if v.minor < 0 else v.minor
+    minor = re.split(r"[._]", v.spelling)[-1].lower() if v.minor < 0 else v.minor  # ps_2_x, ps_3_sw
     return (f"'{v.spelling}' is pixel shader {v.major}.{minor}, which ps14 does not run; {taken}. "
             "The rest of the listing is not checked")
 

@@ -258,6 +258,11 @@ def test_unsupported_version_is_one_diagnostic_naming_it(text: str) -> None:
     assert diags[0].message.startswith(f"'{text.split(chr(10))[0]}'")
 
 
+def test_unsupported_version_names_its_number() -> None:
+    assert "pixel shader 3.sw" in validate("ps_3_sw\nmov r0, c0\n")[0].message
+    assert "pixel shader 2.0" in validate("ps.2.0\nmov r0, c0\n")[0].message
+
+
 def test_version_rules_are_in_the_table() -> None:
     assert [isa.VERSIONS[m].version_token for m in (1, 2, 3, 4)] == [0xFFFF0101, 0xFFFF0102, 0xFFFF0103,
                                                                      0xFFFF0104]
