@@ -8,7 +8,7 @@ against ``ideal`` and the instruction's ``own`` error (docs/models.md), both in 
 
 :func:`build_html` packs them as integer planes (:func:`pack`: later models as residuals from the
 first, smooth planes differenced along the pixels, bytes grouped by significance, deflated, base64;
-the chapter's listing at 128x128 makes a page of 1.6 MB in r200 and ideal, 2.1 MB with swiftshader
+the chapter's listing at 128x128 makes a page of 1.7 MB in r200 and ideal, 2.4 MB with swiftshader
 too) with the frame and a heat map of where the models' bytes differ, as PNGs. The page's script
 inflates the planes in the browser (``DecompressionStream``) and builds the table of a clicked
 pixel; clicking a row lights the instruction's line in the listing shown beside the table. No
@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ps14 import progress
 from ps14.diagnostics import PS14Error
 from ps14.engines import reference
 from ps14.machine import prepare
@@ -125,7 +126,9 @@ def frame_trace(program: str | Shader | Plan, inputs: Mapping[str, Any],
         runs.append(get_model(IDEAL))
     ideal_vals: list[NDArray[np.float64] | None] = []
     per: dict[str, Any] = {}
-    for model in [m for m in runs if m.name == IDEAL] + [m for m in runs if m.name != IDEAL]:
+    order = [m for m in runs if m.name == IDEAL] + [m for m in runs if m.name != IDEAL]
+    pixels = int(np.prod(np.shape(next(iter(inputs.values())))[:-1])) if inputs else 0
+    for model in progress.each(order, len(order), "HTML trace: models", "model", hide=pixels < progress.MIN_PIXELS):
         job = prepare(p, inputs, constants, textures, bump, model)
         if len(job.shape) != 2:
             raise PS14Error("frame_trace needs image-shaped inputs (H, W, k)")
@@ -228,9 +231,18 @@ def _units(x: NDArray[np.float64], unit: int) -> NDArray[np.int64]:
     return np.clip(np.rint(y), -(2 ** 31) + 1, 2 ** 31 - 1).astype(np.int64)
 
 
+#: zlib level of the page's blob. Level 9 makes the chapter's 128x128 page about 8 % smaller than
+#: level 6 but takes about 15 times as long on these byte planes (long runs of equal bytes make its
+#: lazy matching search far), and the page is written while the user waits.
+BLOB_LEVEL = 6
+#: zlib level of the per-plane trial that chooses a plane's form: only the two sizes' order matters.
+TRIAL_LEVEL = 1
+
+
 def _deflated(q: NDArray[np.int64]) -> int:
-    """The deflated size of one plane as the blob stores it (bytes grouped by significance)."""
-    return len(zlib.compress(np.asarray(q, dtype="<i4").view(np.uint8).reshape(-1, 4).T.tobytes(), 6))
+    """The size of one plane as the blob stores it (bytes grouped by significance), deflated at
+    :data:`TRIAL_LEVEL`."""
+    return len(zlib.compress(np.asarray(q, dtype="<i4").view(np.uint8).reshape(-1, 4).T.tobytes(), TRIAL_LEVEL))
 
 
 def predict(base: NDArray[np.int64], unit: int, base_unit: int) -> NDArray[np.int64]:
@@ -254,7 +266,7 @@ def pack(ft: FrameTrace, shaded: NDArray[np.bool_] | None = None) -> dict[str, A
     (the blob leaves it out), else null. Each plane is H*W int32
     in row-major order; ``refs[k]`` is the plane that plane k is a residual from (its value is the
     residual plus :func:`predict` of that plane's value) or -1; kept planes with ``smooth`` set are
-    differenced (x[i] - x[i-1]), whichever form deflates smaller; the blob holds byte 0 of every value, then byte
+    differenced (x[i] - x[i-1]), whichever form deflates smaller in a quick trial; the blob holds byte 0 of every value, then byte
     1, 2, 3 (little endian), deflated (zlib) and base64.
     """
     h, w = ft.rgba8[ft.profiles[0]].shape[:2]
@@ -313,10 +325,15 @@ def pack(ft: FrameTrace, shaded: NDArray[np.bool_] | None = None) -> dict[str, A
     # Each plane is stored as it is or differenced along the pixels, whichever deflates smaller
     # (smooth values shrink when differenced; residuals and own errors are noise and would grow).
     diffed = np.diff(stack, axis=1, prepend=0)
-    smooth = np.array([_deflated(d) < _deflated(q) for q, d in zip(stack, diffed, strict=True)], dtype=bool)
-    delta = np.where(smooth[:, None], diffed, stack).astype("<i4")
-    shuffled = delta.view(np.uint8).reshape(-1, 4).T.copy()
-    blob = base64.b64encode(zlib.compress(shuffled.tobytes(), 9)).decode("ascii")
+    with progress.bar(len(kept) + 1, "HTML trace: packing", "plane", hide=h * w < progress.MIN_PIXELS) as bar:
+        smooth = np.zeros(len(kept), dtype=bool)
+        for k, (q, d) in enumerate(zip(stack, diffed, strict=True)):
+            smooth[k] = _deflated(d) < _deflated(q)
+            bar.update(1)
+        delta = np.where(smooth[:, None], diffed, stack).astype("<i4")
+        shuffled = delta.view(np.uint8).reshape(-1, 4).T.copy()
+        blob = base64.b64encode(zlib.compress(shuffled.tobytes(), BLOB_LEVEL)).decode("ascii")
+        bar.update(1)
     steps = [[st.line, st.text, st.register, st.mask] for st in ft.steps]
     return {"w": w, "h": h, "profiles": list(ft.profiles), "ideal": IDEAL, "steps": steps, "planes": layout,
             "consts": consts, "refs": refs, "smooth": [int(x) for x in smooth], "count": len(kept), "blob": blob}

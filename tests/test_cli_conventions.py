@@ -132,3 +132,20 @@ def test_progress_option_shows_the_reference_engine_bar(monkeypatch: pytest.Monk
     assert "reference engine" in capsys.readouterr().err
     assert main(argv) == 0
     assert "reference engine" not in capsys.readouterr().err
+
+
+def test_progress_option_shows_the_html_trace_bars(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    """The HTML trace's two long steps (tracing each model over the frame, packing the planes) show
+    bars with --progress, and a frame below progress.MIN_PIXELS shows none."""
+    from ps14 import progress
+
+    argv = ["trace", str(CHAPTER), "--size", "8x8", "--html", str(tmp_path / "t.html")]
+    assert main([*argv, "--progress"]) == 0
+    assert "HTML trace" not in capsys.readouterr().err  # 64 pixels: no bar even when asked
+    monkeypatch.setattr(progress, "MIN_PIXELS", 1)
+    assert main([*argv, "--progress"]) == 0
+    err = capsys.readouterr().err
+    assert "HTML trace: models" in err and "HTML trace: packing" in err
+    assert main(argv) == 0
+    assert "HTML trace" not in capsys.readouterr().err

@@ -34,10 +34,13 @@ def test_demo_writes_every_file(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert "x 16" in summary and "r200" in summary and "timings" in summary
 
 
-def test_demo_torus_other_profile(tmp_path: Path) -> None:
+def test_demo_torus_other_profile(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["demo", "--object", "torus", "--size", "24x24", "--profile", "swiftshader", "--amplify", "8",
-                 "-o", str(tmp_path)]) == 0
+                 "-v", "-o", str(tmp_path)]) == 0
     assert "difference_x8.png" in {p.name for p in tmp_path.iterdir()}
+    # The README: -v on run and demo prints auto's choice and the times it compared.
+    err = capsys.readouterr().err
+    assert "ps14: engine auto -> numpy: expected numpy" in err and "576 pixels" in err
 
 
 def test_terms_add_up_to_the_frame() -> None:
