@@ -266,8 +266,8 @@ def pack(ft: FrameTrace, shaded: NDArray[np.bool_] | None = None) -> dict[str, A
     (the blob leaves it out), else null. Each plane is H*W int32
     in row-major order; ``refs[k]`` is the plane that plane k is a residual from (its value is the
     residual plus :func:`predict` of that plane's value) or -1; kept planes with ``smooth`` set are
-    differenced (x[i] - x[i-1]), whichever form deflates smaller in a quick trial; the blob holds byte 0 of every value, then byte
-    1, 2, 3 (little endian), deflated (zlib) and base64.
+    differenced (x[i] - x[i-1]), whichever form deflates smaller in a quick trial; the blob holds
+    byte 0 of every value, then byte 1, 2, 3 (little endian), deflated (zlib) and base64.
     """
     h, w = ft.rgba8[ft.profiles[0]].shape[:2]
     planes: list[NDArray[np.int64]] = []
@@ -320,8 +320,6 @@ def pack(ft: FrameTrace, shaded: NDArray[np.bool_] | None = None) -> dict[str, A
     consts: list[int | None] = [int(q[0]) if np.all(q == q[0]) else None for q in planes]
     kept = [q for q, c in zip(planes, consts, strict=True) if c is None] or [np.zeros(h * w, dtype=np.int64)]
     stack = np.stack(kept)
-    # Smooth planes (values of the first model, bytes) are differenced along the pixels; residuals
-    # and own errors are noise-like, and a difference would only widen them.
     # Each plane is stored as it is or differenced along the pixels, whichever deflates smaller
     # (smooth values shrink when differenced; residuals and own errors are noise and would grow).
     diffed = np.diff(stack, axis=1, prepend=0)
