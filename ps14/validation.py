@@ -861,7 +861,8 @@ def _unwritten_message(code: str, reg: Register, comps: list[int], first_half_wr
 # ---------------------------------------------------------------------------------------------------
 # ps.1.1, ps.1.2 and ps.1.3: operands and read before write (structure and slots are shared above)
 
-def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink) -> None:
+def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink,
+                 options: LanguageOptions = DEFAULT_OPTIONS) -> None:
     """Registers, destinations, modifiers, selectors, texture sources, texm3x* sequences and read ports
     of a ps.1.1-1.3 shader (docs/reference.md, "ps.1.1, 1.2 and 1.3")."""
     ports = {f: rf.read_ports for f, rf in rules.registers.items()}
@@ -882,7 +883,7 @@ def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink)
             if info.kind != "nop":
                 _read_ports(ins.sources, ports, "V214", f"{ins.opcode} reads", sink, rules=rules)
         if len(issue.instrs) == 2:
-            _pair_masks(issue.instrs[0], issue.instrs[1], sink, DEFAULT_OPTIONS)
+            _pair_masks(issue.instrs[0], issue.instrs[1], sink, options)
             both = issue.instrs[0].sources + issue.instrs[1].sources
             _read_ports(both, pair_ports, "V215", "this co-issued pair reads", sink,
                         skip=len(issue.instrs[0].sources), rules=rules)
@@ -1156,7 +1157,7 @@ def validate_program(program: ParsedListing, options: LanguageOptions = DEFAULT_
         _dataflow(layout, program, sink, options)
     else:
         rules = program.rules
-        _operands_1x(layout, rules, sink)
+        _operands_1x(layout, rules, sink, options)
         _slots(layout, sink, options, rules)
         _dataflow_1x(layout, program, rules, sink)
     found = sink.sorted()

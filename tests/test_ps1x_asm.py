@@ -236,6 +236,16 @@ def test_invalid_listings(text: str, code: str) -> None:
     assert code in codes, codes
 
 
+def test_language_options_apply_to_ps1x_pairs() -> None:
+    from ps14.options import LanguageOptions
+
+    text = "ps.1.1\ntex t0\nmov r0.rgb, t0\n+mov r1.a, t0\nmov r0.a, r1\n"
+    assert validate(text) == []
+    text = "ps.1.1\ntex t0\nmov r0, t0\nmov r1.rgb, t0\n+mov r1, t0\n"
+    assert "V232" in [d.code for d in validate(text)]
+    assert validate(text, options=LanguageOptions(coissue_masks="any")) == []  # the options reach ps.1.1
+
+
 def test_ps14_instruction_in_ps11_names_the_versions() -> None:
     [d] = validate("ps.1.1\ntexld r0, t0\n")
     assert d.code == "P102" and "ps.1.4 instruction, not ps.1.1" in d.message and "'tex'" in d.message
