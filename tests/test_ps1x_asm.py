@@ -1,6 +1,7 @@
 """ps.1.1-1.3: assembly, bytecode and disassembly against Wine's assembler tests, and the version rules.
 
-The vectors are Wine's ``dlls/d3dcompiler_43/tests/asm.c`` (wine-mirror/wine), ``ps_1_1_test`` and
+The vectors are Wine's ``dlls/d3dcompiler_43/tests/asm.c`` (github.com/wine-mirror/wine, the version at
+commit 0507f4413b9d3f75de00e76b2c1beb890fdb503d), ``ps_1_1_test`` and
 ``ps_1_3_test``, which Wine checks against native D3DAssemble with D3DCOMPILE_SKIP_VALIDATION: the encoder
 writes those tokens whether or not the program is valid (as for ps.1.4, tests/test_bytecode.py), and the
 texts of ``failure_test`` that D3DAssemble refuses are refused here (by the parser or the validator).
