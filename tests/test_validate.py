@@ -92,11 +92,15 @@ def _corpus() -> list[ParsedListing]:
 
 
 def test_corpus_exercises_every_opcode() -> None:
-    seen: set[str] = set()
+    seen: dict[bool, set[str]] = {True: set(), False: set()}  # ps.1.4 listings, ps.1.1-1.3 listings
     for prog in _corpus():
         for s in prog.statements:
-            seen.add(s.opcode if isinstance(s, Instruction) else "def" if isinstance(s, Define) else "phase")
-    assert seen == set(isa.OPCODES)
+            seen[prog.minor == 4].add(
+                s.opcode if isinstance(s, Instruction) else "def" if isinstance(s, Define) else "phase")
+    assert seen[True] == set(isa.OPCODES)
+    if seen[False]:  # the ps.1.1-1.3 listings cover every texture instruction of those versions
+        older = {n for m in (1, 2, 3) for n, i in isa.opcodes_for(m).items() if i.kind == "tex"}
+        assert older <= seen[False], older - seen[False]
 
 
 def test_corpus_exercises_every_modifier_and_spelling() -> None:
@@ -106,7 +110,7 @@ def test_corpus_exercises_every_modifier_and_spelling() -> None:
     assert {(i.shift, i.saturate) for i in instrs if i.info.kind == "arith"} >= {
         (sh, sat) for sh in (0, *isa.SHIFT_SUFFIXES.values()) for sat in (False, True)}
     assert any(i.coissue for i in instrs)
-    assert {p.version.spelling.lower() for p in progs if p.version} == {"ps.1.4", "ps_1_4"}
+    assert {p.version.spelling.lower() for p in progs if p.version and p.minor == 4} == {"ps.1.4", "ps_1_4"}
     texts = [p.read_text() for p in VALID]
     for needle in ("_db", "_da", ".rga", "/*", "//", "1.0f", "PS_1_4", "1 - "):
         assert any(needle in t for t in texts), needle
