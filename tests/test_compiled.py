@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import logging
 import os
+import threading
+import time
 import warnings
 from pathlib import Path
 from typing import Any
@@ -275,6 +277,7 @@ def test_compiled_skipping_dead_work_keeps_the_guaranteed_outputs(parts: Program
 from dataclasses import replace  # noqa: E402
 
 from ps14.engines import kernel_sampling as ks  # noqa: E402
+from ps14.engines import native  # noqa: E402
 from ps14.engines.common import EngineOutput, depth_ratio, divide, finite_coord  # noqa: E402
 from ps14.models.float import FLOAT32, IDEAL  # noqa: E402
 from ps14.textures import cubegeom, sampler  # noqa: E402
@@ -488,7 +491,7 @@ def test_fused_kernel_without_blocks_is_the_blocked_one(profile: str) -> None:
     src = compiled.fused_source(job, block=None)
     assert "for xb in range" not in src and "for xb in range" in compiled.fused_source(job)
     out = EngineOutput.empty(job)
-    compiled.load_kernel(job.model, src)(*compiled._fused_arrays(job, out, src))
+    compiled.native_kernel(job.model, src, compiled._fused_arrays(job, out, src))(0, 3)
     ref = compiled.execute_fused(job)
     for a, b in ((out.r, ref.r), (out.rgba8, ref.rgba8), (out.killed, ref.killed), (out.depth, ref.depth)):
         assert np.asarray(a).tobytes() == np.asarray(b).tobytes()
@@ -504,8 +507,8 @@ def _small_fused(rng: np.random.Generator, shape: tuple[int, ...]) -> tuple[dict
 
 
 def test_fused_kernel_compiles_once_for_copied_and_viewed_inputs() -> None:
-    # Contiguous inputs reach the kernel as read-only views, strided ones as (writable) copies;
-    # both must use the one machine code (numba compiles per argument type, seconds per kernel).
+    # Contiguous and strided inputs reach the kernel as C-contiguous arrays of one layout: one
+    # machine code serves both (a compile costs seconds).
     inputs, tex = _small_fused(np.random.default_rng(12), (4, 12))
     strided = {k: v[:, ::2] for k, v in inputs.items()}
     dense = {k: np.ascontiguousarray(v) for k, v in strided.items()}
@@ -514,7 +517,9 @@ def test_fused_kernel_compiles_once_for_copied_and_viewed_inputs() -> None:
     assert fast[0].same_bits(fast[1])
     job = machine.prepare(SMALL_FUSED, dense, None, tex, None, "r200")
     assert compiled.fusable(job)
-    assert len(compiled.load_kernel(job.model, compiled.fused_source(job)).signatures) == 1
+    source = compiled.fused_source(job)
+    assert [key for key in compiled._NATIVE if key[0] == source] == \
+        [(source, native.layout_of(compiled._fused_arrays(job, EngineOutput.empty(job), source)))]
 
 
 def test_vector_width_hint_changes_code_not_bits() -> None:
@@ -641,3 +646,51 @@ def test_large_frames_recycle_outputs_only_when_unreferenced() -> None:
     third = ps14.run(text, inputs, engine="compiled", profile="ideal")  # r0's base is still referenced
     assert not np.shares_memory(third.raw["r0"], r0)
     assert third.same_bits(first) and third.same_bits(ps14.run(text, inputs, engine="numpy", profile="ideal"))
+
+
+def test_bands_cover_every_row_once_and_failures_reach_the_caller() -> None:
+    seen: list[tuple[int, int]] = []
+    lock = threading.Lock()
+
+    def fake(tag: str, start: int, stop: int) -> None:
+        assert tag == "args"
+        with lock:
+            seen.append((start, stop))
+
+    for rows, per_row, threads in ((37, 1000, 3), (5, 10_000, 8), (37, 10, 3), (1, 10**6, 2)):
+        seen.clear()
+        compiled.run_bands(fake, ("args",), rows, per_row, threads)
+        covered = sorted(y for a, b in seen for y in range(a, b))
+        assert covered == list(range(rows))
+        small = rows * per_row < compiled.PARALLEL_PIXELS or rows == 1
+        assert (len(seen) == 1) == small  # a small frame is one call on this thread
+
+    def broken(start: int, stop: int) -> None:
+        if start > 0:
+            raise FloatingPointError("band failed")
+
+    with pytest.raises(FloatingPointError, match="band failed"):
+        compiled.run_bands(broken, (), 64, 1000, 2)
+
+
+def test_thread_counts_change_nothing_and_leave_no_threads() -> None:
+    """Kernels run on threads only while a frame runs: afterwards the process has the OS threads it
+    had (numba's parallel pool would stay, and keep the numpy engine from forking)."""
+    from ps14.engines import forking
+    from ps14.engines.kernel_settings import KernelSettings
+
+    inputs, tex = _small_fused(np.random.default_rng(5), (96, 200))
+    job = machine.prepare(SMALL_FUSED, inputs, {"c0": (0.5, 0.25, 1, 1)}, tex, None, "r200")
+    assert compiled.fusable(job) and 96 * 200 >= compiled.PARALLEL_PIXELS
+    before = forking.os_threads()
+    outs = [compiled.execute(job, settings=KernelSettings(threads=n)) for n in (1, 2, 3)]
+    for _ in range(100):  # a joined thread's OS thread ends a moment after join returns
+        if forking.os_threads() == before:
+            break
+        time.sleep(0.01)
+    assert forking.os_threads() == before
+    for out in outs[1:]:
+        assert np.array_equal(out.rgba8, outs[0].rgba8) and np.array_equal(out.r, outs[0].r)
+    for bad in (0, -1, 1.5, True, "2"):
+        with pytest.raises(ps14.PS14Error, match="threads="):
+            KernelSettings(threads=bad)  # type: ignore[arg-type]

@@ -1,4 +1,5 @@
-"""The compiled engine: each run of arithmetic steps becomes one fused, multi-threaded numba kernel.
+"""The compiled engine: each run of arithmetic steps becomes one fused numba kernel, run over row
+bands on every core (:func:`run_bands`).
 
 How a kernel is made
 --------------------
@@ -9,7 +10,7 @@ pixel: the registers are numpy object arrays of :class:`Expr` and the "model" is
 whose primitives (``lift``, ``mul``, ``add``, ``finish``, ``source`` ...) emit one line of Python
 each: a call of the model's *shared primitive* (``NumberModel.kernel_call``: the module-level
 function that the model's numpy methods call too, e.g. :func:`ps14.models.fixed.fx_finish`) with
-the constants the model binds it with. The lines form the body of a ``prange`` loop over pixels;
+the constants the model binds it with. The lines form the body of a loop over a band of pixels;
 numba compiles the shared primitives themselves with ``clip``/``select`` bound to scalar twins of
 ``np.clip``/``np.where`` (:data:`SCALAR_TWINS`, tested equal on NaN and signed zeros).
 
@@ -34,11 +35,11 @@ The fused kernel
 When the model and every live texture stage allow it (:func:`fusable`), the whole plan -- inputs,
 texture steps sampled in-kernel by :mod:`ps14.engines.kernel_sampling`, arithmetic, output -- is one
 kernel over the frame (:func:`fused_source`). Its body is cut into loops that LLVM vectorizes
-(:func:`_blocked_body`): per row (``prange``) and block of :data:`BLOCK` pixels, an arithmetic
+(:func:`_blocked_body`): per row and block of :data:`BLOCK` pixels, an arithmetic
 loop, then a loop of the texel-table reads whose indices it computed (a table read at a computed
 index keeps the loop around it from vectorizing unless it is alone with the slab), then the
 arithmetic using those texels, and so on; the output arrays are written by loops of their own.
-Values crossing loops live in a scratch slab on the stack (one per call of the ``prange`` body,
+Values crossing loops live in a scratch slab on the stack (one per kernel call,
 :func:`ps14.engines.kernel_hints.stack_slab`), each in a slot at a constant offset. What makes the
 loops vectorize (each found with LLVM's ``-pass-remarks-missed=loop-vectorize``):
 
@@ -68,14 +69,16 @@ over the frame that Affine t# components need no coordinate limit or texcrd clip
 cover (a projective divide, mirror addressing, a cube at t# coordinates ...) makes the whole job
 use the wide kernel (:class:`_Wide`); ``KernelSettings(lanes=64)`` asks for it.
 
-The ``prange`` body also asks LLVM for 512-bit vectors on AVX-512 CPUs (a per-function attribute,
+The kernel also asks LLVM for 512-bit vectors on AVX-512 CPUs (a per-function attribute,
 :mod:`ps14.engines.kernel_hints`; numba's process-wide target stays as it is): 1.3x on the chapter.
 
 Caching
 -------
-Kernels are cached in-process by (model, generated source) and on disk with numba ``cache=True``:
-the generated source is written to ``$PS14_KERNEL_CACHE`` (default ``~/.cache/ps14/kernels``) as a
-module named by its hash, so a later process loads the machine code instead of compiling.
+Kernels are cached in-process by (model, generated source) and on disk in ``$PS14_KERNEL_CACHE``
+(default ``~/.cache/ps14/kernels``): the generated source is written there as a module named by its
+hash. A fused kernel's machine code is kept there as an object file of its own, which a later
+process links with llvmlite in milliseconds (:mod:`ps14.engines.native`: numba's own cache would
+cost its seconds-long first-use set-up); segment kernels use numba's ``cache=True``.
 """
 
 from __future__ import annotations
@@ -123,11 +126,16 @@ try:  # numba is optional (the ``compiled`` extra)
 except ImportError:  # pragma: no cover - exercised where numba is absent
     numba = None
 
-#: Smallest tile of the compiled engine: a kernel call costs a thread-pool dispatch, so tiles are
+#: Smallest tile of the compiled engine: a kernel call over bands costs thread starts, so tiles are
 #: much larger than the numpy engine's cache-sized ones (the tile never changes a result).
 MIN_TILE = 1 << 16
 #: Bumped when generated modules change meaning, so stale disk-cache entries are never loaded.
-KERNEL_FORMAT = 9
+KERNEL_FORMAT = 10
+#: A segment kernel's signature: its registers, constants, colours, bump matrices and pixel band.
+SEGMENT_SIGNATURE = "kernel(R, C, V0, V1, B, P0, P1)"
+#: Frames of fewer pixels run on the calling thread (:func:`run_bands`): a thread's start costs
+#: more than such a frame's share.
+PARALLEL_PIXELS = 1 << 14
 
 
 def _sources_digest() -> str:
@@ -497,14 +505,14 @@ def kernel_source(job: Job, seg: Segment) -> str:
             "import numba", "from ps14.engines.compiled import shared", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
     head += [f"{name} = {text}" for name, text in em.consts.items()]
-    loop = ["", "", "@numba.njit(parallel=True, fastmath=False, cache=True, nogil=True)",
-            "def kernel(R, C, V0, V1, B):", "    for p in numba.prange(R.shape[1]):"]
+    loop = ["", "", "@numba.njit(fastmath=False, cache=True, nogil=True)",
+            f"def {SEGMENT_SIGNATURE}:", "    for p in range(P0, P1):"]
     loop += [f"        {line}" for line in body] or ["        pass"]
     return "\n".join(head + loop) + "\n"
 
 
 # ---------------------------------------------------------------------------------------------
-# the fused kernel: one prange over the whole frame, every step of the plan in one loop body
+# the fused kernel: one kernel over the frame's row bands, every step of the plan in one loop body
 # ---------------------------------------------------------------------------------------------
 
 def fusable(job: Job) -> bool:
@@ -1020,8 +1028,8 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
     order = sorted(slots, key=lambda d: (-where[producer[d]], slots[d]))
     slots = {d: k for k, d in enumerate(order)}
     wide, flt = ("int32", "float32") if lanes32 else ("int64", "float64")
-    # The slab is on the stack (kernel_hints.stack_slab, allocated once per call of the prange
-    # body): LLVM then knows that no texel table aliases it, so the gather loops need no run-time
+    # The slab is on the stack (kernel_hints.stack_slab, allocated once per kernel call, so each
+    # thread's band has its own): LLVM then knows that no texel table aliases it, so the gather loops need no run-time
     # alias checks (impossible at computed indices) and vectorize with gathers.
     size = max(len(slots), 1) * block
     # (The first line is module-level: the generator moves it to the kernel module's head.)
@@ -1202,22 +1210,20 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
     head += [f"{name} = {text}" for name, text in em.consts.items()]
     # error_model="numpy": no ZeroDivisionError paths (every division of the body is guarded or by
     # a constant), which would keep LLVM from vectorizing the loops.
-    loop = ["", "", "@numba.njit(parallel=True, fastmath=False, cache=True, nogil=True, error_model='numpy')",
-            f"def kernel({', '.join(fused_args(job))}):"]
+    loop = ["", "", "@numba.njit(fastmath=False, cache=True, nogil=True, error_model='numpy')",
+            f"def kernel({', '.join(fused_args(job))}, Y0, Y1):", "    VECTOR_WIDTH()"]
     loop += [f"    {line}" for line in em.prologue]
     blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow, lanes32) if block else None
     if blocked is None and block and lanes32:
         raise _Wide("a value wider than 32 bits crosses the kernel's loops")
     if blocked is None:
-        loop += ["    for y in numba.prange(O8.shape[0]):", "        VECTOR_WIDTH()",
-                 "        for x in range(O8.shape[1]):"]
+        loop += ["    for y in range(Y0, Y1):", "        for x in range(O8.shape[1]):"]
         loop += [f"            {line}" for line in body]
     else:
         setup, inner = blocked
         loop[:0] = [line for line in setup if line.startswith("SLAB = ")]
         setup = [line for line in setup if not line.startswith("SLAB = ")]
-        # The hint goes in the prange body: that is the function numba outlines and LLVM vectorizes.
-        loop += ["    for y in numba.prange(O8.shape[0]):", "        VECTOR_WIDTH()"]
+        loop += ["    for y in range(Y0, Y1):"]
         loop += [f"        {line}" for line in setup]
         loop += [f"        for xb in range(0, O8.shape[1], {block}):", "            x0 = np.uint64(xb)"]
         loop += [f"            {line}" for line in inner]
@@ -1258,15 +1264,10 @@ def _fused_arrays(job: Job, out: EngineOutput, source: str) -> list[Any]:
     for name in sorted(job.plan.inputs):
         a = job.inputs[name]
         if isinstance(a, Affine):
-            args.append(a.coefficients)
+            args.append(np.ascontiguousarray(a.coefficients))
         else:
-            arr = np.ascontiguousarray(a if a.shape == (h, w, 4) else np.reshape(a, (h, w, 4)))
-            # Always read-only (a view, no copy): numba compiles one machine code per argument type,
-            # and inputs arrive read-only (prepare's broadcast views) or writable (copies).
-            if arr.flags.writeable:
-                arr = arr.view()
-                arr.flags.writeable = False
-            args.append(arr)
+            # C-contiguous: the kernel's wrapper rebuilds each array from its data pointer and shape.
+            args.append(np.ascontiguousarray(a if a.shape == (h, w, 4) else np.reshape(a, (h, w, 4))))
     bump = np.zeros((6, 4), dtype=dtype)
     for s, m in job.bump.items():
         bump[s] = np.asarray(m, dtype=dtype)
@@ -1285,7 +1286,7 @@ def _fused_arrays(job: Job, out: EngineOutput, source: str) -> list[Any]:
             if pairs is None:
                 pairs = tex._cache[key] = kn.pair_table(spec, tab)
             tab = pairs
-        args += [tab, border]
+        args += [np.ascontiguousarray(tab), np.ascontiguousarray(border)]
     depth = out.depth.reshape(h, w) if out.depth is not None else np.ones((1, 1))
     args += [out.r.reshape(out.r.shape[0], h, w, 4), out.rgba8.reshape(h, w, 4), out.killed.reshape(h, w), depth]
     return args
@@ -1294,11 +1295,96 @@ def _fused_arrays(job: Job, out: EngineOutput, source: str) -> list[Any]:
 def execute_fused(job: Job, settings: KernelSettings = DEFAULT_SETTINGS) -> EngineOutput:
     """Run a :func:`fusable` job as one kernel call over the whole frame."""
     source = fused_source(job, settings=settings)
-    kernel = load_kernel(job.model, source)
     out = EngineOutput.empty(job)
-    with first_call(source):
-        kernel(*_fused_arrays(job, out, source))
+    rows, cols = _grid(job.shape)
+    run_bands(native_kernel(job.model, source, _fused_arrays(job, out, source)), (), rows, cols, settings.threads)
     return out
+
+
+#: Fused kernels linked into this process, by (generated source, argument layout).
+_NATIVE: dict[tuple[str, tuple[Any, ...]], Any] = {}
+
+
+def native_path(source: str, layout: Sequence[Any]) -> Path:
+    """The object file of a fused kernel's machine code for an argument layout
+    (:mod:`ps14.engines.native`)."""
+    from ps14.engines import native
+
+    return cache_dir() / f"{_module_name(source)}.{native.file_key(source, layout)}.kernel"
+
+
+def native_kernel(model: NumberModel, source: str, arrays: Sequence[Any]) -> Any:
+    """A fused kernel bound to its arguments, as a function of a row band: linked from its object
+    file when the kernel cache holds it, else compiled by numba (and its object file kept)."""
+    from ps14.engines import native
+
+    layout = native.layout_of(arrays)
+    key = (source, layout)
+    with _LOCK:
+        kernel = _NATIVE.get(key)
+        if kernel is None:
+            path = native_path(source, layout)
+            kernel = native.load(path, layout)
+            if kernel is None:
+                impl = load_kernel(model, source)  # says that it compiles, the first time
+                _COLD.discard(source)
+                from ps14 import progress
+
+                with progress.ticking("compiling the kernel (one-time)"):
+                    kernel, data = native.compile_kernel(impl, layout)
+                if data is not None:
+                    native.save(path, data)
+            _NATIVE[key] = kernel
+    return kernel.bind(arrays)
+
+
+def run_bands(kernel: Any, args: Sequence[Any], rows: int, per_row: int, threads: int | None) -> None:
+    """Call ``kernel(*args, start, stop)`` over row bands covering ``range(rows)``.
+
+    Kernels are plain ``nogil`` functions of a band, not numba ``parallel`` ones: numba's parfor
+    passes made a cold compile of the chapter kernel several times slower (BENCHMARKS.md, "Kernel
+    compile time"), and a band never changes a result (each row is computed alone). ``threads``
+    (None: every core this process may run on) Python threads take bands of about a quarter of
+    their share each, so a thread slowed by other work on its core takes fewer; a frame of fewer
+    than :data:`PARALLEL_PIXELS` pixels runs on the calling thread.
+    """
+    n = threads if threads is not None else _cores()
+    if n <= 1 or rows <= 1 or rows * per_row < PARALLEL_PIXELS:
+        kernel(*args, 0, rows)
+        return
+    bands = min(rows, 4 * n)
+    edges = [rows * k // bands for k in range(bands + 1)]
+    lock = threading.Lock()
+    todo = iter(range(bands))
+    failed: list[BaseException] = []
+
+    def work() -> None:
+        while not failed:
+            with lock:
+                k = next(todo, None)
+            if k is None:
+                return
+            try:
+                kernel(*args, edges[k], edges[k + 1])
+            except BaseException as exc:  # re-raised by the caller
+                failed.append(exc)
+
+    helpers = [threading.Thread(target=work, daemon=True) for _ in range(min(n, bands) - 1)]
+    for t in helpers:
+        t.start()
+    work()
+    for t in helpers:
+        t.join()
+    if failed:
+        raise failed[0]
+
+
+def _cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - platforms without affinity masks
+        return os.cpu_count() or 1
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1328,11 +1414,15 @@ def _module_name(source: str) -> str:
 
 
 def on_disk(source: str) -> bool:
-    """True when numba's disk cache holds machine code for a generated source (a load, not a compile;
-    numba still checks the entry against this process's CPU and numba version when loading)."""
+    """True when the kernel cache holds machine code for a generated source (a load, not a
+    compile): a fused kernel's object file (:mod:`ps14.engines.native`, for some argument layout),
+    or numba's cache entry of a segment kernel (numba checks it against this process's CPU and
+    numba version when loading)."""
     name = _module_name(source)
     path = cache_dir() / f"{name}.py"
     try:
+        if source_is_fused(source):
+            return any(path.parent.glob(f"{name}.*.kernel"))
         return path.read_text() == source and any((path.parent / "__pycache__").glob(f"{name}.*.nbi"))
     except OSError:
         return False
@@ -1355,7 +1445,7 @@ def first_call(source: str) -> Any:
 
 def source_is_fused(source: str) -> bool:
     """Whether a generated source is a fused kernel's (:func:`fused_source`) rather than a segment's."""
-    return "def kernel(R, C, V0, V1, B):" not in source
+    return f"def {SEGMENT_SIGNATURE}:" not in source
 
 
 def load_kernel(model: NumberModel, source: str) -> Any:
@@ -1402,7 +1492,9 @@ def is_compiled(job: Job, disk: bool = False) -> bool:
     """True when this job's kernels are already compiled in this process (cheap to run), or with
     ``disk`` also when numba's disk cache holds them (a fraction of a second to load)."""
     def ready(source: str) -> bool:
-        return (job.model, source) in _KERNELS or (disk and on_disk(source))
+        linked = any(key[0] == source for key in _NATIVE) if source_is_fused(source) else \
+            (job.model, source) in _KERNELS
+        return linked or (disk and on_disk(source))
 
     if available() and fusable(job):
         return ready(fused_source(job))
@@ -1448,7 +1540,7 @@ def execute(job: Job, tile: int = MIN_TILE, fuse: bool = True,
         for seg, kernel in plan_kernels:
             if kernel is not None:
                 with first_call(kernel_source(job, seg)) if _COLD else contextlib.nullcontext():
-                    kernel(r_flat, consts, v0, v1, bump)
+                    run_bands(kernel, (r_flat, consts, v0, v1, bump), r_flat.shape[1], 1, settings.threads)
             else:
                 vector.run_step(job, state, job.plan.steps[seg.start], live)
         views.store(idx, state, job.model)

@@ -3,7 +3,7 @@
 numba compiles every function with one target machine for the process (``NUMBA_CPU_FEATURES``);
 changing that would change the code of every numba user in the process. LLVM also reads a few
 attributes *per function*, so a generated kernel can ask for its own settings by calling an
-intrinsic below at the top of its ``prange`` body (the function numba outlines and LLVM vectorizes).
+intrinsic below at the top of its body (the kernel is one plain function, whose loops LLVM vectorizes).
 
 ``prefer-vector-width``
     LLVM's x86 backend prefers 256-bit vectors on AVX-512 CPUs (frequency licences on early

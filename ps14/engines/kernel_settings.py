@@ -26,15 +26,21 @@ class KernelSettings:
     lanes: the narrowest lanes (bits, 32 or 64) the kernel may use: 32 lets a fixed-point job
         whose values the 32-bit twins cover run 16 pixels per 512-bit vector
         (:mod:`ps14.engines.kernel_narrow`); 64 forces the int64/float64 kernel, for comparison.
+    threads: how many threads run a kernel's row bands (1 or more; None: every core the process
+        may run on). Not part of the generated source: one kernel serves every count.
     """
 
     vector_width: int = 512
     lanes: int = 32
+    threads: int | None = None
 
     def __post_init__(self) -> None:
         for name, value, choices in (("vector_width", self.vector_width, WIDTHS), ("lanes", self.lanes, LANES)):
             if isinstance(value, bool) or value not in choices:
                 raise PS14Error(f"{name}={value!r}: give one of {', '.join(map(str, choices))} (bits)")
+        t = self.threads
+        if t is not None and (isinstance(t, bool) or not isinstance(t, int) or t < 1):
+            raise PS14Error(f"threads={t!r}: give a whole number of threads, 1 or more, or None for every core")
 
 
 #: What the compiled engine uses unless told otherwise.
