@@ -1,4 +1,5 @@
-"""Every ps.1.4 rule a parsed :class:`~ps14.tree.ParsedListing` must follow, reported all at once.
+"""Every rule a parsed :class:`~ps14.tree.ParsedListing` must follow, reported all at once: ps.1.4's,
+and ps.1.1-1.3's (:func:`_operands_1x`, :func:`_dataflow_1x`, with the structure and slot passes shared).
 
 The validator makes four passes over the statements, each reading the opcode table in
 ``ps14.isa`` for counts, phases, slots, read ports and pairing:
@@ -13,6 +14,11 @@ The validator makes four passes over the statements, each reading the opcode tab
 4. **read before write** (:func:`_dataflow`): per-component tracking of r0-r5 across the phase
    marker, texcrd's undefined components, co-issued pairs, texdepth's retirement of r5, and r0 as
    the output.
+
+A ps.1.1-1.3 listing takes passes 1 and 3 as they are (one phase, its version's slot counts) and
+passes 2 and 4 of its own: t# as the stages' results, the texm3x* sequences, the version's masks,
+selectors and modifiers, cnd's r0.a, and read before write of r0-r1 and t0-t3. A version ps14 does
+not take stops after pass 1 with its one diagnostic (V202).
 
 A later pass skips operands an earlier pass already rejected (an ``r6`` is reported once, as a
 range error, not again as an unwritten register), so each problem gives one diagnostic.
@@ -129,6 +135,7 @@ CODES: dict[str, str] = {
     "V267": "a texm3x2*/texm3x3* instruction outside its sequence (pads first, one after the other)",
     "V268": "a texm3x2/texm3x3 sequence on registers that are not consecutive, or reading different t(n)",
     "V269": "a read of a t# that texm3x2pad, texm3x3pad or texm3x2depth leaves without a value",
+    "V277": "a read of a t# that a texbem or texbeml read, by another kind of instruction",
     # -- bem -------------------------------------------------------------------------------------------------
     "V260": "more than one bem in the shader",
     "V261": "a bem write mask other than .rg (.xy)",
@@ -854,7 +861,8 @@ def _unwritten_message(code: str, reg: Register, comps: list[int], first_half_wr
 # ---------------------------------------------------------------------------------------------------
 # ps.1.1, ps.1.2 and ps.1.3: operands and read before write (structure and slots are shared above)
 
-def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink) -> None:
+def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink,
+                 options: LanguageOptions = DEFAULT_OPTIONS) -> None:
     """Registers, destinations, modifiers, selectors, texture sources, texm3x* sequences and read ports
     of a ps.1.1-1.3 shader (docs/reference.md, "ps.1.1, 1.2 and 1.3")."""
     ports = {f: rf.read_ports for f, rf in rules.registers.items()}
@@ -875,7 +883,7 @@ def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink)
             if info.kind != "nop":
                 _read_ports(ins.sources, ports, "V214", f"{ins.opcode} reads", sink, rules=rules)
         if len(issue.instrs) == 2:
-            _pair_masks(issue.instrs[0], issue.instrs[1], sink, DEFAULT_OPTIONS)
+            _pair_masks(issue.instrs[0], issue.instrs[1], sink, options)
             both = issue.instrs[0].sources + issue.instrs[1].sources
             _read_ports(both, pair_ports, "V215", "this co-issued pair reads", sink,
                         skip=len(issue.instrs[0].sources), rules=rules)
@@ -955,8 +963,8 @@ def _texture_1x(ins: Instruction, rules: isa.VersionRules, tex_dests: dict[int, 
     dest_t = False
     if _range(dest.reg, sink, rules):
         if dest.reg.file != "t":
-            sink.add("V211", f"{ins.opcode} names a texture register t0-t{rules.registers['t'].count - 1} (its "
-                     f"stage and result), not {dest.reg}", dest.reg.pos)
+            sink.add("V211", f"{ins.opcode} cannot name {dest.reg}: a {rules.name} texture instruction names a "
+                     f"texture register t0-t{rules.registers['t'].count - 1} (its stage and result)", dest.reg.pos)
         else:
             dest_t = True
             if ins.opcode != "texkill":
@@ -1055,6 +1063,7 @@ def _dataflow_1x(layout: _Layout, program: ParsedListing, rules: isa.VersionRule
     state: dict[tuple[str, int], list[str | None]] = {
         (f, i): [_NEVER] * 4 for f in ("r", "t") for i in range(rules.registers[f].count)}
     leaver: dict[int, Instruction] = {}
+    claimed: dict[int, Instruction] = {}  # t(n) read by a texbem/texbeml: only their kind reads it again
     r0_written = False
     for issue in layout.issues:
         first_writes: set[tuple[str, int, int]] = set()
@@ -1066,6 +1075,12 @@ def _dataflow_1x(layout: _Layout, program: ParsedListing, rules: isa.VersionRule
                 key = (reg.file, reg.index)
                 if key not in state:
                     continue
+                if reg.file == "t" and reg.index in claimed and not ins.info.claims_source:
+                    by = claimed[reg.index]
+                    sink.add("V277", f"{reg} was read by '{by.opcode}' on line {by.pos.line}; after that only "
+                             "texbem and texbeml may read it: read another register here", src.pos)
+                if reg.file == "t" and ins.info.claims_source:
+                    claimed.setdefault(reg.index, ins)
                 comps = (0, 1, 2) if tex else _components_read(ins, src)
                 missing: dict[str, list[int]] = {}
                 for c in comps:
@@ -1142,7 +1157,7 @@ def validate_program(program: ParsedListing, options: LanguageOptions = DEFAULT_
         _dataflow(layout, program, sink, options)
     else:
         rules = program.rules
-        _operands_1x(layout, rules, sink)
+        _operands_1x(layout, rules, sink, options)
         _slots(layout, sink, options, rules)
         _dataflow_1x(layout, program, rules, sink)
     found = sink.sorted()

@@ -1,6 +1,7 @@
 """ps.1.1-1.3: assembly, bytecode and disassembly against Wine's assembler tests, and the version rules.
 
-The vectors are Wine's ``dlls/d3dcompiler_43/tests/asm.c`` (wine-mirror/wine), ``ps_1_1_test`` and
+The vectors are Wine's ``dlls/d3dcompiler_43/tests/asm.c`` (github.com/wine-mirror/wine, the version at
+commit 0507f4413b9d3f75de00e76b2c1beb890fdb503d), ``ps_1_1_test`` and
 ``ps_1_3_test``, which Wine checks against native D3DAssemble with D3DCOMPILE_SKIP_VALIDATION: the encoder
 writes those tokens whether or not the program is valid (as for ps.1.4, tests/test_bytecode.py), and the
 texts of ``failure_test`` that D3DAssemble refuses are refused here (by the parser or the validator).
@@ -13,7 +14,6 @@ from pathlib import Path
 
 import pytest
 from hypothesis import given
-from hypothesis import strategies as st
 
 from ps14 import bytecode, isa
 from ps14.diagnostics import ShaderError
@@ -21,6 +21,7 @@ from ps14.parse import parse
 from ps14.shader import assemble
 from ps14.tree import format_program
 from ps14.validation import validate
+from tests.ps1x_strategies import ps1x_programs
 
 END = 0x0000FFFF
 
@@ -146,6 +147,10 @@ def test_disassembly_names_the_version() -> None:
     assert bytecode.format_hex(tokens).split("\n")[0].endswith("// ps.1.3")
 
 
+def test_hex_listing_of_an_empty_program_names_its_version() -> None:
+    assert bytecode.format_hex([0xFFFF0102, END]) == "0xffff0102,  // ps.1.2\n0x0000ffff   // end\n"
+
+
 def test_both_spellings() -> None:
     for spelling in ("ps.1.2", "ps_1_2", "PS_1_2"):
         shader = assemble(f"{spelling}\ntex t0\ntexdp3tex t1, t0_bx2\nmov r0, t1\n")
@@ -172,6 +177,7 @@ VALID_1X = [
     "ps.1.3\ntex t0\ntex t1\ntex t2\ntex t3\nmad r0, t0, t1, t2\nmul r1, t3, v1\nadd r0, r0, r1\n",
     "ps.1.3\ntex t0\ndp3_sat r0, t0_bx2, v0_bx2\n",
     "ps.1.3\n" + "dp4 r0, v0, c0\n" * 4,
+    "ps.1.2\ntex t0\ntexbem t1, t0_bx2\ntexbeml t2, t0\nmul r0, t1, t2\n",
 ]
 
 
@@ -197,7 +203,8 @@ INVALID_1X = [
     ("ps.1.1\ntex t0\ntexkill r0\nmov r0, t0\n", "V211"),
     ("ps.1.1\ntex t0\ntexbem t1, c0\nmov r0, t1\n", "V250"),
     ("ps.1.1\ntex t0\ntex t1\ntex t2\ntexm3x3spec t3, t0, t1\nmov r0, t3\n", "V250"),
-    ("ps.1.1\ntex t0\ntexbem t1, t0_bx2\nmov r0, t1\n", "V242"),
+    ("ps.1.1\ntex t0\ntexbem t1, t0_bx2\nmov r0, t1\n", "V242"),  # _bx2 here from ps.1.2 on
+    ("ps.1.1\ntex t0\ntexbem t1, t0\nadd r0, t1, t0\n", "V277"),  # Microsoft Learn, texbem - ps
     ("ps.1.1\ntex t0\ntexbem t1, -t0\nmov r0, t1\n", "V242"),
     ("ps.1.1\ntex t0\ntex_x2 t1\nmov r0, t1\n", "V241"),
     ("ps.1.1\ntex t0.rgb\nmov r0, t0\n", "V253"),
@@ -230,6 +237,16 @@ def test_invalid_listings(text: str, code: str) -> None:
     assert code in codes, codes
 
 
+def test_language_options_apply_to_ps1x_pairs() -> None:
+    from ps14.options import LanguageOptions
+
+    text = "ps.1.1\ntex t0\nmov r0.rgb, t0\n+mov r1.a, t0\nmov r0.a, r1\n"
+    assert validate(text) == []
+    text = "ps.1.1\ntex t0\nmov r0, t0\nmov r1.rgb, t0\n+mov r1, t0\n"
+    assert "V232" in [d.code for d in validate(text)]
+    assert validate(text, options=LanguageOptions(coissue_masks="any")) == []  # the options reach ps.1.1
+
+
 def test_ps14_instruction_in_ps11_names_the_versions() -> None:
     [d] = validate("ps.1.1\ntexld r0, t0\n")
     assert d.code == "P102" and "ps.1.4 instruction, not ps.1.1" in d.message and "'tex'" in d.message
@@ -252,6 +269,11 @@ def test_unsupported_version_is_one_diagnostic_naming_it(text: str) -> None:
     assert diags[0].message.startswith(f"'{text.split(chr(10))[0]}'")
 
 
+def test_unsupported_version_names_its_number() -> None:
+    assert "pixel shader 3.sw" in validate("ps_3_sw\nmov r0, c0\n")[0].message
+    assert "pixel shader 2.0" in validate("ps.2.0\nmov r0, c0\n")[0].message
+
+
 def test_version_rules_are_in_the_table() -> None:
     assert [isa.VERSIONS[m].version_token for m in (1, 2, 3, 4)] == [0xFFFF0101, 0xFFFF0102, 0xFFFF0103,
                                                                      0xFFFF0104]
@@ -268,71 +290,7 @@ def test_version_rules_are_in_the_table() -> None:
 
 # -- round trip over random valid programs ------------------------------------------------------------
 
-_ARITH_1X = {1: ["mov", "add", "sub", "mul", "mad", "lrp", "dp3"], 2: ["mov", "add", "mul", "mad", "dp4", "cmp"]}
-
-
-@st.composite
-def _ps1x_programs(draw: st.DrawFn) -> str:
-    """A valid ps.1.1-1.3 listing: texture instructions on t0.. in order, then arithmetic on r0/r1/t#."""
-    minor = draw(st.sampled_from([1, 2, 3]))
-    lines = [draw(st.sampled_from([f"ps.1.{minor}", f"ps_1_{minor}"]))]
-    if draw(st.booleans()):
-        vals = draw(st.lists(st.sampled_from(["0", "0.5", "-1", "1", "0.25"]), min_size=4, max_size=4))
-        lines.append("def c1, " + ", ".join(vals))
-    written = ["v0", "v1", "c0", "c1"]
-    n_tex = draw(st.integers(1, 4))
-    lines.append(draw(st.sampled_from(["tex t0", "texcoord t0"])))
-    written.append("t0")
-    m = 1
-    while m < n_tex:
-        kinds = ["tex", "texcoord", "texbem", "texreg2ar", "texreg2gb"] + (["texdp3tex", "texreg2rgb"]
-                                                                           if minor >= 2 else [])
-        if m + 1 < n_tex:
-            kinds.append("m3x2")
-        if m + 2 < n_tex:
-            kinds.append("m3x3")
-        kind = draw(st.sampled_from(kinds))
-        if kind in ("tex", "texcoord"):
-            lines.append(f"{kind} t{m}")
-        elif kind == "m3x2":
-            last = draw(st.sampled_from(["texm3x2tex"] + (["texm3x2depth"] if minor == 3 else [])))
-            lines += [f"texm3x2pad t{m}, t0", f"{last} t{m + 1}, t0"]
-            if last == "texm3x2tex":
-                written.append(f"t{m + 1}")
-            m += 2
-            continue
-        elif kind == "m3x3":
-            last = draw(st.sampled_from(["texm3x3tex", "texm3x3vspec", "texm3x3spec c0"]))
-            mod = draw(st.sampled_from(["", "_bx2"]))
-            final = f"texm3x3spec t{m + 2}, t0{mod}, c0" if last.endswith("c0") else f"{last} t{m + 2}, t0{mod}"
-            lines += [f"texm3x3pad t{m}, t0{mod}", f"texm3x3pad t{m + 1}, t0{mod}", final]
-            written.append(f"t{m + 2}")
-            m += 3
-            continue
-        else:
-            lines.append(f"{kind} t{m}, {draw(st.sampled_from([w for w in written if w.startswith('t')]))}")
-        written.append(f"t{m}")
-        m += 1
-    sources = list(written)  # the pads' and texm3x2depth's registers hold no value
-    ops = _ARITH_1X[1] + (_ARITH_1X[2] if minor >= 2 else [])
-    for _ in range(draw(st.integers(0, 3))):  # three dp4 (two slots each) and the movs still fit in 8
-        op = draw(st.sampled_from(ops))
-        n = isa.ALL_OPCODES[op].n_src
-        first = [s for s in sources if s != "r1"] if op == "cmp" else sources  # cmp may not read its dest
-        picked = [draw(st.sampled_from(["c0", "c1", "v0"])) if k else draw(st.sampled_from(first))
-                  for k in range(n)]
-        mod = draw(st.sampled_from(["", "_bx2", "_bias"]))
-        shift = draw(st.sampled_from(["", "_x2", "_x4", "_d2", "_sat", "_x2_sat"]))
-        lines.append(f"{op}{shift} r1, {picked[0]}{mod}" + "".join(f", {p}" for p in picked[1:]))
-        sources.append("r1")
-    lines.append(f"mov r0, {draw(st.sampled_from(sources))}")
-    if draw(st.booleans()):
-        lines.append(f"mov r0.rgb, {draw(st.sampled_from(sources))}")
-        lines.append(f"+mul r0.a, {draw(st.sampled_from(sources))}, c1.a")
-    return "\n".join(lines) + "\n"
-
-
-@given(_ps1x_programs())
+@given(ps1x_programs())
 def test_round_trip_assemble_encode_disassemble(text: str) -> None:
     assert validate(text) == [], text
     tokens = assemble(text).to_tokens()
