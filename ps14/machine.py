@@ -220,7 +220,8 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
                               f"profile r200, float32 or ideal for it")
     absent = sorted(p.stages - set(bound))
     if absent:
-        raise ShaderError(f"the program samples texture stage {', '.join(map(str, absent))} (texld r#) but no "
+        how = "a texture instruction of t#" if p.lowered else "texld r#"
+        raise ShaderError(f"the program samples texture stage {', '.join(map(str, absent))} ({how}) but no "
                           "texture is bound there; pass textures={stage: texture}")
     mats = {_stage_index(k, "bump matrix stage"): _bump_matrix(k, v) for k, v in bump.items()}
     bump_q = {s: tuple(model.bump(mats.get(s, np.zeros(6))[:4])) for s in p.bem_stages}

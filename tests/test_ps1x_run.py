@@ -4,6 +4,7 @@ reference, numpy and compiled engines on random valid ps.1.1-1.3 programs."""
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,11 +15,13 @@ import ps14
 from ps14.diagnostics import ShaderError
 from ps14.program import plan
 from ps14.validation import validate
+from tests.ps1x_strategies import ps1x_programs as front_end_programs
 from tests.strategies import ps1x_programs, random_textures
 from tests.test_engines import random_inputs
 
 PROFILES = ("r200", "swiftshader", "float32", "ideal")
 THOROUGH = os.environ.get("PS14_HYPOTHESIS") == "thorough"
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _bump(p: ps14.Plan, seed: int) -> dict[int, tuple[float, ...]]:
@@ -36,14 +39,19 @@ def _run(text: str, seed: int, profile: str, engine: str) -> ps14.Result:
                     engine=engine, projected=projected)  # type: ignore[arg-type]
 
 
-@given(ps1x_programs(), st.integers(0, 2**16), st.sampled_from(PROFILES))
+#: Both strategies: ps1x_strategies' (the front end's round trip) and strategies' (every texture
+#: instruction, texkill, cnd, t# destinations).
+PROGRAMS = st.one_of(ps1x_programs(), front_end_programs())
+
+
+@given(PROGRAMS, st.integers(0, 2**16), st.sampled_from(PROFILES))
 @settings(max_examples=40, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 def test_reference_and_numpy_agree_on_random_ps1x_programs(text: str, seed: int, profile: str) -> None:
     ref, fast = _run(text, seed, profile, "reference"), _run(text, seed, profile, "numpy")
     assert fast.same_bits(ref), text
 
 
-@given(ps1x_programs(), st.integers(0, 2**16), st.sampled_from(PROFILES))
+@given(PROGRAMS, st.integers(0, 2**16), st.sampled_from(PROFILES))
 @settings(max_examples=2000 if THOROUGH else 2, suppress_health_check=[HealthCheck.too_slow,
                                                                         HealthCheck.filter_too_much])
 def test_compiled_agrees_on_random_ps1x_programs(text: str, seed: int, profile: str) -> None:
@@ -160,3 +168,43 @@ def test_texbeml_scales_by_the_luminance() -> None:
 def test_lowering_opcodes_are_not_a_language() -> None:
     for text in ("ps.1.4\none r0\n", "ps.1.1\nreflect r0, v0, v1\n", "ps.1.4\nlum r0, v0\n"):
         assert validate(text), text
+
+
+# -- the tool ---------------------------------------------------------------------------------------
+
+def test_cli_trace_of_a_ps11_listing(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14.cli import main
+    from ps14.textures.io import write_image
+
+    src = tmp_path / "bem.psh"
+    src.write_text("ps.1.1\ntex t0\ntexbeml t1, t0\nmov r0, t1\n")
+    png = tmp_path / "t.png"
+    write_image(png, np.random.default_rng(0).integers(0, 256, (4, 4, 4)).astype(np.uint8))
+    assert main(["trace", str(src), "--t0", "0.5,0.5,0,1", "--t1", "0.25,0.5,0,1", "--tex", f"0={png}",
+                 "--tex", f"1={png}", "--bump", "1=0.5,0,0,0.5,0.5,0.25"]) == 0
+    out = capsys.readouterr().out
+    assert "machine r1 = t1, r2 = t2, r3 = t3, r4 = t0, r5 = r1" in out
+    assert "bem r1.xy, r1, r4" in out and "lum r5.x, r4.z" in out
+    html = tmp_path / "t.html"
+    assert main(["trace", str(ROOT / "programs" / "ps11_texm3x3spec.psh"), "--scene", "sphere", "--size", "8x6",
+                 "--html", str(html)]) == 0
+    assert html.stat().st_size > 1000
+    capsys.readouterr()
+    assert main(["run", str(src), "--size", "8x6", "-o", str(tmp_path / "x.png"), "--projected", "1=2"]) != 0
+    assert "--projected 1=2: give the stage's coordinate count" in capsys.readouterr().err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_cli_run_projected_and_luminance(tmp_path: Path) -> None:
+    from ps14.cli import main
+    from ps14.textures.io import read_image
+
+    src = ROOT / "programs" / "ps11_texbeml_luminance.psh"
+    outs = []
+    for extra in ([], ["--bump", "1=0,0,0,0,1,0"], ["--bump", "1=0,0,0,0,1,0", "--projected", "1=4"]):
+        out = tmp_path / f"{len(outs)}.png"
+        assert main(["run", str(src), "--size", "16x12", "-o", str(out), "--engine", "numpy", *extra]) == 0
+        outs.append(read_image(out).pixels)
+    # D3D's default luminance scale 0 leaves only v0; scale 1 adds the light map; a projected
+    # stage 1 (w = 0 on the scene: the divide's 1.0 rule) moves the lookup.
+    assert not np.array_equal(outs[0], outs[1]) and not np.array_equal(outs[1], outs[2])

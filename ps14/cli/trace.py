@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
         unbound = sorted(p.stages - set(tex) - set(cube))
         if unbound:
             s = unbound[0]
-            raise InputError(f"{args.program}: texld samples stage {s} but no texture is bound there; bind one "
+            raise InputError(f"{args.program}: the listing samples stage {s} but no texture is bound there; bind one "
                              f"with --tex {s}=FILE (2-D) or --cube {s}=FILE")
         textures = bind_textures(shader.program.source, p.stages, None, tex, cube, samplers)
         print(trace(p, profiles=profiles, textures=textures, bump=parse_bump(args.bump),
