@@ -87,6 +87,10 @@ def test_quick_study_writes_csv_and_charts(tmp_path: Path) -> None:
         assert (tmp_path / f"{name}.png").stat().st_size > 1000
         assert (tmp_path / f"{name}.svg").exists()
     assert res.methods[2].engine == "reference" and "bit-identical" in res.methods[2].note
+    ps11 = list(csv.DictReader((tmp_path / "ps11.csv").open()))
+    assert {(r["model"], r["form"], r["term"]) for r in ps11} == {
+        (m, f, t) for m in ("r200", "ideal") for f in ("ps.1.4 chapter", "ps.1.1 two passes")
+        for t in ("diffuse", "specular")}
 
 
 def test_cli_study_registered() -> None:
@@ -133,3 +137,16 @@ def test_study_needs_matplotlib_before_it_starts(monkeypatch: pytest.MonkeyPatch
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "matplotlib, which is not installed" in err[0] and "ps14[charts]" in err[0]
     assert not started and not (tmp_path / "s").exists()
+
+
+def test_ps11_form_of_the_chapter_matches_the_ps14_listing() -> None:
+    from ps14.study.ps11 import ps11_form
+
+    rows = {(r["model"], r["form"], r["term"]): r for r in ps11_form(frame=32, size=8, models=("r200", "float32"))}
+    for model in ("r200", "float32"):
+        for term in ("diffuse", "specular"):
+            a, b = rows[(model, "ps.1.4 chapter", term)], rows[(model, "ps.1.1 two passes", term)]
+            assert a["pixels"] == b["pixels"] > 100
+            # The same cube reads at N and at the reflection, from another program: within a tenth
+            # of a step on average, and no worse than the ps.1.4 listing where it is worst.
+            assert abs(a["mean"] - b["mean"]) < 0.1 and b["p99"] <= a["p99"] + 1

@@ -313,8 +313,9 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
     """Run the whole study and write its CSVs and charts into ``out_dir``.
 
     Files: ``study.csv`` (one row per method), ``lights_cost.csv``, ``sweeps.csv`` (every sweep point),
-    ``boundaries.csv`` (measured against recorded), ``claims.csv``, and the PNG/SVG charts of
-    :mod:`ps14.study.charts`.
+    ``boundaries.csv`` (measured against recorded), ``claims.csv``, ``ps11.csv`` (the chapter's cube
+    terms in ps.1.1 form against the ps.1.4 listing, :mod:`ps14.study.ps11`), and the PNG/SVG charts
+    of :mod:`ps14.study.charts`.
 
     Raises
     ------
@@ -322,7 +323,7 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
     """
     from ps14 import progress as bars
     from ps14.outputs import OutputSet, check_folder
-    from ps14.study import charts, sweeps
+    from ps14.study import charts, ps11, sweeps
 
     charts.require_chart_library()  # before any work: a missing library must not cost a whole run
     cfg = cfg or StudyConfig()
@@ -332,7 +333,7 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
     program = chapter_plan()
     n_methods = len(cfg.sizes) * len(cfg.filters) * len(cfg.models) * (len(cfg.light_sources)
                                                                         + len(cfg.probe_sources))
-    total = n_methods + len(cfg.models) + len(cfg.light_counts) + len(sweeps.SWEEPS) + 2
+    total = n_methods + len(cfg.models) + len(cfg.light_counts) + len(sweeps.SWEEPS) + 3
     with bars.bar(total, "ps14 study", "step", hide=not progress) as bar:
         def step() -> None:
             bar.update(1)
@@ -354,6 +355,9 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
         bar.set_postfix_str("claims")
         claims = sweeps.reflection_variants(frame=cfg.sweep_frame)
         step()
+        bar.set_postfix_str("ps.1.1 form")
+        ps11_rows = ps11.ps11_form(frame=cfg.sweep_frame, models=tuple(cfg.models))
+        step()
         bar.set_postfix_str("charts")
         with OutputSet():  # every CSV and chart, or none
             write_csv(out / "study.csv", [m.row() for m in methods])
@@ -361,6 +365,7 @@ def run_study(cfg: StudyConfig | None = None, out_dir: str | Path = "docs/study"
             write_csv(out / "sweeps.csv", [row for res in sweep_results.values() for row in res.rows()])
             write_csv(out / "boundaries.csv", sweeps.boundary_rows(sweep_results))
             write_csv(out / "claims.csv", claims["rows"])
+            write_csv(out / "ps11.csv", ps11_rows)
             charts.write_all(out, methods, cost, sweep_results, crossover(cost))
         step()
     return StudyResult(methods, cost, sweep_results, claims, time.perf_counter() - t_start)
