@@ -16,6 +16,10 @@ The op core works in a model-defined "exact" scale (for r200, products in units 
 Every open numeric choice is a dataclass field of the concrete model, with its default and its
 anchor in the class docstring; derive a custom model with :func:`dataclasses.replace`.
 
+ps.1.1-1.3 listings run lowered to ps.1.4 steps (:mod:`ps14.lowering`): a model's rules are the
+same for every ps.1.x version (D3D9's PixelShader1xMaxValue is one range for all four; docs/models.md,
+"ps.1.1, ps.1.2 and ps.1.3"); the lowering's only new primitive is :meth:`NumberModel.quotient`.
+
 References
 ----------
 docs/models.md (register formats, input expansion, rounding, clamping per model); docs/reference.md
