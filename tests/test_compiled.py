@@ -229,7 +229,7 @@ def test_a_compile_says_so_before_it_starts(monkeypatch: pytest.MonkeyPatch, tmp
 
 def test_without_numba_compiled_is_an_error_and_auto_falls_back(monkeypatch: pytest.MonkeyPatch, tmp_path: Path,
                                                                 capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.setattr(compiled, "numba", None)  # what compiled.available() checks
+    monkeypatch.setattr(compiled, "HAVE_NUMBA", False)  # what compiled.available() checks
     monkeypatch.setattr(machine, "_warned", [])
     with pytest.raises(machine.EngineUnavailable, match="needs numba"):
         ps14.run("ps.1.4\nmov r0, v0", {"v0": (0.5, 0, 0, 1)}, engine="compiled")

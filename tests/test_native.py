@@ -90,20 +90,21 @@ def test_a_damaged_or_foreign_file_is_a_miss(kernel_file: Any, tmp_path: Path, d
 
 
 def test_a_later_process_links_the_file_without_compiling(kernel_file: Any) -> None:
-    """A child process runs the same job: its kernel comes from the object file, so numba never
-    loads or compiles a dispatcher for it (compiled._KERNELS stays empty)."""
+    """A child process runs the same job: its kernel comes from the object file, so numba is not
+    even imported (no dispatcher is loaded or compiled: compiled._KERNELS stays empty)."""
     child = f"""
+import sys
 import numpy as np, ps14
 from ps14.engines import compiled
 from tests.test_compiled import SMALL_FUSED, _small_fused
 inputs, tex = _small_fused(np.random.default_rng(3), (6, 10))
 r = ps14.run(SMALL_FUSED, inputs, {C0!r}, textures=tex, engine="compiled")
-print(r.engine, len(compiled._KERNELS), len(compiled._NATIVE))
+print(r.engine, len(compiled._KERNELS), len(compiled._NATIVE), "numba.core" in sys.modules)
 """
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     done = subprocess.run([sys.executable, "-c", child], cwd=ROOT, env=env, capture_output=True, text=True,
                           timeout=600, check=True)
-    assert done.stdout.split() == ["compiled", "0", "1"]
+    assert done.stdout.split() == ["compiled", "0", "1", "False"]
 
 
 def test_elf_symbols_and_layouts() -> None:

@@ -120,11 +120,17 @@ from ps14.models import base as model_base
 from ps14.models.base import NumberModel
 from ps14.program import ArithStep, PhaseStep, Step, TexStep
 
-numba: Any
-try:  # numba is optional (the ``compiled`` extra)
+#: Whether numba (the optional ``compiled`` extra) is installed, found without importing it:
+#: numba is imported only to compile a kernel or run a segment kernel; a fused kernel whose object
+#: file is in the kernel cache runs without it (importing numba alone takes most of a second).
+HAVE_NUMBA = importlib.util.find_spec("numba") is not None
+
+
+def _numba() -> Any:
+    """numba, imported on first need."""
     import numba
-except ImportError:  # pragma: no cover - exercised where numba is absent
-    numba = None
+
+    return numba
 
 #: Smallest tile of the compiled engine: a kernel call over bands costs thread starts, so tiles are
 #: much larger than the numpy engine's cache-sized ones (the tile never changes a result).
@@ -158,8 +164,8 @@ SOURCES_DIGEST = _sources_digest()
 
 
 def available() -> bool:
-    """True when numba imports (the compiled engine can run)."""
-    return numba is not None
+    """True when numba is installed (the compiled engine can run)."""
+    return HAVE_NUMBA
 
 
 # ---------------------------------------------------------------------------------------------
@@ -208,7 +214,7 @@ def scalar_kernel(fn: Callable[..., Any]) -> Any:
             return got
         twin = SCALAR_TWINS.get(fn)
         if twin is not None:
-            jitted = numba.njit(twin)
+            jitted = _numba().njit(twin)
         else:
             env = _scalar_namespace(fn.__module__)
             for name in fn.__code__.co_names:
@@ -219,7 +225,7 @@ def scalar_kernel(fn: Callable[..., Any]) -> Any:
             clone = types.FunctionType(fn.__code__, env, fn.__name__, fn.__defaults__, fn.__closure__)
             # A module may ask for numba options (kernel_sampling: error_model="numpy", since its
             # divisors are never zero and Python's zero-division checks keep LLVM from inlining).
-            jitted = numba.njit(**getattr(sys.modules[fn.__module__], "NUMBA_OPTIONS", {}))(clone)
+            jitted = _numba().njit(**getattr(sys.modules[fn.__module__], "NUMBA_OPTIONS", {}))(clone)
         _JITTED[fn] = jitted
         return jitted
 

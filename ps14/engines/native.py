@@ -29,7 +29,6 @@ partial one; a file that is damaged or from another format is a miss.
 from __future__ import annotations
 
 import ctypes
-import glob
 import hashlib
 import importlib.machinery
 import importlib.util
@@ -254,22 +253,26 @@ def _helper_symbols() -> dict[str, int]:
     import builtins
     import sys
 
-    def module(name: str, pattern: str) -> Any:
+    def module(name: str, stem: str) -> Any:
         if name in sys.modules:
             return sys.modules[name]
         spec = importlib.util.find_spec("numba")  # finds the package without importing it
         if spec is None or not spec.submodule_search_locations:
             raise ImportError("numba is not installed")
-        path = sorted(glob.glob(os.path.join(spec.submodule_search_locations[0], pattern)))[0]
+        base = os.path.join(spec.submodule_search_locations[0], stem)
+        found = [base + suffix for suffix in importlib.machinery.EXTENSION_SUFFIXES if os.path.isfile(base + suffix)]
+        if not found:
+            raise ImportError(f"numba's extension module {name} is missing")
+        path = found[0]
         loader = importlib.machinery.ExtensionFileLoader(name, path)
         m = importlib.util.module_from_spec(importlib.util.spec_from_loader(name, loader))  # type: ignore[arg-type]
         loader.exec_module(m)
         return m
 
     out: dict[str, int] = {"_Py_NoneStruct": id(None)}
-    for mod in (module("numba._helperlib", "_helperlib.*"), module("numba._dynfunc", "_dynfunc.*")):
+    for mod in (module("numba._helperlib", "_helperlib"), module("numba._dynfunc", "_dynfunc")):
         out.update({f"numba_{k}": int(v) for k, v in mod.c_helpers.items()})
-    nrt = module("numba.core.runtime._nrt_python", os.path.join("core", "runtime", "_nrt_python.*"))
+    nrt = module("numba.core.runtime._nrt_python", os.path.join("core", "runtime", "_nrt_python"))
     out.update({(k if k.startswith("_") else f"NRT_{k}"): int(v) for k, v in nrt.c_helpers.items()})
     for obj in vars(builtins).values():
         if isinstance(obj, type) and issubclass(obj, BaseException):
