@@ -116,3 +116,24 @@ def test_elf_symbols_and_layouts() -> None:
         native.layout_of([a[:, ::2]])
     src = native.wrapper_source((("<i4", 2), ("<f8", 1)))
     assert "def wrapper(p0, n0_0, n0_1, p1, n1_0, start, stop):" in src and "(n1_0,)" in src
+
+
+def test_a_bound_kernel_keeps_its_arrays_alive(kernel_file: Any) -> None:
+    """The kernel sees only addresses: the bound function must hold the arrays (temporaries made
+    for the call included), or a collected array's memory would be read."""
+    import gc
+    import weakref
+
+    job, path, layout = kernel_file
+    kernel = native.load(path, layout)
+    assert kernel is not None
+    out = EngineOutput.empty(job)
+    arrays = [np.array(a, copy=True) for a in compiled._fused_arrays(job, out, compiled.fused_source(job))]
+    probe = weakref.ref(arrays[0])
+    call = kernel.bind(arrays)
+    del arrays
+    gc.collect()
+    assert probe() is not None
+    del call
+    gc.collect()
+    assert probe() is None

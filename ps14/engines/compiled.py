@@ -1496,7 +1496,8 @@ def compile_job(job: Job) -> list[tuple[Segment, Any]]:
 
 def is_compiled(job: Job, disk: bool = False) -> bool:
     """True when this job's kernels are already compiled in this process (cheap to run), or with
-    ``disk`` also when numba's disk cache holds them (a fraction of a second to load)."""
+    ``disk`` also when the kernel cache holds their machine code (:func:`on_disk`: a load, not a
+    compile)."""
     def ready(source: str) -> bool:
         linked = any(key[0] == source for key in _NATIVE) if source_is_fused(source) else \
             (job.model, source) in _KERNELS

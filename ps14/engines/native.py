@@ -66,17 +66,19 @@ class NativeKernel:
 
     def bind(self, arrays: Sequence[Any]) -> Any:
         """A function of ``(start, stop)`` running this kernel on ``arrays`` (which must match
-        :attr:`layout` and stay alive while it runs). ctypes releases the GIL for the call, so
-        threads run bands at the same time."""
+        :attr:`layout`; the function holds them, since the kernel sees only their addresses).
+        ctypes releases the GIL for the call, so threads run bands at the same time."""
         if layout_of(arrays) != self.layout:
             raise ValueError("the arrays do not match the kernel's argument layout")
+        held = tuple(arrays)
         args: list[Any] = []
-        for a in arrays:
+        for a in held:
             args.append(int(a.ctypes.data))  # a pointer is one 64-bit integer word in the C ABI
             args.extend(int(n) for n in a.shape)
         fn = _function_type(len(args))(self.address)
 
-        def call(start: int, stop: int) -> None:
+        def call(start: int, stop: int, _held: tuple[Any, ...] = held) -> None:
+            # _held: the arrays stay alive as long as this function
             fn(*args, start, stop)
 
         return call
