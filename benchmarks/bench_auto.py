@@ -7,8 +7,9 @@ listing (r200) on the built-in sphere scene, timed from the ``ps14.run`` call to
 
 - numpy us/pixel: the numpy engine's best frame time over the pixel count;
 - compiled us/pixel: the compiled engine's best frame time once its kernel is in the process;
-- load s: importing the compiled engine (numba) and loading the kernel from numba's disk cache,
-  the first call's time minus a warm call's;
+- load s: getting the kernel from the kernel cache (generating its source, linking its object
+  file), the first compiled call's time minus a warm call's, after a numpy frame in the same
+  process has paid what both engines pay first (parsing the listing, imports);
 - compile s (``--cold``): the same with an empty kernel cache (a temporary ``PS14_KERNEL_CACHE``),
   i.e. generating and compiling the kernel.
 """
@@ -30,8 +31,6 @@ from cmdline import command_line  # noqa: E402
 
 CHILD = r"""
 import json, sys, time
-from cmdline import command_line  # noqa: E402
-
 from ps14.data import chapter_listing
 from ps14.scenes import ChapterScene, chapter_textures, scene_inputs
 import ps14
@@ -39,6 +38,8 @@ size, engine, repeat = int(sys.argv[1]), sys.argv[2], int(sys.argv[3])
 scene = ChapterScene("sphere", size, size)
 inputs, textures = dict(scene_inputs(scene)), chapter_textures(scene)
 listing = chapter_listing()[0]
+if engine != "numpy":  # what both engines pay first (parsing, imports, the scene) is not the load
+    ps14.run(listing, inputs, textures=textures, profile="r200", engine="numpy")
 times = []
 for _ in range(repeat):
     t = time.perf_counter()

@@ -6,9 +6,10 @@ For a job of ``P`` pixels the expected seconds are
 
 - numpy: ``P x numpy_s_per_pixel``;
 - compiled: ``setup + P x compiled_s_per_pixel``, where ``setup`` is what getting the kernel
-  costs: 0 when it is already compiled in this process (``ready``), ``load_s`` when numba's disk
-  cache holds it (``cached``: importing numba and loading the machine code) and ``compile_s`` when
-  it must be generated and compiled first (``cold``).
+  costs: 0 when it is already linked in this process (``ready``), ``load_s`` when the kernel cache
+  holds its machine code (``cached``: generating the kernel's source, which names the file, and
+  linking the object file, :mod:`ps14.engines.native`; numba is not imported) and ``compile_s``
+  when it must be compiled first (``cold``: importing numba, compiling, keeping the file).
 
 ``auto`` runs the compiled engine when its expected time is the smaller one. Jobs the fused kernel
 cannot run (:func:`ps14.engines.compiled.fusable`: SwiftShader's model, mip chains that need a
@@ -46,7 +47,7 @@ class CostModel:
     ----------
     numpy_s_per_pixel: the numpy engine's time per pixel (the chapter listing, r200).
     compiled_s_per_pixel: the fused kernel's time per pixel once it is in the process.
-    load_s: importing numba and loading a kernel from numba's disk cache.
+    load_s: generating a fused kernel's source and linking its object file from the kernel cache.
     compile_s: generating and compiling a fused kernel (7-250 s measured, by listing and by the load
         of the machine; the figure is the chapter's at 256x256 on the busy machine).
     """

@@ -2,9 +2,9 @@
 
 Loading a kernel from numba's own disk cache costs seconds even when nothing compiles: the first
 call of any numba function in a process builds numba's typing and target contexts (most of a
-one-shot ``ps14 run``'s time; BENCHMARKS.md, "Kernel load time"). So the compiled engine keeps a
-fused kernel as one relocatable object file of its own and loads that with llvmlite, which
-links it in milliseconds; numba compiles only on a cache miss.
+one-shot ``ps14 run``'s time; BENCHMARKS.md, "Kernel compile and load time"). So the compiled
+engine keeps a fused kernel as one relocatable object file of its own and loads that with
+llvmlite, which links it in milliseconds; numba compiles only on a cache miss.
 
 How a kernel becomes an object file (:func:`compile_kernel`): the generated kernel (a
 ``numba.njit`` function of arrays and a row band) is wrapped in a ``numba.cfunc`` that takes each
