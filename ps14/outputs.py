@@ -43,10 +43,13 @@ import contextvars
 import errno
 import os
 import secrets
+import signal
+import threading
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
+from typing import Any
 
 from ps14.diagnostics import InputError
 
@@ -54,6 +57,61 @@ from ps14.diagnostics import InputError
 ImageShape = tuple[int, int, int]
 
 _ACTIVE: contextvars.ContextVar[OutputSet | None] = contextvars.ContextVar("ps14_output_set", default=None)
+
+
+#: Signals held back while a step that must not be cut in two runs (:class:`HeldSignals`).
+#: (By name: Windows has only some of them.)
+HELD_SIGNALS: tuple[int, ...] = tuple(
+    getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT", "SIGALRM", "SIGUSR1", "SIGUSR2")
+    if hasattr(signal, name))
+
+
+class HeldSignals:
+    """While the block runs, a signal with a Python handler (Ctrl-C's KeyboardInterrupt, the CLI's
+    ``Terminated``) is recorded instead of handled; on leaving the block the handlers are restored
+    and the first recorded signal's handler runs (raising its exception there). So a step such as
+    "create a temporary and record it" or "remove every temporary" is never cut in two.
+
+    This is done with the Python handlers, not the thread's signal mask: a process-directed signal
+    goes to any thread that does not block it (numpy's BLAS threads, say) and its Python handler
+    then runs in the main thread all the same. Python runs handlers only in the main thread, so
+    elsewhere nothing needs holding and nothing changes. Signals without a Python handler (the
+    default action, or ignored) act as before.
+    """
+
+    def __init__(self) -> None:
+        self._old: dict[int, Any] = {}
+        self._pending: list[int] = []
+
+    def _hold(self, signum: int, frame: object) -> None:
+        self._pending.append(signum)
+
+    def __enter__(self) -> HeldSignals:
+        if threading.current_thread() is threading.main_thread():
+            for signum in HELD_SIGNALS:
+                handler = signal.getsignal(signum)
+                if callable(handler):
+                    self._old[signum] = signal.signal(signum, self._hold)
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        old, self._old = self._old, {}
+        for signum, handler in old.items():
+            signal.signal(signum, handler)
+        if self._pending:
+            signum = self._pending[0]
+            self._pending = []
+            old[signum](signum, None)
+
+    def drop_in_child(self) -> None:
+        """In a process forked inside the block: drop what was recorded (it was the parent's) and
+        give the held signals their default action, so that a signal stops the child at once
+        without running any of the parent's Python code in it (its cleanup is the parent's)."""
+        for signum in self._old:
+            signal.signal(signum, signal.SIG_DFL)
+        self._old = {}
+        self._pending = []
 
 
 def _reason(err: OSError) -> str:
@@ -175,13 +233,16 @@ class OutputSet:
         if target.is_dir():
             raise InputError(f"{shown}: is a folder; give a file name")
         try:
-            self._make_folders(target.parent, shown)
-            tmp = self._new_temporary(target, shown)
+            # Held: an interrupt between creating a folder or the temporary and recording it would
+            # leave it behind.
+            with HeldSignals():
+                self._make_folders(target.parent, shown)
+                tmp = self._new_temporary(target, shown)
+                pending = _Pending(shown, target, tmp, size, image, target.exists())
+                self._pending.append(pending)
         except BaseException:
             self.discard()
             raise
-        pending = _Pending(shown, target, tmp, size, image, target.exists())
-        self._pending.append(pending)
         return pending
 
     def _make_folders(self, folder: Path, shown: Path) -> None:
@@ -238,20 +299,22 @@ class OutputSet:
             for p in self._pending:
                 self._verify(p)
             done: list[_Pending] = []
-            try:
-                for p in self._pending:
-                    try:
-                        os.replace(p.tmp, p.path)
-                    except OSError as err:
-                        raise InputError(f"{p.target}: cannot write ({_reason(err)})") from None
-                    done.append(p)
-            except BaseException:
-                # Undo the renames that happened: new files go; replaced ones cannot come back.
-                for p in done:
-                    if not p.existed:
-                        with contextlib.suppress(OSError):
-                            os.unlink(p.path)
-                raise
+            # Held: the renames and their undoing run whole, never cut in two by an interrupt.
+            with HeldSignals():
+                try:
+                    for p in self._pending:
+                        try:
+                            os.replace(p.tmp, p.path)
+                        except OSError as err:
+                            raise InputError(f"{p.target}: cannot write ({_reason(err)})") from None
+                        done.append(p)
+                except BaseException:
+                    # Undo the renames that happened: new files go; replaced ones cannot come back.
+                    for p in done:
+                        if not p.existed:
+                            with contextlib.suppress(OSError):
+                                os.unlink(p.path)
+                    raise
             for folder in {p.path.parent for p in self._pending}:
                 _fsync_folder(folder)
         except BaseException:
@@ -261,16 +324,18 @@ class OutputSet:
         return self.targets
 
     def discard(self) -> None:
-        """Remove every temporary and every folder this set created; nothing is renamed."""
-        for p in self._pending:
-            with contextlib.suppress(OSError):
-                os.unlink(p.tmp)
-        for d in reversed(self._created):
-            with contextlib.suppress(OSError):
-                os.rmdir(d)  # only when empty: another process may have put files there meanwhile
-        self._pending = []
-        self._created = []
-        self._closed = True
+        """Remove every temporary and every folder this set created; nothing is renamed. A second
+        interrupt meanwhile waits until every one is removed (:class:`HeldSignals`)."""
+        with HeldSignals():
+            for p in self._pending:
+                with contextlib.suppress(OSError):
+                    os.unlink(p.tmp)
+            for d in reversed(self._created):
+                with contextlib.suppress(OSError):
+                    os.rmdir(d)  # only when empty: another process may have put files there meanwhile
+            self._pending = []
+            self._created = []
+            self._closed = True
 
     def _verify(self, p: _Pending) -> None:
         try:
@@ -385,4 +450,4 @@ def _check_image(tmp: Path, shape: ImageShape) -> str:
     return ""
 
 
-__all__ = ["ImageShape", "OutputSet", "check_folder", "check_target"]
+__all__ = ["HELD_SIGNALS", "HeldSignals", "ImageShape", "OutputSet", "check_folder", "check_target"]

@@ -13,7 +13,13 @@ Exit status, the same for every subcommand (:func:`exit_code`):
 - 2: bad usage or input: a bad option (argparse), an unreadable or bad file, an argument ps14
   cannot honour, a run request the listing's inputs do not meet (``R000``), any other
   :class:`~ps14.PS14Error`;
-- 130: interrupted (Ctrl-C); 141: the reader of the output went away (``| head``).
+- 128 + the signal's number when a signal stopped the command: 130 interrupted (Ctrl-C, SIGINT),
+  143 terminated (SIGTERM), 129 hung up (SIGHUP); 141: the reader of the output went away
+  (``| head``).
+
+A signal that stops a command unwinds it like Ctrl-C does (:class:`Terminated`): every temporary
+file is removed, no partial output is left, forked worker processes are stopped and reaped, and one
+``ps14: ...`` line says what stopped it.
 
 Errors that ps14 raises on purpose are printed as their message, without a traceback.
 """
@@ -25,7 +31,9 @@ import contextlib
 import importlib
 import logging
 import os
+import signal
 import sys
+import threading
 import warnings
 from collections.abc import Iterable, Iterator, Sequence
 from typing import TextIO
@@ -50,6 +58,54 @@ SUMMARIES: dict[str, str] = {
 COMMANDS: tuple[str, ...] = tuple(SUMMARIES)
 #: Exit status of each outcome (module docstring).
 EXIT_OK, EXIT_INVALID, EXIT_USAGE = 0, 1, 2
+
+
+#: Signals that stop a command through :class:`Terminated` (SIGINT is Python's KeyboardInterrupt).
+#: (By name: Windows has no SIGHUP.)
+TERMINATING: tuple[int, ...] = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP")
+                                     if hasattr(signal, name))
+
+
+class Terminated(BaseException):
+    """A terminating signal (:data:`TERMINATING`) raised in the main thread, so that a command stops
+    the way Ctrl-C stops it: every ``finally`` and every :class:`~ps14.outputs.OutputSet` cleans up
+    on the way out. A BaseException, like KeyboardInterrupt, so that no ``except Exception`` takes it.
+
+    Attributes
+    ----------
+    signum: the signal's number.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = int(signum)
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated(signum)
+
+
+@contextlib.contextmanager
+def terminating_signals() -> Iterator[None]:
+    """While the block runs, SIGTERM and SIGHUP raise :class:`Terminated` instead of killing the
+    process outright (which would leave the temporary files and the worker processes behind).
+
+    A signal the caller ignores (``nohup`` ignores SIGHUP) stays ignored, and one with a handler
+    of the caller's keeps it; outside the main thread (where Python cannot set handlers) nothing
+    changes.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old: dict[int, object] = {}
+    try:
+        for signum in TERMINATING:
+            if signal.getsignal(signum) == signal.SIG_DFL:
+                old[signum] = signal.signal(signum, _terminate)
+        yield
+    finally:
+        for signum, handler in old.items():
+            signal.signal(signum, handler)  # type: ignore[arg-type]
 
 
 class _Parser(argparse.ArgumentParser):
@@ -108,8 +164,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     from ps14 import progress
 
     show = True if getattr(args, "progress", False) else False if getattr(args, "no_progress", False) else None
-    with _reporting(bool(getattr(args, "verbose", False))), progress.policy(show):
-        return _run(parser, args)
+    try:
+        with terminating_signals(), _reporting(bool(getattr(args, "verbose", False))), progress.policy(show):
+            return _run(parser, args)
+    except Terminated as stop:  # (a signal just before or after the command's own handling)
+        return _stopped(stop)
 
 
 @contextlib.contextmanager
@@ -147,13 +206,32 @@ def _run(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
         print(f"ps14: {err}", file=sys.stderr)
         return exit_code(err)
     except KeyboardInterrupt:
-        print("ps14: interrupted", file=sys.stderr)
-        return 130
+        _say("ps14: interrupted")
+        return 128 + int(signal.SIGINT)
+    except Terminated as stop:
+        return _stopped(stop)
     except BrokenPipeError:
         # The reader (e.g. `| head`) went away: stop quietly, as command-line tools do.
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 141
+
+
+#: What the message of a signal's exit says (module docstring).
+_STOPPED = {getattr(signal, name): word for name, word in (("SIGTERM", "terminated"), ("SIGHUP", "hung up"))
+            if hasattr(signal, name)}
+
+
+def _stopped(stop: Terminated) -> int:
+    """The message and exit status (128 + the signal) of a command a signal stopped."""
+    _say(f"ps14: {_STOPPED.get(stop.signum, 'stopped')} ({signal.Signals(stop.signum).name})")
+    return 128 + stop.signum
+
+
+def _say(line: str) -> None:
+    """``line`` on stderr, if stderr is still there (after SIGHUP the terminal may be gone)."""
+    with contextlib.suppress(OSError, ValueError):
+        print(line, file=sys.stderr)
 
 
 def _actions(parser: argparse.ArgumentParser, args: argparse.Namespace) -> list[argparse.Action]:

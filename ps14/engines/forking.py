@@ -48,6 +48,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.diagnostics import PS14Error
+from ps14.outputs import HeldSignals
 
 
 def processes_setting() -> int:
@@ -262,17 +263,19 @@ def run_shared(items: Sequence[T], run: Callable[[T, bool], None], workers: int)
 
 def _stop(children: dict[int, int]) -> None:
     """Kill and reap every child in ``children`` (emptied): a child that already exited is reaped,
-    one reaped by another waiter is forgotten."""
-    for pid in list(children):
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        try:
-            os.waitpid(pid, 0)
-        except ChildProcessError:
-            pass
-        del children[pid]
+    one reaped by another waiter is forgotten. An interrupt meanwhile is held until every child is
+    reaped (:class:`ps14.outputs.HeldSignals`), so none is left running."""
+    with HeldSignals():
+        for pid in list(children):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            try:
+                os.waitpid(pid, 0)
+            except ChildProcessError:
+                pass
+            del children[pid]
 
 
 #: Tokens in the pipe of :func:`run_shared` at most (4 bytes each, within a pipe's 64 KiB).
@@ -289,19 +292,15 @@ def _tokens(fd: int) -> Iterator[int]:
         yield int.from_bytes(data, "little")
 
 
-#: Signals held back while a child is forked and recorded, so that an interrupt cannot leave a
-#: child running unrecorded (it would never be stopped or reaped).
-#: (By name: Windows has only some of them, and never forks.)
-_HELD = {getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT", "SIGALRM", "SIGUSR1",
-                                            "SIGUSR2") if hasattr(signal, name)}
-
-
 def _fork(children: dict[int, int], j: int) -> int | None:
     """Fork child ``j`` and record it in ``children``: its pid here, 0 in the child, None when the
-    fork fails. Python 3.12 warns of forking with any second OS thread; the only ones allowed here
-    are the BLAS pool's, which OpenBLAS stops and restarts around a fork (module docstring)."""
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
-    try:
+    fork fails. Signals are held (:class:`ps14.outputs.HeldSignals`) from before the fork until the
+    child is recorded, so that an interrupt cannot leave a child running unrecorded (it would never
+    be stopped or reaped); in the child they get their default action, so that a signal (Ctrl-C
+    reaches the whole process group) stops it at once, never running the parent's handlers and
+    cleanup in it. Python 3.12 warns of forking with any second OS thread; the only ones allowed
+    here are the BLAS pool's, which OpenBLAS stops and restarts around a fork (module docstring)."""
+    with HeldSignals() as held:
         try:
             if sys.version_info >= (3, 12):
                 with warnings.catch_warnings():
@@ -313,9 +312,9 @@ def _fork(children: dict[int, int], j: int) -> int | None:
             return None
         if pid:
             children[pid] = j
+        else:
+            held.drop_in_child()
         return pid
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
 _first = cpu_sample()
