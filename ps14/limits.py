@@ -56,6 +56,29 @@ def check_frame(what: str, width: int, height: int, bytes_per_pixel: int) -> Non
                          f"pixels fit)")
 
 
+#: The most pixels of a batch of inputs (``(N, k)`` arrays of ``ps14 run --inputs``): those of the
+#: largest frame. A batch runs in bands of pixels, but its output is one row of N pixels, which is
+#: assembled whole (at most 25 bytes a pixel: 8-bit and float RGBA, depth, kill mask) before it is
+#: written.
+MAX_BATCH = MAX_FRAME_SIDE * MAX_FRAME_SIDE
+
+
+def check_inputs(what: str, shape: tuple[int, ...]) -> None:
+    """The pixel shape of an inputs file (``(H, W)`` of an image, ``(N,)`` of a batch) must be
+    within the frame limits: each side at most :data:`MAX_FRAME_SIDE` (an image runs in bands of
+    whole rows), a batch at most :data:`MAX_BATCH` pixels; InputError ``"<what>: ..."`` naming the
+    limit otherwise."""
+    if len(shape) == 1:
+        if int(shape[0]) > MAX_BATCH:
+            raise InputError(f"{what}: a batch of {shape[0]} pixels is over the limit of {MAX_BATCH} "
+                             f"(ps14.limits.MAX_BATCH, the pixels of a {MAX_FRAME_SIDE}x{MAX_FRAME_SIDE} frame)")
+        return
+    height, width = (int(n) for n in shape[:2])
+    if max(width, height) > MAX_FRAME_SIDE:
+        raise InputError(f"{what}: a {width}x{height} image of inputs is over the limit of {MAX_FRAME_SIDE} "
+                         f"pixels a side (ps14.limits.MAX_FRAME_SIDE, as for --size)")
+
+
 def check_image(what: str, width: int, height: int, channels: int, bytes_per_value: int) -> None:
     """An image of ``width x height x channels`` values of ``bytes_per_value`` bytes must fit
     :data:`MEMORY_BUDGET`; InputError ``"<what>: ..."`` naming the limit otherwise."""
@@ -65,5 +88,5 @@ def check_image(what: str, width: int, height: int, channels: int, bytes_per_val
                          f"the {gib(MEMORY_BUDGET)} limit of one image (ps14.limits.MEMORY_BUDGET)")
 
 
-__all__ = ["DEMO_BYTES_PER_PIXEL", "MAX_DIGITS", "MAX_FACE", "MAX_FRAME_SIDE", "MEMORY_BUDGET",
-           "WHOLE_FRAME_BYTES_PER_PIXEL", "check_face", "check_frame", "check_image", "gib"]
+__all__ = ["DEMO_BYTES_PER_PIXEL", "MAX_BATCH", "MAX_DIGITS", "MAX_FACE", "MAX_FRAME_SIDE", "MEMORY_BUDGET",
+           "WHOLE_FRAME_BYTES_PER_PIXEL", "check_face", "check_frame", "check_image", "check_inputs", "gib"]

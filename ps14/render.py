@@ -46,6 +46,7 @@ from ps14.data import chapter_listing
 from ps14.machine import EngineName, Result, run
 from ps14.program import Plan
 from ps14.scenes import ChapterScene, ground_truth, scene_inputs
+from ps14.scenes.inputs_file import InputsFile
 from ps14.scenes.objects import FRAME_SIZE
 from ps14.scenes.truth import GroundTruth
 from ps14.shader import Shader
@@ -412,15 +413,56 @@ def render_to_files(listing: str | Shader | Plan, scene: ChapterScene, paths: Ma
     engine: as for :func:`ps14.run`; ``auto`` is decided once, for the whole frame.
     band_pixels: pixels per band (never changes a result).
     """
+    tex = textures if textures is not None else light_textures(scene)
+
+    def band(y0: int, y1: int) -> tuple[Mapping[str, Any], Any, Any]:
+        regs = scene_inputs(scene, (y0, y1))
+        return regs, regs.mask, regs.background
+
+    return _bands_to_files(listing, (scene.height, scene.width), band, paths, profile, engine, tex, constants,
+                           bump, band_pixels)
+
+
+def inputs_to_files(listing: str | Shader | Plan, inputs: InputsFile, paths: Mapping[str, str],
+                    profile: str = "r200", engine: EngineName = "numpy", *,
+                    textures: Mapping[int, Any] | None = None, constants: Mapping[str, Any] | None = None,
+                    bump: Mapping[int, Any] | None = None, band_pixels: int = BAND_PIXELS) -> FilesSummary:
+    """:func:`render_inputs` of an inputs file (:func:`ps14.scenes.inputs_file.open_inputs`) straight
+    into files, band by band as :func:`render_to_files` does: each band's registers are read from
+    the file, run and streamed into the outputs, so memory stays bounded by the band. Every pixel
+    is shaded unless killed (no scene, no background). An image ``(H, W)`` runs in bands of rows; a
+    batch ``(N,)`` in bands of pixels, its one-row output images assembled before they are written
+    (at most 25 bytes a pixel, :data:`ps14.limits.MAX_BATCH`). The files are the same bits as
+    :func:`render_inputs` and :func:`write_outputs` give, all or none.
+    """
+
+    def band(y0: int, y1: int) -> tuple[Mapping[str, Any], Any, Any]:
+        return inputs.read(y0, y1), None, None
+
+    return _bands_to_files(listing, inputs.shape, band, paths, profile, engine, textures, constants, bump,
+                           band_pixels)
+
+
+Band = Callable[[int, int], tuple[Mapping[str, Any], Any, Any]]
+
+
+def _bands_to_files(listing: str | Shader | Plan, shape: tuple[int, ...], band: Band, paths: Mapping[str, str],
+                    profile: str, engine: EngineName, tex: Mapping[int, Any] | None,
+                    constants: Mapping[str, Any] | None, bump: Mapping[int, Any] | None,
+                    band_pixels: int) -> FilesSummary:
+    """The band loop of :func:`render_to_files` and :func:`inputs_to_files`: ``band(y0, y1)`` gives a
+    band's registers with its object mask and background (None: every pixel shaded, black)."""
     from ps14.machine import choose_engine, prepare
     from ps14.outputs import OutputSet
     from ps14.textures.io import ImageWriter
 
-    tex = textures if textures is not None else light_textures(scene)
-    w, h = scene.width, scene.height
-    plan_bands = bands(w, h, band_pixels)
+    batch = len(shape) == 1
+    h, w = (1, shape[0]) if batch else (shape[0], shape[1])
+    plan_bands = ([(k, min(k + band_pixels, shape[0])) for k in range(0, shape[0], max(1, band_pixels))]
+                  if batch else bands(w, h, band_pixels))
     killed = 0
     name = ""
+    rows: dict[str, list[NDArray[Any]]] = {}  # a batch's output pixels, until its one row is written
     # The writers close (ExitStack) before the set verifies and renames the files.
     with OutputSet.join() as outs, contextlib.ExitStack() as stack:
         writers = {}
@@ -429,17 +471,23 @@ def render_to_files(listing: str | Shader | Plan, scene: ChapterScene, paths: Ma
                 _, channels, dtype = _KIND_FILES[kind]
                 writers[kind] = stack.enter_context(ImageWriter(paths[kind], w, h, channels, dtype, outs))
         for y0, y1 in plan_bands:
-            regs = scene_inputs(scene, (y0, y1))
+            regs, mask, background = band(y0, y1)
             if not name:
                 # ``auto`` looks at the job's size: decide it for the whole frame, not a band.
                 job = prepare(listing, regs, constants, tex, bump, profile)
-                name = choose_engine(engine, dataclasses.replace(job, shape=(h, w)))
+                name = choose_engine(engine, dataclasses.replace(job, shape=tuple(shape)))
             result = run(listing, regs, constants, tex, bump, profile, name, skip_dead=True)  # type: ignore[arg-type]
-            frame = composite(result, regs.mask, regs.background)
+            frame = composite(result, mask, background)
             killed += int(result.killed.sum())
             for kind, writer in writers.items():
-                writer.write_rows(y0, _kind_pixels(kind, frame))
+                if batch:
+                    rows.setdefault(kind, []).append(_kind_pixels(kind, frame))
+                else:
+                    writer.write_rows(y0, _kind_pixels(kind, frame))
             del regs, result, frame
+        for kind, parts in rows.items():
+            writers[kind].write_rows(0, np.concatenate(parts)[None])
+            del parts[:]
     written = [(_KIND_FILES[kind][0], paths[kind]) for kind in OUTPUT_KINDS if paths.get(kind)]
     return FilesSummary(name, killed, written)
 
@@ -657,9 +705,9 @@ def _write_demo(frames: DemoFrames, folder: str | os.PathLike[str], outs: Any, p
 
 
 __all__ = [
-    "DEMO_AMPLIFY", "DEMO_SIZE", "DIFFUSE_STAGE", "OUTPUT_KINDS", "PROBE_PEAK",
-    "REFLECTION_STAGE", "TERMS", "DemoFrames", "ErrorStats", "Frame", "ProbeLighting", "amplified_difference",
-    "black_cube", "chapter_maps", "composite", "demo", "error_vs_truth", "light_textures",
-    "load_probe", "outputs_of", "probe_textures", "render", "render_inputs", "render_terms", "term_textures",
-    "write_demo", "write_outputs",
+    "BAND_PIXELS", "DEMO_AMPLIFY", "DEMO_SIZE", "DIFFUSE_STAGE", "OUTPUT_KINDS", "PROBE_PEAK",
+    "REFLECTION_STAGE", "TERMS", "DemoFrames", "ErrorStats", "FilesSummary", "Frame", "ProbeLighting",
+    "amplified_difference", "bands", "black_cube", "chapter_maps", "composite", "demo", "error_vs_truth",
+    "inputs_to_files", "light_textures", "load_probe", "outputs_of", "probe_textures", "render", "render_inputs",
+    "render_terms", "render_to_files", "term_textures", "write_demo", "write_outputs",
 ]

@@ -10,6 +10,7 @@ programs with texdepth / texkill, named beside ``-o`` when not given.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import os
 import time
@@ -70,6 +71,11 @@ def _check_ext(path: str, allowed: tuple[str, ...], option: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    with contextlib.ExitStack() as stack:
+        return _run(args, stack)
+
+
+def _run(args: argparse.Namespace, stack: contextlib.ExitStack) -> int:
     from ps14.cli import warn
     from ps14.cli.bindings import (
         bind_textures,
@@ -84,10 +90,11 @@ def run(args: argparse.Namespace) -> int:
     )
     from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.diagnostics import InputError
-    from ps14.outputs import OutputSet, check_target
+    from ps14.outputs import check_target
     from ps14.program import plan
-    from ps14.render import outputs_of, render_inputs, render_to_files, write_outputs
-    from ps14.scenes import ChapterScene, load_inputs, scene_inputs
+    from ps14.render import inputs_to_files, outputs_of, render_to_files
+    from ps14.scenes import ChapterScene, scene_inputs
+    from ps14.scenes.inputs_file import open_inputs
     from ps14.scenes.objects import FRAME_SIZE
 
     # Every option is checked before anything runs: a bad value costs no render and writes nothing.
@@ -124,7 +131,8 @@ def run(args: argparse.Namespace) -> int:
     for path in paths.values():
         check_target(path)  # a folder in the way is an error before the render
     scene = ChapterScene(args.scene or "sphere", width, height)
-    regs = load_inputs(args.inputs) if args.inputs else None
+    # The file's names, shapes and sizes are checked here; its values are read band by band.
+    regs = stack.enter_context(open_inputs(args.inputs)) if args.inputs else None
     source = shader.program.source
     textures = bind_textures(source, p.stages, scene, tex, cube, samplers)
     hints = binding_warnings(source, p.stages, tex, cube, samplers, bump, p.bem_stages)
@@ -146,12 +154,11 @@ def run(args: argparse.Namespace) -> int:
                                bump=bump)
         engine, killed, written, (w, h) = done.engine, done.killed, done.written, (width, height)
     else:
-        with OutputSet():
-            frame = render_inputs(p, scene, args.profile, args.engine, textures=textures, inputs=regs,
-                                  constants=constants, bump=bump)
-            written = write_outputs(frame, paths)
-        engine, killed = frame.result.engine, int(frame.result.killed.sum())
-        h, w = frame.rgba8.shape[:2]
+        # As the scene, band by band of the file's rows (of pixels, for a batch).
+        done = inputs_to_files(p, regs, paths, args.profile, args.engine, textures=textures, constants=constants,
+                               bump=bump)
+        engine, killed, written = done.engine, done.killed, done.written
+        h, w = regs.shape if len(regs.shape) == 2 else (1, regs.shape[0])
     seconds = time.perf_counter() - t
     where = f"inputs {args.inputs}" if args.inputs else f"scene {scene.kind}"
     print(f"{args.program}: {w}x{h} {where}, profile {args.profile}, engine {engine}, {seconds:.2f} s "
