@@ -105,6 +105,14 @@ def test_png_output_is_clipped_with_a_report(tmp_path: Path, capsys: pytest.Capt
     assert got.dtype == np.uint8 and got.max() == 255
 
 
+def test_a_huge_exposure_reports_its_peak_in_a_short_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, text, err = ps14(capsys, "cubemap", "diffuse", "--light", "dir:0,-1,1", "--size", "4", "--exposure",
+                           "1e308", "-o", tmp_path / "d.png")
+    assert code == 0 and not err, err
+    line = next(ln for ln in text.splitlines() if "exposure 1e+308" in ln)
+    assert "e+307)" in line and len(line) < 120, line
+
+
 def test_light_file_toml_and_json_give_the_same_map(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     toml_file = tmp_path / "scene.toml"
     toml_file.write_text(TOML_LIGHTS)

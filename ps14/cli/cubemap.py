@@ -274,7 +274,7 @@ def write_faces(out: str, faces: NDArray[Any], layout: str, dds_format: str | No
                              f"float32 value ({float(np.finfo(np.float32).max):.4g}) a float file holds")
         data = scaled.astype(np.float32)
         over = float(np.mean(data > 1.0))
-        report = (f"float output, values kept (exposure {exposure:g}, peak {peak:.3f}; "
+        report = (f"float output, values kept (exposure {exposure:g}, peak {peak:.4g}; "
                   f"{100 * over:.2f}% of texel channels above 1.0 would clip in 8 bits)")
     else:
         data, clip = to_unorm8(faces, exposure)

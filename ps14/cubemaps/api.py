@@ -36,10 +36,12 @@ class ClipReport:
     peak: float
 
     def __str__(self) -> str:
+        # Three decimals while they read well; a huge exposure's peak (1e308) in exponent form.
+        peak = f"{self.peak:.3f}" if abs(self.peak) < 1e6 else f"{self.peak:.4g}"
         if self.clipped_fraction == 0:
-            return f"exposure {self.exposure:g}: nothing clipped (peak {self.peak:.3f})"
+            return f"exposure {self.exposure:g}: nothing clipped (peak {peak})"
         return (f"exposure {self.exposure:g}: {100 * self.clipped_fraction:.2f}% of texel channels clipped at 1.0 "
-                f"(peak {self.peak:.3f})")
+                f"(peak {peak})")
 
 
 def to_unorm8(faces: NDArray[Any], exposure: float = 1.0) -> tuple[NDArray[np.uint8], ClipReport]:
