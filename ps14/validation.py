@@ -33,7 +33,7 @@ from functools import lru_cache
 from ps14 import isa
 from ps14.diagnostics import Diagnostic, DiagnosticSink, ShaderError
 from ps14.options import DEFAULT_OPTIONS, LanguageOptions
-from ps14.parse import parse
+from ps14.parse import _collector_paused, parse
 from ps14.tree import Define, Dest, Instruction, ParsedListing, PhaseMarker, Pos, Register, Source
 
 #: Every diagnostic code ps14 gives for a listing, with the rule it enforces (``ps14 check --codes``).
@@ -843,11 +843,15 @@ def validate_program(program: ParsedListing, options: LanguageOptions = DEFAULT_
     docs/reference.md.
     """
     sink = DiagnosticSink(program.source, program.filename)
-    layout = _structure(program, sink, options)
-    _operands(layout, sink, options)
-    _slots(layout, sink, options)
-    _dataflow(layout, program, sink, options)
-    found = sink.sorted()
+    # The passes make objects in proportion to the listing (issues, diagnostics), none in a cycle,
+    # while the program's statements are all alive: each of the collector's passes would walk them
+    # all (parse pauses it while it builds them, for the same reason).
+    with _collector_paused():
+        layout = _structure(program, sink, options)
+        _operands(layout, sink, options)
+        _slots(layout, sink, options)
+        _dataflow(layout, program, sink, options)
+        found = sink.sorted()
     if program.origin is not None:
         # Positions in a preprocessed listing's text -> the files and lines the user wrote.
         return program.origin.remap(found)

@@ -33,6 +33,15 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def check_file(path: Path, args: argparse.Namespace | None = None) -> tuple[int, list[str]]:
     """(status, printed lines) for one file: 0 valid, 1 invalid, 2 unreadable."""
+    from ps14.parse import _collector_paused
+
+    # Paused for the whole file, its diagnostics' lines included: a long listing's statements and
+    # diagnostics hold no cycles, and every pass of the collector would walk them all.
+    with _collector_paused():
+        return _check_file(path, args)
+
+
+def _check_file(path: Path, args: argparse.Namespace | None) -> tuple[int, list[str]]:
     from ps14 import bytecode
     from ps14.cli.source import defines_of, is_effect
     from ps14.diagnostics import InputError, ShaderError, read_bytes
