@@ -137,3 +137,15 @@ def test_held_signals_are_delivered_after_the_block() -> None:
             time.sleep(0.05)
             order.append("block ran to its end")
     assert order == ["block ran to its end"]
+
+
+def test_an_interrupted_kernel_file_save_leaves_no_temporary(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from ps14.engines import native
+
+    def interrupted(src: object, dst: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        native.save(tmp_path / "k.o", b"object code")
+    assert list(tmp_path.iterdir()) == []

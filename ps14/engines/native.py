@@ -166,8 +166,11 @@ def save(path: Path, data: bytes) -> None:
     try:
         tmp.write_bytes(data)
         os.replace(tmp, path)
-    except OSError:
+    except BaseException as err:
+        # Removed on an interrupt too (Ctrl-C, the CLI's SIGTERM), which still stops the command.
         tmp.unlink(missing_ok=True)
+        if not isinstance(err, OSError):
+            raise
 
 
 def load(path: Path, layout: Sequence[ArraySpec]) -> NativeKernel | None:
