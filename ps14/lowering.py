@@ -25,7 +25,8 @@ Semantics (Microsoft Learn, "ps_1_1 - ps_1_3 instructions"; docs/choices.md)
 - ``tex t(m)``: sample stage m at texture coordinate set m; divided by its z (``_dz``) or w
   (``_dw``) where the stage's D3DTTFF_PROJECTED flag asks (``projected={m: 3 | 4}``, the
   D3DTTFF_COUNTn of the stage).
-- ``texcoord t(m)``: t(m).rgb = the coordinates clamped to [0, 1], alpha = 1 ("UVW1").
+- ``texcoord t(m)``: t(m).rgb = the coordinates clamped to [0, 1], alpha = 1 ("UVW1"; or the
+  clamped fourth coordinate, Wine's reading: ``LanguageOptions.texcoord_alpha``).
 - ``texkill t(m)``: the coordinates (not the register), as ps.1.4's ``texkill t#``.
 - ``texbem t(m), t(n)``: (u, v) + the stage-m bump matrix times t(n).rg, sampled at stage m
   (ps.1.4's ``bem``); a projected stage divides (u, v) first (Wine's ``texbem_test``: the same
@@ -195,8 +196,12 @@ def _gather(b: _Builder, stage: int, n: int) -> None:
         b.ins("mov", stage, "xyzw"[k], [reg(stage - (n - 1) + k, swizzle=_SWIZZLES["x"])])
 
 
-def lower_texture(ins: Instruction, projected: Mapping[int, int]) -> list[Instruction]:
-    """The machine instructions of one ps.1.1-1.3 texture instruction (module docstring)."""
+def lower_texture(ins: Instruction, projected: Mapping[int, int], texcoord_alpha: str = "one") -> list[Instruction]:
+    """The machine instructions of one ps.1.1-1.3 texture instruction (module docstring).
+
+    ``projected``: ``{stage: 3 | 4}`` (D3DTTFF_COUNTn of the projected stages); ``texcoord_alpha``:
+    ``"one"`` or ``"clamp"`` (:class:`ps14.options.LanguageOptions`).
+    """
     out: list[Instruction] = []
     b = _Builder(ins, out)
     op = ins.opcode
@@ -212,7 +217,11 @@ def lower_texture(ins: Instruction, projected: Mapping[int, int]) -> list[Instru
     elif op == "texcoord":
         b.texcrd(dest, m)
         b.ins("mov", dest, "xyz", [reg(dest)], saturate=True)
-        b.ins("one", dest, "w", [])
+        if texcoord_alpha == "clamp":
+            b.texcrd(_SCRATCH_A, m, swizzle=isa.SEL_XYW)  # w into the scratch register's z
+            b.ins("mov", dest, "w", [reg(_SCRATCH_A, swizzle=_SWIZZLES["z"])], saturate=True)
+        else:
+            b.ins("one", dest, "w", [])
     elif op == "texkill":
         out.append(Lowered("texkill", Dest(Register("t", m), "xyzw", ins.pos), (), 0, False, False, ins.pos, ins.text))
     elif op in ("texbem", "texbeml"):

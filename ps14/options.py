@@ -47,6 +47,12 @@ class LanguageOptions:
         Allow the same r# to be the destination of more than one texture instruction in a phase
         (UNCONFIRMED, spec 12.5). Default ``False``: each r# names the texture stage it samples,
         and hardware routes one result per stage per phase.
+    texcoord_alpha:
+        What ps.1.1-1.3's ``texcoord t(m)`` writes to alpha (:mod:`ps14.lowering`). ``"one"``
+        (default): 1, as Microsoft's texcoord page has it ("texture coordinate set (UVW1) data as
+        color data"). ``"clamp"``: the fourth coordinate clamped to [0, 1] like the others, as Wine's
+        shader backends write it (``clamp(texcoord, 0.0, 1.0)``). The two agree for the usual
+        w = 1.
     """
 
     sat_before_shift: bool = True
@@ -55,6 +61,7 @@ class LanguageOptions:
     empty_phase1: bool = True
     texkill_after_texld: bool = True
     repeated_texture_dest: bool = False
+    texcoord_alpha: Literal["one", "clamp"] = "one"
 
 
 DEFAULT_OPTIONS = LanguageOptions()

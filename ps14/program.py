@@ -233,7 +233,7 @@ def _lowered_plan(shader: Shader, projected: tuple[tuple[int, int], ...]) -> Pla
     for stmt in shader.program.statements:
         if isinstance(stmt, Instruction):
             if stmt.opcode in lowering.TEXTURE_OPCODES:
-                for ins in lowering.lower_texture(stmt, proj):
+                for ins in lowering.lower_texture(stmt, proj, shader.options.texcoord_alpha):
                     steps.append(TexStep(ins, 2) if ins.info.kind == "tex" else ArithStep((ins,), 2))
             elif stmt.info.kind == "arith":
                 ins = lowering.lower_arithmetic(stmt)

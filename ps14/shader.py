@@ -26,10 +26,13 @@ class Shader:
     ----------
     program: the parsed statements with their positions.
     diagnostics: validation problems, when it was assembled with ``validate=False`` (else empty).
+    options: the language choices it was assembled with (the lowering of a ps.1.1-1.3 listing
+        reads ``texcoord_alpha``).
     """
 
     program: ParsedListing
     diagnostics: tuple[Diagnostic, ...] = field(default=(), compare=False)
+    options: LanguageOptions = field(default=DEFAULT_OPTIONS, compare=False)
 
     @property
     def valid(self) -> bool:
@@ -69,7 +72,7 @@ def _finish(program: ParsedListing, validate: bool, options: LanguageOptions) ->
     diags = validate_program(program, options)
     if validate and diags:
         raise ShaderError(diags)
-    return Shader(program, tuple(diags))
+    return Shader(program, tuple(diags), options)
 
 
 def assemble(text: str, filename: str | None = None, validate: bool = True,

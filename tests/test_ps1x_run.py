@@ -208,3 +208,17 @@ def test_cli_run_projected_and_luminance(tmp_path: Path) -> None:
     # D3D's default luminance scale 0 leaves only v0; scale 1 adds the light map; a projected
     # stage 1 (w = 0 on the scene: the divide's 1.0 rule) moves the lookup.
     assert not np.array_equal(outs[0], outs[1]) and not np.array_equal(outs[1], outs[2])
+
+
+def test_texcoord_alpha_is_an_option() -> None:
+    from ps14.options import LanguageOptions
+    from ps14.shader import assemble
+
+    text = "ps.1.1\ntexcoord t0\nmov r0, t0\n"
+    wine = assemble(text, options=LanguageOptions(texcoord_alpha="clamp"))
+    for engine in ("reference", "numpy"):
+        assert ps14.run_pixel(text, profile="ideal", engine=engine, t0=(0.5, 0.5, 0.5, 0.25)).registers["t0"][3] == 1.0
+        got = ps14.run_pixel(wine, profile="ideal", engine=engine, t0=(0.5, 0.5, 0.5, 0.25))  # type: ignore[arg-type]
+        assert got.registers["t0"] == (0.5, 0.5, 0.5, 0.25)
+        got = ps14.run_pixel(wine, profile="ideal", engine=engine, t0=(0.5, 0.5, 0.5, 7.0))  # type: ignore[arg-type]
+        assert got.registers["t0"][3] == 1.0

@@ -308,7 +308,9 @@ def test_disjoint_rejects_overlap_that_any_accepts() -> None:
 
 def test_every_option_has_a_case() -> None:
     fields = {f.name for f in dataclasses.fields(LanguageOptions)}
-    assert {c[0] for c in OPTION_CASES} == fields
+    # texcoord_alpha changes what a ps.1.1-1.3 listing computes, not what validates: its case is
+    # tests/test_ps1x_run.py::test_texcoord_alpha_is_an_option.
+    assert {c[0] for c in OPTION_CASES} | {"texcoord_alpha"} == fields
     masks = {c[1] for c in OPTION_CASES if c[0] == "coissue_masks"}
     assert masks == {"disjoint", "any"}
 
