@@ -67,7 +67,7 @@ def main() -> None:
     print(f"`{command_line()}` on {platform.machine()}, "
           f"{os.cpu_count()} cores")
     print()
-    print("| frame | numpy us/pixel | compiled us/pixel (warm) | load s (disk cache) | compile s (cold) |")
+    print("| frame | numpy us/pixel | compiled us/pixel (warm) | load s (kernel cache) | compile s (cold) |")
     print("|---|---:|---:|---:|---:|")
     for size in (int(s) for s in args.sizes.split(",")):
         px = size * size

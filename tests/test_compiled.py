@@ -166,14 +166,16 @@ def test_engine_names_and_auto_choice(monkeypatch: pytest.MonkeyPatch, tmp_path:
     assert ps14.run(text, frame, engine="compiled").engine == "compiled"
     assert ps14.run(text, frame, engine="auto").engine == "compiled"  # compiled in this process
     monkeypatch.setattr(compiled, "_KERNELS", {})
+    monkeypatch.setattr(compiled, "_NATIVE", {})
     assert ps14.run(text, tiny, engine="auto").engine == "numpy"
-    # On disk only: loading it (about 2.4 s) costs far more than numpy's 256x256 frame ...
+    # On disk only: loading it (about 0.5 s) costs more than numpy's 256x256 frame ...
     assert ps14.run(text, frame, engine="auto").engine == "numpy"
     # ... unless loading is cheap against the frame's numpy time.
     monkeypatch.setattr(cost, "COSTS", cost.CostModel(load_s=1e-6, compile_s=1e6))
     assert ps14.run(text, frame, engine="auto").engine == "compiled"  # loaded from the disk cache
     monkeypatch.setenv("PS14_KERNEL_CACHE", str(tmp_path / "other"))
     monkeypatch.setattr(compiled, "_KERNELS", {})
+    monkeypatch.setattr(compiled, "_NATIVE", {})
     assert ps14.run(text, frame, engine="auto").engine == "numpy"  # a compile does not pay
     monkeypatch.setattr(cost, "COSTS", cost.CostModel(compile_s=1e-6))
     assert ps14.run(text, frame, engine="auto").engine == "compiled"  # ... unless it does
@@ -219,6 +221,7 @@ def test_a_compile_says_so_before_it_starts(monkeypatch: pytest.MonkeyPatch, tmp
                                             caplog: pytest.LogCaptureFixture) -> None:
     monkeypatch.setenv("PS14_KERNEL_CACHE", str(tmp_path))
     monkeypatch.setattr(compiled, "_KERNELS", {})
+    monkeypatch.setattr(compiled, "_NATIVE", {})
     text = "ps.1.4\ndef c5, 0.3125, 0.1875, 0.0625, 0.5\nmul r0, v0, c5"
     with caplog.at_level(logging.INFO, logger="ps14"):
         ps14.run(text, {"v0": np.zeros((4, 4, 4))}, engine="compiled")

@@ -287,8 +287,9 @@ def add_engine_option(p: argparse.ArgumentParser) -> None:
     """``--engine``, as ``run`` and ``demo`` take it."""
     p.add_argument("--engine", default="auto", choices=("auto", "numpy", "compiled", "reference"),
                    help="auto (default: the engine expected to give the result first, counting a compiled "
-                        "kernel's load from the disk cache (~2.4 s) or compile (~20 s); -v says which and why), "
-                        "numpy (vectorised), compiled (numba; an error without it) or reference (per pixel, slow)")
+                        "kernel's load from the kernel cache (~0.5 s) or compile (seconds to minutes); -v says "
+                        "which and why), numpy (vectorised), compiled (numba; an error without it) or reference "
+                        "(per pixel, slow)")
 
 
 def check_engine(name: str) -> None:

@@ -1472,8 +1472,12 @@ def load_kernel(model: NumberModel, source: str) -> Any:
                      "up to minutes on a busy machine; cached in %s)", what, model.name, path.parent)
         if not path.exists() or path.read_text() != source:
             tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(source)
-            os.replace(tmp, path)  # atomic: concurrent processes never import a partial file
+            try:
+                tmp.write_text(source)
+                os.replace(tmp, path)  # atomic: concurrent processes never import a partial file
+            except BaseException:  # an interrupt or a full disk leaves no temporary behind
+                tmp.unlink(missing_ok=True)
+                raise
         spec = importlib.util.spec_from_file_location(name, path)
         assert spec is not None and spec.loader is not None
         module = importlib.util.module_from_spec(spec)

@@ -22,9 +22,9 @@ lighter listings run faster in both engines alike, so the crossovers move little
 were measured once, all in one run on the shared 2-core machine, by ``benchmarks/bench_auto.py``
 (the table in BENCHMARKS.md, "Cost model of --engine auto"; the rounded means of its 256x256 and
 1024x1024 rows; the machine was busy, which slows every figure alike, so the ratios and hence the
-choices hold). With them a kernel in the disk cache repays its load from about 2.5 Mpixels
-(1600x1600) and a cold compile only from about 130 Mpixels, so one-shot CLI frames of ordinary
-sizes run numpy unless the kernel is already in the process.
+choices hold). With them a kernel in the kernel cache repays its load from about 0.24 Mpixels
+(490x490) and a cold compile only from about 67 Mpixels, so a one-shot frame of the default
+256x256 runs numpy, a 1024x1024 one the cached kernel.
 
 :func:`choose` is a pure function of the sizes and the kernel's state, so the rule is testable
 without numba; :func:`ps14.machine.choose_engine` finds the state and calls it.
@@ -48,14 +48,14 @@ class CostModel:
     numpy_s_per_pixel: the numpy engine's time per pixel (the chapter listing, r200).
     compiled_s_per_pixel: the fused kernel's time per pixel once it is in the process.
     load_s: generating a fused kernel's source and linking its object file from the kernel cache.
-    compile_s: generating and compiling a fused kernel (7-250 s measured, by listing and by the load
-        of the machine; the figure is the chapter's at 256x256 on the busy machine).
+    compile_s: generating and compiling a fused kernel (a few seconds to minutes, by listing and by
+        the load of the machine; the figure is the chapter's on the busy machine).
     """
 
-    numpy_s_per_pixel: float = 1.1e-6
-    compiled_s_per_pixel: float = 0.15e-6
-    load_s: float = 2.4
-    compile_s: float = 120.0
+    numpy_s_per_pixel: float = 2.2e-6
+    compiled_s_per_pixel: float = 0.26e-6
+    load_s: float = 0.46
+    compile_s: float = 130.0
 
     def setup_s(self, kernel: KernelState) -> float:
         """Seconds to get the compiled kernel ready from ``kernel``'s state."""
