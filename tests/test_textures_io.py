@@ -534,3 +534,16 @@ def test_real_probes_load_as_cube_maps() -> None:
         mean_src = (src * w).sum(axis=(0, 1)) / (w.sum() * src.shape[1])
         mean_cube = (faces * omega).sum(axis=(0, 1, 2)) / omega.sum()
         assert np.allclose(mean_cube, mean_src, rtol=0.03), p.name
+
+
+@pytest.mark.parametrize("ext", ["exr", "png", "hdr"])
+def test_the_same_pixels_make_the_same_file(tmp_path: Path, ext: str) -> None:
+    """No time stamp in the files ps14 writes (OpenImageIO's EXR writer adds the current
+    time unless told not to), so two writes a second apart are byte for byte equal."""
+    import time
+
+    pixels = np.linspace(0, 1, 4 * 4 * 3, dtype=np.float32).reshape(4, 4, 3)
+    write_image(tmp_path / f"a.{ext}", pixels)
+    time.sleep(1.1)
+    write_image(tmp_path / f"b.{ext}", pixels)
+    assert (tmp_path / f"a.{ext}").read_bytes() == (tmp_path / f"b.{ext}").read_bytes()

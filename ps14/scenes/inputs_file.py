@@ -452,6 +452,7 @@ def save_inputs(path: str | os.PathLike[str], inputs: Mapping[str, object], *, h
     spec.channelnames = tuple(f"{reg}.{_WRITE_COMPONENTS[c]}" for reg, c in channels)
     # No channel may be taken as alpha: every component is plain data.
     spec.alpha_channel = -1
+    spec.attribute("DateTime", "")  # no time stamp: the same registers make the same file
     with atomic_output(name, image=(w, h, len(channels))) as tmp:
         out = oiio.ImageOutput.create(tmp)
         if out is None:

@@ -311,6 +311,9 @@ class ImageWriter:
         spec = oiio.ImageSpec(self.width, self.height, self.channels, self._typ)
         # The pixels are straight (unassociated) alpha; without this the writers would divide by alpha.
         spec.attribute("oiio:UnassociatedAlpha", 1)
+        # No time stamp: the same pixels make the same file (EXR and TIFF writers otherwise add the
+        # current time as capDate/DateTime).
+        spec.attribute("DateTime", "")
         if ext in (".jpg", ".jpeg"):
             spec.attribute("Compression", f"jpeg:{int(quality)}")
         _one_thread()
