@@ -150,8 +150,9 @@ def face_size_chart(out: Path, methods: Sequence[MethodResult], model: str = "r2
                 continue  # the probe's reflection map is the probe itself, whatever the diffuse face size
             sources = sorted({m.source for m in ms if m.scene == scene})
             if term == "specular":
-                # The specular term reads the reflection map alone: every diffuse source gives the
-                # same line, so one is drawn, labelled for what it is.
+                # The specular term reads the reflection map alone, which each source builds its own
+                # way (float or 8-bit accumulation): the lines differ by hundredths of a step, so one
+                # is drawn, the first source's (float), labelled as the reflection map.
                 sources = sources[:1]
             for source in sources:
                 for filt, ls in (("linear", "-"), ("point", "--")):

@@ -139,7 +139,7 @@ class StudyConfig:
 
     @classmethod
     def quick(cls) -> StudyConfig:
-        """A small study that finishes in well under a minute."""
+        """A small study: 64x64 frame, faces 8-32 (165 s on the loaded 2-core machine, docs/study.md)."""
         return cls(frame=64, sizes=(8, 16, 32), repeat=2, reference_patch=8, cost_frame=64, max_passes=20,
                    light_counts=(1, 2, 5, 10, 50, 200, 1000))
 
