@@ -150,3 +150,29 @@ def test_ps11_form_of_the_chapter_matches_the_ps14_listing() -> None:
             # The same cube reads at N and at the reflection, from another program: within a tenth
             # of a step on average, and no worse than the ps.1.4 listing where it is worst.
             assert abs(a["mean"] - b["mean"]) < 0.1 and b["p99"] <= a["p99"] + 1
+
+
+def test_front_labels_are_placed_clear_of_each_other() -> None:
+    """Labels of crowded front points (the probe panel's SH25 cluster) overprinted; declutter
+    moves each to the first free offset inside its axes."""
+    pytest.importorskip("matplotlib")
+    from ps14.study import charts
+
+    plt = charts._plt()
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.scatter([100, 110, 120, 1000], [2.0, 1.9, 1.85, 0.5])
+    labels = [ax.annotate(f"float32 sh25 {n} linear", (x, y), xytext=(8, 0), textcoords="offset points",
+                          va="center", fontsize=7)
+              for n, (x, y) in enumerate([(100, 2.0), (110, 1.9), (120, 1.85), (118, 1.86), (1000, 0.5)])]
+    fig.canvas.draw()
+    assert charts.label_boxes_overlap(fig, labels)
+    charts.declutter(fig, labels)
+    assert not charts.label_boxes_overlap(fig, labels)
+    renderer = fig.canvas.get_renderer()
+    frame = ax.get_window_extent(renderer)
+    for a in labels:
+        box = a.get_window_extent(renderer)
+        assert frame.x0 <= box.x0 and box.x1 <= frame.x1
+    plt.close(fig)

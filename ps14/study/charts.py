@@ -97,14 +97,15 @@ def pareto_chart(out: Path, methods: Sequence[MethodResult]) -> None:
         fy = [errs[i] for i in front]
         ax.step(fx + [max(times) * 1.5], fy + [fy[-1]], where="post", color="black", lw=1.4, zorder=4)
         ax.scatter(fx, fy, s=90, facecolors="none", edgecolors="black", linewidths=1.6, zorder=5)
-        for k, (i, names) in enumerate(front_labels(front, times, errs,
-                                                     [f"{m.model} {m.source} {m.size} {m.filter}" for m in numpy_ms])):
-            # Alternately above and below the front, so neighbouring labels do not overprint.
-            ax.annotate("\n".join(names), (times[i], errs[i]), fontsize=7, xytext=(7, 5 if k % 2 == 0 else -9),
-                        textcoords="offset points", va="bottom" if k % 2 == 0 else "top", zorder=6,
-                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8})
         ax.set_xscale("log")
         ax.set_yscale("log")
+        labels = [ax.annotate("\n".join(names), (times[i], errs[i]), fontsize=7, xytext=(8, 0),
+                              textcoords="offset points", va="center", zorder=6,
+                              arrowprops={"arrowstyle": "-", "color": "grey", "lw": 0.6, "shrinkA": 0, "shrinkB": 4},
+                              bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85})
+                  for i, names in front_labels(front, times, errs,
+                                               [f"{m.model} {m.source} {m.size} {m.filter}" for m in numpy_ms])]
+        declutter(fig, labels)
         ax.set_xlabel("time per frame: diffuse-map build + render (ms, log)")
         what = "final colour" if term == "color" else "diffuse term"
         ax.set_ylabel(f"{what} error, 99th percentile (8-bit steps, log)")
@@ -119,6 +120,56 @@ def pareto_chart(out: Path, methods: Sequence[MethodResult]) -> None:
                 Line2D([], [], color="black", lw=1.4, marker="o", mfc="none", label="Pareto front")]
     fig.legend(handles=handles, loc="lower center", ncol=6, fontsize=8, frameon=False, bbox_to_anchor=(0.5, -0.06))
     _save(fig, out, "pareto")
+
+
+def declutter(fig: Any, labels: Sequence[Any], gap: float = 1.0, reach: float = 150.0) -> None:
+    """Place annotations (in order, each clear of those placed before it) so that no two text boxes
+    overlap and each stays inside its axes: each takes the first offset from its point, right or
+    left of it and up to ``reach`` points above or below, whose box is free; a moved label keeps
+    a thin line to its point. ``gap``: points kept between boxes."""
+    from matplotlib.text import Text
+
+    fig.canvas.draw()  # the axes' limits, and so where each label lands, are settled by a draw
+    renderer = fig.canvas.get_renderer()
+    pad = gap * fig.dpi / 72.0
+    placed: list[Any] = []
+
+    def text_box(ann: Any) -> Any:
+        return Text.get_window_extent(ann, renderer)  # the text alone, not its connecting line
+
+    def free(ann: Any) -> bool:
+        box = text_box(ann)
+        inside = ann.axes.get_window_extent(renderer)
+        if box.x0 < inside.x0 or box.x1 > inside.x1 or box.y0 < inside.y0 or box.y1 > inside.y1:
+            return False
+        return not any(box.x0 < p.x1 + pad and p.x0 - pad < box.x1 and box.y0 < p.y1 + pad and p.y0 - pad < box.y1
+                       for p in placed)
+
+    steps = [0.0] + [d * sign for d in range(4, int(reach) + 1, 4) for sign in (1, -1)]
+    for ann in labels:
+        for dy in steps:
+            for dx, ha in ((8.0, "left"), (-8.0, "right")):
+                ann.xyann = (dx, dy)
+                ann.set_horizontalalignment(ha)
+                if free(ann):
+                    break
+            else:
+                continue
+            break
+        else:  # nowhere free within reach: right of the point, as drawn first
+            ann.xyann = (8.0, 0.0)
+            ann.set_horizontalalignment("left")
+        placed.append(text_box(ann))
+
+
+def label_boxes_overlap(fig: Any, labels: Sequence[Any]) -> bool:
+    """Whether any two annotations' text boxes overlap (what :func:`declutter` prevents)."""
+    from matplotlib.text import Text
+
+    renderer = fig.canvas.get_renderer()
+    boxes = [Text.get_window_extent(a, renderer) for a in labels]
+    return any(a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+               for k, a in enumerate(boxes) for b in boxes[k + 1:])
 
 
 def front_labels(front: Sequence[int], times: Sequence[float], errs: Sequence[float], names: Sequence[str],
@@ -312,4 +363,5 @@ def write_all(out: Path, methods: Sequence[MethodResult], cost: Sequence[CostPoi
         sweep_chart(out, res)
 
 
-__all__ = ["face_size_chart", "lights_cost_chart", "pareto_chart", "sweep_chart", "write_all"]
+__all__ = ["declutter", "face_size_chart", "label_boxes_overlap", "lights_cost_chart", "pareto_chart", "sweep_chart",
+           "write_all"]
