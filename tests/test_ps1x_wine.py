@@ -19,6 +19,7 @@ import pytest
 
 import ps14
 from ps14.diagnostics import ShaderError
+from ps14.textures import dds
 
 PROFILES = ("r200", "float32")
 ENGINES = ("reference", "numpy")
@@ -145,35 +146,77 @@ def test_wine_d3d8_cnd_test(minor: int, profile: str, engine: str) -> None:
 
 # -- constant_clamp_ps_test (d3d9 visual.c) ---------------------------------------------------------
 
-@pytest.mark.parametrize("minor", [1, 2, 3, 4])
+_CLAMP_BODY = (0x00000001, 0x800f0001, 0xa0e40001,              # mov r1, c1
+               0x00000002, 0x800f0000, 0x80e40001, 0xa0e40002,  # add r0, r1, c2
+               0x0000ffff)
+_CLAMP_DEF_C2 = (0x00000051, 0xa00f0002, 0xbf000000, 0x3fa00000, 0x40000000, 0x3f800000)  # def c2, -0.5, 1.25, 2, 1
+CLAMP_C1 = (1.25, -0.5, -1.5, 1.0)
+CLAMP_C2 = (-0.5, 1.25, 2.0, 1.0)
+
+
 @pytest.mark.parametrize("profile", PROFILES)
-def test_wine_constant_clamp_ps_test(minor: int, profile: str) -> None:
-    # Wine's ps_1_4 shader: def c2, -0.5, 1.25, 2, 1; mov r1, c1; add r0, r1, c2, with
-    # c1 = (1.25, -0.5, -1.5, 1) set at run time; ps_1_x constants, def ones included, are
-    # clamped to [-1, 1]: 0x00808000 (unclamped, ps_2_0: 0x00bfbf80). The same instructions in
-    # ps.1.1-1.3 (ours: the test's ps_1_1-1_3 shaders were not read).
-    tokens = (0xFFFF0100 | minor, 0x00000051, 0xA00F0002, 0xBF000000, 0x3FA00000, 0x40000000, 0x3F800000,
-              0x00000001, 0x800F0001, 0xA0E40001, 0x00000002, 0x800F0000, 0x80E40001, 0xA0E40002, 0x0000FFFF)
-    for engine in ENGINES:
-        got = ps14.run_pixel(shader(tokens), profile=profile, engine=engine,  # type: ignore[arg-type]
-                             c1=(1.25, -0.5, -1.5, 1.0))
-        assert color_match(got.rgba8, 0x00808000, 1), got.rgba8
+@pytest.mark.parametrize("engine", ENGINES)
+def test_wine_constant_clamp_ps_test(profile: str, engine: str) -> None:
+    """Wine ``constant_clamp_ps_test`` (dlls/d3d9/tests/visual.c, commit
+    2d5d34951bf40bbdc6076c1d6e329adc9f36c058): ``mov r1, c1; add r0, r1, c2`` with c1 = (1.25, -0.5,
+    -1.5, 1) and c2 = (-0.5, 1.25, 2, 1) set by SetPixelShaderConstantF for its ps_1_1 and ps_1_2
+    shaders, and c2 a ``def`` in its ps_1_4 one: ps_1_x constants, def ones included, are clamped to
+    [-1, 1], so all give 0x00808000 (slop 1); the unclamped ps_2_0 result is 0x00bfbf80. Wine skips
+    ps_1_3 ("1.2 and 1.4 shaders behave the same"); the def form in ps.1.1-1.3 is ours."""
+    for minor, defs, consts in ((1, (), {"c1": CLAMP_C1, "c2": CLAMP_C2}), (2, (), {"c1": CLAMP_C1, "c2": CLAMP_C2}),
+                                (4, _CLAMP_DEF_C2, {"c1": CLAMP_C1}),
+                                (1, _CLAMP_DEF_C2, {"c1": CLAMP_C1}), (3, _CLAMP_DEF_C2, {"c1": CLAMP_C1}),
+                                (3, (), {"c1": CLAMP_C1, "c2": CLAMP_C2})):
+        got = ps14.run_pixel(shader((0xFFFF0100 | minor, *defs, *_CLAMP_BODY)), profile=profile,  # type: ignore[arg-type]
+                             engine=engine, **consts)
+        assert color_match(got.rgba8, 0x00808000, 1), (minor, defs, got.rgba8)
         assert not color_match(got.rgba8, 0x00BFBF80, 1)
 
 
 # -- texkill_test (d3d9 visual.c) -------------------------------------------------------------------
 
+TEXKILL_SHADER_11 = (
+    0xffff0101,                                                             # ps_1_1
+    0x00000051, 0xa00f0000, 0x3f800000, 0x00000000, 0x00000000, 0x3f800000, # def c0, 1.0, 0.0, 0.0, 1.0
+    0x00000041, 0xb00f0000,                                                 # texkill t0
+    0x00000001, 0x800f0000, 0xa0e40000,                                     # mov r0, c0
+    0x0000ffff)
+
+#: Wine's probes of the ps_1_1 pass: (x, y) -> drawn (red 0x00ff0000) or killed (the clear colour
+#: 0x0000ff00 shows).
+TEXKILL_PROBES = {
+    (63, 46): False, (66, 46): False, (63, 49): False, (66, 49): True,
+    (578, 46): False, (575, 46): False, (578, 49): False, (575, 49): True,
+    (63, 430): False, (63, 433): False, (66, 433): True, (66, 430): True,
+    (578, 430): False, (578, 433): False, (575, 433): True, (575, 430): True,
+}
+
+
+def _texkill_t0(x: int, y: int) -> tuple[float, float, float, float]:
+    # The full-screen quad's D3DFVF_TEXCOORDSIZE4 coordinates (vertex order (-1,-1), (-1,1), (1,-1),
+    # (1,1) in NDC): x = -0.1 -> 0.9 left to right, y = 0.9 -> -0.1 left to right, z = 0.9 -> -0.1
+    # bottom to top, w = -0.1 -> 0.9 bottom to top; each is linear in the position, so its value at a
+    # pixel centre (NDC X = (x + 0.5) / 320 - 1, Y = 1 - (y + 0.5) / 240) is exact.
+    ndc_x, ndc_y = (x + 0.5) / 320 - 1, 1 - (y + 0.5) / 240
+    return (0.4 + 0.5 * ndc_x, 0.4 - 0.5 * ndc_x, 0.4 - 0.5 * ndc_y, 0.4 + 0.5 * ndc_y)
+
+
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("engine", ENGINES)
 def test_wine_texkill_test(profile: str, engine: str) -> None:
-    # What Wine's texkill_test checks of ps_1_1 "texkill t0": a pixel is discarded when any of its
-    # texture coordinates' x, y, z is negative (not w), the others draw. Coordinates are ours.
-    text = "ps.1.1\ntexkill t0\nmov r0, c0\n"
-    t0 = np.array([[0.1, 0.2, 0.3, -1.0], [-0.1, 0.2, 0.3, 1.0], [0.1, -1e-6, 0.3, 1.0], [0.1, 0.2, -5.0, 1.0],
-                   [0.0, 0.0, 0.0, 0.0]])
-    run = ps14.run(text, {"t0": t0}, {"c0": (0, 1, 0, 1)}, profile=profile, engine=engine)  # type: ignore[arg-type]
-    assert run.killed.tolist() == [False, True, True, True, False]
-    assert color_match(run.rgba8[0], 0x0000FF00, 0) and color_match(run.rgba8[1], 0x00000000, 0)
+    """Wine ``texkill_test`` (dlls/d3d9/tests/visual.c, commit 2d5d34951bf40bbdc6076c1d6e329adc9f36c058),
+    its ps_1_1 pass: ``texkill t0`` discards a pixel when t0's x, y or z is negative, not w — the pixels
+    near the bottom corners (66, 433) and (575, 433), where only w < 0, still draw red (the ps_2_0
+    pass of the same test, which also tests w, expects them killed). Wine compares with ``==``."""
+    pts = list(TEXKILL_PROBES)
+    t0 = np.array([_texkill_t0(x, y) for x, y in pts])
+    run = ps14.run(shader(TEXKILL_SHADER_11), {"t0": t0}, profile=profile, engine=engine)  # type: ignore[arg-type]
+    for k, p in enumerate(pts):
+        drawn = TEXKILL_PROBES[p]
+        assert bool(run.killed[k]) is not drawn, (p, t0[k])
+        if drawn:
+            assert color_match(run.rgba8[k], 0x00FF0000, 0), (p, run.rgba8[k])
+
 
 
 # -- texture_transform_flags_test (d3d9 visual.c): projected tex --------------------------------------
@@ -212,39 +255,129 @@ def test_projected_needs_a_ps1x_listing() -> None:
 
 # -- test_signed_formats (d3d9 visual.c) --------------------------------------------------------------
 
+SIGNED_SHADER = (
+    0xffff0101,                                                             # ps_1_1
+    0x00000051, 0xa00f0000, 0x3f000000, 0x3f000000, 0x3f000000, 0x3f000000, # def c0, 0.5, 0.5, 0.5, 0.5
+    0x00000042, 0xb00f0000,                                                 # tex t0
+    0x00000004, 0x800f0000, 0xb0e40000, 0xa0e40000, 0xa0e40000,             # mad r0, t0, c0, c0
+    0x0000ffff)
+SIGNED_SHADER_ALPHA = (
+    0xffff0101,                                                             # ps_1_1
+    0x00000051, 0xa00f0000, 0x3f000000, 0x3f000000, 0x3f000000, 0x3f000000, # def c0, 0.5, 0.5, 0.5, 0.5
+    0x00000051, 0xa00f0001, 0x3f800000, 0x3f800000, 0x00000000, 0x3f800000, # def c1, 1.0, 1.0, 0.0, 1.0
+    0x00000051, 0xa00f0002, 0x00000000, 0x00000000, 0x3f800000, 0x00000000, # def c2, 0.0, 0.0, 1.0, 0.0
+    0x00000042, 0xb00f0000,                                                 # tex t0
+    0x00000004, 0x80070000, 0xb0ff0000, 0xa0e40000, 0xa0e40000,             # mad r0.rgb, t0.a, c0, c0
+    0x00000003, 0x80080000, 0xb1ff0000, 0xa0e40000,                         # sub r0.a, -t0.a, c0
+    0x00000050, 0x80080000, 0x80ff0000, 0xa0ff0001, 0xa0ff0002,             # cnd r0.a, r0.a, c1.a, c2.a
+    0x00000005, 0x80070001, 0xa0e40001, 0x80e40000,                         # mul r1.rgb, c1, r0
+    0x00000004, 0x80070000, 0x80ff0000, 0xa0e40002, 0x80e40001,             # mad r0.rgb, r0.a, c2, r1
+    0x0000ffff)
+
+#: Wine's 4x4 texel words per format (row y, column x), its ``blue`` flag (False: the format has no
+#: B and reads 1, the expected colour gets 0xff) and its slop.
+SIGNED_CONTENT: dict[str, tuple[tuple[tuple[int, ...], ...], bool, int]] = {
+    "V8U8": (((0x0000, 0x7f7f, 0x8880, 0x0000), (0x0080, 0x8000, 0x7f00, 0x007f),
+              (0x193b, 0xe8c8, 0x0808, 0xf8f8), (0x4444, 0xc0c0, 0xa066, 0x22e0)), False, 1),
+    "V16U16": (((0x00000000, 0x7fff7fff, 0x88008000, 0x00000000), (0x00008000, 0x80000000, 0x7fff0000, 0x00007fff),
+                (0x19993bbb, 0xe800c800, 0x08880888, 0xf800f800), (0x44444444, 0xc000c000, 0xa0006666, 0x2222e000)),
+               False, 1),
+    "Q8W8V8U8": (((0x00000000, 0xff7f7f7f, 0x7f008880, 0x817f0000), (0x10000080, 0x20008000, 0x30007f00, 0x4000007f),
+                  (0x5020193b, 0x6028e8c8, 0x70020808, 0x807ff8f8), (0x90414444, 0xa000c0c0, 0x8261a066, 0x834922e0)),
+                 True, 1),
+    "X8L8V8U8": (((0x00000000, 0x00ff7f7f, 0x00008880, 0x00ff0000), (0x00000080, 0x00008000, 0x00007f00, 0x0000007f),
+                  (0x0041193b, 0x0051e8c8, 0x00040808, 0x00fff8f8), (0x00824444, 0x0000c0c0, 0x00c2a066, 0x009222e0)),
+                 True, 1),
+    "L6V5U5": (((0x0000, 0xfdef, 0x0230, 0xfc00), (0x0010, 0x0200, 0x01e0, 0x000f),
+                (0x4067, 0x53b9, 0x0421, 0xffff), (0x8108, 0x0318, 0xc28c, 0x909c)), True, 4),
+}
+SIGNED_EXPECTED = ((0x00808080, 0x00fefeff, 0x00010780, 0x008080ff),
+                   (0x00018080, 0x00800180, 0x0080fe80, 0x00fe8080),
+                   (0x00ba98a0, 0x004767a8, 0x00888881, 0x007878ff),
+                   (0x00c3c3c0, 0x003f3f80, 0x00e51fe1, 0x005fa2c8))
+SIGNED_EXPECTED_ALPHA = ((0x00808000, 0x007f7f00, 0x00ffff00, 0x00000000),
+                         (0x00909000, 0x00a0a000, 0x00b0b000, 0x00c0c000),
+                         (0x00d0d000, 0x00e0e000, 0x00f0f000, 0x00000000),
+                         (0x00101000, 0x00202000, 0x00010100, 0x00020200))
+
+
+def _signed_texture(name: str) -> ps14.Texture:
+    # Wine writes the words into the locked rect; the format's own unpacker (the DDS reader's)
+    # splits them into channels, little-endian as in memory.
+    words = np.array(SIGNED_CONTENT[name][0], dtype=np.int64)
+    info = dds.FORMATS[name]
+    raw = words.astype("<u4").view(np.uint8).reshape(4, 4, 4)[..., :info.bytes_per_pixel]
+    return ps14.texture_2d(info.unpack(raw), format=name, filter="point", address="wrap")
+
+
+def _signed_t0() -> tuple[list[tuple[int, int]], Any]:
+    # The full-screen quad maps u = 0..1 left to right and v = 0..1 top to bottom ("flip the y
+    # coordinate"); Wine reads (80 + 160 x, 60 + 120 y), the middle of texel (x, y) (D3D9's default
+    # point filter).
+    cells = [(x, y) for y in range(4) for x in range(4)]
+    uv = np.array([((80 + 160 * x + 0.5) / 640, (60 + 120 * y + 0.5) / 480) for x, y in cells])
+    return cells, uv
+
+
+@pytest.mark.parametrize("name", list(SIGNED_CONTENT))
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("engine", ENGINES)
-def test_wine_signed_formats(profile: str, engine: str) -> None:
-    # What Wine's test_signed_formats checks with a ps_1_1 "tex t0": signed texels reach the
-    # shader in [-1, 1] (a negative component is written as 0 by the framebuffer, so the test
-    # reads them through _bx2-free arithmetic: here r0 = t0 * 0.5 + 0.5), V8U8's missing B and A
-    # read 1. Texel values are ours: 0x80 -> -1, 0x7f -> +1, 0 -> 0.
-    text = "ps.1.1\ndef c0, 0.5, 0.5, 0.5, 0.5\ntex t0\nmad r0, t0, c0, c0\n"
-    texel = np.array([[[-128, 127], [0, 64]]], dtype=np.int8)
-    tex = {0: ps14.texture_2d(texel, format="V8U8", filter="point")}
-    run = ps14.run(text, {"t0": np.array([[0.25, 0.5], [0.75, 0.5]])}, textures=tex, profile=profile,
+def test_wine_signed_formats(name: str, profile: str, engine: str) -> None:
+    """Wine ``test_signed_formats`` (dlls/d3d9/tests/visual.c, commit
+    2d5d34951bf40bbdc6076c1d6e329adc9f36c058): its two ps_1_1 shaders on its 4x4 V8U8, V16U16,
+    Q8W8V8U8, X8L8V8U8 and L6V5U5 textures (the D3DPOOL_MANAGED, width-4 draw), every texel probed.
+    ``mad r0, t0, c0, c0`` shows each signed channel as ``0.5 v + 0.5`` within the format's slop (1;
+    4 for L6V5U5); the alpha shader replicates Q8W8V8U8's signed Q into .rg and sets blue when it is
+    below -1, formats without alpha read 1 (0x00ffff00, slop 1). Wine also accepts, as ``broken``, an
+    r200 reading Q = -128 as below -1 (blue at texel (3, 2)); ps14 decodes every format's most
+    negative code as -1 (the D3D9 SNORM rule, ps14.textures.formats) in every model, Wine's main
+    expectation. The UpdateSurface re-draws of the test check texture uploads, not the shader."""
+    cells, uv = _signed_t0()
+    tex = {0: _signed_texture(name)}
+    _, blue, slop = SIGNED_CONTENT[name]
+    # r200: its constants are 8-bit (docs/choices.md, "constants and def"), c0 = 0.5 is 128/255, so
+    # 0.5 v + 0.5 comes out up to one step above the float result; Wine's slop is for float hardware.
+    slop += profile == "r200"
+    run = ps14.run(shader(SIGNED_SHADER), {"t0": uv}, textures=tex, profile=profile, engine=engine)  # type: ignore[arg-type]
+    for k, (x, y) in enumerate(cells):
+        want = SIGNED_EXPECTED[y][x] | (0 if blue else 0x0000FF)
+        # L6V5U5 texels (2, 0) (V = -15) and (2, 3) (V = -12): Wine's data decodes negative 5-bit
+        # codes as about v / 16 ("-15 ... does not represent -1.0"), ps14 by the D3D10 SNORM rule
+        # v / 15 (docs/choices.md, "signed texels"): 0x00 / 0x1a against 0x07 / 0x1f. Those two are
+        # held to Wine's broken slop of 7 (what it accepts from a GeForce 7's L6V5U5).
+        tol = 7 if name == "L6V5U5" and (x, y) in ((2, 0), (2, 3)) else slop
+        assert color_match(run.rgba8[k], want, tol), (name, (x, y), run.rgba8[k], hex(want))
+    run = ps14.run(shader(SIGNED_SHADER_ALPHA), {"t0": uv}, textures=tex, profile=profile,
                    engine=engine)  # type: ignore[arg-type]
-    assert color_match(run.rgba8[0], 0x0000FFFF, 1)
-    assert color_match(run.rgba8[1], 0x0080C0FF, 1)
-    x8 = np.array([[[-128, 127, 255]]], dtype=np.int16)
-    run = ps14.run(text, {"t0": np.array([[0.5, 0.5]])},
-                   textures={0: ps14.texture_2d(x8, format="X8L8V8U8", filter="point")}, profile=profile,
-                   engine=engine)  # type: ignore[arg-type]
-    assert color_match(run.rgba8[0], 0x0000FFFF, 1)  # U -1, V +1, L 1.0 (unsigned: 1 * 0.5 + 0.5)
+    for k, (x, y) in enumerate(cells):
+        want = SIGNED_EXPECTED_ALPHA[y][x] if name == "Q8W8V8U8" else 0x00FFFF00
+        assert color_match(run.rgba8[k], want, 1), (name, (x, y), run.rgba8[k], hex(want))
+
 
 
 # -- test_color_clamping (d3d9 visual.c) --------------------------------------------------------------
 
+COLOR_CLAMP_PS1 = (
+    0xffff0101,                                                             # ps_1_1
+    0x00000051, 0xa00f0000, 0x3e800000, 0x3e800000, 0x3e800000, 0x3e800000, # def c0, 0.25, 0.25, 0.25, 0.25
+    0x00000002, 0x800f0000, 0x90e40000, 0x90e40001,                         # add r0, v0, v1
+    0x00000005, 0x800f0000, 0x80e40000, 0xa0e40000,                         # mul r0, r0, c0
+    0x0000ffff)
+
+
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("engine", ENGINES)
 def test_wine_color_clamping(profile: str, engine: str) -> None:
-    # What Wine's test_color_clamping checks of ps_1_x: the colour inputs are clamped to [0, 1]
-    # before the shader, intermediates keep values beyond 1 (range [-8, 8] on r200; float32 clamps
-    # there too), and the output is clamped to [0, 1]. Values are ours.
-    text = "ps.1.1\nmov_x4 r1, v0\nsub r0, r1, c0\n"
-    got = ps14.run_pixel(text, profile=profile, engine=engine,  # type: ignore[arg-type]
-                         v0=(2.0, 1.0, -1.0, 1.0), c0=(1.0, 1.0, 0.0, 0.0))
-    # v0 -> (1, 1, 0, 1); x4 -> (4, 4, 0, 4), kept; minus c0 -> (3, 3, 0, 4) -> clamped output.
-    assert got.registers["r1"] == (4.0, 4.0, 0.0, 4.0)
-    assert got.registers["r0"] == (3.0, 3.0, 0.0, 4.0)
-    assert color_match(got.rgba8, 0x00FFFF00, 0) and got.rgba8[3] == 255
+    """Wine ``test_color_clamping`` (dlls/d3d9/tests/visual.c, commit
+    2d5d34951bf40bbdc6076c1d6e329adc9f36c058), its two ps_1_1 cases, pixel (320, 240), slop 1.
+    With the vs_1_1 shader ``add oD0, c0, c0`` / ``add oD1, c0, c0`` (c0 = 1) both colours leave the
+    vertex stage as 2.0 and reach the pixel shader clamped to 1.0; ``add r0, v0, v1`` keeps 2.0 (the
+    ps_1_x range is beyond [0, 1]) and ``mul r0, r0, c0`` (0.25) gives 0.5: 0x007f7f7f. Without a
+    vertex shader, D3DFVF_XYZ vertices have the default white diffuse and black specular: 0x00404040
+    (Wine accepts 0x00808080 as ``broken``; the fixed-function vertex path is not ps14's)."""
+    got = ps14.run_pixel(shader(COLOR_CLAMP_PS1), profile=profile, engine=engine,  # type: ignore[arg-type]
+                         v0=(2.0, 2.0, 2.0, 2.0), v1=(2.0, 2.0, 2.0, 2.0))
+    assert color_match(got.rgba8, 0x007F7F7F, 1), got.rgba8
+    got = ps14.run_pixel(shader(COLOR_CLAMP_PS1), profile=profile, engine=engine,  # type: ignore[arg-type]
+                         v0=(1.0, 1.0, 1.0, 1.0), v1=(0.0, 0.0, 0.0, 0.0))
+    assert color_match(got.rgba8, 0x00404040, 1), got.rgba8
