@@ -45,49 +45,80 @@ TEXBEM_SHADER = (
     0x00000043, 0xb00f0001, 0xb0e40000,  # texbem t1, t0
     0x00000001, 0x800f0000, 0xb0e40001,  # mov r0, t1
     0x0000ffff)
+DOUBLE_TEXBEM_SHADER = (
+    0xffff0103,                                      # ps_1_3
+    0x00000042, 0xb00f0000,                          # tex t0
+    0x00000043, 0xb00f0001, 0xb0e40000,              # texbem t1, t0
+    0x00000042, 0xb00f0002,                          # tex t2
+    0x00000043, 0xb00f0003, 0xb0e40002,              # texbem t3, t2
+    0x00000002, 0x800f0000, 0xb0e40001, 0xb0e40003,  # add r0, t1, t3
+    0x0000ffff)
 
 
 def _texbem_textures() -> dict[int, ps14.Texture]:
-    # Texture 0: a V8U8 displacement map pointing away from the centre, parallel to the closest
-    # axis; texture 1: black with a white spot at texels 63-65 (both 128x128, point, clamp).
-    words = np.empty((128, 128), dtype=np.int64)
-    for y in range(128):
-        for x in range(128):
-            if abs(x - 64) > abs(y - 64):
-                words[y, x] = 0xC000 if x < 64 else 0x4000
-            else:
-                words[y, x] = 0x0040 if y < 64 else 0x00C0
+    # generate_bumpmap_textures: stage 0 a 128x128 V8U8 displacement map pointing away from the
+    # centre, parallel to the closest axis; stage 1 a 128x128 A8R8G8B8 ramp (R = 2 x, G = 2 y);
+    # both point-filtered and clamped. Row 0 is v = 0.
+    y, x = np.mgrid[0:128, 0:128]
+    horiz = np.abs(x - 64) > np.abs(y - 64)
+    words = np.where(horiz, np.where(x < 64, 0xC000, 0x4000), np.where(y < 64, 0x0040, 0x00C0))
     uv = np.stack([words & 0xFF, words >> 8], axis=-1)
     uv = np.where(uv > 127, uv - 256, uv).astype(np.int8)
-    spot = np.zeros((128, 128, 4), np.uint8)
-    spot[..., 3] = 255
-    spot[63:66, 63:66] = 255
+    ramp = np.stack([2 * x, 2 * y, np.zeros_like(x), np.full_like(x, 255)], axis=-1).astype(np.uint8)
     return {0: ps14.texture_2d(uv, format="V8U8", filter="point", address="clamp"),
-            1: ps14.texture_2d(spot, filter="point", address="clamp")}
+            1: ps14.texture_2d(ramp, filter="point", address="clamp")}
 
 
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("projected", [False, True])
 def test_wine_texbem_test(profile: str, engine: str, projected: bool) -> None:
-    # The 128x128-pixel quad (-+128/640, -+128/480 in NDC) is centred at (320, 240) with texture
-    # coordinates 0..1 (v up, as the vertices have it); Wine reads (320 -+ 32, 240) and
-    # (320, 240 -+ 32), expecting white: the displacement times BUMPENVMAT (0, 0.5, -0.5, 0) of
-    # stage 1 lands on the spot. The second pass sets D3DTTFF_COUNT4 | PROJECTED on stage 1 with
-    # coordinates (128 u, 128 v, 0, 128): the same.
-    pixels = [(320 - 32, 240), (320 + 32, 240), (320, 240 - 32), (320, 240 + 32)]
-    uv = np.array([((x + 0.5 - 256) / 128, (304 - (y + 0.5)) / 128) for x, y in pixels])
+    """Wine ``texbem_test`` (dlls/d3d9/tests/visual.c, commit 2d5d34951bf40bbdc6076c1d6e329adc9f36c058),
+    its ps_1_1 ``tex t0; texbem t1, t0; mov r0, t1`` passes: a full-screen quad with t0 = t1 = (u, v)
+    = 0..1 (v up), BUMPENVMAT (0, 0.5, -0.5, 0) on stage 1; the second pass sets D3DTTFF_COUNT4 |
+    PROJECTED on stage 1 with t1 = (128 u, 128 v, 0, 128). At (160, 240), (480, 240), (320, 120) and
+    (320, 360) the displacement lands on the middle of the ramp: 0x007e8000 within 4 (WARP's
+    transposed-matrix results are Wine's ``broken``)."""
+    pixels = [(160, 240), (480, 240), (320, 120), (320, 360)]
+    uv = np.array([((x + 0.5) / 640, 1 - (y + 0.5) / 480) for x, y in pixels])
     t0 = np.concatenate([uv, np.zeros((4, 1)), np.ones((4, 1))], axis=1)
     t1 = np.concatenate([uv * 128, np.zeros((4, 1)), np.full((4, 1), 128.0)], axis=1) if projected else t0
     tex = _texbem_textures()
+    proj = {1: 4} if projected else None
     run = ps14.run(shader(TEXBEM_SHADER), {"t0": t0, "t1": t1}, textures=tex, bump={1: (0.0, 0.5, -0.5, 0.0)},
-                   profile=profile, engine=engine, projected={1: 4} if projected else None)  # type: ignore[arg-type]
+                   profile=profile, engine=engine, projected=proj)  # type: ignore[arg-type]
     for k in range(4):
-        assert color_match(run.rgba8[k], 0x00FFFFFF, 0), (pixels[k], run.rgba8[k])
-    # (Ours:) without the bump matrix the same pixels miss the spot, so the test can fail.
+        assert color_match(run.rgba8[k], 0x007E8000, 4), (pixels[k], run.rgba8[k])
+    # (Ours:) without the bump matrix the same pixels read the ramp at their own (u, v), 0x40 or
+    # 0xc0 away in one channel, so the test can fail.
     flat = ps14.run(shader(TEXBEM_SHADER), {"t0": t0, "t1": t1}, textures=tex, profile=profile,
-                    engine=engine, projected={1: 4} if projected else None)  # type: ignore[arg-type]
-    assert all(color_match(flat.rgba8[k], 0x00000000, 0) for k in range(4))
+                    engine=engine, projected=proj)  # type: ignore[arg-type]
+    assert not any(color_match(flat.rgba8[k], 0x007E8000, 4) for k in range(4))
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+@pytest.mark.parametrize("engine", ENGINES)
+def test_wine_texbem_test_double(profile: str, engine: str) -> None:
+    """Wine ``texbem_test`` (dlls/d3d9/tests/visual.c, commit 2d5d34951bf40bbdc6076c1d6e329adc9f36c058),
+    its "double texbem" ps_1_3 pass: 1x1 V8U8 maps (-1/8, 1/8) * 127 on stage 0 and (-2/8, -4/8) * 127
+    on stage 2 (C truncation: (-15, 15), (-31, -63)), an 8x8 A8R8G8B8 texture on stages 1 and 3 with
+    red at texel (6, 4) and green at (1, 2) on blue, BUMPENVMAT (-1, 0, 2, 0) on stage 1 and (1.5, 0,
+    0, 0.5) on stage 3, t1 = t3 = (0.5, 0.5), all clamped: red + green, 0x00ffff00 within 1 at
+    (320, 240) (WARP's transposed matrix gives 0x0000ffff, Wine's ``broken``)."""
+    grid = np.zeros((8, 8, 4), np.uint8)
+    grid[..., 2] = 255
+    grid[4, 6] = (255, 0, 0, 0)
+    grid[2, 1] = (0, 255, 0, 0)
+    tex = {0: ps14.texture_2d(np.array([[[-15, 15]]], np.int8), format="V8U8", filter="point", address="clamp"),
+           1: ps14.texture_2d(grid, format="A8R8G8B8", filter="point", address="clamp"),
+           2: ps14.texture_2d(np.array([[[-31, -63]]], np.int8), format="V8U8", filter="point", address="clamp"),
+           3: ps14.texture_2d(grid, format="A8R8G8B8", filter="point", address="clamp")}
+    half = (0.5, 0.5, 0.0, 1.0)
+    zero = (0.0, 0.0, 0.0, 1.0)
+    got = ps14.run_pixel(shader(DOUBLE_TEXBEM_SHADER), textures=tex, profile=profile, engine=engine,  # type: ignore[arg-type]
+                         bump={1: (-1.0, 0.0, 2.0, 0.0), 3: (1.5, 0.0, 0.0, 0.5)},
+                         t0=zero, t1=half, t2=zero, t3=half)
+    assert color_match(got.rgba8, 0x00FFFF00, 1), got.rgba8
 
 
 # -- cnd_test (d3d8 visual.c) ---------------------------------------------------------------------
