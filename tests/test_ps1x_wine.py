@@ -1,12 +1,13 @@
 """Wine's d3d8/d3d9 visual tests of ps_1_1-1_3 reproduced through ps14.run / ps14.run_pixel.
 
-Each test names the Wine test function it follows (``dlls/d3d9/tests/visual.c`` or
-``dlls/d3d8/tests/visual.c``). Shaders given there as bytecode are decoded from the same tokens;
-the pixels Wine reads are run as a batch of their interpolated inputs (a pixel centre of a quad
-whose vertices carry the test's texture coordinates); the colours are compared as Wine compares
+Each test names the Wine test function it follows (``dlls/d3d9/tests/visual.c`` at commit
+2d5d34951bf40bbdc6076c1d6e329adc9f36c058, or ``dlls/d3d8/tests/visual.c``). Shaders given there as
+bytecode are decoded from the same tokens; the pixels Wine reads are run as a batch of their
+interpolated inputs (a pixel centre of a quad whose vertices carry the test's texture
+coordinates); the colours are compared as Wine compares
 them (``color_match`` with its tolerance on r, g, b; the X channel is masked off) in the ``r200``
-and ``float32`` models and the reference and numpy engines. Where a test's data could not be read
-in full, the docstring says which part is Wine's and which is ours.
+and ``float32`` models and the reference and numpy engines. Where ps14 departs from Wine's
+expectation, or Wine has no ps_1_x test of a rule, the docstring says so and why.
 """
 
 from __future__ import annotations
@@ -157,6 +158,12 @@ def _cnd_inputs(xs: Sequence[int]) -> dict[str, Any]:
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("engine", ENGINES)
 def test_wine_d3d8_cnd_test(minor: int, profile: str, engine: str) -> None:
+    """Wine ``cnd_test``, its ps_1_1, ps_1_2 and ps_1_3 shaders, plain and both co-issue variants
+    (dlls/d3d8/tests/visual.c; checked against dlls/d3d9/tests/visual.c at commit
+    2d5d34951bf40bbdc6076c1d6e329adc9f36c058, whose cnd_test has the same tokens, quads, constants
+    and probes: x = 158 / 162 of each 320-pixel quad, 238 / 242 for the .a co-issue pass). The
+    .rgb co-issue pass also accepts 0x00ff00ff (the Win7 Nvidia driver always selecting c2) and the
+    .a pass black at 238 (WARP) as ``broken``; ps14 gives Wine's main results."""
     # 1.1-1.3: r0.a = t0.u; cnd r0, r0.a, c1, c2 sets all components from the .a comparison.
     # Wine reads x = 158 / 162 of the quad (478 / 482 on the right half): white, then black.
     run = ps14.run(_cnd_shader(minor, _PLAIN_BODY), _cnd_inputs([158, 162]),
@@ -250,14 +257,20 @@ def test_wine_texkill_test(profile: str, engine: str) -> None:
 
 
 
-# -- texture_transform_flags_test (d3d9 visual.c): projected tex --------------------------------------
+# -- projected tex (D3DTTFF_PROJECTED rule; Wine's ps_1_x case is texbem_test above) -------------------
 
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("engine", ENGINES)
 def test_wine_projected_tex(profile: str, engine: str) -> None:
-    # D3DTTFF_COUNT3 | PROJECTED divides (x, y) by z, COUNT4 | PROJECTED by w before the lookup
-    # (D3D9 "D3DTEXTURETRANSFORMFLAGS"; Wine's texture_transform_flags_test draws the same image
-    # with coordinates (x z, y z, z) projected as with (x, y)). Texture: four coloured quadrants.
+    """The D3DTTFF_PROJECTED rule for a plain ps.1.1 ``tex``, on data of our own: COUNT3 | PROJECTED
+    divides (x, y) by z, COUNT4 | PROJECTED by w before the lookup (D3D9 "D3DTEXTURETRANSFORMFLAGS").
+    Wine's ps_1_x projected read is ``texbem_test``'s second pass (``test_wine_texbem_test`` with
+    ``projected=True``, dlls/d3d9/tests/visual.c at 2d5d34951bf40bbdc6076c1d6e329adc9f36c058). A
+    ps_1_x ``tex`` under D3DTTFF_PROJECTED is not in the d3d9 functions read for this file
+    (texbem_test, texkill_test, texdepth_test, constant_clamp_ps_test, cnd_test, test_signed_formats,
+    test_color_clamping, fixed_function_bumpmap_test, fog_with_shader_test, test_pointsize,
+    test_shademode, fog_special_test); Wine's texture_transform_flags_test, which tests the flag with
+    fixed-function and shader stages, was not located in the pages of the 1.3 MB file read."""
     quads = np.zeros((2, 2, 4), np.uint8)
     quads[0, 0], quads[0, 1], quads[1, 0], quads[1, 1] = (255, 0, 0, 255), (0, 255, 0, 255), (0, 0, 255, 255), \
         (255, 255, 255, 255)
