@@ -200,7 +200,8 @@ def test_wine_constant_clamp_ps_test(profile: str, engine: str) -> None:
     -1.5, 1) and c2 = (-0.5, 1.25, 2, 1) set by SetPixelShaderConstantF for its ps_1_1 and ps_1_2
     shaders, and c2 a ``def`` in its ps_1_4 one: ps_1_x constants, def ones included, are clamped to
     [-1, 1], so all give 0x00808000 (slop 1); the unclamped ps_2_0 result is 0x00bfbf80. Wine skips
-    ps_1_3 ("1.2 and 1.4 shaders behave the same"); the def form in ps.1.1-1.3 is ours."""
+    ps_1_3 ("1.2 and 1.4 shaders behave the same"); the ps_1_3 runs and the def form in ps.1.1-1.3
+    are ours."""
     for minor, defs, consts in ((1, (), {"c1": CLAMP_C1, "c2": CLAMP_C2}), (2, (), {"c1": CLAMP_C1, "c2": CLAMP_C2}),
                                 (4, _CLAMP_DEF_C2, {"c1": CLAMP_C1}),
                                 (1, _CLAMP_DEF_C2, {"c1": CLAMP_C1}), (3, _CLAMP_DEF_C2, {"c1": CLAMP_C1}),
@@ -254,7 +255,6 @@ def test_wine_texkill_test(profile: str, engine: str) -> None:
         assert bool(run.killed[k]) is not drawn, (p, t0[k])
         if drawn:
             assert color_match(run.rgba8[k], 0x00FF0000, 0), (p, run.rgba8[k])
-
 
 
 # -- projected tex (D3DTTFF_PROJECTED rule; Wine's ps_1_x case is texbem_test above) -------------------
