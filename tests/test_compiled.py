@@ -282,8 +282,9 @@ from dataclasses import replace  # noqa: E402
 from ps14.engines import kernel_sampling as ks  # noqa: E402
 from ps14.engines import native  # noqa: E402
 from ps14.engines.common import EngineOutput, depth_ratio, divide, finite_coord  # noqa: E402
+from ps14.models import fixed  # noqa: E402
 from ps14.models.float import FLOAT32, IDEAL  # noqa: E402
-from ps14.textures import cubegeom, sampler  # noqa: E402
+from ps14.textures import cubegeom, sampler, taps  # noqa: E402
 from ps14.textures import dds as dds_formats  # noqa: E402
 from ps14.textures.formats import FORMATS  # noqa: E402
 
@@ -329,24 +330,36 @@ def random_texture(rng: np.random.Generator, fmt: str, kind: str, n: int) -> ps1
 @PORTS
 @given(st.lists(st.tuples(coord, coord, coord), min_size=1, max_size=8), st.sampled_from(list(ks.TIE_CODES)),
        st.sampled_from(list(ks.ZERO_CODES)))
-def test_select_face_port_is_cubegeom(vs: list[tuple[float, float, float]], tie: Any, zero: Any) -> None:
+def test_face_selection_compiled_is_cubegeoms(vs: list[tuple[float, float, float]], tie: Any, zero: Any) -> None:
+    # The one face selection (cubegeom.face_coords): on arrays in the numpy sampler, compiled on
+    # one pixel's scalars in the fused kernel; and face_terms on integers (the 32-bit kernel's
+    # cube reads at register coordinates) as on their float values.
     v = np.array(vs, dtype=np.float64)
     face, s, t = cubegeom.select_face(v, tie, zero)
-    for fn in _both(ks.select_face):
-        got = np.array([fn(x, y, z, ks.TIE_CODES[tie], ks.ZERO_CODES[zero]) for x, y, z in vs])
-        assert np.array_equal(got[:, 0], face)
-        assert got[:, 1].tobytes() == s.tobytes() and got[:, 2].tobytes() == t.tobytes()
+    fn = compiled.scalar_kernel(cubegeom.face_coords)
+    got = np.array([fn(x, y, z, ks.TIE_CODES[tie], ks.ZERO_CODES[zero]) for x, y, z in vs])
+    assert np.array_equal(got[:, 0], face)
+    assert got[:, 1].tobytes() == s.tobytes() and got[:, 2].tobytes() == t.tobytes()
+    q = np.clip(np.round(v * 4096), -(2 ** 24), 2 ** 24).astype(np.int32)
+    qf, qs, qt = cubegeom.select_face(q / 4096.0, tie, "positive")
+    terms = compiled.scalar_kernel(cubegeom.face_terms)
+    for k, (x, y, z) in enumerate(q):
+        f, sc, tc, ma = terms(x, y, z, ks.TIE_CODES[tie], 0)
+        assert f == qf[k]
+        if ma > 0:
+            assert (sc / ma + 1.0) * 0.5 == qs[k] and (tc / ma + 1.0) * 0.5 == qt[k]
 
 
 @PORTS
 @given(st.lists(st.integers(-70, 70), min_size=1, max_size=10), st.sampled_from(ADDRESS), st.integers(1, 9))
-def test_address_port_is_the_samplers(idx: list[int], mode: str, n: int) -> None:
+def test_addressing_compiled_is_the_samplers(idx: list[int], mode: str, n: int) -> None:
+    # The one addressing step (taps.address): on arrays in the numpy sampler, compiled on scalars.
     i = np.array(idx, dtype=np.int64)
     want, border = sampler.address(i, n, mode)
-    for fn in _both(ks.address):
-        got = [fn(int(k), n, ks.MODE_CODES[mode]) for k in idx]
-        assert [g[0] for g in got] == want.tolist()
-        assert [g[1] for g in got] == (border.tolist() if border is not None else [False] * len(idx))
+    fn = compiled.scalar_kernel(taps.address)
+    got = [fn(int(k), n, ks.MODE_CODES[mode]) for k in idx]
+    assert [g[0] for g in got] == want.tolist()
+    assert [bool(g[1]) for g in got] == (border.tolist() if border is not None else [False] * len(idx))
 
 
 values = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from(SPECIAL + [np.nan, np.inf]))
@@ -362,7 +375,7 @@ def test_conversion_ports_are_the_models(xs: list[float]) -> None:
     for m in variants:
         bits = 0 if m.color_bits is None else m.color_bits
         mode = 0 if m.texel_expand == "round" else 1
-        for color, tc in zip(_both(ks.fx_color), _both(ks.fx_texcoord), strict=True):
+        for color, tc in zip(_both(ks.fx_color), _both(fixed.fx_texcoord), strict=True):
             assert [color(v, bits, m.one, mode, m.frac_bits) for v in xs] == m.color(x).tolist()
             lim = np.clip(np.nan_to_num(x, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
             got = [tc(v, m.one, m.qmin, m.qmax, m.texcrd_clamp == "wrap", 1 << (m.frac_bits + 4)) for v in lim]
@@ -404,28 +417,6 @@ def test_divide_and_depth_are_the_same_compiled(pairs: list[tuple[float, float]]
         with np.errstate(all="ignore"):  # the Python form computes on numpy scalars
             assert np.array([q(a, b) for a, b in pairs]).tobytes() == want_q.tobytes()
             assert np.array([d(a, b) for a, b in pairs]).tobytes() == want_d.tobytes()
-
-
-@PORTS
-@given(st.integers(0, 2 ** 32 - 1), st.sampled_from(FUSED_FORMATS + FLOAT_FORMATS), st.sampled_from(("2d", "cube")),
-       st.sampled_from(FUSED_PROFILES), st.lists(st.tuples(coord, coord, coord), min_size=1, max_size=6))
-def test_sampling_ports_are_the_sampler(seed: int, fmt: str, kind: str, profile: str,
-                                        cs: list[tuple[float, float, float]]) -> None:
-    rng = np.random.default_rng(seed)
-    tex = random_texture(rng, fmt, kind, int(rng.choice([1, 2, 3, 4])))
-    model = ps14.models.get_model(profile)
-    if not ks.stage_supported(tex, None, model):
-        assert model.kind == "fixed" and FORMATS[fmt].is_float
-        return
-    coords = np.array(cs, dtype=np.float64)
-    want = sampler.sample(tex, coords, model)
-    tables, p = ks.stage_tables(tex, None, model), ks.stage_params(tex, None, model)
-    fixed = model.kind == "fixed"
-    port = {("2d", True): ks.fixed_2d, ("cube", True): ks.fixed_cube, ("2d", False): ks.float_2d,
-            ("cube", False): ks.float_cube}[(kind, fixed)]
-    for fn in _both(port):
-        got = np.array([fn(*tables, p, *(c if kind == "cube" else c[:2])) for c in cs], dtype=want.dtype)
-        assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)
 
 
 def _fused_job(parts: ProgramParts, seed: int, profile: str, shape: tuple[int, ...]) -> tuple[Any, dict[str, Any]]:
@@ -596,20 +587,26 @@ def _state_of(tex: ps14.Texture) -> dict[str, Any]:
 
 
 def _emitted_sampler(spec: Any) -> list[Any]:
-    """The straight-line source the fused kernel inlines for ``spec``, as a function of (table,
-    border, x, y, z): run as plain Python and compiled by numba."""
+    """The source the fused kernel writes for ``spec``, as a function of (table, border, x, y, z)
+    compiled by numba (the shared steps it calls compiled as the kernel module binds them)."""
     import math
 
     import numba
 
-    se = ks.SampleEmitter(spec, "q_", "X", [f"B{c}" for c in range(4)])
+    names: dict[str, Any] = {}
+
+    def function(fn: Any) -> str:
+        names[f"F_{fn.__name__}"] = compiled.scalar_kernel(fn)
+        return f"F_{fn.__name__}"
+
+    se = ks.SampleEmitter(spec, "q_", "X", [f"B{c}" for c in range(4)], function)
     outs = se.sample(["cx", "cy", "cz"])
     cast = "np.int64" if spec.fixed else ""
     src = ("def f(X, XB, cx, cy, cz):\n" + "".join(f"    B{c} = {cast}(XB[{c}])\n" for c in range(4))
            + "".join(f"    {line}\n" for line in se.lines) + f"    return ({', '.join(outs)})\n")
-    ns: dict[str, Any] = {"np": np, "math": math}
+    ns: dict[str, Any] = {"np": np, "math": math, **names}
     exec(src, ns)  # noqa: S102 - generated by ps14 itself
-    return [ns["f"], numba.njit(ns["f"])]
+    return [numba.njit(ns["f"])]
 
 
 @settings(max_examples=120 if THOROUGH else 25, deadline=None)

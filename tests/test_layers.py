@@ -63,3 +63,23 @@ def test_the_circle_finder_finds_a_circle() -> None:
 def test_no_module_of_ps14_imports_itself_through_others() -> None:
     graph = grimp.build_graph("ps14", include_external_packages=False)
     assert _circles(graph) == []
+
+
+def test_engines_read_the_sampler_through_its_public_interface() -> None:
+    # The fused kernel's builder takes the sampler's tables from its table form
+    # (sampler.table_form, sampler.memo), never from the numpy pipeline's private classes,
+    # tables or caches (whose shape may change with the numpy sampler).
+    import ast
+    from pathlib import Path
+
+    import ps14
+
+    private = {"_cache", "_texels", "_point_table", "_magic", "_Fixed", "_Float", "_pipeline"}
+    found = []
+    for path in sorted((Path(ps14.__file__).parent / "engines").glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Attribute) and (
+                    node.attr in private
+                    or (isinstance(node.value, ast.Name) and node.value.id == "sampler" and node.attr.startswith("_"))):
+                found.append(f"{path.name}:{node.lineno}: .{node.attr}")
+    assert found == []

@@ -134,7 +134,7 @@ def test_input_and_texcrd_twins_are_the_ports(x: float) -> None:
     lim = compiled.scalar_kernel(kn.coord_limit32)(f)
     assert np.float64(lim).tobytes() == np.float64(wide).tobytes() or (np.isnan(wide) and np.isnan(lim))
     q = compiled.scalar_kernel(kn.fx_texcoord32)(lim, ONE, QMIN, QMAX)
-    assert int(q) == int(ks.fx_texcoord(wide, ONE, QMIN, QMAX, False, 1 << 16))
+    assert int(q) == int(fixed.fx_texcoord(wide, ONE, QMIN, QMAX, False, 1 << 16))
     assert np.float32(compiled.scalar_kernel(kn.input32)(np.float64(f))).tobytes() == f.tobytes() or np.isnan(f)
 
 

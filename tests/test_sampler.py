@@ -383,3 +383,22 @@ def test_coords_validation_and_shapes() -> None:
         for mode in ADDRESS:
             r = sample(tex.with_sampler(address=mode, filter="linear"), huge, model)
             assert np.all(np.isfinite(np.asarray(r, dtype=float)))
+
+
+def test_unknown_filter_kind_is_an_error() -> None:
+    # A model whose filter kind the sampler does not have gets a clear error, never another
+    # model's filter (every entry point: general, fast-path and kernel-table requests alike).
+    from ps14.diagnostics import InputError
+    from ps14.engines import kernel_sampling
+
+    class Odd(type(R200)):  # type: ignore[misc]
+        @property
+        def filter_kind(self) -> str:  # type: ignore[override]
+            return "bogus"
+
+    tex = texture_2d(_img4())
+    for entry in (lambda: sample(tex, xy([0.5], [0.5]), Odd()),
+                  lambda: sample(tex.with_sampler(filter="linear"), np.zeros((2, 2, 3)), Odd()),
+                  lambda: kernel_sampling.stage_tables(tex, None, Odd())):
+        with pytest.raises(InputError, match="unknown filter_kind 'bogus'"):
+            entry()

@@ -117,8 +117,10 @@ from ps14.engines.kernel_settings import KernelSettings
 from ps14.inputs import Affine, affine_at
 from ps14.job import Job
 from ps14.models import base as model_base
+from ps14.models import fixed as fixed_model
 from ps14.models.base import NumberModel
 from ps14.program import ArithStep, PhaseStep, Step, TexStep
+from ps14.textures import sampler
 
 #: Whether numba (the optional ``compiled`` extra) is installed, found without importing it:
 #: numba is imported only to compile a kernel or run a segment kernel; a fused kernel whose object
@@ -149,8 +151,9 @@ def _sources_digest() -> str:
     the callees' machine code inside a kernel's, so a change to them must change the kernel source
     (its cache key) too."""
     here = Path(__file__).resolve().parent
+    textures = here.parent / "textures"
     files = [here / "kernel_sampling.py", here / "kernel_narrow.py", here / "kernel_hints.py", here / "common.py",
-             *sorted((here.parent / "models").glob("*.py"))]
+             textures / "cubegeom.py", textures / "taps.py", *sorted((here.parent / "models").glob("*.py"))]
     h = hashlib.sha256()
     for f in files:
         try:
@@ -564,8 +567,9 @@ def _live_stages(job: Job) -> list[int]:
 
 
 class _FusedTracer:
-    """Emits the non-arithmetic steps of the fused kernel: each a call of a scalar port of
-    :mod:`ps14.engines.kernel_sampling` (the arithmetic goes through :class:`Tracer`)."""
+    """Emits the non-arithmetic steps of the fused kernel: calls of the shared steps of the
+    sampler and the models and of the scalar conversions of :mod:`ps14.engines.kernel_sampling`
+    (the arithmetic goes through :class:`Tracer`)."""
 
     def __init__(self, job: Job, em: Emitter):
         from ps14.engines import kernel_narrow as kn
@@ -724,7 +728,7 @@ class _FusedTracer:
             return self.call(self.kn.fx_texcoord32, [e], [m.one, m.qmin, m.qmax], "int32", (m.qmin, m.qmax))
         if self.fixed:
             wrap = m.texcrd_clamp == "wrap"
-            q = self.call(ks.fx_texcoord, [e], [m.one, m.qmin, m.qmax, wrap, 1 << (m.frac_bits + 4)], "int64")
+            q = self.call(fixed_model.fx_texcoord, [e], [m.one, m.qmin, m.qmax, wrap, 1 << (m.frac_bits + 4)], "int64")
             if m.frac_bits + 4 <= 30:  # saturated to [qmin, qmax] or wrapped into (-2^(b+4), 2^(b+4))
                 self.em.narrow[q.code] = "int32"
             return q
@@ -741,8 +745,9 @@ class _FusedTracer:
 
     def sample(self, stage: int, xyz: list[Expr]) -> list[Expr]:
         """A texld written out in the loop body (:class:`kernel_sampling.SampleEmitter`, the
-        stage's sizes, modes, filter and divisors as constants): no calls, so no array
-        reference counting per pixel and nothing left for numba's inliner."""
+        stage's sizes, modes, filter and divisors as constants): calls of the sampler's shared
+        steps on scalars (no array arguments, so no reference counting per pixel; numba inlines
+        them) and the table reads themselves."""
         spec = stage_spec_of(self.job, stage)
         border = [f"XB{stage}_{c}" for c in range(4)]
         if self.lanes32:
@@ -751,7 +756,7 @@ class _FusedTracer:
             self.hoisted.add(stage)
             cast = "np.int64" if spec.fixed else ""
             self.em.prologue += [f"{b} = {cast}(XB{stage}[{c}])" for c, b in enumerate(border)]
-        se = self.ks.SampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", border)
+        se = self.ks.SampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", border, self.em.function)
         out = se.sample([e.code for e in xyz])
         self.em.lines += se.lines
         self.em.types.update(se.types)
@@ -766,7 +771,7 @@ class _FusedTracer:
         spec = stage_spec_of(self.job, stage)
         if not kn.stage_supported(spec):
             raise _Wide(f"stage {stage} is outside the 32-bit sampler")
-        se = kn.NarrowSampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", self.em.function(kn.floor_div32))
+        se = kn.NarrowSampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", self.em.function)
         if spec.kind == "cube":
             if src.reg.file != "r" or src.modifier in ("dz", "dw"):
                 raise _Wide("a cube read at float coordinates")
@@ -1124,7 +1129,7 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
 
     The symbolic pixel of :func:`kernel_source` runs every step of the plan: arithmetic and the
     phase through the shared step code and :class:`Tracer`; the texture steps, the inputs and the
-    output conversion through :class:`_FusedTracer`'s calls of the scalar ports. The loop body then
+    output conversion through :class:`_FusedTracer`'s calls of the shared steps. The loop body then
     reads a pixel's inputs, keeps its registers in locals and writes its outputs; with ``block``
     it is cut into vectorizable loops over blocks of pixels (:func:`_blocked_body`), else (or if
     that is impossible) it runs once per pixel.
@@ -1288,10 +1293,7 @@ def _fused_arrays(job: Job, out: EngineOutput, source: str) -> list[Any]:
         tab, border = ks.kernel_tables(spec, tables)
         if lanes == 32 and kn.uses_pairs(spec):
             key = ("kernel_pair_table", model, ks.effective_state(tex, state))
-            pairs = tex._cache.get(key)
-            if pairs is None:
-                pairs = tex._cache[key] = kn.pair_table(spec, tab)
-            tab = pairs
+            tab = sampler.memo(tex, key, lambda: kn.pair_table(spec, tab))  # noqa: B023 - called at once
         args += [np.ascontiguousarray(tab), np.ascontiguousarray(border)]
     depth = out.depth.reshape(h, w) if out.depth is not None else np.ones((1, 1))
     args += [out.r.reshape(out.r.shape[0], h, w, 4), out.rgba8.reshape(h, w, 4), out.killed.reshape(h, w), depth]

@@ -52,6 +52,7 @@ import numpy as np
 from ps14.engines import kernel_sampling as ks
 from ps14.engines.common import COORD_LIMIT
 from ps14.models import fixed
+from ps14.textures import cubegeom
 
 #: numba options for this module's functions (see ``kernel_sampling.NUMBA_OPTIONS``).
 NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
@@ -223,7 +224,7 @@ def coord_limit32(x: Any) -> Any:
 
 
 def fx_texcoord32(t: Any, one: int, qmin: int, qmax: int) -> Any:
-    """``kernel_sampling.fx_texcoord`` (saturate) of a float32 ``|t| <= 2^20`` (coord_limit32):
+    """``fixed.fx_texcoord`` (saturate) of a float32 ``|t| <= 2^20`` (coord_limit32):
     ``t * one`` is exact for a power-of-two ``one <= 2^12`` (at most 2^32, no overflow), the clip
     bounds are integers below 2^24, so the float64 steps of the port give the same values."""
     scaled = t * np.float32(one)
@@ -451,10 +452,10 @@ class NarrowSampleEmitter(ks.SampleEmitter):
     ``|q| / scale`` inside the coordinate limit 2^20 so that the port's limit is inert).
     """
 
-    def __init__(self, spec: ks.StageSpec, prefix: str, tab: str, floor_div: str):
-        super().__init__(spec, prefix, tab, [])
+    def __init__(self, spec: ks.StageSpec, prefix: str, tab: str, function: Callable[[Callable[..., Any]], str]):
+        super().__init__(spec, prefix, tab, [], function)
         #: The kernel module's name of :func:`floor_div32`.
-        self.floor_div = floor_div
+        self.floor_div = function(floor_div32)
 
     def put32(self, name: str, src: str) -> str:
         """An int32 local: ``np.int32(src)`` (exact: each caller's bound is in the class docstring)."""
@@ -469,9 +470,12 @@ class NarrowSampleEmitter(ks.SampleEmitter):
         """A cube texld at int32 register coordinates (see the class docstring)."""
         sp = self.spec
         put = self.put32
-        ax, ay, az = put("ax", f"abs({x})"), put("ay", f"abs({y})"), put("az", f"abs({z})")
-        # face selection on |q| orders as on |q / scale|; the tie rules as in SampleEmitter
-        face, sc, tc, ma = self._faces(x, y, z, ax, ay, az)
+        # cubegeom.face_terms on the registers: face selection on q orders as on q / scale, and
+        # the register 0 is +0.0 as a coordinate (positive under either zero-sign rule). Its
+        # results are within the registers' bounds (ma = |m|, sc and tc +-q): int32.
+        terms = self.call(["face_", "sc_", "tc_", "ma_"], cubegeom.face_terms, [x, y, z, str(sp.tie), "0"],
+                          ["int32"] * 4)
+        face, sc, tc, ma = (put(name, t) for name, t in zip(("face", "sc", "tc", "ma"), terms, strict=True))
         if sp.linear:
             pf = sp.n0 << (sp.sub_bits - 1)
             off = pf - (1 << (sp.sub_bits - 1))
@@ -487,27 +491,6 @@ class NarrowSampleEmitter(ks.SampleEmitter):
             ts = [put(f"ti{a}", f"({fl}(np.int32({c} * {pf}), {ma}, {inv}) + {off}) if {ma} > 0 else np.int32({off})")
                   for a, c in enumerate((sc, tc))]
         return self._taps32(face, sp.n0, sp.n0, 2, 2, ts[0], ts[1])
-
-    def _faces(self, x: str, y: str, z: str, ax: str, ay: str, az: str) -> tuple[str, str, str, str]:
-        xmaj, ymaj, zmaj, none = self.major_axis(ax, ay, az)
-
-        def put(name: str, src: str) -> str:
-            return self.put(name, src, "bool")
-
-        m = self.put32("m", f"{x} if {xmaj} else ({y} if {ymaj} else {z})")
-        ma = self.put32("ma", f"abs({m})")
-        # The register 0 is +0.0 as a coordinate: positive under either zero-sign rule.
-        neg = put("neg", f"{m} < 0")
-        face = self.put32("face", f"(1 if {neg} else 0) | (2 if {ymaj} else 0) | (4 if {zmaj} else 0)")
-        if none != "False":
-            face = self.put32("face0", f"0 if {none} else {face}")
-        sc = self.put32("sc0", f"{z} if {xmaj} else {x}")
-        sc = self.put32("sc1", f"-{sc} if ({xmaj} and not {neg}) or ({zmaj} and {neg}) else {sc}")
-        tc = self.put32("tc0", f"{z} if {ymaj} else {y}")
-        tc = self.put32("tc1", f"{tc} if ({ymaj} and not {neg}) else -{tc}")
-        if none != "False":
-            sc = self.put32("sc2", f"-{sc} if {none} and {neg} else {sc}")
-        return face, sc, tc, ma
 
     def _axis_t(self, ax: int, x: str, n: int, mode: int, scale: int, sub: int) -> str:
         """int32 ``t`` (mod ``n scale`` under wrap, clipped under clamp) of ``floor(x scale n - sub)``."""

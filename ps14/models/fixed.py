@@ -14,7 +14,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ps14.models.base import _CLIP_UFUNC, Array, KernelCall, NumberModel, clip, select, source_code
+from ps14.models.base import Array, KernelCall, NumberModel, clip, select, source_code
 
 I64 = np.int64
 
@@ -125,6 +125,24 @@ def fx_finish(e: Any, shift: int, saturate: bool, frac_bits: int, mode: int, one
     if saturate:
         return clip(q, 0, one)
     return clip(q, qmin, qmax)
+
+
+def fx_texcoord(t: Any, one: int, qmin: int, qmax: int, wrap: bool, span: int) -> Any:
+    """Texture coordinates -> register codes (``R200.texcoord``): ``RNE(t 2^frac_bits)`` with
+    ``one = 2^frac_bits``, saturated to [qmin, qmax] (infinities too; NaN reads as 0, so no input
+    makes the fixed path undefined), or with ``wrap`` taken modulo ``span`` into (qmax - span,
+    qmax] (NaN and infinities read as 0).
+
+    In the dtype of ``t``: float64, or float32 where ``|qmin|, qmax < 2^24`` (``t one`` is exact
+    in float32 as in float64 -- a power of two scales the significand alone, and beyond 2^(128 -
+    frac_bits) float32 overflows to +-inf where float64 stays finite, both past the bounds --,
+    and the bounds are exact, so the clipped values and their ``rint`` are the same)."""
+    scaled = t * one
+    if wrap:
+        q = np.int64(np.rint(select(np.isfinite(scaled), scaled, 0.0) % span))
+        return select(q > qmax, q - span, q)
+    c = clip(scaled, qmin, qmax)
+    return np.int64(np.rint(select(c != c, 0.0, c)))
 
 
 def rne(x: NDArray[np.floating]) -> NDArray[np.int64]:
@@ -242,45 +260,23 @@ class R200(NumberModel):
         return expand_unorm8(v, self.texel_expand, self.frac_bits)
 
     def texcoord(self, t: NDArray[np.float64]) -> Array:
-        if (self.texcrd_clamp == "saturate" and isinstance(t, np.ndarray) and t.dtype == np.float32
-                and self.qmax < 1 << 24):
-            return self._texcoord_f32(t)
-        scaled = np.asarray(t, dtype=np.float64) * self.one
-        if self.texcrd_clamp == "wrap":
-            span = 1 << (self.frac_bits + 4)
-            q = rne(np.nan_to_num(scaled, nan=0.0, posinf=0.0, neginf=0.0) % span)
-            return np.where(q > self.qmax, q - span, q)
-        # Saturate (infinities too); NaN reads as 0, so no input makes the fixed path undefined.
-        np.clip(scaled, self.qmin, self.qmax, out=scaled)
-        if np.isnan(scaled).any():
-            scaled = np.nan_to_num(scaled, nan=0.0)
-        return rne(scaled)
+        return self._texcoord(t, I64)
 
     def texcoord_as(self, t: NDArray[Any], dtype: Any) -> Array:
         """``texcoord(t)`` in the integer ``dtype`` (one that holds [qmin, qmax], e.g. int32 for the
-        numpy engine's narrowed planes): the same integers, without an int64 array in between."""
-        own = type(self).texcoord is R200.texcoord  # (a subclass's own rule, e.g. SwiftShader's, stays)
-        if (own and self.texcrd_clamp == "saturate" and isinstance(t, np.ndarray) and t.dtype == np.float32
-                and self.qmax < 1 << 24):
-            return self._texcoord_f32(t, dtype)
-        return np.asarray(self.texcoord(t), dtype=dtype)
+        numpy engine's narrowed planes): :func:`fx_texcoord`, on float32 values in float32 (half
+        the memory traffic of widening them first, the same integers) when the range allows."""
+        if type(self).texcoord is not R200.texcoord:  # a subclass's own rule, e.g. SwiftShader's
+            return np.asarray(self.texcoord(t), dtype=dtype)
+        return self._texcoord(t, dtype)
 
-    def _texcoord_f32(self, t: NDArray[Any], dtype: Any = I64) -> Array:
-        """The saturating :meth:`texcoord` of float32 values, computed in float32 (half the memory
-        traffic of widening them first), with the same results.
-
-        Exact: ``t * 2**frac_bits`` is exact in float32 as in float64 (a power of two scales the
-        significand alone; float32 values only grow, so nothing underflows), except that beyond
-        2**(128 - frac_bits) float32 overflows to +-inf where float64 stays finite: both are past
-        qmax / qmin and clip to the same bound. The bounds are integers below 2**24 (the caller
-        checks qmax), exact in float32, so the clipped values are the same numbers; ``rint`` of the same number is the
-        same integer in either width, and NaN reads as 0 in both.
-        """
-        scaled = np.multiply(t, np.float32(self.one), dtype=np.float32)
-        _CLIP_UFUNC(scaled, np.float32(self.qmin), np.float32(self.qmax), out=scaled)
-        if np.isnan(scaled).any():
-            scaled = np.nan_to_num(scaled, nan=0.0)
-        return np.rint(scaled, out=scaled).astype(dtype)
+    def _texcoord(self, t: NDArray[Any], dtype: Any) -> Array:
+        wrap = self.texcrd_clamp == "wrap"
+        narrow = (not wrap and isinstance(t, np.ndarray) and t.dtype == np.float32
+                  and -self.qmin < 1 << 24 and self.qmax < 1 << 24)
+        x = t if narrow else np.asarray(t, dtype=np.float64)
+        q = fx_texcoord(x, self.one, self.qmin, self.qmax, wrap, 1 << (self.frac_bits + 4))
+        return np.asarray(q, dtype=dtype)
 
     def color(self, v: NDArray[np.float64]) -> Array:
         x = np.clip(np.nan_to_num(np.asarray(v, dtype=np.float64), nan=0.0), 0.0, 1.0)

@@ -21,6 +21,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ps14.models.base import select
+
 FACE_NAMES: tuple[str, ...] = ("+X", "-X", "+Y", "-Y", "+Z", "-Z")
 
 TieRule = Literal["zyx", "xyz", "swiftshader"]
@@ -39,6 +41,15 @@ DEFAULT_ZERO_SIGN: ZeroSign = "positive"
 _AXIS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=np.float64)
 _U = np.array([[0, 0, -1], [0, 0, 1], [1, 0, 0], [1, 0, 0], [1, 0, 0], [-1, 0, 0]], dtype=np.float64)
 _V = np.array([[0, -1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1], [0, -1, 0], [0, -1, 0]], dtype=np.float64)
+
+
+#: The tie rules and zero-sign rules as the integer codes the shared steps below take (compiled
+#: code switches on integers; the numpy entry points take the names).
+TIE_CODES: dict[str, int] = {"zyx": 0, "xyz": 1, "swiftshader": 2}
+ZERO_CODES: dict[str, int] = {"positive": 0, "signbit": 1}
+#: How ``ps14.engines.compiled.scalar_kernel`` compiles this module's shared steps: no Python
+#: zero-division checks (a zero ``ma`` divides to inf or NaN, which the step then replaces).
+NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
 
 
 def select_face(
@@ -61,26 +72,16 @@ def select_face(
     """
     v = np.asarray(v, dtype=np.float64)
     lead = v.shape[:-1]
-    v = v.reshape(-1, 3)  # work on 1-D planes (in-place ops and masks need real arrays)
-    face8, m, ma, sc, ds, tc, dt = face_terms(v[:, 0], v[:, 1], v[:, 2], tie, zero_sign)
-    # (Reductions are cheaper than a mask pass: the masks are built only when needed; NaN in ma
-    # fails the test, and those rows take the exact dot product below anyway.)
-    all_pos = ma.size == 0 or bool(ma.min() > 0)
-    with np.errstate(divide="ignore", invalid="ignore"):  # ma = 0 rows are set to 0.5 below
-        s = np.divide(sc, ds, out=sc)
-        t = np.divide(tc, dt, out=tc)
-    s += 1.0
-    s *= 0.5
-    t += 1.0
-    t *= 0.5
-    if not all_pos:
-        zero = ~(ma > 0)
-        s[zero] = 0.5
-        t[zero] = 0.5
-    face = face8.astype(np.int64)
-    if ma.size and not np.isfinite(ma.max()):  # max propagates NaN and inf
-        bad = ~np.isfinite(ma)
-        vb, fb, mb = v[bad], face[bad], np.abs(m[bad])
+    v = v.reshape(-1, 3)
+    with np.errstate(divide="ignore", invalid="ignore"):  # ma = 0 rows divide, then read 0.5
+        face, s, t = face_coords(v[:, 0], v[:, 1], v[:, 2], tie_code(tie), zero_code(zero_sign))
+    face = np.asarray(face, dtype=np.int64)
+    if v.size and not (np.isfinite(v.max()) and np.isfinite(v.min())):  # max and min propagate NaN
+        # With an inf or NaN component the face's exact dot products differ from the one term
+        # face_terms keeps (0 * inf = NaN): those rows take the dot products.
+        bad = ~np.isfinite(v).all(axis=1)
+        vb, fb = v[bad], face[bad]
+        mb = np.abs(vb[np.arange(vb.shape[0]), fb >> 1])  # |m|, the component on the face's axis
         sb = np.einsum("...i,...i->...", vb, _U[fb])
         tb = np.einsum("...i,...i->...", vb, _V[fb])
         safe_b = np.where(mb > 0, mb, 1.0)
@@ -89,74 +90,72 @@ def select_face(
     return face.reshape(lead), s.reshape(lead), t.reshape(lead)
 
 
-def face_terms(
-    x: NDArray[Any], y: NDArray[Any], z: NDArray[Any], tie: TieRule = DEFAULT_TIE,
-    zero_sign: ZeroSign = DEFAULT_ZERO_SIGN,
-) -> tuple[NDArray[np.uint8], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any], NDArray[Any]]:
-    """The face choice of :func:`select_face` and the terms of its face coordinates, in the dtype of
-    the 1-D planes x, y, z (float64, or integers, which then give the same faces and terms as their
-    exact float64 values): face numbers (uint8), the signed major component m, ma = max(|x|, |y|,
-    |z|), and sc, ds, tc, dt with ``s = (sc / ds + 1) / 2``, ``t = (tc / dt + 1) / 2``, ``|ds| =
-    |dt| = ma`` (:func:`select_face` for rows with ma = 0 or non-finite components)."""
-    ax, ay, az = np.abs(x), np.abs(y), np.abs(z)
-    if tie == "zyx":
-        zmaj = (az >= ax) & (az >= ay)
-        ymaj = ~zmaj & (ay >= ax)
-        xmaj = ~(zmaj | ymaj)
-    elif tie == "xyz":
-        xmaj = (ax >= ay) & (ax >= az)
-        ymaj = ~xmaj & (ay >= az)
-        zmaj = ~(xmaj | ymaj)
-    elif tie == "swiftshader":
-        xmaj = (ax > ay) & (ax >= az)
-        ymaj = (ay > az) & (ay >= ax)
-        zmaj = (az > ax) & (az >= ay)
-        none = ~(xmaj | ymaj | zmaj)
-        xmaj = xmaj | none
-        ymaj = ymaj & ~xmaj
-        zmaj = zmaj & ~xmaj & ~ymaj
-    else:
+def tie_code(tie: str) -> int:
+    """:data:`TIE_CODES` of a tie rule, or a clear error."""
+    if tie not in TIE_CODES:
         raise ValueError(f"unknown cube tie rule {tie!r}; use 'zyx', 'xyz' or 'swiftshader'")
+    return TIE_CODES[tie]
 
-    # The signed major component m (masks are exclusive: z, then y and x where they are major);
-    # its sign picks the face of the axis.
-    m = z.copy()
-    np.copyto(m, y, where=ymaj)
-    np.copyto(m, x, where=xmaj)
-    neg = np.signbit(m) if zero_sign == "signbit" and m.dtype.kind == "f" else m < 0  # (no -0 in integers)
-    # ma = |m|: every tie rule picks a component of largest magnitude, so on rows without inf or
-    # NaN this is max(|x|, |y|, |z|); maximum propagates NaN and inf, which flags the rows the
-    # exact dot product of select_face redoes (with their own |m|).
-    ma = np.maximum(ax, ay)
-    np.maximum(ma, az, out=ma)
-    # Face numbers 2 * axis + negative, built in uint8 from the boolean masks (cheap byte ops).
-    face8 = ymaj.view(np.uint8) * np.uint8(2)
-    face8 |= neg.view(np.uint8)
-    face8 |= zmaj.view(np.uint8) * np.uint8(4)
-    if tie == "swiftshader":
-        # SwiftShader's x=y=z case has no major axis and lands on face bits 000 = +X.
-        face8[none] = 0
-    # sc = v . _U[face] and tc = v . _V[face] have one non-zero term: +-z on the X faces, else +-x;
-    # +-z on the Y faces, else +-y. That term alone equals the dot product whenever all three
-    # components are finite (the others only add signed zeros, and sc = +-0 both give s = 0.5
-    # below); rows with an inf or NaN component (where 0 * inf = NaN matters) are redone by the
-    # dot product. The term's sign goes into the divisor instead (IEEE division is exact in its
-    # sign: (-a) / b == a / (-b), bit for bit): sc / ma is z / -m on the X faces (+X: -z / m,
-    # -X: z / -m), x / ma on the Y faces, x / m on the Z faces (-Z: -x / -m); tc / ma is z / m
-    # on the Y faces (-Y: -z / -m) and y / -ma on the others.
-    sc = x.copy()
-    np.copyto(sc, z, where=xmaj)
-    ds = np.negative(m)
-    np.copyto(ds, m, where=zmaj)
-    np.copyto(ds, ma, where=ymaj)
-    if tie == "swiftshader":
-        # The no-major-axis case reads face +X's frame (sc = -z, tc = -y) whatever the sign of x.
-        np.copyto(ds, -ma, where=none)
-    tc = y.copy()
-    np.copyto(tc, z, where=ymaj)
-    dt = np.negative(ma)
-    np.copyto(dt, m, where=ymaj)
-    return face8, m, ma, sc, ds, tc, dt
+
+def zero_code(zero_sign: str) -> int:
+    """:data:`ZERO_CODES` of a zero-sign rule, or a clear error."""
+    if zero_sign not in ZERO_CODES:
+        raise ValueError(f"unknown cube zero-sign rule {zero_sign!r}; use 'positive' or 'signbit'")
+    return ZERO_CODES[zero_sign]
+
+
+# -- the shared steps: operators and select only, so that one body runs on numpy arrays (the
+# numpy sampler) and, compiled by numba, on one pixel's scalars (the fused kernel) ------------
+
+def face_terms(x: Any, y: Any, z: Any, tie: int, signbit: int) -> tuple[Any, Any, Any, Any]:
+    """The face a lookup vector selects and the terms of its face coordinates: (face 0-5, sc, tc,
+    ma) with ``s = (sc / ma + 1) / 2``, ``t = (tc / ma + 1) / 2`` (:func:`face_coords`).
+
+    ``x, y, z``: finite components (arrays or scalars, float or integer: integers give the faces
+    and terms of their exact float values); ``tie``, ``signbit``: :data:`TIE_CODES` and
+    :data:`ZERO_CODES` of the rules. ``sc`` and ``tc`` are the one non-zero term of the dot
+    products with the face's +s and +t directions (``_U``, ``_V``), ``ma = |m|`` for the signed
+    major component m, whose sign picks the face of its axis.
+    """
+    ax, ay, az = abs(x), abs(y), abs(z)
+    if tie == 0:  # zyx: Z over Y over X
+        zmaj = (az >= ax) & (az >= ay)
+        ymaj = (zmaj ^ True) & (ay >= ax)
+        xmaj = (zmaj | ymaj) ^ True
+    elif tie == 1:  # xyz: X over Y over Z
+        xmaj = (ax >= ay) & (ax >= az)
+        ymaj = (xmaj ^ True) & (ay >= az)
+        zmaj = (xmaj | ymaj) ^ True
+    else:  # SwiftShader's cyclic rule; no strict maximum (x = y = z) reads face +X's frame
+        xs = (ax > ay) & (ax >= az)
+        ys = (ay > az) & (ay >= ax)
+        zs = (az > ax) & (az >= ay)
+        none = (xs | ys | zs) ^ True
+        xmaj = xs | none
+        ymaj = ys & (xmaj ^ True)
+        zmaj = zs & ((xmaj | ymaj) ^ True)
+    m = select(xmaj, x, select(ymaj, y, z))
+    ma = abs(m)
+    neg = np.signbit(m) if signbit else m < 0
+    face = neg + 2 * ymaj + 4 * zmaj
+    sc = select(xmaj, z, x)
+    sc = select((xmaj & (neg ^ True)) | (zmaj & neg), -sc, sc)
+    tc = select(ymaj, z, y)
+    tc = select(ymaj & (neg ^ True), tc, -tc)
+    if tie == 2:
+        face = select(none, 0, face)
+        sc = select(none & neg, -sc, sc)
+    return face, sc, tc, ma
+
+
+def face_coords(x: Any, y: Any, z: Any, tie: int, signbit: int) -> tuple[Any, Any, Any]:
+    """(face, s, t) of finite float lookup vectors (:func:`face_terms`); the zero vector gives the
+    face centre s = t = 1/2 (its division by zero is discarded)."""
+    face, sc, tc, ma = face_terms(x, y, z, tie, signbit)
+    inside = ma > 0
+    s = select(inside, (sc / ma + 1.0) * 0.5, 0.5)
+    t = select(inside, (tc / ma + 1.0) * 0.5, 0.5)
+    return face, s, t
 
 
 def face_direction(face: NDArray[np.integer] | int, s: NDArray[np.floating] | float,

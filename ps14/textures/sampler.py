@@ -100,14 +100,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.diagnostics import InputError
-from ps14.models.base import NumberModel
-from ps14.textures import cubegeom
+from ps14.models.base import NumberModel, clip
+from ps14.textures import cubegeom, taps
 from ps14.textures.formats import TexelFormat
 from ps14.textures.texture import SamplerState, Texture
 
 I64 = np.int64
 F64 = np.float64
-_LIM = float(2 ** 31)  # texel-space coordinates are limited to this magnitude (NaN -> -_LIM)
+_LIM = taps.LIM  # texel-space coordinates are limited to this magnitude (NaN -> -_LIM)
 #: Default trilinear LOD-fraction bits of fixed models (D3D11_MIP_LOD_FRACTIONAL_BIT_COUNT = 8).
 DEFAULT_LOD_BITS = 8
 #: Pixels per internal pass of :func:`sample`. Every step after the LOD is elementwise, so a large
@@ -233,8 +233,7 @@ def sample(texture: Texture, coords: NDArray[np.floating], model: NumberModel,
     lead = c.shape[:-1]
     flat = c.reshape(-1, c.shape[-1])
     kind = model.filter_kind
-    if kind not in ("swiftshader", "fixed", "float", "unorm8"):
-        raise InputError(f"model {model.name!r} has unknown filter_kind {kind!r}")
+    _pipeline_class(model)  # an unknown filter kind is an error before anything else
     if flat.shape[0] == 0:
         if out is not None:
             return out
@@ -345,11 +344,11 @@ def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int,
     faces of n texels and a power-of-two ``scale``. Every value is then the one :func:`sample`
     gives. The face choice and its terms are :func:`cubegeom.face_terms` on the integers (the
     same comparisons as on their exact float64 values q / scale). Per axis the float path computes
-    ``V = fl(fl(fl(r) + 1) / 2 * N - 2^(F-1))`` with ``r = num / den`` (the scale cancels: both
+    ``V = fl(fl(fl(r) + 1) / 2 * N - 2^(F-1))`` with ``r = num / ma`` (the scale cancels: both
     are exact), N = n 2^F a power of two (so the scalings are exact), then ``T = clip(floor(V), 0,
-    N - 1)``. With ``|num| <= |den| = ma``, ``|fl(r) - r| <= 2^-53`` and the sum's and the last
+    N - 1)``. With ``|num| <= ma``, ``|fl(r) - r| <= 2^-53`` and the sum's and the last
     difference's roundings bound ``|V - X| < N 2^-51`` for the exact ``X = N a / (2 ma) - 2^(F-1)``,
-    ``a = sign(den) num + ma`` (an integer in [0, 2 ma]). X is an integer or at least ``1 / (2
+    ``a = num + ma`` (an integer in [0, 2 ma], num the signed term sc or tc). X is an integer or at least ``1 / (2
     ma)`` from one, more than the error while ``2 N ma < 2^50`` (checked), so ``floor(V) =
     floor(X)``; and where X is an integer, r is a dyadic rational, every float step is exact and V =
     X. ``floor(X) + 2^(F-1) = floor(N a / (2 ma))`` is computed as the float64 quotient of the
@@ -379,7 +378,8 @@ def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int,
     chunks = []
     for a in range(0, p, _CHUNK):
         x, y, z = (pl[a:a + _CHUNK] for pl in planes)
-        face8, _, ma, sc, ds, tc, dt = cubegeom.face_terms(x, y, z, st.cube_tie, st.cube_zero_sign)
+        # (zero sign rule 0: integers have no -0, so m < 0 is the sign under either rule)
+        faces, sc, tc, ma = cubegeom.face_terms(x, y, z, cubegeom.tie_code(st.cube_tie), 0)
         # (A negative ma: abs overflowed. ma < 2^30 keeps a <= 2 ma within int32 planes.)
         top = int(ma.max())
         if int(ma.min()) < 0 or top >= 1 << 30 or 2 * big_n * top >= 1 << 50:
@@ -387,9 +387,8 @@ def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int,
         ma1 = np.maximum(ma, 1)
         den = np.multiply(ma1, 2.0, dtype=F64)
         slots = []
-        for num, d in ((sc, ds), (tc, dt)):
-            a_int = np.negative(num, where=d < 0, out=num)  # (num is face_terms' own array)
-            a_int += ma1
+        for num in (sc, tc):
+            a_int = num + ma1
             t = np.multiply(a_int, float(big_n), dtype=F64)
             t /= den
             ti = t.astype(I64)  # >= 0: truncation is the floor
@@ -399,7 +398,7 @@ def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int,
             wf = ti & ((1 << F) - 1)
             ti >>= F
             slots.append((ti, wf))
-        chunks.append((a, face8.astype(I64), slots))
+        chunks.append((a, np.asarray(faces, dtype=I64), slots))
     if out is None:
         out = np.empty((p, 4), dtype=I64)
     for a, faces, slots in chunks:
@@ -511,56 +510,21 @@ def compute_lod(texture: Texture, coords: NDArray[F64], state: SamplerState,
 # ---------------------------------------------------------------------------------------------
 
 def address(i: NDArray[I64], n: int, mode: str) -> tuple[NDArray[I64], NDArray[np.bool_] | None]:
-    """Tap indices -> in-range indices per D3D9 address mode, and the border mask (or None).
-
-    ``wrap``: i mod n; ``mirror``: period 2n, reflected; ``clamp``: [0, n-1]; ``mirroronce``:
-    ``|i + 1/2| - 1/2`` then clamp; ``border``: outside taps flagged (their index is clamped so the
-    gather stays valid; the caller substitutes the border colour).
-    """
-    if mode == "wrap":
-        return (i & (n - 1)) if n & (n - 1) == 0 else i % n, None
-    if mode == "clamp":
-        r = np.maximum(i, 0)
-        return np.minimum(r, n - 1, out=r), None
-    if mode == "mirror":
-        m = i % (2 * n)
-        return np.where(m < n, m, 2 * n - 1 - m), None
-    if mode == "mirroronce":
-        return np.clip(np.where(i >= 0, i, -1 - i), 0, n - 1), None
-    if mode == "border":
-        outside = (i < 0) | (i >= n)
-        return np.clip(i, 0, n - 1), outside
-    raise InputError(f"unknown address mode {mode!r}")
-
-
-def _texel_space(x: NDArray[F64], n: int, offset: float) -> NDArray[F64]:
-    """``x n - offset`` limited to [-2**31, 2**31] (NaN -> -2**31)."""
-    s = x * n - offset if offset else x * n
-    return np.fmin(np.fmax(s, -_LIM), _LIM)
-
-
-def _linear_taps(x: NDArray[F64], n: int) -> tuple[NDArray[I64], NDArray[F64]]:
-    """The float filter's first linear tap along one axis and its exact fraction: ``floor(s)`` and
-    ``s - floor(s)`` of ``s = x*n - 0.5`` (:func:`_texel_space` with offset 0.5, in place, limited
-    to +-2**31)."""
-    s = np.multiply(x, n, dtype=F64)
-    s -= 0.5
-    np.fmax(s, -_LIM, out=s)
-    np.fmin(s, _LIM, out=s)
-    f = np.floor(s)
-    i0 = f.astype(I64)
-    s -= f
-    return i0, s
+    """Tap indices -> in-range indices per D3D9 address mode, and the border mask (or None):
+    :func:`ps14.textures.taps.address` (the one definition) of the mode's name."""
+    code = taps.MODE_CODES.get(mode)
+    if code is None:
+        raise InputError(f"unknown address mode {mode!r}")
+    idx, outside = taps.address(i, n, code)
+    return idx, (outside if code == taps.BORDER else None)
 
 
 class _Axis:
-    """Taps along one axis of one level: indices (1 or 2 taps), border masks, fraction.
+    """Taps along one axis of one level: indices (1 or 2 taps), border masks, fraction
+    (:mod:`ps14.textures.taps`).
 
     With ``sub_bits`` F (fixed-point filtering) the fraction is delivered as the integer weight
-    ``wfrac = floor(frac(s) 2^F)`` instead of ``frac``: both it and ``i0 = floor(s)`` come from one
-    ``t = floor(s 2^F)`` (``i0 = t >> F``, ``wfrac = t & (2^F - 1)``). ``s 2^F`` is computed as
-    ``x (n 2^F) - 2^(F-1)`` clamped to ``2^(31+F)``: scaling by a power of two commutes with every
-    rounding here, so this is bit-identical to scaling the clamped ``x n - 0.5``.
+    ``wfrac = floor(frac(s) 2^F)`` instead of ``frac`` (:func:`ps14.textures.taps.fixed_taps`).
     """
 
     __slots__ = ("idx", "border", "frac", "wfrac")
@@ -568,27 +532,18 @@ class _Axis:
     def __init__(self, x: NDArray[F64], n: int, mode: str, linear: bool, sub_bits: int | None = None):
         self.frac: NDArray[F64] | None = None
         self.wfrac: NDArray[I64] | None = None
-        if linear and sub_bits is not None:
-            one = 1 << sub_bits
-            lim = _LIM * one
-            s = np.multiply(x, float(n * one))
-            s -= float(one // 2) if sub_bits else 0.5
-            np.fmax(s, -lim, out=s)
-            np.fmin(s, lim, out=s)
-            np.floor(s, out=s)
-            t = s.astype(I64)
-            self.wfrac = t & (one - 1)
-            i0 = t >> sub_bits
-            taps = [address(i0, n, mode), address(i0 + 1, n, mode)]
-        elif linear:
-            i0, self.frac = _linear_taps(x, n)
-            taps = [address(i0, n, mode), address(i0 + 1, n, mode)]
+        code = taps.MODE_CODES[mode]
+        if linear:
+            if sub_bits is not None:
+                i0, b0, i1, b1, self.wfrac = taps.fixed_taps(x, n, code, sub_bits)
+            else:
+                i0, b0, i1, b1, self.frac = taps.float_taps(x, n, code)
+            self.idx = [i0, i1]
+            self.border = [b0, b1] if code == taps.BORDER else [None, None]
         else:
-            s = _texel_space(x, n, 0.0)
-            i = np.floor(s, out=s).astype(I64)
-            taps = [address(i, n, mode)]
-        self.idx = [t[0] for t in taps]
-        self.border = [t[1] for t in taps]
+            i, b = taps.point_tap(x, n, code)
+            self.idx = [i]
+            self.border = [b if code == taps.BORDER else None]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -806,7 +761,7 @@ def gather(table: NDArray[Any], idx: NDArray[I64]) -> NDArray[Any]:
 def _lerp_reduce(vals: list[NDArray[Any]], weights: list[tuple[Any, Any]]) -> NDArray[Any]:
     """Reduce 2^d taps (x fastest) pairwise with per-axis weights (w0, w1): u first, then v, w."""
     for w0, w1 in weights:
-        vals = [vals[2 * i] * w0 + vals[2 * i + 1] * w1 for i in range(len(vals) // 2)]
+        vals = [taps.lerp(vals[2 * i], vals[2 * i + 1], w0, w1) for i in range(len(vals) // 2)]
     return vals[0]
 
 
@@ -940,6 +895,11 @@ class _Fixed(_Pipeline):
         one = 1 << self.F
         wide = int(np.max(self.D)) << (self.dims * self.F) >= 2 ** 31
         it = I64 if wide else np.int32
+        if self.dims == 2:  # the shared steps the fused kernel runs too
+            vals = [self._tap(texels, idx, bmask).astype(it) for idx, bmask in zip(idxs, borders, strict=True)]
+            fu, fv = (f.astype(it)[:, None] for f in fracs)
+            v00, v10, v01, v11 = vals
+            return taps.fixed_sum(v00, v10, v01, v11, *taps.fixed_weights(fu, fv, self.F))
         axis_w: list[tuple[NDArray[Any], NDArray[Any]]] = []
         for f in fracs:
             fi = f.astype(it)
@@ -1137,16 +1097,9 @@ def _dense(r: Any) -> Any:
 def round_ratio(s: NDArray[I64], d: NDArray[I64], k: int, frac_bits: int) -> NDArray[I64]:
     """``floor(s * 2**frac_bits / (d * 2**k) + 1/2)`` exactly, in integers (round half up).
 
-    ``d`` is the per-channel (last axis) divisor. Written as ``(2 s 2^a + d 2^b) // (2 d 2^b)`` with the
-    common powers of two cancelled, so intermediates stay small.
+    ``d`` is the per-channel (last axis) divisor; the terms are :func:`ps14.textures.taps.ratio_terms`.
     """
-    a = frac_bits - k
-    if a >= 0:
-        num = (s << (a + 1)) + d
-        den = 2 * d
-    else:
-        num = 2 * s + (d << (-a))
-        den = d << (1 - a)
+    num, den = taps.ratio_terms(s, d, k, frac_bits)
     if np.all(d == d.flat[0]):
         return num // int(den.flat[0])
     return num // den
@@ -1582,30 +1535,20 @@ def _slot_range(n: int, mode: str) -> tuple[int, int]:
 def _lin_slots(x: NDArray[F64], n: int, mode: str, sub_bits: int) -> tuple[NDArray[I64], NDArray[I64]]:
     """Slots and integer weights ``wfrac`` of the linear taps along one axis (see :class:`_Axis`).
 
-    The texel-space coordinate ``s = x n 2^F - 2^(F-1)`` is computed with the same roundings as
-    :class:`_Axis`; ``t = floor(s)``, ``wfrac = t mod 2^F``, ``i0 = t >> F``. The slot is ``i0``
-    reduced to the values that still give different tap pairs: wrap ``i0 mod n``, mirror ``i0 mod
-    2n`` (the address of i and i + 1 depends on i mod 2n only), mirroronce ``clip(i0, -n-1, n-1)``
-    (below -n-1 and above n-1 both taps read texel n-1), border ``clip(i0, -2, n)`` (outside that
-    both taps read the border). Clamp instead clamps ``s`` to [0, n 2^F - 1] before the floor: where
-    that changes ``s``, both taps of the original read the same edge texel (i0 <= -1: texel 0;
-    i0 >= n-1: texel n-1), and so do the clamped taps (slot 0 with weight 0 on its second tap, or
-    slot n-1 whose pair is (n-1, n-1)), so the weighted sum is unchanged although ``wfrac`` is not;
-    NaN becomes 0 (fmax), as the original's NaN -> -2^31 also reads texel 0 twice.
+    ``t`` is :func:`ps14.textures.taps.fixed_t` (as :class:`_Axis` has it), ``wfrac = t mod 2^F``,
+    ``i0 = t >> F``. The slot is ``i0`` reduced to the values that still give different tap pairs:
+    wrap ``i0 mod n``, mirror ``i0 mod 2n`` (the address of i and i + 1 depends on i mod 2n only),
+    mirroronce ``clip(i0, -n-1, n-1)`` (below -n-1 and above n-1 both taps read texel n-1), border
+    ``clip(i0, -2, n)`` (outside that both taps read the border). Clamp instead clamps ``t`` to [0,
+    n 2^F - 1]: where that changes ``t``, both taps of the original read the same edge texel (i0 <=
+    -1: texel 0; i0 >= n-1: texel n-1), and so do the clamped taps (slot 0 with weight 0 on its
+    second tap, or slot n-1 whose pair is (n-1, n-1)), so the weighted sum is unchanged although
+    ``wfrac`` is not (NaN, limited to -2^(31+F), reads texel 0 twice either way).
     """
     one = 1 << sub_bits
-    s = np.multiply(x, float(n * one))
-    s -= float(one // 2)
+    t = taps.fixed_t(x, n, sub_bits)
     if mode == "clamp":
-        np.fmax(s, 0.0, out=s)
-        np.fmin(s, float(n * one - 1), out=s)
-        t = s.astype(I64)  # s >= 0: truncation is the floor
-    else:
-        lim = _LIM * one
-        np.fmax(s, -lim, out=s)
-        np.fmin(s, lim, out=s)
-        np.floor(s, out=s)
-        t = s.astype(I64)
+        t = clip(t, 0, n * one - 1)
     f = t & (one - 1)
     t >>= sub_bits
     if mode == "wrap":
@@ -1665,22 +1608,8 @@ def _point_rows(uvw: list[NDArray[F64]], n: Any, modes: Any, faces: NDArray[I64]
 
 
 def _point_index(x: NDArray[F64], n: int, mode: str) -> tuple[NDArray[I64], NDArray[np.bool_] | None]:
-    """The point tap along one axis, as :class:`_Axis` and :func:`address` give it (clamp: the
-    coordinate is clamped to [0, n-1] before the floor, which commutes with it; NaN -> 0 as the
-    original's NaN -> -2^31 -> 0)."""
-    s = np.multiply(x, float(n))
-    if mode == "clamp":
-        np.fmax(s, 0.0, out=s)
-        np.fmin(s, float(n - 1), out=s)
-        return s.astype(I64), None
-    np.fmax(s, -_LIM, out=s)
-    np.fmin(s, _LIM, out=s)
-    np.floor(s, out=s)
-    i = s.astype(I64)
-    if mode == "wrap" and n & (n - 1) == 0:
-        i &= n - 1
-        return i, None
-    return address(i, n, mode)
+    """The point tap along one axis, as :class:`_Axis` gives it."""
+    return address(taps.point_index(x, n), n, mode)
 
 
 class _FixedFast:
@@ -1877,7 +1806,7 @@ def _float_slots(x: NDArray[F64], n: int, mode: str) -> tuple[NDArray[I64], NDAr
     """Slots (see :func:`_lin_slots`; clamp here clips ``i0`` to [-1, n-1], slot ``i0 + 1``) and
     the exact fractions ``frac(s)`` of the float filter's linear taps along one axis, computed as
     :class:`_Axis` does."""
-    t, s = _linear_taps(x, n)
+    t, s = taps.float_t(x, n)
     if mode == "wrap" and n & (n - 1) == 0:
         t &= n - 1
     elif mode == "wrap":
@@ -1974,12 +1903,26 @@ def _cached_per_state(tex: Texture, what: str, model: NumberModel, st: SamplerSt
     return value
 
 
+def _pipeline_class(model: NumberModel) -> type[_Pipeline]:
+    """The pipeline of a model's ``filter_kind``; an unknown kind is an error, never a fallback."""
+    kind = model.filter_kind
+    cls = _PIPELINES.get(kind)
+    if cls is None:
+        raise InputError(f"model {model.name!r} has unknown filter_kind {kind!r}; "
+                         f"the sampler has {', '.join(sorted(_PIPELINES))}")
+    return cls
+
+
 def _pipeline(tex: Texture, model: NumberModel, st: SamplerState) -> _Pipeline:
     """The (cached) pipeline of a model's filter kind."""
-    kind = model.filter_kind
-    cls = {"swiftshader": _SwiftShader, "fixed": _Fixed, "unorm8": _Unorm8}.get(kind, _Float)
+    cls = _pipeline_class(model)
     pipe: _Pipeline = _cached_per_state(tex, "pipe", model, st, lambda: cls(tex, model, st))
     return pipe
+
+
+#: The filtering arithmetic of each ``NumberModel.filter_kind`` (module docstring, step 5).
+_PIPELINES: dict[str, type[_Pipeline]] = {"fixed": _Fixed, "float": _Float, "unorm8": _Unorm8,
+                                          "swiftshader": _SwiftShader}
 
 
 def _fast_plan(tex: Texture, model: NumberModel, st: SamplerState) -> _FixedFast | _FloatFast | None:
@@ -2008,8 +1951,111 @@ def _make_fast_plan(tex: Texture, model: NumberModel, st: SamplerState) -> _Fixe
     return plan
 
 
+# ---------------------------------------------------------------------------------------------
+# table form: what a compiled sampler reads (ps14.engines.kernel_sampling)
+# ---------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class TableForm:
+    """One texture's sampling under a model and state as tables and constants, for a compiled
+    sampler that runs the shared steps (:mod:`ps14.textures.taps`, :mod:`ps14.textures.cubegeom`)
+    per pixel: the same tables the numpy pipeline reads, so they are its tables by construction.
+
+    Attributes
+    ----------
+    kind: the model's filter kind, "fixed" or "float".
+    linear: bilinear taps (else one point tap).
+    sizes: level 0's texels per axis (n_u, n_v); a cube's faces are n x n.
+    modes: the address-mode codes per axis (:data:`ps14.textures.taps.MODE_CODES`; a cube face
+        clamps).
+    table: (rows, 4) C-contiguous. Fixed, linear: the raw texels (8-bit formats stay 8-bit, wider
+        ones int32, SNORM's most negative code clamped to -1.0); fixed, point: the finished q of
+        every texel and, as the last row, of the border colour; float: the texel values in the
+        model dtype. Rows are row-major per level (faces of a cube consecutive).
+    border: (4,) the border colour: raw channel values (int64, fixed) or values (float).
+    divisors: (4,) int64 each channel's 1.0 (fixed; empty for float).
+    magic: (2, 4) int64 per channel ``(m, sh)`` with ``floor(num / den) = (num m) >> sh`` for every
+        numerator of a fixed bilinear result (:func:`round_ratio` with ``k = 2 F``; products below
+        2^63), or (0, 0) where none is proved (signed formats, wide sums).
+    sub_bits, frac_bits: the model's sub-texel bits F and register fraction bits (fixed).
+    """
+
+    kind: str
+    linear: bool
+    sizes: tuple[int, int]
+    modes: tuple[int, int]
+    table: NDArray[Any]
+    border: NDArray[Any]
+    divisors: NDArray[I64]
+    magic: NDArray[I64]
+    sub_bits: int
+    frac_bits: int
+
+
+def memo(texture: Texture, key: Any, make: Any) -> Any:
+    """``make()`` kept with the texture under the hashable ``key`` (tables derived from its texels
+    and a state, as the sampler keeps its own): computed once per texture and key."""
+    got = texture._cache.get(key)
+    if got is None:
+        got = texture._cache[key] = make()
+    return got
+
+
+def has_table_form(texture: Texture, model: NumberModel, state: SamplerState | None = None) -> bool:
+    """Whether :func:`table_form` applies: a 2-D or cube map whose LOD cannot matter
+    (:func:`uses_lod`), under fixed filtering of an integer format or under float filtering.
+    An unknown filter kind is an error."""
+    st = texture.sampler if state is None else state
+    kind = model.filter_kind
+    _pipeline_class(model)
+    if texture.kind not in ("2d", "cube") or uses_lod(texture, st):
+        return False
+    return kind == "float" or (kind == "fixed" and not texture.info.is_float)
+
+
+def table_form(texture: Texture, model: NumberModel, state: SamplerState | None = None) -> TableForm:
+    """The :class:`TableForm` of a texture, model and state where :func:`has_table_form` holds
+    (else an InputError), kept in the texture's cache."""
+    st = texture.sampler if state is None else state
+    if not has_table_form(texture, model, st):
+        raise InputError(f"model {model.name!r}: this {texture.kind} texture's sampling has no table form")
+    form: TableForm = _cached_per_state(texture, "table_form", model, st, lambda: _make_table_form(texture, model, st))
+    return form
+
+
+def _make_table_form(tex: Texture, model: NumberModel, st: SamplerState) -> TableForm:
+    linear = st.mag_filter == "linear"
+    modes = ("clamp", "clamp") if tex.kind == "cube" else (st.address_u, st.address_v)
+    codes = (taps.MODE_CODES[modes[0]], taps.MODE_CODES[modes[1]])
+    shp = tex.levels[0].shape
+    sizes = (int(shp[-2]), int(shp[-3]))
+    magic = np.zeros((2, 4), dtype=I64)
+    if model.filter_kind == "fixed":
+        pipe = _Fixed(tex, model, st)
+        tab = pipe._texels(0) if linear else pipe._point_table(0)
+        if not tex.info.signed:
+            # Unsigned sums: 0 <= S <= D 2^k (raw texels and the border are at most D, the weights
+            # sum to 2^k), so the numerator of round_ratio is bounded and _magic applies.
+            k = 2 * pipe.F
+            a = pipe.frac_bits - k
+            for c in range(4):
+                d = int(pipe.D[c])
+                num_max, den = ((d << k << (a + 1)) + d, 2 * d) if a >= 0 else \
+                    (2 * (d << k) + (d << (-a)), d << (1 - a))
+                got = _magic(num_max, den)
+                if got is not None and num_max * got[0] < 2 ** 63:  # int64 products
+                    magic[:, c] = got
+        return TableForm("fixed", linear, sizes, codes, np.ascontiguousarray(tab),
+                         np.ascontiguousarray(pipe.border, dtype=I64), np.array(pipe.D, dtype=I64), magic,
+                         pipe.F, pipe.frac_bits)
+    fpipe = _Float(tex, model, st)
+    return TableForm("float", linear, sizes, codes, np.ascontiguousarray(fpipe._texels(0)),
+                     np.ascontiguousarray(fpipe.border), np.zeros(0, dtype=I64), magic,
+                     int(getattr(model, "subtexel_bits", 8)), int(getattr(model, "frac_bits", 12)))
+
+
 _F32: NumberModel
 from ps14.models.float import FLOAT32 as _F32  # noqa: E402  (float32 filter of SwiftShader's float path)
 
 __all__ = ["sample", "compute_lod", "address", "sw_address", "round_ratio", "is_quad_layout",
-           "DEFAULT_LOD_BITS"]
+           "DEFAULT_LOD_BITS", "TableForm", "has_table_form", "table_form", "memo"]

@@ -1,0 +1,144 @@
+"""The sampler's per-pixel steps: texel addressing, the taps and weights of an axis, the filters' sums.
+
+Each step is written once, with operators, numpy ufuncs that numba also compiles for scalars
+(``np.floor``, ``np.fmax``, ``np.fmin``, ``np.int64``) and the models' ``clip`` and ``select``
+(:mod:`ps14.models.base`), so that the same body runs on whole arrays in the numpy sampler
+(:mod:`ps14.textures.sampler`) and, compiled by numba with those two bound to their scalar twins
+(``ps14.engines.compiled.scalar_kernel``), on one pixel's scalars in the fused kernel, which calls
+it and lets numba inline it. Arguments that pick a branch (address mode, sizes, sub-texel bits) are
+plain integers, the same for every pixel of a call.
+
+Conventions (docs/reference.md, texld; D3D11.3 7.18.8): texel-space ``s = x n - 1/2`` per axis for
+linear taps, ``x n`` for a point tap; coordinates are limited to ``|s| <= 2**31`` (NaN -> -2**31)
+so that no input gives an undefined index.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ps14.models.base import clip, select
+
+#: Address modes as the integer codes the steps take (D3DTADDRESS names).
+MODE_CODES: dict[str, int] = {"wrap": 0, "mirror": 1, "clamp": 2, "mirroronce": 3, "border": 4}
+BORDER = MODE_CODES["border"]
+#: Texel-space coordinates are limited to this magnitude (NaN -> -LIM).
+LIM = float(2 ** 31)
+#: How ``ps14.engines.compiled.scalar_kernel`` compiles this module: no Python zero-division
+#: checks (every divisor is a texture size n >= 1), which lets LLVM inline the steps.
+NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
+
+
+def address(i: Any, n: int, mode: int) -> tuple[Any, Any]:
+    """Tap indices -> (in-range indices, outside the texture) per D3D9 address mode (a code of
+    :data:`MODE_CODES`) for a texture of ``n`` texels along the axis.
+
+    wrap: ``i mod n``; mirror: period 2n, reflected; clamp: ``clip(i, 0, n-1)``; mirroronce:
+    ``|i + 1/2| - 1/2`` then clamp; border: indices outside [0, n) are flagged (their index is
+    clamped so that a gather stays valid; the caller substitutes the border colour). Only border
+    flags any index: the other modes return the constant False.
+    """
+    if mode == 0:
+        if n & (n - 1) == 0:
+            return i & (n - 1), False
+        return i % n, False
+    if mode == 2:
+        return clip(i, 0, n - 1), False
+    if mode == 1:
+        m = i % (2 * n)
+        return select(m < n, m, 2 * n - 1 - m), False
+    if mode == 3:
+        return clip(select(i >= 0, i, -1 - i), 0, n - 1), False
+    return clip(i, 0, n - 1), (i < 0) | (i >= n)
+
+
+def limited(s: Any, lim: float) -> Any:
+    """``s`` limited to [-lim, lim], NaN to -lim."""
+    return np.fmin(np.fmax(s, -lim), lim)
+
+
+def point_index(x: Any, n: int) -> Any:
+    """The point tap of coordinates ``x`` on an axis of ``n`` texels, before addressing: ``floor(x n)``."""
+    return np.int64(np.floor(limited(x * n, LIM)))
+
+
+def point_tap(x: Any, n: int, mode: int) -> tuple[Any, Any]:
+    """The addressed point tap: (index, outside), see :func:`address`."""
+    return address(point_index(x, n), n, mode)
+
+
+def fixed_t(x: Any, n: int, sub_bits: int) -> Any:
+    """``t = floor(s 2^F)`` of the texel-space ``s = x n - 1/2`` with F = ``sub_bits``: the first
+    linear tap is ``t >> F`` and its weight fraction ``t & (2^F - 1)`` (fixed-point filters).
+
+    ``s 2^F`` is computed as ``x (n 2^F) - 2^(F-1)`` limited to ``2^(31+F)``: scaling by a power of
+    two commutes with every rounding here, so this is the same as scaling the limited ``x n - 1/2``.
+    """
+    one = 1 << sub_bits
+    s = x * float(n * one) - (float(one // 2) if sub_bits else 0.5)
+    return np.int64(np.floor(limited(s, LIM * one)))
+
+
+def fixed_taps(x: Any, n: int, mode: int, sub_bits: int) -> tuple[Any, Any, Any, Any, Any]:
+    """The two linear taps of a fixed-point filter on one axis: (i0, outside0, i1, outside1, f),
+    addressed, with the second tap's integer weight ``f`` in [0, 2^F) (:func:`fixed_t`)."""
+    t = fixed_t(x, n, sub_bits)
+    i0 = t >> sub_bits
+    a0, b0 = address(i0, n, mode)
+    a1, b1 = address(i0 + 1, n, mode)
+    return a0, b0, a1, b1, t & ((1 << sub_bits) - 1)
+
+
+def float_t(x: Any, n: int) -> tuple[Any, Any]:
+    """The first linear tap ``floor(s)`` of the texel-space ``s = x n - 1/2`` (limited) and the
+    exact fraction ``s - floor(s)`` (float filters)."""
+    s = limited(x * n - 0.5, LIM)
+    f = np.floor(s)
+    return np.int64(f), s - f
+
+
+def float_taps(x: Any, n: int, mode: int) -> tuple[Any, Any, Any, Any, Any]:
+    """The two linear taps of a float filter on one axis: (i0, outside0, i1, outside1, frac)."""
+    i0, frac = float_t(x, n)
+    a0, b0 = address(i0, n, mode)
+    a1, b1 = address(i0 + 1, n, mode)
+    return a0, b0, a1, b1, frac
+
+
+# -- the filters' arithmetic ----------------------------------------------------------------
+
+def lerp(a: Any, b: Any, w0: Any, w1: Any) -> Any:
+    """One lerp of the float filter, ``a w0 + b w1`` (weights ``1 - frac`` and ``frac`` in the
+    model dtype): taps are reduced pairwise along u, then v, then w."""
+    return a * w0 + b * w1
+
+
+def fixed_weights(fu: Any, fv: Any, sub_bits: int) -> tuple[Any, Any, Any, Any]:
+    """The integer weights of the four bilinear taps of a fixed filter, x fastest ((i0, j0), (i1,
+    j0), (i0, j1), (i1, j1)), from the axis weights ``fu``, ``fv`` in [0, 2^F) of the second taps
+    (the first taps' are ``2^F - f``): products in [0, 2^(2F)], summing to 2^(2F)."""
+    one = 1 << sub_bits
+    wu0 = one - fu
+    wv0 = one - fv
+    return wu0 * wv0, fu * wv0, wu0 * fv, fu * fv
+
+
+def fixed_sum(t00: Any, t10: Any, t01: Any, t11: Any, w00: Any, w10: Any, w01: Any, w11: Any) -> Any:
+    """The exact bilinear sum ``S = sum(w v)`` of a fixed filter over the four taps (x fastest)."""
+    return w00 * t00 + w10 * t10 + w01 * t01 + w11 * t11
+
+
+def ratio_terms(s: Any, d: Any, k: int, frac_bits: int) -> tuple[Any, Any]:
+    """(numerator, denominator) of ``floor(s 2^frac_bits / (d 2^k) + 1/2)``, the fixed filter's one
+    rounding (round half up, exact integers): ``(2 s 2^a + d 2^b) / (2 d 2^b)`` with the common
+    powers of two cancelled (``a = frac_bits - k``), so intermediates stay small."""
+    a = frac_bits - k
+    if a >= 0:
+        return (s << (a + 1)) + d, 2 * d
+    return 2 * s + (d << (-a)), d << (1 - a)
+
+
+__all__ = ["MODE_CODES", "BORDER", "LIM", "address", "limited", "point_index", "point_tap", "fixed_t", "fixed_taps",
+           "float_t", "float_taps", "lerp", "fixed_weights", "fixed_sum", "ratio_terms"]
