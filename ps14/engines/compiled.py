@@ -217,7 +217,10 @@ def scalar_kernel(fn: Callable[..., Any]) -> Any:
             return got
         twin = SCALAR_TWINS.get(fn)
         if twin is not None:
-            jitted = _numba().njit(twin)
+            # Inlined in numba's IR, before LLVM sees the caller: a call left for LLVM's inliner
+            # keeps the loop around it from vectorizing (the float32 chapter's cube face selection,
+            # written with select: 1.9x slower as a call).
+            jitted = _numba().njit(inline="always")(twin)
         else:
             env = _scalar_namespace(fn.__module__)
             for name in fn.__code__.co_names:

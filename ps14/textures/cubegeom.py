@@ -48,8 +48,9 @@ _V = np.array([[0, -1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1], [0, -1, 0], [0, -1
 TIE_CODES: dict[str, int] = {"zyx": 0, "xyz": 1, "swiftshader": 2}
 ZERO_CODES: dict[str, int] = {"positive": 0, "signbit": 1}
 #: How ``ps14.engines.compiled.scalar_kernel`` compiles this module's shared steps: no Python
-#: zero-division checks (a zero ``ma`` divides to inf or NaN, which the step then replaces).
-NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
+#: zero-division checks (a zero ``ma`` divides to inf or NaN, which the step then replaces), and
+#: inlined into the caller in numba's IR, so that the kernel's loops around a step vectorize.
+NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy", "inline": "always"}
 
 
 def select_face(

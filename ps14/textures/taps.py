@@ -27,8 +27,9 @@ BORDER = MODE_CODES["border"]
 #: Texel-space coordinates are limited to this magnitude (NaN -> -LIM).
 LIM = float(2 ** 31)
 #: How ``ps14.engines.compiled.scalar_kernel`` compiles this module: no Python zero-division
-#: checks (every divisor is a texture size n >= 1), which lets LLVM inline the steps.
-NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
+#: checks (every divisor is a texture size n >= 1), and inlined into the caller in numba's IR, so
+#: that the kernel's loops around a step vectorize.
+NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy", "inline": "always"}
 
 
 def address(i: Any, n: int, mode: int) -> tuple[Any, Any]:
