@@ -54,10 +54,12 @@ _STATE: dict[str, Any] = {}
 
 @dataclass(frozen=True)
 class NativeKernel:
-    """A loaded kernel: ``call(arrays, start, stop)`` runs rows ``start`` to ``stop``.
+    """A loaded kernel: ``bind(arrays)`` gives the function of ``(start, stop)`` that runs rows
+    ``start`` to ``stop - 1`` of a frame.
 
     ``address`` is the C entry point; ``layout`` the argument layout it was compiled for;
-    ``keep`` holds what must outlive the code (the execution engine that owns it).
+    ``keep`` holds what must outlive the code (the execution engine, or numba's compiled
+    function, that owns it).
     """
 
     address: int
