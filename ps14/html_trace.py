@@ -127,14 +127,16 @@ def frame_trace(program: str | Shader | Plan, inputs: Mapping[str, Any],
     ideal_vals: list[NDArray[np.float64] | None] = []
     per: dict[str, Any] = {}
     order = [m for m in runs if m.name == IDEAL] + [m for m in runs if m.name != IDEAL]
-    pixels = int(np.prod(np.shape(next(iter(inputs.values())))[:-1])) if inputs else 0
-    for model in progress.each(order, len(order), "HTML trace: models", "model", hide=pixels < progress.MIN_PIXELS):
-        job = prepare(p, inputs, constants, textures, bump, model)
-        if len(job.shape) != 2:
-            raise PS14Error("frame_trace needs image-shaped inputs (H, W, k)")
-        if job.shape[0] * job.shape[1] > MAX_PIXELS:
-            raise PS14Error(f"an HTML trace holds at most {MAX_PIXELS} pixels (256x256); the frame is "
-                            f"{job.shape[1]}x{job.shape[0]}")
+    jobs = [prepare(p, inputs, constants, textures, bump, model) for model in order]
+    shape = jobs[0].shape
+    if len(shape) != 2:
+        raise PS14Error("frame_trace needs image-shaped inputs (H, W, k)")
+    if shape[0] * shape[1] > MAX_PIXELS:
+        raise PS14Error(f"an HTML trace holds at most {MAX_PIXELS} pixels (256x256); the frame is "
+                        f"{shape[1]}x{shape[0]}")
+    hide = shape[0] * shape[1] < progress.MIN_PIXELS
+    for model, job in progress.each(zip(order, jobs, strict=True), len(order), "HTML trace: models", "model",
+                                    hide=hide):
         pt = reference.PixelTrace()
         state = reference.run_group(job, [()], {(): pt}, probe=False)[0]
         vals: list[NDArray[np.float64] | None] = []
