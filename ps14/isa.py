@@ -229,7 +229,7 @@ def op(
     return deco
 
 
-def _splat(m: Any, scalar: Any) -> Any:
+def splat(m: Any, scalar: Any) -> Any:
     """A per-pixel scalar result, replicated to every written component when it is written."""
     return np.asarray(scalar)[..., None]
 
@@ -259,12 +259,16 @@ def _mul(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return m.mul(s[0], s[1])
 
 
+def dot3(m: Any, a: Any, b: Any) -> Any:
+    """The exact sum a.x b.x + a.y b.y + a.z b.z over the model's primitives (dp3's, and the
+    dot products of ps.1.1-1.3's texm3x3spec reflection)."""
+    return m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
+
+
 @op("dp3", 0x08, 2, "d = s0.x*s1.x + s0.y*s1.y + s0.z*s1.z, replicated (1.1-1.3: .rgb or .rgba)",
     reads=(0, 1, 2), masks_1x=frozenset({"xyz", "xyzw"}))
 def _dp3(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
-    a, b = s
-    acc = m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
-    return _splat(m, acc)
+    return splat(m, dot3(m, s[0], s[1]))
 
 
 # ps.1.2-1.3 limits of dp4 and cmp: Microsoft Learn, "dp4 - ps" and "cmp - ps".
@@ -273,7 +277,7 @@ def _dp3(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
 def _dp4(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     a, b = s
     acc = m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
-    return _splat(m, m.add(acc, m.mul(a[..., 3], b[..., 3])))
+    return splat(m, m.add(acc, m.mul(a[..., 3], b[..., 3])))
 
 
 @op("lrp", 0x12, 3, "d = s0*s1 + (1 - s0)*s2")
@@ -304,10 +308,14 @@ def _bem(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
     return rg_result(r, g)
 
 
+def components(*xs: Any) -> Any:
+    """Per-pixel values that may differ in broadcast shape (c# vs r#) stacked as the last axis."""
+    return np.stack(np.broadcast_arrays(*xs), axis=-1)
+
+
 def rg_result(r: Any, g: Any) -> Any:
     """(r, g) from two per-pixel values that may differ in broadcast shape (c# vs r#)."""
-    r, g = np.broadcast_arrays(r, g)
-    return np.stack([r, g], axis=-1)
+    return components(r, g)
 
 
 for _info in (

@@ -47,8 +47,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from ps14 import isa
 from ps14.tree import Dest, Instruction, Register, Source
 
@@ -70,22 +68,13 @@ PROJECTION_MODIFIER: dict[int, str] = {3: "dz", 4: "dw"}
 
 # -- the opcodes the lowering adds (isa.py's style: bodies over the model's primitives) -------------
 
-def _components(*xs: Any) -> Any:
-    """Per-pixel values (which may differ in broadcast shape) stacked as the last axis."""
-    return np.stack(np.broadcast_arrays(*xs), axis=-1)
-
-
 def _one(m: Any, s: Sequence[Any], env: isa.OpEnv) -> Any:
     # 1 - 0 is exactly 1 in every model's source scale.
-    return np.asarray(m.lift(m.comp(0)))[..., None]
+    return isa.splat(m, m.lift(m.comp(0)))
 
 
 def _zero(m: Any, s: Sequence[Any], env: isa.OpEnv) -> Any:
-    return np.asarray(m.lift(m.comp(m.comp(0))))[..., None]
-
-
-def _dot3(m: Any, a: Any, b: Any) -> Any:
-    return m.add(m.add(m.mul(a[..., 0], b[..., 0]), m.mul(a[..., 1], b[..., 1])), m.mul(a[..., 2], b[..., 2]))
+    return isa.splat(m, m.lift(m.comp(m.comp(0))))
 
 
 def _reflect(m: Any, s: Sequence[Any], env: isa.OpEnv) -> Any:
@@ -93,12 +82,12 @@ def _reflect(m: Any, s: Sequence[Any], env: isa.OpEnv) -> Any:
     product and the subtraction in the exact scale; N.N = 0 gives the ratio 0 (the model's
     ``quotient``), so -E."""
     n, e = s
-    k = m.quotient(_dot3(m, n, e), _dot3(m, n, n))
+    k = m.quotient(isa.dot3(m, n, e), isa.dot3(m, n, n))
     out = []
     for c in range(3):
         p = m.mul(n[..., c], k)
         out.append(m.sub(m.add(p, p), m.lift(e[..., c])))
-    return _components(*out)
+    return isa.components(*out)
 
 
 def _lum(m: Any, s: Sequence[Any], env: isa.OpEnv) -> Any:
@@ -108,7 +97,7 @@ def _lum(m: Any, s: Sequence[Any], env: isa.OpEnv) -> Any:
     b0, b1, b2, b3 = env.bump
     x = m.add(m.mul(s[0][..., 0], b0), m.lift(b1))
     z = m.add(m.mul(s[0][..., 2], b2), m.lift(b3))
-    return _components(x, x, z, z)
+    return isa.components(x, x, z, z)
 
 
 #: Opcodes that only lowered programs contain (never parsed: no token, ``kind`` arith).
