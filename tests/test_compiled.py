@@ -402,7 +402,9 @@ def test_conversion_ports_are_the_models(xs: list[float]) -> None:
     want_t = np.clip(np.nan_to_num(t32, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
     for fn, inp in zip(_both(finite_coord), _both(ks.input_t), strict=True):
         assert np.array([fn(v) for v in xs]).tobytes() == want.tobytes()
-        assert np.array([inp(v) for v in xs]).tobytes() == want_t.tobytes()  # common.texcoord_input
+        with np.errstate(over="ignore"):  # the plain-Python port's float32 cast of a huge value
+            got_t = np.array([inp(v) for v in xs])
+        assert got_t.tobytes() == want_t.tobytes()  # common.texcoord_input
 
 
 @PORTS
@@ -682,13 +684,18 @@ def test_thread_counts_change_nothing_and_leave_no_threads() -> None:
     inputs, tex = _small_fused(np.random.default_rng(5), (96, 200))
     job = machine.prepare(SMALL_FUSED, inputs, {"c0": (0.5, 0.25, 1, 1)}, tex, None, "r200")
     assert compiled.fusable(job) and 96 * 200 >= compiled.PARALLEL_PIXELS
+    compiled.execute(job, settings=KernelSettings(threads=1))  # compiled (or loaded) before counting
     before = forking.os_threads()
+    assert before is not None
     outs = [compiled.execute(job, settings=KernelSettings(threads=n)) for n in (1, 2, 3)]
-    for _ in range(100):  # a joined thread's OS thread ends a moment after join returns
-        if forking.os_threads() == before:
+    # No thread of the bands is left behind. A joined thread's OS thread ends a moment after join
+    # returns; a thread an earlier test left (a progress bar's ticker) may end meanwhile, so the
+    # count may also drop below what it was.
+    for _ in range(100):
+        if (forking.os_threads() or 0) <= before:
             break
         time.sleep(0.01)
-    assert forking.os_threads() == before
+    assert (forking.os_threads() or 0) <= before
     for out in outs[1:]:
         assert np.array_equal(out.rgba8, outs[0].rgba8) and np.array_equal(out.r, outs[0].r)
     for bad in (0, -1, 1.5, True, "2"):
