@@ -9,8 +9,8 @@ float models for comparison (``float32``, ``ideal``).
 (128, 64, 255, 255)
 
 The public names are imported on first use (module ``__getattr__``), so a tool that needs only
-part of the package (``ps14 check`` in an editor or a pre-commit hook) does not pay for the scene,
-the samplers' image I/O or numba.
+part of the package (``ps14 check`` in an editor or a pre-commit hook) does not pay for numpy, the
+scene, the samplers' image I/O or numba.
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 from ps14.diagnostics import ArgumentError, Diagnostic, InputError, PS14Error, ShaderError, Unavailable
-from ps14.engines import forking as _forking  # noqa: F401  (its thread baseline is taken at import)
 
 if TYPE_CHECKING:
     from ps14 import scenes
@@ -67,6 +66,10 @@ def __getattr__(name: str) -> Any:
     where = _LAZY.get(name)
     if where is None:
         raise AttributeError(f"module 'ps14' has no attribute {name!r}")
+    # The first public name loads the fork rule's module first: it counts this process's threads
+    # (numpy's BLAS pool included) as the baseline a fork needs (engines/forking.py), before any
+    # of ps14's own work can start others.
+    importlib.import_module("ps14.engines.forking")
     value = importlib.import_module(f"ps14.{name}") if where == "" else getattr(importlib.import_module(where), name)
     globals()[name] = value  # later lookups are plain module attributes
     return value

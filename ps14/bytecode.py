@@ -40,8 +40,6 @@ import struct
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, replace
 
-import numpy as np
-
 from ps14 import isa
 from ps14.diagnostics import Diagnostic, ShaderError
 from ps14.tree import (
@@ -177,8 +175,19 @@ def encode_source(src: Source, filename: str = "<string>") -> int:
 
 def float_bits(value: float) -> int:
     """The IEEE float32 bit pattern of ``value``, rounded to nearest (overflow gives infinity)."""
-    with np.errstate(over="ignore"):
-        return int(np.array(value, dtype=np.float32).view(np.uint32))
+    try:
+        (bits,) = struct.unpack("<I", struct.pack("<f", value))  # (C's float cast: round to nearest)
+    except OverflowError:  # (beyond float32's largest finite value after rounding)
+        bits = 0x7F800000 | (0x80000000 if value < 0 else 0)
+    return int(bits)
+
+
+def _shortest_float32(value: float) -> float:
+    """The shortest decimal that reads back as the float32 ``value`` (numpy's Dragon4, imported
+    here: the assembler and checker run without numpy)."""
+    import numpy as np
+
+    return float(np.format_float_scientific(np.float32(value), unique=True))
 
 
 def encode_statement(stmt: Statement, filename: str = "<string>") -> list[int]:
@@ -409,7 +418,7 @@ class _Reader:
                                      "numbers")
                 # Keep the value the canonical text reads back as (the shortest decimal that rounds to
                 # these float32 bits), so a decoded program equals the parse of its listing.
-                values.append(float(np.format_float_scientific(np.float32(value), unique=True)))
+                values.append(_shortest_float32(value))
             stmt = Define(dest.reg, (values[0], values[1], values[2], values[3]))
         else:
             dest_opt: Dest | None = None

@@ -24,8 +24,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-import numpy as np
-
 Kind = Literal["arith", "tex", "def", "phase", "nop"]
 RegFile = Literal["r", "c", "t", "v"]
 
@@ -231,6 +229,8 @@ def op(
 
 def splat(m: Any, scalar: Any) -> Any:
     """A per-pixel scalar result, replicated to every written component when it is written."""
+    import numpy as np  # (here, not at the top: the assembler and validator read this table without numpy)
+
     return np.asarray(scalar)[..., None]
 
 
@@ -310,6 +310,8 @@ def _bem(m: Any, s: Sequence[Any], env: OpEnv) -> Any:
 
 def components(*xs: Any) -> Any:
     """Per-pixel values that may differ in broadcast shape (c# vs r#) stacked as the last axis."""
+    import numpy as np  # (see splat)
+
     return np.stack(np.broadcast_arrays(*xs), axis=-1)
 
 

@@ -79,7 +79,7 @@ t = time.process_time()
 from ps14.cli import main
 code = main(["check", sys.argv[1]])
 print(time.process_time() - t)
-print(",".join(m for m in ("numba", "ps14.scenes", "OpenImageIO", "ps14.textures", "ps14.machine", "tqdm")
+print(",".join(m for m in ("numpy", "numba", "ps14.scenes", "OpenImageIO", "ps14.textures", "ps14.machine", "tqdm")
                if m in sys.modules))
 sys.exit(code)
 """

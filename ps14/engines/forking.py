@@ -16,13 +16,15 @@ fork and the pages either side then writes, measured 2-4 ms and about 2,000 page
 The fork is only taken where it is safe and pays (:func:`workers_for`):
 
 - on Linux (``os.fork`` and anonymous shared ``mmap``; macOS system libraries are not fork-safe);
-- when this process runs one Python thread and no more OS threads than it had when ps14 was
-  imported (:data:`BASELINE_THREADS`): a fork copies only the calling thread, and a lock another
-  thread holds (in numba's, OpenImageIO's or the caller's threads) would stay locked in the child
-  forever. The threads already there at import are normally numpy's OpenBLAS pool (numpy starts
-  it when it is imported; OpenBLAS stops and restarts it around a fork with ``pthread_atfork``);
-  native threads some other library started before ps14 was imported are counted with them, and
-  cannot be told apart. A process that has started threads since runs its frames in one process;
+- when this process runs one Python thread and no more OS threads than it had when this module
+  was imported (:data:`BASELINE_THREADS`; the first public name of ``ps14`` a program uses, or the
+  first engine, imports it; ``ps14 check`` never does, and so runs without numpy): a fork copies
+  only the calling thread, and a lock another thread holds (in numba's, OpenImageIO's or the
+  caller's threads) would stay locked in the child forever. The threads already there at import
+  are normally numpy's OpenBLAS pool (numpy starts it when it is imported; OpenBLAS stops and
+  restarts it around a fork with ``pthread_atfork``); native threads some other library started
+  before then are counted with them, and cannot be told apart. A process that has started threads
+  since runs its frames in one process;
 - for frames of at least :data:`MIN_SPANS` tiles.
 
 A child that fails in any way (an exception, a signal, a failed fork, or reaped by another
@@ -87,8 +89,8 @@ def os_threads() -> int | None:
     return None
 
 
-#: This process's OS threads when the module was imported (``import ps14`` imports it, after
-#: numpy, so numpy's BLAS pool is counted, and whatever native threads had started before).
+#: This process's OS threads when the module was imported (after numpy, which it imports, so
+#: numpy's BLAS pool is counted, and whatever native threads had started before).
 BASELINE_THREADS = os_threads()
 
 
