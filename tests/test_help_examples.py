@@ -43,7 +43,7 @@ def examples(command: str) -> list[list[str]]:
 
 
 #: Options whose value is a file the command reads.
-INPUT_OPTIONS = {"--probe", "--inputs", "--lights", "--tex", "--cube"}
+INPUT_OPTIONS = {"--probe", "--inputs", "--lights", "--tex", "--cube", "--redraw"}
 
 
 def input_files(words: list[str]) -> list[str]:

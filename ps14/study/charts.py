@@ -328,7 +328,8 @@ def sweep_chart(out: Path, res: SweepResult) -> None:
                     ax.plot([b], [-th if res.name == "sh_ringing" else th], marker="v", ms=9, color=colour,
                             mec="black", zorder=5)
         if res.name == "cube_seam":
-            ax.axhline(res.thresholds[names[0]], color="black", lw=0.9, ls="--", label="threshold")
+            if names[0] in res.thresholds:  # (a sweep read back from a hand-edited CSV may lack it)
+                ax.axhline(res.thresholds[names[0]], color="black", lw=0.9, ls="--", label="threshold")
             ax.axvline(0, color="grey", lw=0.8)
             hidden = sorted({k.split()[0] for k in res.series} - set(SEAM_SHOWN))
             if hidden:

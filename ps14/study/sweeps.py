@@ -50,6 +50,15 @@ F64 = NDArray[np.float64]
 MARGIN = 2.0
 
 
+#: Whether each sweep's grid is log-spaced: its boundaries interpolate in the log of the parameter
+#: and its chart's x-axis is logarithmic. The CSVs do not hold it, so the charts redrawn from them
+#: (:mod:`ps14.study.records`) read it here, as the sweeps do.
+LOG_GRID: dict[str, bool] = {
+    "eye_scale": True, "normal_scale": True, "flat_texel": False, "cube_seam": False, "point_light": True,
+    "many_lights": True, "sh_ringing": True,
+}
+
+
 @dataclass
 class SweepResult:
     """One sweep: the grid, one metric series per model (or method), thresholds and boundaries.
@@ -144,10 +153,12 @@ def eye_scale(frame: int = 64, scales: Sequence[float] | None = None,
     thresholds, bounds = {}, {}
     for m, ys in series.items():
         thresholds[m] = ys[up[0]] + MARGIN
-        bounds[f"{m}:high"] = crossing([grid[i] for i in up], [ys[i] for i in up], thresholds[m])
-        bounds[f"{m}:low"] = crossing([grid[i] for i in down], [ys[i] for i in down], thresholds[m])
+        bounds[f"{m}:high"] = crossing([grid[i] for i in up], [ys[i] for i in up], thresholds[m],
+                                       LOG_GRID["eye_scale"])
+        bounds[f"{m}:low"] = crossing([grid[i] for i in down], [ys[i] for i in down], thresholds[m],
+                                      LOG_GRID["eye_scale"])
     return SweepResult("eye_scale", "eye vector length |t4| (unit = normalised)", "specular error p99 (8-bit steps)",
-                       grid, series, thresholds, bounds)
+                       grid, series, thresholds, bounds, log_x=LOG_GRID["eye_scale"])
 
 
 # -- 2. tiny normals --------------------------------------------------------------------------------
@@ -179,9 +190,10 @@ def normal_scale(frame: int = 64, scales: Sequence[float] | None = None,
                 out = render(prog, inputs, tex, m, term)  # type: ignore[arg-type]
                 series[f"{m} {term}"].append(error_stats(out, truth, base.truth.mask).p99)
     thresholds = {s: _threshold(ys) for s, ys in series.items()}
-    bounds = {s.replace(" ", ":"): crossing(grid, ys, thresholds[s]) for s, ys in series.items()}
+    bounds = {s.replace(" ", ":"): crossing(grid, ys, thresholds[s], LOG_GRID["normal_scale"])
+              for s, ys in series.items()}
     return SweepResult("normal_scale", "normal length k (rows t1-t3 scaled)", "error p99 (8-bit steps)",
-                       grid, series, thresholds, bounds)
+                       grid, series, thresholds, bounds, log_x=LOG_GRID["normal_scale"])
 
 
 # -- 3. flat normal-map texel -------------------------------------------------------------------------
@@ -223,10 +235,11 @@ def flat_texel(frame: int = 64, zs: Sequence[int] | None = None, models: Sequenc
                 extra[f"{m}:mean_ratio_at_128"] = float(ratio)
     extra["tilt_degrees_at_128"] = math.degrees(math.acos(1.0 / math.sqrt(3.0)))
     thresholds = {m: _threshold(ys) for m, ys in series.items()}
-    bounds = {m: crossing([float(z) for z in grid], ys, thresholds[m], log_x=False) for m, ys in series.items()}
+    bounds = {m: crossing([float(z) for z in grid], ys, thresholds[m], log_x=LOG_GRID["flat_texel"])
+              for m, ys in series.items()}
     return SweepResult("flat_texel", "normal-map texel z (x = y = 128)",
                        "diffuse error p99 vs flat normal (8-bit steps)", [float(z) for z in grid], series,
-                       thresholds, bounds, log_x=False, extra=extra)
+                       thresholds, bounds, log_x=LOG_GRID["flat_texel"], extra=extra)
 
 
 # -- 4. cube edges, corners and ties --------------------------------------------------------------------
@@ -303,7 +316,7 @@ def cube_seam(frame: int = 64, size: int = 32, models: Sequence[str] = MODEL_NAM
                 extra[f"{m}:{filt}:{path}:jump"] = float(np.abs(col[i0 + 1] - col[i0 - 1]).max() * 255.0)
     return SweepResult("cube_seam", "position along the path (texels from the edge / corner)",
                        "diffuse lookup error (8-bit steps)", [float(x) for x in u], series,
-                       {s: SEAM_THRESHOLD for s in series}, bounds, log_x=False, extra=extra)
+                       {s: SEAM_THRESHOLD for s in series}, bounds, log_x=LOG_GRID["cube_seam"], extra=extra)
 
 
 # -- 5. lights near or inside the object -----------------------------------------------------------------
@@ -343,9 +356,10 @@ def point_light(frame: int = 64, ratios: Sequence[float] | None = None,
                 out = render(prog, setup.inputs, tex, m, "diffuse")
                 series[f"{m} {att_name}"].append(error_stats(out, truth, setup.truth.mask).p99)
     thresholds = {s: base_err[s.split()[0]] + MARGIN for s in series}
-    bounds = {s.replace(" ", ":"): crossing(grid, ys, thresholds[s]) for s, ys in series.items()}
+    bounds = {s.replace(" ", ":"): crossing(grid, ys, thresholds[s], LOG_GRID["point_light"])
+              for s, ys in series.items()}
     return SweepResult("point_light", "light distance d / object radius r", "diffuse error p99 (8-bit steps)",
-                       grid, series, thresholds, bounds)
+                       grid, series, thresholds, bounds, log_x=LOG_GRID["point_light"])
 
 
 def _point_truth(setup: Setup, light: PointLight) -> F64:
@@ -405,9 +419,10 @@ def many_lights(frame: int = 64, bright_counts: Sequence[int] | None = None, dim
         xs = [float(x) for x, y in zip(grid, ys, strict=True) if not math.isnan(y)]
         yy = [y for y in ys if not math.isnan(y)]
         thresholds[s] = _threshold(yy)
-        bounds[s.replace(" ", ":")] = crossing(xs, yy, thresholds[s])
+        bounds[s.replace(" ", ":")] = crossing(xs, yy, thresholds[s], LOG_GRID["many_lights"])
     return SweepResult("many_lights", "number of lights N", "diffuse error p99 (8-bit steps)",
-                       [float(x) for x in grid], series, thresholds, bounds, extra=extra)
+                       [float(x) for x in grid], series, thresholds, bounds, log_x=LOG_GRID["many_lights"],
+                       extra=extra)
 
 
 # -- 7. high-contrast probes: SH ringing ------------------------------------------------------------------
@@ -445,11 +460,12 @@ def sh_ringing(frame: int = 64, ratios: Sequence[float] | None = None, size: int
             series[f"{name} min"].append(float(sh.min()) / peak)
             series[f"{name} err"].append(float(np.abs(sh - brute).max()) / peak)
     thresholds = {s: 0.0 for s in series if s.endswith("min")}
-    bounds = {s[:-4]: crossing(grid, [-y for y in series[s]], 0.0) for s in thresholds}
+    bounds = {s[:-4]: crossing(grid, [-y for y in series[s]], 0.0, LOG_GRID["sh_ringing"]) for s in thresholds}
     extra = {f"{k}:err_at_max_ratio": series[f"{k} err"][-1] for k in SH_METHODS}
     extra.update({f"{k}:min_at_max_ratio": series[f"{k} min"][-1] for k in SH_METHODS})
     return SweepResult("sh_ringing", "contrast P / a (bright texel peak over background)",
-                       "fraction of the brute-force peak", grid, series, thresholds, bounds, extra=extra)
+                       "fraction of the brute-force peak", grid, series, thresholds, bounds,
+                       log_x=LOG_GRID["sh_ringing"], extra=extra)
 
 
 # -- claims: the reflection formula ------------------------------------------------------------------------
@@ -601,6 +617,6 @@ def within(measured: float | None, rec: Recorded) -> bool:
     return abs(m - rec.value) <= rec.tol * abs(rec.value)
 
 
-__all__ = ["BOUNDARIES", "INF", "MARGIN", "MEANINGS", "REFLECTION_VARIANTS", "Recorded", "SEAM_LISTING", "SWEEPS",
-           "SweepResult", "boundary_rows", "crossing", "cube_seam", "eye_scale", "flat_texel", "many_lights",
+__all__ = ["BOUNDARIES", "INF", "LOG_GRID", "MARGIN", "MEANINGS", "REFLECTION_VARIANTS", "Recorded", "SEAM_LISTING",
+           "SWEEPS", "SweepResult", "boundary_rows", "crossing", "cube_seam", "eye_scale", "flat_texel", "many_lights",
            "normal_scale", "point_light", "reflection_variants", "seam_paths", "sh_ringing", "within"]
