@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -176,3 +177,82 @@ def test_front_labels_are_placed_clear_of_each_other() -> None:
         box = a.get_window_extent(renderer)
         assert frame.x0 <= box.x0 and box.x1 <= frame.x1
     plt.close(fig)
+
+
+STUDY_DIR = Path(__file__).resolve().parents[1] / "docs" / "study"
+
+
+def test_study_csvs_read_back_as_written(tmp_path: Path) -> None:
+    """What records.read_study reads from docs/study writes back as the same CSVs (runner.write_csv,
+    SweepResult.rows, sweeps.boundary_rows), derived columns aside: nothing is lost or reordered."""
+    from ps14.study import records, sweeps
+
+    rec = records.read_study(STUDY_DIR)
+    runner.write_csv(tmp_path / "study.csv", [m.row() for m in rec.methods])
+    runner.write_csv(tmp_path / "lights_cost.csv", [{**p.__dict__, "cube_s": p.cube_s} for p in rec.cost])
+    runner.write_csv(tmp_path / "sweeps.csv", [row for res in rec.sweeps.values() for row in res.rows()])
+    runner.write_csv(tmp_path / "boundaries.csv", sweeps.boundary_rows(rec.sweeps))
+    for name, derived in (("study.csv", "total_s"), ("lights_cost.csv", "cube_s"), ("sweeps.csv", None),
+                          ("boundaries.csv", None)):
+        want = list(csv.DictReader((STUDY_DIR / name).open()))
+        got = list(csv.DictReader((tmp_path / name).open()))
+        for row in want + got:
+            row.pop(derived or "", None)
+        assert got == want, name
+    assert {n: r.log_x for n, r in rec.sweeps.items()} == sweeps.LOG_GRID
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda d: (d / "lights_cost.csv").unlink(), "lights_cost.csv: no such file"),
+    (lambda d: (d / "study.csv").write_text(""), "study.csv: empty"),
+    (lambda d: (d / "study.csv").write_text("scene,model\nlights,r200\n"), "study.csv: no column 'source'"),
+    (lambda d: (d / "sweeps.csv").write_bytes(b"\xff\xfe"), "sweeps.csv: not UTF-8 text"),
+    (lambda d: _edit_line(d / "lights_cost.csv", 3, lambda s: s.replace(",2,", ",x,", 1)),
+     "lights_cost.csv:3: column 'passes_measured': 'x' is not a whole number"),
+    (lambda d: _edit_line(d / "study.csv", 5, lambda s: s.rsplit(",", 1)[0]),
+     "study.csv:5: 23 fields where the header has 24"),
+    (lambda d: _edit_line(d / "study.csv", 2, lambda s: s.replace(",point,", ",cubic,", 1)),
+     "study.csv:2: column 'filter': 'cubic' is not one of point, linear"),
+    (lambda d: _edit_line(d / "sweeps.csv", 2, lambda s: s.replace("eye_scale", "eye_size", 1)),
+     "sweeps.csv:2: column 'sweep': 'eye_size' is not one of"),
+    (lambda d: _edit_line(d / "boundaries.csv", 2, lambda s: s.replace("4.06695", "nan", 1)),
+     "boundaries.csv:2: column 'measured': 'nan' is not a boundary"),
+])
+def test_redraw_names_the_file_of_a_bad_csv(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                            monkeypatch: pytest.MonkeyPatch, edit: Any, message: str) -> None:
+    """A missing or malformed CSV is one ``ps14:`` line naming the file (and line), exit 2, before
+    any chart is drawn; the folder's charts are untouched."""
+    import shutil
+
+    from ps14.cli import main
+    from ps14.study import charts
+
+    monkeypatch.setattr(charts, "chart_library_installed", lambda: True)
+    drawn: list[object] = []
+    monkeypatch.setattr(charts, "write_all", lambda *a: drawn.append(a))
+    d = tmp_path / "study"
+    shutil.copytree(STUDY_DIR, d, ignore=shutil.ignore_patterns("*.svg", "sweep_*.png"))
+    before = (d / "pareto.png").read_bytes()
+    edit(d)
+    assert main(["study", "--redraw", str(d)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"ps14: {d}") and message in err[0], err
+    assert not drawn and (d / "pareto.png").read_bytes() == before
+
+
+def _edit_line(path: Path, line: int, change: Any) -> None:
+    lines = path.read_text().splitlines(keepends=True)
+    lines[line - 1] = change(lines[line - 1].rstrip("\n")) + "\n"
+    path.write_text("".join(lines))
+
+
+def test_redraw_needs_matplotlib_and_an_existing_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    from ps14.cli import main
+    from ps14.study import charts
+
+    assert main(["study", "--redraw", str(tmp_path / "nowhere")]) == 2
+    assert "nowhere: no such folder" in capsys.readouterr().err
+    monkeypatch.setattr(charts, "chart_library_installed", lambda: False)
+    assert main(["study", "--redraw", str(STUDY_DIR)]) == 2
+    assert "matplotlib, which is not installed" in capsys.readouterr().err

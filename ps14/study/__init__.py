@@ -5,6 +5,8 @@
 - :mod:`.sweeps`: stability sweeps, one parameter at a time, with measured boundaries and the
   table of recorded ones that ``tests/test_stability.py`` pins.
 - :mod:`.charts`: the PNG/SVG charts (matplotlib, Agg).
+- :mod:`.records`: a study's CSVs read back into the records above, and its charts redrawn from them
+  (``ps14 study --redraw DIR``).
 """
 
 from __future__ import annotations
