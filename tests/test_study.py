@@ -256,3 +256,17 @@ def test_redraw_needs_matplotlib_and_an_existing_folder(tmp_path: Path, capsys: 
     monkeypatch.setattr(charts, "chart_library_installed", lambda: False)
     assert main(["study", "--redraw", str(STUDY_DIR)]) == 2
     assert "matplotlib, which is not installed" in capsys.readouterr().err
+
+
+def test_redraw_writes_into_the_output_folder_when_given(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                        capsys: pytest.CaptureFixture[str]) -> None:
+    from ps14.cli import main
+    from ps14.study import charts
+
+    monkeypatch.setattr(charts, "chart_library_installed", lambda: True)
+    into: list[Path] = []
+    monkeypatch.setattr(charts, "write_all", lambda out, *a: into.append(out))
+    assert main(["study", "--redraw", str(STUDY_DIR), "-o", str(tmp_path / "charts")]) == 0
+    assert into == [tmp_path / "charts"]
+    assert main(["study", "--redraw", str(STUDY_DIR)]) == 0
+    assert into[1] == STUDY_DIR
