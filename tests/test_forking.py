@@ -219,6 +219,12 @@ def test_a_process_with_threads_of_its_own_does_not_fork() -> None:
         finally:
             stop.set()
             t.join()
+        # join() returns when the thread's Python code is done; its OS thread ends a moment later.
+        import time
+        for _ in range(500):
+            if forking.os_threads() <= forking.BASELINE_THREADS:
+                break
+            time.sleep(0.01)
         assert forking.workers_for(32) == 4
         run(job, 4)
         assert forks, "the check above cannot see a fork"
