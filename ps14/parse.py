@@ -67,34 +67,34 @@ _BLOCK_COMMENT_RE = re.compile(r"/\*.*?\*/", re.S)
 
 # -- the quick path for well-formed lines ---------------------------------------------------------
 # lark's LALR parser costs about 0.3 ms a line, which made checking a 20,000-line listing take
-# seconds; a well-formed line is matched by one regular expression built from the grammar's
-# terminals (the patterns of grammar.lark, VERSION excluded from IDENT as its priority does there)
-# and read straight into the :class:`_Line` that lark's tree converts to, with no tree in between.
-# Anything else goes to lark, which names the error.
+# seconds. A well-formed line is read by regular expressions built from the grammar's terminals
+# (the patterns of grammar.lark, VERSION excluded from IDENT as its priority does there) straight
+# into the :class:`_Line` that lark's tree converts to, with no tree in between: the line's head
+# (``+`` and the instruction name) by one, each operand, the text between two commas, by another.
+# Operand spellings repeat throughout a listing (``r0``, `` c1.a``), so each is matched once
+# (:func:`_spelling`). Anything else goes to lark, which names the error.
 
 _VERSION_PAT = r"(?i:(?:ps|vs)[._][0-9]+[._](?:[0-9]+|x|sw))(?![A-Za-z0-9_])"
 _IDENT_PAT = r"(?!" + _VERSION_PAT + r")[A-Za-z_][A-Za-z0-9_]*(?![A-Za-z0-9_])"
 _NUMBER_PAT = r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?[fF]?(?![A-Za-z0-9_.])"
+_GAP_CHARS = " \t\f\r"
 _GAP = r"[ \t\f\r]*"
 _MAX_OPERANDS = 5  # def c#, x, y, z, w
 
-
-def _operand_pattern(k: int) -> str:
-    sel = rf"(?:{_GAP}(?P<dot{k}>\.){_GAP}(?P<sel{k}>{_IDENT_PAT}))?"
-    return (rf"(?:(?P<one{k}>{_NUMBER_PAT}){_GAP}(?P<cneg{k}>-){_GAP}(?P<cid{k}>{_IDENT_PAT})"
-            rf"(?:{_GAP}(?P<cdot{k}>\.){_GAP}(?P<csel{k}>{_IDENT_PAT}))?"
-            rf"|(?:(?P<neg{k}>-){_GAP})?(?P<id{k}>{_IDENT_PAT}){sel}"
-            rf"|(?:(?P<nneg{k}>-){_GAP})?(?P<num{k}>{_NUMBER_PAT}))")
-
-
-_LINE_RE = re.compile(
-    rf"{_GAP}(?:(?P<version>{_VERSION_PAT})"
-    rf"|(?:(?P<plus>\+){_GAP})?(?P<head>{_IDENT_PAT})"
-    + rf"(?:{_GAP}{_operand_pattern(0)}"
-    + "".join(rf"(?:{_GAP},{_GAP}{_operand_pattern(k)}" for k in range(1, _MAX_OPERANDS))
-    + ")?" * _MAX_OPERANDS
-    + rf")?{_GAP}(?P<comment>;.*|//.*)?"
+#: An operand, blanks around it included: complement register ``1-r0.x``, register ``-r0_bx2.x``
+#: or number ``-1.5``, each piece in a group of its own.
+_OPERAND_RE = re.compile(
+    rf"{_GAP}(?:(?P<one>{_NUMBER_PAT}){_GAP}(?P<cneg>-){_GAP}(?P<cid>{_IDENT_PAT})"
+    rf"(?:{_GAP}(?P<cdot>\.){_GAP}(?P<csel>{_IDENT_PAT}))?"
+    rf"|(?:(?P<neg>-){_GAP})?(?P<id>{_IDENT_PAT})(?:{_GAP}(?P<dot>\.){_GAP}(?P<sel>{_IDENT_PAT}))?"
+    rf"|(?:(?P<nneg>-){_GAP})?(?P<num>{_NUMBER_PAT})){_GAP}"
 )
+#: The start of a statement line: the co-issue ``+`` and the instruction name.
+_HEAD_RE = re.compile(rf"{_GAP}(?:(\+){_GAP})?({_IDENT_PAT})")
+#: A line with a version or nothing (but a comment).
+_VERSION_LINE_RE = re.compile(rf"{_GAP}(?:({_VERSION_PAT}){_GAP})?(?:;.*|//.*)?")
+_OPERAND_GROUPS = tuple(_OPERAND_RE.groupindex[name]
+                        for name in ("one", "cid", "cdot", "csel", "neg", "id", "dot", "sel", "nneg", "num"))
 
 
 #: A token of a line: its text, 1-based column and exclusive end column (lark's ``column`` and
@@ -106,19 +106,88 @@ _Tok = tuple[str, int, int]
 _Operand = tuple[str, _Tok | None, _Tok, tuple[_Tok, _Tok] | None]
 
 
+def _moved(op: _Operand, by: int) -> _Operand:
+    """``op`` with every column ``by`` further right."""
+    kind, before, ident, sel = op
+    return (kind, None if before is None else (before[0], before[1] + by, before[2] + by),
+            (ident[0], ident[1] + by, ident[2] + by),
+            None if sel is None else ((sel[0][0], sel[0][1] + by, sel[0][2] + by),
+                                      (sel[1][0], sel[1][1] + by, sel[1][2] + by)))
+
+
+class _Spelling:
+    """One operand as written: the text between two commas (or after the instruction name), blanks
+    included, read as if it began at column 1.
+
+    ``source`` and ``dest`` hold what the spelling means as a source or destination, worked out the
+    first time it is needed (:meth:`_LineReader.operand`): ``None`` until then, ``False`` when the
+    spelling has a problem in that role (the line's reader then reads it in place and reports it),
+    else the :class:`Source` or :class:`Dest` it builds at column 1 of line 0. An operand's meaning
+    depends on its text alone (the version and the options only change instructions and messages),
+    so a listing's copies of one spelling share it and differ only in their positions.
+    """
+
+    __slots__ = ("operand", "source", "dest")
+
+    def __init__(self, operand: _Operand):
+        self.operand = operand
+        self.source: Source | bool | None = None
+        self.dest: Dest | bool | None = None
+
+
+@lru_cache(maxsize=4096)
+def _spelling(text: str) -> _Spelling | None:
+    """The :class:`_Spelling` of one operand's text, or ``None`` when it is not one operand (bounded
+    cache: a listing may spell thousands of different operands)."""
+    m = _OPERAND_RE.fullmatch(text)
+    if m is None:
+        return None
+    g = (None, *m.groups())  # indexed by group number, as m.regs is
+    r = m.regs
+
+    def tok(i: int) -> _Tok:
+        s, e = r[i]
+        return (g[i], s + 1, e + 1)  # type: ignore[return-value]
+
+    one, cid, cdot, csel, neg, ident, dot, sel, nneg, num = _OPERAND_GROUPS
+    if g[ident] is not None:
+        return _Spelling(("plain_register", tok(neg) if g[neg] is not None else None, tok(ident),
+                          (tok(dot), tok(sel)) if g[dot] is not None else None))
+    if g[num] is not None:
+        return _Spelling(("number", tok(nneg) if g[nneg] is not None else None, tok(num), None))
+    return _Spelling(("complement_register", tok(one), tok(cid),
+                      (tok(cdot), tok(csel)) if g[cdot] is not None else None))
+
+
 class _Line:
     """The syntax of one line, as the grammar shapes it: a version, a statement or nothing.
 
     Both readers of a line produce it, lark's parser (:func:`_from_lark`) and the quick scanner
     (:func:`_quick_line`); :class:`_LineReader` builds the statement from it, so there is one
-    definition of how a statement is built.
+    definition of how a statement is built. The quick scanner gives the operands as ``pieces``,
+    each spelling with the offset of its column 1 in the line; :attr:`operands` places them.
     """
 
-    __slots__ = ("version", "plus", "head", "operands")
+    __slots__ = ("version", "plus", "head", "_operands", "pieces")
 
     def __init__(self, version: _Tok | None = None, plus: _Tok | None = None, head: _Tok | None = None,
-                 operands: tuple[_Operand, ...] = ()):
-        self.version, self.plus, self.head, self.operands = version, plus, head, operands
+                 operands: tuple[_Operand, ...] = (), pieces: tuple[tuple[_Spelling, int], ...] | None = None):
+        self.version, self.plus, self.head, self.pieces = version, plus, head, pieces
+        self._operands = operands if pieces is None else None
+
+    @property
+    def operands(self) -> tuple[_Operand, ...]:
+        """The operands' tokens, with their columns on the line."""
+        if self._operands is None:
+            assert self.pieces is not None
+            self._operands = tuple(_moved(sp.operand, by) for sp, by in self.pieces)
+        return self._operands
+
+    def kinds(self) -> tuple[str, ...]:
+        """The operands' kinds (the grammar's rule names)."""
+        if self.pieces is not None:
+            return tuple(sp.operand[0] for sp, _ in self.pieces)
+        return tuple(op[0] for op in self.operands)
 
     def _key(self) -> tuple[object, ...]:
         return (self.version, self.plus, self.head, self.operands)
@@ -172,47 +241,45 @@ def _from_lark(tree: Tree) -> _Line:
     return _Line(plus=plus, head=_tok(head), operands=tuple(operands))
 
 
-def _group_numbers(k: int) -> tuple[int, ...]:
-    """Group numbers of operand ``k``'s pieces in :data:`_LINE_RE` (see :func:`_operand_pattern`)."""
-    return tuple(_LINE_RE.groupindex[f"{name}{k}"]
-                 for name in ("one", "cid", "cdot", "csel", "neg", "id", "dot", "sel", "nneg", "num"))
-
-
-_OPERAND_GROUPS = tuple(_group_numbers(k) for k in range(_MAX_OPERANDS))
-_VERSION_GROUP, _PLUS_GROUP, _HEAD_GROUP = (_LINE_RE.groupindex[n] for n in ("version", "plus", "head"))
-
-
 def _quick_line(line: str) -> _Line | None:
     """The :class:`_Line` of a well-formed line, as lark's tree gives it, or ``None`` (see above)."""
-    m = _LINE_RE.fullmatch(line)
+    m = _HEAD_RE.match(line)
     if m is None:
-        return None
-    g = (None, *m.groups())  # indexed by group number, as m.regs is
-    r = m.regs
-    if g[_VERSION_GROUP] is not None:
-        s, e = r[_VERSION_GROUP]
+        v = _VERSION_LINE_RE.fullmatch(line)
+        if v is None:
+            return None
+        if v.group(1) is None:
+            return _Line()
+        s, e = v.span(1)
         return _Line(version=(line[s:e], s + 1, e + 1))
-    if g[_HEAD_GROUP] is None:
-        return _Line()
-
-    def tok(i: int) -> _Tok:
-        s, e = r[i]
-        return (g[i], s + 1, e + 1)  # type: ignore[return-value]
-
-    operands: list[_Operand] = []
-    for one, cid, cdot, csel, neg, ident, dot, sel, nneg, num in _OPERAND_GROUPS:
-        if g[ident] is not None:
-            operands.append(("plain_register", tok(neg) if g[neg] is not None else None, tok(ident),
-                             (tok(dot), tok(sel)) if g[dot] is not None else None))
-        elif g[num] is not None:
-            operands.append(("number", tok(nneg) if g[nneg] is not None else None, tok(num), None))
-        elif g[one] is not None:
-            operands.append(("complement_register", tok(one), tok(cid),
-                             (tok(cdot), tok(csel)) if g[cdot] is not None else None))
-        else:
-            break
-    return _Line(plus=tok(_PLUS_GROUP) if g[_PLUS_GROUP] is not None else None, head=tok(_HEAD_GROUP),
-                 operands=tuple(operands))
+    s, e = m.span(2)
+    head = (line[s:e], s + 1, e + 1)
+    plus = None
+    if m.group(1) is not None:
+        s = m.start(1)
+        plus = ("+", s + 1, s + 2)
+    # The operands end where a comment starts: no token holds ';' or '/'.
+    start, end = m.end(), len(line)
+    semi = line.find(";", start)
+    if semi >= 0:
+        end = semi
+    slashes = line.find("//", start, end)
+    if slashes >= 0:
+        end = slashes
+    code = line[start:end]
+    if not code.strip(_GAP_CHARS):
+        return _Line(plus=plus, head=head, pieces=())
+    texts = code.split(",")
+    if len(texts) > _MAX_OPERANDS:
+        return None
+    pieces = []
+    for text in texts:
+        sp = _spelling(text)
+        if sp is None:
+            return None
+        pieces.append((sp, start))
+        start += len(text) + 1
+    return _Line(plus=plus, head=head, pieces=tuple(pieces))
 
 
 #: The largest finite float32; a def value rounds to it or below, or to infinity.
@@ -291,6 +358,52 @@ def _swizzle(comps: tuple[int, ...]) -> tuple[int, int, int, int]:
 def _mask(comps: tuple[int, ...]) -> str:
     """A write mask's text over ``xyzw``."""
     return "".join(isa.XYZW[c] for c in comps)
+
+
+@lru_cache(maxsize=1024)
+def _head_words(spelling: str) -> tuple[str, tuple[str, ...]]:
+    """An instruction name in lower case and its ``_`` modifiers (``add_x2_sat`` -> add, (x2, sat))."""
+    name, *mods = spelling.lower().split("_")
+    return name, tuple(mods)
+
+
+@lru_cache(maxsize=1024)
+def _instruction_modifiers(mods: tuple[str, ...], sat_before_shift: bool) -> tuple[int, bool] | tuple[str, str]:
+    """(shift, saturate) of an instruction's modifiers, or the P107 code and message of what is wrong
+    with them (``sat_before_shift``: ``LanguageOptions.sat_before_shift``)."""
+    shift, sat = 0, False
+    for i, m in enumerate(mods):
+        if m == "sat":
+            if sat:
+                return "P107", "_sat is written twice"
+            if i != len(mods) - 1 and not sat_before_shift:
+                return "P107", "write the shift before _sat (add_x2_sat)"
+            sat = True
+        elif m in isa.SHIFT_SUFFIXES:
+            if shift:
+                return "P107", "only one of _x2 _x4 _x8 _d2 _d4 _d8 may be used, with an optional _sat"
+            shift = isa.SHIFT_SUFFIXES[m]
+        else:
+            return "P107", (f"'_{m}' is not an instruction modifier; the modifiers are _x2 _x4 _x8 _d2 _d4 "
+                            "_d8 and _sat")
+    return shift, sat
+
+
+def _placed(built: Source | Dest, line: int, by: int) -> Source | Dest:
+    """A spelling's operand (built at column 1 of line 0, :class:`_Spelling`) where one of its copies
+    lies: on ``line``, ``by`` columns to the right. Spans that coincide stay one :class:`Pos`."""
+    reg = built.reg
+    rp = reg.pos
+    reg_pos = Pos(line, rp.col + by, rp.end_col + by)
+    p = built.pos
+    pos = reg_pos if p.col == rp.col and p.end_col == rp.end_col else Pos(line, p.col + by, p.end_col + by)
+    placed = Register(reg.file, reg.index, reg_pos)
+    if isinstance(built, Source):
+        s = built.selector_pos
+        return Source(placed, built.modifier, built.swizzle, pos,
+                      None if s is None else Pos(line, s.col + by, s.end_col + by))
+    m = built.mask_pos
+    return Dest(placed, built.mask, pos, None if m is None else Pos(line, m.col + by, m.end_col + by))
 
 
 class _LineReader:
@@ -430,22 +543,48 @@ class _LineReader:
         mask = "xyzw" if comps is None else _mask(comps)
         return Dest(reg, mask, pos, mask_pos)
 
+    def operand(self, line: _Line, k: int, as_dest: bool) -> Source | Dest | None:
+        """Operand ``k`` of ``line`` as a destination or a source (``None`` when it is wrong, reported).
+
+        An operand the quick scanner read is built once per spelling (:class:`_Spelling`) and then
+        placed; one with a problem, or on a statement joined from several lines, is read in place.
+        """
+        if line.pieces is not None and self.where is None:
+            sp, by = line.pieces[k]
+            built = sp.dest if as_dest else sp.source
+            if built is None:
+                built = self.learn(sp, as_dest)
+            if built:
+                return _placed(built, self.lineno, by)  # type: ignore[arg-type]
+        op = line.operands[k]
+        return self.operand_dest(op) if as_dest else self.operand_source(op)
+
+    def learn(self, sp: _Spelling, as_dest: bool) -> Source | Dest | bool:
+        """What ``sp`` builds as a destination or a source at column 1 of line 0, or ``False`` when
+        it has a problem there; remembered in ``sp``."""
+        probe = _LineReader(0, "", DiagnosticSink("", ""), self.options, minor=self.minor)
+        got = probe.operand_dest(sp.operand) if as_dest else probe.operand_source(sp.operand)
+        built: Source | Dest | bool = got if got is not None and not probe.sink.items else False
+        if as_dest:
+            sp.dest = built  # type: ignore[assignment]
+        else:
+            sp.source = built  # type: ignore[assignment]
+        return built
+
     # -- statements -----------------------------------------------------------------------------
     def statement(self, line: _Line) -> Statement | None:
         """The statement of a line that has one (``line.head`` set)."""
         coissue = line.plus is not None
         head = line.head
         assert head is not None
-        operands = line.operands
-        name, *mods = head[0].lower().split("_")
-        ops = _opcodes(self.minor)
-        info = ops.get(name)
+        name, mods = _head_words(head[0])
+        info = _opcodes(self.minor).get(name)
         head_pos = self.pos(head)
         if info is None:
             self.error("P102", _unknown_opcode(name, self.minor), head_pos)
             return None
         if info.kind == "phase" or info.kind == "nop":
-            if mods or operands:
+            if mods or (line.pieces if line.pieces is not None else line.operands):
                 self.error("P103", f"'{info.name}' takes no modifiers and no operands", head_pos)
                 return None
             if coissue:
@@ -454,64 +593,42 @@ class _LineReader:
             if info.kind == "phase":
                 return PhaseMarker(head_pos, self.text)
             return Instruction("nop", coissue=coissue, pos=head_pos, text=self.text)
-        shift, sat = self.instruction_modifiers(head, name, mods)
-        if shift is None:
-            return None
+        shift, sat = 0, False
+        if mods:
+            got = _instruction_modifiers(mods, self.options.sat_before_shift)
+            if isinstance(got[0], str):
+                self.error(got[0], got[1], self.span(head[1], head[1] + len(head[0])))
+                return None
+            shift, sat = got
         if info.kind == "def":
             line_pos = self.span(1, len(self.text.rstrip()) + 1) if self.where is None else self.where.whole()
-            return self.define(head, operands, line_pos, bool(mods) or coissue)
+            return self.define(head, line.operands, line_pos, bool(mods) or coissue)
+        kinds = line.kinds()
         want = int(info.has_dest) + info.n_src
-        if len(operands) != want:
+        if len(kinds) != want:
             noun = "operand" if want == 1 else "operands"
             self.error("P105", f"'{info.name}' takes {want} {noun} ({'destination' if info.has_dest else ''}"
                        f"{', ' if info.n_src and info.has_dest else ''}"
                        f"{str(info.n_src) + ' source' + ('s' if info.n_src > 1 else '') if info.n_src else ''}),"
-                       f" not {len(operands)}", head_pos)
+                       f" not {len(kinds)}", head_pos)
             return None
-        for op in operands:
-            if op[0] == "number":
-                self.error("P106", f"'{info.name}' takes registers, not numbers; put the value in a constant "
-                           "with def", self.pos(op[1] or op[2], op[2]))
-                return None
-        dest = self.operand_dest(operands[0]) if info.has_dest else None
+        if "number" in kinds:
+            op = line.operands[kinds.index("number")]
+            self.error("P106", f"'{info.name}' takes registers, not numbers; put the value in a constant "
+                       "with def", self.pos(op[1] or op[2], op[2]))
+            return None
+        dest = self.operand(line, 0, True) if info.has_dest else None
         failed = info.has_dest and dest is None
         srcs: list[Source] = []
-        for op in operands[1:] if info.has_dest else operands:
-            src = self.operand_source(op)
+        for k in range(int(info.has_dest), want):
+            src = self.operand(line, k, False)
             if src is None:
                 failed = True  # the other operands are still read, so that each reports its problems
             else:
-                srcs.append(src)
+                srcs.append(src)  # type: ignore[arg-type]
         if failed:
             return None
-        return Instruction(info.name, dest, tuple(srcs), shift, sat, coissue, head_pos, self.text)
-
-    def instruction_modifiers(self, head: _Tok, name: str, mods: list[str]) -> tuple[int | None, bool]:
-        shift, sat, seen_sat = 0, False, False
-        if not mods:
-            return shift, sat
-        where = self.span(head[1], head[1] + len(head[0]))
-        for i, m in enumerate(mods):
-            if m == "sat":
-                if sat:
-                    self.error("P107", "_sat is written twice", where)
-                    return None, False
-                if i != len(mods) - 1 and not self.options.sat_before_shift:
-                    self.error("P107", "write the shift before _sat (add_x2_sat)", where)
-                    return None, False
-                sat, seen_sat = True, True
-            elif m in isa.SHIFT_SUFFIXES:
-                if shift:
-                    self.error("P107", "only one of _x2 _x4 _x8 _d2 _d4 _d8 may be used, with an optional _sat",
-                               where)
-                    return None, False
-                shift = isa.SHIFT_SUFFIXES[m]
-            else:
-                self.error("P107", f"'_{m}' is not an instruction modifier; the modifiers are _x2 _x4 _x8 _d2 _d4 "
-                           "_d8 and _sat", where)
-                return None, False
-        del seen_sat
-        return shift, sat
+        return Instruction(info.name, dest, tuple(srcs), shift, sat, coissue, head_pos, self.text)  # type: ignore[arg-type]
 
     def define(self, head: _Tok, operands: tuple[_Operand, ...], line_pos: Pos, bad_mods: bool) -> Define | None:
         if bad_mods:
@@ -739,6 +856,7 @@ def _parse_lines(text: str, filename: str, options: LanguageOptions) -> ParsedLi
     parser = _parser()
     minor = 4  # the version the statements follow: ps.1.4 until a version line says otherwise
     original_lines = text.split("\n")
+    line_reader = _LineReader(0, "", sink, options)  # reads each one-line statement in turn
     for lineno, line, joined in _logical_lines(cleaned.split("\n")):
         if line.lstrip().startswith("#"):
             # Reached only by a directive the preprocessor passed through (there is none today).
@@ -773,7 +891,8 @@ def _parse_lines(text: str, filename: str, options: LanguageOptions) -> ParsedLi
         if form.version is None and form.head is None:
             continue
         if joined is None:
-            reader = _LineReader(lineno, original_lines[lineno - 1], sink, options, minor=minor)
+            reader = line_reader
+            reader.lineno, reader.text, reader.minor = lineno, original_lines[lineno - 1], minor
         else:
             shown = " ".join(original_lines[n - 1].strip() for n in sorted({p[1] for p in joined.parts}))
             reader = _LineReader(lineno, shown, sink, options, joined, minor)

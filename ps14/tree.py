@@ -9,9 +9,9 @@ they print as.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields
 from functools import lru_cache
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeVar
 
 from ps14 import isa
 
@@ -23,6 +23,51 @@ class SourceOrigin(Protocol):
     def remap(self, diagnostics: Iterable[Any]) -> list[Any]: ...
 
 
+_T = TypeVar("_T", bound=type)
+
+
+class _Factory:
+    """The default of a parameter whose field has a default factory (shown as dataclasses shows it)."""
+
+    def __repr__(self) -> str:
+        return "<factory>"
+
+
+_FACTORY = _Factory()
+
+
+def slot_init(cls: _T) -> _T:
+    """Give a frozen dataclass with ``__slots__`` an ``__init__`` that stores each field through its
+    slot's descriptor.
+
+    The ``__init__`` that ``dataclass(frozen=True)`` writes stores each field with
+    ``object.__setattr__``, the generic path, which makes a frozen object cost about twice a plain
+    one; a listing makes several per line (positions, registers, operands) and a diagnostic per
+    problem. The ``__init__`` written here takes the same parameters, with the same defaults and
+    default factories, so the class reads and behaves as its dataclass declaration says.
+    """
+    env: dict[str, Any] = {"_FACTORY": _FACTORY}
+    params, body = [], []
+    for f in fields(cls):
+        env[f"_set_{f.name}"] = cls.__dict__[f.name].__set__  # the slot's member descriptor
+        if f.default is not MISSING:
+            env[f"_default_{f.name}"] = f.default
+            params.append(f"{f.name}=_default_{f.name}")
+        elif f.default_factory is not MISSING:
+            env[f"_factory_{f.name}"] = f.default_factory
+            params.append(f"{f.name}=_FACTORY")
+            body.append(f"if {f.name} is _FACTORY: {f.name} = _factory_{f.name}()")
+        else:
+            params.append(f.name)
+        body.append(f"_set_{f.name}(self, {f.name})")
+    exec(f"def __init__(self, {', '.join(params)}):\n    " + "\n    ".join(body), env)
+    init = env["__init__"]
+    init.__qualname__ = f"{cls.__qualname__}.__init__"
+    cls.__init__ = init  # type: ignore[misc]
+    return cls
+
+
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Pos:
     """A source span on one line: 1-based ``line``, ``col`` and exclusive ``end_col``."""
@@ -36,6 +81,7 @@ class Pos:
         return Pos(0, 0, 0)
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Register:
     """A register reference such as ``r0`` or ``c7``: its file letter and index."""
@@ -48,6 +94,7 @@ class Register:
         return f"{self.file}{self.index}"
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Source:
     """A source operand: register, source modifier (an ``isa.SOURCE_MODIFIERS`` name) and the
@@ -65,6 +112,7 @@ class Source:
         return f"{mod.prefix}{self.reg}{mod.suffix}{format_swizzle(self.swizzle)}"
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Dest:
     """A destination: register and write mask as a sorted string over ``xyzw``."""
@@ -83,6 +131,7 @@ class Dest:
         return _mask_components(self.mask)
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Instruction:
     """An instruction: opcode, instruction modifiers, operands and co-issue flag."""
@@ -109,6 +158,7 @@ class Instruction:
         return head + (" " + ", ".join(ops) if ops else "")
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Define:
     """``def c#, f0, f1, f2, f3``: the four floats exactly as written (float32 bits in bytecode)."""
@@ -124,6 +174,7 @@ class Define:
         return f"def {self.reg}{mask}, " + ", ".join(_format_float(v) for v in self.values)
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class PhaseMarker:
     """The ``phase`` marker."""
@@ -138,6 +189,7 @@ class PhaseMarker:
 Statement = Instruction | Define | PhaseMarker
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class Version:
     """The version line: major and minor numbers and the spelling used (``ps.1.4`` or ``ps_1_4``, ``ps.1.1``
@@ -149,6 +201,7 @@ class Version:
     spelling: str = field(default="ps.1.4", compare=False)
 
 
+@slot_init
 @dataclass(frozen=True, slots=True)
 class ParsedListing:
     """A parsed listing (not necessarily valid): its statements with their positions, the tree
