@@ -12,14 +12,15 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from ps14.tree import Pos
+from ps14.tree import Pos, slot_init
 
 
 class PS14Error(Exception):
     """Base of every error ps14 raises on purpose; the CLI prints ``str(err)`` and exits non-zero."""
 
 
-@dataclass(frozen=True)
+@slot_init
+@dataclass(frozen=True, slots=True)
 class Diagnostic:
     """One problem in a listing.
 

@@ -831,7 +831,11 @@ def _collector_paused() -> Iterator[None]:
     The statements hold no reference cycles, yet each of the collector's passes walks all of them
     as they accumulate: with it running, a 20,000-line listing parses in about 1.5x the time
     (``benchmarks/bench_parse.py``). It runs again on leaving, also on an error, unless it was
-    already off.
+    already off. On leaving, the objects made meanwhile are moved to the oldest generation without
+    being walked (``gc.freeze`` then ``gc.unfreeze``), as the first young collection would otherwise
+    walk every one of them (a tenth of a second at 20,000 lines) only to find no cycle; the oldest
+    generation is walked by the full collections, which run as seldom as before. This is skipped
+    when the program froze objects of its own (``gc.unfreeze`` would release them).
     """
     was_on = gc.isenabled()
     if was_on:
@@ -840,6 +844,9 @@ def _collector_paused() -> Iterator[None]:
         yield
     finally:
         if was_on:
+            if gc.get_freeze_count() == 0:
+                gc.freeze()
+                gc.unfreeze()
             gc.enable()
 
 

@@ -40,7 +40,7 @@ from ps14 import isa
 from ps14.diagnostics import Diagnostic, DiagnosticSink, ShaderError
 from ps14.options import DEFAULT_OPTIONS, LanguageOptions
 from ps14.parse import _collector_paused, parse, unsupported_version
-from ps14.tree import Define, Dest, Instruction, ParsedListing, PhaseMarker, Pos, Register, Source
+from ps14.tree import Define, Dest, Instruction, ParsedListing, PhaseMarker, Pos, Register, Source, slot_init
 
 #: Every diagnostic code ps14 gives for a listing, with the rule it enforces (``ps14 check --codes``).
 CODES: dict[str, str] = {
@@ -190,7 +190,8 @@ _TEXTURE_SOURCE_FILES = {_TEX_LD: ("t", "r"), _TEX_CRD: ("t",)}
 # helpers
 
 
-@dataclass(frozen=True)
+@slot_init
+@dataclass(frozen=True, slots=True)
 class _Issue:
     """One issue: a lone instruction, or a co-issued pair, and the phase it belongs to (1 or 2)."""
 
@@ -437,7 +438,7 @@ def _operands(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions) -
                     else:
                         bem_at = ins
             if info.kind != "nop" and ins.opcode not in (_TEX_KILL, _TEX_DEPTH):
-                _read_ports(ins.sources, _READ_PORTS, "V214", f"{ins.opcode} reads", sink)
+                _read_ports(ins.sources, _READ_PORTS, "V214", ins.opcode, sink)
             if issue.phase not in info.phases:
                 allowed = " and ".join(f"phase {p}" for p in sorted(info.phases))
                 where = _phase_name(issue.phase, layout.has_phase)
@@ -447,7 +448,7 @@ def _operands(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions) -
         if len(issue.instrs) == 2:
             _pair_masks(issue.instrs[0], issue.instrs[1], sink, options)
             both = issue.instrs[0].sources + issue.instrs[1].sources
-            _read_ports(both, _PAIR_READ_PORTS, "V215", "this co-issued pair reads", sink,
+            _read_ports(both, _PAIR_READ_PORTS, "V215", None, sink,
                         skip=len(issue.instrs[0].sources))
 
 
@@ -592,13 +593,16 @@ def _mask_letters(mask: str) -> str:
     return "".join(_COMP[isa.XYZW.index(c)] for c in mask)
 
 
-def _read_ports(sources: tuple[Source, ...], limits: dict[str, int], code: str, what: str,
+def _read_ports(sources: tuple[Source, ...], limits: dict[str, int], code: str, opcode: str | None,
                 sink: DiagnosticSink, skip: int = 0, rules: isa.VersionRules = isa.PS14) -> None:
     """Distinct registers per file against ``limits``; reports at the first source over the limit.
 
-    ``skip`` sources at the start are counted but never reported on (for a pair: the first half,
-    which its own per-instruction check already covered). ``rules`` gives the register files.
+    ``opcode`` names the instruction that reads ``sources`` (``None``: a co-issued pair). ``skip``
+    sources at the start are counted but never reported on (for a pair: the first half, which its
+    own per-instruction check already covered). ``rules`` gives the register files.
     """
+    if len(sources) < 2:
+        return  # one register of a file is within every limit
     seen: dict[str, list[int]] = {}
     reported: set[str] = set()
     for k, src in enumerate(sources):
@@ -612,6 +616,7 @@ def _read_ports(sources: tuple[Source, ...], limits: dict[str, int], code: str, 
             reported.add(reg.file)
             rf = rules.registers[reg.file]
             names = ", ".join(f"{reg.file}{i}" for i in regs)
+            what = f"{opcode} reads" if opcode is not None else "this co-issued pair reads"
             sink.add(code, f"{what} {len(regs)} different {rf.name} registers ({names}); at most "
                      f"{limits[reg.file]} may be read" + (" per instruction" if code == "V214" else
                                                           " across a co-issued pair"), reg.pos)
@@ -652,49 +657,55 @@ def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions,
            rules: isa.VersionRules = isa.PS14) -> None:
     """Per phase: 6 texture + 8 arithmetic slots, texture before arithmetic (spec 1.5, 1.6); ps.1.1-1.3
     have one phase of 4 texture and 8 arithmetic slots."""
+    ps14 = rules.minor == 4
+    # each issue with its kind and arithmetic slots
+    rows = [(issue, kind, _arith_slots(issue, rules) if kind == "arith" else 0)
+            for issue, kind in ((issue, issue.instrs[0].info.kind) for issue in layout.issues)]
     tex_total: dict[int, int] = {}
     arith_total: dict[int, int] = {}
-    for issue in layout.issues:
-        info = issue.first.info
-        if info.kind == "tex":
+    for issue, kind, n in rows:
+        if kind == "tex":
             tex_total[issue.phase] = tex_total.get(issue.phase, 0) + 1
-        elif info.kind == "arith":
-            arith_total[issue.phase] = arith_total.get(issue.phase, 0) + _arith_slots(issue, rules)
+        elif kind == "arith":
+            arith_total[issue.phase] = arith_total.get(issue.phase, 0) + n
+
+    def where(p: int) -> str:
+        return _phase_name(p, layout.has_phase) if ps14 else "this shader"
+
+    room = "a phase" if ps14 else f"a {rules.name} shader"
     tex_n: dict[int, int] = {}
     arith_n: dict[int, int] = {}
     reported: set[tuple[str, int]] = set()
     tex_dests: dict[tuple[int, int], Instruction] = {}
-    for issue in layout.issues:
-        ins, p = issue.first, issue.phase
-        where = _phase_name(p, layout.has_phase) if rules.minor == 4 else "this shader"
-        room = "a phase" if rules.minor == 4 else f"a {rules.name} shader"
-        if ins.info.kind == "tex":
+    for issue, kind, n in rows:
+        ins, p = issue.instrs[0], issue.phase
+        if kind == "tex":
             tex_n[p] = tex_n.get(p, 0) + 1
             if arith_n.get(p, 0) and ("order", p) not in reported:
                 reported.add(("order", p))
-                sink.add("V221", f"{ins.opcode} follows an arithmetic instruction in {where}; "
-                         + ("each phase runs" if rules.minor == 4 else f"a {rules.name} shader runs")
+                sink.add("V221", f"{ins.opcode} follows an arithmetic instruction in {where(p)}; "
+                         + ("each phase runs" if ps14 else f"a {rules.name} shader runs")
                          + " its texture instructions first, then its arithmetic: move it up", ins.pos)
             if tex_n[p] > rules.tex_slots and ("tex", p) not in reported:
                 reported.add(("tex", p))
-                sink.add("V222", f"{where} has {tex_total[p]} texture instructions; at most "
+                sink.add("V222", f"{where(p)} has {tex_total[p]} texture instructions; at most "
                          f"{rules.tex_slots} fit in {room}", ins.pos)
             if (ins.opcode in (_TEX_LD, _TEX_CRD) and not options.repeated_texture_dest
                     and ins.dest is not None and ins.dest.reg.file == "r" and _in_range(ins.dest.reg)):
                 key = (p, ins.dest.reg.index)
                 if key in tex_dests:
                     sink.add("V258", f"{ins.dest.reg} already took a texture result on line "
-                             f"{tex_dests[key].pos.line}, in {where}; each r# takes one texture result per "
+                             f"{tex_dests[key].pos.line}, in {where(p)}; each r# takes one texture result per "
                              "phase (r# names the texture stage): use another register", ins.dest.reg.pos)
                 else:
                     tex_dests[key] = ins
-        elif ins.info.kind == "arith":
-            arith_n[p] = arith_n.get(p, 0) + _arith_slots(issue, rules)
+        elif kind == "arith":
+            arith_n[p] = arith_n.get(p, 0) + n
             if arith_n[p] > rules.arith_slots and ("arith", p) not in reported:
                 reported.add(("arith", p))
-                sink.add("V223", f"{where} uses {arith_total[p]} arithmetic slots; at most "
+                sink.add("V223", f"{where(p)} uses {arith_total[p]} arithmetic slots; at most "
                          f"{rules.arith_slots} fit in {room} "
-                         + ("(bem takes 2, a co-issued pair 1)" if rules.minor == 4
+                         + ("(bem takes 2, a co-issued pair 1)" if ps14
                             else "(dp4 takes 2, a co-issued pair 1)"),
                          ins.pos)
 
@@ -727,18 +738,25 @@ class _Temps:
 
 def _components_read(ins: Instruction, src: Source) -> tuple[int, ...]:
     """The components of ``src``'s register that ``ins`` reads, after the selector (spec 4, 5.2)."""
-    sw = src.swizzle
-    if ins.info.kind == "tex":
-        return sw[:3]  # "texld and texcrd never read more than the first three components"
-    if ins.info.reads is not None:  # dp3 xyz, dp4 xyzw, bem rg: from the opcode table
-        return tuple(sw[c] for c in ins.info.reads)
+    info = ins.info
+    if info.kind == "tex":
+        return src.swizzle[:3]  # "texld and texcrd never read more than the first three components"
+    if info.reads is not None:  # dp3 xyz, dp4 xyzw, bem rg: from the opcode table
+        return _selected(src.swizzle, info.reads)
     assert ins.dest is not None
-    return tuple(sw[c] for c in ins.dest.components)  # per-component ops read what they write
+    return _selected(src.swizzle, ins.dest.components)  # per-component ops read what they write
+
+
+@lru_cache(maxsize=1024)
+def _selected(swizzle: tuple[int, int, int, int], lanes: tuple[int, ...]) -> tuple[int, ...]:
+    """The register components a selector routes to ``lanes``."""
+    return tuple(swizzle[c] for c in lanes)
 
 
 def _dataflow(layout: _Layout, program: ParsedListing, sink: DiagnosticSink, options: LanguageOptions) -> None:
     """Read-before-write per component (spec 2, 2.1, 4 and rule 8.4), and r0 as the output."""
     temps = _Temps()
+    state = temps.state
     phase1: list[set[int]] | None = None  # what each r# held at the phase marker
     tex_written: set[int] = set()  # r# written by a texture instruction in the current phase
     texld_written: set[int] = set()
@@ -746,59 +764,63 @@ def _dataflow(layout: _Layout, program: ParsedListing, sink: DiagnosticSink, opt
     r0_written = False
     for k, issue in enumerate(layout.issues):
         if k == layout.marker_index:
-            phase1 = [temps.written(i) for i in range(len(temps.state))]
-            for row in temps.state:
+            phase1 = [temps.written(i) for i in range(len(state))]
+            for row in state:
                 if row[3] is None:
                     row[3] = _PHASE  # "the alpha component of temporary registers do not persist"
             tex_written.clear()
             texld_written.clear()
-        first_writes: set[tuple[int, int]] = set()
-        writes: list[tuple[Instruction, int, str]] = []
+        pair = len(issue.instrs) == 2
+        first_writes: set[tuple[int, int]] = set()  # what the first half of a pair writes
+        writes: list[tuple[str, int, tuple[int, ...]]] = []
         for half, ins in enumerate(issue.instrs):
-            reads = _reads(ins)
-            for reg, comps, src in reads:
+            opcode = ins.opcode
+            for reg, comps, src in _reads(ins):
                 if retired is not None and reg.index == 5:
                     sink.add("V274", f"r5 is unavailable after texdepth on line {retired.pos.line}; use "
                              "another temporary", reg.pos)
                     continue
-                if ins.opcode == _TEX_LD:
+                if opcode == _TEX_LD:
                     assert src is not None
                     _texld_coords(src, comps, phase1, tex_written, layout.has_phase, sink)
                     continue
-                if ins.opcode == _TEX_KILL and not options.texkill_after_texld and reg.index in texld_written:
+                if opcode == _TEX_KILL and not options.texkill_after_texld and reg.index in texld_written:
                     sink.add("V276", f"texkill reads {reg}, written by a texld of this phase; with "
                              "texkill_after_texld=False texkill tests a t# or a phase-1 result", reg.pos)
+                row = state[reg.index]
+                if all(row[c] is None for c in comps):
+                    continue  # every component read holds a value
                 at = src.pos if src is not None else reg.pos
                 for code, missing in temps.missing(reg.index, comps).items():
                     sink.add(code, _unwritten_message(code, reg, missing, half == 1 and any(
                         (reg.index, c) in first_writes for c in missing)), at)
             dest = ins.dest
-            if dest is not None and ins.opcode not in (_TEX_KILL, _TEX_DEPTH) and dest.reg.file == "r" \
+            if dest is not None and opcode not in (_TEX_KILL, _TEX_DEPTH) and dest.reg.file == "r" \
                     and _in_range(dest.reg):
                 if retired is not None and dest.reg.index == 5:
                     sink.add("V274", f"r5 cannot be written after texdepth on line {retired.pos.line}; use "
                              "another temporary", dest.reg.pos)
                     continue
-                writes.append((ins, dest.reg.index, dest.mask))
-                first_writes |= {(dest.reg.index, c) for c in dest.components}
-            if ins.opcode == _TEX_DEPTH and dest is not None and dest.reg.file == "r" and dest.reg.index == 5:
+                writes.append((opcode, dest.reg.index, dest.components))
+                if pair and half == 0:
+                    first_writes |= {(dest.reg.index, c) for c in dest.components}
+            if opcode == _TEX_DEPTH and dest is not None and dest.reg.file == "r" and dest.reg.index == 5:
                 retired = retired or ins
         # both halves of a pair read before either writes (spec 6: "issued simultaneously")
-        for ins, index, mask in writes:
-            lanes = [isa.XYZW.index(c) for c in mask]
-            if ins.opcode == _TEX_LD:
-                lanes = [0, 1, 2, 3]
+        for opcode, index, lanes in writes:
+            row = state[index]
+            if opcode == _TEX_LD:
+                lanes = (0, 1, 2, 3)
                 texld_written.add(index)
-            if ins.opcode == _TEX_CRD:
-                lanes = [c for c in lanes if c < 3]  # texcrd never writes w
+                tex_written.add(index)
+            elif opcode == _TEX_CRD:
+                lanes = tuple(c for c in lanes if c < 3)  # texcrd never writes w
                 tex_written.add(index)
                 for c in (2, 3):
                     if c not in lanes:
-                        temps.state[index][c] = _TEXCRD
-            if ins.opcode == _TEX_LD:
-                tex_written.add(index)
+                        row[c] = _TEXCRD
             for c in lanes:
-                temps.state[index][c] = None
+                row[c] = None
             r0_written = r0_written or index == 0
     if not r0_written:
         last = program.statements[-1].pos if program.statements else (
@@ -810,18 +832,20 @@ def _dataflow(layout: _Layout, program: ParsedListing, sink: DiagnosticSink, opt
 def _reads(ins: Instruction) -> list[tuple[Register, tuple[int, ...], Source | None]]:
     """The in-range temporaries ``ins`` reads: (register, components, the source operand if any)."""
     out: list[tuple[Register, tuple[int, ...], Source | None]] = []
-    if ins.opcode in (_TEX_KILL, _TEX_DEPTH):
+    opcode = ins.opcode
+    if opcode in (_TEX_KILL, _TEX_DEPTH):
         assert ins.dest is not None
         reg = ins.dest.reg
         if reg.file == "r" and _in_range(reg):
             # texkill tests x, y, z; texdepth divides r5.r by r5.g
-            out.append((reg, (0, 1, 2) if ins.opcode == _TEX_KILL else (0, 1), None))
+            out.append((reg, (0, 1, 2) if opcode == _TEX_KILL else (0, 1), None))
         return out
     for src in ins.sources:
-        if src.reg.file == "r" and _in_range(src.reg):
-            if ins.opcode == _TEX_LD and (_TEX_LD, "r", src.modifier, src.swizzle) not in _TEXTURE_FORMS:
+        reg = src.reg
+        if reg.file == "r" and _in_range(reg):
+            if opcode == _TEX_LD and (_TEX_LD, "r", src.modifier, src.swizzle) not in _TEXTURE_FORMS:
                 continue  # not a valid form: already reported
-            out.append((src.reg, _components_read(ins, src), src))
+            out.append((reg, _components_read(ins, src), src))
     return out
 
 
@@ -881,11 +905,11 @@ def _operands_1x(layout: _Layout, rules: isa.VersionRules, sink: DiagnosticSink,
                     sink.add("V249", f"this is {ins.opcode} number {info.max_1x + 1}; a {rules.name} shader may use "
                              f"{ins.opcode} at most {info.max_1x} times", ins.pos)
             if info.kind != "nop":
-                _read_ports(ins.sources, ports, "V214", f"{ins.opcode} reads", sink, rules=rules)
+                _read_ports(ins.sources, ports, "V214", ins.opcode, sink, rules=rules)
         if len(issue.instrs) == 2:
             _pair_masks(issue.instrs[0], issue.instrs[1], sink, options)
             both = issue.instrs[0].sources + issue.instrs[1].sources
-            _read_ports(both, pair_ports, "V215", "this co-issued pair reads", sink,
+            _read_ports(both, pair_ports, "V215", None, sink,
                         skip=len(issue.instrs[0].sources), rules=rules)
     _matrix_sequences([i for issue in layout.issues for i in issue.instrs if i.info.kind == "tex"], sink)
 
