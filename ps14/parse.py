@@ -89,8 +89,9 @@ _OPERAND_RE = re.compile(
     rf"|(?:(?P<neg>-){_GAP})?(?P<id>{_IDENT_PAT})(?:{_GAP}(?P<dot>\.){_GAP}(?P<sel>{_IDENT_PAT}))?"
     rf"|(?:(?P<nneg>-){_GAP})?(?P<num>{_NUMBER_PAT})){_GAP}"
 )
-#: The start of a statement line: the co-issue ``+`` and the instruction name.
-_HEAD_RE = re.compile(rf"{_GAP}(?:(\+){_GAP})?({_IDENT_PAT})")
+#: A statement line up to its comment: the co-issue ``+``, the instruction name and the operands'
+#: text (no token holds ';' or '/').
+_HEAD_RE = re.compile(rf"{_GAP}(?:(\+){_GAP})?({_IDENT_PAT})([^;/]*)")
 #: A line with a version or nothing (but a comment).
 _VERSION_LINE_RE = re.compile(rf"{_GAP}(?:({_VERSION_PAT}){_GAP})?(?:;.*|//.*)?")
 _OPERAND_GROUPS = tuple(_OPERAND_RE.groupindex[name]
@@ -115,24 +116,34 @@ def _moved(op: _Operand, by: int) -> _Operand:
                                       (sel[1][0], sel[1][1] + by, sel[1][2] + by)))
 
 
+#: How a spelling's source is placed (:func:`_place_source`): register file and index, modifier,
+#: swizzle, and the columns (at column 1) of the register, of the whole operand (``None``: the
+#: register's) and of the selector (``None``: none written).
+_SourcePlan = tuple[str, int, str, tuple[int, int, int, int], int, int, int | None, int, int | None, int]
+#: How a spelling's destination is placed (:func:`_place_dest`): as :data:`_SourcePlan`, with the
+#: write mask for the modifier and swizzle and the mask's columns for the selector's.
+_DestPlan = tuple[str, int, str, int, int, int | None, int, int | None, int]
+
+
 class _Spelling:
     """One operand as written: the text between two commas (or after the instruction name), blanks
     included, read as if it began at column 1.
 
     ``source`` and ``dest`` hold what the spelling means as a source or destination, worked out the
-    first time it is needed (:meth:`_LineReader.operand`): ``None`` until then, ``False`` when the
+    first time it is needed (:meth:`_LineReader.learn`): ``None`` until then, ``False`` when the
     spelling has a problem in that role (the line's reader then reads it in place and reports it),
-    else the :class:`Source` or :class:`Dest` it builds at column 1 of line 0. An operand's meaning
+    else the plan that places it (:func:`_place_source`, :func:`_place_dest`). An operand's meaning
     depends on its text alone (the version and the options only change instructions and messages),
     so a listing's copies of one spelling share it and differ only in their positions.
     """
 
-    __slots__ = ("operand", "source", "dest")
+    __slots__ = ("operand", "number", "source", "dest")
 
     def __init__(self, operand: _Operand):
         self.operand = operand
-        self.source: Source | bool | None = None
-        self.dest: Dest | bool | None = None
+        self.number = operand[0] == "number"
+        self.source: _SourcePlan | bool | None = None
+        self.dest: _DestPlan | bool | None = None
 
 
 @lru_cache(maxsize=4096)
@@ -175,6 +186,19 @@ class _Line:
         self.version, self.plus, self.head, self.pieces = version, plus, head, pieces
         self._operands = operands if pieces is None else None
 
+    def count(self) -> int:
+        """How many operands the line has."""
+        return len(self.pieces) if self.pieces is not None else len(self.operands)
+
+    def first_number(self) -> int:
+        """The index of the first operand that is a number, -1 when none is."""
+        if self.pieces is not None:
+            for k, (sp, _) in enumerate(self.pieces):
+                if sp.number:
+                    return k
+            return -1
+        return next((k for k, op in enumerate(self.operands) if op[0] == "number"), -1)
+
     @property
     def operands(self) -> tuple[_Operand, ...]:
         """The operands' tokens, with their columns on the line."""
@@ -182,12 +206,6 @@ class _Line:
             assert self.pieces is not None
             self._operands = tuple(_moved(sp.operand, by) for sp, by in self.pieces)
         return self._operands
-
-    def kinds(self) -> tuple[str, ...]:
-        """The operands' kinds (the grammar's rule names)."""
-        if self.pieces is not None:
-            return tuple(sp.operand[0] for sp, _ in self.pieces)
-        return tuple(op[0] for op in self.operands)
 
     def _key(self) -> tuple[object, ...]:
         return (self.version, self.plus, self.head, self.operands)
@@ -258,15 +276,10 @@ def _quick_line(line: str) -> _Line | None:
     if m.group(1) is not None:
         s = m.start(1)
         plus = ("+", s + 1, s + 2)
-    # The operands end where a comment starts: no token holds ';' or '/'.
-    start, end = m.end(), len(line)
-    semi = line.find(";", start)
-    if semi >= 0:
-        end = semi
-    slashes = line.find("//", start, end)
-    if slashes >= 0:
-        end = slashes
-    code = line[start:end]
+    start, end = m.span(3)
+    if end < len(line) and not line.startswith((";", "//"), end):
+        return None  # a '/' that starts no comment
+    code = m.group(3)
     if not code.strip(_GAP_CHARS):
         return _Line(plus=plus, head=head, pieces=())
     texts = code.split(",")
@@ -389,21 +402,27 @@ def _instruction_modifiers(mods: tuple[str, ...], sat_before_shift: bool) -> tup
     return shift, sat
 
 
-def _placed(built: Source | Dest, line: int, by: int) -> Source | Dest:
-    """A spelling's operand (built at column 1 of line 0, :class:`_Spelling`) where one of its copies
-    lies: on ``line``, ``by`` columns to the right. Spans that coincide stay one :class:`Pos`."""
-    reg = built.reg
-    rp = reg.pos
-    reg_pos = Pos(line, rp.col + by, rp.end_col + by)
-    p = built.pos
-    pos = reg_pos if p.col == rp.col and p.end_col == rp.end_col else Pos(line, p.col + by, p.end_col + by)
-    placed = Register(reg.file, reg.index, reg_pos)
-    if isinstance(built, Source):
-        s = built.selector_pos
-        return Source(placed, built.modifier, built.swizzle, pos,
-                      None if s is None else Pos(line, s.col + by, s.end_col + by))
-    m = built.mask_pos
-    return Dest(placed, built.mask, pos, None if m is None else Pos(line, m.col + by, m.end_col + by))
+def _place_source(plan: _SourcePlan, line: int, by: int) -> Source:
+    """A spelling's source where one of its copies lies: on ``line``, ``by`` columns to the right of
+    column 1 (:class:`_Spelling`)."""
+    file, index, modifier, swizzle, rc, re_, pc, pe, sc, se = plan
+    reg_pos = Pos(line, rc + by, re_ + by)
+    return Source(Register(file, index, reg_pos), modifier, swizzle,  # type: ignore[arg-type]
+                  reg_pos if pc is None else Pos(line, pc + by, pe + by),
+                  None if sc is None else Pos(line, sc + by, se + by))
+
+
+def _place_dest(plan: _DestPlan, line: int, by: int) -> Dest:
+    """A spelling's destination where one of its copies lies (as :func:`_place_source`)."""
+    file, index, mask, rc, re_, pc, pe, mc, me = plan
+    reg_pos = Pos(line, rc + by, re_ + by)
+    return Dest(Register(file, index, reg_pos), mask,  # type: ignore[arg-type]
+                reg_pos if pc is None else Pos(line, pc + by, pe + by),
+                None if mc is None else Pos(line, mc + by, me + by))
+
+
+def _same_span(a: Pos, b: Pos) -> bool:
+    return (a.col, a.end_col) == (b.col, b.end_col)
 
 
 class _LineReader:
@@ -546,30 +565,40 @@ class _LineReader:
     def operand(self, line: _Line, k: int, as_dest: bool) -> Source | Dest | None:
         """Operand ``k`` of ``line`` as a destination or a source (``None`` when it is wrong, reported).
 
-        An operand the quick scanner read is built once per spelling (:class:`_Spelling`) and then
-        placed; one with a problem, or on a statement joined from several lines, is read in place.
+        An operand the quick scanner read is worked out once per spelling (:class:`_Spelling`) and
+        then placed; one with a problem, or on a statement joined from several lines, is read in place.
         """
         if line.pieces is not None and self.where is None:
             sp, by = line.pieces[k]
-            built = sp.dest if as_dest else sp.source
-            if built is None:
-                built = self.learn(sp, as_dest)
-            if built:
-                return _placed(built, self.lineno, by)  # type: ignore[arg-type]
+            if as_dest:
+                dplan = sp.dest if sp.dest is not None else self.learn(sp, True)
+                if dplan:
+                    return _place_dest(dplan, self.lineno, by)  # type: ignore[arg-type]
+            else:
+                splan = sp.source if sp.source is not None else self.learn(sp, False)
+                if splan:
+                    return _place_source(splan, self.lineno, by)  # type: ignore[arg-type]
         op = line.operands[k]
         return self.operand_dest(op) if as_dest else self.operand_source(op)
 
-    def learn(self, sp: _Spelling, as_dest: bool) -> Source | Dest | bool:
-        """What ``sp`` builds as a destination or a source at column 1 of line 0, or ``False`` when
-        it has a problem there; remembered in ``sp``."""
+    def learn(self, sp: _Spelling, as_dest: bool) -> _SourcePlan | _DestPlan | bool:
+        """The plan of ``sp`` as a destination or a source, or ``False`` when it has a problem there
+        (read at column 1 of line 0, reporting to a sink of its own); remembered in ``sp``."""
         probe = _LineReader(0, "", DiagnosticSink("", ""), self.options, minor=self.minor)
-        got = probe.operand_dest(sp.operand) if as_dest else probe.operand_source(sp.operand)
-        built: Source | Dest | bool = got if got is not None and not probe.sink.items else False
         if as_dest:
-            sp.dest = built  # type: ignore[assignment]
-        else:
-            sp.source = built  # type: ignore[assignment]
-        return built
+            d = probe.operand_dest(sp.operand)
+            sp.dest = False if d is None or probe.sink.items else (
+                d.reg.file, d.reg.index, d.mask, d.reg.pos.col, d.reg.pos.end_col,
+                None if _same_span(d.pos, d.reg.pos) else d.pos.col, d.pos.end_col,
+                None if d.mask_pos is None else d.mask_pos.col, 0 if d.mask_pos is None else d.mask_pos.end_col)
+            return sp.dest
+        src = probe.operand_source(sp.operand)
+        sp.source = False if src is None or probe.sink.items else (
+            src.reg.file, src.reg.index, src.modifier, src.swizzle, src.reg.pos.col, src.reg.pos.end_col,
+            None if _same_span(src.pos, src.reg.pos) else src.pos.col, src.pos.end_col,
+            None if src.selector_pos is None else src.selector_pos.col,
+            0 if src.selector_pos is None else src.selector_pos.end_col)
+        return sp.source
 
     # -- statements -----------------------------------------------------------------------------
     def statement(self, line: _Line) -> Statement | None:
@@ -584,7 +613,7 @@ class _LineReader:
             self.error("P102", _unknown_opcode(name, self.minor), head_pos)
             return None
         if info.kind == "phase" or info.kind == "nop":
-            if mods or (line.pieces if line.pieces is not None else line.operands):
+            if mods or line.count():
                 self.error("P103", f"'{info.name}' takes no modifiers and no operands", head_pos)
                 return None
             if coissue:
@@ -603,17 +632,18 @@ class _LineReader:
         if info.kind == "def":
             line_pos = self.span(1, len(self.text.rstrip()) + 1) if self.where is None else self.where.whole()
             return self.define(head, line.operands, line_pos, bool(mods) or coissue)
-        kinds = line.kinds()
+        count = line.count()
         want = int(info.has_dest) + info.n_src
-        if len(kinds) != want:
+        if count != want:
             noun = "operand" if want == 1 else "operands"
             self.error("P105", f"'{info.name}' takes {want} {noun} ({'destination' if info.has_dest else ''}"
                        f"{', ' if info.n_src and info.has_dest else ''}"
                        f"{str(info.n_src) + ' source' + ('s' if info.n_src > 1 else '') if info.n_src else ''}),"
-                       f" not {len(kinds)}", head_pos)
+                       f" not {count}", head_pos)
             return None
-        if "number" in kinds:
-            op = line.operands[kinds.index("number")]
+        number = line.first_number()
+        if number >= 0:
+            op = line.operands[number]
             self.error("P106", f"'{info.name}' takes registers, not numbers; put the value in a constant "
                        "with def", self.pos(op[1] or op[2], op[2]))
             return None
@@ -860,19 +890,18 @@ def _parse_lines(text: str, filename: str, options: LanguageOptions) -> ParsedLi
     cleaned = _blank_block_comments(text, sink)
     statements: list[Statement] = []
     versions: list[Version] = []
-    parser = _parser()
     minor = 4  # the version the statements follow: ps.1.4 until a version line says otherwise
     original_lines = text.split("\n")
     line_reader = _LineReader(0, "", sink, options)  # reads each one-line statement in turn
     for lineno, line, joined in _logical_lines(cleaned.split("\n")):
-        if line.lstrip().startswith("#"):
+        if "#" in line and line.lstrip().startswith("#"):
             # Reached only by a directive the preprocessor passed through (there is none today).
             col = len(line) - len(line.lstrip()) + 1
             sink.add("P100", "a preprocessor directive after preprocessing", Pos(lineno, col, len(line.rstrip()) + 1))
             continue
         try:
             quick = _quick_line(line)
-            form = quick if quick is not None else _from_lark(parser.parse(line))
+            form = quick if quick is not None else _from_lark(_parser().parse(line))  # lark is built when needed
         except UnexpectedInput as err:
             col = getattr(err, "column", 1) or 1
             where = joined.span if joined is not None else (lambda c, e, n=lineno: Pos(n, c, e))
