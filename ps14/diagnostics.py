@@ -52,7 +52,8 @@ class Diagnostic:
             where = "" if self.filename.startswith("<") else f"{self.filename}: "
             return f"{where}{self.severity} {self.code}: {self.message}"
         head = f"{self.filename}:{self.line}:{self.col}: {self.severity} {self.code}: {self.message}"
-        chain = "".join(f"\n    included from {name}:{line}" for name, line in self.included_from)
+        chain = "".join(f"\n    included from {name}:{line}" for name, line in self.included_from) \
+            if self.included_from else ""
         if not self.source_line:
             return head + chain
         text = self.source_line.rstrip("\n").expandtabs(1)

@@ -224,7 +224,7 @@ _SHIFTS = frozenset((0, *isa.SHIFT_TEXT))
 
 
 def _in_range(reg: Register, rules: isa.VersionRules | None = None) -> bool:
-    if rules is None:
+    if rules is None or rules is isa.PS14:  # (ps.1.4's register files are isa.REGISTER_FILES)
         return 0 <= reg.index < _COUNTS.get(reg.file, 0)
     rf = rules.registers.get(reg.file)
     return rf is not None and 0 <= reg.index < rf.count
@@ -601,8 +601,9 @@ def _read_ports(sources: tuple[Source, ...], limits: dict[str, int], code: str, 
     sources at the start are counted but never reported on (for a pair: the first half, which its
     own per-instruction check already covered). ``rules`` gives the register files.
     """
-    if len(sources) < 2:
-        return  # one register of a file is within every limit
+    files = [src.reg.file for src in sources]
+    if len(set(files)) == len(files):
+        return  # one register of each file is within every limit (each file has a read port)
     seen: dict[str, list[int]] = {}
     reported: set[str] = set()
     for k, src in enumerate(sources):
@@ -658,9 +659,10 @@ def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions,
     """Per phase: 6 texture + 8 arithmetic slots, texture before arithmetic (spec 1.5, 1.6); ps.1.1-1.3
     have one phase of 4 texture and 8 arithmetic slots."""
     ps14 = rules.minor == 4
-    # each issue with its kind and arithmetic slots
-    rows = [(issue, kind, _arith_slots(issue, rules) if kind == "arith" else 0)
-            for issue, kind in ((issue, issue.instrs[0].info.kind) for issue in layout.issues)]
+    rows: list[tuple[_Issue, str, int]] = []  # each issue with its kind and arithmetic slots
+    for issue in layout.issues:
+        kind = issue.instrs[0].info.kind
+        rows.append((issue, kind, _arith_slots(issue, rules) if kind == "arith" else 0))
     tex_total: dict[int, int] = {}
     arith_total: dict[int, int] = {}
     for issue, kind, n in rows:
@@ -788,7 +790,10 @@ def _dataflow(layout: _Layout, program: ParsedListing, sink: DiagnosticSink, opt
                     sink.add("V276", f"texkill reads {reg}, written by a texld of this phase; with "
                              "texkill_after_texld=False texkill tests a t# or a phase-1 result", reg.pos)
                 row = state[reg.index]
-                if all(row[c] is None for c in comps):
+                for c in comps:
+                    if row[c] is not None:
+                        break
+                else:
                     continue  # every component read holds a value
                 at = src.pos if src is not None else reg.pos
                 for code, missing in temps.missing(reg.index, comps).items():
