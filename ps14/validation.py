@@ -659,7 +659,7 @@ def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions,
     """Per phase: 6 texture + 8 arithmetic slots, texture before arithmetic (spec 1.5, 1.6); ps.1.1-1.3
     have one phase of 4 texture and 8 arithmetic slots."""
     ps14 = rules.minor == 4
-    rows: list[tuple[_Issue, str, int]] = []  # each issue with its kind and arithmetic slots
+    rows: list[tuple[_Issue, isa.Kind, int]] = []  # each issue with its kind and arithmetic slots
     for issue in layout.issues:
         kind = issue.instrs[0].info.kind
         rows.append((issue, kind, _arith_slots(issue, rules) if kind == "arith" else 0))
