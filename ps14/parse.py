@@ -562,24 +562,26 @@ class _LineReader:
         mask = "xyzw" if comps is None else _mask(comps)
         return Dest(reg, mask, pos, mask_pos)
 
-    def operand(self, line: _Line, k: int, as_dest: bool) -> Source | Dest | None:
-        """Operand ``k`` of ``line`` as a destination or a source (``None`` when it is wrong, reported).
-
-        An operand the quick scanner read is worked out once per spelling (:class:`_Spelling`) and
-        then placed; one with a problem, or on a statement joined from several lines, is read in place.
-        """
-        if line.pieces is not None and self.where is None:
-            sp, by = line.pieces[k]
-            if as_dest:
+    def placed(self, pieces: tuple[tuple[_Spelling, int], ...],
+               has_dest: bool) -> tuple[Dest | None, list[Source]] | None:
+        """The destination (when ``has_dest``) and sources of a line the quick scanner read, each placed
+        from its spelling's plan (:class:`_Spelling`); ``None`` when a spelling has a problem in its
+        role, which reading the operands in place then reports."""
+        lineno = self.lineno
+        dest = None
+        srcs: list[Source] = []
+        for sp, by in pieces:
+            if has_dest and dest is None:
                 dplan = sp.dest if sp.dest is not None else self.learn(sp, True)
-                if dplan:
-                    return _place_dest(dplan, self.lineno, by)  # type: ignore[arg-type]
+                if not dplan:
+                    return None
+                dest = _place_dest(dplan, lineno, by)  # type: ignore[arg-type]
             else:
                 splan = sp.source if sp.source is not None else self.learn(sp, False)
-                if splan:
-                    return _place_source(splan, self.lineno, by)  # type: ignore[arg-type]
-        op = line.operands[k]
-        return self.operand_dest(op) if as_dest else self.operand_source(op)
+                if not splan:
+                    return None
+                srcs.append(_place_source(splan, lineno, by))  # type: ignore[arg-type]
+        return dest, srcs
 
     def learn(self, sp: _Spelling, as_dest: bool) -> _SourcePlan | _DestPlan | bool:
         """The plan of ``sp`` as a destination or a source, or ``False`` when it has a problem there
@@ -608,7 +610,7 @@ class _LineReader:
         assert head is not None
         name, mods = _head_words(head[0])
         info = _opcodes(self.minor).get(name)
-        head_pos = self.pos(head)
+        head_pos = Pos(self.lineno, head[1], head[2]) if self.where is None else self.pos(head)
         if info is None:
             self.error("P102", _unknown_opcode(name, self.minor), head_pos)
             return None
@@ -641,24 +643,29 @@ class _LineReader:
                        f"{str(info.n_src) + ' source' + ('s' if info.n_src > 1 else '') if info.n_src else ''}),"
                        f" not {count}", head_pos)
             return None
+        if line.pieces is not None and self.where is None:
+            built = self.placed(line.pieces, info.has_dest)
+            if built is not None:
+                return Instruction(info.name, built[0], tuple(built[1]), shift, sat, coissue, head_pos, self.text)
         number = line.first_number()
         if number >= 0:
             op = line.operands[number]
             self.error("P106", f"'{info.name}' takes registers, not numbers; put the value in a constant "
                        "with def", self.pos(op[1] or op[2], op[2]))
             return None
-        dest = self.operand(line, 0, True) if info.has_dest else None
+        operands = line.operands
+        dest = self.operand_dest(operands[0]) if info.has_dest else None
         failed = info.has_dest and dest is None
         srcs: list[Source] = []
-        for k in range(int(info.has_dest), want):
-            src = self.operand(line, k, False)
+        for op in operands[1:] if info.has_dest else operands:
+            src = self.operand_source(op)
             if src is None:
                 failed = True  # the other operands are still read, so that each reports its problems
             else:
-                srcs.append(src)  # type: ignore[arg-type]
+                srcs.append(src)
         if failed:
             return None
-        return Instruction(info.name, dest, tuple(srcs), shift, sat, coissue, head_pos, self.text)  # type: ignore[arg-type]
+        return Instruction(info.name, dest, tuple(srcs), shift, sat, coissue, head_pos, self.text)
 
     def define(self, head: _Tok, operands: tuple[_Operand, ...], line_pos: Pos, bad_mods: bool) -> Define | None:
         if bad_mods:
