@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from operator import attrgetter
 from pathlib import Path
 
 from ps14.tree import Pos, slot_init
@@ -101,6 +102,10 @@ def read_bytes(path: str | os.PathLike[str]) -> bytes:
         raise InputError(f"{path}: cannot read: {err.strerror or err}") from None
 
 
+#: The order diagnostics are reported in: by line, column and code.
+_ORDER = attrgetter("line", "col", "code")
+
+
 class DiagnosticSink:
     """Collects diagnostics for one listing, filling in the file name and the source line."""
 
@@ -115,4 +120,4 @@ class DiagnosticSink:
         self.items.append(Diagnostic(code, message, p.line, p.col, p.end_col, line_text, self.filename))
 
     def sorted(self) -> list[Diagnostic]:
-        return sorted(self.items, key=lambda d: (d.line, d.col, d.code))
+        return sorted(self.items, key=_ORDER)

@@ -679,6 +679,7 @@ def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions,
     arith_n: dict[int, int] = {}
     reported: set[tuple[str, int]] = set()
     tex_dests: dict[tuple[int, int], Instruction] = {}
+    repeated: dict[tuple[int, int], str] = {}  # V258's message for (phase, r#)
     for issue, kind, n in rows:
         ins, p = issue.instrs[0], issue.phase
         if kind == "tex":
@@ -696,9 +697,11 @@ def _slots(layout: _Layout, sink: DiagnosticSink, options: LanguageOptions,
                     and ins.dest is not None and ins.dest.reg.file == "r" and _in_range(ins.dest.reg)):
                 key = (p, ins.dest.reg.index)
                 if key in tex_dests:
-                    sink.add("V258", f"{ins.dest.reg} already took a texture result on line "
-                             f"{tex_dests[key].pos.line}, in {where(p)}; each r# takes one texture result per "
-                             "phase (r# names the texture stage): use another register", ins.dest.reg.pos)
+                    if key not in repeated:  # the same words for every later texture result in the register
+                        repeated[key] = (f"{ins.dest.reg} already took a texture result on line "
+                                         f"{tex_dests[key].pos.line}, in {where(p)}; each r# takes one texture "
+                                         "result per phase (r# names the texture stage): use another register")
+                    sink.add("V258", repeated[key], ins.dest.reg.pos)
                 else:
                     tex_dests[key] = ins
         elif kind == "arith":
