@@ -8,6 +8,7 @@ they print as.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Iterable
 from dataclasses import MISSING, dataclass, field, fields
 from functools import lru_cache
@@ -44,8 +45,15 @@ def slot_init(cls: _T) -> _T:
     ``object.__setattr__``, the generic path, which makes a frozen object cost about twice a plain
     one; a listing makes several per line (positions, registers, operands) and a diagnostic per
     problem. The ``__init__`` written here takes the same parameters, with the same defaults and
-    default factories, so the class reads and behaves as its dataclass declaration says.
+    default factories, so the class reads and behaves as its dataclass declaration says; a class
+    whose ``__init__`` does more (``__post_init__``, init-only or keyword-only fields) is refused.
     """
+    names = [f.name for f in fields(cls)]
+    declared = cls.__dict__.get("__init__")  # the one dataclass wrote
+    if ("__slots__" not in cls.__dict__ or hasattr(cls, "__post_init__") or any(f.kw_only for f in fields(cls))
+            or declared is None or list(inspect.signature(declared).parameters)[1:] != names):
+        raise TypeError(f"slot_init takes a dataclass with slots=True, no __post_init__ and only plain "
+                        f"positional fields, not {cls.__name__}")
     env: dict[str, Any] = {"_FACTORY": _FACTORY}
     params, body = [], []
     for f in fields(cls):

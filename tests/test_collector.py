@@ -1,11 +1,13 @@
-"""Checking a long listing runs Python's cycle collector at most once (when it resumes), not every
-few hundred allocations: the statements, issues and diagnostics hold no cycles, and each of its
-passes would walk the ones still young (about a quarter of validation's time at 20,000 lines;
-BENCHMARKS.md, "Parsing and checking long listings")."""
+"""Checking a long listing runs Python's cycle collector not at all, where it would run every few
+hundred allocations: the statements, issues and diagnostics hold no cycles, and each of its passes
+would walk the ones still young (about a quarter of validation's time at 20,000 lines;
+BENCHMARKS.md, "Parsing and checking long listings"). When the collector resumes, what was made
+meanwhile goes to the oldest generation unwalked, and the collector still finds the cycles there."""
 
 from __future__ import annotations
 
 import gc
+import weakref
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -48,7 +50,7 @@ def test_validation_runs_no_collection(collections: list[int]) -> None:
     collections.clear()
     diags = validate_program(program)
     assert len(diags) > 2_000
-    assert len(collections) <= 1, collections  # (one pass when it resumes: the allocations it counted)
+    assert collections == []  # (not even when it resumes: what the pause made moved to the oldest generation)
 
 
 def test_check_runs_no_collection(tmp_path: Path, collections: list[int]) -> None:
@@ -58,4 +60,39 @@ def test_check_runs_no_collection(tmp_path: Path, collections: list[int]) -> Non
     collections.clear()
     status, lines = check_file(path)
     assert status == 1 and len(lines) > 2_000
-    assert len(collections) <= 1, collections  # (one pass when it resumes: the allocations it counted)
+    assert collections == []
+
+
+def test_what_the_pause_made_moves_to_the_oldest_generation() -> None:
+    # so that the first young collection after it does not walk every statement (ps14.parse)
+    gc.collect()
+    program = parse(_listing(300))
+    oldest = {id(o) for o in gc.get_objects(generation=2)}
+    assert all(id(s) in oldest for s in program.statements)
+    assert id(program) in oldest
+
+
+def test_cycles_made_around_a_parse_are_still_collected() -> None:
+    class Node:
+        other: object = None
+
+    a, b = Node(), Node()
+    a.other, b.other = b, a  # a cycle, young when the parse starts
+    gone = weakref.ref(a)
+    parse(_listing(200))
+    del a, b
+    gc.collect()
+    assert gone() is None
+
+
+def test_objects_the_program_froze_stay_frozen() -> None:
+    # gc.unfreeze would release them: the resume then skips moving its objects (ps14.parse).
+    gc.freeze()
+    try:
+        frozen = gc.get_freeze_count()
+        assert frozen > 0
+        parse(_listing(200))
+        validate_program(parse(_listing(200)))
+        assert gc.get_freeze_count() == frozen
+    finally:
+        gc.unfreeze()

@@ -407,6 +407,58 @@ def test_quick_line_agrees_with_lark_on_random_lines(pieces: list[str]) -> None:
     assert quick == _from_lark(lark_tree)
 
 
+def _statement_both_ways(line: str, lineno: int = 7) -> tuple[str, str, list[Diagnostic]] | None:
+    """A line's statement (its repr, so positions count) and diagnostics built from the quick scanner's
+    spellings (placed from their plans) and from lark's tokens (read in place); ``None`` when the
+    quick scanner does not read the line."""
+    from ps14.diagnostics import DiagnosticSink
+    from ps14.parse import _from_lark, _LineReader, _parser, _quick_line
+
+    quick = _quick_line(line)
+    if quick is None or quick.head is None:
+        return None
+    got = []
+    for form in (quick, _from_lark(_parser().parse(line))):
+        sink = DiagnosticSink("\n" * (lineno - 1) + line, "f")
+        stmt = _LineReader(lineno, line, sink, DEFAULT_OPTIONS).statement(form)
+        got.append((repr(stmt), sink.sorted()))
+    (a, da), (b, db) = got
+    assert da == db, line
+    return a, b, da
+
+
+def test_placed_operands_are_read_in_place() -> None:
+    """An operand the quick scanner read is worked out once per spelling and then placed (ps14.parse,
+    _Spelling): the statement, positions included, and the diagnostics are those of reading the
+    operands in place, for each line of the repository's listings and spellings met at several
+    columns, on several lines and in both roles."""
+    lines = {line for path in sorted((ROOT / "programs").rglob("*.psh")) for line in path.read_text().split("\n")
+             if not line.lstrip().startswith("#")}
+    lines |= {"mov r0, r1", "mov   r0 ,r1", "\tmov r1,  r0", "add r0.rgb, -r1_bx2.a, c0", "+add r0.a, r1, -r1_bx2.a",
+              "mov r0, r9", "mov r0, q1", "mov r0.xx, r1", "mov r0, r1.xyzwx", "mov r0_bx2, r1", "mov r0, 2-r1",
+              "mov r0, 1-r1_bx2", "mov r0, -r1_dz", "mov r0, r1_q", "texld r0, t0_dw.xyw", "mov r0, 1.5",
+              "mad r0, r1, r2", "mov r0, r1, r2", "mul_x2_x4 r0, r1, r2", "mul_sat_x2 r0, r1, r2"}
+    seen = 0
+    for line in sorted(lines):
+        for lineno in (3, 7):
+            got = _statement_both_ways(line, lineno)
+            if got is not None:
+                seen += 1
+                assert got[0] == got[1], line
+    assert seen > 300
+    # the comparison sees positions: a statement one column over is a difference
+    assert _statement_both_ways("mov r0, r1")[0] != _statement_both_ways("mov r0,  r1")[0]  # type: ignore[index]
+
+
+@settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(["mov", "+add_x2", "texld", "def", "mad_sat", "phase", "nop", "bem", "texkill", "cnd"]),
+       st.lists(st.sampled_from(_PIECES), max_size=10), st.integers(1, 40))
+def test_placed_operands_are_read_in_place_on_random_lines(head: str, pieces: list[str], lineno: int) -> None:
+    got = _statement_both_ways(head + " " + "".join(pieces), lineno)
+    if got is not None:
+        assert got[0] == got[1]
+
+
 _LONG_PATTERN = ["mul r0, r0, c0", "add r1, r0, c0 ; comment", "dp3_sat r2.rgb, r0_bx2, c0", "+mov r2.a, c0.b",
                  "mad_x2 r3, 1-r1, c0, -r2 // why"]
 
