@@ -76,7 +76,12 @@ class ShaderError(PS14Error):
         elif isinstance(diagnostics, Diagnostic):
             diagnostics = [diagnostics]
         self.diagnostics: list[Diagnostic] = list(diagnostics)
-        super().__init__("\n".join(d.render() for d in self.diagnostics))
+        super().__init__(self.diagnostics)  # (so that a pickled error comes back with its diagnostics)
+
+    def __str__(self) -> str:
+        """Every diagnostic rendered, one after another (when asked for: a caller that reads
+        :attr:`diagnostics` renders them itself, and a long listing may have thousands)."""
+        return "\n".join(d.render() for d in self.diagnostics)
 
 
 class InputError(PS14Error):

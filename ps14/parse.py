@@ -707,6 +707,7 @@ def _opcodes(minor: int) -> dict[str, isa.OpInfo]:
     return isa.opcodes_for(minor)
 
 
+@lru_cache(maxsize=256)
 def _unknown_opcode(name: str, minor: int) -> str:
     """The P102 message: an instruction of another version says which versions have it, and every
     unknown name gets the nearest instruction of this version."""

@@ -510,3 +510,15 @@ def test_no_public_name_is_shadowed_by_a_submodule() -> None:
     modules = {name for name in ps14.__all__ if isinstance(getattr(ps14, name), types.ModuleType)}
     assert modules == {"scenes"}, modules
     assert callable(ps14.trace) and callable(ps14.validate)
+
+
+def test_a_shader_error_pickles_with_its_diagnostics_and_renders_them() -> None:
+    import pickle
+
+    with pytest.raises(ShaderError) as info:
+        parse("ps.1.4\nmvo r0, r1\nmov r0, r1 $\n", "f.psh")
+    err = info.value
+    back = pickle.loads(pickle.dumps(err))
+    assert back.diagnostics == err.diagnostics and [d.code for d in back.diagnostics] == ["P102", "P100"]
+    assert str(back) == str(err) == "\n".join(d.render() for d in err.diagnostics)
+    assert str(err).startswith("f.psh:2:1: error P102: 'mvo' is not a ps.1.4 instruction; did you mean 'mov'?")
