@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     status = 0
     for name in args.files:
         file_status, lines = check_file(Path(name), args)
-        for line in lines:
-            print(line, file=sys.stderr if file_status == 2 else sys.stdout)
+        if lines:  # one write for a file's lines: a long listing may have thousands
+            print("\n".join(lines), file=sys.stderr if file_status == 2 else sys.stdout)
         status = max(status, file_status)
     return status
