@@ -18,8 +18,7 @@ import re
 from collections.abc import Iterator, Mapping, Sequence
 from functools import lru_cache
 from importlib import resources
-
-from lark import Lark, Token, Tree, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from typing import TYPE_CHECKING
 
 from ps14 import isa
 from ps14.diagnostics import DiagnosticSink, ShaderError
@@ -37,6 +36,9 @@ from ps14.tree import (
     Statement,
     Version,
 )
+
+if TYPE_CHECKING:
+    from lark import Lark, Token, Tree
 
 #: lark terminal names in words, for "expected ..." messages.
 TERMINAL_WORDS = {
@@ -226,6 +228,7 @@ def _tok(t: Token) -> _Tok:
 
 def _from_lark(tree: Tree) -> _Line:
     """The :class:`_Line` of lark's tree for a line (``start``)."""
+    from lark import Token, Tree
     if not tree.children:
         return _Line()
     node = tree.children[0]
@@ -307,6 +310,8 @@ def _finite_float32(value: float) -> bool:
 
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
+    from lark import Lark
+
     grammar = resources.files("ps14").joinpath("grammar.lark").read_text()
     return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False)
 
@@ -907,31 +912,35 @@ def _parse_lines(text: str, filename: str, options: LanguageOptions) -> ParsedLi
             col = len(line) - len(line.lstrip()) + 1
             sink.add("P100", "a preprocessor directive after preprocessing", Pos(lineno, col, len(line.rstrip()) + 1))
             continue
-        try:
-            quick = _quick_line(line)
-            form = quick if quick is not None else _from_lark(_parser().parse(line))  # lark is built when needed
-        except UnexpectedInput as err:
-            col = getattr(err, "column", 1) or 1
-            where = joined.span if joined is not None else (lambda c, e, n=lineno: Pos(n, c, e))
-            if isinstance(err, UnexpectedCharacters):
-                ch = line[col - 1] if 0 < col <= len(line) else "?"
-                msg = f"unexpected character '{ch}'"
-                span = where(col, col + 1)
-            elif isinstance(err, UnexpectedToken):
-                tok = err.token
-                if tok.type == "$END":
-                    msg = f"the line ends too early; expected {_words(err.expected)}"
-                    end = len(line.rstrip()) + 1
-                    span = where(end - 1, end) if joined is not None else Pos(lineno, end, end + 1)
-                    if joined is not None:
-                        span = Pos(span.line, span.end_col, span.end_col + 1)
-                else:
-                    msg = f"unexpected '{_clip(str(tok))}'; expected {_words(err.expected)}"
-                    span = where(tok.column or col, tok.end_column or col + 1)
-            else:  # pragma: no cover - lark's other error kinds carry no position we can use
-                msg, span = f"cannot parse this line ({type(err).__name__})", Pos(lineno, 1, 2)
-            sink.add("P100", msg, span)
-            continue
+        form = _quick_line(line)
+        if form is None:
+            # lark (imported and built when a line needs it) names what is wrong with the line
+            from lark import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+
+            try:
+                form = _from_lark(_parser().parse(line))
+            except UnexpectedInput as err:
+                col = getattr(err, "column", 1) or 1
+                where = joined.span if joined is not None else (lambda c, e, n=lineno: Pos(n, c, e))
+                if isinstance(err, UnexpectedCharacters):
+                    ch = line[col - 1] if 0 < col <= len(line) else "?"
+                    msg = f"unexpected character '{ch}'"
+                    span = where(col, col + 1)
+                elif isinstance(err, UnexpectedToken):
+                    tok = err.token
+                    if tok.type == "$END":
+                        msg = f"the line ends too early; expected {_words(err.expected)}"
+                        end = len(line.rstrip()) + 1
+                        span = where(end - 1, end) if joined is not None else Pos(lineno, end, end + 1)
+                        if joined is not None:
+                            span = Pos(span.line, span.end_col, span.end_col + 1)
+                    else:
+                        msg = f"unexpected '{_clip(str(tok))}'; expected {_words(err.expected)}"
+                        span = where(tok.column or col, tok.end_column or col + 1)
+                else:  # pragma: no cover - lark's other error kinds carry no position we can use
+                    msg, span = f"cannot parse this line ({type(err).__name__})", Pos(lineno, 1, 2)
+                sink.add("P100", msg, span)
+                continue
         if form.version is None and form.head is None:
             continue
         if joined is None:
