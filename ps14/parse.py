@@ -275,19 +275,16 @@ def _quick_line(line: str) -> _Line | None:
             return _Line()
         s, e = v.span(1)
         return _Line(version=(line[s:e], s + 1, e + 1))
-    s, e = m.span(2)
-    head = (line[s:e], s + 1, e + 1)
-    plus = None
-    if m.group(1) is not None:
-        s = m.start(1)
-        plus = ("+", s + 1, s + 2)
-    start, end = m.span(3)
-    if end < len(line) and not line.startswith((";", "//"), end):
+    plus_text, name, code = m.groups()
+    r = m.regs
+    head = (name, r[2][0] + 1, r[2][1] + 1)
+    plus = None if plus_text is None else ("+", r[1][0] + 1, r[1][0] + 2)
+    start, end = r[3]
+    if end != len(line) and not line.startswith((";", "//"), end):
         return None  # a '/' that starts no comment
-    code = m.group(3)
-    if not code.strip(_GAP_CHARS):
-        return _Line(plus=plus, head=head, pieces=())
     texts = code.split(",")
+    if len(texts) == 1 and not code.strip(_GAP_CHARS):
+        return _Line(None, plus, head, (), ())
     if len(texts) > _MAX_OPERANDS:
         return None
     pieces = []
@@ -297,7 +294,7 @@ def _quick_line(line: str) -> _Line | None:
             return None
         pieces.append((sp, start))
         start += len(text) + 1
-    return _Line(plus=plus, head=head, pieces=tuple(pieces))
+    return _Line(None, plus, head, (), tuple(pieces))
 
 
 #: The largest finite float32; a def value rounds to it or below, or to infinity.
