@@ -483,8 +483,8 @@ def _check_cpu_seconds(lines: int, rounds: int) -> float:
 
 def test_twenty_thousand_lines_check_in_bounded_linear_time() -> None:
     """Issue 20: a 20,000-line listing checks in under a second on a quiet machine. The bound here has
-    margin for a loaded one (measured: 0.6-1.2 s of CPU on this project's shared 2-core machine with
-    other jobs running; benchmarks/bench_parse.py), and 8x the lines costs at most 12x the time."""
+    margin for a loaded one (measured: 0.45 s of CPU on this project's shared 2-core machine at load
+    average 5; BENCHMARKS.md, benchmarks/bench_parse.py), and 8x the lines costs at most 12x the time."""
     small = _check_cpu_seconds(2_500, rounds=3)
     large = _check_cpu_seconds(20_000, rounds=2)
     assert large < 3.0
