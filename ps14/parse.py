@@ -18,7 +18,7 @@ import re
 from collections.abc import Iterator, Mapping, Sequence
 from functools import lru_cache
 from importlib import resources
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 from ps14 import isa
 from ps14.diagnostics import DiagnosticSink, ShaderError
@@ -123,10 +123,10 @@ def _moved(op: _Operand, by: int) -> _Operand:
 #: How a spelling's source is placed (:func:`_place_source`): register file and index, modifier,
 #: swizzle, and the columns (at column 1) of the register, of the whole operand (``None``: the
 #: register's) and of the selector (``None``: none written).
-_SourcePlan = tuple[str, int, str, tuple[int, int, int, int], int, int, int | None, int, int | None, int]
+_SourcePlan = tuple[isa.RegFile, int, str, tuple[int, int, int, int], int, int, int | None, int, int | None, int]
 #: How a spelling's destination is placed (:func:`_place_dest`): as :data:`_SourcePlan`, with the
 #: write mask for the modifier and swizzle and the mask's columns for the selector's.
-_DestPlan = tuple[str, int, str, int, int, int | None, int, int | None, int]
+_DestPlan = tuple[isa.RegFile, int, str, int, int, int | None, int, int | None, int]
 
 
 class _Spelling:
@@ -134,11 +134,12 @@ class _Spelling:
     included, read as if it began at column 1.
 
     ``source`` and ``dest`` hold what the spelling means as a source or destination, worked out the
-    first time it is needed (:meth:`_LineReader.learn`): ``None`` until then, ``False`` when the
-    spelling has a problem in that role (the line's reader then reads it in place and reports it),
-    else the plan that places it (:func:`_place_source`, :func:`_place_dest`). An operand's meaning
-    depends on its text alone (the version and the options only change instructions and messages),
-    so a listing's copies of one spelling share it and differ only in their positions.
+    first time it is needed (:meth:`_LineReader.learn_source`, :meth:`_LineReader.learn_dest`):
+    ``None`` until then, ``False`` when the spelling has a problem in that role (the line's reader
+    then reads it in place and reports it), else the plan that places it (:func:`_place_source`,
+    :func:`_place_dest`). An operand's meaning depends on its text alone (the version and the
+    options only change instructions and messages), so a listing's copies of one spelling share it
+    and differ only in their positions.
     """
 
     __slots__ = ("operand", "number", "source", "dest")
@@ -146,8 +147,8 @@ class _Spelling:
     def __init__(self, operand: _Operand):
         self.operand = operand
         self.number = operand[0] == "number"
-        self.source: _SourcePlan | bool | None = None
-        self.dest: _DestPlan | bool | None = None
+        self.source: _SourcePlan | Literal[False] | None = None
+        self.dest: _DestPlan | Literal[False] | None = None
 
 
 @lru_cache(maxsize=4096)
@@ -411,7 +412,7 @@ def _place_source(plan: _SourcePlan, line: int, by: int) -> Source:
     column 1 (:class:`_Spelling`)."""
     file, index, modifier, swizzle, rc, re_, pc, pe, sc, se = plan
     reg_pos = Pos(line, rc + by, re_ + by)
-    return Source(Register(file, index, reg_pos), modifier, swizzle,  # type: ignore[arg-type]
+    return Source(Register(file, index, reg_pos), modifier, swizzle,
                   reg_pos if pc is None else Pos(line, pc + by, pe + by),
                   None if sc is None else Pos(line, sc + by, se + by))
 
@@ -420,7 +421,7 @@ def _place_dest(plan: _DestPlan, line: int, by: int) -> Dest:
     """A spelling's destination where one of its copies lies (as :func:`_place_source`)."""
     file, index, mask, rc, re_, pc, pe, mc, me = plan
     reg_pos = Pos(line, rc + by, re_ + by)
-    return Dest(Register(file, index, reg_pos), mask,  # type: ignore[arg-type]
+    return Dest(Register(file, index, reg_pos), mask,
                 reg_pos if pc is None else Pos(line, pc + by, pe + by),
                 None if mc is None else Pos(line, mc + by, me + by))
 
@@ -576,28 +577,24 @@ class _LineReader:
         srcs: list[Source] = []
         for sp, by in pieces:
             if has_dest and dest is None:
-                dplan = sp.dest if sp.dest is not None else self.learn(sp, True)
+                dplan = sp.dest if sp.dest is not None else self.learn_dest(sp)
                 if not dplan:
                     return None
-                dest = _place_dest(dplan, lineno, by)  # type: ignore[arg-type]
+                dest = _place_dest(dplan, lineno, by)
             else:
-                splan = sp.source if sp.source is not None else self.learn(sp, False)
+                splan = sp.source if sp.source is not None else self.learn_source(sp)
                 if not splan:
                     return None
-                srcs.append(_place_source(splan, lineno, by))  # type: ignore[arg-type]
+                srcs.append(_place_source(splan, lineno, by))
         return dest, srcs
 
-    def learn(self, sp: _Spelling, as_dest: bool) -> _SourcePlan | _DestPlan | bool:
-        """The plan of ``sp`` as a destination or a source, or ``False`` when it has a problem there
-        (read at column 1 of line 0, reporting to a sink of its own); remembered in ``sp``."""
-        probe = _LineReader(0, "", DiagnosticSink("", ""), self.options, minor=self.minor)
-        if as_dest:
-            d = probe.operand_dest(sp.operand)
-            sp.dest = False if d is None or probe.sink.items else (
-                d.reg.file, d.reg.index, d.mask, d.reg.pos.col, d.reg.pos.end_col,
-                None if _same_span(d.pos, d.reg.pos) else d.pos.col, d.pos.end_col,
-                None if d.mask_pos is None else d.mask_pos.col, 0 if d.mask_pos is None else d.mask_pos.end_col)
-            return sp.dest
+    def _probe(self) -> _LineReader:
+        """A reader of operands at column 1 of line 0, reporting to a sink of its own."""
+        return _LineReader(0, "", DiagnosticSink("", ""), self.options, minor=self.minor)
+
+    def learn_source(self, sp: _Spelling) -> _SourcePlan | Literal[False]:
+        """The plan of ``sp`` as a source, or ``False`` when it has a problem there; kept in ``sp``."""
+        probe = self._probe()
         src = probe.operand_source(sp.operand)
         sp.source = False if src is None or probe.sink.items else (
             src.reg.file, src.reg.index, src.modifier, src.swizzle, src.reg.pos.col, src.reg.pos.end_col,
@@ -605,6 +602,16 @@ class _LineReader:
             None if src.selector_pos is None else src.selector_pos.col,
             0 if src.selector_pos is None else src.selector_pos.end_col)
         return sp.source
+
+    def learn_dest(self, sp: _Spelling) -> _DestPlan | Literal[False]:
+        """The plan of ``sp`` as a destination, or ``False`` when it has a problem there; kept in ``sp``."""
+        probe = self._probe()
+        d = probe.operand_dest(sp.operand)
+        sp.dest = False if d is None or probe.sink.items else (
+            d.reg.file, d.reg.index, d.mask, d.reg.pos.col, d.reg.pos.end_col,
+            None if _same_span(d.pos, d.reg.pos) else d.pos.col, d.pos.end_col,
+            None if d.mask_pos is None else d.mask_pos.col, 0 if d.mask_pos is None else d.mask_pos.end_col)
+        return sp.dest
 
     # -- statements -----------------------------------------------------------------------------
     def statement(self, line: _Line) -> Statement | None:
