@@ -304,27 +304,42 @@ def _both(fn: Any) -> list[Any]:
     return [fn, compiled.scalar_kernel(fn)]
 
 
-def random_texture(rng: np.random.Generator, fmt: str, kind: str, n: int) -> ps14.Texture:
-    """A texture of raw random values of ``fmt`` with a random sampler state (mip filter none or
-    linear over one level, min == mag: the cases the fused kernel samples)."""
+def random_texture(rng: np.random.Generator, fmt: str, kind: str, n: int, mips: bool = False) -> ps14.Texture:
+    """A texture of raw random values of ``fmt`` with a random sampler state. Without ``mips``:
+    one level, min == mag (the mip filter then cannot matter); with ``mips``: a chain of random
+    levels down to 1x1 (or level 0 alone) and random min, mag and mip filters, LOD bias and most
+    detailed level."""
     info = dds_formats.FORMATS[fmt]
     f = FORMATS[fmt]
     shape = (6, n, n) if kind == "cube" else (n, 2 * n)
     k = len(f.source)
-    if f.is_float:
-        data = rng.uniform(-2, 2, shape + (k,)).astype(np.float32)
-    else:
+
+    def data(shape: tuple[int, ...]) -> np.ndarray:
+        if f.is_float:
+            return rng.uniform(-2, 2, shape + (k,)).astype(np.float32)
         lo, hi = np.array(info.min_values), np.array(info.max_values)
-        data = rng.integers(lo, hi + 1, shape + (k,)).astype(f.dtype)
+        return rng.integers(lo, hi + 1, shape + (k,)).astype(f.dtype)
+
+    level0 = data(shape)
     filt = str(rng.choice(["point", "linear"]))
     fields: dict[str, Any] = dict(
         address_u=str(rng.choice(ADDRESS)), address_v=str(rng.choice(ADDRESS)),
         border_color=tuple(float(x) for x in rng.choice([0.0, 0.25, 1.0, 0.7], 4)),
         mip_filter=str(rng.choice(["none", "linear", "point"])), cube_tie=str(rng.choice(list(ks.TIE_CODES))),
         cube_zero_sign=str(rng.choice(list(ks.ZERO_CODES))))
+    chain: Any = False
+    if mips:
+        levels = []
+        while rng.random() < 0.9 and max(shape[-2:] if kind == "cube" else shape) > 1:
+            shape = (6, max(1, shape[1] // 2), max(1, shape[2] // 2)) if kind == "cube" else \
+                tuple(max(1, s // 2) for s in shape)
+            levels.append(data(shape))
+        chain = levels or False
+        fields |= dict(min_filter=str(rng.choice(["point", "linear"])), lod_bias=float(rng.choice([0, 0.5, -1, 1.75])),
+                       max_mip_level=int(rng.integers(0, len(levels) + 2)))
     if kind == "cube":
-        return ps14.texture_cube(data, format=fmt, filter=filt, **fields)  # type: ignore[arg-type]
-    return ps14.texture_2d(data, format=fmt, filter=filt, **fields)  # type: ignore[arg-type]
+        return ps14.texture_cube(level0, format=fmt, filter=filt, mips=chain, **fields)  # type: ignore[arg-type]
+    return ps14.texture_2d(level0, format=fmt, filter=filt, mips=chain, **fields)  # type: ignore[arg-type]
 
 
 @PORTS
@@ -426,7 +441,8 @@ def _fused_job(parts: ProgramParts, seed: int, profile: str, shape: tuple[int, .
     textures = {}
     for s in sorted(parts.stages):
         fmt = str(rng.choice(FUSED_FORMATS + (FLOAT_FORMATS if profile != "r200" else ())))
-        textures[s] = random_texture(rng, fmt, str(rng.choice(["2d", "cube"])), int(rng.choice([2, 4])))
+        textures[s] = random_texture(rng, fmt, str(rng.choice(["2d", "cube"])), int(rng.choice([2, 4])),
+                                     mips=bool(rng.integers(2)))
     inputs = _used(parts, random_inputs(seed, shape, bool(rng.integers(2))))
     bump = {s: tuple(rng.uniform(-2, 2, 4)) for s in parts.bem_stages}
     kw = dict(constants=random_constants(seed), bump=bump, profile=profile, textures=textures)
@@ -540,16 +556,14 @@ def test_vector_width_hint_changes_code_not_bits() -> None:
         KernelSettings(vector_width=384)
 
 
-@pytest.mark.parametrize("case", ["mips", "float-format", "volume", "swiftshader"])
+@pytest.mark.parametrize("case", ["float-format", "volume", "swiftshader"])
 def test_unsupported_cases_fall_back_and_stay_exact(case: str) -> None:
     rng = np.random.default_rng(4)
     data = rng.integers(0, 256, (8, 8, 4), dtype=np.uint8)
     tex: dict[int, Any] = {1: ps14.texture_2d(data, filter="linear"), 2: random_texture(rng, "A8R8G8B8", "cube", 4),
                            0: ps14.texture_2d(data[:2, :2])}
     profile = "r200"
-    if case == "mips":  # a mip chain with a mip filter needs the LOD of each quad
-        tex[1] = ps14.texture_2d(data, filter="linear", mips=True, mip_filter="linear")
-    elif case == "float-format":  # r200 filters float formats in float64: not in the kernel
+    if case == "float-format":  # r200 filters float formats in float64: not in the kernel
         tex[1] = ps14.texture_2d(rng.uniform(0, 1, (8, 8, 1)).astype(np.float32), filter="linear")
     elif case == "volume":
         tex[1] = ps14.texture_volume(rng.integers(0, 256, (4, 4, 4, 4), dtype=np.uint8), filter="linear")
@@ -588,9 +602,12 @@ def _state_of(tex: ps14.Texture) -> dict[str, Any]:
                 mip_filter=st.mip_filter, cube_tie=st.cube_tie, cube_zero_sign=st.cube_zero_sign)
 
 
-def _emitted_sampler(spec: Any) -> list[Any]:
+def _emitted_sampler(spec: Any, quads: bool = False) -> list[Any]:
     """The source the fused kernel writes for ``spec``, as a function of (table, border, x, y, z)
-    compiled by numba (the shared steps it calls compiled as the kernel module binds them)."""
+    compiled by numba (the shared steps it calls compiled as the kernel module binds them). A
+    stage with a LOD: with ``quads`` the function takes the coordinates of the pixel's quad's
+    top-left, top-right and bottom-left pixels as nine more arguments (the fused kernel's
+    neighbour reads), else its LOD is the bias (a frame without quads)."""
     import math
 
     import numba
@@ -602,9 +619,14 @@ def _emitted_sampler(spec: Any) -> list[Any]:
         return f"F_{fn.__name__}"
 
     se = ks.SampleEmitter(spec, "q_", "X", [f"B{c}" for c in range(4)], function)
-    outs = se.sample(["cx", "cy", "cz"])
+    quad = [[f"q{p}{c}" for c in "xyz"] for p in ("tl", "tr", "bl")]
+    lod = None
+    if spec.lod:
+        lod = se.quad_lod(*quad) if quads else repr(float(spec.bias))
+    outs = se.sample(["cx", "cy", "cz"], lod)
     cast = "np.int64" if spec.fixed else ""
-    src = ("def f(X, XB, cx, cy, cz):\n" + "".join(f"    B{c} = {cast}(XB[{c}])\n" for c in range(4))
+    params = ", ".join(["X", "XB", "cx", "cy", "cz"] + [c for p in quad for c in p])
+    src = (f"def f({params}):\n" + "".join(f"    B{c} = {cast}(XB[{c}])\n" for c in range(4))
            + "".join(f"    {line}\n" for line in se.lines) + f"    return ({', '.join(outs)})\n")
     ns: dict[str, Any] = {"np": np, "math": math, **names}
     exec(src, ns)  # noqa: S102 - generated by ps14 itself
@@ -619,19 +641,33 @@ def _emitted_sampler(spec: Any) -> list[Any]:
 def test_inlined_sampling_source_is_the_sampler(seed: int, fmt: str, kind: str, profile: str,
                                                  cs: list[tuple[float, float, float]]) -> None:
     # What the fused kernel writes out per stage (sizes, modes, filter, divisors as constants)
-    # gives sampler.sample's bits, as Python and compiled, for random textures and states.
+    # gives sampler.sample's bits, as Python and compiled, for random textures and states: mip
+    # chains with their LOD from 2x2 quads (the coordinates made into quads, some of them with
+    # small derivatives, so that every level is read) and from the bias of a flat batch.
     rng = np.random.default_rng(seed)
-    tex = random_texture(rng, fmt, kind, int(rng.choice([1, 2, 3, 4])))
+    tex = random_texture(rng, fmt, kind, int(rng.choice([1, 2, 3, 4, 8])), mips=bool(rng.integers(2)))
     model = ps14.models.get_model(profile)
     if not ks.stage_supported(tex, None, model):
         return
     coords = np.array(cs, dtype=np.float64)
-    want = sampler.sample(tex, coords, model)
     tables = ks.stage_tables(tex, None, model)
     spec = ks.stage_spec(tex, None, model, tables)
     tab, border = ks.kernel_tables(spec, tables)
+    want = sampler.sample(tex, coords, model)
     for fn in _emitted_sampler(spec):
-        got = np.array([fn(tab, border, *c) for c in cs], dtype=want.dtype)
+        got = np.array([fn(tab, border, *c, *[0.0] * 9) for c in cs], dtype=want.dtype)
+        assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)
+    if not spec.lod:
+        return
+    # quads: each coordinate the top-left pixel of a quad whose other pixels are offset by a
+    # random step (2^-12 .. 2): LODs from far below 0 to the smallest level
+    step = 2.0 ** rng.uniform(-12, 1, (len(cs), 1, 1, 1)) * rng.uniform(-1, 1, (len(cs), 2, 2, 3))
+    step[:, 0, 0] = 0
+    quads = coords[:, None, None, :] + step
+    want = np.stack([sampler.sample(tex, q, model) for q in quads])
+    for fn in _emitted_sampler(spec, quads=True):
+        got = np.array([[[fn(tab, border, *q[y, x], *q[0, 0], *q[0, 1], *q[1, 0]) for x in range(2)]
+                         for y in range(2)] for q in quads], dtype=want.dtype)
         assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)
 
 

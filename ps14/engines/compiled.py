@@ -310,6 +310,10 @@ class Emitter:
         self.lanes32 = False
         #: Proved bounds (lo, hi) of integer locals (what decides narrow twins in lanes32 mode).
         self.ranges: dict[str, tuple[int, int]] = {}
+        #: Locals that read another pixel's value of a local: name -> (which, local) with which
+        #: 0, 1, 2 the top-left, top-right and bottom-left pixel of the pixel's 2x2 quad (the
+        #: coordinates a LOD is computed from; the fused kernel then runs row pairs, _blocked_body).
+        self.neighbours: dict[str, tuple[int, str]] = {}
         self._n = 0
 
     def fresh(self, prefix: str = "v") -> str:
@@ -760,18 +764,40 @@ class _FusedTracer:
             cast = "np.int64" if spec.fixed else ""
             self.em.prologue += [f"{b} = {cast}(XB{stage}[{c}])" for c, b in enumerate(border)]
         se = self.ks.SampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", border, self.em.function)
-        out = se.sample([e.code for e in xyz])
+        codes = [e.code for e in xyz]
+        lod = None
+        if spec.lod:
+            # The quad LOD rule where the frame has 2x2 quads (Job.quads), else lod_bias: the LOD
+            # of sampler.compute_lod, from the quad neighbours' coordinates (neighbour reads).
+            if self.job.quads:
+                used = codes[:3] if spec.kind == "cube" else codes[:2]
+                tl, tr, bl = ([self.neighbour(k, c) for c in used] for k in range(3))
+                lod = se.quad_lod(tl, tr, bl)
+            else:
+                lod = repr(float(spec.bias))
+        out = se.sample(codes, lod)
         self.em.lines += se.lines
         self.em.types.update(se.types)
         self.em.gathers |= se.gathers
         self.em.narrow.update(se.narrow)
         return [Expr(x) for x in out]
 
+    def neighbour(self, which: int, code: str) -> str:
+        """A local holding the value of the local (or constant) ``code`` at the top-left (0),
+        top-right (1) or bottom-left (2) pixel of this pixel's quad (see :attr:`Emitter.neighbours`)."""
+        name = self.em.fresh("nb")
+        self.em.lines.append(f"{name} = QUAD{which}({code})")
+        self.em.neighbours[name] = (which, code)
+        self.em.types[name] = self.em.types.get(code, "float64")
+        return name
+
     def sample32(self, stage: int, state: MachineState, src: Any) -> list[Expr]:
         """A texld with 32-bit lanes (:class:`kernel_narrow.NarrowSampleEmitter`): a 2-D stage at
         float32 coordinates, a cube at its int32 register coordinates."""
         kn = self.kn
         spec = stage_spec_of(self.job, stage)
+        if spec.lod:
+            raise _Wide(f"stage {stage} computes a LOD (the 32-bit sampler reads level 0 only)")
         if not kn.stage_supported(spec):
             raise _Wide(f"stage {stage} is outside the 32-bit sampler")
         se = kn.NarrowSampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", self.em.function)
@@ -854,18 +880,23 @@ _STRING = re.compile(r"'[^']*'")
 
 @dataclass
 class _Line:
-    """One statement of the fused loop body: ``defs = rhs``, or a store (``defs`` empty)."""
+    """One statement of the fused loop body: ``defs = rhs``, or a store (``defs`` empty).
+    ``quad``: a neighbour read (:attr:`Emitter.neighbours`), 0-2, else -1; it is scheduled as a
+    gather (its value comes from the scratch slab, after the loop that computed it)."""
 
     text: str
     defs: tuple[str, ...]
     uses: frozenset[str]
     gather: bool
+    quad: int = -1
 
 
-def _parse(lines: Sequence[str], gathers: set[str]) -> list[_Line] | None:
+def _parse(lines: Sequence[str], gathers: set[str],
+           neighbours: dict[str, tuple[int, str]] | None = None) -> list[_Line] | None:
     """The statements with the locals they define and use (None if a local is defined twice)."""
     out: list[_Line] = []
     defined: set[str] = set()
+    nbs = neighbours or {}
     for text in lines:
         lhs, rhs = text.split(" = ", 1)
         names = set(_NAME.findall(_STRING.sub("", rhs)))
@@ -876,14 +907,16 @@ def _parse(lines: Sequence[str], gathers: set[str]) -> list[_Line] | None:
             defs = tuple(d.strip() for d in lhs.split(","))
             if defined & set(defs):
                 return None
+        quad = nbs[defs[0]][0] if defs and defs[0] in nbs else -1
         out.append(_Line(text, defs, frozenset(names & (defined | _BUILTINS)),
-                         bool(defs) and defs[0] in gathers))
+                         bool(defs) and (defs[0] in gathers or quad >= 0), quad))
         defined |= set(defs)
     return out
 
 
 def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str], block: int,
-                  narrow: dict[str, str] | None = None, lanes32: bool = False) -> tuple[list[str], list[str]] | None:
+                  narrow: dict[str, str] | None = None, lanes32: bool = False,
+                  neighbours: dict[str, tuple[int, str]] | None = None) -> tuple[list[str], list[str]] | None:
     """The loop body of a fused kernel cut into loops over a block of pixels (``x0 .. x0 + n``)
     that LLVM can vectorize: (per-row setup lines, lines of the block loop).
 
@@ -897,10 +930,17 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
     per-frame values (:data:`RECOMPUTE_DEPTH`) are recomputed where used.
     Returns None when a value that would cross loops has no known dtype (the caller then keeps
     one loop per pixel).
+
+    With ``neighbours`` (:attr:`Emitter.neighbours`, a LOD from 2x2 quads) the loops run over
+    *row pairs*: each loop runs its block of pixels in the even row, then in the odd row below, and
+    the slab holds both rows' values; a neighbour read is scheduled as a gather and reads its quad
+    neighbour's slot (:func:`_emit_blocked`), which the loops before it have filled for both rows.
+    The values neighbours read are never recomputed (they must be in the slab).
     """
-    parsed = _parse(lines, gathers)
+    parsed = _parse(lines, gathers, neighbours)
     if parsed is None:
         return None
+    read_across = {src for _, src in (neighbours or {}).values()}
     producer: dict[str, int] = {}
     depth: dict[int, int] = {}  # statements recomputed where used: their depth over x and y
     stage: dict[int, int] = {}  # the others' loop: A0 = 0, G0 = 1, A1 = 2, ...
@@ -909,7 +949,7 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
         for d in ln.defs:
             producer[d] = n
         deps = [producer[d] for d in ln.uses if d not in _BUILTINS]
-        if ln.defs and not ln.gather and all(p in depth for p in deps):
+        if ln.defs and not ln.gather and all(p in depth for p in deps) and not read_across & set(ln.defs):
             dep_depth = 1 + max((depth[p] for p in deps), default=0)
             if dep_depth <= RECOMPUTE_DEPTH:
                 depth[n] = dep_depth
@@ -946,7 +986,7 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
     for n, at in stage.items():
         groups[at].append(n)
     groups = [g for g in groups if g] + list(outputs.values())
-    return _emit_blocked(parsed, groups, producer, types, block, narrow or {}, lanes32)
+    return _emit_blocked(parsed, groups, producer, types, block, narrow or {}, lanes32, bool(neighbours))
 
 
 def _sink_chains(parsed: list[_Line], stage: dict[int, int], producer: dict[str, int],
@@ -1001,7 +1041,7 @@ _SLAB_LOAD_32 = {"float32": "SF[{}]", "bool": "SC[{}] != 0", "int32": "SC[{}]"}
 
 def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[str, int],
                   types: dict[str, str], block: int, narrow: dict[str, str],
-                  lanes32: bool = False) -> tuple[list[str], list[str]] | None:
+                  lanes32: bool = False, quads: bool = False) -> tuple[list[str], list[str]] | None:
     """The loops of :func:`_blocked_body`, one per group of statements (in program order within a
     loop); statements in no group are recomputed in every loop that uses them.
 
@@ -1015,7 +1055,12 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
 
     With ``lanes32`` the slab is int32 with a float32 view, and only 4-byte values may cross
     (int32, float32, booleans, bytes): LLVM sizes a loop's vectors by the widest type it loads or
-    stores, so 16 pixels then share a 512-bit vector. None if a wider value would cross."""
+    stores, so 16 pixels then share a 512-bit vector. None if a wider value would cross.
+
+    With ``quads`` (row pairs, see :func:`_blocked_body`) a slot holds ``2 B`` values, the even
+    row's block then the odd row's; a neighbour read of pixel ``i`` (in either row) reads the slot
+    at ``i & -2`` (top-left), ``i | 1`` (top-right) or ``B + (i & -2)`` (bottom-left): blocks
+    and rows of an even-sided frame hold whole quads."""
     slab_load = _SLAB_LOAD_32 if lanes32 else _SLAB_LOAD
     where = {n: g for g, members in enumerate(groups) for n in members}
     slots: dict[str, int] = {}
@@ -1025,10 +1070,11 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
         for n in members:
             for d in sorted(parsed[n].uses):
                 p = producer.get(d)
-                if p is None or p not in where or where[p] == g or d in seen:
+                if p is None or p not in where or (where[p] == g and parsed[n].quad < 0) or d in seen:
                     continue
-                seen.add(d)
-                needs[g].append(d)
+                if parsed[n].quad < 0:
+                    seen.add(d)
+                    needs[g].append(d)
                 if d not in slots:
                     dt = types.get(d)
                     if dt is None or (dt not in slab_load and not np.issubdtype(np.dtype(dt), np.integer)):
@@ -1045,15 +1091,26 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
     # The slab is on the stack (kernel_hints.stack_slab, allocated once per kernel call, so each
     # thread's band has its own): LLVM then knows that no texel table aliases it, so the gather loops need no run-time
     # alias checks (impossible at computed indices) and vectorize with gathers.
-    size = max(len(slots), 1) * block
+    span = 2 * block if quads else block  # a slot's values
+    size = max(len(slots), 1) * span
     # (The first line is module-level: the generator moves it to the kernel module's head.)
     setup = [f"SLAB = stack_slab({wide!r}, {size})", f"SC = numba.carray(SLAB(), ({size},))",
              f"SF = SC.view(np.{flt})"]
     body = [f"n = min({block}, O8.shape[1] - xb)"]
+    pos = "j" if quads else "i"  # a pixel's place in its slots
+    nb_pos = ("(i & -2)", "(i | 1)", f"{block} + (i & -2)")
+
+    def slab(d: str, at: str) -> str:
+        """The slab read of the local ``d`` at index ``at`` (as its own dtype)."""
+        dt = types[d]
+        if d in narrow and not lanes32:
+            return f"np.{dt}(np.{narrow[d]}(SC[{at}]))"
+        return slab_load[dt].format(at) if dt in slab_load else f"np.{dt}(SC[{at}])"
+
     for g, members in enumerate(groups):
         # the recomputed statements this loop needs, in program order
         want: set[int] = set()
-        todo = [d for n in members for d in parsed[n].uses]
+        todo = [d for n in members if parsed[n].quad < 0 for d in parsed[n].uses]
         while todo:
             d = todo.pop()
             p = producer.get(d)
@@ -1063,18 +1120,26 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
         stored = [d for n in members for d in parsed[n].defs if d in slots]
         # x unsigned: numba then adds no negative-index wraparound to x's subscripts, whose
         # select would hide the stride from LLVM's vectorizer ("cannot identify array bounds").
-        inner = ["x = x0 + np.uint64(i)"]
+        inner = ["x = x0 + np.uint64(i)"] + (["j = o + i"] if quads else [])
         for d in needs[g]:
-            at = f"{slots[d] * block} + i"
-            dt = types[d]
-            if d in narrow and not lanes32:
-                inner.append(f"{d} = np.{dt}(np.{narrow[d]}(SC[{at}]))")
-            else:
-                inner.append(f"{d} = " + (slab_load[dt].format(at) if dt in slab_load else f"np.{dt}(SC[{at}])"))
-        inner += [parsed[n].text for n in sorted(want | set(members))]
+            inner.append(f"{d} = {slab(d, f'{slots[d] * span} + {pos}')}")
+        for n in sorted(want | set(members)):
+            ln = parsed[n]
+            if ln.quad < 0:
+                inner.append(ln.text)
+                continue
+            src = next(iter(ln.uses), "")
+            if src in slots:  # the neighbour's value from the slab
+                inner.append(f"{ln.defs[0]} = {slab(src, f'{slots[src] * span} + {nb_pos[ln.quad]}')}")
+            else:  # a per-frame value or a constant: the same at every pixel
+                inner.append(f"{ln.defs[0]} = {ln.text.split('(', 1)[1].rsplit(')', 1)[0]}")
         for d in stored:
-            inner.append(f"{'SF' if types[d].startswith('float') else 'SC'}[{slots[d] * block} + i] = {d}")
-        body += ["for i in range(n):"] + [f"    {t}" for t in inner]
+            inner.append(f"{'SF' if types[d].startswith('float') else 'SC'}[{slots[d] * span} + {pos}] = {d}")
+        if quads:
+            body += ["for dy in range(2):", "    y = y2 + dy", f"    o = dy * {block}", "    for i in range(n):"]
+            body += [f"        {t}" for t in inner]
+        else:
+            body += ["for i in range(n):"] + [f"    {t}" for t in inner]
     return setup, body
 
 
@@ -1216,8 +1281,9 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
     body = ["xf = np.float64(x)", "yf = np.float64(y)", "q = np.uint64(y) * np.uint64(O8.shape[1]) + np.uint64(x)",
             "q4 = q * np.uint64(4)"] + em.lines + stores
     em.types |= {"xf": "float64", "yf": "float64", "q": "uint64", "q4": "uint64"}
+    quads = bool(em.neighbours)
     head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, "
-            f"{32 if lanes32 else 64}-bit lanes, model {model!r}",
+            f"{32 if lanes32 else 64}-bit lanes{', row pairs' if quads else ''}, model {model!r}",
             "import math", "import numpy as np", "import numba", "from ps14.engines.compiled import shared",
             f"from ps14.engines.kernel_hints import prefer_{width} as VECTOR_WIDTH, stack_slab", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
@@ -1227,9 +1293,14 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
     loop = ["", "", "@numba.njit(fastmath=False, cache=True, nogil=True, error_model='numpy')",
             f"def kernel({', '.join(fused_args(job))}, Y0, Y1):", "    VECTOR_WIDTH()"]
     loop += [f"    {line}" for line in em.prologue]
-    blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow, lanes32) if block else None
+    if quads:
+        # A quad's LOD reads its neighbours' coordinates from the blocked loops' slab: always blocked.
+        block = block or BLOCK
+    blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow, lanes32, em.neighbours) if block else None
     if blocked is None and block and lanes32:
         raise _Wide("a value wider than 32 bits crosses the kernel's loops")
+    if blocked is None and quads:
+        raise AssertionError("a value read by a quad neighbour has no known dtype")
     if blocked is None:
         loop += ["    for y in range(Y0, Y1):", "        for x in range(O8.shape[1]):"]
         loop += [f"            {line}" for line in body]
@@ -1237,7 +1308,8 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
         setup, inner = blocked
         loop[:0] = [line for line in setup if line.startswith("SLAB = ")]
         setup = [line for line in setup if not line.startswith("SLAB = ")]
-        loop += ["    for y in range(Y0, Y1):"]
+        # row pairs (Y0 and Y1 even, run_bands(align=2)) when a quad's pixels are read together
+        loop += ["    for y2 in range(Y0, Y1, 2):" if quads else "    for y in range(Y0, Y1):"]
         loop += [f"        {line}" for line in setup]
         loop += [f"        for xb in range(0, O8.shape[1], {block}):", "            x0 = np.uint64(xb)"]
         loop += [f"            {line}" for line in inner]
@@ -1262,6 +1334,11 @@ def _grid(shape: tuple[int, ...]) -> tuple[int, int]:
 def source_lanes(source: str) -> int:
     """The lane width (32 or 64) a fused source was generated with, from its header line."""
     return 32 if "32-bit lanes" in source.split("\n", 1)[0] else 64
+
+
+def source_row_pairs(source: str) -> bool:
+    """Whether a fused source runs row pairs (a LOD from 2x2 quads): its bands start on even rows."""
+    return "row pairs" in source.split("\n", 1)[0]
 
 
 def _fused_arrays(job: Job, out: EngineOutput, source: str) -> list[Any]:
@@ -1308,7 +1385,8 @@ def execute_fused(job: Job, settings: KernelSettings = DEFAULT_SETTINGS) -> Engi
     source = fused_source(job, settings=settings)
     out = EngineOutput.empty(job)
     rows, cols = _grid(job.shape)
-    run_bands(native_kernel(job.model, source, _fused_arrays(job, out, source)), (), rows, cols, settings.threads)
+    run_bands(native_kernel(job.model, source, _fused_arrays(job, out, source)), (), rows, cols, settings.threads,
+              align=2 if source_row_pairs(source) else 1)
     return out
 
 
@@ -1349,8 +1427,10 @@ def native_kernel(model: NumberModel, source: str, arrays: Sequence[Any]) -> Any
     return kernel.bind(arrays)
 
 
-def run_bands(kernel: Any, args: Sequence[Any], rows: int, per_row: int, threads: int | None) -> None:
-    """Call ``kernel(*args, start, stop)`` over row bands covering ``range(rows)``.
+def run_bands(kernel: Any, args: Sequence[Any], rows: int, per_row: int, threads: int | None,
+              align: int = 1) -> None:
+    """Call ``kernel(*args, start, stop)`` over row bands covering ``range(rows)``, each band
+    starting on a multiple of ``align`` rows (2: a kernel of row pairs; ``rows`` is then even).
 
     Kernels are plain ``nogil`` functions of a band, not numba ``parallel`` ones: numba's parfor
     passes made a cold compile of the chapter kernel several times slower (BENCHMARKS.md, "Kernel
@@ -1363,8 +1443,9 @@ def run_bands(kernel: Any, args: Sequence[Any], rows: int, per_row: int, threads
     if n <= 1 or rows <= 1 or rows * per_row < PARALLEL_PIXELS:
         kernel(*args, 0, rows)
         return
-    bands = min(rows, 4 * n)
-    edges = [rows * k // bands for k in range(bands + 1)]
+    units = rows // align
+    bands = min(units, 4 * n)
+    edges = [align * (units * k // bands) for k in range(bands)] + [rows]
     lock = threading.Lock()
     todo = iter(range(bands))
     failed: list[BaseException] = []

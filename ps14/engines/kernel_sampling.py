@@ -134,8 +134,8 @@ def effective_state(tex: Any, state: Any) -> Any:
 
 def stage_supported(tex: Any, state: Any, model: Any) -> bool:
     """Whether the fused kernel samples this stage: where the sampler has a table form
-    (``sampler.has_table_form``: 2-D or cube, no LOD needed, a format the model's filter takes
-    in table form)."""
+    (``sampler.has_table_form``: 2-D or cube, any mip chain and LOD state, a format the model's
+    filter takes in table form)."""
     return sampler.has_table_form(tex, model, effective_state(tex, state))
 
 
@@ -191,6 +191,20 @@ class StageSpec:
     rows: int
     dtype: str
     packed: bool = False
+    #: The LOD state (``sampler.TableForm``): with ``lod`` the texld computes a LOD per pixel and
+    #: reads the level(s) it picks: ``levels`` (n_u, n_v, first row) per level of the table, the
+    #: mip filter code ``mip`` (0 none, 1 point, 2 linear), the minification filter, the LOD clamp
+    #: ``lo``..``hi``, the bias and the fixed filter's LOD bits; ``dvk`` per denominator exponent
+    #: k the per-channel ``(D, m, sh)`` of the fixed filter's rounding (as ``dv`` for k = 2F).
+    lod: bool = False
+    levels: tuple[tuple[int, int, int], ...] = ()
+    mip: int = 0
+    min_linear: bool = False
+    lo: int = 0
+    hi: int = 0
+    bias: float = 0.0
+    lod_bits: int = 8
+    dvk: tuple[tuple[int, tuple[tuple[int, int, int], ...]], ...] = ()
 
 
 def _packable(tab: np.ndarray, fixed: bool, linear: bool) -> bool:
@@ -210,10 +224,17 @@ def stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...] 
 def _stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...] | None) -> StageSpec:
     p = [int(v) for v in stage_params(tex, state, model)]
     tabs = stage_tables(tex, state, model) if tables is None else tables
+    form = sampler.table_form(tex, model, effective_state(tex, state))
     fixed = model.filter_kind == "fixed"
     dv = tuple((int(tabs[2][0, c]), int(tabs[2][1, c]), int(tabs[2][2, c])) for c in range(4)) if fixed else ()
-    return StageSpec(tex.kind, fixed, p[4] != 0, p[0], p[1], p[2], p[3], p[5], p[6], p[7], p[8], dv,
-                     int(tabs[0].shape[0]), tabs[0].dtype.name, _packable(tabs[0], fixed, p[4] != 0))
+    dvk = tuple((k, tuple((int(form.divisors[c]), int(mg[0, c]), int(mg[1, c])) for c in range(4)))
+                for k, mg in form.ratios)
+    # one table word per texel only where every tap reads four bytes of it (both filters bilinear)
+    linear = p[4] != 0
+    packed = _packable(tabs[0], fixed, linear) and (not form.lod or form.min_linear)
+    return StageSpec(tex.kind, fixed, linear, p[0], p[1], p[2], p[3], p[5], p[6], p[7], p[8], dv,
+                     int(tabs[0].shape[0]), tabs[0].dtype.name, packed, form.lod, form.levels, form.mip,
+                     form.min_linear, form.lo, form.hi, form.lod_bias, form.lod_bits, dvk)
 
 
 def kernel_tables(spec: StageSpec, tables: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
@@ -289,13 +310,139 @@ class SampleEmitter:
             return "uint32"
         return "int32" if dt.kind in "iu" and dt.itemsize <= 4 else None
 
-    def sample(self, coords: list[str]) -> list[str]:
+    def sample(self, coords: list[str], lod: str | None = None) -> list[str]:
+        """The four results of a texld at ``coords`` (three names); a stage with a LOD
+        (``spec.lod``) reads the level(s) that ``lod`` (a float64 name or literal, the
+        :meth:`quad_lod` of its quad) picks, see :meth:`sample_lod`."""
         sp = self.spec
+        if sp.lod:
+            assert lod is not None
+            return self.sample_lod(coords, lod)
         if sp.kind == "cube":
             face, s, t = self.select_face(*coords[:3])
             base = self.put("base", f"{face} * {sp.n0 * sp.n0}", "int64", self._n32)
             return self.level(base, sp.n0, sp.n0, 2, 2, s, t)
         return self.level(None, sp.n0, sp.n1, sp.mode_u, sp.mode_v, coords[0], coords[1])
+
+    # -- the LOD and the mip levels ----------------------------------------------------------------
+    def quad_lod(self, tl: list[str], tr: list[str], bl: list[str]) -> str:
+        """The LOD of a pixel's quad from the coordinates (two for a 2-D map, three for a cube) of
+        its top-left, top-right and bottom-left pixels: :func:`ps14.textures.taps.quad_lod`, a
+        cube's three projected onto the top-left pixel's face first
+        (:func:`ps14.textures.cubegeom.face_project`), as ``sampler.compute_lod``."""
+        sp = self.spec
+        f64 = "float64"
+        if sp.kind == "cube":
+            face = self.call(["qface", "qsc", "qtc", "qma"], cubegeom.face_terms, [*tl[:3], str(sp.tie), str(sp.zero)],
+                             ["int64", f64, f64, f64], ["int32", None, None, None])[0]
+            pts = [self.call([f"q{k}s", f"q{k}t"], cubegeom.face_project, [face, *p[:3]], [f64, f64])
+                   for k, p in enumerate((tl, tr, bl))]
+            n_u = n_v = float(sp.n0)
+        else:
+            pts = [p[:2] for p in (tl, tr, bl)]
+            n_u, n_v = float(sp.n0), float(sp.n1)
+        args = [x for p in pts for x in (*p, "0.0")] + [repr(n_u), repr(n_v), "0.0", repr(float(sp.bias))]
+        return self.call(["lod"], taps.quad_lod, args, [f64])[0]
+
+    def sample_lod(self, coords: list[str], lod: str) -> list[str]:
+        """A texld at the float64 LOD ``lod``: the filter by ``taps.minified`` (both filters and a
+        select where min and mag differ), the level(s) by the mip filter (``taps.clamp_lod``,
+        ``mip_nearest``, ``mip_pair``), each level's taps at its run-time sizes and first row
+        (``level_at``), the mip blend (``taps.fixed_blend`` of the fixed sums, ``taps.lerp`` of
+        float values) and the fixed filter's one rounding -- ``sampler._run``'s steps."""
+        sp = self.spec
+        i64, f64 = "int64", "float64"
+        face = s = t = None
+        if sp.kind == "cube":
+            face, s, t = self.select_face(*coords[:3])
+            u, v = s, t
+        else:
+            u, v = coords[0], coords[1]
+        (clamped,) = self.call(["lc"], taps.clamp_lod, [lod, str(sp.lo), str(sp.hi)], [f64])
+        g = None
+        if sp.mip == 0:
+            lv = ["0"]
+        elif sp.mip == 1:
+            lv = self.call(["l0"], taps.mip_nearest, [clamped, "0"], [i64], [self._n32])
+        else:
+            l0, l1, g = self.call(["l0", "l1", "lg"], taps.mip_pair, [clamped, str(sp.hi)], [i64, i64, f64],
+                                  [self._n32, self._n32, None])
+            lv = [l0, l1]
+        filters = [sp.linear] if sp.linear == sp.min_linear else [False, True]
+        results: dict[bool, list[str]] = {}
+        prefix = self.p
+        for lin in filters:
+            per_level = []
+            for k, lvl in enumerate(lv):
+                self.p = f"{prefix}{'b' if lin else 'p'}{k}"
+                per_level.append(self.level_at(lvl, lin, face, u, v))
+            self.p = f"{prefix}{'b' if lin else 'p'}"
+            results[lin] = self._blend(per_level, g, lin)
+        self.p = prefix
+        if len(filters) == 1:
+            return results[filters[0]]
+        (mn,) = self.call(["mn"], taps.minified, [lod], ["bool"])
+        lin_where = mn if sp.min_linear else f"not {mn}"
+        dt = i64 if sp.fixed else sp.dtype
+        return [self.put(f"r{c}", f"{results[True][c]} if {lin_where} else {results[False][c]}", dt,
+                         self._n32 if sp.fixed else None) for c in range(4)]
+
+    def level_at(self, lvl: str, linear: bool, face: str | None, u: str, v: str) -> list[str]:
+        """The unfinished filter result at the level ``lvl`` (a name or literal, in range): its
+        sizes ``max(1, n >> lvl)`` (``Texture``'s chain) and first row as run-time values, then
+        the taps of :meth:`point` or :meth:`bilinear`."""
+        sp, put, n32 = self.spec, self.put, self._n32
+        i64 = "int64"
+        levels = sp.levels
+        if lvl.isdigit():
+            nu, nv, first = (str(x) for x in levels[int(lvl)])
+        else:
+            nu = put("nu", f"max({sp.n0} >> {lvl}, 1)", i64, n32)
+            nv = nu if sp.kind == "cube" else put("nv", f"max({sp.n1} >> {lvl}, 1)", i64, n32)
+            chain = "0"
+            for k in range(len(levels) - 1, 0, -1):
+                chain = f"({levels[k][2]} if {lvl} == {k} else {chain})"
+            first = put("first", chain, i64, n32)
+        if face is None:
+            base = first
+            m0, m1 = sp.mode_u, sp.mode_v
+        else:
+            base = put("base", f"{first} + {face} * ({nu} * {nu})", i64, n32)
+            m0 = m1 = 2
+        if linear:
+            return self.bilinear(base, nu, nv, m0, m1, u, v)
+        return self.point(base, nu, nv, m0, m1, u, v, finished=False)
+
+    def _blend(self, per_level: list[list[str]], g: str | None, linear: bool) -> list[str]:
+        """The mip blend of two levels' unfinished results (or the one level's), then the fixed
+        filter's rounding with the denominator exponent k of the filter and blend."""
+        sp = self.spec
+        res = per_level[0]
+        if g is not None:
+            a, b = per_level
+            if sp.fixed:
+                (gi,) = self.call(["gi"], taps.mip_weight, [g, str(sp.lod_bits)], ["int64"], [self._n32])
+                res = [self.call([f"m{c}"], taps.fixed_blend, [a[c], b[c], gi, str(sp.lod_bits)], ["int64"])[0]
+                       for c in range(4)]
+            else:
+                dt = f"np.{sp.dtype}"
+                w1 = self.put("mw1", f"{dt}({g})", sp.dtype)
+                w0 = self.put("mw0", f"{dt}(1.0) - {w1}", sp.dtype)
+                res = [self.call([f"m{c}"], taps.lerp, [a[c], b[c], w0, w1], [sp.dtype])[0] for c in range(4)]
+        if not sp.fixed:
+            return res
+        k = (2 * sp.sub_bits if linear else 0) + (sp.lod_bits if g is not None else 0)
+        dv = dict(sp.dvk)[k]
+        return [self.ratio(res[c], c, k, dv[c]) for c in range(4)]
+
+    def ratio(self, s_: str, c: int, k: int, dv: tuple[int, int, int]) -> str:
+        """The fixed filter's one rounding of channel ``c``'s exact sum ``s_`` with denominator
+        ``D 2^k``: :func:`ps14.textures.taps.ratio_terms`, then the division by its constant
+        denominator or its proved multiply-shift (``sampler.TableForm.magic``)."""
+        d, m, sh = dv
+        num, den = self.call([f"N{c}", f"D{c}"], taps.ratio_terms, [s_, str(d), str(k), str(self.spec.frac_bits)],
+                             ["int64", "int64"])
+        return self.put(f"r{c}", f"{num} // {den}" if m == 0 else f"({num} * {m}) >> {sh}", "int64", self._n32)
 
     def call(self, names: list[str], fn: Callable[..., Any], args: list[str], dtypes: list[str],
              narrow: list[str | None] | None = None) -> list[str]:
@@ -316,31 +463,55 @@ class SampleEmitter:
                                ["int64", "float64", "float64"], ["int32", None, None])
         return face, s, t
 
-    def _index(self, base: str | None, j: str, n0: int, i: str) -> str:
+    def level(self, base: str | None, n0: int, n1: int, m0: int, m1: int, u: str, v: str) -> list[str]:
+        """The finished result of a stage without a LOD at level 0 (``base``: a cube face's first
+        row): a point tap of the finished table, or the bilinear filter and its rounding."""
+        sp = self.spec
+        if not sp.linear:
+            return self.point(base, n0, n1, m0, m1, u, v, finished=True)
+        res = self.bilinear(base, n0, n1, m0, m1, u, v)
+        if not sp.fixed:
+            return res
+        return [self.ratio(res[c], c, 2 * sp.sub_bits, sp.dv[c]) for c in range(4)]
+
+    def _index(self, base: str | None, j: str, n0: Any, i: str) -> str:
         return f"{base} + {j} * {n0} + {i}" if base is not None else f"{j} * {n0} + {i}"
 
-    def level(self, base: str | None, n0: int, n1: int, m0: int, m1: int, u: str, v: str) -> list[str]:
+    def point(self, base: str | None, n0: Any, n1: Any, m0: int, m1: int, u: str, v: str,
+              finished: bool) -> list[str]:
+        """The point tap per axis, then one table row. Fixed: ``finished`` reads the finished q
+        of the table without a LOD (the border row where outside), else the raw texel (the raw
+        border where outside), whose rounding follows; float: the value (the border where outside)."""
         sp, put, tab, bo, n32 = self.spec, self.put, self.tab, self.border, self._n32
         i64 = "int64"
-        if not sp.linear:
-            # the point tap per axis, then one table row (the border row / colour where outside)
-            idx = []
-            for ax, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1))):
-                a, b = self.call([f"pa{ax}", f"pb{ax}"], taps.point_tap, [x, str(n), str(mode)], [i64, "bool"],
-                                 [n32, None])
-                idx.append((a, b if mode == taps.BORDER else "False"))
-            (i, bi), (j, bj) = idx
-            out = "False" if bi == "False" and bj == "False" else put("po", f"{bi} or {bj}", "bool")
-            k = self._index(base, j, n0, i)
-            if sp.fixed:
-                k = put("pk", k if out == "False" else f"{sp.rows - 1} if {out} else {k}", i64, n32)
-                return [self.gather(f"r{c}", f"np.int64({tab}[{ix(k)}, {c}])", i64, n32) for c in range(4)]
-            k = put("pk", k, i64, n32)
-            got = [put(f"h{c}", f"np.{sp.dtype}({self.gather(f'g{c}', f'{tab}[{ix(k)}, {c}]', 'float64')})", sp.dtype)
-                   for c in range(4)]
+        idx = []
+        for ax, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1))):
+            a, b = self.call([f"pa{ax}", f"pb{ax}"], taps.point_tap, [x, str(n), str(mode)], [i64, "bool"],
+                             [n32, None])
+            idx.append((a, b if mode == taps.BORDER else "False"))
+        (i, bi), (j, bj) = idx
+        out = "False" if bi == "False" and bj == "False" else put("po", f"{bi} or {bj}", "bool")
+        k = self._index(base, j, n0, i)
+        if sp.fixed and finished:
+            k = put("pk", k if out == "False" else f"{sp.rows - 1} if {out} else {k}", i64, n32)
+            return [self.gather(f"r{c}", f"np.int64({tab}[{ix(k)}, {c}])", i64, n32) for c in range(4)]
+        k = put("pk", k, i64, n32)
+        if sp.fixed:
+            got = [self.gather(f"g{c}", f"np.int64({tab}[{ix(k)}, {c}])", i64, self._texel_narrow()) for c in range(4)]
             if out == "False":
                 return got
-            return [put(f"r{c}", f"{bo[c]} if {out} else {got[c]}", sp.dtype) for c in range(4)]
+            return [put(f"h{c}", f"{bo[c]} if {out} else {got[c]}", i64, n32) for c in range(4)]
+        got = [put(f"h{c}", f"np.{sp.dtype}({self.gather(f'g{c}', f'{tab}[{ix(k)}, {c}]', 'float64')})", sp.dtype)
+               for c in range(4)]
+        if out == "False":
+            return got
+        return [put(f"r{c}", f"{bo[c]} if {out} else {got[c]}", sp.dtype) for c in range(4)]
+
+    def bilinear(self, base: str | None, n0: Any, n1: Any, m0: int, m1: int, u: str, v: str) -> list[str]:
+        """The four bilinear taps and their sum: fixed, the exact integer ``S`` per channel
+        (denominator ``D 2^(2F)``, rounded by the caller); float, the lerped values."""
+        sp, put, tab, bo, n32 = self.spec, self.put, self.tab, self.border, self._n32
+        i64 = "int64"
         axes = []
         for ax, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1))):
             results = [f"la{ax}", f"lb{ax}", f"lc{ax}", f"ld{ax}", f"lf{ax}"]
@@ -382,12 +553,7 @@ class SampleEmitter:
                         tx = self.gather(f"g{names[t_]}_{c}", f"np.int64({tab}[{ix(k)}, {c}])", i64,
                                          self._texel_narrow())
                     texel.append(f"({bo[c]} if {o} else {tx})" if o != "False" else tx)
-                (s_,) = self.call([f"S{c}"], taps.fixed_sum, texel + ws, [i64])
-                d, m, sh = sp.dv[c]
-                num, den = self.call([f"N{c}", f"D{c}"], taps.ratio_terms, [s_, str(d), str(2 * sp.sub_bits),
-                                                                             str(sp.frac_bits)], [i64, i64])
-                # the division by the constant denominator, or its proved multiply-shift (TableForm.magic)
-                res.append(put(f"r{c}", f"{num} // {den}" if m == 0 else f"({num} * {m}) >> {sh}", i64, n32))
+                res += self.call([f"S{c}"], taps.fixed_sum, texel + ws, [i64])
             return res
         dt = f"np.{sp.dtype}"
         wu1, wv1 = put("wu1", f"{dt}({fu})", sp.dtype), put("wv1", f"{dt}({fv})", sp.dtype)

@@ -159,6 +159,24 @@ def face_coords(x: Any, y: Any, z: Any, tie: int, signbit: int) -> tuple[Any, An
     return face, s, t
 
 
+def face_project(face: Any, x: Any, y: Any, z: Any) -> tuple[Any, Any]:
+    """Face coordinates (s, t) of a lookup vector in the frame of a given face (not necessarily
+    the one it selects): with the face's major axis A and its +s, +t directions U, V (``_AXIS``,
+    ``_U``, ``_V``), ``ma = |v.A|`` (1 where 0), ``s = (v.U / ma + 1) / 2``, ``t = (v.V / ma + 1) / 2``.
+    The quad LOD rule projects a quad's pixels onto its top-left pixel's face with it (SwiftShader
+    "project coordinates onto one face for consistent LOD"). The dot products take every
+    component (``0 * inf`` is NaN, as a dot product gives)."""
+    k = face >> 1
+    sg = 1.0 - 2.0 * (face & 1)  # +1 on the positive face of an axis, -1 on the negative one
+    ma = abs(x * select(k == 0, sg, 0.0) + y * select(k == 1, sg, 0.0) + z * select(k == 2, sg, 0.0))
+    ma = select(ma > 0, ma, 1.0)
+    # U: +X (0, 0, -1), -X (0, 0, 1), +Y, -Y, +Z (1, 0, 0), -Z (-1, 0, 0); V: +Y (0, 0, 1),
+    # -Y (0, 0, -1), the others (0, -1, 0)
+    sc = x * select(k == 0, 0.0, select(face == 5, -1.0, 1.0)) + y * 0.0 + z * select(k == 0, -sg, 0.0)
+    tc = x * 0.0 + y * select(k == 1, 0.0, -1.0) + z * select(k == 1, sg, 0.0)
+    return (sc / ma + 1.0) * 0.5, (tc / ma + 1.0) * 0.5
+
+
 def face_direction(face: NDArray[np.integer] | int, s: NDArray[np.floating] | float,
                    t: NDArray[np.floating] | float) -> NDArray[np.float64]:
     """Unnormalised direction of face coordinates: ``axis + sc*U + tc*V`` with ``sc = 2s - 1``."""

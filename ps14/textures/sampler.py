@@ -442,20 +442,15 @@ def is_quad_layout(coords: NDArray[Any]) -> bool:
         coords.shape[0] % 2 == 0 and coords.shape[1] % 2 == 0
 
 
-def _face_frame(face: NDArray[I64]) -> tuple[NDArray[F64], NDArray[F64], NDArray[F64]]:
-    """Major axis, +s and +t world directions of faces (read from cubegeom.face_direction)."""
-    centre = cubegeom.face_direction(face, np.full(face.shape, 0.5), np.full(face.shape, 0.5))
-    right = cubegeom.face_direction(face, np.ones(face.shape), np.full(face.shape, 0.5)) - centre
-    down = cubegeom.face_direction(face, np.full(face.shape, 0.5), np.ones(face.shape)) - centre
-    return centre, right, down
-
-
 def compute_lod(texture: Texture, coords: NDArray[F64], state: SamplerState,
                 swiftshader: bool = False) -> NDArray[F64] | float:
     """The LOD of every pixel (flattened), or a scalar for flat batches (``lod_bias``).
 
-    See the module docstring for the formulas. Returns float64 LODs, biased, not yet clamped.
-    Non-finite results (NaN coordinates) read as 0 + bias; a zero derivative gives -inf (mag).
+    See the module docstring for the formulas: the r200 and float models' LOD is the shared step
+    :func:`ps14.textures.taps.quad_lod` (a cube's quads projected by
+    :func:`ps14.textures.cubegeom.face_project`), which the fused compiled kernel runs too.
+    Returns float64 LODs, biased, not yet clamped. Non-finite results (NaN coordinates) read as
+    0 + bias; a zero derivative gives -inf (mag).
     """
     if not is_quad_layout(coords):
         return float(state.lod_bias)
@@ -464,29 +459,22 @@ def compute_lod(texture: Texture, coords: NDArray[F64], state: SamplerState,
     tr = coords[0::2, 1::2]
     bl = coords[1::2, 0::2]
     n0 = texture.levels[0].shape
-    if texture.kind == "cube":
-        face, _, _ = cubegeom.select_face(tl[..., :3], state.cube_tie, state.cube_zero_sign)
-        axis, right, down = _face_frame(face)
-
-        def proj(p: NDArray[F64]) -> NDArray[F64]:
-            ma = np.abs(np.einsum("...i,...i->...", p[..., :3], axis))
-            ma = np.where(ma > 0, ma, 1.0)
-            sc = np.einsum("...i,...i->...", p[..., :3], right) / ma
-            tc = np.einsum("...i,...i->...", p[..., :3], down) / ma
-            return np.stack([(sc + 1) * 0.5, (tc + 1) * 0.5], axis=-1)
-
-        tl, tr, bl = proj(tl), proj(tr), proj(bl)
-        sizes = [n0[2], n0[1]]
-    elif texture.kind == "volume":
-        sizes = [n0[2], n0[1], n0[0]]
-    else:
-        sizes = [n0[1], n0[0]]
-    d = len(sizes)
-    scale = np.array(sizes, dtype=F64)
-    ddx = (tr[..., :d] - tl[..., :d]) * scale
-    ddy = (bl[..., :d] - tl[..., :d]) * scale
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if texture.kind == "cube":
+            face = cubegeom.face_terms(tl[..., 0], tl[..., 1], tl[..., 2], cubegeom.tie_code(state.cube_tie),
+                                       cubegeom.zero_code(state.cube_zero_sign))[0]
+            tl, tr, bl = (np.stack(cubegeom.face_project(face, p[..., 0], p[..., 1], p[..., 2]), axis=-1)
+                          for p in (tl, tr, bl))
+            sizes = [n0[2], n0[1]]
+        elif texture.kind == "volume":
+            sizes = [n0[2], n0[1], n0[0]]
+        else:
+            sizes = [n0[1], n0[0]]
+        d = len(sizes)
         if swiftshader:
+            scale = np.array(sizes, dtype=F64)
+            ddx = (tr[..., :d] - tl[..., :d]) * scale
+            ddy = (bl[..., :d] - tl[..., :d]) * scale
             f32 = np.float32
             ddx32, ddy32 = ddx.astype(f32), ddy.astype(f32)
             l2 = np.maximum(np.sum(ddx32 * ddx32, axis=-1, dtype=f32),
@@ -496,11 +484,14 @@ def compute_lod(texture: Texture, coords: NDArray[F64], state: SamplerState,
             lod32 = lod32 + f32(state.lod_bias)
             if texture.kind == "cube":
                 lod32 = lod32 + f32(-0.15)
-            lod = lod32.astype(F64)
+            lod = np.where(np.isnan(lod32), state.lod_bias, lod32.astype(F64))
         else:
-            rho = np.maximum(np.max(np.abs(ddx), axis=-1), np.max(np.abs(ddy), axis=-1))
-            lod = np.log2(rho) + state.lod_bias
-    lod = np.where(np.isnan(lod), state.lod_bias, lod)
+            def axes(p: NDArray[F64]) -> list[Any]:
+                return [p[..., a] for a in range(d)] + [0.0] * (3 - d)
+
+            args = [*axes(tl), *axes(tr), *axes(bl), *[float(n) for n in sizes], *[0.0] * (3 - d),
+                    float(state.lod_bias)]
+            lod = np.asarray(taps.quad_lod(*args), dtype=F64)
     full = np.broadcast_to(lod[:, None, :, None], (h // 2, 2, w // 2, 2))
     return full.reshape(-1)
 
@@ -559,19 +550,17 @@ def _run(pipe: _Pipeline, tex: Texture, st: SamplerState, uvw: list[NDArray[F64]
     scalar = np.isscalar(lod)
     lod_arr = np.asarray(lod, dtype=F64)
     # Filter choice from the unclamped LOD: mag where LOD <= 0.
-    linear = np.where(lod_arr > 0, min_lin, mag_lin)
-    clamped = np.clip(lod_arr, lo, hi)
+    # (the shared steps of ps14.textures.taps, which the fused compiled kernel runs too)
+    linear = np.where(taps.minified(lod_arr), min_lin, mag_lin)
+    clamped = taps.clamp_lod(lod_arr, lo, hi)
     if st.mip_filter == "none":
         l0 = np.zeros_like(clamped, dtype=I64)
         l1, g = None, None
     elif st.mip_filter == "point":
-        l0 = (np.rint(clamped) if pipe.round_even_mip else np.floor(clamped + 0.5)).astype(I64)
+        l0 = np.asarray(taps.mip_nearest(clamped, int(pipe.round_even_mip)), dtype=I64)
         l1, g = None, None
     else:
-        fl = np.floor(clamped)
-        l0 = fl.astype(I64)
-        l1 = np.minimum(l0 + 1, hi)
-        g = clamped - fl
+        l0, l1, g = taps.mip_pair(clamped, hi)
     probe: SampleProbe | None = pipe.probe
     if probe is not None:
         first = np.broadcast_to(l0, (p,))
@@ -977,10 +966,9 @@ class _Fixed(_Pipeline):
         a, b = _dense(a), _dense(b)
         if self.fmt.is_float:
             gg = np.asarray(g, dtype=F64)[..., None]
-            return a * (1.0 - gg) + b * gg
-        one = 1 << self.B
-        gi = np.floor(np.asarray(g, dtype=F64) * one).astype(I64)[..., None]
-        return a.astype(I64) * (one - gi) + b.astype(I64) * gi
+            return taps.lerp(a, b, 1.0 - gg, gg)
+        gi = np.asarray(taps.mip_weight(np.asarray(g, dtype=F64), self.B), dtype=I64)[..., None]
+        return taps.fixed_blend(a.astype(I64), b.astype(I64), gi, self.B)
 
     def finish(self, r: Any, linear: bool, uvw: list[NDArray[F64]]) -> NDArray[Any]:
         if isinstance(r, _Deferred):
@@ -1139,7 +1127,7 @@ class _Float(_Pipeline):
     def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
         dt = self.out_dtype.type
         gg = np.asarray(g).astype(self.out_dtype)[..., None]
-        return a * (dt(1) - gg) + b * gg
+        return taps.lerp(a, b, dt(1) - gg, gg)
 
     def finish(self, r: Any, linear: bool, uvw: list[NDArray[F64]]) -> NDArray[Any]:
         return np.asarray(r, dtype=self.out_dtype)
@@ -1964,20 +1952,28 @@ class TableForm:
     Attributes
     ----------
     kind: the model's filter kind, "fixed" or "float".
-    linear: bilinear taps (else one point tap).
+    linear: bilinear taps (else one point tap); with ``lod``, the magnification filter's.
     sizes: level 0's texels per axis (n_u, n_v); a cube's faces are n x n.
     modes: the address-mode codes per axis (:data:`ps14.textures.taps.MODE_CODES`; a cube face
         clamps).
-    table: (rows, 4) C-contiguous. Fixed, linear: the raw texels (8-bit formats stay 8-bit, wider
-        ones int32, SNORM's most negative code clamped to -1.0); fixed, point: the finished q of
-        every texel and, as the last row, of the border colour; float: the texel values in the
-        model dtype. Rows are row-major per level (faces of a cube consecutive).
+    table: (rows, 4) C-contiguous. Fixed, linear or with ``lod``: the raw texels (8-bit formats
+        stay 8-bit, wider ones int32, SNORM's most negative code clamped to -1.0); fixed, point,
+        without ``lod``: the finished q of every texel and, as the last row, of the border colour;
+        float: the texel values in the model dtype. Rows are row-major per level (faces of a cube
+        consecutive), the levels of ``levels`` one after another.
     border: (4,) the border colour: raw channel values (int64, fixed) or values (float).
     divisors: (4,) int64 each channel's 1.0 (fixed; empty for float).
     magic: (2, 4) int64 per channel ``(m, sh)`` with ``floor(num / den) = (num m) >> sh`` for every
         numerator of a fixed bilinear result (:func:`round_ratio` with ``k = 2 F``; products below
         2^63), or (0, 0) where none is proved (signed formats, wide sums).
     sub_bits, frac_bits: the model's sub-texel bits F and register fraction bits (fixed).
+    lod: whether the LOD matters (:func:`uses_lod`); the fields below are then the state's.
+    levels: per level in ``table`` (n_u, n_v, first row): level 0 alone without ``lod``.
+    mip: the mip filter as 0 none, 1 point, 2 linear; ``min_linear``: the minification filter.
+    lo, hi: the LOD clamp (``min(max_mip_level, levels - 1)``, ``levels - 1``); ``lod_bias``.
+    lod_bits: the fixed model's LOD-fraction bits B of a mip blend.
+    ratios: fixed: per denominator exponent k a result can have (``2F`` bilinear, 0 point,
+        plus B after a mip blend) the ``(2, 4)`` magic of :attr:`magic` for that k.
     """
 
     kind: str
@@ -1990,6 +1986,19 @@ class TableForm:
     magic: NDArray[I64]
     sub_bits: int
     frac_bits: int
+    lod: bool = False
+    levels: tuple[tuple[int, int, int], ...] = ()
+    mip: int = 0
+    min_linear: bool = False
+    lo: int = 0
+    hi: int = 0
+    lod_bias: float = 0.0
+    lod_bits: int = DEFAULT_LOD_BITS
+    ratios: tuple[tuple[int, NDArray[I64]], ...] = ()
+
+
+#: The mip filters as :attr:`TableForm.mip` codes.
+MIP_CODES: dict[str, int] = {"none": 0, "point": 1, "linear": 2}
 
 
 def memo(texture: Texture, key: Any, make: Any) -> Any:
@@ -2002,13 +2011,12 @@ def memo(texture: Texture, key: Any, make: Any) -> Any:
 
 
 def has_table_form(texture: Texture, model: NumberModel, state: SamplerState | None = None) -> bool:
-    """Whether :func:`table_form` applies: a 2-D or cube map whose LOD cannot matter
-    (:func:`uses_lod`), under fixed filtering of an integer format or under float filtering.
-    An unknown filter kind is an error."""
-    st = texture.sampler if state is None else state
+    """Whether :func:`table_form` applies: a 2-D or cube map under fixed filtering of an integer
+    format or under float filtering (any mip chain and LOD state). An unknown filter kind is an
+    error. (``state``: any; the form depends on it, whether it applies does not.)"""
     kind = model.filter_kind
     _pipeline_class(model)
-    if texture.kind not in ("2d", "cube") or uses_lod(texture, st):
+    if texture.kind not in ("2d", "cube"):
         return False
     return kind == "float" or (kind == "fixed" and not texture.info.is_float)
 
@@ -2023,39 +2031,59 @@ def table_form(texture: Texture, model: NumberModel, state: SamplerState | None 
     return form
 
 
+def _ratio_magic(pipe: _Fixed, k: int) -> NDArray[I64]:
+    """Per channel the ``(m, sh)`` of :func:`_magic` for every numerator of :func:`round_ratio`
+    with denominator exponent ``k`` of unsigned sums (0 <= S <= D 2^k: raw texels and the border
+    are at most D and the weights sum to 2^k), or (0, 0) where none is proved (signed formats)."""
+    magic = np.zeros((2, 4), dtype=I64)
+    if pipe.fmt.signed:
+        return magic
+    for c in range(4):
+        d = int(pipe.D[c])
+        num_max, den = taps.ratio_terms(d << k, d, k, pipe.frac_bits)  # the largest numerator
+        got = _magic(int(num_max), int(den))
+        if got is not None and int(num_max) * got[0] < 2 ** 63:  # int64 products
+            magic[:, c] = got
+    return magic
+
+
 def _make_table_form(tex: Texture, model: NumberModel, st: SamplerState) -> TableForm:
     linear = st.mag_filter == "linear"
+    lod = uses_lod(tex, st)
     modes = ("clamp", "clamp") if tex.kind == "cube" else (st.address_u, st.address_v)
     codes = (taps.MODE_CODES[modes[0]], taps.MODE_CODES[modes[1]])
     shp = tex.levels[0].shape
     sizes = (int(shp[-2]), int(shp[-3]))
-    magic = np.zeros((2, 4), dtype=I64)
+    n_levels = len(tex.levels) if lod else 1
+    levels, first = [], 0
+    for lvl in tex.levels[:n_levels]:
+        levels.append((int(lvl.shape[-2]), int(lvl.shape[-3]), first))
+        first += int(np.prod(lvl.shape[:-1]))
+    mip = MIP_CODES[st.mip_filter]
+    extra: dict[str, Any] = dict(lod=lod, levels=tuple(levels), mip=mip, min_linear=st.min_filter == "linear",
+                                 lo=min(st.max_mip_level, len(tex.levels) - 1), hi=len(tex.levels) - 1,
+                                 lod_bias=float(st.lod_bias))
     if model.filter_kind == "fixed":
         pipe = _Fixed(tex, model, st)
-        tab = pipe._texels(0) if linear else pipe._point_table(0)
-        if not tex.info.signed:
-            # Unsigned sums: 0 <= S <= D 2^k (raw texels and the border are at most D, the weights
-            # sum to 2^k), so the numerator of round_ratio is bounded and _magic applies.
-            k = 2 * pipe.F
-            a = pipe.frac_bits - k
-            for c in range(4):
-                d = int(pipe.D[c])
-                num_max, den = ((d << k << (a + 1)) + d, 2 * d) if a >= 0 else \
-                    (2 * (d << k) + (d << (-a)), d << (1 - a))
-                got = _magic(num_max, den)
-                if got is not None and num_max * got[0] < 2 ** 63:  # int64 products
-                    magic[:, c] = got
+        if lod:
+            tab = np.concatenate([pipe._texels(lv) for lv in range(n_levels)])
+        else:
+            tab = pipe._texels(0) if linear else pipe._point_table(0)
+        ks = sorted({(2 * pipe.F if lin else 0) + (pipe.B if mip == 2 else 0)
+                     for lin in {linear, extra["min_linear"] if lod else linear}})
         return TableForm("fixed", linear, sizes, codes, np.ascontiguousarray(tab),
-                         np.ascontiguousarray(pipe.border, dtype=I64), np.array(pipe.D, dtype=I64), magic,
-                         pipe.F, pipe.frac_bits)
+                         np.ascontiguousarray(pipe.border, dtype=I64), np.array(pipe.D, dtype=I64),
+                         _ratio_magic(pipe, 2 * pipe.F), pipe.F, pipe.frac_bits, lod_bits=pipe.B,
+                         ratios=tuple((k, _ratio_magic(pipe, k)) for k in ks), **extra)
     fpipe = _Float(tex, model, st)
-    return TableForm("float", linear, sizes, codes, np.ascontiguousarray(fpipe._texels(0)),
-                     np.ascontiguousarray(fpipe.border), np.zeros(0, dtype=I64), magic,
-                     int(getattr(model, "subtexel_bits", 8)), int(getattr(model, "frac_bits", 12)))
+    tab = np.concatenate([fpipe._texels(lv) for lv in range(n_levels)])
+    return TableForm("float", linear, sizes, codes, np.ascontiguousarray(tab),
+                     np.ascontiguousarray(fpipe.border), np.zeros(0, dtype=I64), np.zeros((2, 4), dtype=I64),
+                     int(getattr(model, "subtexel_bits", 8)), int(getattr(model, "frac_bits", 12)), **extra)
 
 
 _F32: NumberModel
 from ps14.models.float import FLOAT32 as _F32  # noqa: E402  (float32 filter of SwiftShader's float path)
 
 __all__ = ["sample", "compute_lod", "address", "sw_address", "round_ratio", "is_quad_layout",
-           "DEFAULT_LOD_BITS", "TableForm", "has_table_form", "table_form", "memo"]
+           "DEFAULT_LOD_BITS", "TableForm", "MIP_CODES", "has_table_form", "table_form", "memo"]

@@ -141,5 +141,60 @@ def ratio_terms(s: Any, d: Any, k: int, frac_bits: int) -> tuple[Any, Any]:
     return 2 * s + (d << (-a)), d << (1 - a)
 
 
+# -- the LOD of a quad, the mip levels and their blend ------------------------------------------
+
+def quad_lod(tl_u: Any, tl_v: Any, tl_w: Any, tr_u: Any, tr_v: Any, tr_w: Any, bl_u: Any, bl_v: Any, bl_w: Any,
+             n_u: Any, n_v: Any, n_w: Any, bias: Any) -> Any:
+    """The LOD of a 2x2 quad (r200 and float models) from the coordinates of its top-left,
+    top-right and bottom-left pixels and level 0's texels per axis (2-D and cube maps pass 0 for
+    the third axis and its size): ``log2(max(|du/dx| n_u, |dv/dx| n_v, |dw/dx| n_w, |du/dy| n_u,
+    |dv/dy| n_v, |dw/dy| n_w)) + bias`` in float64, with d/dx = top-right - top-left and d/dy =
+    bottom-left - top-left (coarse derivatives). A NaN LOD (NaN coordinates) reads as ``bias``;
+    zero derivatives give -inf (magnification). The maximum propagates NaN (``np.maximum``)."""
+    ax = np.maximum(np.maximum(abs((tr_u - tl_u) * n_u), abs((tr_v - tl_v) * n_v)), abs((tr_w - tl_w) * n_w))
+    ay = np.maximum(np.maximum(abs((bl_u - tl_u) * n_u), abs((bl_v - tl_v) * n_v)), abs((bl_w - tl_w) * n_w))
+    lod = np.log2(np.maximum(ax, ay)) + bias
+    return select(lod != lod, bias, lod)
+
+
+def minified(lod: Any) -> Any:
+    """Whether the minification filter applies (LOD > 0, unclamped), else the magnification one."""
+    return lod > 0
+
+
+def clamp_lod(lod: Any, lo: Any, hi: Any) -> Any:
+    """The LOD clamped to the usable levels ``[lo, hi]`` (``lo`` = min(max_mip_level, levels - 1),
+    ``hi`` = levels - 1), float64."""
+    return clip(lod, float(lo), float(hi))
+
+
+def mip_nearest(clamped: Any, round_even: int) -> Any:
+    """The level of the point mip filter: ``floor(LOD + 1/2)``, or with ``round_even`` round half
+    to even (SwiftShader's ``RoundInt``); int64."""
+    if round_even:
+        return np.int64(np.rint(clamped))
+    return np.int64(np.floor(clamped + 0.5))
+
+
+def mip_pair(clamped: Any, hi: Any) -> tuple[Any, Any, Any]:
+    """The two levels of the linear mip filter and the weight of the second: (floor(LOD),
+    min(floor(LOD) + 1, hi), frac(LOD)) as int64, int64, float64."""
+    fl = np.floor(clamped)
+    l0 = np.int64(fl)
+    return l0, np.minimum(l0 + 1, hi), clamped - fl
+
+
+def mip_weight(g: Any, lod_bits: int) -> Any:
+    """The fixed filter's integer weight ``floor(g 2^B)`` of the second level (B = ``lod_bits``)."""
+    return np.int64(np.floor(g * float(1 << lod_bits)))
+
+
+def fixed_blend(a: Any, b: Any, gi: Any, lod_bits: int) -> Any:
+    """The fixed filter's exact blend of two levels' sums, ``a (2^B - gi) + b gi`` (its
+    denominator is the levels' times 2^B)."""
+    return a * ((1 << lod_bits) - gi) + b * gi
+
+
 __all__ = ["MODE_CODES", "BORDER", "LIM", "address", "limited", "point_index", "point_tap", "fixed_t", "fixed_taps",
-           "float_t", "float_taps", "lerp", "fixed_weights", "fixed_sum", "ratio_terms"]
+           "float_t", "float_taps", "lerp", "fixed_weights", "fixed_sum", "ratio_terms", "quad_lod", "minified",
+           "clamp_lod", "mip_nearest", "mip_pair", "mip_weight", "fixed_blend"]
