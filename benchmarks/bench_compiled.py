@@ -3,7 +3,12 @@
 The compiled engine runs the chapter as one fused kernel per frame in the r200, float32 and ideal
 models (column "fused"); swiftshader runs segment kernels with numpy sampling in between.
 
-Run:  .venv/bin/python benchmarks/bench_compiled.py [--size 1024] [--repeat 3]
+Run:  .venv/bin/python benchmarks/bench_compiled.py [--size 1024] [--repeat 3] [--only models]
+
+A second table ("models and sampler states") times the chapter in the setting of the peer benchmark
+(bench_peers: ``ps14.Affine`` inputs, only r0 kept, 256x256 2-D maps and 32x32 cubes, all bilinear)
+for the rows of issue 17's target: r200 bilinear, swiftshader bilinear, r200 and float32 trilinear
+(box mip chains, linear mip filter), each against the r200 bilinear row of the compiled engine.
 
 Textures as benchmarks/bench_engines.py: 256x256 2-D maps (the normal map point-sampled, the base
 map bilinear) and 32x32 cube maps (bilinear). Prints a markdown table (ms per frame of each engine,
@@ -51,10 +56,50 @@ def timed_cpu(fn: Callable[[], object], repeat: int) -> tuple[float, float]:
     return best, cpu
 
 
+def model_rows(size: int, repeat: int) -> None:
+    """The "models and sampler states" table (see the module docstring)."""
+    import bench_peers as bp
+
+    from ps14 import machine
+    from ps14.engines import compiled
+
+    planes = bp.ps14_affine_inputs(size)
+    arrays = bp.texture_arrays()
+    bilinear = bp.ps14_textures(arrays)
+    trilinear = {s: t.with_sampler(mip_filter="linear") for s, t in
+                 {s: (ps14.texture_cube(a, filter="linear", mips=True) if bp.STAGE_KINDS[s] == "cube" else
+                      ps14.texture_2d(a, filter="linear", address="wrap", mips=True))
+                  for s, a in arrays.items()}.items()}
+    rows = [("r200 bilinear", "r200", bilinear), ("swiftshader bilinear", "swiftshader", bilinear),
+            ("r200 trilinear (box mips, linear mip filter)", "r200", trilinear),
+            ("float32 trilinear (box mips, linear mip filter)", "float32", trilinear)]
+    text = bp.LISTING_PATH.read_text()
+    print(f"\nModels and sampler states: the chapter at {size}x{size}, Affine inputs, r0 only (skip_dead), "
+          f"best of {repeat}\n")
+    print("| row | numpy ms/frame | compiled ms/frame | compiled / r200 bilinear | fused | same bits |")
+    print("|---|---:|---:|---:|---|---|")
+    base = None
+    for name, profile, tex in rows:
+        def run(engine: str) -> ps14.Result:
+            return ps14.run(text, planes, textures=tex, profile=profile, engine=engine,  # noqa: B023
+                            skip_dead=True)  # type: ignore[arg-type]
+
+        slow_res = run("numpy")
+        slow = timed(lambda: run("numpy"), repeat)
+        first = run("compiled")
+        fast = timed(lambda: run("compiled"), repeat)
+        base = fast if base is None else base
+        job = machine.prepare(text, planes, None, tex, None, profile)
+        fused = compiled.fusable(job)
+        print(f"| {name} | {slow * 1e3:.0f} | {fast * 1e3:.0f} | {fast / base:.1f}x | {'yes' if fused else 'no'} | "
+              f"{'yes' if first.same_bits(slow_res, registers=('r0',)) else 'NO'} |", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--size", type=int, default=1024)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--only", choices=("engines", "models"), default=None, help="one of the two tables")
     args = ap.parse_args()
     import numba
 
@@ -62,6 +107,9 @@ def main() -> None:
           f"numpy {np.__version__}, numba {numba.__version__} ({numba.get_num_threads()} threads); the numpy engine "
           "on one process here (it forks only while numba has started no threads: bench_peers and bench_engines "
           "time it first, on two)\n")
+    if args.only == "models":
+        model_rows(args.size, args.repeat)
+        return
     print("| listing | profile | numpy ms/frame | compiled ms/frame | compiled CPU ms | speed-up | fused | compile s "
           "| same bits |")
     print("|---|---|---:|---:|---:|---:|---|---:|---|")
@@ -85,6 +133,8 @@ def main() -> None:
             print(f"| {name} | {profile} | {slow * 1e3:.0f} | {fast * 1e3:.0f} | {cpu * 1e3:.0f} | {slow / fast:.1f} | "
                   f"{'yes' if fused else 'no'} | {compile_s:.1f} | {'yes' if first.same_bits(slow_res) else 'NO'} |",
                   flush=True)
+    if args.only != "engines":
+        model_rows(args.size, args.repeat)
 
 
 if __name__ == "__main__":

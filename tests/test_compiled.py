@@ -489,6 +489,54 @@ def test_fused_texkill_texdepth_selectors_and_flat_batches(profile: str) -> None
     assert _chapter_run(tex, profile, "compiled").same_bits(_chapter_run(tex, profile, "reference"))
 
 
+def _mip_inputs(shape: tuple[int, ...], seed: int) -> dict[str, np.ndarray]:
+    """Smooth t# inputs whose derivatives change along the frame (so that quads read every level of
+    a mip chain and both filters), v0 random."""
+    rng = np.random.default_rng(seed)
+    if len(shape) == 2:
+        y, x = np.mgrid[0:shape[0], 0:shape[1]].astype(np.float64)
+    else:
+        x = np.arange(shape[0], dtype=np.float64)
+        y = x % 3
+    scale = 2.0 ** (x / 4 - 6 + y / 2)
+    out = {}
+    for i in range(4):
+        a, b = rng.uniform(-1, 1, 2)
+        out[f"t{i}"] = np.stack([a + x * scale, b + y * scale * (1 + i), 0.3 + 0.1 * i * scale, 1 + scale], -1)
+    out["v0"] = rng.uniform(-0.2, 1.2, shape + (4,))
+    return out
+
+
+# Two compiles per model (row pairs and not): r200 and float32 by default, ideal too under thorough.
+@pytest.mark.parametrize("profile", FUSED_PROFILES if THOROUGH else ("r200", "float32"))
+def test_fused_mip_chains_are_the_numpy_engines(profile: str) -> None:
+    # Mip chains in the fused kernel: a 2-D map with a linear mip filter, a cube with a point mip
+    # filter and min != mag, a 2-D map with one level and min != mag; the LOD from 2x2 quads on
+    # images with quads (one block, several blocks with a partial one, a frame on threads whose
+    # bands must start on even rows), from the bias elsewhere (flat, odd sides).
+    from ps14.engines.kernel_settings import KernelSettings
+
+    rng = np.random.default_rng(6)
+    tex = {1: ps14.texture_2d(rng.integers(0, 256, (16, 32, 4), dtype=np.uint8), filter="linear", mips=True,
+                              mip_filter="linear", lod_bias=0.25),
+           2: ps14.texture_cube(rng.integers(0, 256, (6, 8, 8, 4), dtype=np.uint8), filter="point", mips=True,
+                                mip_filter="point", min_filter="linear", max_mip_level=1),
+           0: ps14.texture_2d(rng.integers(0, 256, (4, 4, 4), dtype=np.uint8), filter="linear", min_filter="point",
+                              address="mirror")}
+    for shape in ((4, 6), (7,), (3, 3), (4, 2 * compiled.BLOCK + 6), (130, 128)):
+        inputs = _mip_inputs(shape, 1)
+        job = machine.prepare(CHAPTER_SMALL, inputs, None, tex, None, profile)
+        assert compiled.fusable(job)
+        assert ("row pairs" in compiled.fused_source(job).splitlines()[0]) == job.quads
+        ref = ps14.run(CHAPTER_SMALL, inputs, textures=tex, profile=profile, engine="numpy")
+        for threads in (None, 3):
+            fast = machine.finish_result(job, compiled.execute(job, settings=KernelSettings(threads=threads)),
+                                         "compiled")
+            assert fast.same_bits(ref), (shape, threads)
+        if shape == (4, 6):
+            assert ps14.run(CHAPTER_SMALL, inputs, textures=tex, profile=profile, engine="reference").same_bits(ref)
+
+
 # Two chapter-sized compiles per model: r200 (the integer lanes) by default, the float models too
 # under PS14_HYPOTHESIS=thorough.
 @pytest.mark.parametrize("profile", FUSED_PROFILES if THOROUGH else ("r200",))

@@ -34,7 +34,13 @@ The fused kernel
 ----------------
 When the model and every live texture stage allow it (:func:`fusable`), the whole plan -- inputs,
 texture steps sampled in-kernel by :mod:`ps14.engines.kernel_sampling`, arithmetic, output -- is one
-kernel over the frame (:func:`fused_source`). Its body is cut into loops that LLVM vectorizes
+kernel over the frame (:func:`fused_source`). A stage with a mip chain reads the level(s) its LOD
+picks; the LOD of a frame with 2x2 quads (``Job.quads``) comes from the coordinates of the quad's
+top-left, top-right and bottom-left pixels (``sampler.compute_lod``'s shared steps), which the
+pixel reads as *neighbour reads* (:attr:`Emitter.neighbours`): the kernel then runs row pairs, each
+loop over a block of pixels in the even row and then in the odd one, the scratch slab holding both
+rows' values, so a neighbour read in a later loop finds its quad's values there (bands start on
+even rows, :func:`run_bands` ``align=2``). Its body is cut into loops that LLVM vectorizes
 (:func:`_blocked_body`): per row and block of :data:`BLOCK` pixels, an arithmetic
 loop, then a loop of the texel-table reads whose indices it computed (a table read at a computed
 index keeps the loop around it from vectorizing unless it is alone with the slab), then the
@@ -66,8 +72,8 @@ slab holds 4-byte slots: LLVM sizes a loop's vectors by the widest type it loads
 512-bit vector then holds 16 pixels instead of 8 (1.4x on the chapter; 1.2x more from proving
 over the frame that Affine t# components need no coordinate limit or texcrd clip,
 ``kernel_narrow.affine_facts``, part of the source cache key). A step the twins do not
-cover (a projective divide, mirror addressing, a cube at t# coordinates ...) makes the whole job
-use the wide kernel (:class:`_Wide`); ``KernelSettings(lanes=64)`` asks for it.
+cover (a projective divide, mirror addressing, a cube at t# coordinates, a stage with a LOD ...)
+makes the whole job use the wide kernel (:class:`_Wide`); ``KernelSettings(lanes=64)`` asks for it.
 
 The kernel also asks LLVM for 512-bit vectors on AVX-512 CPUs (a per-function attribute,
 :mod:`ps14.engines.kernel_hints`; numba's process-wide target stays as it is): 1.3x on the chapter.
@@ -1160,7 +1166,8 @@ def fused_source(job: Job, block: int | None = BLOCK, settings: KernelSettings =
     10 ms, half a frame of its kernel. The source depends only on what the key holds: the plan's
     steps, the model, ``skip_dead``, which inputs are :class:`Affine`, the live stages' specs
     (sizes, formats, sampler states) and the block; constants, bump matrices, initial registers,
-    input values and texels are run-time arguments."""
+    input values and texels are run-time arguments; and for stages with a LOD whether the frame
+    has 2x2 quads."""
     specs = tuple((s, stage_spec_of(job, s)) for s in _live_stages(job))
     kinds = tuple((name, isinstance(job.inputs[name], Affine)) for name in sorted(job.plan.inputs))
     width = settings.vector_width
@@ -1168,7 +1175,8 @@ def fused_source(job: Job, block: int | None = BLOCK, settings: KernelSettings =
     from ps14.engines import kernel_narrow as kn
 
     facts = kn.affine_facts(job.inputs, job.model) if lanes == 32 else ()
-    key = (job.plan.key, job.model, job.skip_dead, kinds, specs, block, width, lanes, facts)
+    quads = job.quads and any(spec.lod for _, spec in specs)  # (a LOD from quads: neighbour reads)
+    key = (job.plan.key, job.model, job.skip_dead, kinds, specs, block, width, lanes, facts, quads)
     with _LOCK:
         got = _SOURCES.get(key)
     if got is None:
