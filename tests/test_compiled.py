@@ -377,6 +377,80 @@ def test_addressing_compiled_is_the_samplers(idx: list[int], mode: str, n: int) 
     assert [bool(g[1]) for g in got] == (border.tolist() if border is not None else [False] * len(idx))
 
 
+def _lod_oracle(kind: str, quad: np.ndarray, n: tuple[int, int], bias: float, tie: str, zero: str) -> float:
+    """The LOD rule of docs/reference.md (texld) written out for one (2, 2, 3) quad: a cube's
+    pixels projected onto the top-left pixel's face by dot products with its frame (cubegeom's
+    face table), then log2 of the largest scaled coarse derivative, NaN read as the bias."""
+    p = quad.reshape(4, 3)[[0, 1, 2]]  # top-left, top-right, bottom-left
+    if kind == "cube":
+        face = int(cubegeom.select_face(p[:1], tie, zero)[0][0])
+        axis, u, v = cubegeom._AXIS[face], cubegeom._U[face], cubegeom._V[face]
+        ma = np.abs(p @ axis)
+        ma = np.where(ma > 0, ma, 1.0)
+        p = np.stack([(p @ u / ma + 1) * 0.5, (p @ v / ma + 1) * 0.5], -1)
+    d = (p[1:, :2] - p[0, :2]) * np.array(n, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lod = float(np.log2(np.max(np.abs(d)))) + bias
+    return bias if lod != lod else lod
+
+
+@PORTS
+@given(st.lists(st.tuples(coord, coord, coord), min_size=3, max_size=3), st.sampled_from(["2d", "cube"]),
+       st.sampled_from([1, 4, 32]), st.sampled_from([0.0, 0.5, -1.25]), st.sampled_from(list(ks.TIE_CODES)),
+       st.sampled_from(list(ks.ZERO_CODES)), st.floats(-30, 2))
+def test_lod_steps_compiled_are_the_samplers(pts: list[tuple[float, float, float]], kind: str, n: int, bias: float,
+                                             tie: Any, zero: Any, scale: float) -> None:
+    # The quad LOD (taps.quad_lod, a cube's points projected by cubegeom.face_project onto the
+    # face of cubegeom.face_terms) compiled on scalars as the fused kernel runs it, the numpy
+    # sampler's compute_lod on arrays, and the rule written out: the same float64 bits.
+    tl = np.array(pts[0])
+    quad = np.stack([tl, tl + (np.array(pts[1]) - tl) * 2.0 ** scale, tl + (np.array(pts[2]) - tl) * 2.0 ** scale,
+                     tl]).reshape(2, 2, 3)
+    shape = (6, n, n, 4) if kind == "cube" else (n, 2 * n, 4)
+    tex = (ps14.texture_cube if kind == "cube" else ps14.texture_2d)(np.zeros(shape, np.uint8), mips=True)
+    state = tex.sampler.replace(lod_bias=bias, cube_tie=tie, cube_zero_sign=zero)
+    want = sampler.compute_lod(tex, quad, state)
+    assert np.all(want == want[0])
+    sizes = (n, n) if kind == "cube" else (2 * n, n)
+    assert want[0] == _lod_oracle(kind, quad, sizes, bias, tie, zero)
+    lod, terms, project = (compiled.scalar_kernel(f) for f in (taps.quad_lod, cubegeom.face_terms,
+                                                                cubegeom.face_project))
+    p = [quad[0, 0], quad[0, 1], quad[1, 0]]
+    if kind == "cube":
+        face = terms(*p[0], ks.TIE_CODES[tie], ks.ZERO_CODES[zero])[0]
+        p = [np.array(project(face, *q)) for q in p]
+    got = lod(p[0][0], p[0][1], 0.0, p[1][0], p[1][1], 0.0, p[2][0], p[2][1], 0.0, float(sizes[0]), float(sizes[1]),
+              0.0, bias)
+    assert np.float64(got).tobytes() == np.float64(want[0]).tobytes()
+
+
+@PORTS
+@given(st.lists(st.one_of(st.floats(-40, 40), st.sampled_from([-np.inf, 0.0, -0.0, 0.5, 1.5, 2.5, 7.999999999999999])),
+                min_size=1, max_size=8), st.integers(0, 3), st.integers(0, 9), st.integers(1, 8))
+def test_mip_steps_compiled_are_the_samplers(lods: list[float], lo: int, extra: int, bits: int) -> None:
+    # The level choice and blends (taps.clamp_lod, mip_nearest, mip_pair, mip_weight, fixed_blend,
+    # minified) on arrays as sampler._run and the pipelines call them, compiled on scalars.
+    hi = lo + extra
+    x = np.array(lods, dtype=np.float64)
+    clamped = taps.clamp_lod(x, lo, hi)
+    l0, l1, g = taps.mip_pair(clamped, hi)
+    near = [taps.mip_nearest(clamped, r) for r in (0, 1)]
+    gi = taps.mip_weight(g, bits)
+    a, b = np.arange(len(lods), dtype=np.int64) * 977, np.arange(len(lods), dtype=np.int64)[::-1] * 131
+    blend = taps.fixed_blend(a, b, gi, bits)
+    c_clamp, c_pair, c_near, c_weight, c_blend, c_min = (compiled.scalar_kernel(f) for f in (
+        taps.clamp_lod, taps.mip_pair, taps.mip_nearest, taps.mip_weight, taps.fixed_blend, taps.minified))
+    for k, v in enumerate(lods):
+        cl = c_clamp(v, lo, hi)
+        assert np.float64(cl).tobytes() == clamped[k].tobytes()
+        p0, p1, pg = c_pair(cl, hi)
+        assert (p0, p1, np.float64(pg).tobytes()) == (l0[k], l1[k], g[k].tobytes())
+        assert [c_near(cl, r) for r in (0, 1)] == [near[0][k], near[1][k]]
+        assert c_weight(pg, bits) == gi[k] and c_blend(a[k], b[k], gi[k], bits) == blend[k]
+        assert c_min(v) == (v > 0)
+    assert np.all((l0 >= lo) & (l1 <= hi) & (l1 - l0 <= 1) & (g >= 0) & (g < 1))
+
+
 values = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from(SPECIAL + [np.nan, np.inf]))
 
 

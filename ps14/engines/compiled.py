@@ -887,8 +887,7 @@ _STRING = re.compile(r"'[^']*'")
 @dataclass
 class _Line:
     """One statement of the fused loop body: ``defs = rhs``, or a store (``defs`` empty).
-    ``quad``: a neighbour read (:attr:`Emitter.neighbours`), 0-2, else -1; it is scheduled as a
-    gather (its value comes from the scratch slab, after the loop that computed it)."""
+    ``quad``: a neighbour read (:attr:`Emitter.neighbours`), 0-2, else -1."""
 
     text: str
     defs: tuple[str, ...]
@@ -915,7 +914,7 @@ def _parse(lines: Sequence[str], gathers: set[str],
                 return None
         quad = nbs[defs[0]][0] if defs and defs[0] in nbs else -1
         out.append(_Line(text, defs, frozenset(names & (defined | _BUILTINS)),
-                         bool(defs) and (defs[0] in gathers or quad >= 0), quad))
+                         bool(defs) and defs[0] in gathers, quad))
         defined |= set(defs)
     return out
 
@@ -939,9 +938,13 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
 
     With ``neighbours`` (:attr:`Emitter.neighbours`, a LOD from 2x2 quads) the loops run over
     *row pairs*: each loop runs its block of pixels in the even row, then in the odd row below, and
-    the slab holds both rows' values; a neighbour read is scheduled as a gather and reads its quad
-    neighbour's slot (:func:`_emit_blocked`), which the loops before it have filled for both rows.
-    The values neighbours read are never recomputed (they must be in the slab).
+    the slab holds both rows' values. The neighbour reads and every statement computed from them
+    alone (the LOD, the levels it picks: values shared by the four pixels of a quad) run in *quad
+    loops*, once per quad, after the loop that computed what they read (a quad loop Q_k after
+    G_k); a quad loop stores each value it makes for the quad's four pixels, where the later loops
+    read it as their own. (The LOD's ``log2`` is a library call that no loop around it
+    vectorizes: once per quad costs a quarter of once per pixel.) The values neighbours read are
+    never recomputed (they must be in the slab).
     """
     parsed = _parse(lines, gathers, neighbours)
     if parsed is None:
@@ -950,11 +953,26 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
     producer: dict[str, int] = {}
     depth: dict[int, int] = {}  # statements recomputed where used: their depth over x and y
     stage: dict[int, int] = {}  # the others' loop: A0 = 0, G0 = 1, A1 = 2, ...
+    qstage: dict[int, int] = {}  # statements of quad loops: Q_k = 2k + 1, after G_k
     outputs: dict[str, list[int]] = {}
+
+    def ready(p: int) -> int:
+        """The first loop that may read statement p's values."""
+        if p in qstage:
+            return qstage[p] + 1
+        return stage.get(p, 0) + (1 if parsed[p].gather else 0)
+
     for n, ln in enumerate(parsed):
         for d in ln.defs:
             producer[d] = n
         deps = [producer[d] for d in ln.uses if d not in _BUILTINS]
+        if ln.quad >= 0:
+            at = max((ready(p) for p in deps), default=0)
+            qstage[n] = at + 1 if at % 2 == 0 else at + 2  # the quad loop after that loop
+            continue
+        if ln.defs and not ln.gather and deps and all(p in qstage for p in deps) and not ln.uses & _BUILTINS:
+            qstage[n] = max(qstage[p] for p in deps)  # the same for a quad's four pixels
+            continue
         if ln.defs and not ln.gather and all(p in depth for p in deps) and not read_across & set(ln.defs):
             dep_depth = 1 + max((depth[p] for p in deps), default=0)
             if dep_depth <= RECOMPUTE_DEPTH:
@@ -967,8 +985,9 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
             key = ln.text.split("]", 1)[0].split(" + ", 1)[0]  # the array, and OR's plane
             outputs.setdefault(key, []).append(n)
             continue
-        # After every operand's loop: A_k's value is there in A_k and G_k, G_k's from A_k+1 on.
-        at = max((stage.get(p, 0) + (1 if parsed[p].gather else 0) for p in deps), default=0)
+        # After every operand's loop: A_k's value is there in A_k and G_k, G_k's and Q_k's from
+        # A_k+1 on.
+        at = max((ready(p) for p in deps), default=0)
         stage[n] = at + 1 if ln.gather else at
     # Then each one-operand statement (a source modifier, a conversion) sinks to the loop of its
     # first consumer: its operand crosses loops instead of its result, which costs the same, but
@@ -987,20 +1006,36 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
         cs = consumers.get(n, [])
         if cs and all(c in stage for c in cs):
             stage[n] = max(stage[n], min(stage[c] - (1 if parsed[c].gather else 0) for c in cs))
-    _sink_chains(parsed, stage, producer, consumers, depth)
-    groups: list[list[int]] = [[] for _ in range(max(stage.values(), default=0) + 1)]
+    _sink_chains(parsed, stage, producer, consumers, depth, qstage)
+    top = max([*stage.values(), *qstage.values()], default=0) + 1
+    by_stage: list[list[int]] = [[] for _ in range(top)]
+    by_quad: list[list[int]] = [[] for _ in range(top)]
     for n, at in stage.items():
-        groups[at].append(n)
-    groups = [g for g in groups if g] + list(outputs.values())
-    return _emit_blocked(parsed, groups, producer, types, block, narrow or {}, lanes32, bool(neighbours))
+        by_stage[at].append(n)
+    for n, at in qstage.items():
+        by_quad[at].append(n)
+    groups: list[list[int]] = []
+    quad_loops: set[int] = set()
+    for k in range(top):
+        for members, quad in ((by_stage[k], False), (sorted(by_quad[k]), True)):
+            if members:
+                if quad:
+                    quad_loops.add(len(groups))
+                groups.append(members)
+    groups += list(outputs.values())
+    return _emit_blocked(parsed, groups, producer, types, block, narrow or {}, lanes32, bool(neighbours),
+                         quad_loops)
 
 
 def _sink_chains(parsed: list[_Line], stage: dict[int, int], producer: dict[str, int],
-                 consumers: dict[int, list[int]], depth: dict[int, int]) -> None:
+                 consumers: dict[int, list[int]], depth: dict[int, int],
+                 qstage: dict[int, int] | None = None) -> None:
     """Move arithmetic to the last loop before its first use where that makes no new value cross
     loops: a statement moves with the statements it reads from its own loop, to the same loop (a
     texture filter whose texels and weights are in the slab already, its result read only after
-    the next gathers: the chapter's base map, 1.04x). Fewer values are live in the loop it leaves."""
+    the next gathers: the chapter's base map, 1.04x). Fewer values are live in the loop it leaves.
+    (A value a quad loop Q_k reads stays before it, in A_k at the latest.)"""
+    qstage = qstage or {}
     last = max((at for n, at in stage.items() if not parsed[n].gather), default=0)
     latest: dict[int, int] = {}
     for n in reversed(range(len(parsed))):
@@ -1013,6 +1048,8 @@ def _sink_chains(parsed: list[_Line], stage: dict[int, int], producer: dict[str,
         for c in cs:
             if c in stage:
                 at = min(at, stage[c] - 1 if parsed[c].gather else latest.get(c, stage[c]))
+            elif c in qstage:
+                at = min(at, qstage[c] - 1)
             elif c in depth:
                 at = stage[n]  # a recomputed consumer: keep
         if at > stage[n]:
@@ -1047,7 +1084,8 @@ _SLAB_LOAD_32 = {"float32": "SF[{}]", "bool": "SC[{}] != 0", "int32": "SC[{}]"}
 
 def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[str, int],
                   types: dict[str, str], block: int, narrow: dict[str, str],
-                  lanes32: bool = False, quads: bool = False) -> tuple[list[str], list[str]] | None:
+                  lanes32: bool = False, quads: bool = False,
+                  quad_loops: set[int] | None = None) -> tuple[list[str], list[str]] | None:
     """The loops of :func:`_blocked_body`, one per group of statements (in program order within a
     loop); statements in no group are recomputed in every loop that uses them.
 
@@ -1064,9 +1102,11 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
     stores, so 16 pixels then share a 512-bit vector. None if a wider value would cross.
 
     With ``quads`` (row pairs, see :func:`_blocked_body`) a slot holds ``2 B`` values, the even
-    row's block then the odd row's; a neighbour read of pixel ``i`` (in either row) reads the slot
-    at ``i & -2`` (top-left), ``i | 1`` (top-right) or ``B + (i & -2)`` (bottom-left): blocks
-    and rows of an even-sided frame hold whole quads."""
+    row's block then the odd row's. A quad loop (``quad_loops``: group numbers) runs once per quad,
+    ``i`` its top-left pixel's column in the block: its neighbour reads read the slots at ``i``
+    (top-left), ``i + 1`` (top-right) and ``B + i`` (bottom-left), and it stores each value at the
+    quad's four places (blocks and rows of an even-sided frame hold whole quads)."""
+    quad_loops = quad_loops or set()
     slab_load = _SLAB_LOAD_32 if lanes32 else _SLAB_LOAD
     where = {n: g for g, members in enumerate(groups) for n in members}
     slots: dict[str, int] = {}
@@ -1104,7 +1144,8 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
              f"SF = SC.view(np.{flt})"]
     body = [f"n = min({block}, O8.shape[1] - xb)"]
     pos = "j" if quads else "i"  # a pixel's place in its slots
-    nb_pos = ("(i & -2)", "(i | 1)", f"{block} + (i & -2)")
+    nb_pos = ("i", "i + 1", f"{block} + i")
+    quad_places = ("i", "i + 1", f"{block} + i", f"{block + 1} + i")
 
     def slab(d: str, at: str) -> str:
         """The slab read of the local ``d`` at index ``at`` (as its own dtype)."""
@@ -1124,11 +1165,13 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
                 want.add(p)
                 todo += list(parsed[p].uses)
         stored = [d for n in members for d in parsed[n].defs if d in slots]
+        quad = g in quad_loops
         # x unsigned: numba then adds no negative-index wraparound to x's subscripts, whose
         # select would hide the stride from LLVM's vectorizer ("cannot identify array bounds").
-        inner = ["x = x0 + np.uint64(i)"] + (["j = o + i"] if quads else [])
+        inner = [] if quad else ["x = x0 + np.uint64(i)"] + (["j = o + i"] if quads else [])
+        here = "i" if quad else pos
         for d in needs[g]:
-            inner.append(f"{d} = {slab(d, f'{slots[d] * span} + {pos}')}")
+            inner.append(f"{d} = {slab(d, f'{slots[d] * span} + {here}')}")
         for n in sorted(want | set(members)):
             ln = parsed[n]
             if ln.quad < 0:
@@ -1140,8 +1183,12 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
             else:  # a per-frame value or a constant: the same at every pixel
                 inner.append(f"{ln.defs[0]} = {ln.text.split('(', 1)[1].rsplit(')', 1)[0]}")
         for d in stored:
-            inner.append(f"{'SF' if types[d].startswith('float') else 'SC'}[{slots[d] * span} + {pos}] = {d}")
-        if quads:
+            view = "SF" if types[d].startswith("float") else "SC"
+            for at in (quad_places if quad else (pos,)):
+                inner.append(f"{view}[{slots[d] * span} + {at}] = {d}")
+        if quad:
+            body += ["for i in range(0, n, 2):"] + [f"    {t}" for t in inner]
+        elif quads:
             body += ["for dy in range(2):", "    y = y2 + dy", f"    o = dy * {block}", "    for i in range(n):"]
             body += [f"        {t}" for t in inner]
         else:

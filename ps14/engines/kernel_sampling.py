@@ -195,7 +195,9 @@ class StageSpec:
     #: reads the level(s) it picks: ``levels`` (n_u, n_v, first row) per level of the table, the
     #: mip filter code ``mip`` (0 none, 1 point, 2 linear), the minification filter, the LOD clamp
     #: ``lo``..``hi``, the bias and the fixed filter's LOD bits; ``dvk`` per denominator exponent
-    #: k the per-channel ``(D, m, sh)`` of the fixed filter's rounding (as ``dv`` for k = 2F).
+    #: k the shift e and per channel ``(D, m, sh)`` of the fixed filter's rounding: its
+    #: denominator is ``D 2^e``, divided as ``(num >> e) // D`` or ``((num >> e) m) >> sh``
+    #: (``sampler.TableForm.ratios``).
     lod: bool = False
     levels: tuple[tuple[int, int, int], ...] = ()
     mip: int = 0
@@ -204,7 +206,7 @@ class StageSpec:
     hi: int = 0
     bias: float = 0.0
     lod_bits: int = 8
-    dvk: tuple[tuple[int, tuple[tuple[int, int, int], ...]], ...] = ()
+    dvk: tuple[tuple[int, int, tuple[tuple[int, int, int], ...]], ...] = ()
 
 
 def _packable(tab: np.ndarray, fixed: bool, linear: bool) -> bool:
@@ -227,8 +229,8 @@ def _stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...]
     form = sampler.table_form(tex, model, effective_state(tex, state))
     fixed = model.filter_kind == "fixed"
     dv = tuple((int(tabs[2][0, c]), int(tabs[2][1, c]), int(tabs[2][2, c])) for c in range(4)) if fixed else ()
-    dvk = tuple((k, tuple((int(form.divisors[c]), int(mg[0, c]), int(mg[1, c])) for c in range(4)))
-                for k, mg in form.ratios)
+    dvk = tuple((k, e, tuple((int(form.divisors[c]), int(mg[0, c]), int(mg[1, c])) for c in range(4)))
+                for k, e, mg in form.ratios)
     # one table word per texel only where every tap reads four bytes of it (both filters bilinear)
     linear = p[4] != 0
     packed = _packable(tabs[0], fixed, linear) and (not form.lod or form.min_linear)
@@ -432,16 +434,21 @@ class SampleEmitter:
         if not sp.fixed:
             return res
         k = (2 * sp.sub_bits if linear else 0) + (sp.lod_bits if g is not None else 0)
-        dv = dict(sp.dvk)[k]
-        return [self.ratio(res[c], c, k, dv[c]) for c in range(4)]
+        e, dv = next((e, dv) for kk, e, dv in sp.dvk if kk == k)
+        return [self.ratio(res[c], c, k, dv[c], e) for c in range(4)]
 
-    def ratio(self, s_: str, c: int, k: int, dv: tuple[int, int, int]) -> str:
+    def ratio(self, s_: str, c: int, k: int, dv: tuple[int, int, int], shift: int | None = None) -> str:
         """The fixed filter's one rounding of channel ``c``'s exact sum ``s_`` with denominator
         ``D 2^k``: :func:`ps14.textures.taps.ratio_terms`, then the division by its constant
-        denominator or its proved multiply-shift (``sampler.TableForm.magic``)."""
+        denominator or its proved multiply-shift (``sampler.TableForm.magic``); with ``shift``
+        e (``sampler.TableForm.ratios``) the denominator's power of two ``2^e`` goes first, as a
+        shift (floor division in two exact steps), and ``m, sh`` are for the rest."""
         d, m, sh = dv
         num, den = self.call([f"N{c}", f"D{c}"], taps.ratio_terms, [s_, str(d), str(k), str(self.spec.frac_bits)],
                              ["int64", "int64"])
+        if shift is not None:
+            num = self.put(f"Q{c}", f"{num} >> {shift}", "int64")
+            den = str(d)
         return self.put(f"r{c}", f"{num} // {den}" if m == 0 else f"({num} * {m}) >> {sh}", "int64", self._n32)
 
     def call(self, names: list[str], fn: Callable[..., Any], args: list[str], dtypes: list[str],
@@ -474,6 +481,12 @@ class SampleEmitter:
             return res
         return [self.ratio(res[c], c, 2 * sp.sub_bits, sp.dv[c]) for c in range(4)]
 
+    def _pow2(self, ax: int, n: Any) -> list[str]:
+        """The ``pow2`` argument of an addressing step at a run-time size ``n`` (a level's) of axis
+        ``ax``: "1" where level 0's size is a power of two (then every level's is), else none."""
+        n0 = self.spec.n0 if ax == 0 or self.spec.kind == "cube" else self.spec.n1
+        return ["1"] if isinstance(n, str) and not n.isdigit() and n0 & (n0 - 1) == 0 else []
+
     def _index(self, base: str | None, j: str, n0: Any, i: str) -> str:
         return f"{base} + {j} * {n0} + {i}" if base is not None else f"{j} * {n0} + {i}"
 
@@ -486,8 +499,8 @@ class SampleEmitter:
         i64 = "int64"
         idx = []
         for ax, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1))):
-            a, b = self.call([f"pa{ax}", f"pb{ax}"], taps.point_tap, [x, str(n), str(mode)], [i64, "bool"],
-                             [n32, None])
+            a, b = self.call([f"pa{ax}", f"pb{ax}"], taps.point_tap, [x, str(n), str(mode), *self._pow2(ax, n)],
+                             [i64, "bool"], [n32, None])
             idx.append((a, b if mode == taps.BORDER else "False"))
         (i, bi), (j, bj) = idx
         out = "False" if bi == "False" and bj == "False" else put("po", f"{bi} or {bj}", "bool")
@@ -516,11 +529,11 @@ class SampleEmitter:
         for ax, (x, n, mode) in enumerate(((u, n0, m0), (v, n1, m1))):
             results = [f"la{ax}", f"lb{ax}", f"lc{ax}", f"ld{ax}", f"lf{ax}"]
             if sp.fixed:
-                got = self.call(results, taps.fixed_taps, [x, str(n), str(mode), str(sp.sub_bits)],
+                got = self.call(results, taps.fixed_taps, [x, str(n), str(mode), str(sp.sub_bits), *self._pow2(ax, n)],
                                 [i64, "bool", i64, "bool", i64], [n32, None, n32, None, n32])
             else:
-                got = self.call(results, taps.float_taps, [x, str(n), str(mode)], [i64, "bool", i64, "bool", "float64"],
-                                [n32, None, n32, None, None])
+                got = self.call(results, taps.float_taps, [x, str(n), str(mode), *self._pow2(ax, n)],
+                                [i64, "bool", i64, "bool", "float64"], [n32, None, n32, None, None])
             if mode != taps.BORDER:  # no tap is outside (the step's flags are the constant False)
                 got[1] = got[3] = "False"
             axes.append(got)

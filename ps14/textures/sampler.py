@@ -1973,7 +1973,9 @@ class TableForm:
     lo, hi: the LOD clamp (``min(max_mip_level, levels - 1)``, ``levels - 1``); ``lod_bias``.
     lod_bits: the fixed model's LOD-fraction bits B of a mip blend.
     ratios: fixed: per denominator exponent k a result can have (``2F`` bilinear, 0 point,
-        plus B after a mip blend) the ``(2, 4)`` magic of :attr:`magic` for that k.
+        plus B after a mip blend) ``(k, e, magic)``: :func:`round_ratio`'s denominator is
+        ``D 2^e``, and ``floor(num / (D 2^e)) = floor((num >> e) / D) = ((num >> e) m) >> sh`` with
+        the (2, 4) ``magic`` (m, sh) per channel for every ``num >> e`` (unsigned formats), else 0.
     """
 
     kind: str
@@ -1994,7 +1996,7 @@ class TableForm:
     hi: int = 0
     lod_bias: float = 0.0
     lod_bits: int = DEFAULT_LOD_BITS
-    ratios: tuple[tuple[int, NDArray[I64]], ...] = ()
+    ratios: tuple[tuple[int, int, NDArray[I64]], ...] = ()
 
 
 #: The mip filters as :attr:`TableForm.mip` codes.
@@ -2031,20 +2033,27 @@ def table_form(texture: Texture, model: NumberModel, state: SamplerState | None 
     return form
 
 
-def _ratio_magic(pipe: _Fixed, k: int) -> NDArray[I64]:
+def _ratio_magic(pipe: _Fixed, k: int, shift: int = 0) -> NDArray[I64]:
     """Per channel the ``(m, sh)`` of :func:`_magic` for every numerator of :func:`round_ratio`
     with denominator exponent ``k`` of unsigned sums (0 <= S <= D 2^k: raw texels and the border
-    are at most D and the weights sum to 2^k), or (0, 0) where none is proved (signed formats)."""
+    are at most D and the weights sum to 2^k), shifted right by ``shift`` and divided by
+    ``den >> shift`` (see :attr:`TableForm.ratios`), or (0, 0) where none is proved (signed
+    formats, wide numerators)."""
     magic = np.zeros((2, 4), dtype=I64)
     if pipe.fmt.signed:
         return magic
     for c in range(4):
         d = int(pipe.D[c])
         num_max, den = taps.ratio_terms(d << k, d, k, pipe.frac_bits)  # the largest numerator
-        got = _magic(int(num_max), int(den))
-        if got is not None and int(num_max) * got[0] < 2 ** 63:  # int64 products
+        got = _magic(int(num_max) >> shift, int(den) >> shift)
+        if got is not None and (int(num_max) >> shift) * got[0] < 2 ** 63:  # int64 products
             magic[:, c] = got
     return magic
+
+
+def _ratio_shift(pipe: _Fixed, k: int) -> int:
+    """e with :func:`round_ratio`'s denominator ``D 2^e`` for exponent ``k`` (:func:`taps.ratio_terms`)."""
+    return 1 + max(0, k - pipe.frac_bits)
 
 
 def _make_table_form(tex: Texture, model: NumberModel, st: SamplerState) -> TableForm:
@@ -2074,7 +2083,8 @@ def _make_table_form(tex: Texture, model: NumberModel, st: SamplerState) -> Tabl
         return TableForm("fixed", linear, sizes, codes, np.ascontiguousarray(tab),
                          np.ascontiguousarray(pipe.border, dtype=I64), np.array(pipe.D, dtype=I64),
                          _ratio_magic(pipe, 2 * pipe.F), pipe.F, pipe.frac_bits, lod_bits=pipe.B,
-                         ratios=tuple((k, _ratio_magic(pipe, k)) for k in ks), **extra)
+                         ratios=tuple((k, _ratio_shift(pipe, k), _ratio_magic(pipe, k, _ratio_shift(pipe, k)))
+                                      for k in ks), **extra)
     fpipe = _Float(tex, model, st)
     tab = np.concatenate([fpipe._texels(lv) for lv in range(n_levels)])
     return TableForm("float", linear, sizes, codes, np.ascontiguousarray(tab),

@@ -32,7 +32,7 @@ LIM = float(2 ** 31)
 NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy", "inline": "always"}
 
 
-def address(i: Any, n: int, mode: int) -> tuple[Any, Any]:
+def address(i: Any, n: int, mode: int, pow2: int = 0) -> tuple[Any, Any]:
     """Tap indices -> (in-range indices, outside the texture) per D3D9 address mode (a code of
     :data:`MODE_CODES`) for a texture of ``n`` texels along the axis.
 
@@ -40,15 +40,19 @@ def address(i: Any, n: int, mode: int) -> tuple[Any, Any]:
     ``|i + 1/2| - 1/2`` then clamp; border: indices outside [0, n) are flagged (their index is
     clamped so that a gather stays valid; the caller substitutes the border colour). Only border
     flags any index: the other modes return the constant False.
+
+    ``pow2``: 1 when ``n`` is known to be a power of two (a mip level's size read at run time in
+    compiled code, of a power-of-two texture): the modulo is then the mask it equals, without a
+    test of ``n`` per pixel.
     """
     if mode == 0:
-        if n & (n - 1) == 0:
+        if pow2 or n & (n - 1) == 0:
             return i & (n - 1), False
         return i % n, False
     if mode == 2:
         return clip(i, 0, n - 1), False
     if mode == 1:
-        m = i % (2 * n)
+        m = i & (2 * n - 1) if pow2 else i % (2 * n)
         return select(m < n, m, 2 * n - 1 - m), False
     if mode == 3:
         return clip(select(i >= 0, i, -1 - i), 0, n - 1), False
@@ -65,9 +69,9 @@ def point_index(x: Any, n: int) -> Any:
     return np.int64(np.floor(limited(x * n, LIM)))
 
 
-def point_tap(x: Any, n: int, mode: int) -> tuple[Any, Any]:
+def point_tap(x: Any, n: int, mode: int, pow2: int = 0) -> tuple[Any, Any]:
     """The addressed point tap: (index, outside), see :func:`address`."""
-    return address(point_index(x, n), n, mode)
+    return address(point_index(x, n), n, mode, pow2)
 
 
 def fixed_t(x: Any, n: int, sub_bits: int) -> Any:
@@ -82,13 +86,14 @@ def fixed_t(x: Any, n: int, sub_bits: int) -> Any:
     return np.int64(np.floor(limited(s, LIM * one)))
 
 
-def fixed_taps(x: Any, n: int, mode: int, sub_bits: int) -> tuple[Any, Any, Any, Any, Any]:
+def fixed_taps(x: Any, n: int, mode: int, sub_bits: int, pow2: int = 0) -> tuple[Any, Any, Any, Any, Any]:
     """The two linear taps of a fixed-point filter on one axis: (i0, outside0, i1, outside1, f),
-    addressed, with the second tap's integer weight ``f`` in [0, 2^F) (:func:`fixed_t`)."""
+    addressed (``pow2``: see :func:`address`), with the second tap's integer weight ``f`` in
+    [0, 2^F) (:func:`fixed_t`)."""
     t = fixed_t(x, n, sub_bits)
     i0 = t >> sub_bits
-    a0, b0 = address(i0, n, mode)
-    a1, b1 = address(i0 + 1, n, mode)
+    a0, b0 = address(i0, n, mode, pow2)
+    a1, b1 = address(i0 + 1, n, mode, pow2)
     return a0, b0, a1, b1, t & ((1 << sub_bits) - 1)
 
 
@@ -100,11 +105,12 @@ def float_t(x: Any, n: int) -> tuple[Any, Any]:
     return np.int64(f), s - f
 
 
-def float_taps(x: Any, n: int, mode: int) -> tuple[Any, Any, Any, Any, Any]:
-    """The two linear taps of a float filter on one axis: (i0, outside0, i1, outside1, frac)."""
+def float_taps(x: Any, n: int, mode: int, pow2: int = 0) -> tuple[Any, Any, Any, Any, Any]:
+    """The two linear taps of a float filter on one axis: (i0, outside0, i1, outside1, frac)
+    (``pow2``: see :func:`address`)."""
     i0, frac = float_t(x, n)
-    a0, b0 = address(i0, n, mode)
-    a1, b1 = address(i0 + 1, n, mode)
+    a0, b0 = address(i0, n, mode, pow2)
+    a1, b1 = address(i0 + 1, n, mode, pow2)
     return a0, b0, a1, b1, frac
 
 
