@@ -288,7 +288,8 @@ from ps14.textures import cubegeom, sampler, taps  # noqa: E402
 from ps14.textures import dds as dds_formats  # noqa: E402
 from ps14.textures.formats import FORMATS  # noqa: E402
 
-#: Formats the fused kernel samples in every model (the fixed filter takes all integer formats).
+#: Formats the fused kernel samples in every model (the fixed filter takes all integer formats, and
+#: filters the float ones in float64 as the numpy sampler does).
 FUSED_FORMATS = ("A8R8G8B8", "X8R8G8B8", "L8", "A8L8", "A8", "R5G6B5", "A4R4G4B4", "V8U8", "L16")
 FLOAT_FORMATS = ("R32F", "A16B16G16R16F")
 ADDRESS = tuple(ks.MODE_CODES)
@@ -514,7 +515,7 @@ def _fused_job(parts: ProgramParts, seed: int, profile: str, shape: tuple[int, .
     rng = np.random.default_rng(seed + 11)
     textures = {}
     for s in sorted(parts.stages):
-        fmt = str(rng.choice(FUSED_FORMATS + (FLOAT_FORMATS if profile != "r200" else ())))
+        fmt = str(rng.choice(FUSED_FORMATS + FLOAT_FORMATS))
         textures[s] = random_texture(rng, fmt, str(rng.choice(["2d", "cube"])), int(rng.choice([2, 4])),
                                      mips=bool(rng.integers(2)))
     inputs = _used(parts, random_inputs(seed, shape, bool(rng.integers(2))))
@@ -678,16 +679,14 @@ def test_vector_width_hint_changes_code_not_bits() -> None:
         KernelSettings(vector_width=384)
 
 
-@pytest.mark.parametrize("case", ["float-format", "volume", "swiftshader"])
+@pytest.mark.parametrize("case", ["volume", "swiftshader"])
 def test_unsupported_cases_fall_back_and_stay_exact(case: str) -> None:
     rng = np.random.default_rng(4)
     data = rng.integers(0, 256, (8, 8, 4), dtype=np.uint8)
     tex: dict[int, Any] = {1: ps14.texture_2d(data, filter="linear"), 2: random_texture(rng, "A8R8G8B8", "cube", 4),
                            0: ps14.texture_2d(data[:2, :2])}
     profile = "r200"
-    if case == "float-format":  # r200 filters float formats in float64: not in the kernel
-        tex[1] = ps14.texture_2d(rng.uniform(0, 1, (8, 8, 1)).astype(np.float32), filter="linear")
-    elif case == "volume":
+    if case == "volume":
         tex[1] = ps14.texture_volume(rng.integers(0, 256, (4, 4, 4, 4), dtype=np.uint8), filter="linear")
     else:
         profile = "swiftshader"
@@ -724,12 +723,14 @@ def _state_of(tex: ps14.Texture) -> dict[str, Any]:
                 mip_filter=st.mip_filter, cube_tie=st.cube_tie, cube_zero_sign=st.cube_zero_sign)
 
 
-def _emitted_sampler(spec: Any, quads: bool = False) -> list[Any]:
+def _emitted_sampler(spec: Any, quads: bool = False, model: Any = None) -> list[Any]:
     """The source the fused kernel writes for ``spec``, as a function of (table, border, x, y, z)
     compiled by numba (the shared steps it calls compiled as the kernel module binds them). A
     stage with a LOD: with ``quads`` the function takes the coordinates of the pixel's quad's
     top-left, top-right and bottom-left pixels as nine more arguments (the fused kernel's
-    neighbour reads), else its LOD is the bias (a frame without quads)."""
+    neighbour reads), else its LOD is the bias (a frame without quads). A fixed ``model``'s float
+    format: the results converted by its ``from_unit_float`` (``fixed.fx_texcoord``), as the
+    kernel does."""
     import math
 
     import numba
@@ -746,6 +747,12 @@ def _emitted_sampler(spec: Any, quads: bool = False) -> list[Any]:
     if spec.lod:
         lod = se.quad_lod(*quad) if quads else repr(float(spec.bias))
     outs = se.sample(["cx", "cy", "cz"], lod)
+    if spec.unit_float:
+        m = model
+        names["F_unit"] = compiled.scalar_kernel(fixed.fx_texcoord)
+        wrap, span = m.texcrd_clamp == "wrap", 1 << (m.frac_bits + 4)
+        se.lines += [f"u{c} = F_unit({o}, {m.one}, {m.qmin}, {m.qmax}, {wrap}, {span})" for c, o in enumerate(outs)]
+        outs = [f"u{c}" for c in range(4)]
     cast = "np.int64" if spec.fixed else ""
     params = ", ".join(["X", "XB", "cx", "cy", "cz"] + [c for p in quad for c in p])
     src = (f"def f({params}):\n" + "".join(f"    B{c} = {cast}(XB[{c}])\n" for c in range(4))
@@ -776,7 +783,7 @@ def test_inlined_sampling_source_is_the_sampler(seed: int, fmt: str, kind: str, 
     spec = ks.stage_spec(tex, None, model, tables)
     tab, border = ks.kernel_tables(spec, tables)
     want = sampler.sample(tex, coords, model)
-    for fn in _emitted_sampler(spec):
+    for fn in _emitted_sampler(spec, model=model):
         got = np.array([fn(tab, border, *c, *[0.0] * 9) for c in cs], dtype=want.dtype)
         assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)
     if not spec.lod:
@@ -787,7 +794,7 @@ def test_inlined_sampling_source_is_the_sampler(seed: int, fmt: str, kind: str, 
     step[:, 0, 0] = 0
     quads = coords[:, None, None, :] + step
     want = np.stack([sampler.sample(tex, q, model) for q in quads])
-    for fn in _emitted_sampler(spec, quads=True):
+    for fn in _emitted_sampler(spec, quads=True, model=model):
         got = np.array([[[fn(tab, border, *q[y, x], *q[0, 0], *q[0, 1], *q[1, 0]) for x in range(2)]
                          for y in range(2)] for q in quads], dtype=want.dtype)
         assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)

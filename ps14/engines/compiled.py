@@ -40,9 +40,16 @@ top-left, top-right and bottom-left pixels (``sampler.compute_lod``'s shared ste
 pixel reads as *neighbour reads* (:attr:`Emitter.neighbours`): the kernel then runs row pairs, each
 loop over a block of pixels in the even row and then in the odd one, the scratch slab holding both
 rows' values, so a neighbour read in a later loop finds its quad's values there (bands start on
-even rows, :func:`run_bands` ``align=2``). Its body is cut into loops that LLVM vectorizes
-(:func:`_blocked_body`): per row and block of :data:`BLOCK` pixels, an arithmetic
-loop, then a loop of the texel-table reads whose indices it computed (a table read at a computed
+even rows, :func:`run_bands` ``align=2``). The neighbour reads and what is computed from them
+alone (the LOD and the levels: the same for a quad's four pixels) run in *quad loops*, once per
+quad (:func:`_blocked_body`). Level sizes and first rows are run-time values of the one table of
+all levels (``sampler.TableForm``); the taps' addressing takes them with a power-of-two hint
+(``taps.address``), and a mip-blended fixed result divides by its denominator's power of two
+first, so that the rest has a proved multiply-shift (``TableForm.ratios``).
+
+The kernel's body is cut into loops that LLVM vectorizes (:func:`_blocked_body`): per row and
+block of :data:`BLOCK` pixels, an arithmetic loop, then a loop of the texel-table reads whose
+indices it computed (a table read at a computed
 index keeps the loop around it from vectorizing unless it is alone with the slab), then the
 arithmetic using those texels, and so on; the output arrays are written by loops of their own.
 Values crossing loops live in a scratch slab on the stack (one per kernel call,
@@ -786,6 +793,8 @@ class _FusedTracer:
         self.em.types.update(se.types)
         self.em.gathers |= se.gathers
         self.em.narrow.update(se.narrow)
+        if spec.unit_float:  # a fixed model's float format: R200.from_unit_float is its texcoord
+            return [self.texcoord(Expr(x)) for x in out]
         return [Expr(x) for x in out]
 
     def neighbour(self, which: int, code: str) -> str:

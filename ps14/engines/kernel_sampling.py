@@ -207,6 +207,10 @@ class StageSpec:
     bias: float = 0.0
     lod_bits: int = 8
     dvk: tuple[tuple[int, int, tuple[tuple[int, int, int], ...]], ...] = ()
+    #: A fixed model's float format (``sampler.TableForm.unit_float``): ``fixed`` is False (the
+    #: float filter, in float64) and the kernel converts the result by the model's
+    #: ``from_unit_float``.
+    unit_float: bool = False
 
 
 def _packable(tab: np.ndarray, fixed: bool, linear: bool) -> bool:
@@ -227,7 +231,7 @@ def _stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...]
     p = [int(v) for v in stage_params(tex, state, model)]
     tabs = stage_tables(tex, state, model) if tables is None else tables
     form = sampler.table_form(tex, model, effective_state(tex, state))
-    fixed = model.filter_kind == "fixed"
+    fixed = form.kind == "fixed"
     dv = tuple((int(tabs[2][0, c]), int(tabs[2][1, c]), int(tabs[2][2, c])) for c in range(4)) if fixed else ()
     dvk = tuple((k, e, tuple((int(form.divisors[c]), int(mg[0, c]), int(mg[1, c])) for c in range(4)))
                 for k, e, mg in form.ratios)
@@ -236,7 +240,7 @@ def _stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...]
     packed = _packable(tabs[0], fixed, linear) and (not form.lod or form.min_linear)
     return StageSpec(tex.kind, fixed, linear, p[0], p[1], p[2], p[3], p[5], p[6], p[7], p[8], dv,
                      int(tabs[0].shape[0]), tabs[0].dtype.name, packed, form.lod, form.levels, form.mip,
-                     form.min_linear, form.lo, form.hi, form.lod_bias, form.lod_bits, dvk)
+                     form.min_linear, form.lo, form.hi, form.lod_bias, form.lod_bits, dvk, form.unit_float)
 
 
 def kernel_tables(spec: StageSpec, tables: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:

@@ -1951,7 +1951,8 @@ class TableForm:
 
     Attributes
     ----------
-    kind: the model's filter kind, "fixed" or "float".
+    kind: the filter's arithmetic, "fixed" (integer formats under the fixed filter) or "float"
+        (the float filter; with ``unit_float`` a fixed model's float format, filtered in float64).
     linear: bilinear taps (else one point tap); with ``lod``, the magnification filter's.
     sizes: level 0's texels per axis (n_u, n_v); a cube's faces are n x n.
     modes: the address-mode codes per axis (:data:`ps14.textures.taps.MODE_CODES`; a cube face
@@ -1976,6 +1977,8 @@ class TableForm:
         plus B after a mip blend) ``(k, e, magic)``: :func:`round_ratio`'s denominator is
         ``D 2^e``, and ``floor(num / (D 2^e)) = floor((num >> e) / D) = ((num >> e) m) >> sh`` with
         the (2, 4) ``magic`` (m, sh) per channel for every ``num >> e`` (unsigned formats), else 0.
+    unit_float: the float filter's float64 result is the model's ``from_unit_float`` (the fixed
+        filter of a float format: :meth:`_Fixed._level_float`, :meth:`_Fixed.finish`).
     """
 
     kind: str
@@ -1997,6 +2000,7 @@ class TableForm:
     lod_bias: float = 0.0
     lod_bits: int = DEFAULT_LOD_BITS
     ratios: tuple[tuple[int, int, NDArray[I64]], ...] = ()
+    unit_float: bool = False
 
 
 #: The mip filters as :attr:`TableForm.mip` codes.
@@ -2013,14 +2017,12 @@ def memo(texture: Texture, key: Any, make: Any) -> Any:
 
 
 def has_table_form(texture: Texture, model: NumberModel, state: SamplerState | None = None) -> bool:
-    """Whether :func:`table_form` applies: a 2-D or cube map under fixed filtering of an integer
-    format or under float filtering (any mip chain and LOD state). An unknown filter kind is an
-    error. (``state``: any; the form depends on it, whether it applies does not.)"""
+    """Whether :func:`table_form` applies: a 2-D or cube map under fixed or float filtering (any
+    format, mip chain and LOD state). An unknown filter kind is an error. (``state``: any; the
+    form depends on it, whether it applies does not.)"""
     kind = model.filter_kind
     _pipeline_class(model)
-    if texture.kind not in ("2d", "cube"):
-        return False
-    return kind == "float" or (kind == "fixed" and not texture.info.is_float)
+    return texture.kind in ("2d", "cube") and kind in ("fixed", "float")
 
 
 def table_form(texture: Texture, model: NumberModel, state: SamplerState | None = None) -> TableForm:
@@ -2072,6 +2074,13 @@ def _make_table_form(tex: Texture, model: NumberModel, st: SamplerState) -> Tabl
     extra: dict[str, Any] = dict(lod=lod, levels=tuple(levels), mip=mip, min_linear=st.min_filter == "linear",
                                  lo=min(st.max_mip_level, len(tex.levels) - 1), hi=len(tex.levels) - 1,
                                  lod_bias=float(st.lod_bias))
+    if model.filter_kind == "fixed" and tex.info.is_float:
+        # float64 texels and border, the float filter's steps, then model.from_unit_float
+        xpipe = _Fixed(tex, model, st)
+        tab = np.concatenate([xpipe._texels(lv) for lv in range(n_levels)])
+        return TableForm("float", linear, sizes, codes, np.ascontiguousarray(tab),
+                         np.ascontiguousarray(xpipe.border, dtype=F64), np.zeros(0, dtype=I64),
+                         np.zeros((2, 4), dtype=I64), xpipe.F, xpipe.frac_bits, unit_float=True, **extra)
     if model.filter_kind == "fixed":
         pipe = _Fixed(tex, model, st)
         if lod:
