@@ -1358,8 +1358,10 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
             f"def kernel({', '.join(fused_args(job))}, Y0, Y1):", "    VECTOR_WIDTH()"]
     loop += [f"    {line}" for line in em.prologue]
     if quads:
-        # A quad's LOD reads its neighbours' coordinates from the blocked loops' slab: always blocked.
-        block = block or BLOCK
+        # A quad's LOD reads its neighbours' coordinates from the blocked loops' slab: always
+        # blocked, half as wide (an even number of pixels), so that the slab of two rows stays
+        # the size of one row's (1.15x on the trilinear chapter against full blocks).
+        block = max(2, ((block or BLOCK) // 2) & ~1)
     blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow, lanes32, em.neighbours) if block else None
     if blocked is None and block and lanes32:
         raise _Wide("a value wider than 32 bits crosses the kernel's loops")
