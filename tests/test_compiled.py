@@ -277,12 +277,13 @@ def test_compiled_skipping_dead_work_keeps_the_guaranteed_outputs(parts: Program
 # the fused kernel: scalar ports against the numpy functions they port, then whole frames
 # ---------------------------------------------------------------------------------------------
 
-from dataclasses import replace  # noqa: E402
+from dataclasses import dataclass, replace  # noqa: E402
 
 from ps14.engines import kernel_sampling as ks  # noqa: E402
 from ps14.engines import native  # noqa: E402
 from ps14.engines.common import EngineOutput, depth_ratio, divide, finite_coord  # noqa: E402
 from ps14.models import fixed  # noqa: E402
+from ps14.models.fixed import R200  # noqa: E402
 from ps14.models.float import FLOAT32, IDEAL  # noqa: E402
 from ps14.textures import cubegeom, sampler, taps  # noqa: E402
 from ps14.textures import dds as dds_formats  # noqa: E402
@@ -695,6 +696,56 @@ def test_unsupported_cases_fall_back_and_stay_exact(case: str) -> None:
     assert not compiled.fusable(job)
     fast, ref = _chapter_run(tex, profile, "compiled"), _chapter_run(tex, profile, "numpy")
     assert fast.engine == "compiled" and fast.same_bits(ref)
+
+
+@dataclass(frozen=True)
+class _HalvedConstants(R200):
+    """An R200 whose constants are halved (a per-frame conversion) and whose products round down
+    by one more bit (its own arithmetic primitive): steps the fused kernel takes from the model."""
+
+    name: str = "halved-constants"
+
+    def constant(self, c: Any) -> Any:
+        return R200.constant(self, np.asarray(c, dtype=np.float64) * 0.5)
+
+    def kernel_call(self, name: str, *static: Any) -> Any:
+        if name == "mul":
+            return _mul_half, ()
+        return R200.kernel_call(self, name, *static)
+
+
+def _mul_half(a: Any, b: Any) -> Any:
+    return (a * b) >> 1
+
+
+@dataclass(frozen=True)
+class _OwnColours(R200):
+    """An R200 with a colour conversion of its own: one the fused kernel writes out as R200's."""
+
+    name: str = "own-colours"
+
+    def color(self, v: Any) -> Any:
+        return R200.color(self, np.asarray(v, dtype=np.float64) * 0.5)
+
+
+def test_a_subclass_keeps_the_fused_kernel_its_steps_allow() -> None:
+    # Not the model's type but what it changes decides (compiled.model_fusable): arithmetic,
+    # constants and the like the kernel takes through the model; a conversion it writes out as
+    # R200's (the colours) or SwiftShader's own ones it does not. Either way the bits are numpy's.
+    rng = np.random.default_rng(3)
+    inputs = {"t0": rng.uniform(-1, 2, (4, 6, 4)), "v0": rng.uniform(0, 1, (4, 6, 4))}
+    text = "ps.1.4\ndef c1, 0.5, -0.25, 1, 0.75\ntexld r1, t0\nmul r0, r1, c1\nmad r0, v0, c1, r0\n"
+    tex = {1: random_texture(rng, "A8R8G8B8", "2d", 4)}
+    for model, fused in ((_HalvedConstants(), True), (_OwnColours(), False), (ps14.models.get_model("swiftshader"),
+                                                                               False)):
+        assert compiled.model_fusable(model) == fused
+        job = machine.prepare(text, inputs, None, tex, None, model)
+        assert compiled.fusable(job) == fused
+        fast = ps14.run(text, inputs, textures=tex, profile=model, engine="compiled")
+        ref = ps14.run(text, inputs, textures=tex, profile=model, engine="numpy")
+        assert fast.engine == "compiled" and fast.same_bits(ref), model.name
+    base = ps14.run(text, inputs, textures=tex, profile="r200", engine="numpy")
+    assert not base.same_bits(ps14.run(text, inputs, textures=tex, profile=_HalvedConstants(), engine="numpy"))
 
 
 def test_fused_kernels_are_reused_across_texture_data_and_border_colours() -> None:

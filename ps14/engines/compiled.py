@@ -544,21 +544,40 @@ def kernel_source(job: Job, seg: Segment) -> str:
 # the fused kernel: one kernel over the frame's row bands, every step of the plan in one loop body
 # ---------------------------------------------------------------------------------------------
 
-def fusable(job: Job) -> bool:
-    """Whether the whole plan runs as one fused kernel (:func:`fused_source`).
+#: The model methods whose rules the fused kernel writes out from the model's fields (its input,
+#: coordinate, texel and output conversions, :mod:`ps14.engines.kernel_sampling` and
+#: ``fixed.fx_texcoord``) rather than reaching them through ``NumberModel.kernel_call`` as it
+#: does the arithmetic: a model keeps the fused kernel while these are R200's or FloatModel's own.
+FUSED_CONVERSIONS = ("texcoord", "color", "coord", "to_float", "from_unit_float", "output", "output_bytes",
+                     "negative")
 
-    The model must be exactly :class:`~ps14.models.fixed.R200` or
-    :class:`~ps14.models.float.FloatModel` (whose input, coordinate and output conversions
-    :mod:`ps14.engines.kernel_sampling` ports; a subclass such as SwiftShader may override any of
-    them), and every live texld stage must be one the in-kernel sampler handles
-    (:func:`kernel_sampling.stage_supported`). Everything else runs segment by segment.
-    """
-    from ps14.engines import kernel_sampling as ks
+
+def model_fusable(model: NumberModel) -> bool:
+    """Whether the fused kernel runs ``model``: an :class:`~ps14.models.fixed.R200` or
+    :class:`~ps14.models.float.FloatModel`, or a subclass whose :data:`FUSED_CONVERSIONS` are
+    that class's (its arithmetic, constants, bump matrix and phase rule may be its own: the kernel
+    traces those through the model). SwiftShader's model has conversions of its own."""
     from ps14.models.fixed import R200
     from ps14.models.float import FloatModel
 
+    for base in (R200, FloatModel):
+        if isinstance(model, base):
+            return all(getattr(type(model), name) is getattr(base, name) for name in FUSED_CONVERSIONS)
+    return False
+
+
+def fusable(job: Job) -> bool:
+    """Whether the whole plan runs as one fused kernel (:func:`fused_source`).
+
+    The model must be one the kernel's conversions are right for (:func:`model_fusable`), and
+    every live texld stage one the in-kernel sampler handles
+    (:func:`kernel_sampling.stage_supported`: the model's filter in table form). Everything else
+    runs segment by segment.
+    """
+    from ps14.engines import kernel_sampling as ks
+
     model = job.model
-    if type(model) not in (R200, FloatModel):
+    if not model_fusable(model):
         return False
     live = job.analysis if job.skip_dead else None
     for step in job.plan.steps:
@@ -1710,6 +1729,6 @@ def execute(job: Job, tile: int = MIN_TILE, fuse: bool = True,
     return out
 
 
-__all__ = ["available", "execute", "execute_fused", "fusable", "fused_source", "fused_args",
-           "compile_job", "is_compiled", "kernel_source", "segments", "scalar_kernel",
+__all__ = ["available", "execute", "execute_fused", "fusable", "model_fusable", "FUSED_CONVERSIONS", "fused_source",
+           "fused_args", "compile_job", "is_compiled", "kernel_source", "segments", "scalar_kernel",
            "shared", "SCALAR_TWINS", "MIN_TILE"]
