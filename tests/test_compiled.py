@@ -282,7 +282,6 @@ from dataclasses import replace  # noqa: E402
 from ps14.engines import kernel_sampling as ks  # noqa: E402
 from ps14.engines import native  # noqa: E402
 from ps14.engines.common import EngineOutput, depth_ratio, divide, finite_coord  # noqa: E402
-from ps14.models import fixed  # noqa: E402
 from ps14.models.float import FLOAT32, IDEAL  # noqa: E402
 from ps14.textures import cubegeom, sampler, taps  # noqa: E402
 from ps14.textures import dds as dds_formats  # noqa: E402
@@ -367,44 +366,34 @@ values = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_fr
 
 @PORTS
 @given(st.lists(values, min_size=1, max_size=8))
-def test_conversion_ports_are_the_models(xs: list[float]) -> None:
+def test_conversions_compiled_are_the_models(xs: list[float]) -> None:
+    # Each conversion is the model's own primitive (kernel_call): its method runs it on arrays, the
+    # fused kernel compiled on one value (colours and texture coordinates in the dtype the kernel
+    # passes: float64, or a float model's own).
     x = np.array(xs, dtype=np.float64)
-    variants = [ps14.models.R200(), replace(ps14.models.R200(), texel_expand="replicate"),
-                replace(ps14.models.R200(), color_bits=None), replace(ps14.models.R200(), color_bits=5),
-                replace(ps14.models.R200(), texcrd_clamp="wrap")]
-    for m in variants:
-        bits = 0 if m.color_bits is None else m.color_bits
-        mode = 0 if m.texel_expand == "round" else 1
-        for color, tc in zip(_both(ks.fx_color), _both(fixed.fx_texcoord), strict=True):
-            assert [color(v, bits, m.one, mode, m.frac_bits) for v in xs] == m.color(x).tolist()
-            lim = np.clip(np.nan_to_num(x, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
-            got = [tc(v, m.one, m.qmin, m.qmax, m.texcrd_clamp == "wrap", 1 << (m.frac_bits + 4)) for v in lim]
-            assert got == m.texcoord(lim).tolist()
-    q = np.array([int(v) if np.isfinite(v) and abs(v) < 40000 else 0 for v in xs], dtype=np.int64)
+    lim = np.clip(np.nan_to_num(x, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
     r200 = ps14.models.R200()
-    want_c, want_b = r200.output(q)
-    for fn in _both(ks.fx_output):
-        got = [fn(int(v), r200.one, r200.one >> 1, r200.frac_bits) for v in q]
-        assert np.array([g[0] for g in got]).tobytes() == want_c.tobytes()
-        assert [int(g[1]) for g in got] == want_b.tolist()
-    for model in (FLOAT32, IDEAL):
+    variants = [r200, replace(r200, texel_expand="replicate"), replace(r200, color_bits=None),
+                replace(r200, color_bits=5), replace(r200, texcrd_clamp="wrap"), replace(r200, output_rounding="trunc"),
+                FLOAT32, IDEAL, replace(FLOAT32, texcrd_clamp=None), ps14.models.SwiftShader()]
+    q = np.array([int(v) if np.isfinite(v) and abs(v) < 40000 else 0 for v in xs], dtype=np.int64)
+    for m in variants:
         with np.errstate(over="ignore"):
-            r = x.astype(model.dtype)
-        want_c, want_b = model.output(r)
-        for fn in _both(ks.fl_output):
-            got = [fn(v) for v in r]
-            assert np.array([g[0] for g in got]).tobytes() == want_c.tobytes()
-            assert [int(g[1]) for g in got] == want_b.tolist()
+            inp = x if m.kind == "fixed" else x.astype(m.dtype)
+            regs = q if m.kind == "fixed" else inp
+        tc_in = lim if m.kind == "fixed" else lim.astype(m.dtype)
+        cases = [("color", m.color(x), inp), ("texcoord", m.texcoord(lim), tc_in), ("coord", m.coord(regs), regs),
+                 ("to_float", m.to_float(regs), regs), ("output_byte", m.output(regs)[1], regs),
+                 ("negative", m.negative(regs), regs)]
+        for name, want, args in cases:
+            fn, extra = m.kernel_call(name)
+            jit = compiled.scalar_kernel(fn)
+            with np.errstate(over="ignore"):
+                got = np.array([jit(v, *extra) for v in args], dtype=np.asarray(want).dtype)
+            assert got.tobytes() == np.asarray(want).tobytes(), (m.name, name)
     want = np.clip(np.nan_to_num(x, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
     assert np.asarray(finite_coord(x)).tobytes() == want.tobytes()
-    with np.errstate(over="ignore"):
-        t32 = x.astype(np.float32).astype(np.float64)
-    want_t = np.clip(np.nan_to_num(t32, nan=0.0, posinf=2.0 ** 20, neginf=-2.0 ** 20), -2.0 ** 20, 2.0 ** 20)
-    for fn, inp in zip(_both(finite_coord), _both(ks.input_t), strict=True):
-        assert np.array([fn(v) for v in xs]).tobytes() == want.tobytes()
-        with np.errstate(over="ignore"):  # the plain-Python port's float32 cast of a huge value
-            got_t = np.array([inp(v) for v in xs])
-        assert got_t.tobytes() == want_t.tobytes()  # common.texcoord_input
+    assert np.array([compiled.scalar_kernel(finite_coord)(v) for v in xs]).tobytes() == want.tobytes()
 
 
 @PORTS

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import replace
 from fractions import Fraction
 from typing import Any
 
@@ -128,26 +129,25 @@ specials32 = st.sampled_from([0.0, -0.0, np.nan, np.inf, -np.inf, 2.0 ** 20, -(2
 @PORTS
 @given(st.one_of(specials32, st.floats(width=32, allow_nan=True, allow_infinity=True),
                  st.floats(-9, 9, width=32), st.integers(-40000, 40000).map(lambda k: (k + 0.5) / 4096)))
-def test_input_and_texcrd_twins_are_the_ports(x: float) -> None:
+def test_input_and_texcrd_twins_are_the_models(x: float) -> None:
     f = np.float32(x)
     wide = finite_coord(np.float64(f))
     lim = compiled.scalar_kernel(kn.coord_limit32)(f)
     assert np.float64(lim).tobytes() == np.float64(wide).tobytes() or (np.isnan(wide) and np.isnan(lim))
     q = compiled.scalar_kernel(kn.fx_texcoord32)(lim, ONE, QMIN, QMAX)
     assert int(q) == int(fixed.fx_texcoord(wide, ONE, QMIN, QMAX, False, 1 << 16))
-    assert np.float32(compiled.scalar_kernel(kn.input32)(np.float64(f))).tobytes() == f.tobytes() or np.isnan(f)
 
 
 @PORTS
 @given(st.one_of(edge_ints, st.integers(-(2 ** 24) + 1, 2 ** 24 - 1)), st.sampled_from([1, 2, 4096, 2 ** 20]))
-def test_coordinate_and_output_twins_are_the_ports(q: int, scale: int) -> None:
+def test_coordinate_and_output_twins_are_the_models(q: int, scale: int) -> None:
+    r200 = replace(fixed.R200(), dependent_scale=scale)
     if abs(q) < 2 ** 24:
         got = compiled.scalar_kernel(kn.fx_coord32)(np.int32(q), scale)
-        assert float(got) == float(ks.fx_coord(np.int64(q), scale))
+        assert float(got) == float(r200.coord(np.array([q]))[0])
     if kn.fits((q, q)):
-        c, b = compiled.scalar_kernel(kn.fx_output32)(np.int32(q), ONE, ONE >> 1, 12)
-        wc, wb = ks.fx_output(np.int64(q), ONE, ONE >> 1, 12)
-        assert int(b) == int(wb) and float(c) == float(wc)
+        b = compiled.scalar_kernel(kn.fx_output_byte32)(np.int32(q), ONE, ONE >> 1, 12)
+        assert int(b) == int(r200.output(np.array([q]))[1][0])
 
 
 @PORTS

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14 import isa
-from ps14.models.base import Array, NumberModel, clip, select
+from ps14.models.base import Array, NumberModel, clip, negative, select
 from ps14.tree import Dest, Instruction, Source
 
 #: Texture coordinates are finite everywhere past the input: a NaN interpolant reads as 0 and
@@ -363,7 +363,7 @@ def texcrd_value(model: NumberModel, state: MachineState, src: Source) -> Array:
 def kill_mask(model: NumberModel, state: MachineState, reg_file: str, index: int) -> NDArray[np.bool_]:
     """texkill: any of x, y, z strictly below zero (w ignored, spec 4)."""
     x = state.file(reg_file)[index][..., :3]
-    neg = (x < 0) if reg_file == "t" else model.negative(x)
+    neg = negative(x) if reg_file == "t" else model.negative(x)
     return np.asarray(np.asarray(neg).any(axis=-1))
 
 

@@ -117,7 +117,6 @@ from ps14.engines.kernel_settings import KernelSettings
 from ps14.inputs import Affine, affine_at
 from ps14.job import Job
 from ps14.models import base as model_base
-from ps14.models import fixed as fixed_model
 from ps14.models.base import NumberModel
 from ps14.program import ArithStep, PhaseStep, Step, TexStep
 from ps14.textures import sampler
@@ -571,8 +570,8 @@ def _live_stages(job: Job) -> list[int]:
 
 class _FusedTracer:
     """Emits the non-arithmetic steps of the fused kernel: calls of the shared steps of the
-    sampler and the models and of the scalar conversions of :mod:`ps14.engines.kernel_sampling`
-    (the arithmetic goes through :class:`Tracer`)."""
+    sampler and of the models' conversions (``NumberModel.kernel_call``; the arithmetic goes
+    through :class:`Tracer`)."""
 
     def __init__(self, job: Job, em: Emitter):
         from ps14.engines import kernel_narrow as kn
@@ -619,6 +618,13 @@ class _FusedTracer:
             self.em.ranges[name] = bounds
         return Expr(name)
 
+    def model_call(self, name: str, args: Sequence[Any], dtype: str,
+                   bounds: tuple[int, int] | None = None) -> Expr:
+        """The model's own primitive for step ``name`` (``kernel_call``: a conversion or test) on
+        ``args``, as a new local of ``dtype``."""
+        fn, extra = self.model.kernel_call(name)
+        return self.call(fn, args, extra, dtype, bounds)
+
     def cast(self, x: Expr, dtype: str) -> Expr:
         name = self.em.fresh()
         self.em.lines.append(f"{name} = np.{dtype}({x.code})")
@@ -645,34 +651,33 @@ class _FusedTracer:
             value = f"{em.function(affine_at)}(A{i}_{c}_0, A{i}_{c}_1, A{i}_{c}_2, xf, yf)"
         else:
             value = f"{self.flat(f'T{i}')}[q4 + np.uint64({c})]"
+        # common.texcoord_input: the float32 interpolant (with 32-bit lanes kept so, made finite
+        # where it becomes a coordinate), widened and made finite
         if self.lanes32:
-            return Load(em, f"t{i}_{c}", f"{em.function(self.kn.input32)}({value})", "float32")
-        return Load(em, f"t{i}_{c}", f"{em.function(self.ks.input_t)}({value})", "float64")
+            return Load(em, f"t{i}_{c}", f"np.float32({value})", "float32")
+        return Load(em, f"t{i}_{c}", f"{em.function(common.finite_coord)}(np.float64(np.float32({value})))", "float64")
 
     def v_input(self, j: int, c: int) -> Load:
-        em, m, ks = self.em, self.model, self.ks
+        em, m = self.em, self.model
         if isinstance(self.job.inputs[f"v{j}"], Affine):
             raw = f"{em.function(affine_at)}(V{j}[0, {c}], V{j}[1, {c}], V{j}[2, {c}], xf, yf)"
         else:
             raw = f"np.float64({self.flat(f'V{j}')}[q4 + np.uint64({c})])"
-        if self.fixed:
-            bits = 0 if m.color_bits is None else int(m.color_bits)
-            mode = 0 if m.texel_expand == "round" else 1
-            call = f"{em.function(ks.fx_color)}({raw}, {bits}, {m.one}, {mode}, {m.frac_bits})"
-            if self.lanes32:  # a colour is in [0, one]
-                return Load(em, f"u{j}_{c}", f"np.int32({call})", "int32", bounds=(0, int(m.one)))
-            if m.frac_bits <= 30:
-                em.narrow[f"u{j}_{c}"] = "int32"
-            return Load(em, f"u{j}_{c}", call, "int64")
-        f = m.dtype.type
-        src = (f"{em.function(ks.clip_twin)}(np.{self.dt}({em.function(ks.nan_zero)}({raw})), "
-               f"{em.literal(f(0))}, {em.literal(f(1))})")
-        return Load(em, f"u{j}_{c}", src, self.dt)
+        fn, extra = m.kernel_call("color")
+        if not self.fixed:
+            raw = f"np.{self.dt}({raw})"  # a float model's colours arrive in its dtype
+        call = f"{em.function(fn)}({', '.join([raw] + [em.literal(e) for e in extra])})"
+        if not self.fixed:
+            return Load(em, f"u{j}_{c}", call, self.dt)
+        if self.lanes32:  # a colour is in [0, one]
+            return Load(em, f"u{j}_{c}", f"np.int32({call})", "int32", bounds=(0, int(m.one)))
+        if m.frac_bits <= 30:
+            em.narrow[f"u{j}_{c}"] = "int32"
+        return Load(em, f"u{j}_{c}", call, "int64")
 
     # texture coordinates, texcrd, texkill, texdepth -------------------------------------------
     def coords(self, state: MachineState, src: Any) -> list[Expr]:
         """``common.texture_coords`` of one pixel: three float64 expressions."""
-        ks, m = self.ks, self.model
         raw = state.file(src.reg.file)[src.reg.index]
         third = 3 if src.swizzle == isa.SEL_XYW else 2
         need = [0, 1, third] + ([2] if src.modifier == "dz" else [3] if src.modifier == "dw" else [])
@@ -683,7 +688,7 @@ class _FusedTracer:
             elif self.lanes32:
                 xs[c] = self._coord32(raw[c])
             elif self.fixed:
-                xs[c] = self.call(ks.fx_coord, [raw[c]], [int(m.dependent_scale)])
+                xs[c] = self.model_call("coord", [raw[c]], "float64")
             else:
                 xs[c] = self.cast(raw[c], "float64")
         xyz = [xs[0], xs[1], xs[third]]
@@ -701,7 +706,7 @@ class _FusedTracer:
                 else:
                     out.append(self.call(self.kn.coord_limit32, [e], (), "float32"))
             return out
-        # common.texture_coords: t# (finite at input, ks.input_t) and fixed-point registers need no
+        # common.texture_coords: t# (finite at input, t_input) and fixed-point registers need no
         # limit, except after a divide (only a fixed-point register's quotient stays small).
         finite = src.reg.file == "t" or self.fixed
         if src.modifier in ("dz", "dw"):
@@ -722,7 +727,7 @@ class _FusedTracer:
 
     def texcoord(self, e: Expr) -> Expr:
         """``model.texcoord`` of one coordinate."""
-        m, ks = self.model, self.ks
+        m = self.model
         if self.lanes32:
             if e.code in self.texcrd_ok:
                 top = self.texcrd_ok[e.code]
@@ -730,21 +735,14 @@ class _FusedTracer:
                                  (max(int(m.qmin), -top), min(int(m.qmax), top)))
             return self.call(self.kn.fx_texcoord32, [e], [m.one, m.qmin, m.qmax], "int32", (m.qmin, m.qmax))
         if self.fixed:
-            wrap = m.texcrd_clamp == "wrap"
-            q = self.call(fixed_model.fx_texcoord, [e], [m.one, m.qmin, m.qmax, wrap, 1 << (m.frac_bits + 4)], "int64")
+            q = self.model_call("texcoord", [e], "int64")
             if m.frac_bits + 4 <= 30:  # saturated to [qmin, qmax] or wrapped into (-2^(b+4), 2^(b+4))
                 self.em.narrow[q.code] = "int32"
             return q
-        x = self.cast(e, self.dt)
-        if m.texcrd_clamp is None:
-            return x
-        f = m.dtype.type
-        return self.call(ks.clip_twin, [x], [f(-m.texcrd_clamp), f(m.texcrd_clamp)], self.dt)
+        return self.model_call("texcoord", [self.cast(e, self.dt)], self.dt)  # in the model dtype
 
     def to_float(self, x: Any) -> Expr:
-        if self.fixed:
-            return self.call(self.ks.fx_to_float, [x], [self.model.one])
-        return self.cast(x, "float64")
+        return self.model_call("to_float", [x], "float64")
 
     def sample(self, stage: int, xyz: list[Expr]) -> list[Expr]:
         """A texld written out in the loop body (:class:`kernel_sampling.SampleEmitter`, the
@@ -811,18 +809,15 @@ class _FusedTracer:
         self.dep = self.call(common.depth_ratio, [a, b]).code
 
     def output(self, r0: Sequence[Any]) -> list[str]:
-        m, ks, em = self.model, self.ks, self.em
+        m, em = self.model, self.em
+        fn, extra = m.kernel_call("output_byte")
+        if self.lanes32:
+            fn = self.kn.fx_output_byte32
         lines = []
         for c in range(4):
-            q = em.value(r0[c])
-            if self.fixed:
-                add = (m.one >> 1) if m.output_rounding == "round" else 0
-                out_fn = self.kn.fx_output32 if self.lanes32 else ks.fx_output
-                call = f"{em.function(out_fn)}({q}, {m.one}, {add}, {m.frac_bits})"
-            else:
-                call = f"{em.function(ks.fl_output)}({q})"
-            lines += [f"oc_{c}, ob_{c} = {call}", f"O8F[q4 + np.uint64({c})] = ob_{c}"]
-            em.types |= {f"oc_{c}": "float64", f"ob_{c}": "uint8"}
+            args = ", ".join([em.value(r0[c])] + [em.literal(e) for e in extra])
+            lines += [f"ob_{c} = {em.function(fn)}({args})", f"O8F[q4 + np.uint64({c})] = ob_{c}"]
+            em.types[f"ob_{c}"] = "uint8"
         return lines
 
 
@@ -1175,7 +1170,6 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
         for s in range(6)}
     state = MachineState(r=r, t=t, v=v, c=consts, killed=np.zeros((), dtype=bool), bump=bump)
     live = job.analysis if job.skip_dead else None
-    ks = ft.ks
     for step in job.plan.steps:
         if isinstance(step, ArithStep):
             instrs = slot_instructions(step, live)
@@ -1199,7 +1193,8 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
                 write_dest(state.r[stage], ins.dest, val)
             elif step.op == "texkill":
                 x = state.file(ins.dest.reg.file)[ins.dest.reg.index]
-                ft.texkill(" | ".join(f"{em.function(ks.negative)}({em.value(x[c])})" for c in range(3)))
+                negative = em.function(job.model.kernel_call("negative")[0])
+                ft.texkill(" | ".join(f"{negative}({em.value(x[c])})" for c in range(3)))
             elif step.op == "texdepth":
                 ft.texdepth(ft.to_float(state.r[5, 0]), ft.to_float(state.r[5, 1]))
     # Outputs through flat views at q4 = 4 (y W + x) + c: with the component stride a constant,

@@ -23,7 +23,7 @@ checks each one against its wide original by hypothesis on those domains, edge v
   the (sign-extended) operands. Register values are in ``[qmin, qmax]``; texels in ``[-one, one]``.
   :func:`twin_of` picks cheaper forms where the bounds allow: :func:`fx_mul16` for int16-range
   factors, :func:`fx_round32` for a finish whose clamp cannot bite.
-- t# inputs: the model's t# value *is* a float32 made finite (``kernel_sampling.input_t``), so it
+- t# inputs: the model's t# value *is* a float32 made finite (``common.texcoord_input``), so it
   is kept as float32 and made finite where a coordinate is formed (the only use of a t# besides
   texkill's sign test, which the limit does not change; divides take the wide kernel):
   :func:`coord_limit32` and :func:`fx_texcoord32` then compute in float32 what the wide
@@ -210,12 +210,6 @@ TWINS: dict[Callable[..., Any], Callable[..., Any]] = {
 _LIMIT32 = np.float32(COORD_LIMIT)
 
 
-def input32(x: Any) -> Any:
-    """``kernel_sampling.input_t`` kept as the float32 it is, before the limit (which
-    :func:`coord_limit32` applies where the value becomes a coordinate)."""
-    return np.float32(x)
-
-
 def coord_limit32(x: Any) -> Any:
     """``common.finite_coord`` of a float32 (NaN -> 0, then +-2^20: exact in float32)."""
     x = np.float32(0.0) if x != x else x
@@ -292,16 +286,16 @@ def _component_facts(a: Any, model: Any) -> tuple[tuple[int, bool, bool, int], .
 
 
 def fx_coord32(q: Any, scale: int) -> Any:
-    """``kernel_sampling.fx_coord``: ``q / scale`` in float32, exact for ``|q| < 2^24`` and a
+    """``R200.coord`` (``fixed.fx_scaled``): ``q / scale`` in float32, exact for ``|q| < 2^24`` and a
     power-of-two ``scale`` (as the float64 quotient is)."""
     return np.float32(q) * np.float32(1.0 / scale)
 
 
-def fx_output32(q: Any, one: int, add: int, frac_bits: int) -> tuple[Any, Any]:
-    """``kernel_sampling.fx_output`` of an int32 register component: (colour, byte); ``255 * one``
-    fits int32 for ``frac_bits <= 20``."""
+def fx_output_byte32(q: Any, one: int, add: int, frac_bits: int) -> Any:
+    """``fixed.fx_output_byte`` of an int32 register component; ``255 * one`` fits int32 for
+    ``frac_bits <= 20``."""
     c = min(max(q, np.int32(0)), np.int32(one))
-    return np.float64(c) / one, np.uint8(np.int32(np.int32(255 * c) + add) >> frac_bits)
+    return np.uint8(np.int32(np.int32(255 * c) + add) >> frac_bits)
 
 
 def floor_div32(a: Any, b: Any, inv: Any) -> Any:

@@ -1,42 +1,29 @@
-"""The fused compiled kernel's texture reads and the scalar forms of the input and output conversions.
+"""The fused compiled kernel's texture reads.
 
-Sampling: the per-pixel steps are written once, in :mod:`ps14.textures.taps` (addressing, the
-taps and weights of an axis) and :mod:`ps14.textures.cubegeom` (face selection), and run on arrays
-in the numpy sampler; :class:`SampleEmitter` writes a texld as calls of those same functions
-(numba compiles them with ``clip``/``select`` bound to scalar twins and inlines them), the
-texel-table reads (the lines the kernel runs in gather loops of their own) and the filter
-arithmetic, every branch on a per-stage constant taken at generation time. The tables and
-constants come from the sampler's public table form (``sampler.table_form``), so they are its
-tables by construction; ``tests/test_compiled.py`` checks the written-out texld against
-``sampler.sample`` for random textures, formats and sampler states.
+The per-pixel steps are written once, in :mod:`ps14.textures.taps` (addressing, the taps and
+weights of an axis) and :mod:`ps14.textures.cubegeom` (face selection), and run on arrays in the
+numpy sampler; :class:`SampleEmitter` writes a texld as calls of those same functions (numba
+compiles them with ``clip``/``select`` bound to scalar twins and inlines them), the texel-table
+reads (the lines the kernel runs in gather loops of their own) and the filter arithmetic, every
+branch on a per-stage constant taken at generation time. The tables and constants come from the
+sampler's public table form (``sampler.table_form``), so they are its tables by construction;
+``tests/test_compiled.py`` checks the written-out texld against ``sampler.sample`` for random
+textures, formats and sampler states. (The conversions around a texld are the models' own
+primitives, ``NumberModel.kernel_call``; the kernel calls them compiled.)
 
-Conversions: the scalar forms of the models' input, texture-coordinate and output conversions
-(``R200.color``, ``R200.output``, ``FloatModel.output``), each naming what it
-ports and checked against it on random values (NaN, infinities, signed zeros), run as Python and
-compiled. (The coordinate limit, the ``_dz``/``_dw`` divide and texdepth's ratio are shared
-steps of :mod:`ps14.engines.common`, the texture-coordinate conversion ``fixed.fx_texcoord`` is
-the model's own: the kernels call them.)
-
-Conventions: functions take plain scalars, and model parameters as arguments (not constants), so
-one compilation serves every model variant. Coordinates reaching the samplers are finite
-(``common.texture_coords`` maps NaN to 0 and limits them to +-2**20).
+Coordinates reaching the samplers are finite (``common.texture_coords`` maps NaN to 0 and limits
+them to +-2**20).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ps14.engines.common import finite_coord
 from ps14.textures import cubegeom, sampler, taps
-
-#: Scalars of the ports: Python, numpy or (compiled) numba integers and floats alike.
-Int = Any
-Float = Any
 
 #: Address modes as integer codes (the kernel switches on them at run time, so one kernel serves
 #: every sampler state).
@@ -48,79 +35,6 @@ ZERO_CODES: dict[str, int] = cubegeom.ZERO_CODES
 #: zero-division checks (every divisor here is a texture size, a divisor D >= 1 or a tested
 #: non-zero value), which lets LLVM inline the taps into the kernel.
 NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
-
-
-# ---------------------------------------------------------------------------------------------
-# inputs, coordinates, texkill, texdepth, output
-# ---------------------------------------------------------------------------------------------
-
-def input_t(x: Float) -> Float:
-    """A t# component: ``common.texcoord_input`` of one value (the float32 interpolant, widened,
-    made finite by the shared ``common.finite_coord``)."""
-    return finite_coord(np.float64(np.float32(x)))
-
-
-def nan_zero(x: Any) -> Any:
-    """``np.nan_to_num(x, nan=0.0)`` for a value that is then clipped to a finite range (the
-    infinities it would map to the largest float clip to the same bound)."""
-    return 0.0 if x != x else x
-
-
-def clip_twin(x: Any, lo: Any, hi: Any) -> Any:
-    """numpy 2's ``np.clip`` on one value (``compiled._clip_scalar``: -0.0 and NaN pass through)."""
-    t = lo if x < lo else x
-    return hi if t > hi else t
-
-
-def expand8(v: Int, mode: Int, frac_bits: Int) -> Int:
-    """``fixed.expand_unorm8`` (mode 0 ``round``, 1 ``replicate``)."""
-    if mode == 0:
-        return ((v << (frac_bits + 1)) + 255) // 510
-    return (v * 257) >> (16 - frac_bits)
-
-
-def rne(x: Float) -> Int:
-    """``fixed.rne``: round half to even, to int64."""
-    return np.int64(np.rint(x))
-
-
-def fx_color(v: Float, bits: Int, one: Int, mode: Int, frac_bits: Int) -> Int:
-    """``R200.color`` (``bits`` 0 for ``color_bits=None``, ``mode`` the texel_expand code)."""
-    x = clip_twin(nan_zero(v), 0.0, 1.0)
-    if bits == 0:
-        return rne(x * one)
-    levels = (1 << bits) - 1
-    u8 = np.int64(math.floor(x * levels + 0.5))
-    if bits == 8:
-        return expand8(u8, mode, frac_bits)
-    return rne(u8 * (one / levels))
-
-
-def fx_coord(q: Int, scale: Int) -> Float:
-    """``R200.coord``: a register as a dependent-read coordinate."""
-    return np.float64(q) / scale
-
-
-def fx_to_float(q: Int, one: Int) -> Float:
-    """``R200.to_float``."""
-    return np.float64(q) / one
-
-
-def negative(x: Any) -> bool:
-    """``NumberModel.negative`` and t#'s test in ``common.kill_mask``: strictly below zero."""
-    return x < 0
-
-
-def fx_output(q: Int, one: Int, add: Int, frac_bits: Int) -> tuple[Float, Int]:
-    """``R200.output`` of one component: (colour, byte)."""
-    c = clip_twin(q, 0, one)
-    return np.float64(c) / one, np.uint8((255 * c + add) >> frac_bits)
-
-
-def fl_output(r: Float) -> tuple[Float, Int]:
-    """``FloatModel.output`` of one component: (colour, byte)."""
-    x = clip_twin(nan_zero(np.float64(r)), 0.0, 1.0)
-    return x, np.uint8(math.floor(x * 255 + 0.5))
 
 
 # ---------------------------------------------------------------------------------------------

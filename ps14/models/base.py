@@ -71,6 +71,12 @@ def select(cond: Any, a: Any, b: Any) -> Any:
     return np.where(cond, a, b)
 
 
+def negative(x: Any) -> Any:
+    """texkill's test of a value (``NumberModel.negative``, and t#'s in every model): strictly
+    below zero (-0.0 and NaN are not)."""
+    return x < 0
+
+
 def derived_name(model: NumberModel) -> str:
     """A model's name: its own, or for a model derived from a registered one (same class, any
     field changed, name left as the registered one's), ``base(field=value, ...)`` over the fields
@@ -263,9 +269,17 @@ class NumberModel:
         scalars: ``source`` takes the modifier name and ``finish`` the shift and saturate flag as
         ``static``. The methods themselves call through here, so the numpy and the compiled engines
         cannot disagree about which function or which constants a step uses.
+
+        Besides the arithmetic, the per-pixel conversions: ``color`` (v#: float64 colours),
+        ``texcoord`` (texcrd: float64 coordinates, or float32 where the model says they give the
+        same values; float models take them in their dtype), ``coord`` and ``to_float`` (register
+        values as float64 coordinates and numbers), ``output_byte`` (r0 -> the A8R8G8B8 byte) and
+        ``negative`` (texkill's test).
         """
         if name == "where":
             return select, ()
+        if name == "negative":
+            return negative, ()
         raise NotImplementedError(f"{type(self).__name__} has no shared primitive {name!r}")
 
     def override(self, opcode: str) -> Any:
@@ -283,7 +297,7 @@ class NumberModel:
 
     def negative(self, x: Array) -> NDArray[np.bool_]:
         """texkill's test on register values: strictly below zero."""
-        return np.asarray(x < 0)
+        return np.asarray(self._call("negative", x))
 
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
         """r0 after the last instruction -> (colour as float in [0, 1], A8R8G8B8 bytes in r, g, b, a)."""

@@ -17,6 +17,10 @@ from numpy.typing import NDArray
 from ps14.models.base import Array, KernelCall, NumberModel, clip, select, source_code
 
 I64 = np.int64
+#: How ``ps14.engines.compiled.scalar_kernel`` compiles this module's primitives: no Python
+#: zero-division checks (every divisor is a non-zero constant, or replaced where zero, as in
+#: :func:`fx_quotient`), which would keep LLVM from inlining them into the kernel's loops.
+NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
 
 
 ROUNDING_CODES: dict[str, int] = {"half_up": 0, "trunc": 1, "half_even": 2}
@@ -150,6 +154,10 @@ def rne(x: NDArray[np.floating]) -> NDArray[np.int64]:
     return np.rint(x).astype(I64)
 
 
+#: Texel expansion rules (``R200.texel_expand``) as the codes :func:`fx_expand8` takes.
+EXPAND_CODES: dict[str, int] = {"round": 0, "replicate": 1}
+
+
 def expand_unorm8(v: Array, mode: str = "round", frac_bits: int = 12) -> Array:
     """8-bit UNORM ``v`` (0-255) -> fixed ``q``.
 
@@ -157,12 +165,42 @@ def expand_unorm8(v: Array, mode: str = "round", frac_bits: int = 12) -> Array:
     occur, and the output rule of :class:`R200` inverts it for all 256 values.
     ``replicate``: ``(v * 257) >> 4`` (SwiftShader), 1 LSB lower than ``round`` for half the values.
     """
-    v = np.asarray(v, dtype=I64)
-    if mode == "round":
+    if mode not in EXPAND_CODES:
+        raise ValueError(f"unknown texel expansion {mode!r}; use 'round' or 'replicate'")
+    return fx_expand8(np.asarray(v, dtype=I64), EXPAND_CODES[mode], frac_bits)
+
+
+def fx_expand8(v: Any, mode: int, frac_bits: int) -> Any:
+    """:func:`expand_unorm8` of int64 codes with the rule as its :data:`EXPAND_CODES` code."""
+    if mode == 0:
         return ((v << (frac_bits + 1)) + 255) // 510
-    if mode == "replicate":
-        return (v * 257) >> (16 - frac_bits)
-    raise ValueError(f"unknown texel expansion {mode!r}; use 'round' or 'replicate'")
+    return (v * 257) >> (16 - frac_bits)
+
+
+def fx_color(v: Any, bits: int, one: int, mode: int, frac_bits: int) -> Any:
+    """``R200.color`` of float64 colours: NaN reads 0, saturated to [0, 1], then quantised to
+    ``bits`` (0: ``color_bits=None``, kept at full precision: ``RNE(x one)``) and expanded (8 bits:
+    :func:`fx_expand8` by rule ``mode``; other widths: ``RNE(u one / (2^bits - 1))``)."""
+    x = clip(select(v != v, 0.0, v), 0.0, 1.0)
+    if bits == 0:
+        return np.int64(np.rint(x * one))
+    levels = (1 << bits) - 1
+    u8 = np.int64(np.floor(x * levels + 0.5))
+    if bits == 8:
+        return fx_expand8(u8, mode, frac_bits)
+    return np.int64(np.rint(u8 * (one / levels)))
+
+
+def fx_scaled(q: Any, scale: int) -> Any:
+    """``q / scale`` in float64 (``R200.to_float`` with ``one``, ``R200.coord`` with
+    ``dependent_scale``): exact for register codes and a power-of-two scale."""
+    return q / scale
+
+
+def fx_output_byte(q: Any, one: int, add: int, frac_bits: int) -> Any:
+    """The A8R8G8B8 byte of ``R200.output``: ``(255 clip(q, 0, one) + add) >> frac_bits`` (``add``
+    ``one / 2`` to round, 0 to truncate); int32 ``q`` stays int32 for ``frac_bits <= 23``."""
+    return np.uint8((255 * clip(q, 0, one) + add) >> frac_bits)
 
 
 @dataclass(frozen=True)
@@ -248,7 +286,7 @@ class R200(NumberModel):
 
     def to_float(self, x: Array) -> NDArray[np.float64]:
         """Codes -> values ``q / 2**frac_bits`` (s3.12: ``q / 4096``), float64."""
-        return np.asarray(x, dtype=np.float64) / self.one
+        return self._call("to_float", np.asarray(x))
 
     def encode(self, values: Any) -> Array:
         """Values -> codes ``clamp(RNE(x * 2**frac_bits), qmin, qmax)`` (see :meth:`NumberModel.encode`)."""
@@ -271,20 +309,13 @@ class R200(NumberModel):
         return self._texcoord(t, dtype)
 
     def _texcoord(self, t: NDArray[Any], dtype: Any) -> Array:
-        wrap = self.texcrd_clamp == "wrap"
-        narrow = (not wrap and isinstance(t, np.ndarray) and t.dtype == np.float32
+        narrow = (self.texcrd_clamp != "wrap" and isinstance(t, np.ndarray) and t.dtype == np.float32
                   and -self.qmin < 1 << 24 and self.qmax < 1 << 24)
         x = t if narrow else np.asarray(t, dtype=np.float64)
-        q = fx_texcoord(x, self.one, self.qmin, self.qmax, wrap, 1 << (self.frac_bits + 4))
-        return np.asarray(q, dtype=dtype)
+        return np.asarray(self._call("texcoord", x), dtype=dtype)
 
     def color(self, v: NDArray[np.float64]) -> Array:
-        x = np.clip(np.nan_to_num(np.asarray(v, dtype=np.float64), nan=0.0), 0.0, 1.0)
-        if self.color_bits is None:
-            return rne(x * self.one)
-        levels = (1 << self.color_bits) - 1
-        u8 = np.floor(x * levels + 0.5).astype(I64)
-        return self.expand8(u8) if self.color_bits == 8 else rne(u8 * (self.one / levels))
+        return self._call("color", np.asarray(v, dtype=np.float64))
 
     def _quantise_signed(self, c: NDArray[np.float64], limit: float) -> Array:
         c = np.clip(np.nan_to_num(np.asarray(c, dtype=np.float64), nan=0.0), -limit, limit)
@@ -308,7 +339,7 @@ class R200(NumberModel):
         return self._quantise_signed(m, self.bump_range)
 
     def coord(self, x: Array) -> NDArray[np.float64]:
-        return np.asarray(x, dtype=np.float64) / self.dependent_scale
+        return self._call("coord", np.asarray(x))
 
     @property
     def coord_scale(self) -> int | None:
@@ -346,6 +377,14 @@ class R200(NumberModel):
             "lift": (fx_lift, (self.frac_bits,)), "mul": (fx_mul, ()), "add": (fx_add, ()),
             "sub": (fx_sub, ()), "comp": (fx_comp, (one,)), "gt_half": (fx_gt_half, (one,)),
             "ge_zero": (fx_ge_zero, ()), "quotient": (fx_quotient, (self.frac_bits, self.qmin, self.qmax)),
+            # conversions: colours, coordinates (texture and dependent), values, output bytes
+            "color": (fx_color, (0 if self.color_bits is None else int(self.color_bits), one,
+                                 EXPAND_CODES[self.texel_expand], self.frac_bits)),
+            "texcoord": (fx_texcoord, (one, self.qmin, self.qmax, self.texcrd_clamp == "wrap",
+                                       1 << (self.frac_bits + 4))),
+            "coord": (fx_scaled, (self.dependent_scale,)), "to_float": (fx_scaled, (one,)),
+            "output_byte": (fx_output_byte, (one, (one >> 1) if self.output_rounding == "round" else 0,
+                                             self.frac_bits)),
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 
@@ -357,11 +396,10 @@ class R200(NumberModel):
         """``output(r0)[1]``; r0 may also be int32 (the numpy engine's narrowed planes)."""
         if type(self).output is not R200.output:  # a subclass's own output rule (SwiftShader)
             return self.output(r0)[1]
-        return self._bytes(clip(r0, 0, self.one))
+        return self._bytes(r0)
 
     def _bytes(self, q: Array) -> NDArray[np.uint8]:
         # 255 q + 2**(frac_bits - 1) with q <= 2**frac_bits fits int32 up to frac_bits = 23.
         if np.asarray(q).dtype.itemsize < 8 and self.frac_bits > 23:
             q = np.asarray(q, dtype=I64)
-        add = (self.one >> 1) if self.output_rounding == "round" else 0
-        return ((255 * q + add) >> self.frac_bits).astype(np.uint8)
+        return np.asarray(self._call("output_byte", q))

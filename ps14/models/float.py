@@ -85,6 +85,35 @@ def fl_finish(e: Any, scaled: bool, scale: Any, saturate: bool, zero: Any, one: 
     return d
 
 
+# -- conversions: colours and coordinates arrive in the model dtype (the caller's cast, which
+# rounds and overflows to +-inf as IEEE conversion does), the output from it
+
+def fl_color(x: Any, zero: Any, one: Any) -> Any:
+    """``FloatModel.color``: NaN reads 0, then saturated to [0, 1]."""
+    return clip(select(x != x, zero, x), zero, one)
+
+
+def fl_limit(x: Any, clamped: bool, lo: Any, hi: Any) -> Any:
+    """``FloatModel.texcoord``: clamped to [lo, hi] (``texcrd_clamp``) or kept."""
+    return clip(x, lo, hi) if clamped else x
+
+
+def fl_widen(x: Any) -> Any:
+    """A value as float64 (``to_float``, ``coord``): exact."""
+    return np.float64(x)
+
+
+def fl_unit(r: Any) -> Any:
+    """The colour of ``FloatModel.output``: float64, NaN (from inf - inf in an unclamped model)
+    reads 0 at the framebuffer, saturated to [0, 1]."""
+    return clip(select(r != r, 0.0, np.float64(r)), 0.0, 1.0)
+
+
+def fl_output_byte(r: Any) -> Any:
+    """The A8R8G8B8 byte of ``FloatModel.output``: ``floor(255 x + 1/2)`` of :func:`fl_unit`."""
+    return np.uint8(np.floor(fl_unit(r) * 255 + 0.5))
+
+
 @dataclass(frozen=True)
 class FloatModel(NumberModel):
     """IEEE float arithmetic, one rounding per operation in ``precision``.
@@ -141,16 +170,13 @@ class FloatModel(NumberModel):
             return np.asarray(x, dtype=self.dtype)
 
     def to_float(self, x: Array) -> NDArray[np.float64]:
-        return np.asarray(x, dtype=np.float64)
+        return self._call("to_float", np.asarray(x))
 
     def texcoord(self, t: NDArray[np.float64]) -> Array:
-        x = self._f(t)
-        if self.texcrd_clamp is not None:
-            x = np.clip(x, -self.texcrd_clamp, self.texcrd_clamp)
-        return x
+        return self._call("texcoord", self._f(t))
 
     def color(self, v: NDArray[np.float64]) -> Array:
-        return np.clip(self._f(np.nan_to_num(np.asarray(v, dtype=np.float64), nan=0.0)), 0, 1)
+        return self._call("color", self._f(np.asarray(v, dtype=np.float64)))
 
     def constant(self, c: NDArray[np.float64]) -> Array:
         lim = self.constant_clamp
@@ -160,13 +186,14 @@ class FloatModel(NumberModel):
         return self._f(m)
 
     def coord(self, x: Array) -> NDArray[np.float64]:
-        return np.asarray(x, dtype=np.float64)
+        return self._call("coord", np.asarray(x))
 
     def from_unit_float(self, x: NDArray[np.float64]) -> Array:
         return self._f(x)
 
     def kernel_call(self, name: str, *static: Any) -> KernelCall:
         f = self.dtype.type
+        tc = self.texcrd_clamp
         if name == "source":
             return fl_source, (source_code(static[0]), f(1.0), f(0.5), f(2.0))
         if name == "finish":
@@ -178,13 +205,18 @@ class FloatModel(NumberModel):
             "lift": (fl_lift, ()), "mul": (fl_mul, ()), "add": (fl_add, ()), "sub": (fl_sub, ()),
             "comp": (fl_comp, (f(1.0),)), "gt_half": (fl_gt_half, ()), "ge_zero": (fl_ge_zero, ()),
             "quotient": (fl_quotient, (f(0), f(1))),
+            # conversions (colours and texture coordinates in the model dtype, see fl_color)
+            "color": (fl_color, (f(0), f(1))),
+            "texcoord": (fl_limit, (tc is not None, f(-tc if tc is not None else 0), f(tc if tc is not None else 0))),
+            "coord": (fl_widen, ()), "to_float": (fl_widen, ()), "output_byte": (fl_output_byte, ()),
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
-        # NaN (from inf - inf in an unclamped model) reads as 0 at the framebuffer.
-        x = np.clip(np.nan_to_num(np.asarray(r0, dtype=np.float64), nan=0.0), 0.0, 1.0)
-        return x, np.floor(x * 255 + 0.5).astype(np.uint8)
+        return np.asarray(fl_unit(np.asarray(r0))), self.output_bytes(r0)
+
+    def output_bytes(self, r0: Array) -> NDArray[np.uint8]:
+        return np.asarray(self._call("output_byte", np.asarray(r0)))
 
 
 FLOAT32 = FloatModel()

@@ -14,19 +14,19 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.isa import OpEnv, rg_result
-from ps14.models.base import Array, FilterKind, KernelCall, clip, source_code
+from ps14.models.base import Array, FilterKind, KernelCall, clip, select, source_code
 from ps14.models.fixed import R200, expand_unorm8
 
 I64 = np.int64
 S16_MIN, S16_MAX = -0x8000, 0x7FFF
 
 
-def sat16(x: Array) -> Array:
+def sat16(x: Any) -> Any:
     """Signed 16-bit saturation (``paddsw``/``psubsw``)."""
     return clip(x, S16_MIN, S16_MAX)
 
 
-def wrap16(x: Array) -> Array:
+def wrap16(x: Any) -> Any:
     """Plain 16-bit wrap-around (what a 16-bit negate of -0x8000 gives)."""
     return ((x + 0x8000) & 0xFFFF) - 0x8000
 
@@ -87,6 +87,39 @@ def sw_finish(e: Any, shift: int, saturate: bool) -> Any:
     return d
 
 
+# -- conversions (float64 in; the float32 steps are SwiftShader's) --------------------------------
+
+def sw_texcoord(t: Any) -> Any:
+    """texcrd [4.5]: ``RoundShort4(clamp(float32(t) 0x1000, -0x8000, 0x7FFF))`` (NaN reads 0)."""
+    uw = np.float32(t) * np.float32(0x1000)
+    return np.int64(np.rint(clip(select(uw != uw, 0.0, uw), S16_MIN, S16_MAX)))
+
+
+def sw_color(v: Any) -> Any:
+    """v# [4.1]: saturated (NaN reads 0), then ``RoundShort4(float32(v) 0x1000)``."""
+    x = np.float32(v)
+    x = clip(select(x != x, 0.0, x), 0.0, 1.0)
+    return sat16(np.int64(np.rint(x * np.float32(0x1000))))
+
+
+def sw_coord(q: Any) -> Any:
+    """A register as a dependent coordinate [4.5]: ``float32(q) * float32(1 / 0x0FFE)``."""
+    return np.float64(np.float32(q) * np.float32(1.0 / 0x0FFE))
+
+
+def sw_output16(r: Any) -> Any:
+    """r0 at the output [4.7]: clamped to [0, 0x0FFF] and shifted to 16-bit UNORM."""
+    return clip(r, 0, 0x0FFF) << 4
+
+
+def sw_output_byte(r: Any, exact: bool) -> Any:
+    """The A8R8G8B8 byte [4.7]: ``(x - (x >> 8) + 0x80) >> 8`` of :func:`sw_output16` with
+    ``exact_color_rounding``, else ``x >> 8``."""
+    x16 = sw_output16(r)
+    u8 = (x16 - (x16 >> 8) + 0x80) >> 8 if exact else x16 >> 8
+    return np.uint8(clip(u8, 0, 255))
+
+
 @dataclass(frozen=True)
 class SwiftShader(R200):
     """SwiftShader's Short4 pipeline: 0x1000 = 1.0, saturating 16-bit adds at every step.
@@ -124,13 +157,12 @@ class SwiftShader(R200):
 
     # -- inputs ---------------------------------------------------------------------------------
     def texcoord(self, t: NDArray[np.float64]) -> Array:
-        uw = np.asarray(t, dtype=np.float32) * np.float32(0x1000)
-        uw = np.nan_to_num(uw, nan=0.0, posinf=S16_MAX, neginf=S16_MIN)
-        return np.rint(np.clip(uw, S16_MIN, S16_MAX)).astype(I64)
+        with np.errstate(over="ignore"):  # beyond float32 is +-inf, which saturates
+            return np.asarray(self._call("texcoord", np.asarray(t)))
 
     def color(self, v: NDArray[np.float64]) -> Array:
-        x = np.clip(np.nan_to_num(np.asarray(v, dtype=np.float32), nan=0.0), 0.0, 1.0)
-        return sat16(np.rint(x * np.float32(0x1000)).astype(I64))
+        with np.errstate(over="ignore"):
+            return np.asarray(self._call("color", np.asarray(v)))
 
     def constant(self, c: NDArray[np.float64]) -> Array:
         """``floor(4095 clamp(c, -1, 1) + 0.5)`` in float32 (1.0 is code 4095); with
@@ -148,7 +180,7 @@ class SwiftShader(R200):
         return expand_unorm8(v, "replicate", 12)
 
     def coord(self, x: Array) -> NDArray[np.float64]:
-        return (np.asarray(x, dtype=np.float32) * np.float32(1.0 / 0x0FFE)).astype(np.float64)
+        return np.asarray(self._call("coord", np.asarray(x)))
 
     # -- arithmetic (each method calls its shared primitive through kernel_call) ---------------
     def kernel_call(self, name: str, *static: Any) -> KernelCall:
@@ -159,6 +191,8 @@ class SwiftShader(R200):
         table: dict[str, KernelCall] = {
             "lift": (sw_lift, ()), "mul": (sw_mul, ()), "add": (sw_add, ()), "sub": (sw_sub, ()),
             "comp": (sw_comp, ()), "bem_term": (sw_bem_term, ()),
+            "color": (sw_color, ()), "texcoord": (sw_texcoord, ()), "coord": (sw_coord, ()),
+            "output_byte": (sw_output_byte, (self.exact_color_rounding,)),
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 
@@ -170,12 +204,10 @@ class SwiftShader(R200):
         return {"lrp": _sw_lrp, "bem": _sw_bem}.get(opcode)
 
     def output(self, r0: Array) -> tuple[NDArray[np.float64], NDArray[np.uint8]]:
-        x16 = np.clip(r0, 0, 0x0FFF) << 4
-        if self.exact_color_rounding:
-            u8 = (x16 - (x16 >> 8) + 0x80) >> 8
-        else:
-            u8 = x16 >> 8
-        return x16.astype(np.float64) / 0xFFFF, np.clip(u8, 0, 255).astype(np.uint8)
+        return sw_output16(r0).astype(np.float64) / 0xFFFF, self.output_bytes(r0)
+
+    def output_bytes(self, r0: Array) -> NDArray[np.uint8]:
+        return np.asarray(self._call("output_byte", r0))
 
 
 def _sw_lrp(m: SwiftShader, s: list[Array], env: OpEnv) -> Array:
