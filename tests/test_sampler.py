@@ -402,3 +402,27 @@ def test_unknown_filter_kind_is_an_error() -> None:
                   lambda: kernel_sampling.stage_tables(tex, None, Odd())):
         with pytest.raises(InputError, match="unknown filter_kind 'bogus'"):
             entry()
+
+
+def test_swiftshader_texel_rules_are_the_models_own() -> None:
+    # The sampler runs the steps SwiftShader's model gives it (kernel_call("tex_*")), so a model
+    # derived from it that changes one rule gets that rule and nothing else changes.
+    from dataclasses import dataclass
+
+    from ps14.models.swiftshader import SwiftShader, sw_address
+
+    def clamp_everything(u: np.ndarray, mode: int) -> np.ndarray:
+        return np.asarray(sw_address(u, 2))
+
+    @dataclass(frozen=True)
+    class Clamping(SwiftShader):
+        name: str = "swiftshader-clamping"
+
+        def kernel_call(self, name: str, *static: object) -> tuple:  # type: ignore[override]
+            return (clamp_everything, ()) if name == "tex_address" else super().kernel_call(name, *static)
+
+    tex = texture_2d(_img4(), filter="point", address="wrap")
+    uv = xy([0.02, 0.5, 0.98, 1.3], [0.5, 0.02, 0.98, -0.4])
+    ours, base = sample(tex, uv, Clamping()), sample(tex, uv, get_model("swiftshader"))
+    assert np.array_equal(ours, sample(tex.with_sampler(address="clamp"), uv, get_model("swiftshader")))
+    assert not np.array_equal(ours, base)

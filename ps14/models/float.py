@@ -114,6 +114,13 @@ def fl_output_byte(r: Any) -> Any:
     return np.uint8(np.floor(fl_unit(r) * 255 + 0.5))
 
 
+def fl_lerp8(a: Any, b: Any, w: Any) -> Any:
+    """One lerp of ``texel_filter="unorm8"`` (llvmpipe's AoS sampler) on raw bytes with the 8-bit
+    weight ``w`` of ``b``: ``a + floor((w (b - a) + 128) / 256)`` (gallivm's ``lp_build_lerp`` with
+    prescaled weights, ``pmulhrsw(w, (b - a) << 7)``: a rounded product, so no bias)."""
+    return a + ((w * (b - a) + 128) >> 8)
+
+
 @dataclass(frozen=True)
 class FloatModel(NumberModel):
     """IEEE float arithmetic, one rounding per operation in ``precision``.
@@ -209,6 +216,7 @@ class FloatModel(NumberModel):
             "color": (fl_color, (f(0), f(1))),
             "texcoord": (fl_limit, (tc is not None, f(-tc if tc is not None else 0), f(tc if tc is not None else 0))),
             "coord": (fl_widen, ()), "to_float": (fl_widen, ()), "output_byte": (fl_output_byte, ()),
+            "tex_lerp8": (fl_lerp8, ()),  # the unorm8 texel filter's lerp
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 

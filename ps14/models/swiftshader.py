@@ -120,6 +120,159 @@ def sw_output_byte(r: Any, exact: bool) -> Any:
     return np.uint8(clip(u8, 0, 255))
 
 
+# -- the sampler [4.6] (SamplerCore.cpp: address, offsetSample, sampleFilter, sampleQuad2D,
+# sample3D), run by ps14.textures.sampler through SwiftShader.kernel_call ---------------------
+#
+# Coordinates go to 0.16 unsigned by truncation (sw_address); linear taps are a0 = a - 0x8000 // n
+# and a1 = a + 0x8000 // n (wrap: modulo 2^16; other modes: unsigned saturation), texel index
+# (a n) >> 16, weight of the a1 tap f0 = (a0 n) & 0xFFFF and of the a0 tap 0xFFFF - f0 (sw_taps);
+# tap weights are MulHigh products (3-D: MulHigh(MulHigh(fu, fv), fw)) of texels widened to 16 bits
+# (sw_widen), summed modulo 2^16 (sw_filter). Border-mode pixels outside the texture read the
+# border colour after filtering (sw_outside); the result goes to s3.12 by channel class (sw_texel).
+
+#: Channel classes of the 16-bit texel path: signed, 16-bit UNORM, packed R5G6B5 fields, 8-bit
+#: (or narrower) UNORM.
+SIGNED, UNORM16, PACKED, UNORM8 = 0, 1, 2, 3
+
+
+def mulhigh(x: Any, y: Any) -> Any:
+    """``MulHigh``: ``(x y) >> 16`` (floor: truncation for non-negative products)."""
+    return (x * y) >> 16
+
+
+def sw_i32(x: Any) -> Any:
+    """float -> int32 by truncation as ``cvttps2dq``: out of range and NaN give 0x80000000."""
+    return np.int64(select(abs(x) < 2.0 ** 31, x, -(2.0 ** 31)))
+
+
+def sw_address(u: Any, mode: int) -> Any:
+    """``SamplerCore::address``: float32 coordinates -> 0.16 unsigned in [0, 0xFFFF] (``mode``: an
+    address-mode code, wrap 0, mirror 1, clamp 2, mirroronce 3, border 4). Clamp
+    ``int(clamp(u, 0, 65535/65536) 65536)`` (NaN -> 0, maxps order); wrap and border
+    ``int32(u 65536) & 0xFFFF``; mirror ``c ^ ((c << 15) >> 31)``; mirroronce
+    ``sat16(int(|u 65536|) - 0x8000) + 0x8000``."""
+    u32 = np.float64(np.float32(u))  # exact: scaling by 65536 below is exact in float32
+    if mode == 2:
+        return np.int64(np.fmin(np.fmax(u32, 0.0), 65535.0 / 65536.0) * 65536.0)
+    if mode == 1:
+        conv = sw_i32(u32 * 65536.0)
+        return (conv ^ -((conv >> 16) & 1)) & 0xFFFF  # (convert << 15) >> 31 broadcasts bit 16
+    if mode == 3:
+        conv = sw_i32(abs(u32 * 65536.0))
+        conv = ((conv - 0x8000 + 2 ** 31) & 0xFFFFFFFF) - 2 ** 31  # int32 wrap of the subtraction
+        return (clip(conv, -0x8000, 0x7FFF) + 0x8000) & 0xFFFF
+    return sw_i32(u32 * 65536.0) & 0xFFFF
+
+
+def sw_point(a: Any, n: int) -> Any:
+    """The point tap of a 0.16 coordinate on an axis of ``n`` texels."""
+    return (a * n) >> 16
+
+
+def sw_taps(a: Any, n: int, wrap: bool) -> tuple[Any, Any, Any]:
+    """``offsetSample``: the two linear taps of a 0.16 coordinate and the weight ``f0`` of the
+    second: (i0, i1, f0)."""
+    half = 0x8000 // n
+    if wrap:
+        a0, a1 = (a - half) & 0xFFFF, (a + half) & 0xFFFF
+    else:
+        a0, a1 = a - half, a + half
+        a0, a1 = select(a0 < 0, 0, a0), select(a1 > 0xFFFF, 0xFFFF, a1)
+    a0 = a0 * n
+    return a0 >> 16, (a1 * n) >> 16, a0 & 0xFFFF
+
+
+def sw_filter(texels: list[Any], f0s: list[Any], cls: int) -> Any:
+    """``sampleFilter``: the 2^d taps (x fastest, widened to 16 bits) with the per-axis weights
+    ``f0`` of the second taps. Unsigned: ``sum(MulHigh(t, w)) mod 2^16``; 16-bit UNORM in 2-D
+    SwiftShader's lerp form ``c0 - MulHigh(c0, f0) + MulHigh(c1, f0)``, along u then v; signed:
+    weights ``w >> 1``, signed MulHigh, then a saturating doubling."""
+    if cls == UNORM16 and len(f0s) == 2:
+        fu, fv = f0s
+        t = texels
+        r0 = (t[0] - mulhigh(t[0], fu) + mulhigh(t[1], fu)) & 0xFFFF
+        r1 = (t[2] - mulhigh(t[2], fu) + mulhigh(t[3], fu)) & 0xFFFF
+        return (r0 - mulhigh(r0, fv) + mulhigh(r1, fv)) & 0xFFFF
+    acc: Any = 0
+    for k, v in enumerate(texels):
+        w: Any = None
+        for a, f0 in enumerate(f0s):
+            fa = f0 if (k >> a) & 1 else 0xFFFF - f0
+            w = fa if w is None else mulhigh(w, fa)
+        acc = acc + mulhigh(v, w >> 1 if cls == SIGNED else w)
+    if cls == SIGNED:
+        return clip(2 * wrap16(acc), S16_MIN, S16_MAX)
+    return acc & 0xFFFF
+
+
+def sw_blend(a: Any, b: Any, g: Any, cls: int) -> Any:
+    """Trilinear: ``MulHigh(c, ~t) + MulHigh(cc, t)`` with ``t = int(frac(LOD) 65536)`` (signed:
+    ``t >> 1``, ``0x7FFF - (t >> 1)``, then doubled, wrapping)."""
+    t = np.int64(np.floor(g * 65536.0)) & 0xFFFF
+    if cls == SIGNED:
+        return wrap16(2 * (mulhigh(a, 0x7FFF - (t >> 1)) + mulhigh(b, t >> 1)))
+    return (mulhigh(a, 0xFFFF - t) + mulhigh(b, t)) & 0xFFFF
+
+
+def sw_outside(u: Any) -> Any:
+    """Whether a border-mode coordinate reads the border colour: ``not |u - 0.5| < 0.5`` in float32."""
+    x = np.float32(u)
+    return (abs(x - np.float32(0.5)) < np.float32(0.5)) ^ True
+
+
+def sw_texel(c: Any, cls: int, k: Any) -> Any:
+    """A filtered 16-bit channel to s3.12: unsigned ``c >> 4`` (so point is ``(v 257) >> 4``),
+    signed ``c >> 3``, R5G6B5 ``MulHigh(c, k)`` with ``k = 0x10000000 // (D << (16 - bits))``."""
+    if cls == SIGNED:
+        return c >> 3
+    if cls == PACKED:
+        return mulhigh(c, k)
+    return c >> 4
+
+
+def sw_format(fmt: Any) -> tuple[int, Any, Any]:
+    """A texel format's channel class, R5G6B5's per-channel ``k`` of :func:`sw_texel` and the
+    channel bits (``fmt``: a :class:`ps14.textures.formats.TexelFormat`)."""
+    bits = np.array(fmt.bits)
+    cls = SIGNED if fmt.signed else UNORM16 if max(fmt.bits) > 8 else PACKED if fmt.name == "R5G6B5" else UNORM8
+    k = np.array([0x10000000 // (((1 << int(b)) - 1) << (16 - int(b))) if b else 0 for b in bits], dtype=I64)
+    return cls, k, bits
+
+
+def sw_border(color: Any, cls: int) -> Any:
+    """The border colour as filtered 16-bit channels: ``floor(c 65535 + 0.5)`` (signed ``>> 1``)."""
+    bc = np.floor(np.asarray(color, dtype=np.float64) * 65535 + 0.5).astype(I64)
+    return bc >> 1 if cls == SIGNED else bc
+
+
+def sw_defaults(q: Any, fmt: Any) -> Any:
+    """Channels the format lacks read 0x1000 (A8's RGB: 0), in place of the (P, 4) ``q``."""
+    for ch in range(4):
+        if not fmt.present[ch]:
+            q[:, ch] = 0 if (tuple(fmt.source) == ("A",) and ch < 3) else 0x1000
+    return q
+
+
+def sw_widen(v: Any, cls: int, bits: Any, signed16: bool) -> Any:
+    """Raw texel channels widened to 16 bits (a table step, per texture): 8-bit (and narrower,
+    their bits replicated to 8 first, as a conversion to A8R8G8B8) ``v 257``; signed 8-bit the
+    byte in both halves of a signed short; R5G6B5 ``v << (16 - bits)``; 16-bit as they are."""
+    v = np.asarray(v, dtype=I64)
+    if cls == SIGNED:
+        return v if signed16 else v * 256 + (v & 0xFF)
+    if cls == UNORM16:
+        return v
+    if cls == PACKED:
+        return v << (16 - bits)
+    wide = v.copy()
+    for c in np.flatnonzero(bits < 8):
+        n, out, have = int(bits[c]), np.zeros_like(v[:, c]), 0
+        while have < 8:
+            out, have = (out << n) | v[:, c], have + n
+        wide[:, c] = out >> (have - 8)
+    return wide * 257
+
+
 @dataclass(frozen=True)
 class SwiftShader(R200):
     """SwiftShader's Short4 pipeline: 0x1000 = 1.0, saturating 16-bit adds at every step.
@@ -193,6 +346,11 @@ class SwiftShader(R200):
             "comp": (sw_comp, ()), "bem_term": (sw_bem_term, ()),
             "color": (sw_color, ()), "texcoord": (sw_texcoord, ()), "coord": (sw_coord, ()),
             "output_byte": (sw_output_byte, (self.exact_color_rounding,)),
+            # the sampler's steps (above); float formats filter in float32, then RoundShort4
+            "tex_address": (sw_address, ()), "tex_point": (sw_point, ()), "tex_taps": (sw_taps, ()),
+            "tex_widen": (sw_widen, ()), "tex_filter": (sw_filter, ()), "tex_blend": (sw_blend, ()),
+            "tex_outside": (sw_outside, ()), "tex_texel": (sw_texel, ()), "tex_float": (sw_texcoord, ()),
+            "tex_format": (sw_format, ()), "tex_border": (sw_border, ()), "tex_defaults": (sw_defaults, ()),
         }
         return table[name] if name in table else super().kernel_call(name, *static)
 

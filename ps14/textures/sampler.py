@@ -49,28 +49,14 @@ Pipeline
      then w, in that order; trilinear ``a (1 - g) + b g`` in the model dtype.
    * ``unorm8`` (float models with ``texel_filter="unorm8"``, Mesa llvmpipe's AoS sampler): on 8-bit
      UNORM 2-D and cube maps, per axis ``t = floor(256 (u n) - 128)``, ``i0 = t >> 8`` and 8-bit
-     weight ``t & 255`` (:class:`_Unorm8`), integer lerps ``a + floor((w (b - a) + 128) / 256)``
-     along u then v, the byte ``/ 255`` in the model dtype; other formats, point taps and mip blends
-     as ``float``.
-   * ``swiftshader``: docs/models.md as ``SamplerCore.cpp`` (sampleQuad2D, sample3D,
-     address, offsetSample, sampleFilter) computes it, see :func:`_sw_axis` and :class:`_SwiftShader`:
-     coordinates to 0.16 unsigned by truncation; clamp ``int(clamp(u, 0, 65535/65536) 65536)``; wrap
-     and border ``int32(u 65536) & 0xFFFF`` (out-of-range and NaN give int32 0x80000000 -> 0);
-     mirror ``c ^ ((c << 15) >> 31)``; mirroronce ``sat16(int(|u 65536|) - 0x8000) + 0x8000``.
-     Linear taps ``a0 = a - 0x8000 // n``, ``a1 = a + 0x8000 // n`` (wrap: modulo 2^16; other modes:
-     unsigned saturation), index ``(a n) >> 16``, weight of the a1 tap ``f0 = (a0 n) & 0xFFFF``, of
-     the a0 tap ``f1 = 0xFFFF - f0``; tap weights ``MulHigh`` products (``(x y) >> 16``, unsigned,
-     truncating; 3-D: ``MulHigh(MulHigh(fu, fv), fw)``); texels widened to 16 bits (8-bit: v 257;
-     signed 8-bit: the byte replicated into a signed short; R5G6B5: ``v << (16 - n)``); filtered
-     value ``sum(MulHigh(t, w)) mod 2^16``. Signed channels use weights ``w >> 1`` with signed
-     MulHigh and a final saturating doubling. 16-bit UNORM 2-D channels use SwiftShader's lerp form
-     ``c0 - MulHigh(c0, f0) + MulHigh(c1, f0)``. Trilinear: ``MulHigh(c, ~t) + MulHigh(cc, t)`` with
-     ``t = int(frac(LOD) 65536)`` (signed: ``t >> 1``, ``0x7FFF - (t >> 1)``, then doubled). Border:
-     a pixel whose border-mode coordinate has ``not |u - 0.5| < 0.5`` (float32) reads the border
-     colour ``floor(c 65535 + 0.5)`` (signed: ``>> 1``) after filtering. To s3.12: unsigned
-     ``c >> 4`` (so point = ``(v 257) >> 4``), signed ``c >> 3``, R5G6B5 ``MulHigh(c, 0x10000000 //
-     (D << (16 - n)))``; channels the format lacks read 0x1000 (A8's RGB: 0). Float formats: the
-     float filter in float32, then ``RoundShort4(c 0x1000)`` (round half even, int16 saturation).
+     weight ``t & 255`` (:class:`_Unorm8`), the model's integer lerps ``a + floor((w (b - a) + 128) /
+     256)`` along u then v, the byte ``/ 255`` in the model dtype; other formats, point taps and mip
+     blends as ``float``.
+   * ``swiftshader``: docs/models.md as ``SamplerCore.cpp`` computes it: 0.16 unsigned coordinates,
+     MulHigh weights of texels widened to 16 bits, sums modulo 2^16, the border colour after
+     filtering, then s3.12 by channel class; float formats filter in float32, then ``RoundShort4``.
+     The rules are the model's steps (:mod:`ps14.models.swiftshader`, ``kernel_call("tex_*")``),
+     which :class:`_Short4` runs.
 
 Fast paths
 ----------
@@ -1147,14 +1133,13 @@ class _Float(_Pipeline):
 
 class _Unorm8(_Float):
     """Float models with ``texel_filter="unorm8"``: llvmpipe's 8-bit bilinear filter on 8-bit
-    UNORM textures (:class:`ps14.models.float.FloatModel`); anything else as :class:`_Float`.
+    UNORM 2-D and cube maps (:class:`ps14.models.float.FloatModel`); anything else as :class:`_Float`.
 
-    Per axis the taps and weight come from ``t = floor(256 (x n) - 128)`` (:class:`_Axis` with 8
-    sub-texel bits: ``i0 = t >> 8``, ``w = t & 255``); the raw bytes are lerped as integers,
-    ``a + floor((w (b - a) + 128) / 256)`` along u and then v (gallivm's ``lp_build_lerp`` of 8-bit
-    values with prescaled weights, ``pmulhrsw(w, (b - a) << 7)``: a rounded product, so no bias); the
-    result byte is ``/ 255`` in the model dtype. Against llvmpipe's images of the chapter
-    (bench_peers) this leaves at most 2 steps, mean 0.006; the float filter leaves a mean of 0.4.
+    Per axis the taps and weight come from :func:`ps14.textures.taps.fixed_taps` with 8 sub-texel
+    bits (``t = floor(256 (x n) - 128)``, ``i0 = t >> 8``, ``w = t & 255``); the raw bytes are lerped
+    by the model's ``tex_lerp8`` along u and then v, the result byte ``/ 255`` in the model dtype.
+    Against llvmpipe's images of the chapter (bench_peers) this leaves at most 2 steps, mean 0.006;
+    the float filter leaves a mean of 0.4.
     """
 
     def __init__(self, tex: Texture, model: NumberModel, st: SamplerState):
@@ -1164,332 +1149,101 @@ class _Unorm8(_Float):
                       and self.dims == 2)
         bc = np.clip(np.round(np.array(st.border_color, dtype=F64) * 255), 0, 255)
         self.border8 = bc.astype(I64)
+        self.lerp8 = model.kernel_call("tex_lerp8")[0]
 
     def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
         if not (linear and self.bytes):
             return super().level(lvl, uvw, faces, linear)
         idxs, borders, weights = self.taps(lvl, uvw, faces, linear, sub_bits=8)
         texels = self.tex.levels[lvl].reshape(-1, 4)
-        taps = []
+        vals = []
         for idx, bmask in zip(idxs, borders, strict=True):
             v = gather(texels, idx).astype(I64)
             if bmask is not None:
                 v[bmask] = self.border8
-            taps.append(v)
+            vals.append(v)
         for w in weights:  # u, then v; taps are x fastest
-            wc = w[:, None]
-            taps = [a + ((wc * (b - a) + 128) >> 8) for a, b in zip(taps[0::2], taps[1::2], strict=True)]
+            vals = [self.lerp8(a, b, w[:, None]) for a, b in zip(vals[0::2], vals[1::2], strict=True)]
         dt = self.out_dtype.type
-        return taps[0].astype(self.out_dtype) / dt(255)
+        return vals[0].astype(self.out_dtype) / dt(255)
 
 
-# -- SwiftShader -------------------------------------------------------------------------------
-
-def _i32(x: NDArray[F64]) -> NDArray[I64]:
-    """float -> int32 by truncation as ``cvttps2dq``: out of range and NaN give 0x80000000."""
-    bad = ~(np.abs(x) < 2.0 ** 31)
-    with np.errstate(invalid="ignore"):  # the cast of NaN / huge values is overwritten below
-        r = x.astype(I64)  # truncation toward zero, exact below 2^31
-    if bad.any():
-        np.copyto(r, -(2 ** 31), where=bad)
-    return r
-
-
-def sw_address(u: NDArray[F64], mode: str) -> NDArray[I64]:
-    """``SamplerCore::address``: float32 coordinates -> 0.16 unsigned (int64 in [0, 0xFFFF])."""
-    with np.errstate(over="ignore", invalid="ignore"):  # huge values become inf, as a float32 would
-        u32 = u.astype(np.float32).astype(F64)  # exact: scaling by 65536 below is exact in float32
-    if mode == "clamp":
-        c = np.fmax(u32, 0.0)  # Max/Min: NaN -> 0 (maxps order)
-        np.fmin(c, 65535.0 / 65536.0, out=c)
-        c *= 65536.0
-        return c.astype(I64)
-    if mode == "mirror":
-        conv = _i32(u32 * 65536.0)
-        bit = (conv >> 16) & 1  # (convert << 15) >> 31 broadcasts bit 16
-        return (conv ^ (-bit)) & 0xFFFF
-    if mode == "mirroronce":
-        conv = _i32(np.abs(u32 * 65536.0))
-        conv = ((conv - 0x8000 + 2 ** 31) % 2 ** 32) - 2 ** 31  # int32 wrap of the subtraction
-        return (np.clip(conv, -0x8000, 0x7FFF) + 0x8000) & 0xFFFF
-    return _i32(u32 * 65536.0) & 0xFFFF  # wrap and border
-
-
-def _sw_axis(a: NDArray[I64], n: int, wrap: bool, linear: bool
-             ) -> tuple[list[NDArray[I64]], NDArray[I64] | None]:
-    """Tap indices along one axis and the weight ``f0`` of the second tap (``offsetSample``)."""
-    if not linear:
-        return [(a * n) >> 16], None
-    half = 0x8000 // n
-    a0 = a - half
-    a1 = a + half
-    if wrap:
-        a0 &= 0xFFFF
-        a1 &= 0xFFFF
-    else:
-        np.maximum(a0, 0, out=a0)
-        np.minimum(a1, 0xFFFF, out=a1)
-    a0 *= n
-    a1 *= n
-    f0 = a0 & 0xFFFF
-    a0 >>= 16
-    a1 >>= 16
-    return [a0, a1], f0
-
-
-def _replicate_bits(v: NDArray[I64], n: int) -> NDArray[I64]:
-    """Widen an n-bit UNORM value to 8 bits by repeating its bits (what a format conversion to
-    A8R8G8B8 does)."""
-    out = np.zeros_like(v)
-    have = 0
-    while have < 8:
-        out = (out << n) | v
-        have += n
-    return out >> (have - 8)
-
-
-class _SwiftShader(_Pipeline):
-    """SwiftShader's Short4 sampler (docs/models.md), see the module docstring."""
+class _Short4(_Pipeline):
+    """SwiftShader's Short4 sampler: its rules are the model's own steps (``kernel_call("tex_*")``,
+    :mod:`ps14.models.swiftshader`); this class gathers the taps they address. Float formats take
+    the float32 filter, then the model's ``RoundShort4``."""
 
     round_even_mip = True
 
     def __init__(self, tex: Texture, model: NumberModel, st: SamplerState):
         super().__init__(tex, model, st)
         self.out_dtype = np.dtype(I64)
-        fmt = self.fmt
-        self.float_path = fmt.is_float
+        self.step: dict[str, Any] = {name: model.kernel_call(f"tex_{name}")[0] for name in (
+            "address", "point", "taps", "widen", "filter", "blend", "outside", "texel", "float", "format",
+            "border", "defaults")}
+        self.float_path = self.fmt.is_float
         if self.float_path:
             self.inner = _Float(tex, _F32, st)
             return
-        b = np.array(fmt.bits)
-        # Channel classes: 's' signed, 'h' 16-bit unorm, 'p' packed R5G6B5 field, 'u' 8-bit unorm.
-        if fmt.signed:
-            self.cls = "s"
-        elif max(fmt.bits) > 8:
-            self.cls = "h"
-        elif fmt.name == "R5G6B5":
-            self.cls = "p"
-        else:
-            self.cls = "u"
-        self.bits = b
-        bc = np.floor(np.array(st.border_color, dtype=F64) * 65535 + 0.5).astype(I64)
-        self.border16 = (bc >> 1) if self.cls == "s" else bc
+        self.cls, self.k, self.bits = self.step["format"](self.fmt)
+        self.border16 = self.step["border"](st.border_color, self.cls)
 
-    def _texels16(self, lvl: int) -> NDArray[I64]:
-        fmt, cls = self.fmt, self.cls
-
-        def widen(a: NDArray[Any]) -> NDArray[I64]:
-            v = a.astype(I64)
-            if cls == "s":
-                if max(fmt.bits) > 8:
-                    return v
-                return v * 256 + (v & 0xFF)  # the byte in both halves of a signed short
-            if cls == "h":
-                return v
-            if cls == "p":
-                return v << (16 - self.bits)
-            narrow = self.bits < 8
-            if np.any(narrow):
-                v = v.copy()
-                for c in np.flatnonzero(narrow):
-                    v[:, c] = _replicate_bits(v[:, c], int(self.bits[c]))
-            return v * 257
-
-        return self.cached("sw16", lvl, widen)
+    def _texels16(self, lvl: int) -> NDArray[Any]:
+        """The level's texels widened to 16 bits (``tex_widen``), kept as 16-bit integers: 8-byte
+        rows, which :func:`gather` moves whole."""
+        dt = np.int16 if self.fmt.signed else np.uint16
+        signed16 = max(self.fmt.bits) > 8
+        return self.cached("sw16", lvl, lambda a: self.step["widen"](a, self.cls, self.bits, signed16).astype(dt))
 
     def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
         if self.float_path:
             self.inner.probe = self.probe
             return self.inner.level(lvl, uvw, faces, linear)
-        texels = self._texels16(lvl)
-        n = self.sizes(lvl)
-        per_axis = []
+        texels, n, step = self._texels16(lvl), self.sizes(lvl), self.step
+        per_axis: list[tuple[list[NDArray[I64]], NDArray[I64] | None]] = []
         for ax in range(self.dims):
-            addr = sw_address(uvw[ax], self.modes[ax])
-            per_axis.append(_sw_axis(addr, n[ax], self.modes[ax] == "wrap", linear))
-        if self.probe is not None:
-            self._record(lvl, uvw, faces, per_axis, linear)
-        if not linear:
-            idx = self.flat_index(lvl, [p[0][0] for p in per_axis], faces)
-            if self.cls == "s":
-                c = gather(texels, idx)
-            else:  # widened channels < 2^16: one 8-byte row per texel
-                packed = self.cached("sw16packed", lvl, lambda a: _spread16(self._texels16(lvl)))
-                c = packed.take(idx).view(np.uint16).reshape(-1, 4).astype(I64)
-        else:
-            ntap = 2
-            combos: list[tuple[int, ...]] = [(i, j) for j in range(ntap) for i in range(ntap)] \
-                if self.dims == 2 else \
-                [(i, j, k) for k in range(ntap) for j in range(ntap) for i in range(ntap)]
-            f0s = [p[1] for p in per_axis]
-            assert all(f is not None for f in f0s)
-            if self.cls == "h" and self.dims == 2:
-                # 16-bit unsigned components: c0 - MulHigh(c0, f0u) + MulHigh(c1, f0u), then along v.
-                t = [gather(texels, self.flat_index(lvl, [per_axis[a][0][cb[a]] for a in range(2)], faces))
-                     for cb in combos]
-                fu = f0s[0][:, None]  # type: ignore[index]
-                fv = f0s[1][:, None]  # type: ignore[index]
-                r0 = (t[0] - ((t[0] * fu) >> 16) + ((t[1] * fu) >> 16)) & 0xFFFF
-                r1 = (t[2] - ((t[2] * fu) >> 16) + ((t[3] * fu) >> 16)) & 0xFFFF
-                c = (r0 - ((r0 * fv) >> 16) + ((r1 * fv) >> 16)) & 0xFFFF
-            elif self.cls != "s":
-                c = self._unsigned_sum(lvl, per_axis, combos, faces)
+            with np.errstate(over="ignore", invalid="ignore"):  # beyond float32: +-inf, as SwiftShader's
+                a = step["address"](uvw[ax], taps.MODE_CODES[self.modes[ax]])
+            if linear:
+                i0, i1, f0 = step["taps"](a, n[ax], self.modes[ax] == "wrap")
+                per_axis.append(([i0, i1], f0))
             else:
-                acc: NDArray[I64] | None = None
-                for cb in combos:
-                    # Tap at offset 0 on an axis gets f1 = 0xFFFF - f0, at offset 1 gets f0.
-                    w: NDArray[I64] | None = None
-                    for a in range(self.dims):
-                        f0 = f0s[a]
-                        assert f0 is not None
-                        fa: NDArray[I64] = f0 if cb[a] == 1 else 0xFFFF - f0
-                        w = fa if w is None else (w * fa) >> 16
-                    assert w is not None
-                    if self.cls == "s":
-                        w = w >> 1
-                    v = gather(texels, self.flat_index(lvl, [per_axis[a][0][cb[a]] for a in range(self.dims)],
-                                                       faces))
-                    term = (v * w[:, None]) >> 16  # MulHigh: floor for signed, truncation for unsigned
-                    acc = term if acc is None else acc + term
-                assert acc is not None
-                c = acc
-                if self.cls == "s":
-                    c = np.clip(2 * (((c + 0x8000) & 0xFFFF) - 0x8000), -0x8000, 0x7FFF)
-                else:
-                    c = c & 0xFFFF
-        return c
-
-    def _record(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
-                per_axis: list[tuple[list[NDArray[I64]], NDArray[I64] | None]], linear: bool) -> None:
-        """The probe's :class:`TapSet` of a level: tap ``k`` of an axis has weight ``0xFFFF - f0``
-        (first) or ``f0`` (second), in units of 1/65536 (MulHigh products)."""
-        assert self.probe is not None
+                per_axis.append(([step["point"](a, n[ax])], None))
         combos: list[tuple[int, ...]] = [(0,) * self.dims]
         if linear:
             combos = [(i, j) for j in range(2) for i in range(2)] if self.dims == 2 else \
                 [(i, j, k) for k in range(2) for j in range(2) for i in range(2)]
         idxs = [self.flat_index(lvl, [per_axis[a][0][cb[a]] for a in range(self.dims)], faces) for cb in combos]
-        weights = []
-        for _, f0 in per_axis:
-            if f0 is not None:
-                weights.append(((0xFFFF - f0) / 65536.0, f0 / 65536.0))
-        self.probe.taps.append(TapSet(lvl, tuple(self.sizes(lvl)), [np.array(u) for u in uvw], faces, idxs,
-                                      [None] * len(idxs), weights, "1/65536"))
-
-    def _lanes16(self, lvl: int) -> tuple[NDArray[np.uint64], NDArray[np.uint64]]:
-        """The widened texels of a level as two uint64 words of two 32-bit lanes: channels 0, 2 and
-        1, 3 (each channel < 2^16 in the low half of its lane)."""
-        key = ("sw16lanes", lvl)
-        got = self.tex._cache.get(key)
-        if got is None:
-            packed = _spread16(self._texels16(lvl))
-            got = (packed & _LANE32, (packed >> np.uint64(16)) & _LANE32)
-            self.tex._cache[key] = got
-        return got
-
-    def _flat_taps(self, lvl: int, idx: list[list[NDArray[I64]]], combos: list[tuple[int, ...]],
-                   faces: NDArray[I64] | None) -> dict[tuple[int, ...], NDArray[I64]]:
-        """:meth:`flat_index` of every tap combination, sharing the row (and face) offsets."""
-        n = self.sizes(lvl)
-        rows: dict[tuple[int, ...], NDArray[I64]] = {}
-        for cb in {c[1:] for c in combos}:
-            off = idx[1][cb[0]] * n[0]
-            if self.dims == 3:
-                off += idx[2][cb[1]] * (n[0] * n[1])
-            if faces is not None:
-                off += faces * (n[0] * n[1])
-            rows[cb] = off
-        return {cb: rows[cb[1:]] + idx[0][cb[0]] for cb in combos}
-
-    def _unsigned_sum(self, lvl: int, per_axis: list[tuple[list[NDArray[I64]], NDArray[I64] | None]],
-                      combos: list[tuple[int, ...]], faces: NDArray[I64] | None) -> NDArray[I64]:
-        """``sum(MulHigh(t, w)) mod 2^16`` of unsigned 16-bit texels, two channels per uint64 word.
-
-        A word holds two texel channels t < 2^16 at bits 0 and 32; one multiply by the tap weight
-        w < 2^16 gives both products t w < 2^32 without overlap. Clearing the low 16 bits of each
-        32-bit lane leaves ``2^16 MulHigh(t, w)`` per lane; summing 2^d <= 8 such words gives
-        ``2^16 (q_lo + 2^32 q_hi) mod 2^64`` with q_lo < 2^19, so ``>> 16`` and a lane mask yield
-        ``q_lo mod 2^16`` and ``q_hi mod 2^16``: the same integers as channel by channel.
-        """
-        even_tab, odd_tab = self._lanes16(lvl)
-        f0s = [p[1] for p in per_axis]
-        pairs: list[tuple[NDArray[I64], NDArray[I64]]] = []
-        for f0 in f0s:
-            assert f0 is not None
-            pairs.append((0xFFFF - f0, f0))  # tap offset 0: f1 = 0xFFFF - f0; offset 1: f0
-        flat = self._flat_taps(lvl, [p[0] for p in per_axis], combos, faces)
-        acc_e: NDArray[np.uint64] | None = None
-        acc_o: NDArray[np.uint64] | None = None
-        for cb in combos:
-            w: NDArray[I64] | None = None
-            for a in range(self.dims):
-                fa = pairs[a][cb[a]]
-                w = fa if w is None else (w * fa) >> 16
-            assert w is not None
-            wu = w.view(np.uint64)  # 0 <= w < 2^16: same bits
-            idx = flat[cb]
-            e = even_tab.take(idx)
-            o = odd_tab.take(idx)
-            e *= wu
-            e &= _HI16
-            o *= wu
-            o &= _HI16
-            if acc_e is None or acc_o is None:
-                acc_e, acc_o = e, o
-            else:
-                acc_e += e
-                acc_o += o
-        assert acc_e is not None and acc_o is not None
-        acc_e >>= np.uint64(16)
-        acc_e &= _LANE32
-        acc_o &= _HI16
-        acc_e |= acc_o  # channel c in bits 16c..16c+15
-        return acc_e.view(np.uint16).reshape(-1, 4).astype(I64)
+        if self.probe is not None:  # tap weights 0xFFFF - f0 (first) and f0 (second), in 1/65536
+            weights = [((0xFFFF - f0) / 65536.0, f0 / 65536.0) for _, f0 in per_axis if f0 is not None]
+            self.probe.taps.append(TapSet(lvl, tuple(n), [np.array(u) for u in uvw], faces, idxs,
+                                          [None] * len(idxs), weights, "1/65536"))
+        # 32-bit lanes for unsigned channels: the products of 16-bit texels and weights fit
+        # uint32, so the model's steps run on half the bytes (the weights' products too)
+        dt = np.int64 if self.fmt.signed else np.uint32
+        vals = [gather(texels, idx).astype(dt) for idx in idxs]
+        if not linear:
+            return vals[0]
+        return step["filter"](vals, [f0.astype(np.uint32)[:, None] for _, f0 in per_axis if f0 is not None],
+                              self.cls)
 
     def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
         if self.float_path:
             return self.inner.blend(a, b, g, linear)
-        t = (np.floor(np.asarray(g, dtype=F64) * 65536.0).astype(I64) & 0xFFFF)[..., None]
-        if self.cls == "s":
-            ts = t >> 1
-            c = ((a * (0x7FFF - ts)) >> 16) + ((b * ts) >> 16)
-            return ((2 * c + 0x8000) & 0xFFFF) - 0x8000  # c += c (wrapping)
-        return (((a * (0xFFFF - t)) >> 16) + ((b * t) >> 16)) & 0xFFFF
+        return self.step["blend"](a, b, np.asarray(g, dtype=F64)[..., None], self.cls)
 
     def finish(self, r: Any, linear: bool, uvw: list[NDArray[F64]]) -> NDArray[Any]:
         if self.float_path:
-            x = np.asarray(r, dtype=np.float32) * np.float32(0x1000)
-            x = np.nan_to_num(x, nan=0.0, posinf=0x7FFF, neginf=-0x8000)
-            q = np.clip(np.rint(x), -0x8000, 0x7FFF).astype(I64)
+            with np.errstate(over="ignore", invalid="ignore"):
+                q = np.asarray(self.step["float"](np.asarray(r, dtype=np.float32)), dtype=I64)
         else:
             c = np.asarray(r, dtype=I64)
-            bmask = self._border_mask(uvw)
-            if bmask is not None:
-                c = np.where(bmask[:, None], self.border16, c)
-            if self.cls == "s":
-                q = c >> 3
-            elif self.cls == "p":
-                k = np.array([0x10000000 // (((1 << int(b)) - 1) << (16 - int(b))) for b in self.bits],
-                             dtype=I64)
-                q = (c * k) >> 16
-            else:
-                q = c >> 4
-        fmt = self.fmt
-        for ch in range(4):
-            if not fmt.present[ch]:
-                q[:, ch] = 0 if (fmt.source == ("A",) and ch < 3) else 0x1000
-        return q
-
-    def _border_mask(self, coords: list[NDArray[F64]]) -> NDArray[np.bool_] | None:
-        """Pixels whose border-mode coordinate is outside (0, 1): ``not |u - 0.5| < 0.5``."""
-        mask = None
-        for ax in range(self.dims):
-            if self.modes[ax] == "border":
-                with np.errstate(over="ignore", invalid="ignore"):
-                    x = coords[ax].astype(np.float32)
-                    out = ~(np.abs(x - np.float32(0.5)) < np.float32(0.5))
-                mask = out if mask is None else (mask | out)
-        return mask
+            with np.errstate(over="ignore", invalid="ignore"):
+                outs = [self.step["outside"](uvw[ax]) for ax in range(self.dims) if self.modes[ax] == "border"]
+            if outs:
+                c = np.where(np.logical_or.reduce(outs)[:, None], self.border16, c)
+            q = self.step["texel"](c, self.cls, self.k)
+        return self.step["defaults"](q, self.fmt)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1922,7 +1676,7 @@ def _pipeline(tex: Texture, model: NumberModel, st: SamplerState) -> _Pipeline:
 
 #: The filtering arithmetic of each ``NumberModel.filter_kind`` (module docstring, step 5).
 _PIPELINES: dict[str, type[_Pipeline]] = {"fixed": _Fixed, "float": _Float, "unorm8": _Unorm8,
-                                          "swiftshader": _SwiftShader}
+                                          "swiftshader": _Short4}
 
 
 def _fast_plan(tex: Texture, model: NumberModel, st: SamplerState) -> _FixedFast | _FloatFast | None:
@@ -2057,5 +1811,5 @@ def _make_table_form(tex: Texture, model: NumberModel, st: SamplerState) -> Tabl
 _F32: NumberModel
 from ps14.models.float import FLOAT32 as _F32  # noqa: E402  (float32 filter of SwiftShader's float path)
 
-__all__ = ["sample", "compute_lod", "address", "sw_address", "round_ratio", "is_quad_layout",
+__all__ = ["sample", "compute_lod", "address", "round_ratio", "is_quad_layout",
            "DEFAULT_LOD_BITS", "TableForm", "has_table_form", "table_form", "memo"]
