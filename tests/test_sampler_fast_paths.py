@@ -2,7 +2,7 @@
 give the same bits as the general pipeline.
 
 The oracle is the same ``sample()`` with the fast paths switched off and one chunk per call, so
-every pixel goes through ``_run`` (per-tap indices, border masks, ``_Lanes`` / ``_lerp_stack``),
+every pixel goes through ``_run`` (per-block tables of each level, or per-tap indices and border masks),
 the path the golden hashes of ``test_sampler_speed_equivalence`` pin down. Cases are drawn by
 hypothesis: 2-D and cube textures of every format the fast paths take (and some they decline), sizes
 that are and are not powers of two, every address mode, border colours, point and linear filters,
@@ -38,9 +38,10 @@ MODELS = _models()
 
 
 def _general(tex: Texture, co: NDArray[Any], model: NumberModel, state: SamplerState) -> NDArray[Any]:
-    """``sample()`` through the general pipeline only, in one chunk."""
+    """``sample()`` through the general pipeline's per-tap route only, in one chunk."""
     with pytest.MonkeyPatch.context() as m:
         m.setattr(sampler, "_fast_plan", lambda *a: None)
+        m.setattr(sampler._Fixed, "_blocks", lambda self, lvl: None)
         m.setattr(sampler, "_CHUNK", 1 << 40)
         return sampler.sample(tex, co, model, state)
 
@@ -142,9 +143,10 @@ def test_float32_division_route_is_exact(model: str) -> None:
     rng = np.random.default_rng(2)
     tex = texture_2d(rng.integers(0, 256, (4, 4, 4), dtype=np.uint8))
     plan = sampler._fast_plan(tex, MODELS[model], tex.sampler.replace(filter="linear"))
-    assert isinstance(plan, sampler._FixedFast)
-    if plan.f32_den is None:
+    assert isinstance(plan, sampler._FixedFast) and plan.blocks is not None
+    blocks = plan.blocks
+    if blocks.f32_den is None:
         pytest.skip("the plan divides in integers")
-    n = np.arange(plan.n_max + 1, dtype=np.int64)
-    q = (n.astype(np.float32) / np.float32(plan.f32_den)).astype(np.int64)
-    assert np.array_equal(q, n // int(plan.f32_den))
+    n = np.arange(blocks.n_max + 1, dtype=np.int64)
+    q = (n.astype(np.float32) / np.float32(blocks.f32_den)).astype(np.int64)
+    assert np.array_equal(q, n // int(blocks.f32_den))

@@ -530,9 +530,9 @@ def fusable(job: Job) -> bool:
     """Whether the whole plan runs as one fused kernel (:func:`fused_source`).
 
     The model must be exactly :class:`~ps14.models.fixed.R200` or
-    :class:`~ps14.models.float.FloatModel` (whose input, coordinate and output conversions
-    :mod:`ps14.engines.kernel_sampling` ports; a subclass such as SwiftShader may override any of
-    them), and every live texld stage must be one the in-kernel sampler handles
+    :class:`~ps14.models.float.FloatModel` (the kernel calls their conversions through
+    ``kernel_call``, but its sampler is theirs alone: SwiftShader's texel rules differ), and every
+    live texld stage must be one the in-kernel sampler handles
     (:func:`kernel_sampling.stage_supported`). Everything else runs segment by segment.
     """
     from ps14.engines import kernel_sampling as ks

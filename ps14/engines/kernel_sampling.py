@@ -176,7 +176,7 @@ class SampleEmitter:
         self.gathers: set[str] = set()
         #: int64 names whose values fit 32 bits (``compiled.Emitter.narrow``), bound by bound:
         #: tap addresses and table indices lie in [0, rows) and face numbers in [0, 6); fixed
-        #: weight fractions in [0, 2^F), weights in [0, 2^(2F)]; a fixed result
+        #: weight fractions in [0, 2^F); a fixed result
         #: round(S 2^b / (D 2^(2F))) with |S| <= D 2^(2F) (|texel| <= D, the weights sum to
         #: 2^(2F)) lies in [-2^b, 2^b]; texels are the table's own integer dtype.
         self.narrow: dict[str, str] = {}
@@ -282,8 +282,6 @@ class SampleEmitter:
         names = ("00", "10", "01", "11")
         res = []
         if sp.fixed:
-            ws = self.call(["w00", "w10", "w01", "w11"], taps.fixed_weights, [fu, fv, str(sp.sub_bits)], [i64] * 4,
-                           [n32] * 4)
             if sp.packed:
                 words = [self.gather(f"g{nm}", f"np.int64({tab}[{ix(k)}])", i64, "uint32")
                          for k, nm in zip(ks, names, strict=True)]
@@ -296,7 +294,9 @@ class SampleEmitter:
                         tx = self.gather(f"g{names[t_]}_{c}", f"np.int64({tab}[{ix(k)}, {c}])", i64,
                                          self._texel_narrow())
                     texel.append(f"({bo[c]} if {o} else {tx})" if o != "False" else tx)
-                (s_,) = self.call([f"S{c}"], taps.fixed_sum, texel + ws, [i64])
+                cs = self.call([f"c0_{c}", f"c1_{c}", f"c2_{c}", f"c3_{c}"], taps.fixed_coefficients,
+                               texel + [str(sp.sub_bits)], [i64] * 4)
+                (s_,) = self.call([f"S{c}"], taps.fixed_form, cs + [fu, fv], [i64])
                 d, m, sh = sp.dv[c]
                 num, den = self.call([f"N{c}", f"D{c}"], taps.ratio_terms, [s_, str(d), str(2 * sp.sub_bits),
                                                                              str(sp.frac_bits)], [i64, i64])

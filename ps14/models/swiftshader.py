@@ -176,8 +176,7 @@ def sw_taps(a: Any, n: int, wrap: bool) -> tuple[Any, Any, Any]:
     if wrap:
         a0, a1 = (a - half) & 0xFFFF, (a + half) & 0xFFFF
     else:
-        a0, a1 = a - half, a + half
-        a0, a1 = select(a0 < 0, 0, a0), select(a1 > 0xFFFF, 0xFFFF, a1)
+        a0, a1 = clip(a - half, 0, 0xFFFF), clip(a + half, 0, 0xFFFF)  # (one bound of each is inert)
     a0 = a0 * n
     return a0 >> 16, (a1 * n) >> 16, a0 & 0xFFFF
 

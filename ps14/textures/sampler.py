@@ -26,18 +26,16 @@ Pipeline
    where LOD > 0. Mip level: ``none`` -> level 0; the LOD is clamped to [max_mip_level, levels-1];
    ``point`` -> floor(LOD + 0.5) (swiftshader: round half even, its ``RoundInt``); ``linear`` ->
    levels floor(LOD) and floor(LOD)+1 (clamped) blended with the fraction.
-4. Taps (r200, float): texel-space ``s = u n - 0.5`` per axis; point: index ``floor(u n)``;
-   linear: ``i0 = floor(s)``, ``i1 = i0 + 1``, weight fraction ``frac(s)``. Each tap index is
-   addressed per axis: wrap ``i mod n``; mirror (period 2n) ``m = i mod 2n, m < n ? m : 2n-1-m``;
-   clamp ``clip(i, 0, n-1)``; mirroronce ``clip(i >= 0 ? i : -1-i, 0, n-1)``; border: indices
-   outside [0, n) read the border colour. Coordinates are limited to |s| <= 2**31 (NaN -> -2**31) so
-   no input gives an undefined index.
+4. Taps (r200, float): the shared steps of :mod:`ps14.textures.taps` (texel-space ``s = u n - 0.5``,
+   point ``floor(u n)``, linear ``i0 = floor(s)``, ``i0 + 1`` and ``frac(s)``, addressed per axis by
+   the D3D9 mode; border taps read the border colour).
 5. Combine, per ``model.filter_kind``:
 
    * ``fixed`` (r200), integer formats: with F = ``model.subtexel_bits`` the per-axis weight
      fraction is ``f = floor(frac(s) 2^F)`` and weights ``(2^F - f, f)`` for taps (i0, i1). The exact
      integer ``S = sum(prod(w) v)`` over the 2^d taps (v the raw channel value, SNORM codes clamped to
-     -(2^(n-1)-1)) has denominator ``D 2^(dF)`` with D the channel's 1.0 (255, 31, 63, 127, ...).
+     -(2^(n-1)-1); 2-D: ``taps.fixed_form`` of ``taps.fixed_coefficients``) has denominator
+     ``D 2^(dF)`` with D the channel's 1.0 (255, 31, 63, 127, ...).
      Point: ``S = v``, denominator D. Trilinear: with B = ``getattr(model, "lod_bits", 8)`` the LOD
      fraction is ``g = floor(frac 2^B)`` and ``S = S0 (2^B - g) + S1 g`` (denominator times 2^B).
      One rounding at the end: ``q = floor(S 2^frac_bits / den + 1/2)`` (round half up, exact
@@ -62,12 +60,11 @@ Fast paths
 ----------
 Where the LOD cannot matter (one usable level, min == mag), 2-D and cube maps under fixed
 filtering (integer formats; bilinear: sums that fit 32-bit lanes, e.g. every 8-bit map) and float
-filtering (no linear mip filter) take :class:`_FixedFast` / :class:`_FloatFast`: the same
-integers and float operations in the same order, from per-texture tables indexed by one block
-number per pixel (see the notes above :func:`_slot_range`). Every step after the LOD is
-elementwise, so :func:`sample` runs large batches in slices of ``_CHUNK`` pixels, which keeps
-each numpy pass in the CPU caches. ``tests/test_sampler_fast_paths.py`` checks both against the
-general pipeline.
+filtering (no linear mip filter) take :class:`_FixedFast` / :class:`_FloatFast`: per-block tables
+in front of the same shared steps (see the notes above :func:`_slots`; the fixed filter's bilinear
+levels use them with a LOD too). Every step after the LOD is elementwise, so :func:`sample` runs
+large batches in slices of ``_CHUNK`` pixels, which keeps each numpy pass in the CPU caches.
+``tests/test_sampler_fast_paths.py`` checks both against the per-tap route.
 
 References
 ----------
@@ -86,7 +83,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.diagnostics import InputError
-from ps14.models.base import NumberModel, clip
+from ps14.models.base import NumberModel
 from ps14.textures import cubegeom, taps
 from ps14.textures.formats import TexelFormat
 from ps14.textures.texture import SamplerState, Texture
@@ -311,10 +308,11 @@ def sample_many(items: list[tuple[Texture, SamplerState | None, NDArray[Any]]], 
     for members in groups.values():
         for a in range(0, p, _CHUNK):
             part = c[a:a + _CHUNK]
-            b, fu, fv = members[0][0].address([part[:, 0], part[:, 1]])
+            b, fu, fv = members[0][0].blocks.address([part[:, 0], part[:, 1]])  # type: ignore[union-attr]
             for fast, out in members:
                 dest = out[a:a + _CHUNK]
-                r = fast.lookup(b, fu, fv, dest)
+                assert fast.blocks is not None
+                r = fast.blocks.lookup(b, fu, fv).final(dest)
                 if r is not dest:
                     dest[...] = r
 
@@ -326,30 +324,31 @@ def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int,
     None where that does not apply (the caller then samples ``q / scale`` itself). ``out``: as for
     :func:`sample` (returned when given, else a fresh (P, 4) int64 array).
 
-    It applies to cube maps on the fixed fast path with bilinear taps and no LOD, power-of-two
-    faces of n texels and a power-of-two ``scale``. Every value is then the one :func:`sample`
-    gives. The face choice and its terms are :func:`cubegeom.face_terms` on the integers (the
-    same comparisons as on their exact float64 values q / scale). Per axis the float path computes
-    ``V = fl(fl(fl(r) + 1) / 2 * N - 2^(F-1))`` with ``r = num / ma`` (the scale cancels: both
-    are exact), N = n 2^F a power of two (so the scalings are exact), then ``T = clip(floor(V), 0,
-    N - 1)``. With ``|num| <= ma``, ``|fl(r) - r| <= 2^-53`` and the sum's and the last
-    difference's roundings bound ``|V - X| < N 2^-51`` for the exact ``X = N a / (2 ma) - 2^(F-1)``,
-    ``a = num + ma`` (an integer in [0, 2 ma], num the signed term sc or tc). X is an integer or at least ``1 / (2
-    ma)`` from one, more than the error while ``2 N ma < 2^50`` (checked), so ``floor(V) =
-    floor(X)``; and where X is an integer, r is a dyadic rational, every float step is exact and V =
-    X. ``floor(X) + 2^(F-1) = floor(N a / (2 ma))`` is computed as the float64 quotient of the
-    exact integers ``N a`` and ``2 ma`` (< 2^53), truncated: its rounding error, below ``N 2^-53``,
-    is again smaller than the distance ``1 / (2 ma)`` of a non-integer quotient from the integers.
-    The zero vector (ma = 0) has s = t = 1/2 in :func:`cubegeom.select_face`: here ma is taken as 1
-    there (its numerators are 0, so a / (2 ma) = 1/2).
+    It applies to cube maps on the fixed fast path with bilinear taps and no LOD, power-of-two faces
+    of n texels and a power-of-two ``scale``. Every value is then the one :func:`sample` gives. The
+    face choice and its terms are :func:`cubegeom.face_terms` on the integers (the same comparisons
+    as on their exact float64 values q / scale). Per axis the float path computes ``V = fl(fl(fl(r)
+    + 1) / 2 * N - 2^(F-1))`` with ``r = num / ma`` (the scale cancels: both are exact), N = n 2^F a
+    power of two (so the scalings are exact), then ``T = floor(V)``. With ``|num| <= ma``, ``|fl(r)
+    - r| <= 2^-53`` and the sum's and the last difference's roundings bound ``|V - X| < N 2^-51``
+    for the exact ``X = N a / (2 ma) - 2^(F-1)``, ``a = num + ma`` (an integer in [0, 2 ma], num the
+    signed term sc or tc). X is an integer or at least ``1 / (2 ma)`` from one, more than the error
+    while ``2 N ma < 2^50`` (checked), so ``floor(V) = floor(X)``; and where X is an integer, r is a
+    dyadic rational, every float step is exact and V = X. ``floor(X) + 2^(F-1) = floor(N a / (2
+    ma))`` is computed as the float64 quotient of the exact integers ``N a`` and ``2 ma`` (< 2^53),
+    truncated: its rounding error, below ``N 2^-53``, is again smaller than the distance ``1 / (2
+    ma)`` of a non-integer quotient from the integers. The zero vector (ma = 0) has s = t = 1/2 in
+    :func:`cubegeom.select_face`: here ma is taken as 1 there (its numerators are 0, so a / (2 ma) =
+    1/2).
     """
     st = texture.sampler if state is None else state
     if (texture.kind != "cube" or model.filter_kind != "fixed" or uses_lod(texture, st) or len(q) != 3
             or scale <= 0 or scale & (scale - 1)):
         return None
     fast = _fast_plan(texture, model, st)
-    if not isinstance(fast, _FixedFast) or not fast.linear:
+    if not isinstance(fast, _FixedFast) or fast.blocks is None:
         return None
+    lo = fast.blocks.lo
     n, F = fast.n[0], fast.F
     if n & (n - 1) or fast.n[1] != n:
         return None
@@ -372,18 +371,16 @@ def sample_registers(texture: Texture, q: list[NDArray[np.integer]], scale: int,
             return None
         ma1 = np.maximum(ma, 1)
         den = np.multiply(ma1, 2.0, dtype=F64)
-        slots = []
+        slots: list[tuple[NDArray[I64], NDArray[I64]]] = []
         for num in (sc, tc):
             a_int = num + ma1
             t = np.multiply(a_int, float(big_n), dtype=F64)
             t /= den
             ti = t.astype(I64)  # >= 0: truncation is the floor
             ti -= 1 << (F - 1)
-            np.maximum(ti, 0, out=ti)
-            np.minimum(ti, big_n - 1, out=ti)
-            wf = ti & ((1 << F) - 1)
-            ti >>= F
-            slots.append((ti, wf))
+            slot = taps.pair_slot(ti >> F, n, taps.MODE_CODES["clamp"])
+            slot -= lo[len(slots)]
+            slots.append((slot, ti & ((1 << F) - 1)))
         chunks.append((a, np.asarray(faces, dtype=I64), slots))
     if out is None:
         out = np.empty((p, 4), dtype=I64)
@@ -744,42 +741,6 @@ def gather(table: NDArray[Any], idx: NDArray[I64]) -> NDArray[Any]:
     return rows.take(idx).view(table.dtype).reshape(-1, 4)
 
 
-def _lerp_reduce(vals: list[NDArray[Any]], weights: list[tuple[Any, Any]]) -> NDArray[Any]:
-    """Reduce 2^d taps (x fastest) pairwise with per-axis weights (w0, w1): u first, then v, w."""
-    for w0, w1 in weights:
-        vals = [taps.lerp(vals[2 * i], vals[2 * i + 1], w0, w1) for i in range(len(vals) // 2)]
-    return vals[0]
-
-
-def _bitrev(t: int, bits: int) -> int:
-    return int(format(t, f"0{bits}b")[::-1], 2) if bits else 0
-
-
-def _lerp_stack(texels: NDArray[Any], idxs: list[NDArray[I64]], borders: list[NDArray[np.bool_] | None],
-                fracs: list[NDArray[F64]], border: NDArray[Any], dtype: np.dtype[Any]) -> NDArray[Any]:
-    """:func:`_lerp_reduce` of the 2^d gathered taps with weights ``1 - f``, ``f`` in ``dtype``, the
-    same products and sums in the same order, with fewer and cheaper numpy passes.
-
-    The taps are gathered into one (2^d, P, 4) buffer, tap t at slot bitrev(t): the first half of the
-    slots then holds the taps with offset 0 along u, the second half their offset-1 partners, and
-    after ``G[:h] = G[:h] w0 + G[h:] w1`` the first half holds the u-lerps in the same bit-reversed
-    order for v (and w). Weights are expanded to contiguous (P, 4) rows so every multiply runs as
-    one flat loop (a (P, 1) broadcast is an inner loop of length 4).
-    """
-    d = len(fracs)
-    ntap = len(idxs)
-    p = idxs[0].shape[0]
-    g = np.empty((ntap, p, 4), dtype=texels.dtype)
-    for t, (idx, bmask) in enumerate(zip(idxs, borders, strict=True)):
-        slot = g[_bitrev(t, d)]
-        _take_rows(texels, idx, slot)
-        if bmask is not None:
-            np.copyto(slot, border, where=bmask[:, None])
-    if g.dtype != dtype:
-        g = g.astype(dtype)
-    return _lerp_slots(g, fracs, dtype)
-
-
 def _take_rows(table: NDArray[Any], idx: NDArray[I64], out: NDArray[Any]) -> None:
     """``out[:] = table[idx]`` for a contiguous (M, 4) table, moving whole rows (see :func:`gather`)."""
     view = _ROW_VIEWS.get(table.itemsize * 4)
@@ -790,21 +751,16 @@ def _take_rows(table: NDArray[Any], idx: NDArray[I64], out: NDArray[Any]) -> Non
         np.take(table.view(view).reshape(-1), idx, out=out.view(view).reshape(-1), mode="clip")
 
 
-def _lerp_slots(g: NDArray[Any], fracs: list[NDArray[F64]], dtype: np.dtype[Any]) -> NDArray[Any]:
-    """The weight passes of :func:`_lerp_stack` on its (2^d, P, 4) tap buffer (overwritten)."""
-    p = g.shape[1]
-    one = dtype.type(1)
-    m = g.shape[0]
+def _lerp_taps(vals: list[NDArray[Any]], fracs: list[NDArray[F64]], dtype: np.dtype[Any]) -> NDArray[Any]:
+    """The float filter: the 2^d taps (x fastest, (P, 4) each) reduced pairwise by
+    :func:`ps14.textures.taps.lerp` along u, then v, then w, with weights ``1 - f`` and ``f`` in
+    ``dtype``, expanded to contiguous (P, 4) rows (a (P, 1) broadcast is an inner loop of length 4)."""
+    p = vals[0].shape[0]
     for f in fracs:
         w1 = np.repeat(f.astype(dtype, copy=False), 4).reshape(p, 4)
-        w0 = np.subtract(one, w1)  # 1 - f, elementwise: the same values as before the repeat
-        h = m // 2
-        lo, hi = g[:h], g[h:m]
-        np.multiply(lo, w0, out=lo)
-        np.multiply(hi, w1, out=hi)
-        np.add(lo, hi, out=lo)
-        m = h
-    return g[0]
+        w0 = np.subtract(dtype.type(1), w1)  # 1 - f, elementwise: the same values as before the repeat
+        vals = [taps.lerp(vals[2 * i], vals[2 * i + 1], w0, w1) for i in range(len(vals) // 2)]
+    return vals[0]
 
 
 class _Fixed(_Pipeline):
@@ -857,11 +813,11 @@ class _Fixed(_Pipeline):
             self.tex._cache[key] = tab
         return tab
 
-    def _lanes_ok(self) -> bool:
-        """Whether the 2-D bilinear sum fits the packed-lane arithmetic of :class:`_Lanes`: raw
-        unsigned channels <= 255 and 2^F <= 256, so a row lerp ``v0 (2^F - f) + v1 f`` fits 16 bits
-        and the full sum (< 2^24) fits 32 bits."""
-        return self.dims == 2 and self.fmt.dtype == np.uint8 and self.F <= 8
+    def _blocks(self, lvl: int) -> _FixedBlocks | None:
+        """The per-block tables of a level (:class:`_FixedBlocks`), where they apply."""
+        blocks: _FixedBlocks = memo(self.tex, ("fixedblocks", lvl, self.F, self.frac_bits, tuple(self.modes),
+                                               tuple(int(b) for b in self.border)), lambda: _FixedBlocks(self, lvl))
+        return blocks if blocks.ok else None
 
     def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
         if self.fmt.is_float:
@@ -873,84 +829,40 @@ class _Fixed(_Pipeline):
                 idx = idxs[0] if borders[0] is None else np.where(borders[0], len(tab) - 1, idxs[0])
                 return _Final(tab.take(idx, axis=0))
             return self._tap(self._texels(lvl), idxs[0], borders[0])
+        blocks = self._blocks(lvl) if self.dims == 2 and self.probe is None else None
+        if blocks is not None:
+            return blocks.sums(uvw, faces)
         idxs, borders, fracs = self.taps(lvl, uvw, faces, True, sub_bits=self.F)
-        if self._lanes_ok():
-            return self._level_lanes(lvl, idxs, borders, fracs)
-        # S = sum over taps of (product of axis weights) * v, exact. int32 when it cannot overflow.
+        # S = sum over taps of (product of axis weights) * v, exact. int32 when it fits (|S| <= D 2^(dF);
+        # intermediates of the 2-D form may wrap, the ring arithmetic still ends at S).
         texels = self._texels(lvl)
-        one = 1 << self.F
         wide = int(np.max(self.D)) << (self.dims * self.F) >= 2 ** 31
         it = I64 if wide else np.int32
+        vals: list[NDArray[Any]] = [self._tap(texels, idx, bmask).astype(it)
+                                    for idx, bmask in zip(idxs, borders, strict=True)]
         if self.dims == 2:  # the shared steps the fused kernel runs too
-            vals = [self._tap(texels, idx, bmask).astype(it) for idx, bmask in zip(idxs, borders, strict=True)]
             fu, fv = (f.astype(it)[:, None] for f in fracs)
             v00, v10, v01, v11 = vals
-            return taps.fixed_sum(v00, v10, v01, v11, *taps.fixed_weights(fu, fv, self.F))
-        axis_w: list[tuple[NDArray[Any], NDArray[Any]]] = []
-        for f in fracs:
-            fi = f.astype(it)
-            axis_w.append((one - fi, fi))
+            return taps.fixed_form(*taps.fixed_coefficients(v00, v10, v01, v11, self.F), fu, fv)
+        one = 1 << self.F
+        axis_w = [(one - f.astype(it), f.astype(it)) for f in fracs]
         acc: NDArray[Any] | None = None
-        for t, (idx, bmask) in enumerate(zip(idxs, borders, strict=True)):
+        for t, v in enumerate(vals):
             w: NDArray[Any] | None = None
             for a in range(self.dims):
                 wa = axis_w[a][(t >> a) & 1]
                 w = wa if w is None else w * wa
             assert w is not None
-            v: NDArray[Any] = self._tap(texels, idx, bmask).astype(it)
             v *= w[:, None]
-            if acc is None:
-                acc = v
-            else:
-                acc += v
+            acc = v if acc is None else acc + v
         return acc
 
     def _level_float(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
         """Float formats: float64 taps and weights ``1 - frac``, ``frac``."""
         texels = self._texels(lvl)
         idxs, borders, fracs = self.taps(lvl, uvw, faces, linear)
-        if not linear:
-            return self._tap(texels, idxs[0], borders[0])
         vals = [self._tap(texels, i, b) for i, b in zip(idxs, borders, strict=True)]
-        return _lerp_reduce(vals, [((1.0 - f)[:, None], f[:, None]) for f in fracs])
-
-    def _level_lanes(self, lvl: int, idxs: list[NDArray[I64]], borders: list[NDArray[np.bool_] | None],
-                     wfracs: list[NDArray[I64]]) -> _Lanes:
-        """The exact 2-D bilinear sum of 8-bit texels, four channels at a time in uint64 lanes.
-
-        Texels are cached as uint64 with channel c in bits 16c..16c+15. Along u the lerp
-        ``T0 (2^F - fu) + T1 fu`` stays below 2^16 per lane; the lanes are then split into two words
-        of two 32-bit lanes (channels 0, 2 and 1, 3) for the lerp along v. The sum is the same exact
-        integer as the per-channel ``sum(prod(w) v)`` (integer addition is associative).
-        """
-        tab = self.cached("lanes", lvl, _spread16)
-        taps = []
-        for idx, bmask in zip(idxs, borders, strict=True):
-            t = tab.take(idx)
-            if bmask is not None:
-                np.copyto(t, _spread16(self.border[None, :])[0], where=bmask)
-            taps.append(t)
-        one = 1 << self.F
-        fu, fv = (w.view(np.uint64) for w in wfracs)  # non-negative int64 -> uint64, same bits
-        rows: list[tuple[NDArray[np.uint64], NDArray[np.uint64]]] = []
-        wu0 = one - fu
-        for t0, t1 in ((taps[0], taps[1]), (taps[2], taps[3])):
-            t0 *= wu0
-            t1 *= fu
-            t0 += t1
-            odd: NDArray[np.uint64] = t0 >> np.uint64(16)
-            odd &= _LANE32
-            t0 &= _LANE32
-            rows.append((t0, odd))
-        wv0 = one - fv
-        (e0, o0), (e1, o1) = rows
-        e0 *= wv0
-        e1 *= fv
-        e0 += e1
-        o0 *= wv0
-        o1 *= fv
-        o0 += o1
-        return _Lanes(e0, o0, self.D, self.dims * self.F, self.frac_bits)
+        return vals[0] if not linear else _lerp_taps(vals, fracs, np.dtype(F64))
 
     def _tap(self, texels: NDArray[Any], idx: NDArray[I64], bmask: NDArray[np.bool_] | None) -> NDArray[Any]:
         v = gather(texels, idx)
@@ -983,15 +895,7 @@ class _Fixed(_Pipeline):
         return round_ratio(np.asarray(r, dtype=I64), self.D, k, self.frac_bits)
 
 
-_LANE32 = np.uint64(0x0000FFFF0000FFFF)
-_LOW32 = np.uint64(0xFFFFFFFF)
-_HI16 = np.uint64(0xFFFF0000FFFF0000)
-
-
-def _spread16(a: NDArray[Any]) -> NDArray[np.uint64]:
-    """(M, 4) channel values < 2^16 -> (M,) uint64 with channel c in bits 16c..16c+15."""
-    v = np.asarray(a).astype(np.uint64)
-    return v[:, 0] | (v[:, 1] << np.uint64(16)) | (v[:, 2] << np.uint64(32)) | (v[:, 3] << np.uint64(48))
+_LOW32 = 0xFFFFFFFF
 
 
 class _Deferred:
@@ -1019,42 +923,68 @@ class _Final(_Deferred):
 
 
 class _Lanes(_Deferred):
-    """Exact bilinear sums S of four channels in two uint64 words of two 32-bit lanes each:
-    ``even`` holds channels 0 (bits 0-31) and 2 (bits 32-63), ``odd`` channels 1 and 3. S has
-    denominator ``D 2^k``; ``final`` rounds it as :func:`round_ratio`, lane by lane."""
+    """Exact bilinear sums S of four channels in two int64 words of two 32-bit lanes each, as
+    :class:`_FixedBlocks` makes them: ``even`` holds channels 0 (bits 0-31) and 2 (bits 32-63),
+    ``odd`` channels 1 and 3. ``final`` rounds them as :func:`round_ratio`: the numerator of
+    :func:`ps14.textures.taps.ratio_terms` is affine, so it runs on the words (each lane's value
+    stays below 2^31, checked by the blocks), then the division by each channel's denominator takes
+    the fastest route the blocks proved exact."""
 
-    def __init__(self, even: NDArray[np.uint64], odd: NDArray[np.uint64], d: NDArray[I64], k: int,
-                 frac_bits: int):
-        self.even, self.odd, self.d, self.k, self.frac_bits = even, odd, d, k, frac_bits
-
-    def _lane(self, c: int) -> NDArray[np.uint64]:
-        word = self.even if c % 2 == 0 else self.odd
-        return word & _LOW32 if c < 2 else word >> np.uint64(32)
+    def __init__(self, even: NDArray[I64], odd: NDArray[I64], blocks: _FixedBlocks):
+        self.even, self.odd, self.blocks = even, odd, blocks
 
     def dense(self) -> NDArray[I64]:
         out = np.empty((self.even.shape[0], 4), dtype=I64)
         for c in range(4):
-            out[:, c] = self._lane(c)
+            word = self.even if c % 2 == 0 else self.odd
+            out[:, c] = (word >> 32) & _LOW32 if c >= 2 else word & _LOW32
         return out
 
-    def final(self) -> NDArray[I64]:
-        out = np.empty((self.even.shape[0], 4), dtype=I64)
+    def final(self, out: NDArray[Any] | None = None) -> NDArray[I64]:
+        """The finished (P, 4) values, written to ``out`` when given (any integer dtype) and returned."""
+        bl = self.blocks
+        if out is not None and out.dtype != I64 and bl.f32_den is None:
+            np.copyto(out, self.final(), casting="unsafe")  # the routes below work in int64
+            return out
+        even, odd = (taps.ratio_terms(w, dw, bl.k, bl.frac_bits)[0] for w, dw in zip((self.even, self.odd),
+                                                                                      bl.dwords, strict=True))
+        p = even.shape[0]
+        if bl.f32_den is not None and out is not None and out.T.flags.c_contiguous:
+            # Component planes (``out`` the transpose of a (4, P) array): the lanes go to float32
+            # rows and the quotients to the planes, each pass over contiguous memory.
+            rows = np.empty((4, p), dtype=np.float32)
+            for c, word in enumerate((even, odd, even, odd)):
+                rows[c] = word.view(np.uint32)[c // 2::2]  # channel c: lane c // 2 of its word
+            rows /= np.float32(bl.f32_den)
+            np.copyto(out.T, rows, casting="unsafe")  # q >= 0: truncation is the floor
+            return out
+        if bl.f32_den is not None:
+            q = np.empty((p, 4), dtype=np.float32)
+            q[:, 0::2] = even.view(np.uint32).reshape(p, 2)  # channels 0, 2 (exact: N < 2^24)
+            q[:, 1::2] = odd.view(np.uint32).reshape(p, 2)  # channels 1, 3
+            q /= np.float32(bl.f32_den)
+            if out is None:
+                return q.astype(I64)  # q >= 0: truncation is the floor
+            np.copyto(out, q, casting="unsafe")
+            return out
+        if out is None:
+            out = np.empty((p, 4), dtype=I64)
+        if bl.shared_magic is not None:
+            # All channels divide alike: spread the lanes into the (P, 4) int64 result and divide
+            # the whole array at once. A word's uint32 halves are its lanes (little-endian).
+            out[:, 0::2] = even.view(np.uint32).reshape(p, 2)  # channels 0, 2
+            out[:, 1::2] = odd.view(np.uint32).reshape(p, 2)  # channels 1, 3
+            m, sh = bl.shared_magic
+            out *= m  # < 2^63 (checked by the blocks)
+            out >>= sh
+            return out
         view = out.view(np.uint64)
-        for c in range(4):
-            d = int(self.d[c])
-            # round_ratio's numerator (mul x + add) and denominator, then floor division by an
-            # exact multiply-shift (needs numerators < 2^31; otherwise divide outright).
-            a = self.frac_bits - self.k
-            mul, add, den = (1 << (a + 1), d, 2 * d) if a >= 0 else (2, d << (-a), d << (1 - a))
-            x = self._lane(c)
-            magic = _magic(mul * (d << self.k) + add, den)
-            if magic is None:
-                view[:, c] = (x * np.uint64(mul) + np.uint64(add)) // np.uint64(den)
-                continue
-            m, sh = magic
-            x *= np.uint64(mul * m)
-            x += np.uint64(add * m)
-            np.right_shift(x, np.uint64(sh), out=view[:, c])
+        for acc, (c_lo, c_hi) in ((even, (0, 2)), (odd, (1, 3))):
+            for c, lane in ((c_lo, acc & _LOW32), (c_hi, acc >> 32)):
+                m, sh = bl.magic[c]
+                x = lane.view(np.uint64)
+                x *= np.uint64(m)
+                np.right_shift(x, np.uint64(sh), out=view[:, c])
         return out
 
 
@@ -1115,12 +1045,11 @@ class _Float(_Pipeline):
     def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
         texels = self._texels(lvl)
         idxs, borders, fracs = self.taps(lvl, uvw, faces, linear)
-        if not linear:
-            v = gather(texels, idxs[0])
-            if borders[0] is not None:
-                v = np.where(borders[0][:, None], self.border, v)
-            return v
-        return _lerp_stack(texels, idxs, borders, fracs, self.border, self.out_dtype)
+        vals = []
+        for idx, bmask in zip(idxs, borders, strict=True):
+            v = gather(texels, idx)
+            vals.append(v if bmask is None else np.where(bmask[:, None], self.border, v))
+        return vals[0] if not linear else _lerp_taps(vals, fracs, self.out_dtype)
 
     def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
         dt = self.out_dtype.type
@@ -1247,84 +1176,38 @@ class _Short4(_Pipeline):
 
 
 # ---------------------------------------------------------------------------------------------
-# fast path: one level, no LOD, fixed-point filtering of unsigned integer 2-D and cube maps
+# per-block tables: the fast paths, and the fixed filter's bilinear levels
 # ---------------------------------------------------------------------------------------------
 #
-# The general pipeline above computes tap indices, border masks and weights per tap and sums the
-# taps channel by channel. For the case that dominates real frames (r200, 8-bit maps, one level)
-# the same integers come out of fewer numpy passes:
-#
-# * Per axis, the tap pair (i0, i0 + 1) with its addressing is a function of one small integer,
-#   the *slot* (clamp: i0 itself after clamping the texel-space coordinate, see _lin_slots; wrap:
-#   i0 mod n; mirror: i0 mod 2n; mirroronce, border: i0 clipped to the range where the pair still
-#   changes). A per-texture table holds, for every (face,) slot_v, slot_u, everything the 2x2 block
-#   of taps contributes, so one gather per table replaces four gathers, four border selections and
-#   four index sums.
-# * The table does not hold the taps but the coefficients of the bilinear form in the weights
-#   (fu, fv) = wfrac per axis: with one = 2^F,
-#       S = one^2 v00 + one fu (v10 - v00) + one fv (v01 - v00) + fu fv (v11 - v10 - v01 + v00),
-#   which is the exact integer sum(prod(w) v) of the general path (weights (one - f, f)). Two
-#   channels share one int64 word in 32-bit lanes (channels 0, 2 in the "even" table, 1, 3 in the
-#   "odd" one), each coefficient packed as c_lo + 2^32 c_hi modulo 2^64. The arithmetic is linear,
-#   so the packed result is sum_c N_c 2^(32 lane) modulo 2^64; every final lane N_c lies in
-#   [0, 2^31) (checked when the plan is made), so the words hold the lanes exactly whatever the
-#   signs of the intermediate terms. The table coefficients already include round_ratio's scale
-#   and offset (N = mul S + add), and the division by round_ratio's denominator is an exact
-#   multiply-shift (_magic) per lane.
+# Along a linear axis the tap pair (i0, i0 + 1) with its addressing is a function of one small
+# integer, taps.pair_slot; per-block tables hold, for every (face,) slot_v, slot_u, what the 2x2
+# block of taps contributes (borders substituted), so that a pixel reads one table row instead of
+# computing four tap indices and border masks and gathering four texels. What follows the tables is
+# the shared steps: taps.fixed_form on taps.fixed_coefficients (fixed filter), taps.lerp (float).
 
-#: Most blocks the fast-path tables of one texture and state may hold (64 bytes each under
-#: fixed filtering, 4 taps in the model dtype under float filtering): 8 MB, a 256x256 map under
-#: wrap, clamp or border (about 30 ms to build once); larger ones take the general path.
+#: Most blocks the tables of one level and state may hold (64 bytes each under fixed filtering,
+#: 4 taps in the model dtype under float filtering): 8 MB, a 256x256 map under wrap, clamp or
+#: border (about 30 ms to build once); larger ones take the per-tap path.
 _MAX_BLOCKS = 1 << 17
-_LOW32_I = 0xFFFFFFFF
 
 
-def _slot_range(n: int, mode: str) -> tuple[int, int]:
-    """(K, lo): the slots of a linear axis are 0..K-1 and stand for the raw tap pair
-    (slot + lo, slot + lo + 1), see :func:`_lin_slots`."""
-    return {"clamp": (n, 0), "wrap": (n, 0), "mirror": (2 * n, 0), "mirroronce": (2 * n + 1, -(n + 1)),
-            "border": (n + 3, -2)}[mode]
-
-
-def _lin_slots(x: NDArray[F64], n: int, mode: str, sub_bits: int) -> tuple[NDArray[I64], NDArray[I64]]:
-    """Slots and integer weights ``wfrac`` of the linear taps along one axis (see :class:`_Axis`).
-
-    ``t`` is :func:`ps14.textures.taps.fixed_t` (as :class:`_Axis` has it), ``wfrac = t mod 2^F``,
-    ``i0 = t >> F``. The slot is ``i0`` reduced to the values that still give different tap pairs:
-    wrap ``i0 mod n``, mirror ``i0 mod 2n`` (the address of i and i + 1 depends on i mod 2n only),
-    mirroronce ``clip(i0, -n-1, n-1)`` (below -n-1 and above n-1 both taps read texel n-1), border
-    ``clip(i0, -2, n)`` (outside that both taps read the border). Clamp instead clamps ``t`` to [0,
-    n 2^F - 1]: where that changes ``t``, both taps of the original read the same edge texel (i0 <=
-    -1: texel 0; i0 >= n-1: texel n-1), and so do the clamped taps (slot 0 with weight 0 on its
-    second tap, or slot n-1 whose pair is (n-1, n-1)), so the weighted sum is unchanged although
-    ``wfrac`` is not (NaN, limited to -2^(31+F), reads texel 0 twice either way).
-    """
-    one = 1 << sub_bits
-    t = taps.fixed_t(x, n, sub_bits)
-    if mode == "clamp":
-        t = clip(t, 0, n * one - 1)
-    f = t & (one - 1)
-    t >>= sub_bits
-    if mode == "wrap":
-        if n & (n - 1) == 0:
-            t &= n - 1
-        else:
-            t %= n
-    elif mode == "mirror":
-        if n & (n - 1) == 0:
-            t &= 2 * n - 1
-        else:
-            t %= 2 * n
-    elif mode != "clamp":
-        k, lo = _slot_range(n, mode)
-        np.clip(t, lo, k - 1 + lo, out=t)
-        t -= lo
-    return t, f
+def _slots(x: NDArray[F64], n: int, code: int, lo: int, sub_bits: int | None) -> tuple[NDArray[I64], Any]:
+    """The table slot (``taps.pair_slot - lo``) of the linear taps along one axis, and the weight:
+    with ``sub_bits`` the fixed filter's integer weight (:func:`ps14.textures.taps.fixed_t`), else
+    the float filter's fraction (:func:`ps14.textures.taps.float_t`)."""
+    if sub_bits is None:
+        i0, f = taps.float_t(x, n)
+    else:
+        t = taps.fixed_t(x, n, sub_bits)
+        i0, f = t >> sub_bits, t & ((1 << sub_bits) - 1)
+    slot = taps.pair_slot(i0, n, code)
+    slot -= lo
+    return slot, f
 
 
 def _block_numbers(su: NDArray[I64], sv: NDArray[I64], ku: int, faces: NDArray[I64] | None,
                    face_stride: int) -> NDArray[I64]:
-    """The fast paths' table row per pixel: ``sv ku + su (+ face face_stride)``, built in ``sv``."""
+    """The table row per pixel: ``sv ku + su (+ face face_stride)``, built in ``sv``."""
     b = sv
     b *= ku
     b += su
@@ -1333,23 +1216,101 @@ def _block_numbers(su: NDArray[I64], sv: NDArray[I64], ku: int, faces: NDArray[I
     return b
 
 
-def _block_taps(lvl: NDArray[Any], iv: NDArray[I64], bv: NDArray[np.bool_] | None, iu: NDArray[I64],
-                bu: NDArray[np.bool_] | None, border: NDArray[Any]) -> NDArray[Any]:
-    """(faces, kv, ku, 4): texel (iv[j], iu[i]) of every face of ``lvl`` (faces, n_v, n_u, 4),
-    or ``border`` where ``bv[j]`` or ``bu[i]`` flags it outside."""
-    v = lvl.take(iv, axis=1).take(iu, axis=2)
-    if bv is not None:
-        v[:, bv] = border
-    if bu is not None:
-        v[:, :, bu] = border
-    return v
+def _block_tables(texels: NDArray[Any], n: list[int], modes: list[str], border: NDArray[Any]
+                  ) -> tuple[list[NDArray[Any]], int, int, tuple[int, int]] | None:
+    """The four taps (x fastest) of every block of a level's (texels, 4) table, each (faces, kv,
+    ku, 4), with the first-row stride ``ku``, the rows of a face ``ku kv`` and the slots' ``lo`` per
+    axis; None where the blocks would exceed :data:`_MAX_BLOCKS`."""
+    codes = [taps.MODE_CODES[m] for m in modes]
+    (ku, lou), (kv, lov) = (taps.slot_range(n[a], codes[a]) for a in range(2))
+    lvl = texels.reshape(-1, n[1], n[0], 4)
+    if ku * kv * lvl.shape[0] > _MAX_BLOCKS:
+        return None
+    pairs = [[taps.address(np.arange(k, dtype=I64) + lo + d, size, code) for d in (0, 1)]
+             for k, lo, size, code in ((ku, lou, n[0], codes[0]), (kv, lov, n[1], codes[1]))]
+    out = []
+    for j, i in ((0, 0), (0, 1), (1, 0), (1, 1)):
+        (iu, bu), (iv, bv) = pairs[0][i], pairs[1][j]
+        v = lvl.take(iv, axis=1).take(iu, axis=2)
+        if codes[1] == taps.BORDER:
+            v[:, bv] = border
+        if codes[0] == taps.BORDER:
+            v[:, :, bu] = border
+        out.append(v)
+    return out, ku, ku * kv, (lou, lov)
+
+
+class _FixedBlocks:
+    """One level of a 2-D or cube map under the fixed bilinear filter as per-block tables of
+    :func:`ps14.textures.taps.fixed_coefficients`, two channels per int64 word in 32-bit lanes
+    (channels 0 and 2 in ``even``, 1 and 3 in ``odd``): a pixel's sums are one row of each and
+    :func:`ps14.textures.taps.fixed_form`, ring arithmetic, so the words hold both lanes exactly
+    modulo 2^64 whatever the signs of the intermediate terms, as long as each lane's value ends in
+    [0, 2^31): unsigned texels, the rounding's numerator included (``ok`` says whether they apply)."""
+
+    def __init__(self, pipe: _Fixed, lvl: int):
+        self.F, self.k, self.frac_bits = pipe.F, 2 * pipe.F, pipe.frac_bits
+        self.n, self.codes = pipe.sizes(lvl), [taps.MODE_CODES[m] for m in pipe.modes]
+        texels, border = pipe._texels(lvl), pipe.border
+        self.ok = (self.F >= 1 and not pipe.fmt.signed and texels.size > 0 and int(texels.min()) >= 0
+                   and int(border.min()) >= 0)
+        if not self.ok:
+            return
+        vmax = max(int(texels.max()), int(border.max()))
+        self.d = [int(d) for d in pipe.D]
+        n_max = [int(taps.ratio_terms(vmax << self.k, d, self.k, self.frac_bits)[0]) for d in self.d]
+        den = [int(taps.ratio_terms(0, d, self.k, self.frac_bits)[1]) for d in self.d]
+        magic = [_magic(nm, dn) for nm, dn in zip(n_max, den, strict=True)]
+        got = _block_tables(texels, self.n, pipe.modes, border.astype(texels.dtype))
+        self.ok = got is not None and max(n_max) < 2 ** 31 and all(m is not None for m in magic)
+        if got is None or not self.ok:
+            return
+        self.magic: list[tuple[int, int]] = [m for m in magic if m is not None]
+        vals, self.ku, self.face_stride, self.lo = got
+        # (The shared-divisor routes read lanes through uint32 views: little-endian only.)
+        little = sys.byteorder == "little"
+        self.shared_magic = self.magic[0] if (len(set(self.magic)) == 1 and max(n_max) * self.magic[0][0] < 2 ** 63
+                                              and little) else None
+        # Cheaper still when every channel has one divisor and float32 division is exact on the
+        # whole range: N < 2^24 converts exactly, and for N / den = k + r / den (0 < r < den) the
+        # rounded quotient stays below k + 1 when half an ulp of the largest quotient is less
+        # than 1 / den, i.e. den 2^(e - 24) < 1 with 2^e <= max N / den (an exact quotient or
+        # k itself is representable, so rounding never falls below k). For r200's 8-bit maps
+        # N <= 16713720 < 2^24 and den = 4080, e = 12: 4080 / 4096 < 1.
+        self.n_max = max(n_max)
+        e = (self.n_max // den[0]).bit_length() - 1
+        self.f32_den = float(den[0]) if (little and len(set(den)) == 1 and max(n_max) < 2 ** 24
+                                         and den[0] * 2.0 ** (e - 24) < 1) else None
+        self.dwords = [self.d[lo] + (self.d[hi] << 32) for lo, hi in ((0, 2), (1, 3))]  # the lanes' d
+        v00, v10, v01, v11 = (v.astype(I64) for v in vals)
+        coef = taps.fixed_coefficients(v00, v10, v01, v11, self.F)
+        self.even, self.odd = (np.ascontiguousarray(np.stack(
+            [(c[..., lo].astype(np.uint64) + (c[..., hi].astype(np.uint64) << np.uint64(32))).reshape(-1)
+             for c in coef], axis=-1).view(I64)) for lo, hi in ((0, 2), (1, 3)))  # modulo 2^64
+
+    def address(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None = None
+                ) -> tuple[NDArray[I64], NDArray[I64], NDArray[I64]]:
+        """Block numbers and weights (fu, fv) of the pixels' linear taps."""
+        (su, fu), (sv, fv) = (_slots(uvw[a], self.n[a], self.codes[a], self.lo[a], self.F) for a in range(2))
+        return _block_numbers(su, sv, self.ku, faces, self.face_stride), fu, fv
+
+    def lookup(self, b: NDArray[I64], fu: NDArray[I64], fv: NDArray[I64]) -> _Lanes:
+        """The sums at block numbers ``b`` with weights ``fu``, ``fv``."""
+        words = []
+        for table in (self.even, self.odd):
+            blk = table.take(b, axis=0)
+            words.append(taps.fixed_form(blk[:, 0], blk[:, 1], blk[:, 2], blk[:, 3], fu, fv))
+        return _Lanes(words[0], words[1], self)
+
+    def sums(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None) -> _Lanes:
+        return self.lookup(*self.address(uvw, faces))
 
 
 def _point_rows(uvw: list[NDArray[F64]], n: Any, modes: Any, faces: NDArray[I64] | None,
                 border_row: int) -> NDArray[I64]:
     """The point tap's row of a (faces x) n1 x n0 texel table for each pixel; ``border_row``
     (the table's extra last row, the border colour) where either axis addresses the border."""
-    (iu, bu), (iv, bv) = (_point_index(uvw[a], n[a], modes[a]) for a in range(2))
+    (iu, bu), (iv, bv) = (address(taps.point_index(uvw[a], n[a]), n[a], modes[a]) for a in range(2))
     idx = iv
     idx *= n[0]
     idx += iu
@@ -1361,269 +1322,63 @@ def _point_rows(uvw: list[NDArray[F64]], n: Any, modes: Any, faces: NDArray[I64]
     return idx
 
 
-def _point_index(x: NDArray[F64], n: int, mode: str) -> tuple[NDArray[I64], NDArray[np.bool_] | None]:
-    """The point tap along one axis, as :class:`_Axis` gives it."""
-    return address(taps.point_index(x, n), n, mode)
-
-
 class _FixedFast:
-    """The fast path of :class:`_Fixed` for one texture, model and sampler state (see above)."""
+    """The no-LOD fast path of :class:`_Fixed` on 2-D and cube maps: point taps from the per-texel
+    q table, bilinear ones from level 0's :class:`_FixedBlocks`."""
 
     def __init__(self, tex: Texture, model: NumberModel, st: SamplerState, pipe: _Fixed):
-        self.tex, self.pipe = tex, pipe
+        self.pipe = pipe
         self.linear = st.mag_filter == "linear"
-        self.modes = pipe.modes
-        self.n = pipe.sizes(0)
-        self.cube = tex.kind == "cube"
-        self.F = pipe.F
-        self.ok = True
-        if self.linear:
-            self.ok = self._make_linear()
-
-    def _make_linear(self) -> bool:
-        pipe, F = self.pipe, self.F
-        (ku, lou), (kv, lov) = (_slot_range(self.n[a], self.modes[a]) for a in range(2))
-        faces = 6 if self.cube else 1
-        if F < 1 or ku * kv * faces > _MAX_BLOCKS:
-            return False
-        k = 2 * F
-        a = pipe.frac_bits - k
-        # round_ratio's q = floor((2 S 2^a + d) / 2d) (a >= 0) or floor((2 S + d 2^-a) / d 2^(1-a))
-        # (a < 0, halved: both are even), as N = mul S + add over den.
-        mul = 1 << (a + 1) if a >= 0 else 1
-        add = [int(d) if a >= 0 else int(d) << (-a - 1) for d in pipe.D]
-        den = [2 * int(d) if a >= 0 else int(d) << (-a) for d in pipe.D]
-        texels = pipe._texels(0)
-        vmax = max(int(texels.max()), int(pipe.border.max()))
-        if int(texels.min()) < 0 or int(pipe.border.min()) < 0:
-            return False
-        self.magic: list[tuple[int, int]] = []
-        n_max = [mul * (vmax << k) + add[c] for c in range(4)]
-        for c in range(4):
-            m = _magic(n_max[c], den[c])
-            if n_max[c] >= 2 ** 31 or m is None:
-                return False
-            self.magic.append(m)
-        same = all(mg == self.magic[0] for mg in self.magic)
-        # (The shared-divisor routes read lanes through uint32 views: little-endian only.)
-        little = sys.byteorder == "little"
-        self.shared_magic = self.magic[0] if (same and max(n_max) * self.magic[0][0] < 2 ** 63
-                                              and little) else None
-        # Cheaper still when every channel has one divisor and float32 division is exact on the
-        # whole range: N < 2^24 converts exactly, and for N / den = k + r / den (0 < r < den) the
-        # rounded quotient stays below k + 1 when half an ulp of the largest quotient is less
-        # than 1 / den, i.e. den 2^(e - 24) < 1 with 2^e <= max N / den (an exact quotient or
-        # k itself is representable, so rounding never falls below k). For r200's 8-bit maps
-        # N <= 16713720 < 2^24 and den = 4080, e = 12: 4080 / 4096 < 1.
-        self.n_max = max(n_max)
-        e = (max(n_max) // den[0]).bit_length() - 1
-        self.f32_den = float(den[0]) if (little and len(set(den)) == 1 and max(n_max) < 2 ** 24
-                                         and den[0] * 2.0 ** (e - 24) < 1) else None
-        self.ku = ku
-        self.face_stride = ku * kv
-        key = ("fastlin", F, mul, tuple(add), tuple(self.modes), tuple(int(b) for b in pipe.border))
-        tabs: tuple[NDArray[I64], NDArray[I64]] | None = self.tex._cache.get(key)
-        if tabs is None:
-            tabs = self._tables(texels, ku, lou, kv, lov, mul, add)
-            self.tex._cache[key] = tabs
-        self.even, self.odd = tabs
-        return True
-
-    def _tables(self, texels: NDArray[Any], ku: int, lou: int, kv: int, lov: int, mul: int,
-                add: list[int]) -> tuple[NDArray[I64], NDArray[I64]]:
-        """The even and odd coefficient tables, (blocks, 4) int64 each: C0..C3 of the bilinear
-        form per block, channels 0 and 2 (even) or 1 and 3 (odd) in the 32-bit lanes."""
-        pipe, one = self.pipe, 1 << self.F
-        nu, nv = self.n
-        lvl = texels.reshape(-1, nv, nu, 4).astype(I64)
-        border = pipe.border.astype(I64)
-
-        def axis(k: int, lo: int, n: int, mode: str) -> list[tuple[NDArray[I64], NDArray[np.bool_] | None]]:
-            raw = np.arange(k, dtype=I64) + lo
-            return [address(raw, n, mode), address(raw + 1, n, mode)]
-
-        taps_u = axis(ku, lou, nu, self.modes[0])
-        taps_v = axis(kv, lov, nv, self.modes[1])
-
-        def fetch(j: int, i: int) -> NDArray[I64]:
-            (iv, bv), (iu, bu) = taps_v[j], taps_u[i]
-            return _block_taps(lvl, iv, bv, iu, bu, border)  # (faces, kv, ku, 4)
-
-        v00, v10, v01, v11 = fetch(0, 0), fetch(0, 1), fetch(1, 0), fetch(1, 1)
-        coef = [one * one * v00, one * (v10 - v00), one * (v01 - v00), v11 - v10 - v01 + v00]
-        coef = [c * mul for c in coef]
-        coef[0] = coef[0] + np.array(add, dtype=I64)
-        words = []
-        for lo_c, hi_c in ((0, 2), (1, 3)):
-            cols = [(c[..., lo_c].astype(np.uint64) + (c[..., hi_c].astype(np.uint64) << np.uint64(32)))
-                    for c in coef]  # modulo 2^64: the lanes of the final sum are exact (see above)
-            words.append(np.ascontiguousarray(np.stack(cols, axis=-1).reshape(-1, 4).view(I64)))
-        return words[0], words[1]
+        self.modes, self.n, self.F, self.cube = pipe.modes, pipe.sizes(0), pipe.F, tex.kind == "cube"
+        self.blocks = pipe._blocks(0) if self.linear else None
+        self.ok = not self.linear or self.blocks is not None
 
     def run(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
             out: NDArray[I64] | None = None, slots: Any = None) -> NDArray[I64]:
         """The finished (P, 4) int64 values (written to ``out`` when given and returned; ``out`` of
-        another integer dtype gets the same values). ``slots``: the linear taps' (slot, wfrac) per
+        another integer dtype gets the same values). ``slots``: the linear taps' (slot, weight) per
         axis, when the caller has them (:func:`sample_registers`; ``uvw`` is then not read)."""
-        if out is not None and out.dtype != I64 and (not self.linear or self.f32_den is None):
-            # The integer routes below work in place in int64: a fresh result, then the cast.
-            np.copyto(out, self.run(uvw, faces, slots=slots), casting="unsafe")
-            return out
-        if not self.linear:
-            return self._point(uvw, faces, out)
-        (su, fu), (sv, fv) = slots if slots is not None else (
-            _lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
-        return self.lookup(_block_numbers(su, sv, self.ku, faces, self.face_stride), fu, fv, out)
+        if self.blocks is None:
+            if out is not None and out.dtype != I64:
+                np.copyto(out, self.run(uvw, faces), casting="unsafe")
+                return out
+            tab = self.pipe._point_table(0)
+            idx = _point_rows(uvw, self.n, self.modes, faces, len(tab) - 1)
+            return tab.take(idx, axis=0) if out is None else np.take(tab, idx, axis=0, out=out, mode="clip")
+        bl = self.blocks
+        if slots is None:
+            return bl.sums(uvw, faces).final(out)
+        (su, fu), (sv, fv) = slots
+        return bl.lookup(_block_numbers(su, sv, bl.ku, faces, bl.face_stride), fu, fv).final(out)
 
     def share_key(self) -> tuple[Any, ...] | None:
         """What the linear taps' block numbers and weights of a 2-D map depend on besides the
         coordinates (texels aside): maps with equal keys get equal integers (:func:`sample_many`)."""
-        if not self.linear or self.cube:
+        if self.blocks is None or self.cube:
             return None
-        return (tuple(self.n), tuple(self.modes), self.F, self.ku)
-
-    def address(self, uvw: list[NDArray[F64]]) -> tuple[NDArray[I64], NDArray[I64], NDArray[I64]]:
-        """Block numbers and weights (fu, fv) of the linear taps of a 2-D map (see :meth:`run`)."""
-        (su, fu), (sv, fv) = (_lin_slots(uvw[a], self.n[a], self.modes[a], self.F) for a in range(2))
-        return _block_numbers(su, sv, self.ku, None, self.face_stride), fu, fv
-
-    def lookup(self, b: NDArray[I64], fu: NDArray[I64], fv: NDArray[I64],
-               out: NDArray[Any] | None = None) -> NDArray[I64]:
-        """The finished values of the linear taps at block numbers ``b`` with weights ``fu``, ``fv``
-        (read only), as :meth:`run`."""
-        if out is not None and out.dtype != I64 and self.f32_den is None:
-            np.copyto(out, self.lookup(b, fu, fv), casting="unsafe")
-            return out
-        p = b.shape[0]
-        words: list[NDArray[I64]] = []
-        for table in (self.even, self.odd):
-            blk = table.take(b, axis=0)
-            # C0 + fu (C1 + fv C3) + fv C2: integers modulo 2^64, so any order gives the same word.
-            acc = blk[:, 3] * fv
-            acc += blk[:, 1]
-            acc *= fu
-            acc += blk[:, 0]
-            tmp = blk[:, 2] * fv
-            acc += tmp
-            words.append(acc)
-        even, odd = words
-        if self.f32_den is not None and out is not None and out.T.flags.c_contiguous:
-            # Component planes (``out`` the transpose of a (4, P) array): the lanes go to float32
-            # rows and the quotients to the planes, each pass over contiguous memory.
-            rows = np.empty((4, p), dtype=np.float32)
-            for c, word in enumerate((even, odd, even, odd)):
-                rows[c] = word.view(np.uint32)[c // 2::2]  # channel c: lane c // 2 of its word
-            rows /= np.float32(self.f32_den)
-            np.copyto(out.T, rows, casting="unsafe")  # q >= 0: truncation is the floor
-            return out
-        if self.f32_den is not None:
-            q = np.empty((p, 4), dtype=np.float32)
-            q[:, 0::2] = even.view(np.uint32).reshape(p, 2)  # channels 0, 2 (exact: N < 2^24)
-            q[:, 1::2] = odd.view(np.uint32).reshape(p, 2)  # channels 1, 3
-            q /= np.float32(self.f32_den)
-            if out is None:
-                return q.astype(I64)  # q >= 0: truncation is the floor
-            np.copyto(out, q, casting="unsafe")
-            return out
-        if self.shared_magic is not None:
-            # All channels divide alike: spread the lanes into the (P, 4) int64 result and divide
-            # the whole array at once. A word's uint32 halves are its lanes (little-endian).
-            if out is None:
-                out = np.empty((p, 4), dtype=I64)
-            out[:, 0::2] = even.view(np.uint32).reshape(p, 2)  # channels 0, 2
-            out[:, 1::2] = odd.view(np.uint32).reshape(p, 2)  # channels 1, 3
-            m, sh = self.shared_magic
-            out *= m  # < 2^63 (checked in _make_linear)
-            out >>= sh
-            return out
-        if out is None:
-            out = np.empty((p, 4), dtype=I64)
-        view = out.view(np.uint64)
-        for acc, (c_lo, c_hi) in ((even, (0, 2)), (odd, (1, 3))):
-            for c, lane in ((c_lo, acc & _LOW32_I), (c_hi, acc >> 32)):
-                m, sh = self.magic[c]
-                x = lane.view(np.uint64)
-                x *= np.uint64(m)
-                np.right_shift(x, np.uint64(sh), out=view[:, c])
-        return out
-
-    def _point(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
-               out: NDArray[I64] | None) -> NDArray[I64]:
-        tab = self.pipe._point_table(0)
-        idx = _point_rows(uvw, self.n, self.modes, faces, len(tab) - 1)
-        if out is None:
-            return tab.take(idx, axis=0)
-        return np.take(tab, idx, axis=0, out=out, mode="clip")  # clip: in range; lets take write out
-
-
-def _float_slots(x: NDArray[F64], n: int, mode: str) -> tuple[NDArray[I64], NDArray[F64]]:
-    """Slots (see :func:`_lin_slots`; clamp here clips ``i0`` to [-1, n-1], slot ``i0 + 1``) and
-    the exact fractions ``frac(s)`` of the float filter's linear taps along one axis, computed as
-    :class:`_Axis` does."""
-    t, s = taps.float_t(x, n)
-    if mode == "wrap" and n & (n - 1) == 0:
-        t &= n - 1
-    elif mode == "wrap":
-        t %= n
-    elif mode == "mirror" and n & (n - 1) == 0:
-        t &= 2 * n - 1
-    elif mode == "mirror":
-        t %= 2 * n
-    else:
-        k, lo = _float_slot_range(n, mode)
-        np.clip(t, lo, k - 1 + lo, out=t)
-        t -= lo
-    return t, s
-
-
-def _float_slot_range(n: int, mode: str) -> tuple[int, int]:
-    """:func:`_slot_range` for :func:`_float_slots` (clamp: n + 1 slots from i0 = -1)."""
-    return (n + 1, -1) if mode == "clamp" else _slot_range(n, mode)
+        return (tuple(self.n), tuple(self.modes), self.F, self.blocks.ku)
 
 
 class _FloatFast:
-    """The no-LOD fast path of :class:`_Float` (float32, ideal) on 2-D and cube maps: the same
-    texel values, fractions and lerp arithmetic in the same order as :func:`_lerp_stack`, with the
-    four taps of a pixel's 2x2 block read from per-tap tables indexed by one block number (see the
-    fast-path notes above :func:`_slot_range`; the tables hold the taps themselves, borders already
-    substituted)."""
+    """The no-LOD fast path of :class:`_Float` (float32, ideal) on 2-D and cube maps: the taps of a
+    pixel's 2x2 block from per-block tables (borders substituted) and :func:`_lerp_taps`, as the
+    per-tap path computes them; point taps from the texel table with the border as its last row."""
 
     def __init__(self, tex: Texture, st: SamplerState, pipe: _Float):
-        self.pipe = pipe
         self.linear = st.mag_filter == "linear"
-        self.modes = pipe.modes
-        self.n = pipe.sizes(0)
-        self.dtype = pipe.out_dtype
-        nu, nv = self.n
-        texels = pipe._texels(0)
-        self.ok = True
+        self.modes, self.n, self.dtype = pipe.modes, pipe.sizes(0), pipe.out_dtype
+        self.codes = [taps.MODE_CODES[m] for m in self.modes]
+        texels, border = pipe._texels(0), pipe.border
+        key = ("fastflt", self.linear, str(self.dtype), tuple(self.modes), tuple(border.tolist()))
         if not self.linear:
-            key: tuple[Any, ...] = ("fastpt", str(self.dtype), tuple(pipe.border.tolist()))
-            tab = tex._cache.get(key)
-            if tab is None:
-                tab = np.ascontiguousarray(np.concatenate([texels, pipe.border[None, :]]))
-                tex._cache[key] = tab
-            self.point_tab = tab
+            self.point_tab = memo(tex, key, lambda: np.ascontiguousarray(np.concatenate([texels, border[None, :]])))
+            self.ok = True
             return
-        (ku, lou), (kv, lov) = (_float_slot_range(self.n[a], self.modes[a]) for a in range(2))
-        self.ku, self.face_stride = ku, ku * kv
-        self.ok = ku * kv * (6 if tex.kind == "cube" else 1) <= _MAX_BLOCKS
-        if not self.ok:
-            return
-        key = ("fastflt", str(self.dtype), tuple(self.modes), tuple(pipe.border.tolist()))
-        tabs = tex._cache.get(key)
-        if tabs is None:
-            lvl = texels.reshape(-1, nv, nu, 4)
-            taps_u = [address(np.arange(ku, dtype=I64) + lou + k, nu, self.modes[0]) for k in (0, 1)]
-            taps_v = [address(np.arange(kv, dtype=I64) + lov + k, nv, self.modes[1]) for k in (0, 1)]
-            tabs = []
-            # g slot order of _lerp_stack (tap t at bitrev(t)): (u0, v0), (u0, v1), (u1, v0), (u1, v1)
-            for i, j in ((0, 0), (0, 1), (1, 0), (1, 1)):
-                (iv, bv), (iu, bu) = taps_v[j], taps_u[i]
-                v = _block_taps(lvl, iv, bv, iu, bu, pipe.border).astype(self.dtype, copy=False)
-                tabs.append(np.ascontiguousarray(v.reshape(-1, 4)))
-            tex._cache[key] = tabs
-        self.tabs = tabs
+        got = memo(tex, key, lambda: _block_tables(texels, self.n, self.modes, border))
+        self.ok = got is not None
+        if got is not None:
+            vals, self.ku, self.face_stride, self.lo = got
+            self.tabs = [np.ascontiguousarray(v.astype(self.dtype, copy=False).reshape(-1, 4)) for v in vals]
 
     def run(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
             out: NDArray[Any] | None = None) -> NDArray[Any]:
@@ -1633,12 +1388,12 @@ class _FloatFast:
             res = np.empty((idx.shape[0], 4), dtype=self.dtype)
             _take_rows(self.point_tab, idx, res)
             return res
-        (su, fu), (sv, fv) = (_float_slots(uvw[a], self.n[a], self.modes[a]) for a in range(2))
+        (su, fu), (sv, fv) = (_slots(uvw[a], self.n[a], self.codes[a], self.lo[a], None) for a in range(2))
         b = _block_numbers(su, sv, self.ku, faces, self.face_stride)
         g = np.empty((4, b.shape[0], 4), dtype=self.dtype)
         for slot, tab in enumerate(self.tabs):
             _take_rows(tab, b, g[slot])
-        return _lerp_slots(g, [fu, fv], self.dtype)
+        return _lerp_taps(list(g), [fu, fv], self.dtype)
 
 
 def _cached_per_state(tex: Texture, what: str, model: NumberModel, st: SamplerState, make: Any) -> Any:
@@ -1791,11 +1546,9 @@ def _make_table_form(tex: Texture, model: NumberModel, st: SamplerState) -> Tabl
             # Unsigned sums: 0 <= S <= D 2^k (raw texels and the border are at most D, the weights
             # sum to 2^k), so the numerator of round_ratio is bounded and _magic applies.
             k = 2 * pipe.F
-            a = pipe.frac_bits - k
             for c in range(4):
                 d = int(pipe.D[c])
-                num_max, den = ((d << k << (a + 1)) + d, 2 * d) if a >= 0 else \
-                    (2 * (d << k) + (d << (-a)), d << (1 - a))
+                num_max, den = taps.ratio_terms(d << k, d, k, pipe.frac_bits)
                 got = _magic(num_max, den)
                 if got is not None and num_max * got[0] < 2 ** 63:  # int64 products
                     magic[:, c] = got

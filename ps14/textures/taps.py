@@ -116,30 +116,62 @@ def lerp(a: Any, b: Any, w0: Any, w1: Any) -> Any:
     return a * w0 + b * w1
 
 
-def fixed_weights(fu: Any, fv: Any, sub_bits: int) -> tuple[Any, Any, Any, Any]:
-    """The integer weights of the four bilinear taps of a fixed filter, x fastest ((i0, j0), (i1,
-    j0), (i0, j1), (i1, j1)), from the axis weights ``fu``, ``fv`` in [0, 2^F) of the second taps
-    (the first taps' are ``2^F - f``): products in [0, 2^(2F)], summing to 2^(2F)."""
+def fixed_coefficients(v00: Any, v10: Any, v01: Any, v11: Any, sub_bits: int) -> tuple[Any, Any, Any, Any]:
+    """The fixed filter's exact bilinear sum as a form in the second taps' weights: with F =
+    ``sub_bits`` and weights ``(2^F - f, f)`` per axis, ``sum(prod(w) v)`` over the four taps (x
+    fastest: (i0, j0), (i1, j0), (i0, j1), (i1, j1)) is :func:`fixed_form` of ``(c0, c1, c2, c3) =
+    (2^(2F) v00, 2^F (v10 - v00), 2^F (v01 - v00), v11 - v10 - v01 + v00)``. They depend on the taps
+    alone: a table of them per 2x2 block of texels serves every pixel that reads the block."""
     one = 1 << sub_bits
-    wu0 = one - fu
-    wv0 = one - fv
-    return wu0 * wv0, fu * wv0, wu0 * fv, fu * fv
+    return v00 * (one * one), (v10 - v00) * one, (v01 - v00) * one, v11 - v10 - v01 + v00
 
 
-def fixed_sum(t00: Any, t10: Any, t01: Any, t11: Any, w00: Any, w10: Any, w01: Any, w11: Any) -> Any:
-    """The exact bilinear sum ``S = sum(w v)`` of a fixed filter over the four taps (x fastest)."""
-    return w00 * t00 + w10 * t10 + w01 * t01 + w11 * t11
+def fixed_form(c0: Any, c1: Any, c2: Any, c3: Any, fu: Any, fv: Any) -> Any:
+    """The exact bilinear sum ``S = c0 + fu (c1 + fv c3) + fv c2`` of the fixed filter from its
+    :func:`fixed_coefficients` and the weights ``fu``, ``fv`` in [0, 2^F) of the second taps; in
+    [0, D 2^(2F)] for taps in [0, D]. Ring operations alone, so it holds modulo 2^64 too (two
+    channels packed in one int64 word give the two sums, as long as each fits its lane)."""
+    return c0 + fu * (c1 + fv * c3) + fv * c2
 
 
 def ratio_terms(s: Any, d: Any, k: int, frac_bits: int) -> tuple[Any, Any]:
     """(numerator, denominator) of ``floor(s 2^frac_bits / (d 2^k) + 1/2)``, the fixed filter's one
-    rounding (round half up, exact integers): ``(2 s 2^a + d 2^b) / (2 d 2^b)`` with the common
-    powers of two cancelled (``a = frac_bits - k``), so intermediates stay small."""
+    rounding (round half up, exact integers): ``(2 s 2^a + d) / (2 d)`` for ``a = frac_bits - k >= 0``,
+    else ``(s + d 2^(-a-1)) / (d 2^-a)`` (the common powers of two cancelled, so intermediates stay
+    small). The numerator is affine in ``s``: ``d = 0`` gives its linear part."""
     a = frac_bits - k
     if a >= 0:
         return (s << (a + 1)) + d, 2 * d
-    return 2 * s + (d << (-a)), d << (1 - a)
+    return s + (d << (-a - 1)), d << (-a)
+
+
+def pair_slot(i0: Any, n: int, mode: int) -> Any:
+    """The first tap ``i0`` of a linear tap pair reduced to the smallest range that still gives every
+    pair: :func:`address` of ``slot`` and ``slot + 1`` are those of ``i0`` and ``i0 + 1`` (wrap: ``i0
+    mod n``; mirror: ``i0 mod 2n``; clamp, mirroronce, border: ``i0`` clipped to :func:`slot_range`,
+    beyond which both taps read the same edge texel, or the border). What a per-block table is
+    indexed by."""
+    if mode == 0:
+        return i0 & (n - 1) if n & (n - 1) == 0 else i0 % n
+    if mode == 1:
+        return i0 & (2 * n - 1) if n & (n - 1) == 0 else i0 % (2 * n)
+    count, lo = slot_range(n, mode)
+    return clip(i0, lo, lo + count - 1)
+
+
+def slot_range(n: int, mode: int) -> tuple[int, int]:
+    """(count, lo): the values of :func:`pair_slot` on an axis of ``n`` texels are lo..lo+count-1."""
+    if mode == 0:
+        return n, 0
+    if mode == 1:
+        return 2 * n, 0
+    if mode == 2:
+        return n + 1, -1
+    if mode == 3:
+        return 2 * n + 1, -(n + 1)
+    return n + 3, -2
 
 
 __all__ = ["MODE_CODES", "BORDER", "LIM", "address", "limited", "point_index", "point_tap", "fixed_t", "fixed_taps",
-           "float_t", "float_taps", "lerp", "fixed_weights", "fixed_sum", "ratio_terms"]
+           "float_t", "float_taps", "lerp", "fixed_coefficients", "fixed_form", "ratio_terms", "pair_slot",
+           "slot_range"]
