@@ -52,7 +52,7 @@ import numpy as np
 from ps14.engines import kernel_sampling as ks
 from ps14.engines.common import COORD_LIMIT
 from ps14.models import fixed
-from ps14.textures import cubegeom
+from ps14.textures import cubegeom, taps
 
 #: numba options for this module's functions (see ``kernel_sampling.NUMBA_OPTIONS``).
 NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy"}
@@ -377,29 +377,26 @@ def uses_pairs(spec: ks.StageSpec) -> bool:
 
 
 def pair_row(spec: ks.StageSpec) -> int:
-    """Entries per texel row of a :func:`pair_table`: ``n0`` pairs under wrap (the pair of texels
-    i, i + 1 mod n0); under clamp slots 0..n0 (slot s holds texels max(s - 1, 0), min(s, n0 - 1))
-    in a row of ``2 n0``: a power of two, so that row offsets are shifts (with n0 + 1 the chapter's
-    kernel measured 4% slower: multiplies by 33 and 1056 in the cube addressing)."""
+    """Entries per texel row of a :func:`pair_table`: one per :func:`ps14.textures.taps.pair_slot`
+    of the axis (wrap: n0; clamp: n0 + 1, from i0 = -1), in a row of ``n0`` or ``2 n0``: a power of
+    two, so that row offsets are shifts (with n0 + 1 the chapter's kernel measured 4% slower:
+    multiplies by 33 and 1056 in the cube addressing)."""
     return spec.n0 if spec.mode_u == 0 else 2 * spec.n0
 
 
 def pair_table(spec: ks.StageSpec, words: np.ndarray) -> np.ndarray:
     """The horizontal tap pairs of a packed stage table (``words``: (faces * n1 * n0,) uint32, one
     texel each) as (faces * n1 * pair_row,) uint64, the left tap in the low half: one 64-bit load
-    reads both taps of a row, whatever the addressing does at the edge (wrap: the pair at n0 - 1
-    holds texels n0 - 1 and 0; clamp: the taps of every index below 0 or above n0 - 2 are the
-    edge pairs (0, 0) and (n0 - 1, n0 - 1), slots 0 and n0; the slots above n0 are never read).
+    reads both taps of a row, whatever the addressing does at the edge. Entry s of a row holds the
+    texels :func:`ps14.textures.taps.address` gives the pair ``s + lo``, ``s + lo + 1`` (the
+    :func:`ps14.textures.taps.slot_range` of the axis; entries past its count are never read).
 
     Measured on the chapter (kernel alone, one thread): 16.2 -> 14.7 ms; the gathers read half
     as many elements."""
     n0 = spec.n0
     w = np.ascontiguousarray(words, dtype=np.uint32).reshape(-1, n0).astype(np.uint64)
-    if spec.mode_u == 0:
-        left, right = w, np.roll(w, -1, axis=1)
-    else:
-        slots = np.arange(2 * n0)
-        left, right = w[:, np.clip(slots - 1, 0, n0 - 1)], w[:, np.minimum(slots, n0 - 1)]
+    slots = np.arange(pair_row(spec)) + taps.slot_range(n0, spec.mode_u)[1]
+    left, right = (w[:, taps.address(slots + d, n0, spec.mode_u)[0]] for d in (0, 1))
     return np.ascontiguousarray((left | (right << np.uint64(32))).reshape(-1))
 
 
@@ -431,10 +428,11 @@ class NarrowSampleEmitter(ks.SampleEmitter):
     (``X - P floor(X / P)``, exact in float32); under clamp, ``X`` is clipped to +-2^24 first:
     taps beyond it clamp to the same texel either side, whose weights then sum to the same.
 
-    Bilinear result: ``floor(N / (2 d 2^-a))`` with ``N = 2 S + d 2^-a`` is
-    ``floor((S + d 2^(-a-1)) / (d 2^-a))``, numerator and divisor exact in float32 (below 2^24,
-    checked by :func:`stage_supported`), computed by :meth:`_floor_ratio`. Bilinear weights
-    ``wu wv`` (each in [0, 2^F], F <= 8) are int16 products (``vpmaddwd``).
+    Bilinear result: the shared coefficients and form of the fixed filter on int32 (``|S| <= d
+    2^(2F) < 2^24``, and every coefficient and term of the form below twice that in magnitude),
+    then ``floor(N / den)`` of ``taps.ratio_terms``, ``N = S + d 2^(-a-1)`` and ``den = d 2^-a``,
+    numerator and divisor exact in float32 (below 2^24, checked by :func:`stage_supported`),
+    computed by :meth:`_floor_ratio`.
 
     Cube face coordinate from registers: the wide port computes ``floor(((sc/ma + 1) / 2) 2^F n -
     2^(F-1))`` in float64 on ``sc = q_s / scale``, ``ma = |q_m| / scale``. Its true value is
@@ -507,82 +505,81 @@ class NarrowSampleEmitter(ks.SampleEmitter):
 
     def _taps32(self, face: str | None, n0: int, n1: int, m0: int, m1: int, t0: str, t1: str) -> list[str]:
         """The taps and filter from int32 ``t`` per axis (texel index ``t >> F`` and fraction, or
-        the index itself for point sampling); ``face``: a cube's face number."""
+        the index itself for point sampling); ``face``: a cube's face number. Addressing, the pair
+        slots, the filter's coefficients and form and the rounding's numerator are the shared steps
+        (:mod:`ps14.textures.taps`) on int32 operands, each result narrowed back to int32 (exact:
+        tap indices are in range, the sums' bounds are in the class docstring)."""
         sp, put, tab = self.spec, self.put32, self.tab
         pairs = uses_pairs(sp)
         row = pair_row(sp) if pairs else n0
         base = None if face is None else put("base", f"{face} * {n1 * row}")
 
-        def addr(i: str, n: int, mode: int) -> str:
-            return f"({i} & {n - 1})" if mode == 0 else f"min(max({i}, np.int32(0)), np.int32({n - 1}))"
+        def step(name: str, fn: Callable[..., Any], args: list[str], k: int | None = None) -> str:
+            call = f"{self.function(fn)}({', '.join(args)})"
+            return put(name, call if k is None else f"{call}[{k}]")
 
         def index(i: str, j: str) -> str:
             return f"{base} + {j} * {row} + {i}" if base is not None else f"{j} * {row} + {i}"
 
         if not sp.linear:
-            i, j = put("pa0", addr(t0, n0, m0)), put("pa1", addr(t1, n1, m1))
+            i = step("pa0", taps.address, [t0, str(n0), str(m0)], 0)
+            j = step("pa1", taps.address, [t1, str(n1), str(m1)], 0)
             k = put("pk", index(i, j))
             return [self.gather(f"r{c}", f"np.int32({tab}[{ks.ix(k)}, {c}])", "int32") for c in range(4)]
         one = 1 << sp.sub_bits
-        taps, raw = [], []
+        axes = []
         for ax, (t, n, mode) in enumerate(((t0, n0, m0), (t1, n1, m1))):
             i0 = put(f"li{ax}", f"{t} >> {sp.sub_bits}")
-            raw.append(i0)
             fr = put(f"lf{ax}", f"{t} & {one - 1}")
             i1 = put(f"lj{ax}", f"{i0} + 1")
-            taps.append((put(f"la{ax}", addr(i0, n, mode)), put(f"lc{ax}", addr(i1, n, mode)), fr))
-        (i0, i1, fu), (j0, j1, fv) = taps
+            axes.append((i0, step(f"la{ax}", taps.address, [i0, str(n), str(mode)], 0),
+                         step(f"lc{ax}", taps.address, [i1, str(n), str(mode)], 0), fr))
+        (r0, i0, i1, fu), (_, j0, j1, fv) = axes
         names = ("00", "10", "01", "11")
         if pairs:
-            # One 64-bit load per row of taps (pair_table): slot i0 under wrap, clip(li0 + 1, 0, n0)
-            # under clamp (the pair_table docstring shows both give the taps la0, lc0).
-            slot = i0 if m0 == 0 else put("ls0", f"min(max({raw[0]} + 1, np.int32(0)), np.int32({n0}))")
+            # One 64-bit load per row of taps (pair_table, indexed by the pair's slot).
+            lo = taps.slot_range(n0, m0)[1]
+            slot = step("ls0", taps.pair_slot, [r0, str(n0), str(m0)]) if lo == 0 else \
+                put("ls0", f"{self.function(taps.pair_slot)}({r0}, {n0}, {m0}) - {lo}")
             kk = [put(f"kp{r}", index(slot, jr)) for r, jr in enumerate((j0, j1))]
-        else:
-            kk = [put(f"k{nm}", index(i, j)) for nm, (i, j) in zip(names, ((i0, j0), (i1, j0), (i0, j1), (i1, j1)),
-                                                                   strict=True)]
-        wu0, wv0 = put("wu0", f"{one} - {fu}"), put("wv0", f"{one} - {fv}")
-        def mul16(a: str, b: str) -> str:  # both in [0, 2^F], F <= 8: int16 operands
-            return f"np.int32(np.int16({a})) * np.int32(np.int16({b}))"
-
-        ws = [put("w00", mul16(wu0, wv0)), put("w10", mul16(fu, wv0)), put("w01", mul16(wu0, fv)),
-              put("w11", mul16(fu, fv))]
-        if pairs:
             # Both halves of one load (LLVM reads it once): the left tap low, the right tap high.
             words = []  # 00, 10, 01, 11
             for r, k in enumerate(kk):
                 words += [self.gather(f"g0{r}", f"np.int32({tab}[{ks.ix(k)}] & np.uint64(0xFFFFFFFF))", "int32"),
                           self.gather(f"g1{r}", f"np.int32({tab}[{ks.ix(k)}] >> np.uint64(32))", "int32")]
-        elif sp.packed:
-            words = [self.gather(f"g{nm}", f"np.int32({tab}[{ks.ix(k)}])", "int32")
-                     for k, nm in zip(kk, names, strict=True)]
-        sh_a = sp.frac_bits - 2 * sp.sub_bits
+        else:
+            kk = [put(f"k{nm}", index(i, j)) for nm, (i, j) in zip(names, ((i0, j0), (i1, j0), (i0, j1), (i1, j1)),
+                                                                   strict=True)]
+            if sp.packed:
+                words = [self.gather(f"g{nm}", f"np.int32({tab}[{ks.ix(k)}])", "int32")
+                         for k, nm in zip(kk, names, strict=True)]
+        k2 = 2 * sp.sub_bits
         res = []
         for c in range(4):
-            terms = []
-            for t_, w in enumerate(ws):
-                if sp.packed:
-                    tx = f"(({words[t_]} >> {8 * c}) & 255)"
-                else:
-                    tx = self.gather(f"g{names[t_]}_{c}", f"np.int32({tab}[{ks.ix(kk[t_])}, {c}])", "int32")
-                terms.append(f"np.int32({w} * {tx})")
-            s_ = put(f"S{c}", " + ".join(terms))
+            if sp.packed:
+                texel = [put(f"x{nm}_{c}", f"({words[t_]} >> {8 * c}) & 255") for t_, nm in enumerate(names)]
+            else:
+                texel = [self.gather(f"g{nm}_{c}", f"np.int32({tab}[{ks.ix(kk[t_])}, {c}])", "int32")
+                         for t_, nm in enumerate(names)]
+            wide = self.call([f"cw{k}_{c}" for k in range(4)], taps.fixed_coefficients, texel + [str(sp.sub_bits)],
+                             ["int64"] * 4)
+            cs = [put(f"c{k}_{c}", w) for k, w in enumerate(wide)]  # below 2 d 2^(2F) < 2^25 in magnitude
+            s_ = step(f"S{c}", taps.fixed_form, cs + [fu, fv])
             d = sp.dv[c][0]
-            half, den = d << (-sh_a - 1), d << -sh_a
-            res.append(self._floor_ratio(c, s_, half, den))
+            num = step(f"N{c}", taps.ratio_terms, [s_, str(d), str(k2), str(sp.frac_bits)], 0)
+            res.append(self._floor_ratio(c, num, int(taps.ratio_terms(0, d, k2, sp.frac_bits)[1])))
         return res
 
-
-    def _floor_ratio(self, c: int, s: str, half: int, den: int) -> str:
-        """``floor((s + half) / den)`` in float32 without a division (``vdivps`` is slow): the
+    def _floor_ratio(self, c: int, num: str, den: int) -> str:
+        """``floor(num / den)`` in float32 without a division (``vdivps`` is slow): the
         product with the rounded reciprocal errs by less than 1 (relative error 2^-23 of a quotient
         below 2^12), so its floor is off by at most one, and the remainder ``num - q den`` --
         exact in float32, every term an integer below 2^24 (:func:`stage_supported`) -- says which
         way to correct it. A packed stage's numerator is never negative (raw unsigned texels):
         there the reciprocal rounded low (:func:`low_reciprocal`) leaves only the upward
         correction."""
-        num = self.put(f"fn{c}", f"np.float32(np.int32({s} + {half}))", "float32")
-        if self.spec.packed and half >= 0 and den >= 8:
+        num = self.put(f"fn{c}", f"np.float32({num})", "float32")
+        if self.spec.packed and den >= 8:
             q = self.put(f"fq{c}", f"np.floor({num} * np.float32({low_reciprocal(den)!r}))", "float32")
             rem = self.put(f"fr{c}", f"{num} - {q} * np.float32({float(den)})", "float32")
             return self.put32(f"r{c}", f"({q} + np.float32(1.0)) if {rem} >= np.float32({float(den)}) else {q}")
