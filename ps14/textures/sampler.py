@@ -813,10 +813,11 @@ class _Fixed(_Pipeline):
             self.tex._cache[key] = tab
         return tab
 
-    def _blocks(self, lvl: int) -> _FixedBlocks | None:
+    def _blocks(self, lvl: int, folded: bool = False) -> _FixedBlocks | None:
         """The per-block tables of a level (:class:`_FixedBlocks`), where they apply."""
-        blocks: _FixedBlocks = memo(self.tex, ("fixedblocks", lvl, self.F, self.frac_bits, tuple(self.modes),
-                                               tuple(int(b) for b in self.border)), lambda: _FixedBlocks(self, lvl))
+        key = ("fixedblocks", lvl, folded, self.F, self.frac_bits, tuple(self.modes),
+               tuple(int(b) for b in self.border))
+        blocks: _FixedBlocks = memo(self.tex, key, lambda: _FixedBlocks(self, lvl, folded))
         return blocks if blocks.ok else None
 
     def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
@@ -934,6 +935,7 @@ class _Lanes(_Deferred):
         self.even, self.odd, self.blocks = even, odd, blocks
 
     def dense(self) -> NDArray[I64]:
+        assert not self.blocks.folded  # a mip blend takes the sums themselves
         out = np.empty((self.even.shape[0], 4), dtype=I64)
         for c in range(4):
             word = self.even if c % 2 == 0 else self.odd
@@ -946,8 +948,10 @@ class _Lanes(_Deferred):
         if out is not None and out.dtype != I64 and bl.f32_den is None:
             np.copyto(out, self.final(), casting="unsafe")  # the routes below work in int64
             return out
-        even, odd = (taps.ratio_terms(w, dw, bl.k, bl.frac_bits)[0] for w, dw in zip((self.even, self.odd),
-                                                                                      bl.dwords, strict=True))
+        even, odd = self.even, self.odd
+        if not bl.folded:
+            even, odd = (taps.ratio_terms(w, dw, bl.k, bl.frac_bits)[0] for w, dw in zip((even, odd), bl.dwords,
+                                                                                          strict=True))
         p = even.shape[0]
         if bl.f32_den is not None and out is not None and out.T.flags.c_contiguous:
             # Component planes (``out`` the transpose of a (4, P) array): the lanes go to float32
@@ -1198,10 +1202,12 @@ def _slots(x: NDArray[F64], n: int, code: int, lo: int, sub_bits: int | None) ->
     if sub_bits is None:
         i0, f = taps.float_t(x, n)
     else:
-        t = taps.fixed_t(x, n, sub_bits)
-        i0, f = t >> sub_bits, t & ((1 << sub_bits) - 1)
+        f = taps.fixed_t(x, n, sub_bits)
+        i0 = f >> sub_bits
+        f &= (1 << sub_bits) - 1
     slot = taps.pair_slot(i0, n, code)
-    slot -= lo
+    if lo:
+        slot -= lo
     return slot, f
 
 
@@ -1246,10 +1252,13 @@ class _FixedBlocks:
     (channels 0 and 2 in ``even``, 1 and 3 in ``odd``): a pixel's sums are one row of each and
     :func:`ps14.textures.taps.fixed_form`, ring arithmetic, so the words hold both lanes exactly
     modulo 2^64 whatever the signs of the intermediate terms, as long as each lane's value ends in
-    [0, 2^31): unsigned texels, the rounding's numerator included (``ok`` says whether they apply)."""
+    [0, 2^31): unsigned texels, the rounding's numerator included (``ok`` says whether they apply).
+    ``folded``: the tables hold the numerator of :func:`ps14.textures.taps.ratio_terms` instead of
+    the sums (it is affine: the coefficient of 1 takes it with ``d``, the others with 0), so
+    :meth:`_Lanes.final` only divides (a level whose sums are blended holds the sums)."""
 
-    def __init__(self, pipe: _Fixed, lvl: int):
-        self.F, self.k, self.frac_bits = pipe.F, 2 * pipe.F, pipe.frac_bits
+    def __init__(self, pipe: _Fixed, lvl: int, folded: bool = False):
+        self.F, self.k, self.frac_bits, self.folded = pipe.F, 2 * pipe.F, pipe.frac_bits, folded
         self.n, self.codes = pipe.sizes(lvl), [taps.MODE_CODES[m] for m in pipe.modes]
         texels, border = pipe._texels(lvl), pipe.border
         self.ok = (self.F >= 1 and not pipe.fmt.signed and texels.size > 0 and int(texels.min()) >= 0
@@ -1283,7 +1292,9 @@ class _FixedBlocks:
                                          and den[0] * 2.0 ** (e - 24) < 1) else None
         self.dwords = [self.d[lo] + (self.d[hi] << 32) for lo, hi in ((0, 2), (1, 3))]  # the lanes' d
         v00, v10, v01, v11 = (v.astype(I64) for v in vals)
-        coef = taps.fixed_coefficients(v00, v10, v01, v11, self.F)
+        coef = list(taps.fixed_coefficients(v00, v10, v01, v11, self.F))
+        if folded:
+            coef = [taps.ratio_terms(c, pipe.D if j == 0 else 0, self.k, self.frac_bits)[0] for j, c in enumerate(coef)]
         self.even, self.odd = (np.ascontiguousarray(np.stack(
             [(c[..., lo].astype(np.uint64) + (c[..., hi].astype(np.uint64) << np.uint64(32))).reshape(-1)
              for c in coef], axis=-1).view(I64)) for lo, hi in ((0, 2), (1, 3)))  # modulo 2^64
@@ -1330,7 +1341,7 @@ class _FixedFast:
         self.pipe = pipe
         self.linear = st.mag_filter == "linear"
         self.modes, self.n, self.F, self.cube = pipe.modes, pipe.sizes(0), pipe.F, tex.kind == "cube"
-        self.blocks = pipe._blocks(0) if self.linear else None
+        self.blocks = pipe._blocks(0, folded=True) if self.linear else None
         self.ok = not self.linear or self.blocks is not None
 
     def run(self, uvw: list[NDArray[F64]], faces: NDArray[I64] | None,
