@@ -1145,8 +1145,10 @@ class _Short4(_Pipeline):
         vals = [gather(texels, idx).astype(dt) for idx in idxs]
         if not linear:
             return vals[0]
-        return step["filter"](vals, [f0.astype(np.uint32)[:, None] for _, f0 in per_axis if f0 is not None],
-                              self.cls)
+        # the weights repeated to contiguous (P, 4) rows: against (P, 1) every product would be an
+        # inner loop of length 4 (the same values: the steps are elementwise)
+        return step["filter"](vals, [np.repeat(f0.astype(np.uint32), 4).reshape(-1, 4)
+                                     for _, f0 in per_axis if f0 is not None], self.cls)
 
     def blend(self, a: Any, b: Any, g: NDArray[F64], linear: bool) -> Any:
         if self.float_path:
