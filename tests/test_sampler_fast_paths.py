@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 
 from ps14.models import NumberModel
-from ps14.textures import sampler
+from ps14.textures import sampler, taps
 from ps14.textures.texture import SamplerState, Texture, texture_2d, texture_cube
 from tests.test_sampler_speed_equivalence import (
     ADDRESS,
@@ -150,3 +150,21 @@ def test_float32_division_route_is_exact(model: str) -> None:
     n = np.arange(blocks.n_max + 1, dtype=np.int64)
     q = (n.astype(np.float32) / np.float32(blocks.f32_den)).astype(np.int64)
     assert np.array_equal(q, n // int(blocks.f32_den))
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_lerp_into_buffers_is_the_expression(dtype: type) -> None:
+    # taps.lerp's out= form (the float fast path's scratch buffers) performs a w0 + b w1 in the same
+    # order as the expression the compiled kernel and the per-tap route run: the same bits for
+    # NaN, infinities, signed zeros and overflow.
+    rng = np.random.default_rng(5)
+    special = np.array([np.nan, np.inf, -np.inf, -0.0, 0.0, 1.0, np.finfo(dtype).max], dtype=dtype)
+    a = np.concatenate([rng.uniform(-2, 2, 57).astype(dtype), special]).reshape(-1, 4)
+    b = rng.permutation(a.reshape(-1)).reshape(a.shape)
+    w1 = rng.uniform(0, 1, a.shape).astype(dtype)
+    w0 = dtype(1) - w1
+    with np.errstate(all="ignore"):
+        want = taps.lerp(a, b, w0, w1)
+        out, b2 = np.empty_like(a), b.copy()
+        got = taps.lerp(a, b2, w0, w1, out)
+    assert got is out and got.tobytes() == want.tobytes()

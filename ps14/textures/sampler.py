@@ -740,15 +740,19 @@ def _take_rows(table: NDArray[Any], idx: NDArray[I64], out: NDArray[Any]) -> Non
         np.take(table.view(view).reshape(-1), idx, out=out.view(view).reshape(-1), mode="clip")
 
 
-def _lerp_taps(vals: list[NDArray[Any]], fracs: list[NDArray[F64]], dtype: np.dtype[Any]) -> NDArray[Any]:
+def _lerp_taps(vals: list[NDArray[Any]], fracs: list[NDArray[F64]], dtype: np.dtype[Any],
+               owned: bool = False) -> NDArray[Any]:
     """The float filter: the 2^d taps (x fastest, (P, 4) each) reduced pairwise by
     :func:`ps14.textures.taps.lerp` along u, then v, then w, with weights ``1 - f`` and ``f`` in
-    ``dtype``, expanded to contiguous (P, 4) rows (a (P, 1) broadcast is an inner loop of length 4)."""
+    ``dtype``, expanded to contiguous (P, 4) rows (a (P, 1) broadcast is an inner loop of length 4).
+    ``owned``: the taps are the caller's scratch buffers in ``dtype``, which the lerps overwrite
+    (``taps.lerp``'s ``out``) instead of making fresh arrays."""
     p = vals[0].shape[0]
     for f in fracs:
         w1 = np.repeat(f.astype(dtype, copy=False), 4).reshape(p, 4)
         w0 = np.subtract(dtype.type(1), w1)  # 1 - f, elementwise: the same values as before the repeat
-        vals = [taps.lerp(vals[2 * i], vals[2 * i + 1], w0, w1) for i in range(len(vals) // 2)]
+        vals = [taps.lerp(vals[2 * i], vals[2 * i + 1], w0, w1, vals[2 * i] if owned else None)
+                for i in range(len(vals) // 2)]
     return vals[0]
 
 
@@ -1394,7 +1398,7 @@ class _FloatFast:
         g = np.empty((4, b.shape[0], 4), dtype=self.dtype)
         for slot, tab in enumerate(self.tabs):
             _take_rows(tab, b, g[slot])
-        return _lerp_taps(list(g), [fu, fv], self.dtype)
+        return _lerp_taps(list(g), [fu, fv], self.dtype, owned=True)
 
 
 def _cached_per_state(tex: Texture, what: str, model: NumberModel, st: SamplerState, make: Any) -> Any:

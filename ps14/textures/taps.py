@@ -116,10 +116,19 @@ def float_taps(x: Any, n: int, mode: int, pow2: int = 0) -> tuple[Any, Any, Any,
 
 # -- the filters' arithmetic ----------------------------------------------------------------
 
-def lerp(a: Any, b: Any, w0: Any, w1: Any) -> Any:
+def lerp(a: Any, b: Any, w0: Any, w1: Any, out: Any = None) -> Any:
     """One lerp of the float filter, ``a w0 + b w1`` (weights ``1 - frac`` and ``frac`` in the
-    model dtype): taps are reduced pairwise along u, then v, then w."""
-    return a * w0 + b * w1
+    model dtype): taps are reduced pairwise along u, then v, then w.
+
+    ``out`` (numpy arrays only; compiled callers leave it out): the caller's own buffers, the
+    same three operations in the same order with no fresh arrays: ``a w0`` goes to ``out``,
+    ``b w1`` to ``b`` (overwritten), their sum to ``out``, which is returned.
+    """
+    if out is None:
+        return a * w0 + b * w1
+    np.multiply(a, w0, out=out)
+    np.multiply(b, w1, out=b)
+    return np.add(out, b, out=out)
 
 
 def fixed_coefficients(v00: Any, v10: Any, v01: Any, v11: Any, sub_bits: int) -> tuple[Any, Any, Any, Any]:
