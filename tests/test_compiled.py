@@ -282,7 +282,7 @@ from dataclasses import dataclass, replace  # noqa: E402
 from ps14.engines import kernel_sampling as ks  # noqa: E402
 from ps14.engines import native  # noqa: E402
 from ps14.engines.common import EngineOutput, depth_ratio, divide, finite_coord  # noqa: E402
-from ps14.models.fixed import R200  # noqa: E402
+from ps14.models.fixed import R200, fx_texcoord  # noqa: E402
 from ps14.models.float import FLOAT32, IDEAL  # noqa: E402
 from ps14.textures import cubegeom, sampler, taps  # noqa: E402
 from ps14.textures import dds as dds_formats  # noqa: E402
@@ -717,6 +717,22 @@ class _OwnColours(R200):
         return R200.color(self, np.asarray(v, dtype=np.float64) * 0.5)
 
 
+def _texcoord_halved(t: Any, *extra: Any) -> Any:
+    return fx_texcoord(t * 0.5, *extra)
+
+
+@dataclass(frozen=True)
+class _OwnTexcoordPrimitive(R200):
+    """An R200 whose texcrd primitive (not its method) is its own: the 32-bit kernel's twin of it is
+    R200's rule (kernel_narrow.fx_texcoord32), so the fused kernel does not take it."""
+
+    name: str = "own-texcoord"
+
+    def kernel_call(self, name: str, *static: Any) -> Any:
+        fn, extra = R200.kernel_call(self, name, *static)
+        return (_texcoord_halved, extra) if name == "texcoord" else (fn, extra)
+
+
 def test_a_subclass_keeps_the_fused_kernel_its_steps_allow() -> None:
     # Not the model's type but what it changes decides (compiled.model_fusable): arithmetic,
     # constants and the like the kernel takes through the model; a conversion it writes out as
@@ -735,6 +751,10 @@ def test_a_subclass_keeps_the_fused_kernel_its_steps_allow() -> None:
         assert fast.engine == "compiled" and fast.same_bits(ref), model.name
     base = ps14.run(text, inputs, textures=tex, profile="r200", engine="numpy")
     assert not base.same_bits(ps14.run(text, inputs, textures=tex, profile=_HalvedConstants(), engine="numpy"))
+    # a conversion primitive of its own (compiled.FUSED_PRIMITIVES), method untouched: not fused
+    own = _OwnTexcoordPrimitive()
+    assert own.texcoord(np.array([0.5]))[0] == R200().texcoord(np.array([0.25]))[0]
+    assert not compiled.model_fusable(own)
 
 
 def test_fused_kernels_are_reused_across_texture_data_and_border_colours() -> None:
