@@ -191,6 +191,102 @@ def test_volume_dds_to_dds(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert data.kind == "volume" and len(data.levels) == 3
 
 
+def test_two_channel_dds_keeps_both_channels(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # U, V (V8U8) and R, G (G32R32F, G16R16) sources are two colour channels, not grey and alpha:
+    # each lands in its own channel of the output, and B = A = 1 as D3D reads the missing ones.
+    uv = np.array([[[127, -127], [64, 0]], [[-64, 32], [0, 127]]], np.int8)
+    src = tmp_path / "uv.dds"
+    dds.write_dds(src, dds.DdsData("2d", "V8U8", [uv]))
+    out = tmp_path / "uv_float.dds"
+    assert ps14(capsys, "texture", "convert", src, out)[0] == 0
+    data = dds.read_dds(out)
+    assert data.format == "G32R32F"
+    np.testing.assert_allclose(data.levels[0], uv / 127.0, atol=1e-7)
+    rg = np.array([[[0.25, -0.5], [1.5, 0.0]]], np.float32)
+    src2 = tmp_path / "rg.dds"
+    dds.write_dds(src2, dds.DdsData("2d", "G32R32F", [rg]))
+    out2 = tmp_path / "rg4.dds"
+    assert ps14(capsys, "texture", "convert", src2, out2, "--format", "A32B32G32R32F")[0] == 0
+    np.testing.assert_array_equal(dds.read_dds(out2).levels[0],
+                                  [[[0.25, -0.5, 1, 1], [1.5, 0.0, 1, 1]]])
+    g16 = np.array([[[65535, 0], [0, 65535]]], np.uint16)
+    src3 = tmp_path / "g16.dds"
+    dds.write_dds(src3, dds.DdsData("2d", "G16R16", [g16]))
+    out3 = tmp_path / "g16.exr"
+    assert ps14(capsys, "texture", "convert", src3, out3)[0] == 0
+    np.testing.assert_allclose(read_image(out3).pixels, [[[1, 0], [0, 1]]])
+    # A grey-and-alpha source stays grey and alpha; an R, G source is no grey input for A8L8.
+    la = np.array([[[10, 200], [30, 40]]], np.uint8)
+    src4 = tmp_path / "la.dds"
+    dds.write_dds(src4, dds.DdsData("2d", "A8L8", [la]))
+    out4 = tmp_path / "la2.dds"
+    assert ps14(capsys, "texture", "convert", src4, out4, "--format", "A8R8G8B8")[0] == 0
+    np.testing.assert_array_equal(dds.read_dds(out4).levels[0], [[[10, 10, 10, 200], [30, 30, 30, 40]]])
+    assert_bad(capsys, ["texture", "convert", src2, tmp_path / "no.dds", "--format", "A8L8"], "A8L8", "grey",
+               output=tmp_path / "no.dds")
+
+
+def test_alpha_only_dds_keeps_its_alpha(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    a8 = np.array([[[0], [77]], [[200], [255]]], np.uint8)
+    src = tmp_path / "a8.dds"
+    dds.write_dds(src, dds.DdsData("2d", "A8", [a8]))
+    out = tmp_path / "a8_argb.dds"
+    assert ps14(capsys, "texture", "convert", src, out, "--format", "A8R8G8B8")[0] == 0
+    got = dds.read_dds(out).levels[0]
+    np.testing.assert_array_equal(got[..., 3:], a8)  # A8 reads RGB = 0 (D3D)
+    np.testing.assert_array_equal(got[..., :3], 0)
+
+
+@pytest.mark.parametrize("name, kind", [("V8U8", "2d"), ("V8U8", "volume"), ("Q8W8V8U8", "2d"),
+                                        ("Q8W8V8U8", "volume"), ("V16U16", "2d"), ("V16U16", "volume"),
+                                        ("X8L8V8U8", "2d"), ("X8L8V8U8", "volume"), ("L6V5U5", "2d"),
+                                        ("L6V5U5", "volume")])
+def test_signed_formats_round_trip_through_float(tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str,
+                                                 kind: str) -> None:
+    # signed DDS -> float DDS (the decoded values) -> --format NAME gives the codes back; the
+    # most negative code (-1, as the one above it) comes back as the one above it.
+    info = dds.FORMATS[name]
+    shape = (4, 4) if kind == "2d" else (2, 2, 2)
+    rng = np.random.default_rng(7)
+    codes = rng.integers(np.array(info.min_values), np.array(info.max_values) + 1,
+                         size=(*shape, len(info.channels))).astype(info.dtype)
+    codes.reshape(-1, codes.shape[-1])[0] = info.max_values
+    codes.reshape(-1, codes.shape[-1])[1] = info.min_values
+    src = tmp_path / "s.dds"
+    dds.write_dds(src, dds.DdsData(kind, name, [codes]))  # type: ignore[arg-type]
+    mid = tmp_path / "f.dds"
+    assert ps14(capsys, "texture", "convert", src, mid)[0] == 0
+    out = tmp_path / "s2.dds"
+    code, text, _ = ps14(capsys, "texture", "convert", mid, out, "--format", name.lower())
+    assert code == 0 and f"DDS {kind} {name}" in text and "nothing clipped (peak 1.000)" in text, text
+    back = dds.read_dds(out)
+    assert back.format == name and back.kind == kind
+    low = [-m if s else 0 for m, s in zip(info.max_values, info.channel_signed, strict=True)]
+    np.testing.assert_array_equal(back.levels[0], np.maximum(codes, low))
+    # and straight from the signed file to the same format
+    same = tmp_path / "s3.dds"
+    assert ps14(capsys, "texture", "convert", src, same, "--format", name)[0] == 0
+    np.testing.assert_array_equal(dds.read_dds(same).levels[0], np.maximum(codes, low))
+
+
+def test_signed_format_clipping_is_reported(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    src = tmp_path / "dudv.exr"
+    write_image(src, np.array([[[1.5, -2.0, 0.0], [0.5, -0.25, 0.0]]], np.float32))
+    out = tmp_path / "dudv.dds"
+    code, text, _ = ps14(capsys, "texture", "convert", src, out, "--format", "V8U8")
+    assert code == 0 and "exposure 1: 50.00% of texel channels clipped to [-1, 1] (peak 2.000)" in text, text
+    assert dds.read_dds(out).levels[0].tolist() == [[[127, -127], [64, -32]]]
+    code, text, _ = ps14(capsys, "texture", "convert", src, out, "--format", "V8U8", "--exposure", "0.5")
+    assert code == 0 and "exposure 0.5: nothing clipped (peak 1.000)" in text, text
+    assert dds.read_dds(out).levels[0].tolist() == [[[95, -127], [32, -16]]]
+    # The luminance of X8L8V8U8 is unsigned: a negative B clips to 0.
+    lum = tmp_path / "lum.exr"
+    write_image(lum, np.array([[[0.0, 0.0, -0.5], [0.0, 0.0, 1.0]]], np.float32))
+    code, text, _ = ps14(capsys, "texture", "convert", lum, tmp_path / "l.dds", "--format", "X8L8V8U8")
+    assert code == 0 and "16.67% of texel channels clipped to [-1, 1] (L to [0, 1])" in text, text
+    assert dds.read_dds(tmp_path / "l.dds").levels[0].tolist() == [[[0, 0, 0], [0, 0, 255]]]
+
+
 # ----------------------------------------------------------------------------------------------
 # info
 

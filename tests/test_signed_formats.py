@@ -20,7 +20,7 @@ import pytest
 import ps14
 from ps14.diagnostics import ShaderError
 from ps14.textures import dds
-from ps14.textures.formats import get_format, to_rgba, unit_values
+from ps14.textures.formats import get_format, to_rgba, unit_to_codes, unit_values
 
 SIGNED = ("V8U8", "Q8W8V8U8", "V16U16", "X8L8V8U8", "L6V5U5")
 
@@ -97,6 +97,40 @@ def test_signed_dds_round_trip_through_load_texture(tmp_path: Path, name: str, k
     again = tmp_path / "again.dds"
     dds.write_dds(again, dds.read_dds(path))
     assert again.read_bytes() == path.read_bytes()
+
+
+def _all_codes(name: str) -> np.ndarray:
+    """Every raw code of each channel (a sample of 1,000 per channel for the 16-bit V16U16)."""
+    info = dds.FORMATS[name]
+    spans = [np.arange(lo, hi + 1) for lo, hi in zip(info.min_values, info.max_values, strict=True)]
+    n = max(len(v) for v in spans)
+    cols = [np.resize(v, n) if len(v) <= 1000 else np.resize(np.linspace(v[0], v[-1], 1000).round(), n)
+            for v in spans]
+    return np.stack(cols, axis=-1).astype(info.dtype)
+
+
+@pytest.mark.parametrize("name", SIGNED)
+def test_unit_to_codes_inverts_the_decoding(name: str) -> None:
+    # Quantising what a reader decodes gives the codes back, bit for bit, through float32 as
+    # ``ps14 texture convert`` carries them, except the most negative code of a signed channel,
+    # which means -1 as the code above it does and comes back as that one.
+    codes = _all_codes(name)
+    fmt = get_format(name)
+    rgba = unit_values(fmt, to_rgba(fmt, codes)).astype(np.float32)
+    source = rgba[..., [{"U": 0, "V": 1, "W": 2, "Q": 3, "L": 2}[c] for c in fmt.source]]
+    info = dds.FORMATS[name]
+    want = np.maximum(codes, [-m if s else 0 for m, s in zip(info.max_values, info.channel_signed, strict=True)])
+    got = unit_to_codes(name, source)
+    assert got.dtype == info.dtype
+    np.testing.assert_array_equal(got, want)
+
+
+def test_unit_to_codes_clamps_and_rounds() -> None:
+    x = np.array([[1.5, -2.0], [0.5, -0.5], [np.nan, 1 / 254], [-np.inf, np.inf]])
+    assert unit_to_codes("V8U8", x).tolist() == [[127, -127], [64, -64], [0, 0], [-127, 127]]
+    # L is unsigned: clamped to [0, 1] and scaled by 2**n - 1 (63 for L6V5U5's six bits).
+    assert unit_to_codes("L6V5U5", np.array([[-1.0, 1.0, -0.5], [0.2, 0.2, 0.5]])).tolist() == [
+        [-15, 15, 0], [3, 3, 32]]
 
 
 def test_bump_luminance_dds_header_bits(tmp_path: Path) -> None:

@@ -25,14 +25,23 @@ from ps14.outputs import OutputSet
 IN_LAYOUTS: tuple[str, ...] = ("auto", "hcross", "vcross", "hstrip", "vstrip", "latlong", "angular")
 OUT_LAYOUTS: tuple[str, ...] = ("hcross", "vcross", "hstrip", "vstrip", "latlong", "angular", "faces", "dds")
 
-#: DDS formats ``convert --format`` can produce: (storage, channels taken from RGBA). Other formats
-#: need quantisation to raw n-bit channels, which the library does not provide.
+#: DDS formats ``convert --format`` can produce: (storage, channels taken from RGBA). Storage ``u8``
+#: is 8-bit UNORM (:func:`ps14.textures.io.to_uint8`), ``f`` float, ``s`` the signed (bump) formats,
+#: quantised by :func:`ps14.textures.formats.unit_to_codes`; their U, V, W, Q are R, G, B, A and the
+#: luminance L of X8L8V8U8 / L6V5U5 is B, as the readers decode them (:mod:`ps14.textures.formats`).
+#: Other formats need quantisation to raw n-bit channels that ``convert`` does not offer.
 CONVERTIBLE: dict[str, tuple[str, str]] = {
     "A8R8G8B8": ("u8", "RGBA"), "X8R8G8B8": ("u8", "RGB"), "A8B8G8R8": ("u8", "RGBA"),
     "X8B8G8R8": ("u8", "RGB"), "R8G8B8": ("u8", "RGB"), "L8": ("u8", "L"), "A8L8": ("u8", "LA"),
     "A8": ("u8", "A"), "R16F": ("f", "R"), "G16R16F": ("f", "RG"), "A16B16G16R16F": ("f", "RGBA"),
     "R32F": ("f", "R"), "G32R32F": ("f", "RG"), "A32B32G32R32F": ("f", "RGBA"),
+    "V8U8": ("s", "UV"), "Q8W8V8U8": ("s", "UVWQ"), "V16U16": ("s", "UV"), "X8L8V8U8": ("s", "UVL"),
+    "L6V5U5": ("s", "UVL"),
 }
+
+#: RGBA channel indices that each ``CONVERTIBLE`` channel set takes.
+_PICK: dict[str, list[int]] = {"RGBA": [0, 1, 2, 3], "RGB": [0, 1, 2], "L": [0], "LA": [0, 3], "A": [3], "R": [0],
+                               "RG": [0, 1], "UV": [0, 1], "UVWQ": [0, 1, 2, 3], "UVL": [0, 1, 2]}
 
 CONVERT_EXAMPLES = """  ps14 texture convert sky.exr sky_cross.png --layout hcross --size 64   # lat-long -> cross
   ps14 texture convert sky.exr sky.dds --cube --size 128                  # lat-long -> DDS cube
@@ -40,6 +49,7 @@ CONVERT_EXAMPLES = """  ps14 texture convert sky.exr sky_cross.png --layout hcro
   ps14 texture convert 'sky_{face}.png' sky.exr --layout latlong          # six files -> lat-long
   ps14 texture convert albedo.png albedo.dds --mips                       # 2-D DDS with a mip chain
   ps14 texture convert bump.exr bump.dds --format A16B16G16R16F
+  ps14 texture convert dudv.exr dudv.dds --format V8U8                    # signed: [-1, 1] -> -127..127
   ps14 texture convert sky.exr view.png --exposure 0.25                   # HDR -> 8-bit, clipping reported
 cube mode: on when the input is a DDS cube or a {face} pattern, or with --cube, --in-layout or
   --layout; face patterns use {face} (posx..negz), {short} (px..nz), {name} (+X..-Z) or {index} (0-5)
@@ -73,11 +83,12 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
                         "implies --cube")
     c.add_argument("--size", type=int, default=None, metavar="N", help="cube face size (resampled, filtered)")
     c.add_argument("--format", default=None, type=str.upper, metavar="D3DFMT",
-                   help=f"DDS output format: {', '.join(CONVERTIBLE)} (default from the data)")
+                   help=f"DDS output format: {', '.join(CONVERTIBLE)} (default from the data); the signed "
+                        f"formats store values in [-1, 1] (L in [0, 1]), clipping and reporting the rest")
     c.add_argument("--mips", action="store_true", help="DDS output: generate the full box-filtered mip chain")
     c.add_argument("--exposure", type=float, default=None, metavar="E",
-                   help="scale the values before storing (default 1); 8-bit outputs clip at 1.0 after it, and "
-                        "the share of clipped channels is reported")
+                   help="scale the values before storing (default 1); 8-bit outputs clip at 1.0 after it, the "
+                        "signed formats at -1 and 1, and the share of clipped channels is reported")
     i = example_help(actions, "info", "describe a texture file: kind, size, format, channels, mips, range",
                      INFO_EXAMPLES)
     i.add_argument("file", metavar="FILE", help="image, DDS file or six-face pattern")
@@ -117,7 +128,7 @@ def _dds_values(fmt_name: str, raw: NDArray[Any]) -> tuple[NDArray[Any], tuple[s
         return np.asarray(raw), info.channels
     tf = formats.get_format(fmt_name)
     unit = formats.unit_values(tf, formats.to_rgba(tf, raw, fmt_name)).astype(np.float32)
-    if "L" in tf.source:
+    if "L" in tf.source and not tf.signed:  # grey (L8, A8L8, L16); a bump luminance is a B below
         idx = [0] + ([3] if "A" in tf.source else [])
         names: tuple[str, ...] = tf.source
     else:
@@ -171,39 +182,65 @@ def read_pixels(path: str, cube: bool = False, layout: str = "auto", size: int |
 # Writing
 
 
-def _rgba(level: NDArray[Any]) -> NDArray[Any]:
-    """1 (grey), 2 (grey, alpha), 3 (RGB) or 4 (RGBA) channels -> RGBA, missing alpha opaque."""
+def _grey(channels: tuple[str, ...], c: int) -> bool:
+    """Whether ``c`` channels named ``channels`` are grey (one channel other than A) or grey and
+    alpha (two, the second named A: L,A of A8L8, Y,A of a grey-alpha image). Two channels named
+    otherwise (U,V of V8U8, R,G of G16R16 / G32R32F) are two colour channels."""
+    if c == 1:
+        return tuple(channels) != ("A",)
+    return c == 2 and tuple(channels[1:2]) == ("A",)
+
+
+def _rgba(level: NDArray[Any], channels: tuple[str, ...]) -> NDArray[Any]:
+    """(..., C) channels named ``channels`` -> RGBA, missing channels as D3D reads them: grey is
+    replicated to R, G, B; A8 is RGB = 0; two colour channels are R, G with B = 1; alpha is 1
+    (docs/reference.md's missing-component table, as :func:`ps14.textures.formats.to_rgba`)."""
     c = level.shape[-1]
     one = 255 if level.dtype == np.uint8 else 1.0
-    alpha = np.full(level.shape[:-1] + (1,), one, dtype=level.dtype)
+    full = np.full(level.shape[:-1] + (1,), one, dtype=level.dtype)
+    if c == 1 and not _grey(channels, c):
+        return np.concatenate([np.zeros_like(level)] * 3 + [level], axis=-1)
     if c == 1:
-        return np.concatenate([level, level, level, alpha], axis=-1)
-    if c == 2:
+        return np.concatenate([level, level, level, full], axis=-1)
+    if c == 2 and _grey(channels, c):
         return np.concatenate([level[..., :1]] * 3 + [level[..., 1:]], axis=-1)
+    if c == 2:
+        return np.concatenate([level, full, full], axis=-1)
     if c == 3:
-        return np.concatenate([level, alpha], axis=-1)
+        return np.concatenate([level, full], axis=-1)
     return level
 
 
-def to_format(level: NDArray[Any], fmt: str, where: str) -> NDArray[Any]:
-    """One level as the raw channels of a :data:`CONVERTIBLE` DDS format."""
-    from ps14.textures.io import to_uint8
-
+def _stored(level: NDArray[Any], fmt: str, channels: tuple[str, ...], where: str) -> NDArray[Any]:
+    """The channels of ``level`` that :data:`CONVERTIBLE` format ``fmt`` stores, in its channel
+    order, still unquantised (uint8 or float32)."""
     if fmt not in CONVERTIBLE:
         raise InputError(f"{where}: cannot convert to {fmt}; supported --format values: {', '.join(CONVERTIBLE)} "
                          f"(other formats need quantisation the library does not provide)")
-    storage, take = CONVERTIBLE[fmt]
+    take = CONVERTIBLE[fmt][1]
     c = level.shape[-1]
-    if take in ("L", "LA") and c > 2:
-        raise InputError(f"{where}: {fmt} needs a grey input (1 or 2 channels), got {c} channels")
-    rgba = _rgba(level)
-    pick = {"RGBA": [0, 1, 2, 3], "RGB": [0, 1, 2], "L": [0], "LA": [0, 3], "A": [3], "R": [0], "RG": [0, 1]}[take]
-    out = rgba[..., pick]
+    if take in ("L", "LA") and not _grey(channels, c):
+        raise InputError(f"{where}: {fmt} needs a grey input (1 channel, or grey and alpha), got {c} channels "
+                         f"({', '.join(channels)})")
+    return _rgba(level, channels)[..., _PICK[take]]
+
+
+def to_format(level: NDArray[Any], fmt: str, where: str, channels: tuple[str, ...] = ()) -> NDArray[Any]:
+    """One level, its channels named ``channels`` (:attr:`Pixels.channels`), as the raw channels of
+    a :data:`CONVERTIBLE` DDS format: uint8 for 8-bit UNORM, float32, or the signed formats' codes
+    (:func:`ps14.textures.formats.unit_to_codes`: ``rint(clamp(x, -1, 1) * (2**(n-1) - 1))``, L
+    ``rint(clamp(x, 0, 1) * (2**n - 1))``). 8-bit input means ``v / 255``."""
+    from ps14.textures.formats import unit_to_codes
+    from ps14.textures.io import to_uint8
+
+    out = _stored(level, fmt, channels, where)
+    storage = CONVERTIBLE[fmt][0]
     if storage == "u8":
         return np.ascontiguousarray(to_uint8(out))
-    if out.dtype == np.uint8:
-        return out.astype(np.float32) / np.float32(255.0)
-    return out.astype(np.float32)
+    values = out.astype(np.float32) / np.float32(255.0) if out.dtype == np.uint8 else out.astype(np.float32)
+    if storage == "s":
+        return np.ascontiguousarray(unit_to_codes(fmt, values))
+    return values
 
 
 def _default_format(level: NDArray[Any]) -> str:
@@ -228,7 +265,7 @@ def write_pixels(out: str, px: Pixels, layout: str | None, fmt: str | None, mips
             raise InputError(f"{out}: a .dds output is a DDS {px.kind} texture; --layout {layout} is for images")
         levels = list(generate_mips(px.levels[0], px.kind)) if mips else px.levels  # type: ignore[arg-type]
         name = fmt or _default_format(levels[0])
-        raw = [to_format(lv, name, out) for lv in levels]
+        raw = [to_format(lv, name, out, px.channels) for lv in levels]
         dds.write_dds(out, dds.DdsData(px.kind, name, raw))  # type: ignore[arg-type]
         return f"DDS {px.kind} {name}, {len(raw)} mip level{'s' if len(raw) > 1 else ''}"
     if px.kind == "volume":
@@ -258,10 +295,27 @@ def eight_bit_output(out: str, fmt: str | None, level: NDArray[Any]) -> bool:
     return os.path.splitext(out.replace("{", "").replace("}", ""))[1].lower() not in (".exr", ".hdr")
 
 
+def _signed_clipping(px: Pixels, out: str, fmt: str, exposure: float | None) -> Any:
+    """The :class:`~ps14.cubemaps.api.ClipReport` of storing ``px`` in signed format ``fmt``:
+    the share of stored channels outside [-1, 1] (the unsigned L outside [0, 1]), peak magnitude."""
+    from ps14.cubemaps.api import ClipReport
+    from ps14.textures import dds
+
+    low = np.array([-1.0 if s else 0.0 for s in dds.FORMATS[fmt].channel_signed])
+    stored = [_stored(lv, fmt, px.channels, out) for lv in px.levels]
+    values = [np.asarray(v, np.float64) / (255.0 if v.dtype == np.uint8 else 1.0) for v in stored]
+    outside = sum(int(np.count_nonzero((v < low) | (v > 1.0))) for v in values)
+    total = sum(v.size for v in values)
+    peak = max(float(np.abs(v[np.isfinite(v)]).max(initial=0.0)) for v in values)
+    bounds = "to [-1, 1]" + (" (L to [0, 1])" if "L" in dds.FORMATS[fmt].channels else "")
+    return ClipReport(1.0 if exposure is None else float(exposure), outside / total if total else 0.0, peak, bounds)
+
+
 def exposed(px: Pixels, out: str, fmt: str | None, exposure: float | None) -> tuple[Pixels, Any]:
     """``px`` scaled by ``exposure`` (8-bit input read as v / 255 first), and the
-    :class:`~ps14.cubemaps.api.ClipReport` of storing float values in an 8-bit ``out`` (None when
-    nothing is quantised from floats: float output, or 8-bit in and out at exposure 1)."""
+    :class:`~ps14.cubemaps.api.ClipReport` of storing float values in an 8-bit ``out`` or of storing
+    any values in a signed DDS format (None when nothing is quantised from floats: float output, or
+    8-bit in and out at exposure 1)."""
     from ps14.cubemaps.api import ClipReport
 
     levels = px.levels
@@ -269,6 +323,8 @@ def exposed(px: Pixels, out: str, fmt: str | None, exposure: float | None) -> tu
         levels = [(lv.astype(np.float32) / np.float32(255.0) if lv.dtype == np.uint8 else lv) * np.float32(exposure)
                   for lv in levels]
         px = Pixels(px.kind, levels, px.channels, px.describe)
+    if fmt is not None and CONVERTIBLE.get(fmt, ("", ""))[0] == "s" and out.lower().endswith(".dds"):
+        return px, _signed_clipping(px, out, fmt, exposure)
     if levels[0].dtype == np.uint8 or not eight_bit_output(out, fmt, levels[0]):
         return px, None
     values = np.concatenate([np.asarray(lv, dtype=np.float64).reshape(-1) for lv in levels])

@@ -27,21 +27,25 @@ class ClipReport:
     Attributes
     ----------
     exposure: the scale applied before quantising.
-    clipped_fraction: share of texel channels above 1.0 after scaling (saturated to 255).
-    peak: the largest value after scaling (1.0 or less means nothing clipped).
+    clipped_fraction: share of texel channels outside the stored range after scaling (above 1.0,
+        saturated to 255, for 8-bit UNORM; outside [-1, 1] for the signed formats).
+    peak: the largest value after scaling (1.0 or less means nothing clipped); the largest
+        magnitude for the signed formats.
+    clipped_to: how the message names the range, ``"at 1.0"`` or e.g. ``"to [-1, 1]"``.
     """
 
     exposure: float
     clipped_fraction: float
     peak: float
+    clipped_to: str = "at 1.0"
 
     def __str__(self) -> str:
         # Three decimals while they read well; a huge exposure's peak (1e308) in exponent form.
         peak = f"{self.peak:.3f}" if abs(self.peak) < 1e6 else f"{self.peak:.4g}"
         if self.clipped_fraction == 0:
             return f"exposure {self.exposure:g}: nothing clipped (peak {peak})"
-        return (f"exposure {self.exposure:g}: {100 * self.clipped_fraction:.2f}% of texel channels clipped at 1.0 "
-                f"(peak {peak})")
+        return (f"exposure {self.exposure:g}: {100 * self.clipped_fraction:.2f}% of texel channels clipped "
+                f"{self.clipped_to} (peak {peak})")
 
 
 def to_unorm8(faces: NDArray[Any], exposure: float = 1.0) -> tuple[NDArray[np.uint8], ClipReport]:

@@ -218,4 +218,37 @@ def unit_values(fmt: TexelFormat, rgba: NDArray[Any]) -> NDArray[np.float64]:
     return x / d
 
 
-__all__ = ["TexelFormat", "TexelKind", "FORMATS", "get_format", "infer_format", "to_rgba", "unit_values"]
+def unit_to_codes(name: str, values: NDArray[Any]) -> NDArray[Any]:
+    """D3D values -> the raw channel codes of an integer format, the inverse of :func:`unit_values`.
+
+    A signed channel of ``n`` bits stores ``rint(clamp(x, -1, 1) * (2**(n-1) - 1))``: -1 is the
+    code ``-(2**(n-1) - 1)`` (-127 for 8 bits), 1 is ``2**(n-1) - 1``, 0 is 0; the most negative
+    code ``-2**(n-1)``, which also means -1 (D3D10 SNORM rule), is never written. An unsigned
+    channel (the L of X8L8V8U8 / L6V5U5, every channel of a UNORM format) stores
+    ``rint(clamp(x, 0, 1) * (2**n - 1))``. Values out of range are clamped to it (the caller
+    reports how many), NaN stores 0; ``rint`` rounds halves to even as :func:`ps14.textures.io.to_uint8`
+    does (Microsoft Learn "Data Conversion Rules": FLOAT -> SNORM/UNORM clamp, scale, round to
+    nearest). Every code a reader decodes (:func:`unit_values`) comes back unchanged except
+    ``-2**(n-1)``, which comes back as ``-(2**(n-1) - 1)`` (the same value, -1).
+
+    Parameters
+    ----------
+    name: D3DFMT name of an integer format.
+    values: (..., C) D3D values in the format's source channel order (:mod:`ps14.textures.dds`:
+        ``U,V`` for V8U8, ``U,V,L`` for X8L8V8U8, ...), unitless: [-1, 1] signed, [0, 1] unsigned.
+
+    Returns
+    -------
+    (..., C) array of the format's raw dtype (``dds.FORMATS[name].dtype``), for ``dds.write_dds``.
+    """
+    info = dds.FORMATS[name]
+    x = np.nan_to_num(np.asarray(values, dtype=np.float64), nan=0.0)
+    out = np.empty(x.shape, dtype=info.dtype)
+    for c, (width, signed) in enumerate(zip(info.bit_widths, info.channel_signed, strict=True)):
+        top = (1 << (width - 1)) - 1 if signed else (1 << width) - 1
+        out[..., c] = np.rint(np.clip(x[..., c], -1.0 if signed else 0.0, 1.0) * top)
+    return out
+
+
+__all__ = ["TexelFormat", "TexelKind", "FORMATS", "get_format", "infer_format", "to_rgba", "unit_to_codes",
+           "unit_values"]
