@@ -66,12 +66,15 @@ class Shader:
         return format_program(self.program)
 
 
-def _finish(program: ParsedListing, validate: bool, options: LanguageOptions) -> Shader:
-    from ps14.validation import validate_program
+def _finish(program: ParsedListing, validate: bool, options: LanguageOptions, text: bool = False) -> Shader:
+    """The :class:`Shader` of ``program``; ShaderError when it breaks a rule and ``validate``, or
+    when it was assembled from ``text`` and breaks a rule the assembler enforces even with
+    validation skipped (:data:`ps14.validation.ASSEMBLER_CODES`). Decoded bytecode is taken as it is."""
+    from ps14.validation import ASSEMBLER_CODES, validate_program
 
     diags = validate_program(program, options)
-    if validate and diags:
-        raise ShaderError(diags)
+    if diags and (validate or (text and any(d.code in ASSEMBLER_CODES for d in diags))):
+        raise ShaderError(diags if validate else [d for d in diags if d.code in ASSEMBLER_CODES])
     return Shader(program, tuple(diags), options)
 
 
@@ -87,7 +90,9 @@ def assemble(text: str, filename: str | None = None, validate: bool = True,
     filename: the name used in diagnostics (``<string>`` if omitted); ``#include "..."`` looks
         beside it.
     validate: with ``False``, a program that parses but breaks validation rules is still returned
-        (with its diagnostics attached), as Microsoft's assembler encodes it with validation skipped.
+        (with its diagnostics attached), as Microsoft's assembler encodes it with validation skipped;
+        a register number outside the version's register file (``r5`` in ps.1.3) is refused even
+        then, as D3DAssemble refuses it (:data:`ps14.validation.ASSEMBLER_CODES`).
     options: language choices, see ``ps14.options``.
     defines: macros defined before the first line, ``{"NAME": "value"}`` (``D3D_SHADER_MACRO``).
     include_dirs: folders ``#include`` searches, in order.
@@ -104,14 +109,14 @@ def assemble(text: str, filename: str | None = None, validate: bool = True,
                 if isinstance(text, (bytes, bytearray, memoryview)) else "e.g. ps14.assemble('ps.1.4\\nmov r0, v0')")
         raise ArgumentError(f"assemble takes the listing as text, not {type(text).__name__}; {hint}")
     program = parse(text, filename or "<string>", options, defines=defines, include_dirs=include_dirs)
-    return _finish(program, validate, options)
+    return _finish(program, validate, options, text=True)
 
 
 def assemble_preprocessed(source_map: SourceMap, validate: bool = True,
                           options: LanguageOptions = DEFAULT_OPTIONS) -> Shader:
     """Assemble text that is already preprocessed (an effect's ``asm { }`` block), its diagnostics
     mapped back through ``source_map``."""
-    return _finish(parse_preprocessed(source_map, options), validate, options)
+    return _finish(parse_preprocessed(source_map, options), validate, options, text=True)
 
 
 def load_shader(path: str | Path, validate: bool = True, *, defines: Defines | None = None,

@@ -1203,6 +1203,19 @@ def validate_program(program: ParsedListing, options: LanguageOptions = DEFAULT_
     return found
 
 
+#: The rules Microsoft's assembler enforces even with validation skipped (D3DCOMPILE_SKIP_VALIDATION):
+#: a register number outside the version's register file (r5 or t5 in ps_1_3) is an assembler
+#: error, not a validation error, as Wine's ``dlls/d3dcompiler_43/tests/asm.c`` ``failure_test``
+#: (shaders 22 and 32) expects of D3DAssemble.
+ASSEMBLER_CODES: frozenset[str] = frozenset({"V210"})
+
+
+def assembler_errors(program: ParsedListing, options: LanguageOptions = DEFAULT_OPTIONS) -> list[Diagnostic]:
+    """The diagnostics of :func:`validate_program` that stop an encoding even with validation
+    skipped (:data:`ASSEMBLER_CODES`); empty when the program can be encoded."""
+    return [d for d in validate_program(program, options) if d.code in ASSEMBLER_CODES]
+
+
 def validate(text: str, filename: str = "<string>",
              options: LanguageOptions = DEFAULT_OPTIONS, *,
              defines: Mapping[str, str | int | float | None] | None = None,

@@ -132,6 +132,51 @@ def test_wine_failures_are_rejected(text: str, code: str) -> None:
     assert code in [d.code for d in err.value.diagnostics]
 
 
+#: Wine asm.c failure_test shaders 22 and 32 (ps_1_3), and the same registers in ps_1_1 and ps_1_4's
+#: own limits: register numbers the version lacks.
+OUT_OF_RANGE: list[tuple[str, tuple[int, int], str]] = [
+    ("ps_1_3\nmov r5, r0\n", (2, 5), "r5: no such temporary register; r0-r1 exist in ps.1.3"),  # shader 22
+    ("ps_1_3\ntex t5\n", (2, 5), "t5: no such texture register; t0-t3 exist in ps.1.3"),  # shader 32
+    ("ps_1_1\ntex t0\nmov r5, t0\n", (3, 5), "r5: no such temporary register; r0-r1 exist in ps.1.1"),
+    ("ps_1_1\ntex t4\n", (2, 5), "t4: no such texture register; t0-t3 exist in ps.1.1"),
+    ("ps.1.4\nmov r0, c8\n", (2, 9), "c8: no such constant register; c0-c7 exist in ps.1.4"),
+]
+
+
+@pytest.mark.parametrize("text,at,message", OUT_OF_RANGE)
+def test_skipping_validation_still_refuses_registers_the_version_lacks(text: str, at: tuple[int, int],
+                                                                       message: str) -> None:
+    """Wine's ``dlls/d3dcompiler_43/tests/asm.c`` ``failure_test`` assembles shaders 22 (``ps_1_3``
+    ``mov r5, r0``) and 32 (``ps_1_3`` ``tex t5``) with D3DCOMPILE_SKIP_VALIDATION and expects
+    D3DXERR_INVALIDDATA: a register number outside the version's register file is an assembler error,
+    not a validation error, so ``assemble(validate=False)`` refuses it too, with the validator's V210."""
+    with pytest.raises(ShaderError) as err:
+        assemble(text, "x.psh", validate=False)
+    [d] = err.value.diagnostics
+    assert (d.code, d.line, d.col) == ("V210", *at) and message in d.message
+    # a rule validation alone enforces is still skipped: the program comes back with its diagnostics
+    shader = assemble("ps_1_3\ntex t0\ntex t0\nmov r0, t0\n", validate=False)
+    assert not shader.valid and shader.to_tokens()[0] == 0xFFFF0103
+
+
+@pytest.mark.parametrize("text,at,message", OUT_OF_RANGE)
+def test_asm_no_validate_refuses_registers_the_version_lacks(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                             text: str, at: tuple[int, int], message: str) -> None:
+    """``ps14 asm --no-validate`` (D3DCOMPILE_SKIP_VALIDATION) refuses Wine asm.c failure_test shaders
+    22 and 32 as D3DAssemble does: exit 1, file:line:col, the source line and a caret, nothing written."""
+    from ps14.cli import main
+
+    src = tmp_path / "x.psh"
+    src.write_text(text)
+    out = tmp_path / "x.bin"
+    assert main(["asm", str(src), "--no-validate", "-o", str(out)]) == 1
+    assert not out.exists()
+    head, line, caret = capsys.readouterr().err.strip().split("\n")
+    assert head == f"{src}:{at[0]}:{at[1]}: error V210: {message}"
+    assert line.strip() == text.splitlines()[at[0] - 1].strip()
+    assert caret.strip() == "^^" and caret.index("^") - 4 == at[1] - 1
+
+
 def test_tex_and_texld_share_a_code_the_version_says_which() -> None:
     assert bytecode.decode([0xFFFF0101, 0x42, 0xB00F0000, END]).statements[0].opcode == "tex"
     assert bytecode.decode([0xFFFF0104, 0x42, 0x800F0000, 0xB0E40000, END]).statements[0].opcode == "texld"

@@ -14,7 +14,6 @@ from ps14 import bytecode
 from ps14.cli import example_help
 from ps14.cli.source import add_source_options
 from ps14.diagnostics import InputError, read_bytes
-from ps14.parse import parse
 from ps14.tree import ParsedListing
 
 EXAMPLES = """\
@@ -37,7 +36,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--hex", action="store_true", help="hex text instead of binary")
     p.add_argument("--no-validate", action="store_true",
                    help="encode a listing that parses but breaks validation rules, as D3DAssemble does "
-                   "with D3DCOMPILE_SKIP_VALIDATION")
+                   "with D3DCOMPILE_SKIP_VALIDATION (register numbers the version lacks are still refused)")
     add_source_options(p)
     return p
 
@@ -73,21 +72,15 @@ def assemble_file(path: str, validate: bool, args: argparse.Namespace | None = N
         args = argparse.Namespace(macros=None, include_dirs=None, technique=None, pass_name=None)
     if is_effect(path):
         chosen = load_effect_of(args, path).select(args.technique, args.pass_name)
-        if not validate and chosen.pixel_shader is not None and chosen.pixel_shader.source_map is not None:
-            from ps14.parse import parse_preprocessed
-
-            return parse_preprocessed(chosen.pixel_shader.source_map)
         return chosen.require_shader(validate).program
     if args.technique or args.pass_name:
         raise InputError(f"{path}: --technique and --pass select a pass of a .fx effect file")
     text = read_listing(path)
-    defines, dirs = defines_of(args), args.include_dirs or ()
-    if not validate:
-        # Validation skipped means exactly that: the validator is not consulted at all.
-        return parse(text, path, defines=defines, include_dirs=dirs)
     from ps14.shader import assemble
 
-    return assemble(text, path, defines=defines, include_dirs=dirs).program
+    # With validation skipped, only what D3DAssemble refuses even then stops the encoding (a
+    # register number the version does not have); see ps14.shader.assemble.
+    return assemble(text, path, validate, defines=defines_of(args), include_dirs=args.include_dirs or ()).program
 
 
 def run(args: argparse.Namespace) -> int:
