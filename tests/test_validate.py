@@ -111,6 +111,9 @@ def test_corpus_exercises_every_modifier_and_spelling() -> None:
         (sh, sat) for sh in (0, *isa.SHIFT_SUFFIXES.values()) for sat in (False, True)}
     assert any(i.coissue for i in instrs)
     assert {p.version.spelling.lower() for p in progs if p.version and p.minor == 4} == {"ps.1.4", "ps_1_4"}
+    older = [p for p in progs if p.minor != 4]
+    assert {p.version.spelling.lower()[2] for p in older if p.version} == {".", "_"}, "ps.1.x and ps_1_x spellings"
+    assert "nop" in {i.opcode for p in older for i in p.instructions}, "a ps.1.1-1.3 listing with nop"
     texts = [p.read_text() for p in VALID]
     for needle in ("_db", "_da", ".rga", "/*", "//", "1.0f", "PS_1_4", "1 - "):
         assert any(needle in t for t in texts), needle
