@@ -1,6 +1,6 @@
-"""ps14: an emulator for Direct3D pixel shader 1.4 (``ps.1.4``).
+"""ps14: an emulator for Direct3D pixel shaders 1.x, above all 1.4 (``ps.1.4``).
 
-It assembles, validates and executes ps.1.4 listings per pixel against software texture samplers,
+It assembles, validates and executes ps.1.x (1.1-1.4) listings per pixel against software texture samplers,
 in number models that reproduce the R200-era fixed-point pipeline (``r200``, ``swiftshader``) and in
 float models for comparison (``float32``, ``ideal``).
 

@@ -283,14 +283,14 @@ class _Reader:
                 self.minor = rules.minor
                 return
         word, major, minor = tok >> 16, (tok >> 8) & 0xFF, tok & 0xFF
-        if word == PIXEL_VERSION_WORD:
-            what = f"this is ps_{major}_{minor} bytecode"
-        elif word == VERTEX_VERSION_WORD:
-            what = f"this is vertex shader bytecode (vs_{major}_{minor})"
-        else:
-            what = "this is not a shader version token"
-        raise self.error("B303", 0, f"expected a ps_1_1 to ps_1_4 version token (0xffff0101 to 0xffff0104, "
-                         f"ps_1_4's is 0xffff0104); {what}")
+        # The version first, then what ps14 reads, as the listing's V202 (ps14.parse.unsupported_version).
+        taken = "ps14 reads pixel shaders ps_1_1 to ps_1_4 (version tokens 0xffff0101 to 0xffff0104)"
+        if word in (PIXEL_VERSION_WORD, VERTEX_VERSION_WORD):
+            kind = "pixel shader" if word == PIXEL_VERSION_WORD else "vertex shader"
+            name = f"{'ps' if word == PIXEL_VERSION_WORD else 'vs'}_{major}_{minor}"
+            raise _fail("B303", f"{name} bytecode (token 0, {_hex(tok)}) is {kind} {major}.{minor}, which ps14 "
+                        f"does not read; {taken}. The rest of the stream is not decoded", self.filename)
+        raise _fail("B303", f"token 0 ({_hex(tok)}) is not a shader version token; {taken}", self.filename)
 
     @property
     def name(self) -> str:

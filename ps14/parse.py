@@ -739,7 +739,7 @@ def unsupported_version(v: Version) -> str | None:
         return None
     taken = "ps14 runs pixel shaders ps.1.1, ps.1.2, ps.1.3 and ps.1.4 (also spelled ps_1_1 ...)"
     if v.major < 0:
-        return f"'{v.spelling}' is a vertex-shader version; {taken}"
+        return f"'{v.spelling}' is a vertex-shader version; {taken}. The rest of the listing is not checked"
     if v.major == 1 and v.minor == 0:
         return f"'{v.spelling}' (pixel shader 1.0) is not supported; {taken}: write ps.1.1"
     minor = re.split(r"[._]", v.spelling)[-1].lower() if v.minor < 0 else v.minor  # ps_2_x, ps_3_sw

@@ -20,7 +20,7 @@ from ps14.tree import ParsedListing, format_program
 
 @dataclass(frozen=True)
 class Shader:
-    """A ps.1.4 program ready to encode or run.
+    """A ps.1.x (1.1-1.4) program ready to encode or run.
 
     Attributes
     ----------
@@ -81,7 +81,7 @@ def _finish(program: ParsedListing, validate: bool, options: LanguageOptions, te
 def assemble(text: str, filename: str | None = None, validate: bool = True,
              options: LanguageOptions = DEFAULT_OPTIONS, *, defines: Defines | None = None,
              include_dirs: Sequence[str | os.PathLike[str]] = ()) -> Shader:
-    """Parse and validate a ps.1.4 listing.
+    """Parse and validate a ps.1.x (1.1-1.4) listing.
 
     Parameters
     ----------
@@ -140,9 +140,9 @@ def load_shader(path: str | Path, validate: bool = True, *, defines: Defines | N
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
-        raise InputError(f"{p}: neither a ps.1.4 listing (not UTF-8 text) nor D3D9 bytecode") from None
+        raise InputError(f"{p}: neither a ps.1.x listing (not UTF-8 text) nor D3D9 bytecode") from None
     if "\x00" in text:
-        raise InputError(f"{p}: neither a ps.1.4 listing (text with NUL bytes) nor D3D9 bytecode")
+        raise InputError(f"{p}: neither a ps.1.x listing (text with NUL bytes) nor D3D9 bytecode")
     return assemble(text, str(p), validate, defines=defines, include_dirs=include_dirs)
 
 

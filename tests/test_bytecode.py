@@ -389,6 +389,10 @@ class TestDecodeErrors:
         assert diag.code == code
         assert words in diag.message
         assert code in bytecode.DECODE_ERRORS
+        if code == "B303" and words != "not a shader version":
+            # the version first, as the listing's V202 names it; then that the rest is not read
+            assert diag.message.startswith(f"{words} bytecode"), diag.message
+            assert diag.message.endswith("The rest of the stream is not decoded"), diag.message
 
     def test_hex_error_points_at_the_word(self) -> None:
         with pytest.raises(ShaderError) as err:

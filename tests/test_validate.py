@@ -174,6 +174,7 @@ def test_vertex_shader_version() -> None:
     [d] = validate("vs.1.1\nmov r0, c0\n")
     assert (d.code, d.line, d.col) == ("V202", 1, 1)
     assert "vertex-shader" in d.message and "ps.1.4" in d.message
+    assert d.message.startswith("'vs.1.1'") and d.message.endswith("The rest of the listing is not checked")
 
 
 def test_empty_listing_reports_version_and_output() -> None:

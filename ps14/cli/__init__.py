@@ -44,7 +44,7 @@ from ps14.diagnostics import InputError, PS14Error, ShaderError
 #: that order; each module's parser takes its summary from here.
 SUMMARIES: dict[str, str] = {
     "check": "validate ps.1.1-1.4 listings and print every problem",
-    "asm": "assemble a ps.1.4 listing into D3D9 bytecode",
+    "asm": "assemble a ps.1.x (1.1-1.4) listing into D3D9 bytecode",
     "disasm": "print the ps.1.1-1.4 listing of D3D9 bytecode",
     "ops": "list the ps.1.1-1.4 instructions (the opcode table)",
     "trace": "print every instruction's result for one pixel, per number model",
@@ -119,7 +119,7 @@ def build_parser(full: Iterable[str] = COMMANDS) -> argparse.ArgumentParser:
 
     parser = _Parser(
         prog="ps14",
-        description="Assemble, validate and run Direct3D pixel shader 1.4 listings.",
+        description="Assemble, validate and run Direct3D pixel shader 1.x (1.1-1.4) listings.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="examples:\n  ps14 demo\n  ps14 check programs/*.psh\n  ps14 run programs/diffuse_cube_mapping.psh\n",
     )

@@ -27,7 +27,7 @@ EXAMPLES = """\
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p = example_help(sub, "asm", None, EXAMPLES,
-                     description="Assemble a ps.1.4 listing into the DWORD stream Microsoft's assembler "
+                     description="Assemble a ps.1.x (1.1-1.4) listing into the DWORD stream Microsoft's assembler "
                      "writes. With -o the binary goes to a file (written whole or not at all); with --hex, "
                      "or without -o, a hex listing with the assembly of each instruction in a comment is "
                      "printed (or written to -o).")

@@ -39,7 +39,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     from ps14.scenes.objects import FRAME_SIZE, OBJECT_KINDS
 
     p = example_help(sub, "run", None, EXAMPLES + "\n" + scene_help() + "\n")
-    p.add_argument("program", metavar="FILE", help="a ps.1.4 listing or bytecode file")
+    p.add_argument("program", metavar="FILE", help="a ps.1.x (1.1-1.4) listing or bytecode file")
     p.add_argument("--scene", choices=OBJECT_KINDS, default=None,
                    help="the object whose per-pixel inputs t0-t5, v0, v1 the listing reads (default sphere)")
     p.add_argument("--inputs", metavar="FILE", help="input registers from an .npz or .exr file instead of the scene")

@@ -33,7 +33,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     from ps14.scenes.objects import OBJECT_KINDS
 
     p = example_help(sub, "trace", None, EXAMPLES)
-    p.add_argument("program", metavar="FILE", help="a ps.1.4 listing or bytecode file")
+    p.add_argument("program", metavar="FILE", help="a ps.1.x (1.1-1.4) listing or bytecode file")
     p.add_argument("--profiles", default="r200,ideal",
                    help="comma-separated number models, the first is the baseline (default r200,ideal)")
     p.add_argument("--scene", choices=OBJECT_KINDS, default=None,
