@@ -123,6 +123,10 @@ DECODE_ERRORS: dict[str, str] = {
 }
 
 
+#: What a stream of bytecode starts with (the B300 diagnostics say so).
+_VERSION_FIRST = "expected a ps_1_1 to ps_1_4 version token (0xffff0101 to 0xffff0104) first"
+
+
 def _fail(code: str, message: str, filename: str) -> ShaderError:
     return ShaderError(Diagnostic(code, message, filename=filename))
 
@@ -353,7 +357,7 @@ class _Reader:
     def walk(self) -> Iterator[_Chunk]:
         """Yield every statement and comment after the version token, up to the end token."""
         if not self.tokens:
-            raise _fail("B300", "no tokens; expected the ps_1_4 version token 0xffff0104 first",
+            raise _fail("B300", "no tokens; " + _VERSION_FIRST,
                         self.filename)
         self.version()
         i = 1
@@ -502,7 +506,7 @@ def _as_tokens(data: bytes | bytearray | memoryview | str | Sequence[int], filen
     if isinstance(data, (bytes, bytearray, memoryview)):
         raw = bytes(data)
         if not raw:
-            raise _fail("B300", "no bytes; expected the ps_1_4 version token 0xffff0104 first", filename)
+            raise _fail("B300", "no bytes; " + _VERSION_FIRST, filename)
         if not _binary_version(raw) and _is_text(raw):
             return read_hex(raw.decode("utf-8"), filename)
         if len(raw) % 4:
@@ -618,7 +622,7 @@ def read_hex(text: str, filename: str = "<hex>") -> list[int]:
                     filename))
             tokens.append(int(hm.group(1) or hm.group(2), 16))
     if not tokens:
-        raise _fail("B300", "no hex DWORDs in this text; expected the ps_1_4 version token 0xffff0104 first",
+        raise _fail("B300", "no hex DWORDs in this text; " + _VERSION_FIRST,
                     filename)
     return tokens
 

@@ -1206,8 +1206,9 @@ def validate_program(program: ParsedListing, options: LanguageOptions = DEFAULT_
 #: The rules Microsoft's assembler enforces even with validation skipped (D3DCOMPILE_SKIP_VALIDATION):
 #: a register number outside the version's register file (r5 or t5 in ps_1_3) is an assembler
 #: error, not a validation error, as Wine's ``dlls/d3dcompiler_43/tests/asm.c`` ``failure_test``
-#: (shaders 22 and 32) expects of D3DAssemble.
-ASSEMBLER_CODES: frozenset[str] = frozenset({"V210"})
+#: (shaders 22 and 32) expects of D3DAssemble. A version ps14 does not run (V202) has no encoding
+#: here at all, so it is refused with its position rather than as a bytecode error.
+ASSEMBLER_CODES: frozenset[str] = frozenset({"V202", "V210"})
 
 
 def assembler_errors(program: ParsedListing, options: LanguageOptions = DEFAULT_OPTIONS) -> list[Diagnostic]:

@@ -388,3 +388,21 @@ def test_disasm_of_ps13_bytecode(tmp_path: Path, capsys: pytest.CaptureFixture[s
     assert out == "ps.1.3\ntex t0\ntexm3x3pad t1, t0\ntexm3x3pad t2, t0\ntexm3x3spec t3, t0, c0\n"
     assert main(["disasm", str(path), "--hex"]) == 0
     assert "0x0000004c, 0xb00f0003, 0xb0e40000, 0xa0e40000" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("text", ["vs.1.1\nmov oPos, v0\n", "ps_2_0\nmov r0, c0\n"])
+def test_asm_no_validate_names_an_unsupported_version_where_it_is(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                                  text: str) -> None:
+    """A version ps14 does not run has no encoding, so ``--no-validate`` refuses it with V202 at the
+    version line (file:line:col, the line, a caret), as the validating path does; nothing written."""
+    from ps14.cli import main
+
+    src = tmp_path / "x.psh"
+    src.write_text(text)
+    out = tmp_path / "x.bin"
+    assert main(["asm", str(src), "--no-validate", "-o", str(out)]) == 1
+    assert not out.exists()
+    head, line, caret = capsys.readouterr().err.strip().split("\n")
+    version = text.split()[0]
+    assert head.startswith(f"{src}:1:1: error V202: '{version}'")
+    assert line.strip() == version and caret.strip() == "^" * len(version)
