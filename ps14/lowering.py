@@ -23,8 +23,8 @@ and the lowered sequences use them as scratch.
 Semantics (Microsoft Learn, "ps_1_1 - ps_1_3 instructions"; docs/choices.md)
 ---------------------------------------------------------------------------
 - ``tex t(m)``: sample stage m at texture coordinate set m; divided by its z (``_dz``) or w
-  (``_dw``) where the stage's D3DTTFF_PROJECTED flag asks (``projected={m: 3 | 4}``, the
-  D3DTTFF_COUNTn of the stage).
+  (``_dw``) where the stage's D3DTTFF_PROJECTED flag asks (``projected={m: 3 | 4 | "last"}``, the
+  D3DTTFF_COUNTn of the stage, or none: :func:`resolve_projection`).
 - ``texcoord t(m)``: t(m).rgb = the coordinates clamped to [0, 1], alpha = 1 ("UVW1"; or the
   clamped fourth coordinate, Wine's reading: ``LanguageOptions.texcoord_alpha``).
 - ``texkill t(m)``: the coordinates (not the register), as ps.1.4's ``texkill t#``.
@@ -48,6 +48,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ps14 import isa
+from ps14.diagnostics import ShaderError
 from ps14.tree import Dest, Instruction, Register, Source
 
 #: Machine temporary of each ps.1.1-1.3 register (module docstring).
@@ -64,6 +65,48 @@ _SCRATCH_A, _SCRATCH_B = 5, 0
 LUMINANCE_SLOT: dict[int, tuple[int, str]] = {1: (_SCRATCH_A, "x"), 2: (_SCRATCH_A, "z"), 3: (_SCRATCH_B, "x")}
 #: D3DTTFF_COUNTn of a projected stage -> the divide of its coordinates.
 PROJECTION_MODIFIER: dict[int, str] = {3: "dz", 4: "dw"}
+#: A projected stage's flags with no valid count: D3DTTFF_PROJECTED alone, or an invalid word such
+#: as 0xffffffff (:func:`resolve_projection`).
+LAST = "last"
+
+
+def resolve_projection(projected: Mapping[int, int | str],
+                       components: Mapping[int, int]) -> tuple[tuple[int, int], ...]:
+    """The divide each projected stage's ``tex`` makes, from its flags and its coordinate set's size.
+
+    ``projected``: ``{stage: 3 | 4 | "last"}``, checked already; ``components``: ``{stage: k}``, how
+    many components (1-4) the coordinate set of the stage carries, as the vertex declaration gives
+    them; a stage not named carries four (a scene's or an :class:`~ps14.Affine` input's).
+
+    The rules are D3D9's as Wine's ``projected_textures_test`` (dlls/d3d9/tests/visual.c) records
+    them with a fixed-function vertex stage and a ps_1_3 ``tex``: a count divides by that
+    component (3: z, 4: w), and a count beyond the components the coordinate set carries leaves
+    the read unprojected ("D3DTTFF_COUNT3 | D3DTTFF_PROJECTED (draws non-projected)" over a FLOAT2
+    coordinate); with no valid count (``"last"``: D3DTTFF_PROJECTED alone, and 0xffffffff) the
+    divisor is the last component the coordinate set carries, z of three, w of four ("like COUNT3
+    | PROJECTED, texcoord has only 3 components"). Fewer than three components with ``"last"`` is
+    an error: Wine records no ps_1_x result for it.
+
+    Returns
+    -------
+    Sorted ``(stage, count)`` pairs, count 3 or 4, of the stages that divide (:func:`lower_texture`).
+
+    Raises
+    ------
+    ShaderError: ``"last"`` on a stage whose coordinate set has fewer than three components.
+    """
+    out = []
+    for stage, count in projected.items():
+        k = components.get(stage, 4)
+        if count == LAST:
+            if k < 3:
+                raise ShaderError(f"projected={{{stage}: 'last'}}: t{stage} has {k} component{'s' * (k > 1)}; "
+                                  "D3DTTFF_PROJECTED without a count divides by the last of three (z) or four (w): "
+                                  f"give t{stage} three or four components, or a count")
+            out.append((stage, k))
+        elif isinstance(count, int) and count <= k:
+            out.append((stage, count))
+    return tuple(sorted(out))
 
 
 # -- the opcodes the lowering adds (isa.py's style: bodies over the model's primitives) -------------

@@ -21,8 +21,9 @@ from ps14.diagnostics import PS14Error, ShaderError, Unavailable
 from ps14.engines.common import quiet_floats
 from ps14.inputs import INPUT_NAMES, Affine, constant_table, input_array
 from ps14.job import Job
+from ps14.lowering import LAST, resolve_projection
 from ps14.models import NumberModel, get_model
-from ps14.program import Plan, plan
+from ps14.program import Plan, plan, refuse_projection
 from ps14.progress import log as progress_log
 from ps14.shader import Shader
 
@@ -150,16 +151,32 @@ def _stage_index(key: Any, what: str) -> int:
     return int(text)
 
 
-def _projection(projected: Mapping[Any, Any]) -> tuple[tuple[int, int], ...]:
-    """``{stage: count}`` -> sorted ``(stage, count)`` pairs, checked (D3DTTFF_COUNT3 or 4)."""
-    out = []
+def _projection(projected: Mapping[Any, Any]) -> dict[int, int | str]:
+    """``{stage: count}`` checked: D3DTTFF_COUNT3 or 4, or ``"last"`` (no valid count)."""
+    out: dict[int, int | str] = {}
     for key, count in projected.items():
         stage = _stage_index(key, "projected stage")
-        if count not in (3, 4) or isinstance(count, bool):
+        if isinstance(count, str) and count.strip().lower() == LAST:
+            out[stage] = LAST
+        elif count in (3, 4) and not isinstance(count, bool):
+            out[stage] = int(count)
+        else:
             raise ShaderError(f"projected={{{key!r}: {count!r}}}: give the stage's D3DTTFF_COUNTn, 3 (divide x, y "
-                              "by z) or 4 (by w)")
-        out.append((stage, int(count)))
-    return tuple(sorted(out))
+                              "by z) or 4 (by w), or 'last' (D3DTTFF_PROJECTED without a count, or an invalid word "
+                              "such as 0xffffffff: the coordinate set's last component)")
+    return out
+
+
+def _components(value: Any) -> int:
+    """How many components an input gives (an :class:`Affine` plane, or an unreadable value that
+    :func:`input_array` rejects later, counts four)."""
+    if isinstance(value, Affine):
+        return 4
+    try:
+        shape = np.shape(value)
+    except ValueError:
+        return 4
+    return int(shape[-1]) if shape and 1 <= shape[-1] <= 4 else 4
 
 
 def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, constants: Mapping[Any, Any] | None,
@@ -176,7 +193,9 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
     bump = arguments.mapping("bump", bump, "{1: (M00, M01, M10, M11)}")
     initial = arguments.mapping("initial", initial, "{'r1': (x, y, z, w)}")
     projected = arguments.mapping("projected", projected, "{1: 4}")
-    proj = _projection(projected)
+    given = {str(k).lower(): v for k, v in inputs.items()}
+    requested = _projection(projected)
+    proj = resolve_projection(requested, {int(n[1]): _components(v) for n, v in given.items() if n in INPUT_NAMES[:6]})
     if isinstance(program, Plan):
         if proj and proj != program.projected:
             raise ShaderError("projected= changes the program: pass the listing (or Shader), not a plan made "
@@ -184,8 +203,10 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
         p = program
     else:
         p = plan(program, proj)
+    if requested:
+        # A stage left unprojected by its coordinates' size is still a request of a ps.1.1-1.3 rule.
+        refuse_projection(p.shader)
     model = get_model(profile)
-    given = {str(k).lower(): v for k, v in inputs.items()}
     unknown = sorted(set(given) - set(INPUT_NAMES))
     if unknown:
         raise ShaderError(f"unknown input {', '.join(unknown)}; inputs are t0-t5 and v0-v1")
@@ -270,8 +291,12 @@ def run(program: str | Shader | Plan, inputs: Mapping[str, Any] | None = None,
     bump: ``{stage: (M00, M01, M10, M11)}`` bump-environment matrices for bem, texbem and texbeml;
         ``(M00, M01, M10, M11, LSCALE, LOFFSET)`` adds texbeml's luminance scale and offset (D3D's
         BUMPENVLSCALE, BUMPENVLOFFSET; default 0, 0).
-    projected: ``{stage: 3 | 4}``: ps.1.1-1.3 stages whose D3DTTFF_PROJECTED flag is set, with their
-        D3DTTFF_COUNTn: ``tex``, ``texbem``, ``texbeml`` of the stage divide x, y by z (3) or w (4).
+    projected: ``{stage: 3 | 4 | "last"}``: ps.1.1-1.3 stages whose D3DTTFF_PROJECTED flag is set,
+        with their D3DTTFF_COUNTn: ``tex``, ``texbem``, ``texbeml`` of the stage divide x, y by z (3)
+        or w (4); ``"last"`` (the flag without a valid count: D3DTTFF_PROJECTED alone, 0xffffffff)
+        by the last component the stage's input gives, z of three, w of four. A count beyond the
+        components the input gives leaves the read unprojected
+        (:func:`ps14.lowering.resolve_projection`).
     profile: number model name (``r200``, ``swiftshader``, ``float32``, ``ideal``) or a model.
     engine: ``auto`` (default: the engine expected to give the result first, counting the time to
         load or compile a kernel; :func:`choose_engine`, :mod:`ps14.engines.cost`),

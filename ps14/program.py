@@ -196,14 +196,25 @@ def _is_lowered(shader: Shader) -> bool:
     return v is not None and v.major == 1 and v.minor < 4
 
 
+def refuse_projection(shader: Shader) -> None:
+    """Raise the error of a projected stage asked for a listing that is not ps.1.1-1.3.
+
+    Raises
+    ------
+    ShaderError: unless ``shader`` is a ps.1.1-1.3 listing.
+    """
+    if not _is_lowered(shader):
+        raise ShaderError("projected= applies to ps.1.1-1.3 listings (the stage's D3DTTFF_PROJECTED); a ps.1.4 "
+                          "listing divides with texld's _dz/_dw itself")
+
+
 def _plan_of_shader(shader: Shader, projected: tuple[tuple[int, int], ...] = ()) -> Plan:
     if not shader.valid:
         raise ShaderError(list(shader.diagnostics))
     if _is_lowered(shader):
         return _lowered_plan(shader, projected)
     if projected:
-        raise ShaderError("projected= applies to ps.1.1-1.3 listings (the stage's D3DTTFF_PROJECTED); a ps.1.4 "
-                          "listing divides with texld's _dz/_dw itself")
+        refuse_projection(shader)
     steps: list[Step] = []
     defines: dict[int, tuple[float, float, float, float]] = {}
     phase = 1 if any(isinstance(s, PhaseMarker) for s in shader.program.statements) else 2

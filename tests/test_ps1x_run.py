@@ -210,6 +210,34 @@ def test_cli_run_projected_and_luminance(tmp_path: Path) -> None:
     assert not np.array_equal(outs[0], outs[1]) and not np.array_equal(outs[1], outs[2])
 
 
+def test_cli_projected_last_and_its_divisor_hint(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``--projected STAGE=last`` takes the scene's fourth coordinate (w), as ``4`` does; the hint
+    about a divisor the scene holds at 0 names the component the lowered ``tex`` divides by (w for
+    COUNT4, z for COUNT3), not its selector's third."""
+    from ps14.cli import main
+    from ps14.textures.io import read_image, write_image
+
+    src = ROOT / "programs" / "ps11_texbeml_luminance.psh"
+    outs = {}
+    for value in ("4", "last", "3"):
+        out = tmp_path / f"{value}.png"
+        assert main(["run", str(src), "--size", "16x12", "-o", str(out), "--engine", "numpy", "--bump",
+                     "1=0,0,0,0,1,0", "--projected", f"1={value}"]) == 0
+        outs[value] = (read_image(out).pixels, capsys.readouterr().err)
+    assert np.array_equal(outs["4"][0], outs["last"][0]) and outs["4"][1] == outs["last"][1]
+    # The scene's t1 has w = 0 and z != 0 (ps14 run --help's register table).
+    assert "divides by t1.w" in outs["4"][1] and "t1.z" not in outs["4"][1]
+    assert "t1.w" not in outs["3"][1]
+    text = tmp_path / "p.psh"
+    text.write_text("ps.1.1\ntex t0\nmov r0, t0\n")
+    png = tmp_path / "t.png"
+    write_image(png, np.zeros((4, 4, 4), np.uint8))
+    assert main(["trace", str(text), "--t0", "0.5,0.5", "--tex", f"0={png}", "--projected", "0=last"]) == 2
+    assert "--projected 0=last: t0 has 2 component(s)" in capsys.readouterr().err
+    assert main(["trace", str(text), "--t0", "0.5,0.5,2", "--tex", f"0={png}", "--projected", "0=last"]) == 0
+    assert "t0_dz" in capsys.readouterr().out
+
+
 def test_texcoord_alpha_is_an_option() -> None:
     from ps14.options import LanguageOptions
     from ps14.shader import assemble

@@ -257,20 +257,110 @@ def test_wine_texkill_test(profile: str, engine: str) -> None:
             assert color_match(run.rgba8[k], 0x00FF0000, 0), (p, run.rgba8[k])
 
 
-# -- projected tex (D3DTTFF_PROJECTED rule; Wine's ps_1_x case is texbem_test above) -------------------
+# -- projected_textures_test (d3d9 visual.c, texture_transform_flags_test) ---------------------------
+
+#: The ps_1_3 shader of Wine's ``projected_textures_test``.
+PROJECTED_SHADER = (
+    0xffff0103,                          # ps_1_3
+    0x00000042, 0xb00f0000,              # tex t0
+    0x00000001, 0x800f0000, 0xb0e40000,  # mov r0, t0
+    0x0000ffff)
+#: The commit of dlls/d3d9/tests/visual.c that still has ``projected_textures_test`` (later commits
+#: replace texture_transform_flags_test by test_texture_transform_flags).
+PROJECTED_COMMIT = "009765bb630916a74295f165827833d4aa11a316"
+#: Wine's pixel-shader runs (``ps`` TRUE, ``vs`` FALSE) of ``projected_tests_1`` and ``_2``: its
+#: message, the D3DTSS_TEXTURETRANSFORMFLAGS word it sets, ps14's ``projected=`` value for it (a
+#: count, ``"last"`` for D3DTTFF_PROJECTED alone and the invalid 0xffffffff, None without
+#: D3DTTFF_PROJECTED), the components of the vertex declaration's texture coordinate (decl3:
+#: FLOAT4, decl: FLOAT3, decl4: FLOAT2), the quad drawn (0 bottom left, 1 bottom right, 2 top left,
+#: 3 top right) and the RECT (left, top, right, bottom) ``check_rect`` probes.
+PROJECTED_RUNS: tuple[tuple[str, int, int | str | None, int, int, tuple[int, int, int, int]], ...] = (
+    ("D3DTTFF_COUNT4 | D3DTTFF_PROJECTED - bottom left", 0x104, 4, 4, 0, (120, 300, 240, 390)),
+    ("D3DTTFF_COUNT3 | D3DTTFF_PROJECTED - bottom right", 0x103, 3, 4, 1, (400, 360, 480, 420)),
+    ("0xffffffff (draws like COUNT4 | PROJECTED) - top left", 0xFFFFFFFF, "last", 4, 2, (120, 60, 240, 150)),
+    ("D3DTTFF_COUNT3 | D3DTTFF_PROJECTED (draws non-projected) - top right", 0x103, 3, 2, 3, (340, 210, 360, 225)),
+    ("D3DTTFF_PROJECTED (like COUNT4 | PROJECTED, texcoord has 4 components) - bottom left", 0x100, "last", 4, 0,
+     (120, 300, 240, 390)),
+    ("D3DTTFF_PROJECTED (like COUNT3 | PROJECTED, texcoord has only 3 components) - bottom right", 0x100, "last", 3,
+     1, (400, 360, 480, 420)),
+    ("0xffffffff (like COUNT3 | PROJECTED, texcoord has only 3 components) - top left", 0xFFFFFFFF, "last", 3, 2,
+     (80, 120, 160, 180)),
+    ("D3DTTFF_COUNT1 (draws non-projected) - top right", 0x001, None, 2, 3, (340, 210, 360, 225)),
+)
+
+
+def _check_rect_points(rect: tuple[int, int, int, int]) -> list[tuple[int, int, bool]]:
+    # Wine's check_rect: one pixel outside and one inside each edge; the inside pair is white, the
+    # other 12 black. Each (x, y, inside) once.
+    left, top, right, bottom = rect
+    xs = ((left - 1, False), (left + 1, True), (right + 1, False), (right - 1, True))
+    ys = ((top - 1, False), (top + 1, True), (bottom + 1, False), (bottom - 1, True))
+    return [(x, y, xin and yin) for x, xin in xs for y, yin in ys]
+
+
+def _projected_t0(quad: int, points: Sequence[tuple[int, int, bool]], components: int) -> Any:
+    # proj_quads: each quarter-screen quad maps (u, v) = (0, 0) at its bottom left to (4, 4) at its
+    # top right, z = 4, w = 6, interpolated linearly (flat quads, D3DFVF positions at w = 1); the
+    # vertex declaration passes the first `components` of (u, v, z, w).
+    qx, qy = (0 if quad in (0, 2) else 320), (240 if quad in (0, 1) else 0)
+    rows = [(4 * (x + 0.5 - qx) / 320, 4 * (qy + 240 - (y + 0.5)) / 240, 4.0, 6.0) for x, y, _ in points]
+    return np.array(rows)[:, :components]
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+@pytest.mark.parametrize("engine", ENGINES)
+def test_wine_projected_textures_test(profile: str, engine: str) -> None:
+    """Wine ``projected_textures_test``, called from ``texture_transform_flags_test``
+    (dlls/d3d9/tests/visual.c, commit 009765bb630916a74295f165827833d4aa11a316): its ps_1_3 ``tex t0;
+    mov r0, t0`` over a 4x4 D3DFMT_L8 texture whose texel (1, 1) alone is 0xff, point-filtered and
+    clamped, identity texture matrix, a fixed-function vertex stage. Each run draws one quarter-screen
+    quad with t0 = (0..4, 0..4, 4, 6) and ``check_rect`` compares with ``==`` one pixel on each side
+    of the RECT where the white texel must land: D3DTTFF_COUNT4 | PROJECTED divides by w (6),
+    COUNT3 | PROJECTED by z (4); D3DTTFF_PROJECTED alone and the invalid 0xffffffff divide by the
+    coordinate's last component (w of a FLOAT4, z of a FLOAT3 declaration: ``projected="last"``);
+    COUNT3 | PROJECTED over a FLOAT2 coordinate and COUNT1 draw unprojected.
+
+    Not reproduced, because ps14 runs pixel shaders only: ``projected_tests_3`` (its bottom-right and
+    top-left runs pair the ps_1_3 shader with a vs_1_1 ``mov oT0, v1``, where D3D9 divides by w
+    whatever the count, "like COUNT4 | PROJECTED": the vertex shader, not the pixel shader, decides
+    what reaches t0 and ps14 is given t0 itself; its other two runs have no pixel shader), and the
+    fixed-function texture-matrix and volume-texture parts of texture_transform_flags_test."""
+    tex = {0: ps14.texture_2d(np.array([[0, 0, 0, 0], [0, 255, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]], np.uint8),
+                              format="L8", filter="point", address="clamp")}
+    for message, _word, projected, components, quad, rect in PROJECTED_RUNS:
+        points = _check_rect_points(rect)
+        t0 = _projected_t0(quad, points, components)
+        run = ps14.run(shader(PROJECTED_SHADER), {"t0": t0}, textures=tex, profile=profile,  # type: ignore[arg-type]
+                       engine=engine, projected=None if projected is None else {0: projected})
+        for k, (x, y, inside) in enumerate(points):
+            assert color_match(run.rgba8[k], 0x00FFFFFF if inside else 0, 0), (message, (x, y), run.rgba8[k])
+        if projected is not None and components > 2:
+            # (Ours:) the other divisor, or none, puts the white texel elsewhere: the probes see it.
+            for other in ({0: 7 - projected} if isinstance(projected, int) else {0: 3 if components == 4 else 4}, None):
+                wrong = ps14.run(shader(PROJECTED_SHADER), {"t0": _projected_t0(quad, points, 4)}, textures=tex,
+                                 profile=profile, engine=engine, projected=other)  # type: ignore[arg-type]
+                assert not all(color_match(wrong.rgba8[k], 0x00FFFFFF if inside else 0, 0)
+                               for k, (_x, _y, inside) in enumerate(points)), (message, other)
+
+
+def test_projected_last_needs_three_components() -> None:
+    """``projected="last"`` (D3DTTFF_PROJECTED without a count) over a coordinate of fewer than
+    three components is refused: Wine records no ps_1_x result for it."""
+    tex = {0: ps14.texture_2d(np.zeros((2, 2, 4), np.uint8))}
+    with pytest.raises(ShaderError, match="t0 has 2 components"):
+        ps14.run_pixel("ps.1.1\ntex t0\nmov r0, t0", textures=tex, projected={0: "last"}, t0=(0.5, 0.5))
+    with pytest.raises(ShaderError, match="'last'"):
+        ps14.run_pixel("ps.1.1\ntex t0\nmov r0, t0", textures=tex, projected={0: "first"}, t0=(0.5, 0.5, 1))
+
 
 @pytest.mark.parametrize("profile", PROFILES)
 @pytest.mark.parametrize("engine", ENGINES)
 def test_wine_projected_tex(profile: str, engine: str) -> None:
-    """The D3DTTFF_PROJECTED rule for a plain ps.1.1 ``tex``, on data of our own: COUNT3 | PROJECTED
-    divides (x, y) by z, COUNT4 | PROJECTED by w before the lookup (D3D9 "D3DTEXTURETRANSFORMFLAGS").
-    Wine's ps_1_x projected read is ``texbem_test``'s second pass (``test_wine_texbem_test`` with
-    ``projected=True``, dlls/d3d9/tests/visual.c at 2d5d34951bf40bbdc6076c1d6e329adc9f36c058). A
-    ps_1_x ``tex`` under D3DTTFF_PROJECTED is not in the d3d9 functions read for this file
-    (texbem_test, texkill_test, texdepth_test, constant_clamp_ps_test, cnd_test, test_signed_formats,
-    test_color_clamping, fixed_function_bumpmap_test, fog_with_shader_test, test_pointsize,
-    test_shademode, fog_special_test); Wine's texture_transform_flags_test, which tests the flag with
-    fixed-function and shader stages, was not located in the pages of the 1.3 MB file read."""
+    """The D3DTTFF_PROJECTED rule for a plain ps.1.1 ``tex``, on data of our own (each quadrant of a
+    2x2 texture at its centre): COUNT3 | PROJECTED divides (x, y) by z, COUNT4 | PROJECTED by w before
+    the lookup (D3D9 "D3DTEXTURETRANSFORMFLAGS"); Wine's own runs of the rule are
+    ``test_wine_projected_textures_test`` above and ``texbem_test``'s second pass
+    (``test_wine_texbem_test`` with ``projected=True``)."""
     quads = np.zeros((2, 2, 4), np.uint8)
     quads[0, 0], quads[0, 1], quads[1, 0], quads[1, 1] = (255, 0, 0, 255), (0, 255, 0, 255), (0, 0, 255, 255), \
         (255, 255, 255, 255)

@@ -21,7 +21,7 @@ import functools
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,6 +29,9 @@ from numpy.typing import NDArray
 from ps14.cli.values import parse_vector
 from ps14.diagnostics import InputError, PS14Error
 from ps14.limits import MAX_DIGITS, MAX_FRAME_SIDE
+
+if TYPE_CHECKING:
+    from ps14.shader import Shader
 
 #: The largest frame side accepted by ``--size`` (:data:`ps14.limits.MAX_FRAME_SIDE`).
 MAX_SIDE = MAX_FRAME_SIDE
@@ -103,15 +106,39 @@ def parse_bump(items: Iterable[str] | None) -> dict[int, tuple[float, ...]]:
     return out
 
 
-def parse_projected(items: Iterable[str] | None) -> dict[int, int]:
-    """Repeated ``--projected STAGE=3|4`` -> ``{stage: count}`` (D3DTTFF_PROJECTED with D3DTTFF_COUNT3 or 4)."""
-    out: dict[int, int] = {}
+def parse_projected(items: Iterable[str] | None) -> dict[int, int | str]:
+    """Repeated ``--projected STAGE=3|4|last`` -> ``{stage: count}`` (D3DTTFF_PROJECTED with D3DTTFF_COUNT3
+    or 4, or with no valid count: :func:`ps14.lowering.resolve_projection`)."""
+    from ps14.lowering import LAST
+
+    out: dict[int, int | str] = {}
     for item in items or ():
         key, value = split_assignment(item, "--projected", "STAGE=COUNT such as 1=4")
-        if value.strip() not in ("3", "4"):
-            raise InputError(f"--projected {item}: give the stage's coordinate count, 3 (divide by z) or 4 (by w)")
-        out[parse_stage(key, f"--projected {item}")] = int(value)
+        value = value.strip().lower()
+        if value not in ("3", "4", LAST):
+            raise InputError(f"--projected {item}: give the stage's coordinate count, 3 (divide by z) or 4 (by w), "
+                             "or last (D3DTTFF_PROJECTED alone: the coordinate set's last component)")
+        out[parse_stage(key, f"--projected {item}")] = value if value == LAST else int(value)
     return out
+
+
+def projection_of(shader: Shader, projected: Mapping[int, int | str],
+                  components: Mapping[str, int]) -> tuple[tuple[int, int], ...]:
+    """The plan's ``(stage, count)`` pairs of ``--projected`` for ``shader`` (a :class:`ps14.Shader`),
+    given the component count of each register the command's inputs give (``{"t0": 3, ...}``; a
+    scene's carry four)."""
+    from ps14.lowering import LAST, resolve_projection
+    from ps14.program import refuse_projection
+
+    if projected:
+        refuse_projection(shader)
+
+    counts = {int(n[1]): k for n, k in components.items() if n.startswith("t")}
+    for stage, count in projected.items():
+        if count == LAST and counts.get(stage, 4) < 3:
+            raise InputError(f"--projected {stage}=last: t{stage} has {counts[stage]} component(s); without a count "
+                             f"the divisor is the last of three or four: give t{stage} three or four, or a count")
+    return resolve_projection(projected, counts)
 
 
 def parse_samplers(items: Iterable[str] | None) -> dict[int, str]:
@@ -150,9 +177,9 @@ def add_binding_options(p: argparse.ArgumentParser, constants: bool = True) -> N
     p.add_argument("--bump", action="append", metavar="STAGE=M00,M01,M10,M11[,LSCALE,LOFFSET]",
                    help="bump-environment matrix of a stage, for bem/texbem (default all 0), and texbeml's "
                         "luminance scale and offset; repeatable")
-    p.add_argument("--projected", action="append", metavar="STAGE=3|4",
+    p.add_argument("--projected", action="append", metavar="STAGE=3|4|last",
                    help="ps.1.1-1.3: the stage's D3DTTFF_PROJECTED with COUNT3 (tex divides by z) or COUNT4 "
-                        "(by w); repeatable")
+                        "(by w), or last (no count: by the coordinates' last component); repeatable")
     if constants:
         p.add_argument("--const", action="append", metavar="cN=R,G,B,A",
                        help="a runtime constant (a def in the listing overrides it); repeatable")
@@ -372,7 +399,8 @@ def divide_by_zero_hints(plan: Any, inputs: Mapping[str, Any], mask: Any) -> lis
         for src in step.instr.sources:
             if src.modifier not in ("dz", "dw") or src.reg.file != "t":
                 continue
-            name, comp = f"t{src.reg.index}", src.swizzle[2]
+            # The divisor is z or w itself whatever the selector (engines.common.texture_coords).
+            name, comp = f"t{src.reg.index}", 2 if src.modifier == "dz" else 3
             values = np.asarray(inputs[name])[..., comp]
             if values.shape == np.shape(mask) and not np.any(values[mask]):
                 where = f"line {step.instr.pos.line}: " if step.instr.pos.line > 0 else ""  # bytecode has none

@@ -87,6 +87,7 @@ def _run(args: argparse.Namespace, stack: contextlib.ExitStack) -> int:
         parse_projected,
         parse_samplers,
         parse_size,
+        projection_of,
         stage_summary,
     )
     from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
@@ -128,13 +129,13 @@ def _run(args: argparse.Namespace, stack: contextlib.ExitStack) -> int:
     note = pass_note(loaded, args.program)
     if note:
         print(note)
-    p = plan(shader, projected.items())
+    # The file's names, shapes and sizes are checked here; its values are read band by band.
+    regs = stack.enter_context(open_inputs(args.inputs)) if args.inputs else None
+    p = plan(shader, projection_of(shader, projected, regs.components if regs is not None else {}))
     paths = outputs_of(p, out, args.float, args.depth, args.kill)
     for path in paths.values():
         check_target(path)  # a folder in the way is an error before the render
     scene = ChapterScene(args.scene or "sphere", width, height)
-    # The file's names, shapes and sizes are checked here; its values are read band by band.
-    regs = stack.enter_context(open_inputs(args.inputs)) if args.inputs else None
     source = shader.program.source
     textures = bind_textures(source, p.stages, scene, tex, cube, samplers)
     hints = binding_warnings(source, p.stages, tex, cube, samplers, bump, p.bem_stages)

@@ -61,6 +61,7 @@ def run(args: argparse.Namespace) -> int:
         parse_projected,
         parse_samplers,
         parse_size,
+        projection_of,
     )
     from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.diagnostics import InputError
@@ -81,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
             print(note)
         regs = {**merge_constants(loaded, {}), **regs}
         shader = loaded.shader
-        p = plan(shader, parse_projected(args.projected).items())
+        counts = {n: len(v) for n, v in regs.items()}
+        p = plan(shader, projection_of(shader, parse_projected(args.projected), counts))
         tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
         samplers = merge_samplers(loaded, parse_samplers(args.sampler))
         for flag, given in (("--tex", tex), ("--cube", cube)):
@@ -139,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
     if note:
         print(note)
     regs = {**merge_constants(loaded, {}), **regs}
-    p = plan(shader, parse_projected(args.projected).items())
+    p = plan(shader, projection_of(shader, parse_projected(args.projected), {}))
     scene = ChapterScene(args.scene or "sphere", width, height)
     inputs = scene_inputs(scene)
     textures = bind_textures(shader.program.source, p.stages, scene, tex, cube, samplers)
