@@ -51,11 +51,13 @@ def test_reference_and_numpy_agree_on_random_ps1x_programs(text: str, seed: int,
     assert fast.same_bits(ref), text
 
 
-@given(PROGRAMS, st.integers(0, 2**16), st.sampled_from(PROFILES))
-@settings(max_examples=2000 if THOROUGH else 2, suppress_health_check=[HealthCheck.too_slow,
-                                                                        HealthCheck.filter_too_much])
-def test_compiled_agrees_on_random_ps1x_programs(text: str, seed: int, profile: str) -> None:
-    # Each example compiles kernels (seconds each here): two by default, all under thorough.
+@pytest.mark.parametrize("profile", PROFILES)
+@given(PROGRAMS, st.integers(0, 2**16))
+@settings(max_examples=500 if THOROUGH else 1, suppress_health_check=[HealthCheck.too_slow,
+                                                                       HealthCheck.filter_too_much])
+def test_compiled_agrees_on_random_ps1x_programs(profile: str, text: str, seed: int) -> None:
+    # Each example compiles kernels (20-40 s each on two loaded cores): one per model by default,
+    # so every model's compiled kernels meet a ps.1.1-1.3 program; 500 per model under thorough.
     pytest.importorskip("numba")
     ref, comp = _run(text, seed, profile, "reference"), _run(text, seed, profile, "compiled")
     assert comp.engine == "compiled" and comp.same_bits(ref), text
