@@ -20,6 +20,7 @@ import pytest
 
 import ps14
 from ps14.diagnostics import ShaderError
+from ps14.models.fixed import R200
 from ps14.textures import dds
 
 PROFILES = ("r200", "float32")
@@ -465,22 +466,35 @@ def test_wine_signed_formats(name: str, profile: str, engine: str) -> None:
     below -1, formats without alpha read 1 (0x00ffff00, slop 1). Wine also accepts, as ``broken``, an
     r200 reading Q = -128 as below -1 (blue at texel (3, 2)); ps14 decodes every format's most
     negative code as -1 (the D3D9 SNORM rule, ps14.textures.formats) in every model, Wine's main
-    expectation. The UpdateSurface re-draws of the test check texture uploads, not the shader."""
+    expectation. The UpdateSurface re-draws of the test check texture uploads, not the shader. r200
+    is held to one 8-bit step more than Wine's slop (its 8-bit constants, see below), and r200 with
+    exact 12-bit constants to Wine's slop itself."""
     cells, uv = _signed_t0()
     tex = {0: _signed_texture(name)}
     _, blue, slop = SIGNED_CONTENT[name]
-    # r200: its constants are 8-bit (docs/choices.md, "constants and def"), c0 = 0.5 is 128/255, so
-    # 0.5 v + 0.5 comes out up to one step above the float result; Wine's slop is for float hardware.
-    slop += profile == "r200"
-    run = ps14.run(shader(SIGNED_SHADER), {"t0": uv}, textures=tex, profile=profile, engine=engine)  # type: ignore[arg-type]
-    for k, (x, y) in enumerate(cells):
-        want = SIGNED_EXPECTED[y][x] | (0 if blue else 0x0000FF)
-        # L6V5U5 texels (2, 0) (V = -15) and (2, 3) (V = -12): Wine's data decodes negative 5-bit
-        # codes as about v / 16 ("-15 ... does not represent -1.0"), ps14 by the D3D10 SNORM rule
-        # v / 15 (docs/choices.md, "signed texels"): 0x00 / 0x1a against 0x07 / 0x1f. Those two are
-        # held to Wine's broken slop of 7 (what it accepts from a GeForce 7's L6V5U5).
-        tol = 7 if name == "L6V5U5" and (x, y) in ((2, 0), (2, 3)) else slop
-        assert color_match(run.rgba8[k], want, tol), (name, (x, y), run.rgba8[k], hex(want))
+    # r200: its constants are 8-bit (R200.constants "signed8", docs/choices.md "constants and def":
+    # R200 constant registers hold 8 bits, docs/models.md), so c0 = 0.5 is 128/255 = 0.50196 and
+    # 0.5 v + 0.5 comes out 0.00196 (v + 1) high, up to two 8-bit codes above Wine's expectation
+    # (V8U8 0x4444: 197 against 0xc3 = 195). Wine's values are those of float hardware, where 0.5 is
+    # exact; the r200 model with constants="exact12" (below) meets Wine's slop, so the difference is
+    # the constants' 8-bit path alone, and the default r200 is held to one step more.
+    models: list[tuple[Any, int]] = [(profile, slop + (profile == "r200"))]
+    if profile == "r200":
+        models.append((R200(constants="exact12"), slop))
+    for model, tol_all in models:
+        run = ps14.run(shader(SIGNED_SHADER), {"t0": uv}, textures=tex, profile=model, engine=engine)
+        for k, (x, y) in enumerate(cells):
+            want = SIGNED_EXPECTED[y][x] | (0 if blue else 0x0000FF)
+            # L6V5U5 texels (2, 0) (V = -15) and (2, 3) (V = -12): Wine's data decodes negative 5-bit
+            # codes as about v / 16 ("-15 ... does not represent -1.0"), ps14 by the D3D10 SNORM rule
+            # v / 15 (docs/choices.md, "signed texels"): 0x00 / 0x1a against 0x07 / 0x1f. Those two are
+            # held to Wine's broken slop of 7 (what it accepts from a GeForce 7's L6V5U5).
+            tol = 7 if name == "L6V5U5" and (x, y) in ((2, 0), (2, 3)) else tol_all
+            assert color_match(run.rgba8[k], want, tol), (name, model, (x, y), run.rgba8[k], hex(want))
+    if profile == "r200" and name == "V8U8":
+        # (Ours:) the default r200 does miss Wine's slop of 1 there, so the extra step is needed.
+        run = ps14.run(shader(SIGNED_SHADER), {"t0": uv}, textures=tex, profile="r200", engine=engine)  # type: ignore[arg-type]
+        assert not color_match(run.rgba8[12], SIGNED_EXPECTED[3][0] | 0x0000FF, 1)
     run = ps14.run(shader(SIGNED_SHADER_ALPHA), {"t0": uv}, textures=tex, profile=profile,
                    engine=engine)  # type: ignore[arg-type]
     for k, (x, y) in enumerate(cells):
