@@ -277,18 +277,20 @@ def test_compiled_skipping_dead_work_keeps_the_guaranteed_outputs(parts: Program
 # the fused kernel: scalar ports against the numpy functions they port, then whole frames
 # ---------------------------------------------------------------------------------------------
 
-from dataclasses import replace  # noqa: E402
+from dataclasses import dataclass, replace  # noqa: E402
 
 from ps14.engines import kernel_sampling as ks  # noqa: E402
 from ps14.engines import native  # noqa: E402
 from ps14.engines.common import EngineOutput, depth_ratio, divide, finite_coord  # noqa: E402
 from ps14.models import fixed  # noqa: E402
+from ps14.models.fixed import R200  # noqa: E402
 from ps14.models.float import FLOAT32, IDEAL  # noqa: E402
 from ps14.textures import cubegeom, sampler, taps  # noqa: E402
 from ps14.textures import dds as dds_formats  # noqa: E402
 from ps14.textures.formats import FORMATS  # noqa: E402
 
-#: Formats the fused kernel samples in every model (the fixed filter takes all integer formats).
+#: Formats the fused kernel samples in every model (the fixed filter takes all integer formats, and
+#: filters the float ones in float64 as the numpy sampler does).
 FUSED_FORMATS = ("A8R8G8B8", "X8R8G8B8", "L8", "A8L8", "A8", "R5G6B5", "A4R4G4B4", "V8U8", "L16")
 FLOAT_FORMATS = ("R32F", "A16B16G16R16F")
 ADDRESS = tuple(ks.MODE_CODES)
@@ -304,27 +306,42 @@ def _both(fn: Any) -> list[Any]:
     return [fn, compiled.scalar_kernel(fn)]
 
 
-def random_texture(rng: np.random.Generator, fmt: str, kind: str, n: int) -> ps14.Texture:
-    """A texture of raw random values of ``fmt`` with a random sampler state (mip filter none or
-    linear over one level, min == mag: the cases the fused kernel samples)."""
+def random_texture(rng: np.random.Generator, fmt: str, kind: str, n: int, mips: bool = False) -> ps14.Texture:
+    """A texture of raw random values of ``fmt`` with a random sampler state. Without ``mips``:
+    one level, min == mag (the mip filter then cannot matter); with ``mips``: a chain of random
+    levels down to 1x1 (or level 0 alone) and random min, mag and mip filters, LOD bias and most
+    detailed level."""
     info = dds_formats.FORMATS[fmt]
     f = FORMATS[fmt]
     shape = (6, n, n) if kind == "cube" else (n, 2 * n)
     k = len(f.source)
-    if f.is_float:
-        data = rng.uniform(-2, 2, shape + (k,)).astype(np.float32)
-    else:
+
+    def data(shape: tuple[int, ...]) -> np.ndarray:
+        if f.is_float:
+            return rng.uniform(-2, 2, shape + (k,)).astype(np.float32)
         lo, hi = np.array(info.min_values), np.array(info.max_values)
-        data = rng.integers(lo, hi + 1, shape + (k,)).astype(f.dtype)
+        return rng.integers(lo, hi + 1, shape + (k,)).astype(f.dtype)
+
+    level0 = data(shape)
     filt = str(rng.choice(["point", "linear"]))
     fields: dict[str, Any] = dict(
         address_u=str(rng.choice(ADDRESS)), address_v=str(rng.choice(ADDRESS)),
         border_color=tuple(float(x) for x in rng.choice([0.0, 0.25, 1.0, 0.7], 4)),
         mip_filter=str(rng.choice(["none", "linear", "point"])), cube_tie=str(rng.choice(list(ks.TIE_CODES))),
         cube_zero_sign=str(rng.choice(list(ks.ZERO_CODES))))
+    chain: Any = False
+    if mips:
+        levels = []
+        while rng.random() < 0.9 and max(shape[-2:] if kind == "cube" else shape) > 1:
+            shape = (6, max(1, shape[1] // 2), max(1, shape[2] // 2)) if kind == "cube" else \
+                tuple(max(1, s // 2) for s in shape)
+            levels.append(data(shape))
+        chain = levels or False
+        fields |= dict(min_filter=str(rng.choice(["point", "linear"])), lod_bias=float(rng.choice([0, 0.5, -1, 1.75])),
+                       max_mip_level=int(rng.integers(0, len(levels) + 2)))
     if kind == "cube":
-        return ps14.texture_cube(data, format=fmt, filter=filt, **fields)  # type: ignore[arg-type]
-    return ps14.texture_2d(data, format=fmt, filter=filt, **fields)  # type: ignore[arg-type]
+        return ps14.texture_cube(level0, format=fmt, filter=filt, mips=chain, **fields)  # type: ignore[arg-type]
+    return ps14.texture_2d(level0, format=fmt, filter=filt, mips=chain, **fields)  # type: ignore[arg-type]
 
 
 @PORTS
@@ -360,6 +377,80 @@ def test_addressing_compiled_is_the_samplers(idx: list[int], mode: str, n: int) 
     got = [fn(int(k), n, ks.MODE_CODES[mode]) for k in idx]
     assert [g[0] for g in got] == want.tolist()
     assert [bool(g[1]) for g in got] == (border.tolist() if border is not None else [False] * len(idx))
+
+
+def _lod_oracle(kind: str, quad: np.ndarray, n: tuple[int, int], bias: float, tie: str, zero: str) -> float:
+    """The LOD rule of docs/reference.md (texld) written out for one (2, 2, 3) quad: a cube's
+    pixels projected onto the top-left pixel's face by dot products with its frame (cubegeom's
+    face table), then log2 of the largest scaled coarse derivative, NaN read as the bias."""
+    p = quad.reshape(4, 3)[[0, 1, 2]]  # top-left, top-right, bottom-left
+    if kind == "cube":
+        face = int(cubegeom.select_face(p[:1], tie, zero)[0][0])
+        axis, u, v = cubegeom._AXIS[face], cubegeom._U[face], cubegeom._V[face]
+        ma = np.abs(p @ axis)
+        ma = np.where(ma > 0, ma, 1.0)
+        p = np.stack([(p @ u / ma + 1) * 0.5, (p @ v / ma + 1) * 0.5], -1)
+    d = (p[1:, :2] - p[0, :2]) * np.array(n, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lod = float(np.log2(np.max(np.abs(d)))) + bias
+    return bias if lod != lod else lod
+
+
+@PORTS
+@given(st.lists(st.tuples(coord, coord, coord), min_size=3, max_size=3), st.sampled_from(["2d", "cube"]),
+       st.sampled_from([1, 4, 32]), st.sampled_from([0.0, 0.5, -1.25]), st.sampled_from(list(ks.TIE_CODES)),
+       st.sampled_from(list(ks.ZERO_CODES)), st.floats(-30, 2))
+def test_lod_steps_compiled_are_the_samplers(pts: list[tuple[float, float, float]], kind: str, n: int, bias: float,
+                                             tie: Any, zero: Any, scale: float) -> None:
+    # The quad LOD (taps.quad_lod, a cube's points projected by cubegeom.face_project onto the
+    # face of cubegeom.face_terms) compiled on scalars as the fused kernel runs it, the numpy
+    # sampler's compute_lod on arrays, and the rule written out: the same float64 bits.
+    tl = np.array(pts[0])
+    quad = np.stack([tl, tl + (np.array(pts[1]) - tl) * 2.0 ** scale, tl + (np.array(pts[2]) - tl) * 2.0 ** scale,
+                     tl]).reshape(2, 2, 3)
+    shape = (6, n, n, 4) if kind == "cube" else (n, 2 * n, 4)
+    tex = (ps14.texture_cube if kind == "cube" else ps14.texture_2d)(np.zeros(shape, np.uint8), mips=True)
+    state = tex.sampler.replace(lod_bias=bias, cube_tie=tie, cube_zero_sign=zero)
+    want = sampler.compute_lod(tex, quad, state)
+    assert np.all(want == want[0])
+    sizes = (n, n) if kind == "cube" else (2 * n, n)
+    assert want[0] == _lod_oracle(kind, quad, sizes, bias, tie, zero)
+    lod, terms, project = (compiled.scalar_kernel(f) for f in (taps.quad_lod, cubegeom.face_terms,
+                                                                cubegeom.face_project))
+    p = [quad[0, 0], quad[0, 1], quad[1, 0]]
+    if kind == "cube":
+        face = terms(*p[0], ks.TIE_CODES[tie], ks.ZERO_CODES[zero])[0]
+        p = [np.array(project(face, *q)) for q in p]
+    got = lod(p[0][0], p[0][1], 0.0, p[1][0], p[1][1], 0.0, p[2][0], p[2][1], 0.0, float(sizes[0]), float(sizes[1]),
+              0.0, bias)
+    assert np.float64(got).tobytes() == np.float64(want[0]).tobytes()
+
+
+@PORTS
+@given(st.lists(st.one_of(st.floats(-40, 40), st.sampled_from([-np.inf, 0.0, -0.0, 0.5, 1.5, 2.5, 7.999999999999999])),
+                min_size=1, max_size=8), st.integers(0, 3), st.integers(0, 9), st.integers(1, 8))
+def test_mip_steps_compiled_are_the_samplers(lods: list[float], lo: int, extra: int, bits: int) -> None:
+    # The level choice and blends (taps.clamp_lod, mip_nearest, mip_pair, mip_weight, fixed_blend,
+    # minified) on arrays as sampler._run and the pipelines call them, compiled on scalars.
+    hi = lo + extra
+    x = np.array(lods, dtype=np.float64)
+    clamped = taps.clamp_lod(x, lo, hi)
+    l0, l1, g = taps.mip_pair(clamped, hi)
+    near = [taps.mip_nearest(clamped, r) for r in (0, 1)]
+    gi = taps.mip_weight(g, bits)
+    a, b = np.arange(len(lods), dtype=np.int64) * 977, np.arange(len(lods), dtype=np.int64)[::-1] * 131
+    blend = taps.fixed_blend(a, b, gi, bits)
+    c_clamp, c_pair, c_near, c_weight, c_blend, c_min = (compiled.scalar_kernel(f) for f in (
+        taps.clamp_lod, taps.mip_pair, taps.mip_nearest, taps.mip_weight, taps.fixed_blend, taps.minified))
+    for k, v in enumerate(lods):
+        cl = c_clamp(v, lo, hi)
+        assert np.float64(cl).tobytes() == clamped[k].tobytes()
+        p0, p1, pg = c_pair(cl, hi)
+        assert (p0, p1, np.float64(pg).tobytes()) == (l0[k], l1[k], g[k].tobytes())
+        assert [c_near(cl, r) for r in (0, 1)] == [near[0][k], near[1][k]]
+        assert c_weight(pg, bits) == gi[k] and c_blend(a[k], b[k], gi[k], bits) == blend[k]
+        assert c_min(v) == (v > 0)
+    assert np.all((l0 >= lo) & (l1 <= hi) & (l1 - l0 <= 1) & (g >= 0) & (g < 1))
 
 
 values = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from(SPECIAL + [np.nan, np.inf]))
@@ -425,8 +516,9 @@ def _fused_job(parts: ProgramParts, seed: int, profile: str, shape: tuple[int, .
     rng = np.random.default_rng(seed + 11)
     textures = {}
     for s in sorted(parts.stages):
-        fmt = str(rng.choice(FUSED_FORMATS + (FLOAT_FORMATS if profile != "r200" else ())))
-        textures[s] = random_texture(rng, fmt, str(rng.choice(["2d", "cube"])), int(rng.choice([2, 4])))
+        fmt = str(rng.choice(FUSED_FORMATS + FLOAT_FORMATS))
+        textures[s] = random_texture(rng, fmt, str(rng.choice(["2d", "cube"])), int(rng.choice([2, 4])),
+                                     mips=bool(rng.integers(2)))
     inputs = _used(parts, random_inputs(seed, shape, bool(rng.integers(2))))
     bump = {s: tuple(rng.uniform(-2, 2, 4)) for s in parts.bem_stages}
     kw = dict(constants=random_constants(seed), bump=bump, profile=profile, textures=textures)
@@ -471,6 +563,54 @@ def test_fused_texkill_texdepth_selectors_and_flat_batches(profile: str) -> None
         assert fast.same_bits(ref), shape
         assert fast.depth is not None and fast.killed.any()
     assert _chapter_run(tex, profile, "compiled").same_bits(_chapter_run(tex, profile, "reference"))
+
+
+def _mip_inputs(shape: tuple[int, ...], seed: int) -> dict[str, np.ndarray]:
+    """Smooth t# inputs whose derivatives change along the frame (so that quads read every level of
+    a mip chain and both filters), v0 random."""
+    rng = np.random.default_rng(seed)
+    if len(shape) == 2:
+        y, x = np.mgrid[0:shape[0], 0:shape[1]].astype(np.float64)
+    else:
+        x = np.arange(shape[0], dtype=np.float64)
+        y = x % 3
+    scale = 2.0 ** (x / 4 - 6 + y / 2)
+    out = {}
+    for i in range(4):
+        a, b = rng.uniform(-1, 1, 2)
+        out[f"t{i}"] = np.stack([a + x * scale, b + y * scale * (1 + i), 0.3 + 0.1 * i * scale, 1 + scale], -1)
+    out["v0"] = rng.uniform(-0.2, 1.2, shape + (4,))
+    return out
+
+
+# Two compiles per model (row pairs and not): r200 and float32 by default, ideal too under thorough.
+@pytest.mark.parametrize("profile", FUSED_PROFILES if THOROUGH else ("r200", "float32"))
+def test_fused_mip_chains_are_the_numpy_engines(profile: str) -> None:
+    # Mip chains in the fused kernel: a 2-D map with a linear mip filter, a cube with a point mip
+    # filter and min != mag, a 2-D map with one level and min != mag; the LOD from 2x2 quads on
+    # images with quads (one block, several blocks with a partial one, a frame on threads whose
+    # bands must start on even rows), from the bias elsewhere (flat, odd sides).
+    from ps14.engines.kernel_settings import KernelSettings
+
+    rng = np.random.default_rng(6)
+    tex = {1: ps14.texture_2d(rng.integers(0, 256, (16, 32, 4), dtype=np.uint8), filter="linear", mips=True,
+                              mip_filter="linear", lod_bias=0.25),
+           2: ps14.texture_cube(rng.integers(0, 256, (6, 8, 8, 4), dtype=np.uint8), filter="point", mips=True,
+                                mip_filter="point", min_filter="linear", max_mip_level=1),
+           0: ps14.texture_2d(rng.integers(0, 256, (4, 4, 4), dtype=np.uint8), filter="linear", min_filter="point",
+                              address="mirror")}
+    for shape in ((4, 6), (7,), (3, 3), (4, 2 * compiled.BLOCK + 6), (130, 128)):
+        inputs = _mip_inputs(shape, 1)
+        job = machine.prepare(CHAPTER_SMALL, inputs, None, tex, None, profile)
+        assert compiled.fusable(job)
+        assert ("row pairs" in compiled.fused_source(job).splitlines()[0]) == job.quads
+        ref = ps14.run(CHAPTER_SMALL, inputs, textures=tex, profile=profile, engine="numpy")
+        for threads in (None, 3):
+            fast = machine.finish_result(job, compiled.execute(job, settings=KernelSettings(threads=threads)),
+                                         "compiled")
+            assert fast.same_bits(ref), (shape, threads)
+        if shape == (4, 6):
+            assert ps14.run(CHAPTER_SMALL, inputs, textures=tex, profile=profile, engine="reference").same_bits(ref)
 
 
 # Two chapter-sized compiles per model: r200 (the integer lanes) by default, the float models too
@@ -540,18 +680,14 @@ def test_vector_width_hint_changes_code_not_bits() -> None:
         KernelSettings(vector_width=384)
 
 
-@pytest.mark.parametrize("case", ["mips", "float-format", "volume", "swiftshader"])
+@pytest.mark.parametrize("case", ["volume", "swiftshader"])
 def test_unsupported_cases_fall_back_and_stay_exact(case: str) -> None:
     rng = np.random.default_rng(4)
     data = rng.integers(0, 256, (8, 8, 4), dtype=np.uint8)
     tex: dict[int, Any] = {1: ps14.texture_2d(data, filter="linear"), 2: random_texture(rng, "A8R8G8B8", "cube", 4),
                            0: ps14.texture_2d(data[:2, :2])}
     profile = "r200"
-    if case == "mips":  # a mip chain with a mip filter needs the LOD of each quad
-        tex[1] = ps14.texture_2d(data, filter="linear", mips=True, mip_filter="linear")
-    elif case == "float-format":  # r200 filters float formats in float64: not in the kernel
-        tex[1] = ps14.texture_2d(rng.uniform(0, 1, (8, 8, 1)).astype(np.float32), filter="linear")
-    elif case == "volume":
+    if case == "volume":
         tex[1] = ps14.texture_volume(rng.integers(0, 256, (4, 4, 4, 4), dtype=np.uint8), filter="linear")
     else:
         profile = "swiftshader"
@@ -560,6 +696,56 @@ def test_unsupported_cases_fall_back_and_stay_exact(case: str) -> None:
     assert not compiled.fusable(job)
     fast, ref = _chapter_run(tex, profile, "compiled"), _chapter_run(tex, profile, "numpy")
     assert fast.engine == "compiled" and fast.same_bits(ref)
+
+
+@dataclass(frozen=True)
+class _HalvedConstants(R200):
+    """An R200 whose constants are halved (a per-frame conversion) and whose products round down
+    by one more bit (its own arithmetic primitive): steps the fused kernel takes from the model."""
+
+    name: str = "halved-constants"
+
+    def constant(self, c: Any) -> Any:
+        return R200.constant(self, np.asarray(c, dtype=np.float64) * 0.5)
+
+    def kernel_call(self, name: str, *static: Any) -> Any:
+        if name == "mul":
+            return _mul_half, ()
+        return R200.kernel_call(self, name, *static)
+
+
+def _mul_half(a: Any, b: Any) -> Any:
+    return (a * b) >> 1
+
+
+@dataclass(frozen=True)
+class _OwnColours(R200):
+    """An R200 with a colour conversion of its own: one the fused kernel writes out as R200's."""
+
+    name: str = "own-colours"
+
+    def color(self, v: Any) -> Any:
+        return R200.color(self, np.asarray(v, dtype=np.float64) * 0.5)
+
+
+def test_a_subclass_keeps_the_fused_kernel_its_steps_allow() -> None:
+    # Not the model's type but what it changes decides (compiled.model_fusable): arithmetic,
+    # constants and the like the kernel takes through the model; a conversion it writes out as
+    # R200's (the colours) or SwiftShader's own ones it does not. Either way the bits are numpy's.
+    rng = np.random.default_rng(3)
+    inputs = {"t0": rng.uniform(-1, 2, (4, 6, 4)), "v0": rng.uniform(0, 1, (4, 6, 4))}
+    text = "ps.1.4\ndef c1, 0.5, -0.25, 1, 0.75\ntexld r1, t0\nmul r0, r1, c1\nmad r0, v0, c1, r0\n"
+    tex = {1: random_texture(rng, "A8R8G8B8", "2d", 4)}
+    for model, fused in ((_HalvedConstants(), True), (_OwnColours(), False), (ps14.models.get_model("swiftshader"),
+                                                                               False)):
+        assert compiled.model_fusable(model) == fused
+        job = machine.prepare(text, inputs, None, tex, None, model)
+        assert compiled.fusable(job) == fused
+        fast = ps14.run(text, inputs, textures=tex, profile=model, engine="compiled")
+        ref = ps14.run(text, inputs, textures=tex, profile=model, engine="numpy")
+        assert fast.engine == "compiled" and fast.same_bits(ref), model.name
+    base = ps14.run(text, inputs, textures=tex, profile="r200", engine="numpy")
+    assert not base.same_bits(ps14.run(text, inputs, textures=tex, profile=_HalvedConstants(), engine="numpy"))
 
 
 def test_fused_kernels_are_reused_across_texture_data_and_border_colours() -> None:
@@ -588,9 +774,14 @@ def _state_of(tex: ps14.Texture) -> dict[str, Any]:
                 mip_filter=st.mip_filter, cube_tie=st.cube_tie, cube_zero_sign=st.cube_zero_sign)
 
 
-def _emitted_sampler(spec: Any) -> list[Any]:
+def _emitted_sampler(spec: Any, quads: bool = False, model: Any = None) -> list[Any]:
     """The source the fused kernel writes for ``spec``, as a function of (table, border, x, y, z)
-    compiled by numba (the shared steps it calls compiled as the kernel module binds them)."""
+    compiled by numba (the shared steps it calls compiled as the kernel module binds them). A
+    stage with a LOD: with ``quads`` the function takes the coordinates of the pixel's quad's
+    top-left, top-right and bottom-left pixels as nine more arguments (the fused kernel's
+    neighbour reads), else its LOD is the bias (a frame without quads). A fixed ``model``'s float
+    format: the results converted by its ``from_unit_float`` (``fixed.fx_texcoord``), as the
+    kernel does."""
     import math
 
     import numba
@@ -602,9 +793,20 @@ def _emitted_sampler(spec: Any) -> list[Any]:
         return f"F_{fn.__name__}"
 
     se = ks.SampleEmitter(spec, "q_", "X", [f"B{c}" for c in range(4)], function)
-    outs = se.sample(["cx", "cy", "cz"])
+    quad = [[f"q{p}{c}" for c in "xyz"] for p in ("tl", "tr", "bl")]
+    lod = None
+    if spec.lod:
+        lod = se.quad_lod(*quad) if quads else repr(float(spec.bias))
+    outs = se.sample(["cx", "cy", "cz"], lod)
+    if spec.unit_float:
+        m = model
+        names["F_unit"] = compiled.scalar_kernel(fixed.fx_texcoord)
+        wrap, span = m.texcrd_clamp == "wrap", 1 << (m.frac_bits + 4)
+        se.lines += [f"u{c} = F_unit({o}, {m.one}, {m.qmin}, {m.qmax}, {wrap}, {span})" for c, o in enumerate(outs)]
+        outs = [f"u{c}" for c in range(4)]
     cast = "np.int64" if spec.fixed else ""
-    src = ("def f(X, XB, cx, cy, cz):\n" + "".join(f"    B{c} = {cast}(XB[{c}])\n" for c in range(4))
+    params = ", ".join(["X", "XB", "cx", "cy", "cz"] + [c for p in quad for c in p])
+    src = (f"def f({params}):\n" + "".join(f"    B{c} = {cast}(XB[{c}])\n" for c in range(4))
            + "".join(f"    {line}\n" for line in se.lines) + f"    return ({', '.join(outs)})\n")
     ns: dict[str, Any] = {"np": np, "math": math, **names}
     exec(src, ns)  # noqa: S102 - generated by ps14 itself
@@ -619,19 +821,33 @@ def _emitted_sampler(spec: Any) -> list[Any]:
 def test_inlined_sampling_source_is_the_sampler(seed: int, fmt: str, kind: str, profile: str,
                                                  cs: list[tuple[float, float, float]]) -> None:
     # What the fused kernel writes out per stage (sizes, modes, filter, divisors as constants)
-    # gives sampler.sample's bits, as Python and compiled, for random textures and states.
+    # gives sampler.sample's bits, as Python and compiled, for random textures and states: mip
+    # chains with their LOD from 2x2 quads (the coordinates made into quads, some of them with
+    # small derivatives, so that every level is read) and from the bias of a flat batch.
     rng = np.random.default_rng(seed)
-    tex = random_texture(rng, fmt, kind, int(rng.choice([1, 2, 3, 4])))
+    tex = random_texture(rng, fmt, kind, int(rng.choice([1, 2, 3, 4, 8])), mips=bool(rng.integers(2)))
     model = ps14.models.get_model(profile)
     if not ks.stage_supported(tex, None, model):
         return
     coords = np.array(cs, dtype=np.float64)
-    want = sampler.sample(tex, coords, model)
     tables = ks.stage_tables(tex, None, model)
     spec = ks.stage_spec(tex, None, model, tables)
     tab, border = ks.kernel_tables(spec, tables)
-    for fn in _emitted_sampler(spec):
-        got = np.array([fn(tab, border, *c) for c in cs], dtype=want.dtype)
+    want = sampler.sample(tex, coords, model)
+    for fn in _emitted_sampler(spec, model=model):
+        got = np.array([fn(tab, border, *c, *[0.0] * 9) for c in cs], dtype=want.dtype)
+        assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)
+    if not spec.lod:
+        return
+    # quads: each coordinate the top-left pixel of a quad whose other pixels are offset by a
+    # random step (2^-12 .. 2): LODs from far below 0 to the smallest level
+    step = 2.0 ** rng.uniform(-12, 1, (len(cs), 1, 1, 1)) * rng.uniform(-1, 1, (len(cs), 2, 2, 3))
+    step[:, 0, 0] = 0
+    quads = coords[:, None, None, :] + step
+    want = np.stack([sampler.sample(tex, q, model) for q in quads])
+    for fn in _emitted_sampler(spec, quads=True, model=model):
+        got = np.array([[[fn(tab, border, *q[y, x], *q[0, 0], *q[0, 1], *q[1, 0]) for x in range(2)]
+                         for y in range(2)] for q in quads], dtype=want.dtype)
         assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)
 
 

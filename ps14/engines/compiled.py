@@ -34,9 +34,22 @@ The fused kernel
 ----------------
 When the model and every live texture stage allow it (:func:`fusable`), the whole plan -- inputs,
 texture steps sampled in-kernel by :mod:`ps14.engines.kernel_sampling`, arithmetic, output -- is one
-kernel over the frame (:func:`fused_source`). Its body is cut into loops that LLVM vectorizes
-(:func:`_blocked_body`): per row and block of :data:`BLOCK` pixels, an arithmetic
-loop, then a loop of the texel-table reads whose indices it computed (a table read at a computed
+kernel over the frame (:func:`fused_source`). A stage with a mip chain reads the level(s) its LOD
+picks; the LOD of a frame with 2x2 quads (``Job.quads``) comes from the coordinates of the quad's
+top-left, top-right and bottom-left pixels (``sampler.compute_lod``'s shared steps), which the
+pixel reads as *neighbour reads* (:attr:`Emitter.neighbours`): the kernel then runs row pairs, each
+loop over a block of pixels in the even row and then in the odd one, the scratch slab holding both
+rows' values, so a neighbour read in a later loop finds its quad's values there (bands start on
+even rows, :func:`run_bands` ``align=2``). The neighbour reads and what is computed from them
+alone (the LOD and the levels: the same for a quad's four pixels) run in *quad loops*, once per
+quad (:func:`_blocked_body`). Level sizes and first rows are run-time values of the one table of
+all levels (``sampler.TableForm``); the taps' addressing takes them with a power-of-two hint
+(``taps.address``), and a mip-blended fixed result divides by its denominator's power of two
+first, so that the rest has a proved multiply-shift (``TableForm.ratios``).
+
+The kernel's body is cut into loops that LLVM vectorizes (:func:`_blocked_body`): per row and
+block of :data:`BLOCK` pixels, an arithmetic loop, then a loop of the texel-table reads whose
+indices it computed (a table read at a computed
 index keeps the loop around it from vectorizing unless it is alone with the slab), then the
 arithmetic using those texels, and so on; the output arrays are written by loops of their own.
 Values crossing loops live in a scratch slab on the stack (one per kernel call,
@@ -66,8 +79,8 @@ slab holds 4-byte slots: LLVM sizes a loop's vectors by the widest type it loads
 512-bit vector then holds 16 pixels instead of 8 (1.4x on the chapter; 1.2x more from proving
 over the frame that Affine t# components need no coordinate limit or texcrd clip,
 ``kernel_narrow.affine_facts``, part of the source cache key). A step the twins do not
-cover (a projective divide, mirror addressing, a cube at t# coordinates ...) makes the whole job
-use the wide kernel (:class:`_Wide`); ``KernelSettings(lanes=64)`` asks for it.
+cover (a projective divide, mirror addressing, a cube at t# coordinates, a stage with a LOD ...)
+makes the whole job use the wide kernel (:class:`_Wide`); ``KernelSettings(lanes=64)`` asks for it.
 
 The kernel also asks LLVM for 512-bit vectors on AVX-512 CPUs (a per-function attribute,
 :mod:`ps14.engines.kernel_hints`; numba's process-wide target stays as it is): 1.3x on the chapter.
@@ -310,6 +323,10 @@ class Emitter:
         self.lanes32 = False
         #: Proved bounds (lo, hi) of integer locals (what decides narrow twins in lanes32 mode).
         self.ranges: dict[str, tuple[int, int]] = {}
+        #: Locals that read another pixel's value of a local: name -> (which, local) with which
+        #: 0, 1, 2 the top-left, top-right and bottom-left pixel of the pixel's 2x2 quad (the
+        #: coordinates a LOD is computed from; the fused kernel then runs row pairs, _blocked_body).
+        self.neighbours: dict[str, tuple[int, str]] = {}
         self._n = 0
 
     def fresh(self, prefix: str = "v") -> str:
@@ -527,21 +544,40 @@ def kernel_source(job: Job, seg: Segment) -> str:
 # the fused kernel: one kernel over the frame's row bands, every step of the plan in one loop body
 # ---------------------------------------------------------------------------------------------
 
-def fusable(job: Job) -> bool:
-    """Whether the whole plan runs as one fused kernel (:func:`fused_source`).
+#: The model methods whose rules the fused kernel writes out from the model's fields (its input,
+#: coordinate, texel and output conversions, :mod:`ps14.engines.kernel_sampling` and
+#: ``fixed.fx_texcoord``) rather than reaching them through ``NumberModel.kernel_call`` as it
+#: does the arithmetic: a model keeps the fused kernel while these are R200's or FloatModel's own.
+FUSED_CONVERSIONS = ("texcoord", "color", "coord", "to_float", "from_unit_float", "output", "output_bytes",
+                     "negative")
 
-    The model must be exactly :class:`~ps14.models.fixed.R200` or
-    :class:`~ps14.models.float.FloatModel` (whose input, coordinate and output conversions
-    :mod:`ps14.engines.kernel_sampling` ports; a subclass such as SwiftShader may override any of
-    them), and every live texld stage must be one the in-kernel sampler handles
-    (:func:`kernel_sampling.stage_supported`). Everything else runs segment by segment.
-    """
-    from ps14.engines import kernel_sampling as ks
+
+def model_fusable(model: NumberModel) -> bool:
+    """Whether the fused kernel runs ``model``: an :class:`~ps14.models.fixed.R200` or
+    :class:`~ps14.models.float.FloatModel`, or a subclass whose :data:`FUSED_CONVERSIONS` are
+    that class's (its arithmetic, constants, bump matrix and phase rule may be its own: the kernel
+    traces those through the model). SwiftShader's model has conversions of its own."""
     from ps14.models.fixed import R200
     from ps14.models.float import FloatModel
 
+    for base in (R200, FloatModel):
+        if isinstance(model, base):
+            return all(getattr(type(model), name) is getattr(base, name) for name in FUSED_CONVERSIONS)
+    return False
+
+
+def fusable(job: Job) -> bool:
+    """Whether the whole plan runs as one fused kernel (:func:`fused_source`).
+
+    The model must be one the kernel's conversions are right for (:func:`model_fusable`), and
+    every live texld stage one the in-kernel sampler handles
+    (:func:`kernel_sampling.stage_supported`: the model's filter in table form). Everything else
+    runs segment by segment.
+    """
+    from ps14.engines import kernel_sampling as ks
+
     model = job.model
-    if type(model) not in (R200, FloatModel):
+    if not model_fusable(model):
         return False
     live = job.analysis if job.skip_dead else None
     for step in job.plan.steps:
@@ -760,18 +796,42 @@ class _FusedTracer:
             cast = "np.int64" if spec.fixed else ""
             self.em.prologue += [f"{b} = {cast}(XB{stage}[{c}])" for c, b in enumerate(border)]
         se = self.ks.SampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", border, self.em.function)
-        out = se.sample([e.code for e in xyz])
+        codes = [e.code for e in xyz]
+        lod = None
+        if spec.lod:
+            # The quad LOD rule where the frame has 2x2 quads (Job.quads), else lod_bias: the LOD
+            # of sampler.compute_lod, from the quad neighbours' coordinates (neighbour reads).
+            if self.job.quads:
+                used = codes[:3] if spec.kind == "cube" else codes[:2]
+                tl, tr, bl = ([self.neighbour(k, c) for c in used] for k in range(3))
+                lod = se.quad_lod(tl, tr, bl)
+            else:
+                lod = repr(float(spec.bias))
+        out = se.sample(codes, lod)
         self.em.lines += se.lines
         self.em.types.update(se.types)
         self.em.gathers |= se.gathers
         self.em.narrow.update(se.narrow)
+        if spec.unit_float:  # a fixed model's float format: R200.from_unit_float is its texcoord
+            return [self.texcoord(Expr(x)) for x in out]
         return [Expr(x) for x in out]
+
+    def neighbour(self, which: int, code: str) -> str:
+        """A local holding the value of the local (or constant) ``code`` at the top-left (0),
+        top-right (1) or bottom-left (2) pixel of this pixel's quad (see :attr:`Emitter.neighbours`)."""
+        name = self.em.fresh("nb")
+        self.em.lines.append(f"{name} = QUAD{which}({code})")
+        self.em.neighbours[name] = (which, code)
+        self.em.types[name] = self.em.types.get(code, "float64")
+        return name
 
     def sample32(self, stage: int, state: MachineState, src: Any) -> list[Expr]:
         """A texld with 32-bit lanes (:class:`kernel_narrow.NarrowSampleEmitter`): a 2-D stage at
         float32 coordinates, a cube at its int32 register coordinates."""
         kn = self.kn
         spec = stage_spec_of(self.job, stage)
+        if spec.lod:
+            raise _Wide(f"stage {stage} computes a LOD (the 32-bit sampler reads level 0 only)")
         if not kn.stage_supported(spec):
             raise _Wide(f"stage {stage} is outside the 32-bit sampler")
         se = kn.NarrowSampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", self.em.function)
@@ -854,18 +914,22 @@ _STRING = re.compile(r"'[^']*'")
 
 @dataclass
 class _Line:
-    """One statement of the fused loop body: ``defs = rhs``, or a store (``defs`` empty)."""
+    """One statement of the fused loop body: ``defs = rhs``, or a store (``defs`` empty).
+    ``quad``: a neighbour read (:attr:`Emitter.neighbours`), 0-2, else -1."""
 
     text: str
     defs: tuple[str, ...]
     uses: frozenset[str]
     gather: bool
+    quad: int = -1
 
 
-def _parse(lines: Sequence[str], gathers: set[str]) -> list[_Line] | None:
+def _parse(lines: Sequence[str], gathers: set[str],
+           neighbours: dict[str, tuple[int, str]] | None = None) -> list[_Line] | None:
     """The statements with the locals they define and use (None if a local is defined twice)."""
     out: list[_Line] = []
     defined: set[str] = set()
+    nbs = neighbours or {}
     for text in lines:
         lhs, rhs = text.split(" = ", 1)
         names = set(_NAME.findall(_STRING.sub("", rhs)))
@@ -876,14 +940,16 @@ def _parse(lines: Sequence[str], gathers: set[str]) -> list[_Line] | None:
             defs = tuple(d.strip() for d in lhs.split(","))
             if defined & set(defs):
                 return None
+        quad = nbs[defs[0]][0] if defs and defs[0] in nbs else -1
         out.append(_Line(text, defs, frozenset(names & (defined | _BUILTINS)),
-                         bool(defs) and defs[0] in gathers))
+                         bool(defs) and defs[0] in gathers, quad))
         defined |= set(defs)
     return out
 
 
 def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str], block: int,
-                  narrow: dict[str, str] | None = None, lanes32: bool = False) -> tuple[list[str], list[str]] | None:
+                  narrow: dict[str, str] | None = None, lanes32: bool = False,
+                  neighbours: dict[str, tuple[int, str]] | None = None) -> tuple[list[str], list[str]] | None:
     """The loop body of a fused kernel cut into loops over a block of pixels (``x0 .. x0 + n``)
     that LLVM can vectorize: (per-row setup lines, lines of the block loop).
 
@@ -897,19 +963,45 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
     per-frame values (:data:`RECOMPUTE_DEPTH`) are recomputed where used.
     Returns None when a value that would cross loops has no known dtype (the caller then keeps
     one loop per pixel).
+
+    With ``neighbours`` (:attr:`Emitter.neighbours`, a LOD from 2x2 quads) the loops run over
+    *row pairs*: each loop runs its block of pixels in the even row, then in the odd row below, and
+    the slab holds both rows' values. The neighbour reads and every statement computed from them
+    alone (the LOD, the levels it picks: values shared by the four pixels of a quad) run in *quad
+    loops*, once per quad, after the loop that computed what they read (a quad loop Q_k after
+    G_k); a quad loop stores each value it makes for the quad's four pixels, where the later loops
+    read it as their own. (The LOD's ``log2`` is a library call that no loop around it
+    vectorizes: once per quad costs a quarter of once per pixel.) The values neighbours read are
+    never recomputed (they must be in the slab).
     """
-    parsed = _parse(lines, gathers)
+    parsed = _parse(lines, gathers, neighbours)
     if parsed is None:
         return None
+    read_across = {src for _, src in (neighbours or {}).values()}
     producer: dict[str, int] = {}
     depth: dict[int, int] = {}  # statements recomputed where used: their depth over x and y
     stage: dict[int, int] = {}  # the others' loop: A0 = 0, G0 = 1, A1 = 2, ...
+    qstage: dict[int, int] = {}  # statements of quad loops: Q_k = 2k + 1, after G_k
     outputs: dict[str, list[int]] = {}
+
+    def ready(p: int) -> int:
+        """The first loop that may read statement p's values."""
+        if p in qstage:
+            return qstage[p] + 1
+        return stage.get(p, 0) + (1 if parsed[p].gather else 0)
+
     for n, ln in enumerate(parsed):
         for d in ln.defs:
             producer[d] = n
         deps = [producer[d] for d in ln.uses if d not in _BUILTINS]
-        if ln.defs and not ln.gather and all(p in depth for p in deps):
+        if ln.quad >= 0:
+            at = max((ready(p) for p in deps), default=0)
+            qstage[n] = at + 1 if at % 2 == 0 else at + 2  # the quad loop after that loop
+            continue
+        if ln.defs and not ln.gather and deps and all(p in qstage for p in deps) and not ln.uses & _BUILTINS:
+            qstage[n] = max(qstage[p] for p in deps)  # the same for a quad's four pixels
+            continue
+        if ln.defs and not ln.gather and all(p in depth for p in deps) and not read_across & set(ln.defs):
             dep_depth = 1 + max((depth[p] for p in deps), default=0)
             if dep_depth <= RECOMPUTE_DEPTH:
                 depth[n] = dep_depth
@@ -921,8 +1013,9 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
             key = ln.text.split("]", 1)[0].split(" + ", 1)[0]  # the array, and OR's plane
             outputs.setdefault(key, []).append(n)
             continue
-        # After every operand's loop: A_k's value is there in A_k and G_k, G_k's from A_k+1 on.
-        at = max((stage.get(p, 0) + (1 if parsed[p].gather else 0) for p in deps), default=0)
+        # After every operand's loop: A_k's value is there in A_k and G_k, G_k's and Q_k's from
+        # A_k+1 on.
+        at = max((ready(p) for p in deps), default=0)
         stage[n] = at + 1 if ln.gather else at
     # Then each one-operand statement (a source modifier, a conversion) sinks to the loop of its
     # first consumer: its operand crosses loops instead of its result, which costs the same, but
@@ -941,20 +1034,36 @@ def _blocked_body(lines: Sequence[str], types: dict[str, str], gathers: set[str]
         cs = consumers.get(n, [])
         if cs and all(c in stage for c in cs):
             stage[n] = max(stage[n], min(stage[c] - (1 if parsed[c].gather else 0) for c in cs))
-    _sink_chains(parsed, stage, producer, consumers, depth)
-    groups: list[list[int]] = [[] for _ in range(max(stage.values(), default=0) + 1)]
+    _sink_chains(parsed, stage, producer, consumers, depth, qstage)
+    top = max([*stage.values(), *qstage.values()], default=0) + 1
+    by_stage: list[list[int]] = [[] for _ in range(top)]
+    by_quad: list[list[int]] = [[] for _ in range(top)]
     for n, at in stage.items():
-        groups[at].append(n)
-    groups = [g for g in groups if g] + list(outputs.values())
-    return _emit_blocked(parsed, groups, producer, types, block, narrow or {}, lanes32)
+        by_stage[at].append(n)
+    for n, at in qstage.items():
+        by_quad[at].append(n)
+    groups: list[list[int]] = []
+    quad_loops: set[int] = set()
+    for k in range(top):
+        for members, quad in ((by_stage[k], False), (sorted(by_quad[k]), True)):
+            if members:
+                if quad:
+                    quad_loops.add(len(groups))
+                groups.append(members)
+    groups += list(outputs.values())
+    return _emit_blocked(parsed, groups, producer, types, block, narrow or {}, lanes32, bool(neighbours),
+                         quad_loops)
 
 
 def _sink_chains(parsed: list[_Line], stage: dict[int, int], producer: dict[str, int],
-                 consumers: dict[int, list[int]], depth: dict[int, int]) -> None:
+                 consumers: dict[int, list[int]], depth: dict[int, int],
+                 qstage: dict[int, int] | None = None) -> None:
     """Move arithmetic to the last loop before its first use where that makes no new value cross
     loops: a statement moves with the statements it reads from its own loop, to the same loop (a
     texture filter whose texels and weights are in the slab already, its result read only after
-    the next gathers: the chapter's base map, 1.04x). Fewer values are live in the loop it leaves."""
+    the next gathers: the chapter's base map, 1.04x). Fewer values are live in the loop it leaves.
+    (A value a quad loop Q_k reads stays before it, in A_k at the latest.)"""
+    qstage = qstage or {}
     last = max((at for n, at in stage.items() if not parsed[n].gather), default=0)
     latest: dict[int, int] = {}
     for n in reversed(range(len(parsed))):
@@ -967,6 +1076,8 @@ def _sink_chains(parsed: list[_Line], stage: dict[int, int], producer: dict[str,
         for c in cs:
             if c in stage:
                 at = min(at, stage[c] - 1 if parsed[c].gather else latest.get(c, stage[c]))
+            elif c in qstage:
+                at = min(at, qstage[c] - 1)
             elif c in depth:
                 at = stage[n]  # a recomputed consumer: keep
         if at > stage[n]:
@@ -1001,7 +1112,8 @@ _SLAB_LOAD_32 = {"float32": "SF[{}]", "bool": "SC[{}] != 0", "int32": "SC[{}]"}
 
 def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[str, int],
                   types: dict[str, str], block: int, narrow: dict[str, str],
-                  lanes32: bool = False) -> tuple[list[str], list[str]] | None:
+                  lanes32: bool = False, quads: bool = False,
+                  quad_loops: set[int] | None = None) -> tuple[list[str], list[str]] | None:
     """The loops of :func:`_blocked_body`, one per group of statements (in program order within a
     loop); statements in no group are recomputed in every loop that uses them.
 
@@ -1015,7 +1127,14 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
 
     With ``lanes32`` the slab is int32 with a float32 view, and only 4-byte values may cross
     (int32, float32, booleans, bytes): LLVM sizes a loop's vectors by the widest type it loads or
-    stores, so 16 pixels then share a 512-bit vector. None if a wider value would cross."""
+    stores, so 16 pixels then share a 512-bit vector. None if a wider value would cross.
+
+    With ``quads`` (row pairs, see :func:`_blocked_body`) a slot holds ``2 B`` values, the even
+    row's block then the odd row's. A quad loop (``quad_loops``: group numbers) runs once per quad,
+    ``i`` its top-left pixel's column in the block: its neighbour reads read the slots at ``i``
+    (top-left), ``i + 1`` (top-right) and ``B + i`` (bottom-left), and it stores each value at the
+    quad's four places (blocks and rows of an even-sided frame hold whole quads)."""
+    quad_loops = quad_loops or set()
     slab_load = _SLAB_LOAD_32 if lanes32 else _SLAB_LOAD
     where = {n: g for g, members in enumerate(groups) for n in members}
     slots: dict[str, int] = {}
@@ -1025,10 +1144,11 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
         for n in members:
             for d in sorted(parsed[n].uses):
                 p = producer.get(d)
-                if p is None or p not in where or where[p] == g or d in seen:
+                if p is None or p not in where or (where[p] == g and parsed[n].quad < 0) or d in seen:
                     continue
-                seen.add(d)
-                needs[g].append(d)
+                if parsed[n].quad < 0:
+                    seen.add(d)
+                    needs[g].append(d)
                 if d not in slots:
                     dt = types.get(d)
                     if dt is None or (dt not in slab_load and not np.issubdtype(np.dtype(dt), np.integer)):
@@ -1045,15 +1165,27 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
     # The slab is on the stack (kernel_hints.stack_slab, allocated once per kernel call, so each
     # thread's band has its own): LLVM then knows that no texel table aliases it, so the gather loops need no run-time
     # alias checks (impossible at computed indices) and vectorize with gathers.
-    size = max(len(slots), 1) * block
+    span = 2 * block if quads else block  # a slot's values
+    size = max(len(slots), 1) * span
     # (The first line is module-level: the generator moves it to the kernel module's head.)
     setup = [f"SLAB = stack_slab({wide!r}, {size})", f"SC = numba.carray(SLAB(), ({size},))",
              f"SF = SC.view(np.{flt})"]
     body = [f"n = min({block}, O8.shape[1] - xb)"]
+    pos = "j" if quads else "i"  # a pixel's place in its slots
+    nb_pos = ("i", "i + 1", f"{block} + i")
+    quad_places = ("i", "i + 1", f"{block} + i", f"{block + 1} + i")
+
+    def slab(d: str, at: str) -> str:
+        """The slab read of the local ``d`` at index ``at`` (as its own dtype)."""
+        dt = types[d]
+        if d in narrow and not lanes32:
+            return f"np.{dt}(np.{narrow[d]}(SC[{at}]))"
+        return slab_load[dt].format(at) if dt in slab_load else f"np.{dt}(SC[{at}])"
+
     for g, members in enumerate(groups):
         # the recomputed statements this loop needs, in program order
         want: set[int] = set()
-        todo = [d for n in members for d in parsed[n].uses]
+        todo = [d for n in members if parsed[n].quad < 0 for d in parsed[n].uses]
         while todo:
             d = todo.pop()
             p = producer.get(d)
@@ -1061,20 +1193,34 @@ def _emit_blocked(parsed: list[_Line], groups: list[list[int]], producer: dict[s
                 want.add(p)
                 todo += list(parsed[p].uses)
         stored = [d for n in members for d in parsed[n].defs if d in slots]
+        quad = g in quad_loops
         # x unsigned: numba then adds no negative-index wraparound to x's subscripts, whose
         # select would hide the stride from LLVM's vectorizer ("cannot identify array bounds").
-        inner = ["x = x0 + np.uint64(i)"]
+        inner = [] if quad else ["x = x0 + np.uint64(i)"] + (["j = o + i"] if quads else [])
+        here = "i" if quad else pos
         for d in needs[g]:
-            at = f"{slots[d] * block} + i"
-            dt = types[d]
-            if d in narrow and not lanes32:
-                inner.append(f"{d} = np.{dt}(np.{narrow[d]}(SC[{at}]))")
-            else:
-                inner.append(f"{d} = " + (slab_load[dt].format(at) if dt in slab_load else f"np.{dt}(SC[{at}])"))
-        inner += [parsed[n].text for n in sorted(want | set(members))]
+            inner.append(f"{d} = {slab(d, f'{slots[d] * span} + {here}')}")
+        for n in sorted(want | set(members)):
+            ln = parsed[n]
+            if ln.quad < 0:
+                inner.append(ln.text)
+                continue
+            src = next(iter(ln.uses), "")
+            if src in slots:  # the neighbour's value from the slab
+                inner.append(f"{ln.defs[0]} = {slab(src, f'{slots[src] * span} + {nb_pos[ln.quad]}')}")
+            else:  # a per-frame value or a constant: the same at every pixel
+                inner.append(f"{ln.defs[0]} = {ln.text.split('(', 1)[1].rsplit(')', 1)[0]}")
         for d in stored:
-            inner.append(f"{'SF' if types[d].startswith('float') else 'SC'}[{slots[d] * block} + i] = {d}")
-        body += ["for i in range(n):"] + [f"    {t}" for t in inner]
+            view = "SF" if types[d].startswith("float") else "SC"
+            for at in (quad_places if quad else (pos,)):
+                inner.append(f"{view}[{slots[d] * span} + {at}] = {d}")
+        if quad:
+            body += ["for i in range(0, n, 2):"] + [f"    {t}" for t in inner]
+        elif quads:
+            body += ["for dy in range(2):", "    y = y2 + dy", f"    o = dy * {block}", "    for i in range(n):"]
+            body += [f"        {t}" for t in inner]
+        else:
+            body += ["for i in range(n):"] + [f"    {t}" for t in inner]
     return setup, body
 
 
@@ -1095,7 +1241,8 @@ def fused_source(job: Job, block: int | None = BLOCK, settings: KernelSettings =
     10 ms, half a frame of its kernel. The source depends only on what the key holds: the plan's
     steps, the model, ``skip_dead``, which inputs are :class:`Affine`, the live stages' specs
     (sizes, formats, sampler states) and the block; constants, bump matrices, initial registers,
-    input values and texels are run-time arguments."""
+    input values and texels are run-time arguments; and for stages with a LOD whether the frame
+    has 2x2 quads."""
     specs = tuple((s, stage_spec_of(job, s)) for s in _live_stages(job))
     kinds = tuple((name, isinstance(job.inputs[name], Affine)) for name in sorted(job.plan.inputs))
     width = settings.vector_width
@@ -1103,7 +1250,8 @@ def fused_source(job: Job, block: int | None = BLOCK, settings: KernelSettings =
     from ps14.engines import kernel_narrow as kn
 
     facts = kn.affine_facts(job.inputs, job.model) if lanes == 32 else ()
-    key = (job.plan.key, job.model, job.skip_dead, kinds, specs, block, width, lanes, facts)
+    quads = job.quads and any(spec.lod for _, spec in specs)  # (a LOD from quads: neighbour reads)
+    key = (job.plan.key, job.model, job.skip_dead, kinds, specs, block, width, lanes, facts, quads)
     with _LOCK:
         got = _SOURCES.get(key)
     if got is None:
@@ -1216,8 +1364,9 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
     body = ["xf = np.float64(x)", "yf = np.float64(y)", "q = np.uint64(y) * np.uint64(O8.shape[1]) + np.uint64(x)",
             "q4 = q * np.uint64(4)"] + em.lines + stores
     em.types |= {"xf": "float64", "yf": "float64", "q": "uint64", "q4": "uint64"}
+    quads = bool(em.neighbours)
     head = [f"# ps14 fused kernel, format {KERNEL_FORMAT}, sources {SOURCES_DIGEST}, "
-            f"{32 if lanes32 else 64}-bit lanes, model {model!r}",
+            f"{32 if lanes32 else 64}-bit lanes{', row pairs' if quads else ''}, model {model!r}",
             "import math", "import numpy as np", "import numba", "from ps14.engines.compiled import shared",
             f"from ps14.engines.kernel_hints import prefer_{width} as VECTOR_WIDTH, stack_slab", ""]
     head += [f"{alias} = shared({mod!r}, {qual!r})" for (mod, qual), alias in em.imports.items()]
@@ -1227,9 +1376,16 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
     loop = ["", "", "@numba.njit(fastmath=False, cache=True, nogil=True, error_model='numpy')",
             f"def kernel({', '.join(fused_args(job))}, Y0, Y1):", "    VECTOR_WIDTH()"]
     loop += [f"    {line}" for line in em.prologue]
-    blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow, lanes32) if block else None
+    if quads:
+        # A quad's LOD reads its neighbours' coordinates from the blocked loops' slab: always
+        # blocked, half as wide (an even number of pixels), so that the slab of two rows stays
+        # the size of one row's (1.15x on the trilinear chapter against full blocks).
+        block = max(2, ((block or BLOCK) // 2) & ~1)
+    blocked = _blocked_body(body, em.types, em.gathers, block, em.narrow, lanes32, em.neighbours) if block else None
     if blocked is None and block and lanes32:
         raise _Wide("a value wider than 32 bits crosses the kernel's loops")
+    if blocked is None and quads:
+        raise AssertionError("a value read by a quad neighbour has no known dtype")
     if blocked is None:
         loop += ["    for y in range(Y0, Y1):", "        for x in range(O8.shape[1]):"]
         loop += [f"            {line}" for line in body]
@@ -1237,7 +1393,8 @@ def _generate_fused_source(job: Job, block: int | None, width: int, lanes32: boo
         setup, inner = blocked
         loop[:0] = [line for line in setup if line.startswith("SLAB = ")]
         setup = [line for line in setup if not line.startswith("SLAB = ")]
-        loop += ["    for y in range(Y0, Y1):"]
+        # row pairs (Y0 and Y1 even, run_bands(align=2)) when a quad's pixels are read together
+        loop += ["    for y2 in range(Y0, Y1, 2):" if quads else "    for y in range(Y0, Y1):"]
         loop += [f"        {line}" for line in setup]
         loop += [f"        for xb in range(0, O8.shape[1], {block}):", "            x0 = np.uint64(xb)"]
         loop += [f"            {line}" for line in inner]
@@ -1262,6 +1419,11 @@ def _grid(shape: tuple[int, ...]) -> tuple[int, int]:
 def source_lanes(source: str) -> int:
     """The lane width (32 or 64) a fused source was generated with, from its header line."""
     return 32 if "32-bit lanes" in source.split("\n", 1)[0] else 64
+
+
+def source_row_pairs(source: str) -> bool:
+    """Whether a fused source runs row pairs (a LOD from 2x2 quads): its bands start on even rows."""
+    return "row pairs" in source.split("\n", 1)[0]
 
 
 def _fused_arrays(job: Job, out: EngineOutput, source: str) -> list[Any]:
@@ -1308,7 +1470,8 @@ def execute_fused(job: Job, settings: KernelSettings = DEFAULT_SETTINGS) -> Engi
     source = fused_source(job, settings=settings)
     out = EngineOutput.empty(job)
     rows, cols = _grid(job.shape)
-    run_bands(native_kernel(job.model, source, _fused_arrays(job, out, source)), (), rows, cols, settings.threads)
+    run_bands(native_kernel(job.model, source, _fused_arrays(job, out, source)), (), rows, cols, settings.threads,
+              align=2 if source_row_pairs(source) else 1)
     return out
 
 
@@ -1349,8 +1512,10 @@ def native_kernel(model: NumberModel, source: str, arrays: Sequence[Any]) -> Any
     return kernel.bind(arrays)
 
 
-def run_bands(kernel: Any, args: Sequence[Any], rows: int, per_row: int, threads: int | None) -> None:
-    """Call ``kernel(*args, start, stop)`` over row bands covering ``range(rows)``.
+def run_bands(kernel: Any, args: Sequence[Any], rows: int, per_row: int, threads: int | None,
+              align: int = 1) -> None:
+    """Call ``kernel(*args, start, stop)`` over row bands covering ``range(rows)``, each band
+    starting on a multiple of ``align`` rows (2: a kernel of row pairs; ``rows`` is then even).
 
     Kernels are plain ``nogil`` functions of a band, not numba ``parallel`` ones: numba's parfor
     passes made a cold compile of the chapter kernel several times slower (BENCHMARKS.md, "Kernel
@@ -1363,8 +1528,9 @@ def run_bands(kernel: Any, args: Sequence[Any], rows: int, per_row: int, threads
     if n <= 1 or rows <= 1 or rows * per_row < PARALLEL_PIXELS:
         kernel(*args, 0, rows)
         return
-    bands = min(rows, 4 * n)
-    edges = [rows * k // bands for k in range(bands + 1)]
+    units = rows // align
+    bands = min(units, 4 * n)
+    edges = [align * (units * k // bands) for k in range(bands)] + [rows]
     lock = threading.Lock()
     todo = iter(range(bands))
     failed: list[BaseException] = []
@@ -1563,6 +1729,6 @@ def execute(job: Job, tile: int = MIN_TILE, fuse: bool = True,
     return out
 
 
-__all__ = ["available", "execute", "execute_fused", "fusable", "fused_source", "fused_args",
-           "compile_job", "is_compiled", "kernel_source", "segments", "scalar_kernel",
+__all__ = ["available", "execute", "execute_fused", "fusable", "model_fusable", "FUSED_CONVERSIONS", "fused_source",
+           "fused_args", "compile_job", "is_compiled", "kernel_source", "segments", "scalar_kernel",
            "shared", "SCALAR_TWINS", "MIN_TILE"]

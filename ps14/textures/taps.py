@@ -32,7 +32,7 @@ LIM = float(2 ** 31)
 NUMBA_OPTIONS: dict[str, Any] = {"error_model": "numpy", "inline": "always"}
 
 
-def address(i: Any, n: int, mode: int) -> tuple[Any, Any]:
+def address(i: Any, n: int, mode: int, pow2: int = 0) -> tuple[Any, Any]:
     """Tap indices -> (in-range indices, outside the texture) per D3D9 address mode (a code of
     :data:`MODE_CODES`) for a texture of ``n`` texels along the axis.
 
@@ -40,15 +40,19 @@ def address(i: Any, n: int, mode: int) -> tuple[Any, Any]:
     ``|i + 1/2| - 1/2`` then clamp; border: indices outside [0, n) are flagged (their index is
     clamped so that a gather stays valid; the caller substitutes the border colour). Only border
     flags any index: the other modes return the constant False.
+
+    ``pow2``: 1 when ``n`` is known to be a power of two (a mip level's size read at run time in
+    compiled code, of a power-of-two texture): the modulo is then the mask it equals, without a
+    test of ``n`` per pixel.
     """
     if mode == 0:
-        if n & (n - 1) == 0:
+        if pow2 or n & (n - 1) == 0:
             return i & (n - 1), False
         return i % n, False
     if mode == 2:
         return clip(i, 0, n - 1), False
     if mode == 1:
-        m = i % (2 * n)
+        m = i & (2 * n - 1) if pow2 else i % (2 * n)
         return select(m < n, m, 2 * n - 1 - m), False
     if mode == 3:
         return clip(select(i >= 0, i, -1 - i), 0, n - 1), False
@@ -65,9 +69,9 @@ def point_index(x: Any, n: int) -> Any:
     return np.int64(np.floor(limited(x * n, LIM)))
 
 
-def point_tap(x: Any, n: int, mode: int) -> tuple[Any, Any]:
+def point_tap(x: Any, n: int, mode: int, pow2: int = 0) -> tuple[Any, Any]:
     """The addressed point tap: (index, outside), see :func:`address`."""
-    return address(point_index(x, n), n, mode)
+    return address(point_index(x, n), n, mode, pow2)
 
 
 def fixed_t(x: Any, n: int, sub_bits: int) -> Any:
@@ -82,13 +86,14 @@ def fixed_t(x: Any, n: int, sub_bits: int) -> Any:
     return np.int64(np.floor(limited(s, LIM * one)))
 
 
-def fixed_taps(x: Any, n: int, mode: int, sub_bits: int) -> tuple[Any, Any, Any, Any, Any]:
+def fixed_taps(x: Any, n: int, mode: int, sub_bits: int, pow2: int = 0) -> tuple[Any, Any, Any, Any, Any]:
     """The two linear taps of a fixed-point filter on one axis: (i0, outside0, i1, outside1, f),
-    addressed, with the second tap's integer weight ``f`` in [0, 2^F) (:func:`fixed_t`)."""
+    addressed (``pow2``: see :func:`address`), with the second tap's integer weight ``f`` in
+    [0, 2^F) (:func:`fixed_t`)."""
     t = fixed_t(x, n, sub_bits)
     i0 = t >> sub_bits
-    a0, b0 = address(i0, n, mode)
-    a1, b1 = address(i0 + 1, n, mode)
+    a0, b0 = address(i0, n, mode, pow2)
+    a1, b1 = address(i0 + 1, n, mode, pow2)
     return a0, b0, a1, b1, t & ((1 << sub_bits) - 1)
 
 
@@ -100,11 +105,12 @@ def float_t(x: Any, n: int) -> tuple[Any, Any]:
     return np.int64(f), s - f
 
 
-def float_taps(x: Any, n: int, mode: int) -> tuple[Any, Any, Any, Any, Any]:
-    """The two linear taps of a float filter on one axis: (i0, outside0, i1, outside1, frac)."""
+def float_taps(x: Any, n: int, mode: int, pow2: int = 0) -> tuple[Any, Any, Any, Any, Any]:
+    """The two linear taps of a float filter on one axis: (i0, outside0, i1, outside1, frac)
+    (``pow2``: see :func:`address`)."""
     i0, frac = float_t(x, n)
-    a0, b0 = address(i0, n, mode)
-    a1, b1 = address(i0 + 1, n, mode)
+    a0, b0 = address(i0, n, mode, pow2)
+    a1, b1 = address(i0 + 1, n, mode, pow2)
     return a0, b0, a1, b1, frac
 
 
@@ -141,5 +147,60 @@ def ratio_terms(s: Any, d: Any, k: int, frac_bits: int) -> tuple[Any, Any]:
     return 2 * s + (d << (-a)), d << (1 - a)
 
 
+# -- the LOD of a quad, the mip levels and their blend ------------------------------------------
+
+def quad_lod(tl_u: Any, tl_v: Any, tl_w: Any, tr_u: Any, tr_v: Any, tr_w: Any, bl_u: Any, bl_v: Any, bl_w: Any,
+             n_u: Any, n_v: Any, n_w: Any, bias: Any) -> Any:
+    """The LOD of a 2x2 quad (r200 and float models) from the coordinates of its top-left,
+    top-right and bottom-left pixels and level 0's texels per axis (2-D and cube maps pass 0 for
+    the third axis and its size): ``log2(max(|du/dx| n_u, |dv/dx| n_v, |dw/dx| n_w, |du/dy| n_u,
+    |dv/dy| n_v, |dw/dy| n_w)) + bias`` in float64, with d/dx = top-right - top-left and d/dy =
+    bottom-left - top-left (coarse derivatives). A NaN LOD (NaN coordinates) reads as ``bias``;
+    zero derivatives give -inf (magnification). The maximum propagates NaN (``np.maximum``)."""
+    ax = np.maximum(np.maximum(abs((tr_u - tl_u) * n_u), abs((tr_v - tl_v) * n_v)), abs((tr_w - tl_w) * n_w))
+    ay = np.maximum(np.maximum(abs((bl_u - tl_u) * n_u), abs((bl_v - tl_v) * n_v)), abs((bl_w - tl_w) * n_w))
+    lod = np.log2(np.maximum(ax, ay)) + bias
+    return select(lod != lod, bias, lod)
+
+
+def minified(lod: Any) -> Any:
+    """Whether the minification filter applies (LOD > 0, unclamped), else the magnification one."""
+    return lod > 0
+
+
+def clamp_lod(lod: Any, lo: Any, hi: Any) -> Any:
+    """The LOD clamped to the usable levels ``[lo, hi]`` (``lo`` = min(max_mip_level, levels - 1),
+    ``hi`` = levels - 1), float64."""
+    return clip(lod, float(lo), float(hi))
+
+
+def mip_nearest(clamped: Any, round_even: int) -> Any:
+    """The level of the point mip filter: ``floor(LOD + 1/2)``, or with ``round_even`` round half
+    to even (SwiftShader's ``RoundInt``); int64."""
+    if round_even:
+        return np.int64(np.rint(clamped))
+    return np.int64(np.floor(clamped + 0.5))
+
+
+def mip_pair(clamped: Any, hi: Any) -> tuple[Any, Any, Any]:
+    """The two levels of the linear mip filter and the weight of the second: (floor(LOD),
+    min(floor(LOD) + 1, hi), frac(LOD)) as int64, int64, float64."""
+    fl = np.floor(clamped)
+    l0 = np.int64(fl)
+    return l0, np.minimum(l0 + 1, hi), clamped - fl
+
+
+def mip_weight(g: Any, lod_bits: int) -> Any:
+    """The fixed filter's integer weight ``floor(g 2^B)`` of the second level (B = ``lod_bits``)."""
+    return np.int64(np.floor(g * float(1 << lod_bits)))
+
+
+def fixed_blend(a: Any, b: Any, gi: Any, lod_bits: int) -> Any:
+    """The fixed filter's exact blend of two levels' sums, ``a (2^B - gi) + b gi`` (its
+    denominator is the levels' times 2^B)."""
+    return a * ((1 << lod_bits) - gi) + b * gi
+
+
 __all__ = ["MODE_CODES", "BORDER", "LIM", "address", "limited", "point_index", "point_tap", "fixed_t", "fixed_taps",
-           "float_t", "float_taps", "lerp", "fixed_weights", "fixed_sum", "ratio_terms"]
+           "float_t", "float_taps", "lerp", "fixed_weights", "fixed_sum", "ratio_terms", "quad_lod", "minified",
+           "clamp_lod", "mip_nearest", "mip_pair", "mip_weight", "fixed_blend"]
