@@ -2,7 +2,7 @@
 give the same bits as the general pipeline.
 
 The oracle is the same ``sample()`` with the fast paths switched off and one chunk per call, so
-every pixel goes through ``_run`` (per-tap indices, border masks, ``_Lanes`` / ``_lerp_stack``),
+every pixel goes through ``_run`` (per-block tables of each level, or per-tap indices and border masks),
 the path the golden hashes of ``test_sampler_speed_equivalence`` pin down. Cases are drawn by
 hypothesis: 2-D and cube textures of every format the fast paths take (and some they decline), sizes
 that are and are not powers of two, every address mode, border colours, point and linear filters,
@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 from numpy.typing import NDArray
 
 from ps14.models import NumberModel
-from ps14.textures import sampler
+from ps14.textures import sampler, taps
 from ps14.textures.texture import SamplerState, Texture, texture_2d, texture_cube
 from tests.test_sampler_speed_equivalence import (
     ADDRESS,
@@ -38,9 +38,10 @@ MODELS = _models()
 
 
 def _general(tex: Texture, co: NDArray[Any], model: NumberModel, state: SamplerState) -> NDArray[Any]:
-    """``sample()`` through the general pipeline only, in one chunk."""
+    """``sample()`` through the general pipeline's per-tap route only, in one chunk."""
     with pytest.MonkeyPatch.context() as m:
         m.setattr(sampler, "_fast_plan", lambda *a: None)
+        m.setattr(sampler._Fixed, "_blocks", lambda self, lvl: None)
         m.setattr(sampler, "_CHUNK", 1 << 40)
         return sampler.sample(tex, co, model, state)
 
@@ -142,9 +143,28 @@ def test_float32_division_route_is_exact(model: str) -> None:
     rng = np.random.default_rng(2)
     tex = texture_2d(rng.integers(0, 256, (4, 4, 4), dtype=np.uint8))
     plan = sampler._fast_plan(tex, MODELS[model], tex.sampler.replace(filter="linear"))
-    assert isinstance(plan, sampler._FixedFast)
-    if plan.f32_den is None:
+    assert isinstance(plan, sampler._FixedFast) and plan.blocks is not None
+    blocks = plan.blocks
+    if blocks.f32_den is None:
         pytest.skip("the plan divides in integers")
-    n = np.arange(plan.n_max + 1, dtype=np.int64)
-    q = (n.astype(np.float32) / np.float32(plan.f32_den)).astype(np.int64)
-    assert np.array_equal(q, n // int(plan.f32_den))
+    n = np.arange(blocks.n_max + 1, dtype=np.int64)
+    q = (n.astype(np.float32) / np.float32(blocks.f32_den)).astype(np.int64)
+    assert np.array_equal(q, n // int(blocks.f32_den))
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_lerp_into_buffers_is_the_expression(dtype: type) -> None:
+    # taps.lerp's out= form (the float fast path's scratch buffers) performs a w0 + b w1 in the same
+    # order as the expression the compiled kernel and the per-tap route run: the same bits for
+    # NaN, infinities, signed zeros and overflow.
+    rng = np.random.default_rng(5)
+    special = np.array([np.nan, np.inf, -np.inf, -0.0, 0.0, 1.0, np.finfo(dtype).max], dtype=dtype)
+    a = np.concatenate([rng.uniform(-2, 2, 57).astype(dtype), special]).reshape(-1, 4)
+    b = rng.permutation(a.reshape(-1)).reshape(a.shape)
+    w1 = rng.uniform(0, 1, a.shape).astype(dtype)
+    w0 = dtype(1) - w1
+    with np.errstate(all="ignore"):
+        want = taps.lerp(a, b, w0, w1)
+        out, b2 = np.empty_like(a), b.copy()
+        got = taps.lerp(a, b2, w0, w1, out)
+    assert got is out and got.tobytes() == want.tobytes()
