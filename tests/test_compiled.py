@@ -824,7 +824,9 @@ def _emitted_sampler(spec: Any, quads: bool = False, model: Any = None) -> list[
     return [numba.njit(**ks.NUMBA_OPTIONS)(ns["f"])]
 
 
-@settings(max_examples=120 if THOROUGH else 25, deadline=None)
+# Each example compiles one or two samplers with numba (no cache), the suite's costliest draw: the
+# default run takes a dozen, the thorough profile 120.
+@settings(max_examples=120 if THOROUGH else 12, deadline=None)
 @given(st.integers(0, 2 ** 32 - 1), st.sampled_from(FUSED_FORMATS + FLOAT_FORMATS), st.sampled_from(("2d", "cube")),
        st.sampled_from(FUSED_PROFILES), st.lists(st.tuples(coord, coord, coord), min_size=1, max_size=6))
 def test_inlined_sampling_source_is_the_sampler(seed: int, fmt: str, kind: str, profile: str,
