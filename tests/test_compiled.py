@@ -804,8 +804,8 @@ def _emitted_sampler(spec: Any, quads: bool = False, model: Any = None) -> list[
     se = ks.SampleEmitter(spec, "q_", "X", [f"B{c}" for c in range(4)], function)
     quad = [[f"q{p}{c}" for c in "xyz"] for p in ("tl", "tr", "bl")]
     lod = None
-    if spec.lod:
-        lod = se.quad_lod(*quad) if quads else repr(float(spec.bias))
+    if spec.mips.lod:
+        lod = se.quad_lod(*quad) if quads else repr(float(spec.mips.bias))
     outs = se.sample(["cx", "cy", "cz"], lod)
     if spec.unit_float:
         fn, extra = model.kernel_call("texcoord")
@@ -848,7 +848,7 @@ def test_inlined_sampling_source_is_the_sampler(seed: int, fmt: str, kind: str, 
     for fn in _emitted_sampler(spec, model=model):
         got = np.array([fn(tab, border, *c, *[0.0] * 9) for c in cs], dtype=want.dtype)
         assert got.tobytes() == want.tobytes(), (fmt, kind, profile, tex.sampler)
-    if not spec.lod:
+    if not spec.mips.lod:
         return
     # quads: each coordinate the top-left pixel of a quad whose other pixels are offset by a
     # random step (2^-12 .. 2): LODs from far below 0 to the smallest level

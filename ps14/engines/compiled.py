@@ -804,7 +804,7 @@ class _FusedTracer:
         se = self.ks.SampleEmitter(spec, self.em.fresh("s") + "_", f"X{stage}", border, self.em.function)
         codes = [e.code for e in xyz]
         lod = None
-        if spec.lod:
+        if spec.mips.lod:
             # The quad LOD rule where the frame has 2x2 quads (Job.quads), else lod_bias: the LOD
             # of sampler.compute_lod, from the quad neighbours' coordinates (neighbour reads).
             if self.job.quads:
@@ -812,7 +812,7 @@ class _FusedTracer:
                 tl, tr, bl = ([self.neighbour(k, c) for c in used] for k in range(3))
                 lod = se.quad_lod(tl, tr, bl)
             else:
-                lod = repr(float(spec.bias))
+                lod = repr(float(spec.mips.bias))
         out = se.sample(codes, lod)
         self.em.lines += se.lines
         self.em.types.update(se.types)
@@ -836,7 +836,7 @@ class _FusedTracer:
         float32 coordinates, a cube at its int32 register coordinates."""
         kn = self.kn
         spec = stage_spec_of(self.job, stage)
-        if spec.lod:
+        if spec.mips.lod:
             raise _Wide(f"stage {stage} computes a LOD (the 32-bit sampler reads level 0 only)")
         if not kn.stage_supported(spec):
             raise _Wide(f"stage {stage} is outside the 32-bit sampler")
@@ -1253,7 +1253,7 @@ def fused_source(job: Job, block: int | None = BLOCK, settings: KernelSettings =
     from ps14.engines import kernel_narrow as kn
 
     facts = kn.affine_facts(job.inputs, job.model) if lanes == 32 else ()
-    quads = job.quads and any(spec.lod for _, spec in specs)  # (a LOD from quads: neighbour reads)
+    quads = job.quads and any(spec.mips.lod for _, spec in specs)  # (a LOD from quads: neighbour reads)
     key = (job.plan.key, job.model, job.skip_dead, kinds, specs, block, width, lanes, facts, quads)
     with _LOCK:
         got = _SOURCES.get(key)

@@ -105,21 +105,12 @@ class StageSpec:
     rows: int
     dtype: str
     packed: bool = False
-    #: The LOD state (``sampler.TableForm``): with ``lod`` the texld computes a LOD per pixel and
-    #: reads the level(s) it picks: ``levels`` (n_u, n_v, first row) per level of the table, the
-    #: mip filter code ``mip`` (0 none, 1 point, 2 linear), the minification filter, the LOD clamp
-    #: ``lo``..``hi``, the bias and the fixed filter's LOD bits; ``dvk`` per denominator exponent
+    #: The LOD state (``sampler.MipChain``, the table form's): with ``mips.lod`` the texld
+    #: computes a LOD per pixel and reads the level(s) it picks. ``dvk``: per denominator exponent
     #: k the shift e and per channel ``(D, m, sh)`` of the fixed filter's rounding: its
     #: denominator is ``D 2^e``, divided as ``(num >> e) // D`` or ``((num >> e) m) >> sh``
     #: (``sampler.TableForm.ratios``).
-    lod: bool = False
-    levels: tuple[tuple[int, int, int], ...] = ()
-    mip: int = 0
-    min_linear: bool = False
-    lo: int = 0
-    hi: int = 0
-    bias: float = 0.0
-    lod_bits: int = 8
+    mips: sampler.MipChain = sampler.MipChain()
     dvk: tuple[tuple[int, int, tuple[tuple[int, int, int], ...]], ...] = ()
     #: A fixed model's float format (``sampler.TableForm.unit_float``): ``fixed`` is False (the
     #: float filter, in float64) and the kernel converts the result by the model's
@@ -151,10 +142,9 @@ def _stage_spec(tex: Any, state: Any, model: Any, tables: tuple[np.ndarray, ...]
                 for k, e, mg in form.ratios)
     # one table word per texel only where every tap reads four bytes of it (both filters bilinear)
     linear = p[4] != 0
-    packed = _packable(tabs[0], fixed, linear) and (not form.lod or form.min_linear)
+    packed = _packable(tabs[0], fixed, linear) and (not form.mips.lod or form.mips.min_linear)
     return StageSpec(tex.kind, fixed, linear, p[0], p[1], p[2], p[3], p[5], p[6], p[7], p[8], dv,
-                     int(tabs[0].shape[0]), tabs[0].dtype.name, packed, form.lod, form.levels, form.mip,
-                     form.min_linear, form.lo, form.hi, form.lod_bias, form.lod_bits, dvk, form.unit_float)
+                     int(tabs[0].shape[0]), tabs[0].dtype.name, packed, form.mips, dvk, form.unit_float)
 
 
 def kernel_tables(spec: StageSpec, tables: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray]:
@@ -232,10 +222,10 @@ class SampleEmitter:
 
     def sample(self, coords: list[str], lod: str | None = None) -> list[str]:
         """The four results of a texld at ``coords`` (three names); a stage with a LOD
-        (``spec.lod``) reads the level(s) that ``lod`` (a float64 name or literal, the
+        (``spec.mips.lod``) reads the level(s) that ``lod`` (a float64 name or literal, the
         :meth:`quad_lod` of its quad) picks, see :meth:`sample_lod`."""
         sp = self.spec
-        if sp.lod:
+        if sp.mips.lod:
             assert lod is not None
             return self.sample_lod(coords, lod)
         if sp.kind == "cube":
@@ -261,7 +251,7 @@ class SampleEmitter:
         else:
             pts = [p[:2] for p in (tl, tr, bl)]
             n_u, n_v = float(sp.n0), float(sp.n1)
-        args = [x for p in pts for x in (*p, "0.0")] + [repr(n_u), repr(n_v), "0.0", repr(float(sp.bias))]
+        args = [x for p in pts for x in (*p, "0.0")] + [repr(n_u), repr(n_v), "0.0", repr(float(sp.mips.bias))]
         return self.call(["lod"], taps.quad_lod, args, [f64])[0]
 
     def sample_lod(self, coords: list[str], lod: str) -> list[str]:
@@ -278,17 +268,17 @@ class SampleEmitter:
             u, v = s, t
         else:
             u, v = coords[0], coords[1]
-        (clamped,) = self.call(["lc"], taps.clamp_lod, [lod, str(sp.lo), str(sp.hi)], [f64])
+        (clamped,) = self.call(["lc"], taps.clamp_lod, [lod, str(sp.mips.lo), str(sp.mips.hi)], [f64])
         g = None
-        if sp.mip == 0:
+        if sp.mips.mip == 0:
             lv = ["0"]
-        elif sp.mip == 1:
+        elif sp.mips.mip == 1:
             lv = self.call(["l0"], taps.mip_nearest, [clamped, "0"], [i64], [self._n32])
         else:
-            l0, l1, g = self.call(["l0", "l1", "lg"], taps.mip_pair, [clamped, str(sp.hi)], [i64, i64, f64],
+            l0, l1, g = self.call(["l0", "l1", "lg"], taps.mip_pair, [clamped, str(sp.mips.hi)], [i64, i64, f64],
                                   [self._n32, self._n32, None])
             lv = [l0, l1]
-        filters = [sp.linear] if sp.linear == sp.min_linear else [False, True]
+        filters = [sp.linear] if sp.linear == sp.mips.min_linear else [False, True]
         results: dict[bool, list[str]] = {}
         prefix = self.p
         for lin in filters:
@@ -302,7 +292,7 @@ class SampleEmitter:
         if len(filters) == 1:
             return results[filters[0]]
         (mn,) = self.call(["mn"], taps.minified, [lod], ["bool"])
-        lin_where = mn if sp.min_linear else f"not {mn}"
+        lin_where = mn if sp.mips.min_linear else f"not {mn}"
         dt = i64 if sp.fixed else sp.dtype
         return [self.put(f"r{c}", f"{results[True][c]} if {lin_where} else {results[False][c]}", dt,
                          self._n32 if sp.fixed else None) for c in range(4)]
@@ -313,7 +303,7 @@ class SampleEmitter:
         the taps of :meth:`point` or :meth:`bilinear`."""
         sp, put, n32 = self.spec, self.put, self._n32
         i64 = "int64"
-        levels = sp.levels
+        levels = sp.mips.levels
         if lvl.isdigit():
             nu, nv, first = (str(x) for x in levels[int(lvl)])
         else:
@@ -341,8 +331,8 @@ class SampleEmitter:
         if g is not None:
             a, b = per_level
             if sp.fixed:
-                (gi,) = self.call(["gi"], taps.mip_weight, [g, str(sp.lod_bits)], ["int64"], [self._n32])
-                res = [self.call([f"m{c}"], taps.fixed_blend, [a[c], b[c], gi, str(sp.lod_bits)], ["int64"])[0]
+                (gi,) = self.call(["gi"], taps.mip_weight, [g, str(sp.mips.lod_bits)], ["int64"], [self._n32])
+                res = [self.call([f"m{c}"], taps.fixed_blend, [a[c], b[c], gi, str(sp.mips.lod_bits)], ["int64"])[0]
                        for c in range(4)]
             else:
                 dt = f"np.{sp.dtype}"
@@ -351,7 +341,7 @@ class SampleEmitter:
                 res = [self.call([f"m{c}"], taps.lerp, [a[c], b[c], w0, w1], [sp.dtype])[0] for c in range(4)]
         if not sp.fixed:
             return res
-        k = (2 * sp.sub_bits if linear else 0) + (sp.lod_bits if g is not None else 0)
+        k = (2 * sp.sub_bits if linear else 0) + (sp.mips.lod_bits if g is not None else 0)
         e, dv = next((e, dv) for kk, e, dv in sp.dvk if kk == k)
         return [self.ratio(res[c], c, k, dv[c], e) for c in range(4)]
 

@@ -76,7 +76,7 @@ D3D11.3 7.18.8 (texel-space ``u n - 0.5``, point ``floor(u n)``); google/swiftsh
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -1470,6 +1470,31 @@ def _make_fast_plan(tex: Texture, model: NumberModel, st: SamplerState) -> _Fixe
 # ---------------------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
+class MipChain:
+    """A stage's LOD state, what a compiled texld needs beside its tables (:attr:`TableForm.mips`,
+    ``kernel_sampling.StageSpec.mips``).
+
+    Attributes
+    ----------
+    lod: whether the LOD matters (:func:`uses_lod`); the fields below are then the state's.
+    levels: per level in the table (n_u, n_v, first row): level 0 alone without ``lod``.
+    mip: the mip filter as 0 none, 1 point, 2 linear; ``min_linear``: the minification filter.
+    lo, hi: the LOD clamp (``min(max_mip_level, levels - 1)``, ``levels - 1``).
+    bias: the state's ``lod_bias`` (levels; the LOD of a flat batch).
+    lod_bits: the fixed model's LOD-fraction bits B of a mip blend.
+    """
+
+    lod: bool = False
+    levels: tuple[tuple[int, int, int], ...] = ()
+    mip: int = 0
+    min_linear: bool = False
+    lo: int = 0
+    hi: int = 0
+    bias: float = 0.0
+    lod_bits: int = DEFAULT_LOD_BITS
+
+
+@dataclass(frozen=True)
 class TableForm:
     """One texture's sampling under a model and state as tables and constants, for a compiled
     sampler that runs the shared steps (:mod:`ps14.textures.taps`, :mod:`ps14.textures.cubegeom`)
@@ -1479,26 +1504,22 @@ class TableForm:
     ----------
     kind: the filter's arithmetic, "fixed" (integer formats under the fixed filter) or "float"
         (the float filter; with ``unit_float`` a fixed model's float format, filtered in float64).
-    linear: bilinear taps (else one point tap); with ``lod``, the magnification filter's.
+    linear: bilinear taps (else one point tap); with a LOD (``mips.lod``), the magnification filter's.
     sizes: level 0's texels per axis (n_u, n_v); a cube's faces are n x n.
     modes: the address-mode codes per axis (:data:`ps14.textures.taps.MODE_CODES`; a cube face
         clamps).
-    table: (rows, 4) C-contiguous. Fixed, linear or with ``lod``: the raw texels (8-bit formats
+    table: (rows, 4) C-contiguous. Fixed, linear or with a LOD: the raw texels (8-bit formats
         stay 8-bit, wider ones int32, SNORM's most negative code clamped to -1.0); fixed, point,
-        without ``lod``: the finished q of every texel and, as the last row, of the border colour;
+        without a LOD: the finished q of every texel and, as the last row, of the border colour;
         float: the texel values in the model dtype. Rows are row-major per level (faces of a cube
-        consecutive), the levels of ``levels`` one after another.
+        consecutive), the levels of ``mips.levels`` one after another.
     border: (4,) the border colour: raw channel values (int64, fixed) or values (float).
     divisors: (4,) int64 each channel's 1.0 (fixed; empty for float).
     magic: (2, 4) int64 per channel ``(m, sh)`` with ``floor(num / den) = (num m) >> sh`` for every
         numerator of a fixed bilinear result (:func:`round_ratio` with ``k = 2 F``; products below
         2^63), or (0, 0) where none is proved (signed formats, wide sums).
     sub_bits, frac_bits: the model's sub-texel bits F and register fraction bits (fixed).
-    lod: whether the LOD matters (:func:`uses_lod`); the fields below are then the state's.
-    levels: per level in ``table`` (n_u, n_v, first row): level 0 alone without ``lod``.
-    mip: the mip filter as 0 none, 1 point, 2 linear; ``min_linear``: the minification filter.
-    lo, hi: the LOD clamp (``min(max_mip_level, levels - 1)``, ``levels - 1``); ``lod_bias``.
-    lod_bits: the fixed model's LOD-fraction bits B of a mip blend.
+    mips: the LOD state (:class:`MipChain`; its ``levels`` index ``table``).
     ratios: fixed: per denominator exponent k a result can have (``2F`` bilinear, 0 point,
         plus B after a mip blend) ``(k, e, magic)``: :func:`round_ratio`'s denominator is
         ``D 2^e``, and ``floor(num / (D 2^e)) = floor((num >> e) / D) = ((num >> e) m) >> sh`` with
@@ -1517,14 +1538,7 @@ class TableForm:
     magic: NDArray[I64]
     sub_bits: int
     frac_bits: int
-    lod: bool = False
-    levels: tuple[tuple[int, int, int], ...] = ()
-    mip: int = 0
-    min_linear: bool = False
-    lo: int = 0
-    hi: int = 0
-    lod_bias: float = 0.0
-    lod_bits: int = DEFAULT_LOD_BITS
+    mips: MipChain = MipChain()
     ratios: tuple[tuple[int, int, NDArray[I64]], ...] = ()
     unit_float: bool = False
 
@@ -1598,16 +1612,15 @@ def _make_table_form(tex: Texture, model: NumberModel, st: SamplerState) -> Tabl
         levels.append((int(lvl.shape[-2]), int(lvl.shape[-3]), first))
         first += int(np.prod(lvl.shape[:-1]))
     mip = MIP_CODES[st.mip_filter]
-    extra: dict[str, Any] = dict(lod=lod, levels=tuple(levels), mip=mip, min_linear=st.min_filter == "linear",
-                                 lo=min(st.max_mip_level, len(tex.levels) - 1), hi=len(tex.levels) - 1,
-                                 lod_bias=float(st.lod_bias))
+    chain = MipChain(lod, tuple(levels), mip, st.min_filter == "linear", min(st.max_mip_level, len(tex.levels) - 1),
+                     len(tex.levels) - 1, float(st.lod_bias))
     if model.filter_kind == "fixed" and tex.info.is_float:
         # float64 texels and border, the float filter's steps, then model.from_unit_float
         xpipe = _Fixed(tex, model, st)
         tab = np.concatenate([xpipe._texels(lv) for lv in range(n_levels)])
         return TableForm("float", linear, sizes, codes, np.ascontiguousarray(tab),
                          np.ascontiguousarray(xpipe.border, dtype=F64), np.zeros(0, dtype=I64),
-                         np.zeros((2, 4), dtype=I64), xpipe.F, xpipe.frac_bits, unit_float=True, **extra)
+                         np.zeros((2, 4), dtype=I64), xpipe.F, xpipe.frac_bits, chain, unit_float=True)
     if model.filter_kind == "fixed":
         pipe = _Fixed(tex, model, st)
         if lod:
@@ -1615,21 +1628,22 @@ def _make_table_form(tex: Texture, model: NumberModel, st: SamplerState) -> Tabl
         else:
             tab = pipe._texels(0) if linear else pipe._point_table(0)
         ks = sorted({(2 * pipe.F if lin else 0) + (pipe.B if mip == 2 else 0)
-                     for lin in {linear, extra["min_linear"] if lod else linear}})
+                     for lin in {linear, chain.min_linear if lod else linear}})
         return TableForm("fixed", linear, sizes, codes, np.ascontiguousarray(tab),
                          np.ascontiguousarray(pipe.border, dtype=I64), np.array(pipe.D, dtype=I64),
-                         _ratio_magic(pipe, 2 * pipe.F), pipe.F, pipe.frac_bits, lod_bits=pipe.B,
+                         _ratio_magic(pipe, 2 * pipe.F), pipe.F, pipe.frac_bits,
+                         replace(chain, lod_bits=pipe.B),
                          ratios=tuple((k, _ratio_shift(pipe, k), _ratio_magic(pipe, k, _ratio_shift(pipe, k)))
-                                      for k in ks), **extra)
+                                      for k in ks))
     fpipe = _Float(tex, model, st)
     tab = np.concatenate([fpipe._texels(lv) for lv in range(n_levels)])
     return TableForm("float", linear, sizes, codes, np.ascontiguousarray(tab),
                      np.ascontiguousarray(fpipe.border), np.zeros(0, dtype=I64), np.zeros((2, 4), dtype=I64),
-                     int(getattr(model, "subtexel_bits", 8)), int(getattr(model, "frac_bits", 12)), **extra)
+                     int(getattr(model, "subtexel_bits", 8)), int(getattr(model, "frac_bits", 12)), chain)
 
 
 _F32: NumberModel
 from ps14.models.float import FLOAT32 as _F32  # noqa: E402  (float32 filter of SwiftShader's float path)
 
 __all__ = ["sample", "compute_lod", "address", "round_ratio", "is_quad_layout",
-           "DEFAULT_LOD_BITS", "TableForm", "MIP_CODES", "has_table_form", "table_form", "memo"]
+           "DEFAULT_LOD_BITS", "MipChain", "TableForm", "MIP_CODES", "has_table_form", "table_form", "memo"]
