@@ -13,6 +13,7 @@ expectation, or Wine has no ps_1_x test of a rule, the docstring says so and why
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -465,10 +466,11 @@ def test_wine_signed_formats(name: str, profile: str, engine: str) -> None:
     4 for L6V5U5); the alpha shader replicates Q8W8V8U8's signed Q into .rg and sets blue when it is
     below -1, formats without alpha read 1 (0x00ffff00, slop 1). Wine also accepts, as ``broken``, an
     r200 reading Q = -128 as below -1 (blue at texel (3, 2)); ps14 decodes every format's most
-    negative code as -1 (the D3D9 SNORM rule, ps14.textures.formats) in every model, Wine's main
-    expectation. The UpdateSurface re-draws of the test check texture uploads, not the shader. r200
+    negative code as -1 under both of its signed rules (``NumberModel.snorm``, ps14.textures.formats)
+    in every model, Wine's main expectation. The UpdateSurface re-draws of the test check texture uploads, not the shader. r200
     is held to one 8-bit step more than Wine's slop (its 8-bit constants, see below), and r200 with
-    exact 12-bit constants to Wine's slop itself."""
+    exact 12-bit constants to Wine's slop itself. With ``snorm="d3d9"`` (negative codes over
+    2^(n-1), what Wine's L6V5U5 data expects) every texel, L6V5U5's included, meets Wine's slop."""
     cells, uv = _signed_t0()
     tex = {0: _signed_texture(name)}
     _, blue, slop = SIGNED_CONTENT[name]
@@ -481,6 +483,9 @@ def test_wine_signed_formats(name: str, profile: str, engine: str) -> None:
     models: list[tuple[Any, int]] = [(profile, slop + (profile == "r200"))]
     if profile == "r200":
         models.append((R200(constants="exact12"), slop))
+    # The D3D9-era signed rule (float hardware's: the r200 model with exact constants, see above).
+    d3d9 = replace(R200(constants="exact12") if profile == "r200" else ps14.get_model(profile), snorm="d3d9")
+    models.append((d3d9, slop))
     for model, tol_all in models:
         run = ps14.run(shader(SIGNED_SHADER), {"t0": uv}, textures=tex, profile=model, engine=engine)
         for k, (x, y) in enumerate(cells):
@@ -489,17 +494,23 @@ def test_wine_signed_formats(name: str, profile: str, engine: str) -> None:
             # codes as about v / 16 ("-15 ... does not represent -1.0"), ps14 by the D3D10 SNORM rule
             # v / 15 (docs/choices.md, "signed texels"): 0x00 / 0x1a against 0x07 / 0x1f. Those two are
             # held to Wine's broken slop of 7 (what it accepts from a GeForce 7's L6V5U5).
-            tol = 7 if name == "L6V5U5" and (x, y) in ((2, 0), (2, 3)) else tol_all
+            # Under snorm="d3d9" they meet Wine's slop like every other texel; under the default the
+            # first of them does not (checked below), so the exception is the rule's alone.
+            d3d10_v = name == "L6V5U5" and (x, y) in ((2, 0), (2, 3)) and ps14.get_model(model).snorm == "d3d10"
+            tol = 7 if d3d10_v else tol_all
             assert color_match(run.rgba8[k], want, tol), (name, model, (x, y), run.rgba8[k], hex(want))
+            if d3d10_v and (x, y) == (2, 0):
+                assert not color_match(run.rgba8[k], want, slop), (model, run.rgba8[k], hex(want))
     if profile == "r200" and name == "V8U8":
         # (Ours:) the default r200 does miss Wine's slop of 1 there, so the extra step is needed.
         run = ps14.run(shader(SIGNED_SHADER), {"t0": uv}, textures=tex, profile="r200", engine=engine)  # type: ignore[arg-type]
         assert not color_match(run.rgba8[12], SIGNED_EXPECTED[3][0] | 0x0000FF, 1)
-    run = ps14.run(shader(SIGNED_SHADER_ALPHA), {"t0": uv}, textures=tex, profile=profile,
-                   engine=engine)  # type: ignore[arg-type]
-    for k, (x, y) in enumerate(cells):
-        want = SIGNED_EXPECTED_ALPHA[y][x] if name == "Q8W8V8U8" else 0x00FFFF00
-        assert color_match(run.rgba8[k], want, 1), (name, (x, y), run.rgba8[k], hex(want))
+    for model in (profile, d3d9):
+        run = ps14.run(shader(SIGNED_SHADER_ALPHA), {"t0": uv}, textures=tex, profile=model,
+                       engine=engine)  # type: ignore[arg-type]
+        for k, (x, y) in enumerate(cells):
+            want = SIGNED_EXPECTED_ALPHA[y][x] if name == "Q8W8V8U8" else 0x00FFFF00
+            assert color_match(run.rgba8[k], want, 1), (name, model, (x, y), run.rgba8[k], hex(want))
 
 
 

@@ -36,8 +36,13 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ps14.diagnostics import PS14Error
+
 Array = NDArray[Any]
 ModelKind = Literal["fixed", "float"]
+#: The decoding rules of signed texel codes (``NumberModel.snorm``; docs/choices.md "signed texels").
+SnormRule = Literal["d3d10", "d3d9"]
+SNORM_RULES: tuple[SnormRule, ...] = ("d3d10", "d3d9")
 #: The sampler's filtering arithmetic (``NumberModel.filter_kind``, ``ps14.textures.sampler`` step 5).
 FilterKind = Literal["fixed", "swiftshader", "float", "unorm8"]
 #: A shared primitive and the constant trailing arguments a model binds it with (see
@@ -128,16 +133,30 @@ class NumberModel:
     kind: ``fixed`` (integer registers) or ``float``.
     phase_alpha: what the phase marker does to r#.a: ``zero`` (D3D "alpha ... do not persist";
         swrast sets it to 0) or ``keep`` (SwiftShader, Nine, DXVK treat phase as a no-op).
+    snorm: how the texture unit decodes the codes of a signed texel channel of n bits
+        (V8U8, Q8W8V8U8, V16U16, X8L8V8U8, L6V5U5; the rule itself is
+        :func:`ps14.textures.formats.signed_codes`): ``d3d10`` (default) ``max(v, -(2^(n-1) - 1)) /
+        (2^(n-1) - 1)``, so the two most negative codes are both -1 (Microsoft Learn "Data
+        Conversion Rules", SNORM -> FLOAT); ``d3d9`` positive codes over ``2^(n-1) - 1`` and
+        negative ones over ``2^(n-1)``, so -2^(n-1) is -1 and -(2^(n-1) - 1) is not (the rule
+        Wine's d3d9 ``test_signed_formats`` expects of D3D9 hardware: L6V5U5's 5-bit -15 reads
+        near -15/16, "-15 does not represent -1.0"). It is a model field because it is how a
+        device's texture unit converts, like its other input conversions; the texture and its
+        sampler state describe only what is stored and how it is addressed.
     """
 
     name: str = "base"
     kind: ModelKind = "float"
     phase_alpha: Literal["zero", "keep"] = "zero"
+    snorm: SnormRule = "d3d10"
 
     def __post_init__(self) -> None:
         # A model derived from a registered one with dataclasses.replace carries its differences in
         # its name ("r200(constants=exact12, color_bits=None)"), so it never calls itself "r200".
         object.__setattr__(self, "name", derived_name(self))
+        if self.snorm not in SNORM_RULES:
+            raise PS14Error(f"model {self.name!r}: snorm must be one of {', '.join(SNORM_RULES)}, "
+                            f"not {self.snorm!r}")
 
     # -- representation -------------------------------------------------------------------------
     @property

@@ -13,6 +13,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from ps14.diagnostics import PS14Error
 from ps14.isa import OpEnv, rg_result
 from ps14.models.base import Array, FilterKind, KernelCall, clip, select, source_code
 from ps14.models.fixed import R200, expand_unorm8
@@ -284,6 +285,8 @@ class SwiftShader(R200):
         0x0FFF [4.1]. Bump matrix ``iround(4095 * m)``, no clamp but 16-bit [4.1].
     colours: ``RoundShort4(v * 0x1000)``: RNE and saturation [4.1]; v# are saturated first (D3D).
     texels: ``(v * 257) >> 4`` [4.6]; signed components ``>> 3`` of the 16-bit replicated value.
+    snorm: ``d3d10`` only: the model's sampler widens signed codes by its own rule (:func:`sw_widen`),
+        which decodes neither of :class:`~ps14.models.base.NumberModel`'s rules; ``d3d9`` is an error.
     mul: ``MulHigh(a, b)`` (``floor(a*b / 2**16)``) then four saturating doublings [4.3].
     lrp: ``SubSat(b, c)``, ``MulHigh`` with a, four doublings, ``AddSat(+c)`` [4.3].
     bem: ``MulHigh(src1.x, M00) << 4`` + ``MulHigh(src1.y, M10) << 4``, then ``+ src0.x`` [4.3].
@@ -302,6 +305,12 @@ class SwiftShader(R200):
     phase_alpha: Literal["zero", "keep"] = "keep"
     texel_expand: Literal["round", "replicate"] = "replicate"
     exact_color_rounding: bool = True
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.snorm != "d3d10":
+            raise PS14Error(f"model {self.name!r}: snorm={self.snorm!r} is not modelled for SwiftShader, whose "
+                            f"sampler widens signed texels by its own rule (sw_widen); use r200 or float32")
 
     @property
     def filter_kind(self) -> FilterKind:

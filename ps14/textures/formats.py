@@ -9,7 +9,8 @@ writes 0x1000 for a missing alpha, not its 0x0FFF for 255) can do so.
 
 Keeping bit widths (instead of replicating 5 bits to 8) makes every format's value exactly the D3D
 definition: UNORM ``v / (2**n - 1)``, SNORM ``v / (2**(n-1) - 1)`` with the most negative code
-clamped to -1 (D3D9/D3D10 SNORM rule), and lets the fixed-point bilinear filter stay one exact
+clamped to -1 (D3D10 SNORM rule; the model's ``snorm="d3d9"`` reads negative codes over
+``2**(n-1)`` instead, :func:`signed_codes`), and lets the fixed-point bilinear filter stay one exact
 integer sum with one rounding (the divisor is per channel).
 
 Channel conventions of the *source* arrays (what :func:`to_rgba` takes) are those of
@@ -37,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ps14.diagnostics import InputError
+from ps14.models.base import SnormRule
 from ps14.textures import dds
 
 TexelKind = Literal["unorm", "snorm", "float"]
@@ -203,19 +205,63 @@ def to_rgba(fmt: TexelFormat, data: NDArray[Any], what: str = "texture") -> NDAr
     return out
 
 
-def unit_values(fmt: TexelFormat, rgba: NDArray[Any]) -> NDArray[np.float64]:
+def code_divisors(fmt: TexelFormat, snorm: SnormRule = "d3d10") -> tuple[int, int, int, int]:
+    """The divisor per RGBA channel of the codes :func:`signed_codes` gives: ``fmt.divisors``
+    (``d = 2**(n-1) - 1`` for a signed channel), and under ``snorm="d3d9"`` for a signed format
+    ``d h`` with ``h = 2**(n-1)`` (every channel, default-filled ones too)."""
+    if snorm == "d3d9" and fmt.signed:
+        return tuple(d * (d + 1) for d in fmt.divisors)  # type: ignore[return-value]
+    return fmt.divisors
+
+
+def signed_codes(fmt: TexelFormat, rgba: NDArray[Any], snorm: SnormRule = "d3d10") -> NDArray[Any]:
+    """Decoded RGBA raw values of a signed format -> the codes samplers read, which mean
+    ``code / code_divisors(fmt, snorm)``: the one definition of the signed decoding rules
+    (:attr:`ps14.models.base.NumberModel.snorm`).
+
+    With ``d = 2**(n-1) - 1`` and ``h = 2**(n-1)`` for a channel of n bits:
+
+    * ``d3d10``: ``max(v, -d)`` over ``d``, in the storage dtype (-128 and -127 of an 8-bit
+      channel are both -1; Microsoft Learn "Data Conversion Rules", SNORM -> FLOAT).
+    * ``d3d9``: ``v h`` for ``v > 0`` and ``v d`` for ``v <= 0``, over ``d h``: exactly ``v / d``
+      and ``v / h`` (-128 is -1, -127 is -127/128; Wine's d3d9 ``test_signed_formats``), one
+      divisor per channel so the fixed filter's one exact sum and rounding hold as they are. The
+      codes are int16 where every ``d h`` fits (channels of at most 8 bits), else int32 (``d h <
+      2**30``); the L of a bump-luminance format is never negative and keeps ``v / d``.
+    """
+    d = np.array(fmt.divisors, dtype=np.int64)
+    if snorm == "d3d10":
+        return np.maximum(rgba, -d).astype(rgba.dtype)
+    v = np.asarray(rgba, dtype=np.int64)
+    dt = np.int16 if max(code_divisors(fmt, snorm)) < 1 << 15 else np.int32
+    return np.where(v > 0, v * (d + 1), v * d).astype(dt)
+
+
+def border_codes(fmt: TexelFormat, color: Any, snorm: SnormRule = "d3d10") -> NDArray[np.int64]:
+    """A border colour (RGBA values) -> int64 codes over :func:`code_divisors` of an integer
+    format: the nearest code ``clip(round(c d), -d or 0, d)`` of the format's divisor ``d``, with
+    the value that code has under ``d3d10`` whatever the rule (a border colour is a colour, not a
+    stored texel: ``d3d9`` scales it by ``h`` to its divisor ``d h``)."""
+    d = np.array(fmt.divisors, dtype=np.float64)
+    bc = np.clip(np.round(np.array(color, dtype=np.float64) * d), -d if fmt.signed else 0, d).astype(np.int64)
+    scale = np.array(code_divisors(fmt, snorm), dtype=np.int64) // np.array(fmt.divisors, dtype=np.int64)
+    return bc * scale
+
+
+def unit_values(fmt: TexelFormat, rgba: NDArray[Any], snorm: SnormRule = "d3d10") -> NDArray[np.float64]:
     """Decoded RGBA raw values -> the D3D values they mean, float64.
 
-    UNORM ``v / (2**n - 1)``; SNORM ``max(v, -(2**(n-1) - 1)) / (2**(n-1) - 1)`` (so -128 of an
-    8-bit channel is -1, D3D10 SNORM rule); floats unchanged.
+    UNORM ``v / (2**n - 1)``; SNORM by ``snorm`` (:func:`signed_codes`): ``d3d10``
+    ``max(v, -(2**(n-1) - 1)) / (2**(n-1) - 1)`` (so -128 of an 8-bit channel is -1), ``d3d9``
+    ``v / (2**(n-1) - 1)`` for ``v > 0``, ``v / 2**(n-1)`` else; floats unchanged.
     """
     x = np.asarray(rgba, dtype=np.float64)
     if fmt.is_float:
         return x
-    d = np.array(fmt.divisors, dtype=np.float64)
     if fmt.signed:
-        x = np.maximum(x, -d)
-    return x / d
+        codes = signed_codes(fmt, np.asarray(rgba), snorm).astype(np.float64)
+        return codes / np.array(code_divisors(fmt, snorm), dtype=np.float64)
+    return x / np.array(fmt.divisors, dtype=np.float64)
 
 
 def unit_to_codes(name: str, values: NDArray[Any]) -> NDArray[Any]:
@@ -251,4 +297,4 @@ def unit_to_codes(name: str, values: NDArray[Any]) -> NDArray[Any]:
 
 
 __all__ = ["TexelFormat", "TexelKind", "FORMATS", "get_format", "infer_format", "to_rgba", "unit_to_codes",
-           "unit_values"]
+           "unit_values", "signed_codes", "code_divisors", "border_codes"]

@@ -33,8 +33,9 @@ Pipeline
 
    * ``fixed`` (r200), integer formats: with F = ``model.subtexel_bits`` the per-axis weight
      fraction is ``f = floor(frac(s) 2^F)`` and weights ``(2^F - f, f)`` for taps (i0, i1). The exact
-     integer ``S = sum(prod(w) v)`` over the 2^d taps (v the raw channel value, SNORM codes clamped to
-     -(2^(n-1)-1); 2-D: ``taps.fixed_form`` of ``taps.fixed_coefficients``) has denominator
+     integer ``S = sum(prod(w) v)`` over the 2^d taps (v the raw channel value; signed formats the
+     codes of the model's ``snorm`` rule, ``formats.signed_codes``: d3d10 clamps the most negative
+     code to -(2^(n-1)-1), d3d9 has codes ``v 2^(n-1)`` or ``v (2^(n-1)-1)`` over D = their product); 2-D: ``taps.fixed_form`` of ``taps.fixed_coefficients``) has denominator
      ``D 2^(dF)`` with D the channel's 1.0 (255, 31, 63, 127, ...).
      Point: ``S = v``, denominator D. Trilinear: with B = ``getattr(model, "lod_bits", 8)`` the LOD
      fraction is ``g = floor(frac 2^B)`` and ``S = S0 (2^B - g) + S1 g`` (denominator times 2^B).
@@ -42,7 +43,8 @@ Pipeline
      integers). For 8-bit UNORM point sampling this is ``model.expand8(v)`` of the default
      ``texel_expand="round"``. Float formats: filtered in float64 (weights ``1 - frac``, ``frac``),
      blended in float64, then ``model.from_unit_float``.
-   * ``float`` (float32, ideal): texel values ``v / D`` (SNORM clamped to -1) or the float value,
+   * ``float`` (float32, ideal): texel values ``v / D`` (signed: ``formats.unit_values`` by the
+     model's ``snorm`` rule) or the float value,
      in the model dtype; weights ``1 - frac`` and ``frac`` in the model dtype; lerp along u, then v,
      then w, in that order; trilinear ``a (1 - g) + b g`` in the model dtype.
    * ``unorm8`` (float models with ``texel_filter="unorm8"``, Mesa llvmpipe's AoS sampler): on 8-bit
@@ -85,7 +87,7 @@ from numpy.typing import NDArray
 from ps14.diagnostics import InputError
 from ps14.models.base import NumberModel
 from ps14.textures import cubegeom, taps
-from ps14.textures.formats import TexelFormat
+from ps14.textures.formats import TexelFormat, border_codes, code_divisors, signed_codes, unit_values
 from ps14.textures.texture import SamplerState, Texture
 
 I64 = np.int64
@@ -765,21 +767,22 @@ class _Fixed(_Pipeline):
         self.frac_bits = int(getattr(model, "frac_bits", 12))
         self.F = int(getattr(model, "subtexel_bits", 8))
         self.B = int(getattr(model, "lod_bits", DEFAULT_LOD_BITS))
-        self.D = np.array(self.fmt.divisors, dtype=I64)
+        self.snorm = model.snorm
+        self.D = np.array(code_divisors(self.fmt, self.snorm), dtype=I64)
         if self.fmt.is_float:
             self.border = np.array(st.border_color, dtype=F64)
         else:
-            bc = np.round(np.array(st.border_color, dtype=F64) * self.D)
-            self.border = np.clip(bc, -self.D if self.fmt.signed else 0, self.D).astype(I64)
+            self.border = border_codes(self.fmt, st.border_color, self.snorm)
 
     def _texels(self, lvl: int) -> NDArray[Any]:
         """Sampler-ready raw texels: 8-bit formats stay 8-bit (fast row gathers), wider ones int32;
-        SNORM's most negative code is clamped to -(2^(n-1)-1) (= -1.0)."""
+        signed formats the codes of the model's ``snorm`` rule over ``D`` (:func:`signed_codes`:
+        ``d3d10`` the most negative code clamped to -(2^(n-1)-1) (= -1.0) in the storage dtype)."""
         fmt = self.fmt
         if fmt.is_float:
             return self.cached("f64", lvl, lambda a: a.astype(F64))
         if fmt.signed:
-            return self.cached("raw", lvl, lambda a: np.maximum(a, -self.D).astype(a.dtype))
+            return self.cached(f"raw-{self.snorm}", lvl, lambda a: signed_codes(fmt, a, self.snorm))
         if fmt.dtype.itemsize == 1:
             return self.tex.levels[lvl].reshape(-1, 4)
         return self.cached("i32", lvl, lambda a: a.astype(np.int32))
@@ -798,7 +801,7 @@ class _Fixed(_Pipeline):
     def _point_table(self, lvl: int) -> NDArray[I64]:
         """The finished q of every texel of a level, plus the border colour as the last row: point
         sampling without a mip blend is then one row gather (q depends on the texel alone)."""
-        key = ("qtab", self.frac_bits, lvl, tuple(int(b) for b in self.border))
+        key = ("qtab", self.frac_bits, lvl, self.snorm, tuple(int(b) for b in self.border))
         tab = self.tex._cache.get(key)
         if tab is None:
             raw = np.concatenate([self._texels(lvl).astype(I64), self.border[None, :]])
@@ -1025,18 +1028,16 @@ class _Float(_Pipeline):
         self.out_dtype = np.dtype(model.dtype)
         dt = self.out_dtype
         fmt = self.fmt
+        self.snorm = model.snorm
         if fmt.is_float:
             self.border = np.array(st.border_color, dtype=dt)
         else:
-            d = np.array(fmt.divisors, dtype=F64)
-            bc = np.clip(np.round(np.array(st.border_color, dtype=F64) * d), -d if fmt.signed else 0, d)
-            self.border = (bc / d).astype(dt)
+            d = np.array(code_divisors(fmt, self.snorm), dtype=F64)
+            self.border = (border_codes(fmt, st.border_color, self.snorm) / d).astype(dt)
 
     def _texels(self, lvl: int) -> NDArray[Any]:
-        from ps14.textures.formats import unit_values
-
         dt = self.out_dtype
-        return self.cached(f"unit-{dt}", lvl, lambda a: unit_values(self.fmt, a).astype(dt))
+        return self.cached(f"unit-{dt}-{self.snorm}", lvl, lambda a: unit_values(self.fmt, a, self.snorm).astype(dt))
 
     def level(self, lvl: int, uvw: list[NDArray[F64]], faces: NDArray[I64] | None, linear: bool) -> Any:
         texels = self._texels(lvl)
@@ -1374,7 +1375,7 @@ class _FloatFast:
         self.modes, self.n, self.dtype = pipe.modes, pipe.sizes(0), pipe.out_dtype
         self.codes = [taps.MODE_CODES[m] for m in self.modes]
         texels, border = pipe._texels(0), pipe.border
-        key = ("fastflt", self.linear, str(self.dtype), tuple(self.modes), tuple(border.tolist()))
+        key = ("fastflt", self.linear, str(self.dtype), pipe.snorm, tuple(self.modes), tuple(border.tolist()))
         if not self.linear:
             self.point_tab = memo(tex, key, lambda: np.ascontiguousarray(np.concatenate([texels, border[None, :]])))
             self.ok = True
@@ -1484,7 +1485,8 @@ class TableForm:
     modes: the address-mode codes per axis (:data:`ps14.textures.taps.MODE_CODES`; a cube face
         clamps).
     table: (rows, 4) C-contiguous. Fixed, linear or with ``lod``: the raw texels (8-bit formats
-        stay 8-bit, wider ones int32, SNORM's most negative code clamped to -1.0); fixed, point,
+        stay 8-bit, wider ones int32, signed ones ``formats.signed_codes`` of the model's ``snorm``);
+        fixed, point,
         without ``lod``: the finished q of every texel and, as the last row, of the border colour;
         float: the texel values in the model dtype. Rows are row-major per level (faces of a cube
         consecutive), the levels of ``levels`` one after another.
