@@ -44,6 +44,7 @@ from numpy.typing import NDArray
 
 from ps14.data import chapter_listing
 from ps14.machine import EngineName, Result, run
+from ps14.models import NumberModel
 from ps14.program import Plan
 from ps14.scenes import ChapterScene, ground_truth, scene_inputs
 from ps14.scenes.inputs_file import InputsFile
@@ -398,7 +399,7 @@ def _kind_pixels(kind: str, frame: Frame) -> NDArray[Any]:
 
 
 def render_to_files(listing: str | Shader | Plan, scene: ChapterScene, paths: Mapping[str, str],
-                    profile: str = "r200", engine: EngineName = "numpy", *,
+                    profile: str | NumberModel = "r200", engine: EngineName = "numpy", *,
                     textures: Mapping[int, Any] | None = None, constants: Mapping[str, Any] | None = None,
                     bump: Mapping[int, Any] | None = None, band_pixels: int = BAND_PIXELS) -> FilesSummary:
     """:func:`render` of ``scene`` straight into files, band by band of rows (:func:`bands`), so that
@@ -424,7 +425,7 @@ def render_to_files(listing: str | Shader | Plan, scene: ChapterScene, paths: Ma
 
 
 def inputs_to_files(listing: str | Shader | Plan, inputs: InputsFile, paths: Mapping[str, str],
-                    profile: str = "r200", engine: EngineName = "numpy", *,
+                    profile: str | NumberModel = "r200", engine: EngineName = "numpy", *,
                     textures: Mapping[int, Any] | None = None, constants: Mapping[str, Any] | None = None,
                     bump: Mapping[int, Any] | None = None, band_pixels: int = BAND_PIXELS) -> FilesSummary:
     """:func:`render_inputs` of an inputs file (:func:`ps14.scenes.inputs_file.open_inputs`) straight
@@ -447,7 +448,7 @@ Band = Callable[[int, int], tuple[Mapping[str, Any], Any, Any]]
 
 
 def _bands_to_files(listing: str | Shader | Plan, shape: tuple[int, ...], band: Band, paths: Mapping[str, str],
-                    profile: str, engine: EngineName, tex: Mapping[int, Any] | None,
+                    profile: str | NumberModel, engine: EngineName, tex: Mapping[int, Any] | None,
                     constants: Mapping[str, Any] | None, bump: Mapping[int, Any] | None,
                     band_pixels: int) -> FilesSummary:
     """The band loop of :func:`render_to_files` and :func:`inputs_to_files`: ``band(y0, y1)`` gives a

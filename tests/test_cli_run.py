@@ -189,3 +189,30 @@ def test_projective_spotlight_says_why_it_is_black(tmp_path: Path, capsys: pytes
     err = capsys.readouterr().err
     assert "line 13: t1_dw.xyw divides by t1.w, which the built-in scene holds at 0" in err
     assert "--inputs FILE" in err
+
+
+def test_snorm_option_decodes_signed_texels(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # A V8U8 map of U = V = -96 read negated: 96/127 (d3d10, default) or 96/128 (--snorm d3d9,
+    # NumberModel.snorm) -> bytes 193 and 191 under r200 ((255 q + 2048) >> 12 of q 3096 and 3072).
+    from ps14.textures import dds
+
+    tex = tmp_path / "v.dds"
+    dds.write_dds(tex, dds.DdsData("2d", "V8U8", [np.full((4, 4, 2), -96, np.int8)]))
+    listing = tmp_path / "s.psh"
+    listing.write_text("ps.1.4\ntexld r0, t0\nmov r0, -r0\n")
+    mask = scene_inputs(ChapterScene("sphere", 8, 8)).mask
+    got = {}
+    for rule in (None, "d3d10", "d3d9"):
+        out = tmp_path / f"{rule}.png"
+        extra = [] if rule is None else ["--snorm", rule]
+        assert main(["run", str(listing), "--size", "8x8", "--tex", f"0={tex}", "-o", str(out), *extra]) == 0
+        got[rule] = read_image(out).pixels[mask][:, 0]
+    assert "profile r200(snorm=d3d9)" in capsys.readouterr().out
+    assert np.all(got[None] == 193) and np.all(got["d3d10"] == 193) and np.all(got["d3d9"] == 191)
+    # swiftshader's sampler has its own widening: the request is an error, nothing is written
+    out = tmp_path / "sw.png"
+    code = main(["run", str(listing), "--size", "8x8", "--tex", f"0={tex}", "--profile", "swiftshader",
+                 "--snorm", "d3d9", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "snorm='d3d9' is not modelled for SwiftShader" in err and "Traceback" not in err
+    assert not out.exists()

@@ -36,6 +36,7 @@ FLOAT = (".exr",)
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     from ps14.cli.bindings import scene_help
     from ps14.models import MODELS
+    from ps14.models.base import SNORM_RULES
     from ps14.scenes.objects import FRAME_SIZE, OBJECT_KINDS
 
     p = example_help(sub, "run", None, EXAMPLES + "\n" + scene_help() + "\n")
@@ -46,6 +47,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     p.add_argument("--size", metavar="WxH", help=f"frame size of the scene (default {FRAME_SIZE[0]}x{FRAME_SIZE[1]}, "
                                                  "as trace and demo)")
     p.add_argument("--profile", default="r200", choices=list(MODELS), help="number model (default r200)")
+    p.add_argument("--snorm", choices=list(SNORM_RULES), default=None,
+                   help="decoding of signed texels (V8U8 ...): d3d10 max(v, -d)/d (the models' default), "
+                        "d3d9 negative codes over 2^(n-1) (not for swiftshader); docs/choices.md")
     add_engine_option(p)
     add_binding_options(p)
     add_source_options(p)
@@ -92,6 +96,7 @@ def _run(args: argparse.Namespace, stack: contextlib.ExitStack) -> int:
     )
     from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
     from ps14.diagnostics import InputError
+    from ps14.models import get_model
     from ps14.outputs import check_target
     from ps14.program import plan
     from ps14.render import inputs_to_files, outputs_of, render_to_files
@@ -118,6 +123,9 @@ def _run(args: argparse.Namespace, stack: contextlib.ExitStack) -> int:
     if args.kill:
         _check_ext(args.kill, EIGHT_BIT, "--kill")
     check_engine(args.engine)
+    model = get_model(args.profile)
+    if args.snorm is not None:  # a model field (NumberModel.snorm); swiftshader refuses d3d9
+        model = dataclasses.replace(model, snorm=args.snorm)
     for path in list(tex.values()) + list(cube.values()) + ([args.inputs] if args.inputs else []):
         if not os.path.exists(path):
             raise InputError(f"{path}: no such file")
@@ -153,18 +161,18 @@ def _run(args: argparse.Namespace, stack: contextlib.ExitStack) -> int:
     # --kill leaves no -o file either).
     if regs is None:
         # The scene is built, run and written band by band: memory stays bounded at any --size.
-        done = render_to_files(p, scene, paths, args.profile, args.engine, textures=textures, constants=constants,
+        done = render_to_files(p, scene, paths, model, args.engine, textures=textures, constants=constants,
                                bump=bump)
         engine, killed, written, (w, h) = done.engine, done.killed, done.written, (width, height)
     else:
         # As the scene, band by band of the file's rows (of pixels, for a batch).
-        done = inputs_to_files(p, regs, paths, args.profile, args.engine, textures=textures, constants=constants,
+        done = inputs_to_files(p, regs, paths, model, args.engine, textures=textures, constants=constants,
                                bump=bump)
         engine, killed, written = done.engine, done.killed, done.written
         h, w = regs.shape if len(regs.shape) == 2 else (1, regs.shape[0])
     seconds = time.perf_counter() - t
     where = f"inputs {args.inputs}" if args.inputs else f"scene {scene.kind}"
-    print(f"{args.program}: {w}x{h} {where}, profile {args.profile}, engine {engine}, {seconds:.2f} s "
+    print(f"{args.program}: {w}x{h} {where}, profile {model.name}, engine {engine}, {seconds:.2f} s "
           f"(render and write); {stage_summary(source, sorted(p.stages), tex, cube)}")
     if killed:
         print(f"  texkill discarded {killed} pixels")
