@@ -466,11 +466,12 @@ def test_wine_signed_formats(name: str, profile: str, engine: str) -> None:
     4 for L6V5U5); the alpha shader replicates Q8W8V8U8's signed Q into .rg and sets blue when it is
     below -1, formats without alpha read 1 (0x00ffff00, slop 1). Wine also accepts, as ``broken``, an
     r200 reading Q = -128 as below -1 (blue at texel (3, 2)); ps14 decodes every format's most
-    negative code as -1 under both of its signed rules (``NumberModel.snorm``, ps14.textures.formats)
-    in every model, Wine's main expectation. The UpdateSurface re-draws of the test check texture uploads, not the shader. r200
-    is held to one 8-bit step more than Wine's slop (its 8-bit constants, see below), and r200 with
-    exact 12-bit constants to Wine's slop itself. With ``snorm="d3d9"`` (negative codes over
-    2^(n-1), what Wine's L6V5U5 data expects) every texel, L6V5U5's included, meets Wine's slop."""
+    negative code as -1 under both of its signed rules (``NumberModel.snorm``,
+    ps14.textures.formats) in every model, Wine's main expectation. The UpdateSurface re-draws of
+    the test check texture uploads, not the shader. r200 is held to one 8-bit step more than Wine's
+    slop (its 8-bit constants, see below), and r200 with exact 12-bit constants to Wine's slop
+    itself. With ``snorm="d3d9"`` (negative codes over 2^(n-1), what Wine's L6V5U5 data expects)
+    every texel, L6V5U5's included, meets Wine's slop."""
     cells, uv = _signed_t0()
     tex = {0: _signed_texture(name)}
     _, blue, slop = SIGNED_CONTENT[name]

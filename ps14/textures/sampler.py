@@ -35,8 +35,9 @@ Pipeline
      fraction is ``f = floor(frac(s) 2^F)`` and weights ``(2^F - f, f)`` for taps (i0, i1). The exact
      integer ``S = sum(prod(w) v)`` over the 2^d taps (v the raw channel value; signed formats the
      codes of the model's ``snorm`` rule, ``formats.signed_codes``: d3d10 clamps the most negative
-     code to -(2^(n-1)-1), d3d9 has codes ``v 2^(n-1)`` or ``v (2^(n-1)-1)`` over D = their product); 2-D: ``taps.fixed_form`` of ``taps.fixed_coefficients``) has denominator
-     ``D 2^(dF)`` with D the channel's 1.0 (255, 31, 63, 127, ...).
+     code to -(2^(n-1)-1), d3d9 has codes ``v 2^(n-1)`` or ``v (2^(n-1)-1)`` over D = their
+     product); 2-D: ``taps.fixed_form`` of ``taps.fixed_coefficients``) has denominator ``D 2^(dF)``
+     with D the channel's 1.0 (255, 31, 63, 127, ...).
      Point: ``S = v``, denominator D. Trilinear: with B = ``getattr(model, "lod_bits", 8)`` the LOD
      fraction is ``g = floor(frac 2^B)`` and ``S = S0 (2^B - g) + S1 g`` (denominator times 2^B).
      One rounding at the end: ``q = floor(S 2^frac_bits / den + 1/2)`` (round half up, exact
@@ -769,10 +770,8 @@ class _Fixed(_Pipeline):
         self.B = int(getattr(model, "lod_bits", DEFAULT_LOD_BITS))
         self.snorm = model.snorm
         self.D = np.array(code_divisors(self.fmt, self.snorm), dtype=I64)
-        if self.fmt.is_float:
-            self.border = np.array(st.border_color, dtype=F64)
-        else:
-            self.border = border_codes(self.fmt, st.border_color, self.snorm)
+        self.border: NDArray[Any] = (np.array(st.border_color, dtype=F64) if self.fmt.is_float
+                                     else border_codes(self.fmt, st.border_color, self.snorm))
 
     def _texels(self, lvl: int) -> NDArray[Any]:
         """Sampler-ready raw texels: 8-bit formats stay 8-bit (fast row gathers), wider ones int32;
