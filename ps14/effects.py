@@ -3,8 +3,10 @@
 An effect file is preprocessed as a whole (its own ``#define`` s and ``-D``), then scanned for what
 ps14 runs: ``technique NAME { pass NAME { State = value; ... } }`` blocks, ``PixelShader = asm
 { ... }`` (or a top-level ``PixelShader NAME = asm { ... };`` that a pass names), sampler states
-(``MinFilter[0] = Linear;``, ``Sampler[0] = (name);`` of a ``sampler_state { }``), and parameters bound
-to constant registers (``float4 tint : register(c1) = {1, 0, 0, 1};``). HLSL functions and any other
+(``MinFilter[0] = Linear;``, ``Sampler[0] = (name);`` of a ``sampler_state { }``), the texture stage
+states ps.1.1-1.3 read (``BumpEnvMat00[1] = 0.5;`` ... ``BumpEnvLOffset[n]``, ``TextureTransformFlags[0]
+= Count4 | Projected;``), and parameters bound to constant registers (``float4 tint : register(c1) =
+{1, 0, 0, 1};``). HLSL functions and any other
 declarations are skipped by brace matching that respects strings; comments are gone after
 preprocessing. ``compile ps_1_4 fn()`` passes and vertex shaders are listed, not run.
 """
@@ -30,6 +32,17 @@ SAMPLER_KEYS = {
     "minfilter": "min", "magfilter": "mag", "mipfilter": "mip", "addressu": "u", "addressv": "v",
     "addressw": "w", "mipmaplodbias": "lodbias", "maxmiplevel": "maxmip",
 }
+#: D3DTSS_BUMPENV* stage states (without the prefix, lower case) -> their entry of a stage's bump state
+#: ``(M00, M01, M10, M11, LSCALE, LOFFSET)``, as ``ps14.run(bump=)`` and ``ps14 run --bump`` take it.
+BUMP_KEYS = {"bumpenvmat00": 0, "bumpenvmat01": 1, "bumpenvmat10": 2, "bumpenvmat11": 3,
+             "bumpenvlscale": 4, "bumpenvloffset": 5}
+#: D3DTTFF_* names (without the prefix, lower case) -> their bits (d3d9types.h: D3DTTFF_DISABLE 0,
+#: COUNT1-4 1-4, PROJECTED 256).
+TRANSFORM_FLAGS = {"disable": 0, "count1": 1, "count2": 2, "count3": 3, "count4": 4, "projected": 256}
+_PROJECTED = 256
+#: D3D's word of the flag alone with an invalid count, which Wine's projected_textures_test runs as
+#: D3DTTFF_PROJECTED without a count (:func:`ps14.lowering.resolve_projection`).
+_ALL_BITS = 0xFFFFFFFF
 #: D3DTEXF_* / D3DTADDRESS_* names -> ps14's values.
 _VALUES = {"none": "none", "point": "point", "linear": "linear", "wrap": "wrap", "mirror": "mirror",
            "clamp": "clamp", "border": "border", "mirroronce": "mirroronce"}
@@ -86,6 +99,12 @@ class EffectPass:
     samplers: dict[int, str] = field(default_factory=dict, compare=False)
     constants: dict[str, tuple[float, ...]] = field(default_factory=dict, compare=False)
     not_applied: tuple[str, ...] = ()
+    #: ``{stage: (M00, M01, M10, M11, LSCALE, LOFFSET)}`` of the stages whose D3DTSS_BUMPENV* states
+    #: the pass sets; an entry it does not set is D3D's default 0 (as ``--bump`` absent).
+    bump: dict[int, tuple[float, ...]] = field(default_factory=dict, compare=False)
+    #: ``{stage: 3 | 4 | "last" | None}`` from TextureTransformFlags: the ``projected=`` count of a
+    #: stage with D3DTTFF_PROJECTED (``"last"`` without a count), ``None`` for flags without it.
+    projected: dict[int, int | str | None] = field(default_factory=dict, compare=False)
 
     def require_shader(self, validate: bool = True) -> Shader:
         """The pass's pixel shader, assembled; a clear error when it has none ps14 can run."""
@@ -100,6 +119,12 @@ class EffectPass:
             parts.append("samplers " + "; ".join(f"{k}={v}" for k, v in sorted(self.samplers.items())))
         if self.constants:
             parts.append("constants " + ", ".join(sorted(self.constants)))
+        if self.bump:
+            parts.append("bump " + "; ".join(f"{k}=" + ",".join(f"{v:g}" for v in m)
+                                             for k, m in sorted(self.bump.items())))
+        if self.projected:
+            parts.append("projected " + "; ".join(f"{k}={'off' if v is None else v}"
+                                                  for k, v in sorted(self.projected.items())))
         applied = ("applies " + ", ".join(parts)) if parts else "applies no states"
         if self.not_applied:
             return f"{applied}; not applied: {', '.join(self.not_applied)}"
@@ -436,9 +461,94 @@ def _pass(sc: _Scanner, name: str, line: int, start: int, end: int, shaders: dic
             states.append(State(key, int(m.group(2)) if m.group(2) else -1, value, sc.orig_line(i)))
         i = stop + 1
     samplers, constants, skipped = _apply(states, sampler_states, parameters)
+    bump, projected = _stage_states(states, ps, skipped)
     if vs is not None:
         skipped.append("VertexShader (ps14 runs pixel shaders)")
-    return EffectPass(name, line, ps, vs, tuple(states), samplers, constants, tuple(skipped))
+    return EffectPass(name, line, ps, vs, tuple(states), samplers, constants, tuple(skipped), bump, projected)
+
+
+_NUMBER_VALUE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?[fFhH]?")
+_VERSION = re.compile(r"\s*ps[._]([0-9])[._]([0-9])\b", re.I)
+
+
+def _transform_flags(value: str) -> int | None:
+    """A TextureTransformFlags value -> its D3DTTFF_* bits: names (any case, with or without the
+    ``D3DTTFF_`` prefix) joined by ``|``, or one integer (decimal or 0x hex); None for anything else."""
+    text = value.strip().strip("()").strip()
+    if re.fullmatch(r"[0-9]+|0[xX][0-9a-fA-F]+", text):
+        return int(text, 0)
+    bits = 0
+    for word in text.split("|"):
+        name = word.strip().lower()
+        name = name[len("d3dttff_"):] if name.startswith("d3dttff_") else name
+        if name not in TRANSFORM_FLAGS:
+            return None
+        bits |= TRANSFORM_FLAGS[name]
+    return bits
+
+
+def _projection(bits: int) -> int | str | None:
+    """D3DTTFF_* bits -> ``projected=``'s value: the count 3 or 4 with D3DTTFF_PROJECTED, ``"last"``
+    for the flag alone or the all-bits word, None without the flag.
+
+    Raises
+    ------
+    ValueError: D3DTTFF_PROJECTED with COUNT1 or COUNT2, or bits D3DTTFF does not define: no
+        recorded ps.1.x result (Wine's projected_textures_test) says what they do.
+    """
+    if bits == _ALL_BITS:
+        return "last"
+    if bits & ~(_PROJECTED | 0xFF) or (bits & 0xFF) > 4:
+        raise ValueError("bits D3DTTFF does not define")
+    if not bits & _PROJECTED:
+        return None
+    count = bits & 0xFF
+    if count == 0:
+        return "last"
+    if count in (3, 4):
+        return count
+    raise ValueError(f"PROJECTED with COUNT{count}: no recorded ps.1.x result")
+
+
+def _stage_states(states: list[State], ps: EffectShader | None, skipped: list[str],
+                  ) -> tuple[dict[int, tuple[float, ...]], dict[int, int | str | None]]:
+    """The texture stage states ps.1.1-1.3 read, from the states :func:`_apply` left as not applied
+    (``skipped``, from which the applied ones are taken out): the D3DTSS_BUMPENV* entries of each
+    stage (the ones not set D3D's default 0) and the projection of each stage's
+    D3DTSS_TEXTURETRANSFORMFLAGS. A ps.1.4 listing ignores D3DTTFF_PROJECTED (it divides with
+    texld's ``_dz``/``_dw``), so its pass names the flags as not applied."""
+    bump: dict[int, list[float]] = {}
+    projected: dict[int, int | str | None] = {}
+    version = _VERSION.match(ps.text) if ps is not None and ps.form == "asm" else None
+    ps14_listing = version is not None and version.groups() == ("1", "4")
+    for st in states:
+        low = st.name.lower()
+        stage = max(st.index, 0)
+        label = f"{st.name}[{st.index}]" if st.index >= 0 else st.name
+        if label not in skipped or not 0 <= stage <= 5:
+            continue
+        if low in BUMP_KEYS:
+            value = st.value.strip()
+            if not _NUMBER_VALUE.fullmatch(value):
+                continue  # an expression ps14 does not evaluate: left named as not applied
+            bump.setdefault(stage, [0.0] * 6)[BUMP_KEYS[low]] = float(value.rstrip("fFhH"))
+            skipped.remove(label)
+        elif low == "texturetransformflags":
+            bits = _transform_flags(st.value)
+            if bits is None:
+                continue
+            at = skipped.index(label)
+            try:
+                count = _projection(bits)
+            except ValueError as err:
+                skipped[at] = f"{label} ({err})"
+                continue
+            if ps14_listing and count is not None:
+                skipped[at] = f"{label} (a ps.1.4 listing ignores D3DTTFF_PROJECTED)"
+                continue
+            projected[stage] = count
+            del skipped[at]
+    return {k: tuple(v) for k, v in bump.items()}, projected
 
 
 def _apply(states: list[State], sampler_states: dict[str, list[State]], parameters: list[Parameter],

@@ -155,3 +155,137 @@ def test_sampler_values_ps14_cannot_read_are_named_not_applied() -> None:
     p = e.select()
     assert p.samplers == {1: "maxmip:2"}
     assert p.not_applied == ("MipMapLodBias[0]", "AddressU[2]")
+
+
+# -- texture stage states of ps.1.1-1.3: D3DTSS_BUMPENV* and D3DTSS_TEXTURETRANSFORMFLAGS ------------
+
+STATES_FX = ROOT / "programs" / "effects" / "ps11_bump_states.fx"
+_PS11 = "PixelShader = asm { ps.1.1\n tex t0\n texbem t1, t0\n mov r0, t1 };"
+
+
+def test_stage_states_are_parsed_into_bump_and_projection() -> None:
+    e = parse_effect("technique T { pass P { BumpEnvMat00[1] = 0.5f; BUMPENVMAT11[1] = -0.25; BumpEnvLScale[1] = 2;\n"
+                     "BumpEnvMat01[2] = .125F; BumpEnvMat10 = 1e-1;\n"
+                     "TextureTransformFlags[0] = D3DTTFF_COUNT4 | d3dttff_projected; TextureTransformFlags[1] = "
+                     "Projected;\nTextureTransformFlags[2] = Count3|PROJECTED; TextureTransformFlags[3] = Count2;\n"
+                     "TextureTransformFlags[4] = 0x104; TextureTransformFlags[5] = Disable;\n" + _PS11 + " } }")
+    p = e.select()
+    # Entries the pass does not set are D3D's default 0; a state without [n] is stage 0's.
+    assert p.bump == {0: (0.0, 0.0, 0.1, 0.0, 0.0, 0.0), 1: (0.5, 0.0, 0.0, -0.25, 2.0, 0.0),
+                      2: (0.0, 0.125, 0.0, 0.0, 0.0, 0.0)}
+    assert p.projected == {0: 4, 1: "last", 2: 3, 3: None, 4: 4, 5: None}
+    assert p.not_applied == ()
+    assert p.summary() == ("applies bump 0=0,0,0.1,0,0,0; 1=0.5,0,0,-0.25,2,0; 2=0,0.125,0,0,0,0, "
+                           "projected 0=4; 1=last; 2=3; 3=off; 4=4; 5=off")
+
+
+def test_stage_state_values_ps14_cannot_read_are_named_not_applied() -> None:
+    e = parse_effect("technique T { pass P { BumpEnvMat00[1] = scale * 2; BumpEnvLOffset[9] = 1;\n"
+                     "TextureTransformFlags[0] = Count2 | Projected; TextureTransformFlags[1] = Count5;\n"
+                     "TextureTransformFlags[2] = Projected | Camera; TextureTransformFlags[3] = 0x10000;\n"
+                     "TextureTransformFlags[4] = 0xffffffff; ColorOp[0] = Modulate;\n" + _PS11 + " } }")
+    p = e.select()
+    assert p.bump == {} and p.projected == {4: "last"}  # the all-bits word: Wine's "like PROJECTED alone"
+    assert p.not_applied == ("BumpEnvMat00[1]", "BumpEnvLOffset[9]",
+                             "TextureTransformFlags[0] (PROJECTED with COUNT2: no recorded ps.1.x result)",
+                             "TextureTransformFlags[1]", "TextureTransformFlags[2]",
+                             "TextureTransformFlags[3] (bits D3DTTFF does not define)", "ColorOp[0]")
+
+
+def test_a_ps14_pass_names_its_projected_flags_not_applied() -> None:
+    # D3D ignores D3DTTFF_PROJECTED for ps.1.4 (it divides with texld's _dz/_dw); bem reads the matrix.
+    e = parse_effect("technique T { pass P { TextureTransformFlags[0] = Count4 | Projected; "
+                     "TextureTransformFlags[1] = Disable; BumpEnvMat00[1] = 1;\n"
+                     "PixelShader = asm { ps.1.4\n texld r0, t0 }; } }")
+    p = e.select()
+    assert p.projected == {1: None} and p.bump == {1: (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)}
+    assert p.not_applied == ("TextureTransformFlags[0] (a ps.1.4 listing ignores D3DTTFF_PROJECTED)",)
+    p.require_shader()
+
+
+def test_the_flags_win_over_the_pass_states() -> None:
+    from ps14.cli.source import Loaded, merge_bump, merge_projected
+
+    p = ps14.load_effect(STATES_FX).select("Water", "Luminance")
+    loaded = Loaded(p.require_shader(), p)
+    assert merge_bump(loaded, {}) == {1: (0.5, 0.0, 0.0, 0.5, 1.0, 0.25)}
+    # Four numbers replace the matrix and keep the pass's luminance scale and offset; six replace all.
+    assert merge_bump(loaded, {1: (1.0, 2.0, 3.0, 4.0)}) == {1: (1.0, 2.0, 3.0, 4.0, 1.0, 0.25)}
+    assert merge_bump(loaded, {1: (1, 2, 3, 4, 5, 6), 2: (1, 0, 0, 1)}) == {1: (1, 2, 3, 4, 5, 6), 2: (1, 0, 0, 1)}
+    assert merge_projected(loaded, {}) == {0: 4}
+    assert merge_projected(loaded, {0: "last", 2: 3}) == {0: "last", 2: 3}
+    ripple = ps14.load_effect(STATES_FX).select("Water", "Ripple")
+    assert merge_projected(Loaded(None, ripple), {}) == {}  # Count2 without PROJECTED: not projected
+    assert merge_projected(Loaded(None, ripple), {0: 4}) == {0: 4}
+
+
+def _pass_as_psh(tmp_path: Path, pass_name: str) -> Path:
+    shader = ps14.load_effect(STATES_FX).select("Water", pass_name).pixel_shader
+    assert shader is not None
+    psh = tmp_path / f"{pass_name}.psh"
+    psh.write_text(shader.text)
+    return psh
+
+
+def _run_bytes(tmp_path: Path, name: str, argv: list[str]) -> bytes:
+    out = tmp_path / f"{name}.png"
+    assert main(["run", *argv, "--size", "16x16", "--engine", "numpy", "-o", str(out)]) == 0
+    return out.read_bytes()
+
+
+@pytest.mark.parametrize(("pass_name", "flags"), [
+    ("Luminance", ["--bump", "1=0.5,0,0,0.5,1,0.25", "--projected", "0=4"]),
+    ("Ripple", ["--bump", "1=0.25,0,0,0.25"]),
+])
+def test_the_effect_runs_as_its_listing_with_the_equivalent_flags(tmp_path: Path, pass_name: str,
+                                                                   flags: list[str]) -> None:
+    psh = _pass_as_psh(tmp_path, pass_name)
+    fx = _run_bytes(tmp_path, "fx", [str(STATES_FX), "--pass", pass_name])
+    assert fx == _run_bytes(tmp_path, "psh", [str(psh), *flags])
+    # Without the states (D3D's defaults: no perturbation, luminance 0) the frame differs.
+    assert fx != _run_bytes(tmp_path, "bare", [str(psh)])
+
+
+def test_run_flags_win_over_the_pass_states(tmp_path: Path) -> None:
+    psh = _pass_as_psh(tmp_path, "Luminance")
+    fx = _run_bytes(tmp_path, "fx", [str(STATES_FX), "--bump", "1=0,0,0,0", "--projected", "0=last"])
+    assert fx == _run_bytes(tmp_path, "psh", [str(psh), "--bump", "1=0,0,0,0,1,0.25", "--projected", "0=4"])
+    assert fx != _run_bytes(tmp_path, "states", [str(STATES_FX)])
+
+
+def test_trace_takes_the_pass_states(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    def table(argv: list[str]) -> list[str]:
+        assert main(["trace", *argv, "--scene", "sphere", "--pixel", "8,8", "--size", "16x16",
+                     "--profiles", "r200"]) == 0
+        return [line for line in capsys.readouterr().out.splitlines() if line.startswith("   ")]
+
+    psh = _pass_as_psh(tmp_path, "Luminance")
+    fx = table([str(STATES_FX)])
+    assert any("texld r0, t0_dw" in line for line in fx)  # the pass's Count4 | Projected
+    assert fx == table([str(psh), "--bump", "1=0.5,0,0,0.5,1,0.25", "--projected", "0=4"])
+    assert fx != table([str(psh)])
+    assert not any("_dw" in line for line in table([str(STATES_FX), "--pass", "Ripple"]))
+
+
+def test_check_of_the_states_effect_lists_them_applied(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", str(STATES_FX)]) == 0
+    out = capsys.readouterr().out
+    assert "pass Luminance (line 9): valid; applies bump 1=0.5,0,0,0.5,1,0.25, projected 0=4\n" in out
+    assert "pass Ripple (line 27): valid; applies bump 1=0.25,0,0,0.25,0,0, projected 0=off\n" in out
+
+
+def test_trace_html_renders_its_image_with_the_bump_state(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                         capsys: pytest.CaptureFixture[str]) -> None:
+    import ps14.render
+
+    seen: list[object] = []
+    real = ps14.render.render
+
+    def spy(*args: object, **kwargs: object) -> object:
+        seen.append(kwargs.get("bump"))
+        return real(*args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(ps14.render, "render", spy)
+    page = tmp_path / "t.html"
+    assert main(["trace", str(STATES_FX), "--size", "8x8", "--html", str(page), "--bump", "2=1,0,0,1"]) == 0
+    assert seen == [{1: (0.5, 0.0, 0.0, 0.5, 1.0, 0.25), 2: (1.0, 0.0, 0.0, 1.0)}]

@@ -94,7 +94,14 @@ def _run(args: argparse.Namespace, stack: contextlib.ExitStack) -> int:
         projection_of,
         stage_summary,
     )
-    from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
+    from ps14.cli.source import (
+        load_source,
+        merge_bump,
+        merge_constants,
+        merge_projected,
+        merge_samplers,
+        pass_note,
+    )
     from ps14.diagnostics import InputError
     from ps14.models import get_model
     from ps14.outputs import check_target
@@ -134,6 +141,9 @@ def _run(args: argparse.Namespace, stack: contextlib.ExitStack) -> int:
     shader = loaded.shader
     samplers = merge_samplers(loaded, samplers)
     constants = merge_constants(loaded, constants)
+    # The warnings name the flags the user gave; the render takes the pass's states under them.
+    bump_flags, bump = bump, merge_bump(loaded, bump)
+    projected = merge_projected(loaded, projected)
     note = pass_note(loaded, args.program)
     if note:
         print(note)
@@ -146,7 +156,7 @@ def _run(args: argparse.Namespace, stack: contextlib.ExitStack) -> int:
     scene = ChapterScene(args.scene or "sphere", width, height)
     source = shader.program.source
     textures = bind_textures(source, p.stages, scene, tex, cube, samplers)
-    hints = binding_warnings(source, p.stages, tex, cube, samplers, bump, p.bem_stages)
+    hints = binding_warnings(source, p.stages, tex, cube, samplers, bump_flags, p.bem_stages)
     if regs is None:
         # The hint reads where the scene holds a divisor at 0; a small frame of the same scene shows
         # it (the scene's registers are the same functions of the surface at any size), so the

@@ -108,5 +108,23 @@ def merge_constants(loaded: Loaded, cli: dict[str, tuple[float, ...]]) -> dict[s
     return out
 
 
+def merge_bump(loaded: Loaded, cli: dict[int, tuple[float, ...]]) -> dict[int, tuple[float, ...]]:
+    """The pass's D3DTSS_BUMPENV* states by stage with ``--bump`` winning: the entries a flag gives
+    (four: the matrix; six: and the luminance scale and offset) replace the pass's, the rest stay."""
+    out = dict(loaded.effect_pass.bump) if loaded.effect_pass is not None else {}
+    for stage, vec in cli.items():
+        out[stage] = tuple(vec) + out[stage][len(vec):] if stage in out else vec
+    return out
+
+
+def merge_projected(loaded: Loaded, cli: dict[int, int | str]) -> dict[int, int | str]:
+    """The stages the pass's TextureTransformFlags project, with ``--projected`` winning per stage."""
+    out: dict[int, int | str] = {}
+    if loaded.effect_pass is not None:
+        out = {k: v for k, v in loaded.effect_pass.projected.items() if v is not None}
+    out.update(cli)
+    return out
+
+
 __all__ = ["Loaded", "add_source_options", "defines_of", "is_effect", "load_effect_of", "load_source",
-           "merge_constants", "merge_samplers", "pass_note"]
+           "merge_bump", "merge_constants", "merge_projected", "merge_samplers", "pass_note"]

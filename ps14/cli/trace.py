@@ -63,7 +63,14 @@ def run(args: argparse.Namespace) -> int:
         parse_size,
         projection_of,
     )
-    from ps14.cli.source import load_source, merge_constants, merge_samplers, pass_note
+    from ps14.cli.source import (
+        load_source,
+        merge_bump,
+        merge_constants,
+        merge_projected,
+        merge_samplers,
+        pass_note,
+    )
     from ps14.diagnostics import InputError
     from ps14.program import plan
     from ps14.tracing import trace
@@ -83,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
         regs = {**merge_constants(loaded, {}), **regs}
         shader = loaded.shader
         counts = {n: len(v) for n, v in regs.items()}
-        p = plan(shader, projection_of(shader, parse_projected(args.projected), counts))
+        p = plan(shader, projection_of(shader, merge_projected(loaded, parse_projected(args.projected)), counts))
         tex, cube = parse_files(args.tex, "--tex"), parse_files(args.cube, "--cube")
         samplers = merge_samplers(loaded, parse_samplers(args.sampler))
         for flag, given in (("--tex", tex), ("--cube", cube)):
@@ -97,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"{args.program}: the listing samples stage {s} but no texture is bound there; bind one "
                              f"with --tex {s}=FILE (2-D) or --cube {s}=FILE")
         textures = bind_textures(shader.program.source, p.stages, None, tex, cube, samplers)
-        print(trace(p, profiles=profiles, textures=textures, bump=parse_bump(args.bump),
+        print(trace(p, profiles=profiles, textures=textures, bump=merge_bump(loaded, parse_bump(args.bump)),
                     **regs).table(wide=args.wide))  # type: ignore[arg-type]
         return 0
 
@@ -141,14 +148,15 @@ def run(args: argparse.Namespace) -> int:
     if note:
         print(note)
     regs = {**merge_constants(loaded, {}), **regs}
-    p = plan(shader, projection_of(shader, parse_projected(args.projected), {}))
+    p = plan(shader, projection_of(shader, merge_projected(loaded, parse_projected(args.projected)), {}))
+    bump_flags, bump = bump, merge_bump(loaded, bump)
     scene = ChapterScene(args.scene or "sphere", width, height)
     inputs = scene_inputs(scene)
     textures = bind_textures(shader.program.source, p.stages, scene, tex, cube, samplers)
     from ps14.cli import warn
     from ps14.cli.bindings import binding_warnings, divide_by_zero_hints
 
-    for hint in (binding_warnings(shader.program.source, p.stages, tex, cube, samplers, bump, p.bem_stages)
+    for hint in (binding_warnings(shader.program.source, p.stages, tex, cube, samplers, bump_flags, p.bem_stages)
                  + divide_by_zero_hints(p, inputs, inputs.mask)):
         warn(f"{args.program}: {hint}")
     consts = {k: v for k, v in regs.items() if k[0] == "c"}
@@ -165,7 +173,8 @@ def run(args: argparse.Namespace) -> int:
         from ps14.html_trace import build_html, frame_trace, write_html
         from ps14.render import render
 
-        frame = render(p, scene, profiles[0], textures=textures, inputs=inputs, constants=consts, engine="numpy")
+        frame = render(p, scene, profiles[0], textures=textures, inputs=inputs, constants=consts, bump=bump,
+                       engine="numpy")
         ft = frame_trace(p, dict(inputs), profiles, textures, consts, bump)
         page = build_html(ft, f"{args.program} on the {scene.kind}, {width}x{height}",
                           f"models {', '.join(profiles)} (the image is {profiles[0]}); every pixel traced: "
