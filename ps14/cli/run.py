@@ -26,6 +26,7 @@ EXAMPLES = """  ps14 run programs/diffuse_cube_mapping.psh
   ps14 run my.psh --inputs registers.npz --float out.exr
   ps14 run programs/preprocessed/tinted.psh -D DETAIL=2 -o tinted.png   # #include, #if on -D, macros
   ps14 run programs/effects/two_techniques.fx --technique Detail --pass Blend -o blend.png
+  ps14 run programs/effects/ps11_bump_states.fx --pass Ripple --bump 1=0.5,0,0,0.5 -o ripple.png  # --bump wins
 """
 
 #: What each output accepts (checked before rendering, so a bad name never costs a render).
