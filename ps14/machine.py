@@ -197,7 +197,9 @@ def prepare(program: str | Shader | Plan, inputs: Mapping[str, Any] | None, cons
     requested = _projection(projected)
     proj = resolve_projection(requested, {int(n[1]): _components(v) for n, v in given.items() if n in INPUT_NAMES[:6]})
     if isinstance(program, Plan):
-        if proj and proj != program.projected:
+        # Compared whenever projected= is given: a request the inputs' size leaves unprojected
+        # (proj empty) still differs from a plan that divides.
+        if requested and proj != program.projected:
             raise ShaderError("projected= changes the program: pass the listing (or Shader), not a plan made "
                               "without it")
         p = program

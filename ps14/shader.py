@@ -70,11 +70,14 @@ def _finish(program: ParsedListing, validate: bool, options: LanguageOptions, te
     """The :class:`Shader` of ``program``; ShaderError when it breaks a rule and ``validate``, or
     when it was assembled from ``text`` and breaks a rule the assembler enforces even with
     validation skipped (:data:`ps14.validation.ASSEMBLER_CODES`). Decoded bytecode is taken as it is."""
-    from ps14.validation import ASSEMBLER_CODES, validate_program
+    from ps14.validation import assembler_errors, validate_program
 
     diags = validate_program(program, options)
-    if diags and (validate or (text and any(d.code in ASSEMBLER_CODES for d in diags))):
-        raise ShaderError(diags if validate else [d for d in diags if d.code in ASSEMBLER_CODES])
+    if diags and validate:
+        raise ShaderError(diags)
+    refused = assembler_errors(diags) if text else []
+    if refused:
+        raise ShaderError(refused)
     return Shader(program, tuple(diags), options)
 
 

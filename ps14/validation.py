@@ -1211,10 +1211,10 @@ def validate_program(program: ParsedListing, options: LanguageOptions = DEFAULT_
 ASSEMBLER_CODES: frozenset[str] = frozenset({"V202", "V210"})
 
 
-def assembler_errors(program: ParsedListing, options: LanguageOptions = DEFAULT_OPTIONS) -> list[Diagnostic]:
-    """The diagnostics of :func:`validate_program` that stop an encoding even with validation
-    skipped (:data:`ASSEMBLER_CODES`); empty when the program can be encoded."""
-    return [d for d in validate_program(program, options) if d.code in ASSEMBLER_CODES]
+def assembler_errors(diagnostics: Sequence[Diagnostic]) -> list[Diagnostic]:
+    """Those of a program's ``diagnostics`` (:func:`validate_program`) that stop an encoding even
+    with validation skipped (:data:`ASSEMBLER_CODES`); empty when the program can be encoded."""
+    return [d for d in diagnostics if d.code in ASSEMBLER_CODES]
 
 
 def validate(text: str, filename: str = "<string>",

@@ -191,6 +191,22 @@ def test_volume_dds_to_dds(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert data.kind == "volume" and len(data.levels) == 3
 
 
+def test_one_red_channel_is_red_not_grey(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # R32F reads (R, 1, 1, 1) in D3D (formats.to_rgba); a lone L (L8) is grey, replicated to R, G, B.
+    r = np.array([[[0.5], [0.25]]], np.float32)
+    src = tmp_path / "r.dds"
+    dds.write_dds(src, dds.DdsData("2d", "R32F", [r]))
+    out = tmp_path / "r8.dds"
+    assert ps14(capsys, "texture", "convert", src, out, "--format", "A8R8G8B8")[0] == 0
+    np.testing.assert_array_equal(dds.read_dds(out).levels[0], [[[128, 255, 255, 255], [64, 255, 255, 255]]])
+    lum = np.array([[[128], [64]]], np.uint8)
+    src2 = tmp_path / "l.dds"
+    dds.write_dds(src2, dds.DdsData("2d", "L8", [lum]))
+    out2 = tmp_path / "l8.dds"
+    assert ps14(capsys, "texture", "convert", src2, out2, "--format", "A8R8G8B8")[0] == 0
+    np.testing.assert_array_equal(dds.read_dds(out2).levels[0], [[[128, 128, 128, 255], [64, 64, 64, 255]]])
+
+
 def test_two_channel_dds_keeps_both_channels(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     # U, V (V8U8) and R, G (G32R32F, G16R16) sources are two colour channels, not grey and alpha:
     # each lands in its own channel of the output, and B = A = 1 as D3D reads the missing ones.

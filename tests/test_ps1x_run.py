@@ -252,3 +252,17 @@ def test_texcoord_alpha_is_an_option() -> None:
         assert got.registers["t0"] == (0.5, 0.5, 0.5, 0.25)
         got = ps14.run_pixel(wine, profile="ideal", engine=engine, t0=(0.5, 0.5, 0.5, 7.0))  # type: ignore[arg-type]
         assert got.registers["t0"][3] == 1.0
+
+
+def test_a_plan_and_its_listing_agree_on_a_projection_the_inputs_cannot_carry() -> None:
+    """COUNT3 over a two-component t0 reads unprojected (docs/reference.md): with the listing that
+    is what runs; a plan made to divide by z is a different program, so projected= refuses it
+    rather than divide by a z the input never gave."""
+    src = "ps.1.1\ntex t0\nmov r0, t0\n"
+    tex = {0: ps14.texture_2d(np.random.default_rng(1).integers(0, 256, (4, 4, 4), dtype=np.uint8))}
+    t0 = [[0.3, 0.6]]
+    unprojected = ps14.run(src, {"t0": t0}, textures=tex)
+    assert ps14.run(src, {"t0": t0}, textures=tex, projected={0: 3}).same_bits(unprojected)
+    with pytest.raises(ShaderError, match="projected= changes the program"):
+        ps14.run(plan(src, ((0, 3),)), {"t0": t0}, textures=tex, projected={0: 3})
+    assert ps14.run(plan(src), {"t0": t0}, textures=tex, projected={0: 3}).same_bits(unprojected)

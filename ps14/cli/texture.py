@@ -183,21 +183,24 @@ def read_pixels(path: str, cube: bool = False, layout: str = "auto", size: int |
 
 
 def _grey(channels: tuple[str, ...], c: int) -> bool:
-    """Whether ``c`` channels named ``channels`` are grey (one channel other than A) or grey and
-    alpha (two, the second named A: L,A of A8L8, Y,A of a grey-alpha image). Two channels named
-    otherwise (U,V of V8U8, R,G of G16R16 / G32R32F) are two colour channels."""
+    """Whether ``c`` channels named ``channels`` are grey (one channel other than A or R: L, Y or
+    unnamed) or grey and alpha (two, the second named A: L,A of A8L8, Y,A of a grey-alpha image).
+    A lone R (R32F, R16F) is a colour channel, as are two named otherwise (U,V of V8U8, R,G of
+    G16R16 / G32R32F)."""
     if c == 1:
-        return tuple(channels) != ("A",)
+        return tuple(channels) not in (("A",), ("R",))
     return c == 2 and tuple(channels[1:2]) == ("A",)
 
 
 def _rgba(level: NDArray[Any], channels: tuple[str, ...]) -> NDArray[Any]:
     """(..., C) channels named ``channels`` -> RGBA, missing channels as D3D reads them: grey is
-    replicated to R, G, B; A8 is RGB = 0; two colour channels are R, G with B = 1; alpha is 1
+    replicated to R, G, B; A8 is RGB = 0; a lone R or two colour channels are R(, G) with the rest 1; alpha is 1
     (docs/reference.md's missing-component table, as :func:`ps14.textures.formats.to_rgba`)."""
     c = level.shape[-1]
     one = 255 if level.dtype == np.uint8 else 1.0
     full = np.full(level.shape[:-1] + (1,), one, dtype=level.dtype)
+    if c == 1 and tuple(channels) == ("R",):
+        return np.concatenate([level, full, full, full], axis=-1)
     if c == 1 and not _grey(channels, c):
         return np.concatenate([np.zeros_like(level)] * 3 + [level], axis=-1)
     if c == 1:

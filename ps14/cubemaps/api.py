@@ -29,8 +29,9 @@ class ClipReport:
     exposure: the scale applied before quantising.
     clipped_fraction: share of texel channels outside the stored range after scaling (above 1.0,
         saturated to 255, for 8-bit UNORM; outside [-1, 1] for the signed formats).
-    peak: the largest value after scaling (1.0 or less means nothing clipped); the largest
-        magnitude for the signed formats.
+    peak: the largest value after scaling; the largest magnitude for the signed formats (whose
+        unsigned L also clips below 0, so ``clipped_fraction``, not the peak, says whether
+        anything clipped).
     clipped_to: how the message names the range, ``"at 1.0"`` or e.g. ``"to [-1, 1]"``.
     """
 

@@ -1544,7 +1544,7 @@ class TableForm:
     unit_float: bool = False
 
 
-#: The mip filters as :attr:`TableForm.mip` codes.
+#: The mip filters as :attr:`MipChain.mip` codes.
 MIP_CODES: dict[str, int] = {"none": 0, "point": 1, "linear": 2}
 
 
