@@ -117,6 +117,26 @@ def test_reference_and_numpy_agree_and_meet_the_rule(name: str, filt: str, profi
         got = runs["numpy"].registers["r0"][..., :2]
         want = np.floor(want * 4096 + 0.5) / 4096 if profile == "r200" else want.astype(np.float32)
         np.testing.assert_array_equal(got, want.astype(got.dtype))
+    else:
+        # every bilinear result is the D3D bilinear mean of the rule's texel values (taps at
+        # x = u n - 1/2, wrapped): float32 within its rounding, r200 within its 8-bit weights
+        # (2^-8 of a texel difference of at most 2) and its 1/4096 step
+        fmt, lvl = tex.info, tex.levels[0]
+        vals = np.array([[[float(_rule(int(lvl[j, i, c]), fmt.bits[c], True, "d3d9")) for c in range(2)]
+                          for i in range(4)] for j in range(4)])
+        x, y = t0[..., 0] * 4 - 0.5, t0[..., 1] * 4 - 0.5
+        i0, j0 = np.floor(x).astype(int), np.floor(y).astype(int)
+        fx, fy = (x - i0)[..., None], (y - j0)[..., None]
+        i1, j1, i0, j0 = (i0 + 1) % 4, (j0 + 1) % 4, i0 % 4, j0 % 4
+        want = ((1 - fy) * ((1 - fx) * vals[j0, i0] + fx * vals[j0, i1])
+                + fy * ((1 - fx) * vals[j1, i0] + fx * vals[j1, i1]))
+        got = runs["numpy"].registers["r0"][..., :2].astype(np.float64)
+        tol = 2.0 ** -7 + 2.0 ** -12 if profile == "r200" else 1e-6
+        np.testing.assert_allclose(got, want, rtol=0, atol=tol)
+        if profile == "float32" and name in ("V8U8", "L6V5U5"):
+            # the d3d10 decoding misses that mean (so the comparison can fail)
+            off = default.registers["r0"][..., :2].astype(np.float64)
+            assert np.max(np.abs(off - want)) > tol
     # the option changes the result where negative codes are read (not at -2^(n-1) alone); for
     # 16-bit channels v/32767 and v/32768 differ by less than r200's 1/4096 step
     if not (profile == "r200" and name == "V16U16"):
