@@ -68,8 +68,8 @@ _BLOCK_COMMENT_RE = re.compile(r"/\*.*?\*/", re.S)
 
 
 # -- the quick path for well-formed lines ---------------------------------------------------------
-# lark's LALR parser costs about 0.3 ms a line, which made checking a 20,000-line listing take
-# seconds. A well-formed line is read by regular expressions built from the grammar's terminals
+# lark's LALR parser is the costly part of reading a line (BENCHMARKS.md, "Parsing and
+# checking long listings"), so a well-formed line is read by regular expressions built from the grammar's terminals
 # (the patterns of grammar.lark, VERSION excluded from IDENT as its priority does there) straight
 # into the :class:`_Line` that lark's tree converts to, with no tree in between: the line's head
 # (``+`` and the instruction name) by one, each operand, the text between two commas, by another.

@@ -28,7 +28,7 @@ from ps14.diagnostics import InputError
 from ps14.textures.cubegeom import texel_directions, texel_solid_angles
 
 #: Output texels per block. Blocks are (rows x columns) tiles of the cosine matrix; both sides are
-#: bounded so a large probe does not degenerate into one-row products (measured 10x slower).
+#: bounded so a large probe does not degenerate into one-row products, which numpy runs far slower.
 _BLOCK_ROWS = 128
 #: Input texels per block: 128 x 4096 float64 = 4 MiB, cache-sized; memory is bounded for any probe.
 _BLOCK_COLS = 4096

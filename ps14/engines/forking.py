@@ -70,8 +70,9 @@ def processes_setting() -> int:
     return max(1, min(cpus, 8))
 
 
-#: Frames of fewer tiles run in one process: a tile of 32k pixels takes about 5 ms, the fork and
-#: its page faults a few (measured above), and the child's first tiles refill caches of its own.
+#: Frames of fewer tiles run in one process: a fork and its page faults cost about a tile's time
+#: (BENCHMARKS.md, "numpy engine: one
+#: process against two"), and the child's first tiles refill caches of its own.
 MIN_SPANS = 4
 
 T = TypeVar("T")
