@@ -68,14 +68,14 @@ _BLOCK_COMMENT_RE = re.compile(r"/\*.*?\*/", re.S)
 
 
 # -- the quick path for well-formed lines ---------------------------------------------------------
-# lark's LALR parser is the costly part of reading a line (BENCHMARKS.md, "Parsing and
-# checking long listings"), so a well-formed line is read by regular expressions built from the grammar's terminals
-# (the patterns of grammar.lark, VERSION excluded from IDENT as its priority does there) straight
-# into the :class:`_Line` that lark's tree converts to, with no tree in between: the line's head
-# (``+`` and the instruction name) by one, each operand, the text between two commas, by another.
-# Operand spellings repeat throughout a listing (``r0``, `` c1.a``), so each is matched once
-# (:func:`_spelling`), and what it means as a source or a destination is worked out once by the same
-# reader that reads operands in place (:class:`_Spelling`); a line's operands are then placed.
+# lark's LALR parser is the costly part of reading a line (BENCHMARKS.md, "Parsing and checking long
+# listings"), so a well-formed line is read by regular expressions built from the grammar's
+# terminals (the patterns of grammar.lark, VERSION excluded from IDENT as its priority does there)
+# straight into the :class:`_Line` that lark's tree converts to, with no tree in between: the line's
+# head (``+`` and the instruction name) by one, each operand, the text between two commas, by
+# another. Operand spellings repeat throughout a listing (``r0``, `` c1.a``), so each is matched
+# once (:func:`_spelling`), and what it means as a source or a destination is worked out once by the
+# same reader that reads operands in place (:class:`_Spelling`); a line's operands are then placed.
 # Anything else goes to lark, which names the error.
 
 _VERSION_PAT = r"(?i:(?:ps|vs)[._][0-9]+[._](?:[0-9]+|x|sw))(?![A-Za-z0-9_])"

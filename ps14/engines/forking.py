@@ -71,8 +71,8 @@ def processes_setting() -> int:
 
 
 #: Frames of fewer tiles run in one process: a fork and its page faults cost about a tile's time
-#: (BENCHMARKS.md, "numpy engine: one
-#: process against two"), and the child's first tiles refill caches of its own.
+#: (BENCHMARKS.md, "numpy engine: one process against two"), and the child's first tiles refill
+#: caches of its own.
 MIN_SPANS = 4
 
 T = TypeVar("T")
