@@ -159,11 +159,10 @@ def test_skipping_validation_still_refuses_registers_the_version_lacks(text: str
     assert not shader.valid and shader.to_tokens()[0] == 0xFFFF0103
 
 
-@pytest.mark.parametrize("text,at,message", OUT_OF_RANGE)
-def test_asm_no_validate_refuses_registers_the_version_lacks(tmp_path: Path, capsys: pytest.CaptureFixture[str],
-                                                             text: str, at: tuple[int, int], message: str) -> None:
-    """``ps14 asm --no-validate`` (D3DCOMPILE_SKIP_VALIDATION) refuses Wine asm.c failure_test shaders
-    22 and 32 as D3DAssemble does: exit 1, file:line:col, the source line and a caret, nothing written."""
+def _asm_no_validate_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                             text: str) -> tuple[Path, list[str]]:
+    """``ps14 asm --no-validate`` of ``text``: exit 1, nothing written; the listing's path and the
+    diagnostic's three lines (head, source line, caret)."""
     from ps14.cli import main
 
     src = tmp_path / "x.psh"
@@ -171,7 +170,17 @@ def test_asm_no_validate_refuses_registers_the_version_lacks(tmp_path: Path, cap
     out = tmp_path / "x.bin"
     assert main(["asm", str(src), "--no-validate", "-o", str(out)]) == 1
     assert not out.exists()
-    head, line, caret = capsys.readouterr().err.strip().split("\n")
+    lines = capsys.readouterr().err.strip().split("\n")
+    assert len(lines) == 3, lines
+    return src, lines
+
+
+@pytest.mark.parametrize("text,at,message", OUT_OF_RANGE)
+def test_asm_no_validate_refuses_registers_the_version_lacks(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                             text: str, at: tuple[int, int], message: str) -> None:
+    """``ps14 asm --no-validate`` (D3DCOMPILE_SKIP_VALIDATION) refuses Wine asm.c failure_test shaders
+    22 and 32 as D3DAssemble does: exit 1, file:line:col, the source line and a caret, nothing written."""
+    src, (head, line, caret) = _asm_no_validate_refused(tmp_path, capsys, text)
     assert head == f"{src}:{at[0]}:{at[1]}: error V210: {message}"
     assert line.strip() == text.splitlines()[at[0] - 1].strip()
     assert caret.strip() == "^^" and caret.index("^") - 4 == at[1] - 1
@@ -395,14 +404,7 @@ def test_asm_no_validate_names_an_unsupported_version_where_it_is(tmp_path: Path
                                                                   text: str) -> None:
     """A version ps14 does not run has no encoding, so ``--no-validate`` refuses it with V202 at the
     version line (file:line:col, the line, a caret), as the validating path does; nothing written."""
-    from ps14.cli import main
-
-    src = tmp_path / "x.psh"
-    src.write_text(text)
-    out = tmp_path / "x.bin"
-    assert main(["asm", str(src), "--no-validate", "-o", str(out)]) == 1
-    assert not out.exists()
-    head, line, caret = capsys.readouterr().err.strip().split("\n")
+    src, (head, line, caret) = _asm_no_validate_refused(tmp_path, capsys, text)
     version = text.split()[0]
     assert head.startswith(f"{src}:1:1: error V202: '{version}'")
     assert line.strip() == version and caret.strip() == "^" * len(version)
