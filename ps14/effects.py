@@ -460,14 +460,14 @@ def _pass(sc: _Scanner, name: str, line: int, start: int, end: int, shaders: dic
         else:
             states.append(State(key, int(m.group(2)) if m.group(2) else -1, value, sc.orig_line(i)))
         i = stop + 1
-    samplers, constants, skipped = _apply(states, sampler_states, parameters)
-    bump, projected = _stage_states(states, ps, skipped)
+    version = _VERSION.match(ps.text) if ps is not None and ps.form == "asm" else None
+    samplers, constants, bump, projected, skipped = _apply(
+        states, sampler_states, parameters, ps14_listing=version is not None and version.groups() == ("1", "4"))
     if vs is not None:
         skipped.append("VertexShader (ps14 runs pixel shaders)")
     return EffectPass(name, line, ps, vs, tuple(states), samplers, constants, tuple(skipped), bump, projected)
 
 
-_NUMBER_VALUE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?[fFhH]?")
 _VERSION = re.compile(r"\s*ps[._]([0-9])[._]([0-9])\b", re.I)
 
 
@@ -510,54 +510,45 @@ def _projection(bits: int) -> int | str | None:
     raise ValueError(f"PROJECTED with COUNT{count}: no recorded ps.1.x result")
 
 
-def _stage_states(states: list[State], ps: EffectShader | None, skipped: list[str],
-                  ) -> tuple[dict[int, tuple[float, ...]], dict[int, int | str | None]]:
-    """The texture stage states ps.1.1-1.3 read, from the states :func:`_apply` left as not applied
-    (``skipped``, from which the applied ones are taken out): the D3DTSS_BUMPENV* entries of each
-    stage (the ones not set D3D's default 0) and the projection of each stage's
-    D3DTSS_TEXTURETRANSFORMFLAGS. A ps.1.4 listing ignores D3DTTFF_PROJECTED (it divides with
-    texld's ``_dz``/``_dw``), so its pass names the flags as not applied."""
-    bump: dict[int, list[float]] = {}
-    projected: dict[int, int | str | None] = {}
-    version = _VERSION.match(ps.text) if ps is not None and ps.form == "asm" else None
-    ps14_listing = version is not None and version.groups() == ("1", "4")
-    for st in states:
-        low = st.name.lower()
-        stage = max(st.index, 0)
-        label = f"{st.name}[{st.index}]" if st.index >= 0 else st.name
-        if label not in skipped or not 0 <= stage <= 5:
-            continue
-        if low in BUMP_KEYS:
-            value = st.value.strip()
-            if not _NUMBER_VALUE.fullmatch(value):
-                continue  # an expression ps14 does not evaluate: left named as not applied
-            bump.setdefault(stage, [0.0] * 6)[BUMP_KEYS[low]] = float(value.rstrip("fFhH"))
-            skipped.remove(label)
-        elif low == "texturetransformflags":
-            bits = _transform_flags(st.value)
-            if bits is None:
-                continue
-            at = skipped.index(label)
-            try:
-                count = _projection(bits)
-            except ValueError as err:
-                skipped[at] = f"{label} ({err})"
-                continue
-            if ps14_listing and count is not None:
-                skipped[at] = f"{label} (a ps.1.4 listing ignores D3DTTFF_PROJECTED)"
-                continue
-            projected[stage] = count
-            del skipped[at]
-    return {k: tuple(v) for k, v in bump.items()}, projected
+def _stage_state(st: State, label: str, ps14_listing: bool, bump: dict[int, list[float]],
+                 projected: dict[int, int | str | None]) -> str | None:
+    """Apply one texture stage state that ps.1.1-1.3 read (stage 0-5): a D3DTSS_BUMPENV* entry of
+    the stage's bump state (the entries a pass does not set stay D3D's default 0), or the projection
+    of its D3DTSS_TEXTURETRANSFORMFLAGS. Returns None when applied, else how :attr:`EffectPass.not_applied`
+    names it. A ps.1.4 listing ignores D3DTTFF_PROJECTED (it divides with texld's ``_dz``/``_dw``),
+    so its pass names the flag as not applied."""
+    stage = max(st.index, 0)
+    if st.name.lower() in BUMP_KEYS:
+        value = st.value.strip()
+        if not _NUMBER.fullmatch(value):
+            return label  # an expression ps14 does not evaluate
+        bump.setdefault(stage, [0.0] * 6)[BUMP_KEYS[st.name.lower()]] = float(value.rstrip("fFhH"))
+        return None
+    bits = _transform_flags(st.value)
+    if bits is None:
+        return label
+    try:
+        count = _projection(bits)
+    except ValueError as err:
+        return f"{label} ({err})"
+    if ps14_listing and count is not None:
+        return f"{label} (a ps.1.4 listing ignores D3DTTFF_PROJECTED)"
+    projected[stage] = count
+    return None
 
 
 def _apply(states: list[State], sampler_states: dict[str, list[State]], parameters: list[Parameter],
-           ) -> tuple[dict[int, str], dict[str, tuple[float, ...]], list[str]]:
-    """What a pass sets that ps14 applies: sampler settings by stage (``SamplerState.parse`` text)
-    and constants (from ``PixelShaderConstant[F][n]`` states and register-bound parameters); and the
-    names of the states it does not apply."""
+           ps14_listing: bool = False,
+           ) -> tuple[dict[int, str], dict[str, tuple[float, ...]], dict[int, tuple[float, ...]],
+                      dict[int, int | str | None], list[str]]:
+    """What a pass sets that ps14 applies: sampler settings by stage (``SamplerState.parse`` text),
+    constants (from ``PixelShaderConstant[F][n]`` states and register-bound parameters), the bump
+    state and projection of each stage (:func:`_stage_state`; ``ps14_listing``: the pass's shader
+    is ps.1.4); and the names of the states it does not apply."""
     settings: dict[int, list[str]] = {}
     constants: dict[str, tuple[float, ...]] = {}
+    bump: dict[int, list[float]] = {}
+    projected: dict[int, int | str | None] = {}
     skipped: list[str] = []
 
     def sampler(stage: int, st: State) -> None:
@@ -595,8 +586,13 @@ def _apply(states: list[State], sampler_states: dict[str, list[State]], paramete
             else:
                 skipped.append(st.name)
         else:
-            skipped.append(f"{st.name}[{st.index}]" if st.index >= 0 else st.name)
-    return {k: ",".join(v) for k, v in settings.items()}, constants, skipped
+            label = f"{st.name}[{st.index}]" if st.index >= 0 else st.name
+            staged = (low in BUMP_KEYS or low == "texturetransformflags") and 0 <= max(st.index, 0) <= 5
+            why = _stage_state(st, label, ps14_listing, bump, projected) if staged else label
+            if why is not None:
+                skipped.append(why)
+    return ({k: ",".join(v) for k, v in settings.items()}, constants, {k: tuple(v) for k, v in bump.items()},
+            projected, skipped)
 
 
 __all__ = ["Effect", "EffectPass", "EffectShader", "Parameter", "State", "Technique", "load_effect", "parse_effect"]
