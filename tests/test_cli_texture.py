@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -191,20 +192,18 @@ def test_volume_dds_to_dds(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert data.kind == "volume" and len(data.levels) == 3
 
 
-def test_one_red_channel_is_red_not_grey(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize("fmt,texels,want", [
+    ("R32F", np.array([[[0.5], [0.25]]], np.float32), [[[128, 255, 255, 255], [64, 255, 255, 255]]]),
+    ("L8", np.array([[[128], [64]]], np.uint8), [[[128, 128, 128, 255], [64, 64, 64, 255]]]),
+])
+def test_one_red_channel_is_red_not_grey(tmp_path: Path, capsys: pytest.CaptureFixture[str], fmt: str,
+                                         texels: np.ndarray, want: list[Any]) -> None:
     # R32F reads (R, 1, 1, 1) in D3D (formats.to_rgba); a lone L (L8) is grey, replicated to R, G, B.
-    r = np.array([[[0.5], [0.25]]], np.float32)
-    src = tmp_path / "r.dds"
-    dds.write_dds(src, dds.DdsData("2d", "R32F", [r]))
-    out = tmp_path / "r8.dds"
+    src = tmp_path / "one.dds"
+    dds.write_dds(src, dds.DdsData("2d", fmt, [texels]))
+    out = tmp_path / "argb.dds"
     assert ps14(capsys, "texture", "convert", src, out, "--format", "A8R8G8B8")[0] == 0
-    np.testing.assert_array_equal(dds.read_dds(out).levels[0], [[[128, 255, 255, 255], [64, 255, 255, 255]]])
-    lum = np.array([[[128], [64]]], np.uint8)
-    src2 = tmp_path / "l.dds"
-    dds.write_dds(src2, dds.DdsData("2d", "L8", [lum]))
-    out2 = tmp_path / "l8.dds"
-    assert ps14(capsys, "texture", "convert", src2, out2, "--format", "A8R8G8B8")[0] == 0
-    np.testing.assert_array_equal(dds.read_dds(out2).levels[0], [[[128, 128, 128, 255], [64, 64, 64, 255]]])
+    np.testing.assert_array_equal(dds.read_dds(out).levels[0], want)
 
 
 def test_two_channel_dds_keeps_both_channels(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
